@@ -1,0 +1,11 @@
+file(GLOB JAV_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/jav_sim/*.cpp)
+add_executable(jav_sim ${JAV_SIM_SOURCES})
+target_include_directories(jav_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(jav_sim PRIVATE turbojav::sim nlohmann_json::nlohmann_json)
+target_compile_options(jav_sim PRIVATE -Wall -Wextra)
+
+foreach(app jav_track jav_render)
+  if(TURBOJAV_WITH_TRACKER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${app}/CMakeLists.txt)
+    add_subdirectory(${app})
+  endif()
+endforeach()

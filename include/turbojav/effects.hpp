@@ -1,0 +1,216 @@
+#pragma once
+/// @file effects.hpp
+/// @brief Composable extra terms of the flight model (pitch damping, wind, coefficient
+/// scales and offsets), added without editing the core equations.
+///
+/// A term can (1) add to the velocity of the air, (2) modify the aerodynamic coefficients
+/// at the current flow state, (3) add forces and a moment. Adding a new term is a subclass of
+/// Effect with those hooks, a parameter list, and one line in make_effect().
+#include <cmath>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "turbojav/aero_table.hpp"
+#include "turbojav/errors.hpp"
+#include "turbojav/javelin.hpp"
+#include "turbojav/state.hpp"
+
+namespace turbojav {
+
+/// What aerodynamic terms see at one instant (air-relative quantities).
+struct FlowState {
+  double t_s = 0.0;
+  double vax_mps = 0.0, vay_mps = 0.0;  ///< air-relative velocity of the CoM, W frame
+  double V_mps = 0.0;                   ///< |air-relative velocity|
+  double theta_rad = 0.0;               ///< air-relative flight-path angle
+  double alpha_rad = 0.0;               ///< angle of attack phi - theta, wrapped
+  double phidot_rad_s = 0.0;            ///< pitch rate
+  double q_Pa = 0.0;                    ///< dynamic pressure 1/2 rho V^2
+  double rho_kgm3 = 0.0;                ///< air density
+  double re = 0.0;                      ///< Reynolds number rho V l / mu
+};
+
+/// Extra loads added by effects, W frame for forces, about the CoM for the moment.
+struct ExtraLoads {
+  double fx_N = 0.0, fy_N = 0.0, m_Nm = 0.0;
+};
+
+/// One extra term of the model. Immutable; parameters are changed by with_params().
+class Effect {
+ public:
+  virtual ~Effect() = default;
+  /// Canonical name used in JSON (e.g. "pitch_damping_quadratic").
+  virtual std::string name() const = 0;
+  /// Parameter names, e.g. {"k"}.
+  virtual std::vector<std::string> param_names() const = 0;
+  virtual std::vector<double> params() const = 0;
+  /// The same term with other parameter values (size == param_names().size()).
+  virtual std::shared_ptr<const Effect> with_params(const std::vector<double>& p) const = 0;
+  /// Value of the parameters at which the term has no effect (the fit's starting point).
+  virtual std::vector<double> neutral_params() const = 0;
+  /// Add the velocity of the air [m/s] at time t and state s.
+  virtual void add_wind(double /*t_s*/, const State& /*s*/, double& /*wx*/, double& /*wy*/) const {}
+  /// Modify the coefficients at the flow state.
+  virtual void modify_coefficients(const FlowState& /*f*/, AeroCoefficients& /*c*/) const {}
+  /// Add forces and moment.
+  virtual void add_loads(const FlowState& /*f*/, const JavelinModel& /*jav*/,
+                         ExtraLoads& /*l*/) const {}
+};
+
+using EffectPtr = std::shared_ptr<const Effect>;
+using EffectList = std::vector<EffectPtr>;
+
+namespace detail {
+/// Helper base for terms with a fixed parameter list.
+template <class Derived, int N>
+class EffectN : public Effect {
+ public:
+  explicit EffectN(std::array<double, N> p) : p_(p) {
+    for (int i = 0; i < N; ++i)
+      require(std::isfinite(p_[i]), Derived::kName + std::string(".") + Derived::names()[i],
+              p_[i], "a finite number");
+  }
+  std::string name() const override { return Derived::kName; }
+  std::vector<std::string> param_names() const override {
+    auto n = Derived::names();
+    return {n.begin(), n.end()};
+  }
+  std::vector<double> params() const override { return {p_.begin(), p_.end()}; }
+  std::vector<double> neutral_params() const override {
+    auto z = Derived::neutral();
+    return {z.begin(), z.end()};
+  }
+  std::shared_ptr<const Effect> with_params(const std::vector<double>& p) const override {
+    require(p.size() == N, Derived::kName + std::string(" parameter count"),
+            static_cast<double>(p.size()), "== " + std::to_string(N));
+    std::array<double, N> a;
+    for (int i = 0; i < N; ++i) a[i] = p[i];
+    return std::make_shared<Derived>(a);
+  }
+
+ protected:
+  std::array<double, N> p_;
+};
+}  // namespace detail
+
+/// Paper eq. (6): M += -1/2 k sign(phidot) rho l^3 S' phidot^2, S' = d l.
+class PitchDampingQuadratic : public detail::EffectN<PitchDampingQuadratic, 1> {
+ public:
+  static constexpr const char* kName = "pitch_damping_quadratic";
+  static std::array<const char*, 1> names() { return {"k"}; }
+  static std::array<double, 1> neutral() { return {0.0}; }
+  using EffectN::EffectN;
+  void add_loads(const FlowState& f, const JavelinModel& j, ExtraLoads& l) const override {
+    const double w = f.phidot_rad_s, L = j.length_m;
+    l.m_Nm += -0.5 * p_[0] * f.rho_kgm3 * L * L * L * j.side_area_m2() * w * std::fabs(w);
+  }
+};
+
+/// Aerodynamic damping derivative: M += q S l Cmq (phidot l / (2 V)).
+class PitchDampingLinear : public detail::EffectN<PitchDampingLinear, 1> {
+ public:
+  static constexpr const char* kName = "pitch_damping_linear";
+  static std::array<const char*, 1> names() { return {"Cmq"}; }
+  static std::array<double, 1> neutral() { return {0.0}; }
+  using EffectN::EffectN;
+  void add_loads(const FlowState& f, const JavelinModel& j, ExtraLoads& l) const override {
+    if (f.V_mps <= 1e-9) return;  // q S l / V -> 0 as V -> 0
+    l.m_Nm += f.q_Pa * j.area_m2 * j.length_m * p_[0] * (f.phidot_rad_s * j.length_m / (2.0 * f.V_mps));
+  }
+};
+
+/// Steady horizontal wind, positive toward +x (a tail wind); enters every aerodynamic term
+/// through the air-relative velocity.
+class Wind : public detail::EffectN<Wind, 1> {
+ public:
+  static constexpr const char* kName = "wind";
+  static std::array<const char*, 1> names() { return {"wind_x_mps"}; }
+  static std::array<double, 1> neutral() { return {0.0}; }
+  using EffectN::EffectN;
+  void add_wind(double, const State&, double& wx, double&) const override { wx += p_[0]; }
+};
+
+/// Steady vertical air motion (thermal, down-draught), positive up.
+class WindVertical : public detail::EffectN<WindVertical, 1> {
+ public:
+  static constexpr const char* kName = "wind_vertical";
+  static std::array<const char*, 1> names() { return {"wind_y_mps"}; }
+  static std::array<double, 1> neutral() { return {0.0}; }
+  using EffectN::EffectN;
+  void add_wind(double, const State&, double&, double& wy) const override { wy += p_[0]; }
+};
+
+/// Multiplier on one coefficient (0 Cd, 1 Cl, 2 Cm).
+template <int Which>
+class CoefficientScale : public detail::EffectN<CoefficientScale<Which>, 1> {
+ public:
+  static constexpr const char* kName =
+      Which == 0 ? "drag_scale" : (Which == 1 ? "lift_scale" : "moment_scale");
+  static std::array<const char*, 1> names() { return {"scale"}; }
+  static std::array<double, 1> neutral() { return {1.0}; }
+  using detail::EffectN<CoefficientScale<Which>, 1>::EffectN;
+  void modify_coefficients(const FlowState&, AeroCoefficients& c) const override {
+    (Which == 0 ? c.cd : (Which == 1 ? c.cl : c.cm)) *= this->p_[0];
+  }
+};
+using DragScale = CoefficientScale<0>;
+using LiftScale = CoefficientScale<1>;
+using MomentScale = CoefficientScale<2>;
+
+/// Additive offset on one coefficient, odd coefficients keep their sign convention
+/// (a trim offset: e.g. a bent fin). 0 Cd (dCd), 1 Cl (dCl), 2 Cm (dCm).
+template <int Which>
+class CoefficientOffset : public detail::EffectN<CoefficientOffset<Which>, 1> {
+ public:
+  static constexpr const char* kName =
+      Which == 0 ? "drag_offset" : (Which == 1 ? "lift_offset" : "moment_offset");
+  static std::array<const char*, 1> names() {
+    return {Which == 0 ? "dCd" : (Which == 1 ? "dCl" : "dCm")};
+  }
+  static std::array<double, 1> neutral() { return {0.0}; }
+  using detail::EffectN<CoefficientOffset<Which>, 1>::EffectN;
+  void modify_coefficients(const FlowState&, AeroCoefficients& c) const override {
+    (Which == 0 ? c.cd : (Which == 1 ? c.cl : c.cm)) += this->p_[0];
+  }
+};
+using DragOffset = CoefficientOffset<0>;
+using LiftOffset = CoefficientOffset<1>;
+using MomentOffset = CoefficientOffset<2>;
+
+/// Canonical names of every term make_effect() knows.
+inline std::vector<std::string> effect_names() {
+  return {PitchDampingQuadratic::kName, PitchDampingLinear::kName, Wind::kName,
+          WindVertical::kName, DragScale::kName, LiftScale::kName, MomentScale::kName,
+          DragOffset::kName, LiftOffset::kName, MomentOffset::kName};
+}
+
+/// @brief Build a term by canonical name; params empty gives its neutral parameters.
+/// @throws InvalidInput for an unknown name or wrong parameter count
+inline EffectPtr make_effect(const std::string& name, const std::vector<double>& params = {}) {
+  auto build = [&](auto tag) -> EffectPtr {
+    using T = decltype(tag);
+    auto n = T::neutral();
+    std::vector<double> p = params.empty() ? std::vector<double>(n.begin(), n.end()) : params;
+    detail::require(p.size() == n.size(), name + " parameter count", static_cast<double>(p.size()),
+                    "== " + std::to_string(n.size()));
+    std::array<double, 1> a{p[0]};
+    return std::make_shared<T>(a);
+  };
+  if (name == PitchDampingQuadratic::kName) return build(PitchDampingQuadratic({0}));
+  if (name == PitchDampingLinear::kName) return build(PitchDampingLinear({0}));
+  if (name == Wind::kName) return build(Wind({0}));
+  if (name == WindVertical::kName) return build(WindVertical({0}));
+  if (name == DragScale::kName) return build(DragScale({1}));
+  if (name == LiftScale::kName) return build(LiftScale({1}));
+  if (name == MomentScale::kName) return build(MomentScale({1}));
+  if (name == DragOffset::kName) return build(DragOffset({0}));
+  if (name == LiftOffset::kName) return build(LiftOffset({0}));
+  if (name == MomentOffset::kName) return build(MomentOffset({0}));
+  std::string known;
+  for (auto& n : effect_names()) known += (known.empty() ? "" : ", ") + n;
+  throw InvalidInput("unknown effect '" + name + "', need one of: " + known);
+}
+
+}  // namespace turbojav

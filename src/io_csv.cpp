@@ -1,0 +1,238 @@
+// CSV, JSON and atomic-output helpers at the edge of the engine.
+#include <nlohmann/json.hpp>
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "turbojav/errors.hpp"
+#include "turbojav/io.hpp"
+
+#ifndef TURBOJAV_SOURCE_DATA_DIR
+#define TURBOJAV_SOURCE_DATA_DIR "data"
+#endif
+
+namespace turbojav {
+namespace {
+
+std::string trim(const std::string& s) {
+  size_t a = s.find_first_not_of(" \t\r\n"), b = s.find_last_not_of(" \t\r\n");
+  return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream is(line);
+  while (std::getline(is, cell, ',')) out.push_back(trim(cell));
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+}  // namespace
+
+int CsvTable::column(const std::string& name) const {
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return static_cast<int>(i);
+  std::string have;
+  for (auto& h : header) have += (have.empty() ? "" : ",") + h;
+  throw DataError(path, 1, "missing column '" + name + "' (header is: " + have + ")");
+}
+
+bool CsvTable::has_column(const std::string& name) const {
+  for (auto& h : header)
+    if (h == name) return true;
+  return false;
+}
+
+std::vector<double> CsvTable::col(const std::string& name) const {
+  const int c = column(name);
+  std::vector<double> v;
+  v.reserve(rows.size());
+  for (auto& r : rows) v.push_back(r[c]);
+  return v;
+}
+
+CsvTable read_csv(const std::string& path, const std::vector<std::string>& required) {
+  std::ifstream in(path);
+  if (!in) throw DataError(path, 0, "cannot open file for reading");
+  CsvTable t;
+  t.path = path;
+  std::string line;
+  long ln = 0;
+  while (std::getline(in, line)) {
+    ++ln;
+    if (!trim(line).empty()) break;
+  }
+  if (trim(line).empty()) throw DataError(path, 0, "empty file, expected a CSV header line");
+  t.header = split(trim(line));
+  for (size_t i = 0; i < t.header.size(); ++i) {
+    if (t.header[i].empty()) throw DataError(path, ln, "empty column name in header");
+    for (size_t j = 0; j < i; ++j)
+      if (t.header[i] == t.header[j])
+        throw DataError(path, ln, "duplicate column '" + t.header[i] + "' in header");
+  }
+  for (auto& r : required) (void)t.column(r);
+  while (std::getline(in, line)) {
+    ++ln;
+    const std::string tl = trim(line);
+    if (tl.empty() || tl[0] == '#') continue;
+    auto cells = split(tl);
+    if (cells.size() != t.header.size())
+      throw DataError(path, ln, "expected " + std::to_string(t.header.size()) + " fields, found " +
+                                    std::to_string(cells.size()));
+    std::vector<double> row(cells.size());
+    for (size_t i = 0; i < cells.size(); ++i) {
+      const std::string& c = cells[i];
+      double v = 0.0;
+      const char* b = c.data();
+      const char* e = c.data() + c.size();
+      if (!c.empty() && *b == '+') ++b;
+      auto res = std::from_chars(b, e, v);
+      if (c.empty() || res.ec != std::errc() || res.ptr != e || !std::isfinite(v))
+        throw DataError(path, ln, "field '" + t.header[i] + "' = '" + c +
+                                      "' is not a finite number");
+      row[i] = v;
+    }
+    t.rows.push_back(std::move(row));
+    t.lines.push_back(ln);
+  }
+  if (t.rows.empty()) throw DataError(path, ln, "no data rows after the header");
+  return t;
+}
+
+AeroTable read_aero_csv(const std::string& path) {
+  CsvTable t = read_csv(path, {"alpha_deg", "Cd", "Cl", "Cm"});
+  AeroTableData d;
+  d.alpha_deg = t.col("alpha_deg");
+  d.cd = t.col("Cd");
+  d.cl = t.col("Cl");
+  d.cm = t.col("Cm");
+  for (size_t i = 0; i < d.alpha_deg.size(); ++i) {
+    if (d.alpha_deg[i] < 0.0)
+      throw DataError(path, t.lines[i], "alpha_deg = " + format_double(d.alpha_deg[i]) +
+                                            ", need alpha_deg >= 0 (negative angles come from symmetry)");
+    if (i > 0 && d.alpha_deg[i] <= d.alpha_deg[i - 1])
+      throw DataError(path, t.lines[i], "alpha_deg = " + format_double(d.alpha_deg[i]) +
+                                            " is not greater than the previous row's (need sorted, no duplicates)");
+  }
+  const bool re = t.has_column("dCd_dlnRe") || t.has_column("dCl_dlnRe") ||
+                  t.has_column("dCm_dlnRe") || t.has_column("Re_ref");
+  if (re) {
+    d.dcd_dlnre = t.col("dCd_dlnRe");
+    d.dcl_dlnre = t.col("dCl_dlnRe");
+    d.dcm_dlnre = t.col("dCm_dlnRe");
+    auto ref = t.col("Re_ref");
+    d.re_ref = ref[0];
+    for (size_t i = 0; i < ref.size(); ++i)
+      if (ref[i] != d.re_ref || !(ref[i] > 0))
+        throw DataError(path, t.lines[i], "Re_ref must be one positive value in every row");
+  }
+  try {
+    return AeroTable(d);
+  } catch (const InvalidInput& e) {
+    throw DataError(path, 0, e.what());
+  }
+}
+
+namespace {
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw DataError(path, 0, "cannot open file for reading");
+  try {
+    nlohmann::json j = nlohmann::json::parse(in);
+    if (!j.is_object()) throw DataError(path, 0, "expected a JSON object");
+    return j;
+  } catch (const nlohmann::json::parse_error& e) {
+    throw DataError(path, 0, std::string("invalid JSON: ") + e.what());
+  }
+}
+double json_number(const nlohmann::json& j, const std::string& path, const char* key, double dflt,
+                   bool required) {
+  if (!j.contains(key)) {
+    if (required) throw DataError(path, 0, std::string("missing key '") + key + "'");
+    return dflt;
+  }
+  if (!j[key].is_number())
+    throw DataError(path, 0, std::string("key '") + key + "' must be a number");
+  const double v = j[key].get<double>();
+  if (!std::isfinite(v)) throw DataError(path, 0, std::string("key '") + key + "' is not finite");
+  return v;
+}
+}  // namespace
+
+JavelinModel read_javelin_json(const std::string& path) {
+  const auto j = read_json(path);
+  JavelinModel m;
+  m.length_m = json_number(j, path, "length_m", m.length_m, false);
+  m.mass_kg = json_number(j, path, "mass_kg", m.mass_kg, false);
+  m.diameter_m = json_number(j, path, "diameter_m", m.diameter_m, false);
+  m.area_m2 = json_number(j, path, "area_m2", m.area_m2, false);
+  m.com_from_tip_m = json_number(j, path, "com_from_tip_m", m.com_from_tip_m, false);
+  m.inertia_kgm2 = json_number(j, path, "inertia_kgm2", m.inertia_kgm2, false);
+  try {
+    m.validate();
+  } catch (const InvalidInput& e) {
+    throw DataError(path, 0, e.what());
+  }
+  return m;
+}
+
+Air read_air_json(const std::string& path) {
+  const auto j = read_json(path);
+  const double T = json_number(j, path, "temperature_C", 20.0, true);
+  const double p = json_number(j, path, "pressure_Pa", 101325.0, true);
+  try {
+    return make_air(T, p);
+  } catch (const InvalidInput& e) {
+    throw DataError(path, 0, e.what());
+  }
+}
+
+std::string default_data_dir() {
+  if (const char* e = std::getenv("TURBOJAV_DATA_DIR"); e && *e) return e;
+  return TURBOJAV_SOURCE_DATA_DIR;
+}
+
+AeroTable default_aero_table() { return read_aero_csv(default_data_dir() + "/aero_coefficients.csv"); }
+
+JavelinModel default_javelin() {
+  const std::string p = default_data_dir() + "/javelin.json";
+  std::ifstream in(p);
+  return in ? read_javelin_json(p) : JavelinModel{};
+}
+
+void write_file_atomic(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw DataError(path, 0, "cannot open for writing (" + tmp + ")");
+    out << content;
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw DataError(path, 0, "write failed");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw DataError(path, 0, "cannot rename temporary file into place");
+  }
+}
+
+std::string format_double(double v) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+  char buf[32];
+  for (int prec = 6; prec <= 17; ++prec) {
+    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+}  // namespace turbojav

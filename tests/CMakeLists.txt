@@ -1,0 +1,30 @@
+find_package(Catch2 CONFIG REQUIRED)
+include(Catch)
+
+add_library(turbojav_catch_main OBJECT support/catch_main.cpp)
+target_link_libraries(turbojav_catch_main PUBLIC Catch2::Catch2)
+
+# Unit and regression tests of the engine (one executable; each file one header or area).
+file(GLOB TURBOJAV_TEST_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/regression/*.cpp)
+add_executable(turbojav_tests ${TURBOJAV_TEST_SOURCES} $<TARGET_OBJECTS:turbojav_catch_main>)
+target_include_directories(turbojav_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support
+  ${PROJECT_SOURCE_DIR}/apps/common)
+target_link_libraries(turbojav_tests PRIVATE turbojav::sim Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_compile_definitions(turbojav_tests PRIVATE
+  TURBOJAV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  TURBOJAV_JAV_SIM="$<TARGET_FILE:jav_sim>")
+catch_discover_tests(turbojav_tests TEST_PREFIX "unit:" PROPERTIES ENVIRONMENT
+  "TURBOJAV_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
+
+# Tracker tests (OpenCV) live in their own executable.
+if(TURBOJAV_WITH_TRACKER AND TARGET turbojav_track AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tracker)
+  add_subdirectory(tracker)
+endif()
+
+# Python tests run through pytest when the module is built.
+if(TURBOJAV_BUILD_PYTHON AND TARGET turbojav_py AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python PROPERTIES ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:turbojav_py>:${PROJECT_SOURCE_DIR}/python;TURBOJAV_DATA_DIR=${PROJECT_SOURCE_DIR}/data;TURBOJAV_JAV_SIM=$<TARGET_FILE:jav_sim>")
+endif()
