@@ -1,0 +1,90 @@
+#pragma once
+/// @file fit.hpp
+/// @brief Trajectory matching over many throws: effect parameters shared by all throws, each
+/// throw's release conditions refined jointly as nuisance parameters with the release-camera
+/// estimate as a Gaussian prior.
+///
+/// Objective (weighted least squares, chi^2):
+///   sum_throws [ sum_frames ((x_sim-x)^2 + (y_sim-y)^2) / s_pos^2 + (phi_sim-phi)^2 / s_phi^2
+///                + (d_sim - d_tape)^2 / s_tape^2 + sum_j ((n_j - n_j,prior) / s_j,prior)^2 ]
+/// with n = (V0, theta0, phi0, phidot0, y0). Solved by Levenberg-Marquardt on the block-arrow
+/// normal equations (Schur complement over the per-throw blocks), forward-difference
+/// Jacobians, throws evaluated in parallel.
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "turbojav/release.hpp"
+#include "turbojav/residuals.hpp"
+#include "turbojav/simulate.hpp"
+
+namespace turbojav {
+
+/// One throw as the fit sees it.
+struct FitThrow {
+  int id = 0;
+  Release prior;                          ///< release-camera estimate
+  std::array<double, 5> prior_std{};      ///< sigma of V0, theta0, phi0, phidot0, y0 (SI, rad)
+  Track flight;                           ///< field-camera track
+  double tape_m = 0.0;                    ///< tape distance
+};
+
+/// Build a FitThrow from a release estimate.
+FitThrow make_fit_throw(int id, const ReleaseEstimate& est, const Track& flight, double tape_m);
+
+/// An effect whose parameters are fitted.
+struct EffectSpec {
+  std::string name;             ///< canonical name (effects.hpp)
+  std::vector<double> initial;  ///< start; empty = the effect's neutral parameters
+};
+
+struct FitProblem {
+  FlightModel base_model;        ///< nominal model (its effects are kept fixed)
+  Environment env;
+  std::vector<FitThrow> throws;
+  std::vector<EffectSpec> effects;  ///< fitted terms, appended to base_model.effects
+  TrackNoise noise;              ///< sigma of the flight-track samples
+  double tape_sigma_m = 0.05;    ///< sigma of a tape distance
+  bool refine_release = true;    ///< false: releases held at their priors
+  void validate() const;
+};
+
+struct FitOptions {
+  int max_iterations = 40;    ///< Levenberg-Marquardt iterations
+  double rtol = 1e-9;         ///< simulation tolerance used inside the fit
+  double ftol = 1e-7;         ///< stop when chi^2 falls by less than this fraction
+  int threads = 0;            ///< 0 = all cores
+  bool verbose = false;       ///< progress on stderr
+  void validate() const;
+};
+
+struct FitResult {
+  bool converged = false;
+  std::string message;
+  std::vector<std::string> param_names;  ///< "<effect>.<param>", e.g. "pitch_damping_quadratic.k"
+  std::vector<double> params, params_std;  ///< std: Gauss-Newton, scaled by the reduced chi^2
+  Eigen::MatrixXd covariance;
+  std::vector<Release> releases;         ///< refined, in throw order
+  std::vector<double> chi2_per_throw;    ///< flight + tape part of chi^2 per throw
+  double chi2 = 0.0;                     ///< total, priors included
+  double chi2_tracks = 0.0;              ///< flight-track part only
+  long n_track_residuals = 0;            ///< number of flight-track residuals
+  long n_residuals = 0;                  ///< all residuals, priors included
+  double reduced_chi2 = 0.0;
+  double bic = 0.0;                      ///< chi2 + P ln(n_residuals) (nuisance count is common)
+  double rms_normalised = 0.0;           ///< sqrt(chi2_tracks / n_track_residuals): 1 = noise level
+  int iterations = 0;
+  long n_simulations = 0;
+  std::string brief_report() const;
+};
+
+/// @throws InvalidInput on an invalid problem, SolverError if every attempt fails
+FitResult fit(const FitProblem& problem, const FitOptions& options = {});
+
+/// base model plus the given effects at the given parameters (flattened in effect order).
+FlightModel model_with_effects(const FlightModel& base, const std::vector<EffectSpec>& effects,
+                               const std::vector<double>& flat_params);
+
+}  // namespace turbojav

@@ -1,0 +1,321 @@
+// Levenberg-Marquardt trajectory matching with per-throw nuisance releases (block-arrow
+// normal equations, Schur complement on the shared effect parameters).
+#include "turbojav/fit.hpp"
+
+#include <Eigen/Dense>
+#include <atomic>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "turbojav/parallel.hpp"
+
+namespace turbojav {
+namespace {
+
+using Vec = Eigen::VectorXd;
+using Mat = Eigen::MatrixXd;
+using Nuis = Eigen::Matrix<double, 5, 1>;
+
+Nuis to_vec(const Release& r) {
+  Nuis n;
+  n << r.V0_mps, r.theta0_rad, r.phi0_rad, r.phidot0_rad_s, r.y0_m;
+  return n;
+}
+Release to_release(const Nuis& n) {
+  Release r;
+  r.V0_mps = n[0];
+  r.theta0_rad = n[1];
+  r.phi0_rad = n[2];
+  r.phidot0_rad_s = n[3];
+  r.y0_m = n[4];
+  r.x0_m = 0.0;
+  return r;
+}
+// Forward-difference steps: small against every prior sigma, large against CVODE noise.
+const Nuis kNuisStep = (Nuis() << 1e-5, 1e-6, 1e-6, 1e-5, 1e-6).finished();
+
+struct Workspace {
+  Simulator sim;
+};
+
+}  // namespace
+
+FitThrow make_fit_throw(int id, const ReleaseEstimate& e, const Track& flight, double tape_m) {
+  FitThrow t;
+  t.id = id;
+  t.prior = e.release;
+  // Floors keep the prior proper when an estimate reports a (near) zero sigma.
+  t.prior_std = {std::max(e.V0_mps_std, 1e-3), std::max(e.theta0_rad_std, 1e-5),
+                 std::max(e.phi0_rad_std, 1e-5), std::max(e.phidot0_rad_s_std, 1e-3),
+                 std::max(e.y0_m_std, 1e-4)};
+  t.flight = flight;
+  t.tape_m = tape_m;
+  return t;
+}
+
+void FitProblem::validate() const {
+  detail::require(!throws.empty(), "FitProblem::throws size", 0, ">= 1");
+  detail::require(std::isfinite(noise.pos_m) && noise.pos_m > 0, "FitProblem::noise.pos_m", noise.pos_m, "> 0");
+  detail::require(std::isfinite(noise.phi_rad) && noise.phi_rad > 0, "FitProblem::noise.phi_rad",
+                  noise.phi_rad, "> 0");
+  detail::require(std::isfinite(tape_sigma_m) && tape_sigma_m > 0, "FitProblem::tape_sigma_m",
+                  tape_sigma_m, "> 0");
+  for (auto& t : throws) {
+    detail::require(t.flight.size() >= 3, "FitProblem throw " + std::to_string(t.id) + " flight samples",
+                    static_cast<double>(t.flight.size()), ">= 3");
+    for (double s : t.prior_std)
+      detail::require(std::isfinite(s) && s > 0, "FitProblem throw " + std::to_string(t.id) + " prior_std",
+                      s, "> 0");
+  }
+  for (auto& e : effects) (void)make_effect(e.name, e.initial);
+}
+
+void FitOptions::validate() const {
+  detail::require(max_iterations >= 0, "FitOptions::max_iterations", max_iterations, ">= 0");
+  detail::require(rtol > 0 && rtol < 1e-3, "FitOptions::rtol", rtol, "0 < rtol < 1e-3");
+  detail::require(ftol > 0, "FitOptions::ftol", ftol, "> 0");
+}
+
+FlightModel model_with_effects(const FlightModel& base, const std::vector<EffectSpec>& effects,
+                               const std::vector<double>& flat) {
+  FlightModel m = base;
+  size_t k = 0;
+  for (auto& e : effects) {
+    const EffectPtr proto = make_effect(e.name);
+    const size_t np = proto->param_names().size();
+    detail::require(k + np <= flat.size(), "model_with_effects parameter count",
+                    static_cast<double>(flat.size()), ">= " + std::to_string(k + np));
+    m.effects.push_back(proto->with_params(std::vector<double>(flat.begin() + k, flat.begin() + k + np)));
+    k += np;
+  }
+  return m;
+}
+
+FitResult fit(const FitProblem& pb, const FitOptions& opt) {
+  pb.validate();
+  opt.validate();
+  const int nt = static_cast<int>(pb.throws.size());
+  const int threads = std::min(resolve_threads(opt.threads), nt);
+  std::vector<Workspace> ws(threads);
+
+  FitResult res;
+  Vec g;  // shared parameters
+  for (auto& e : pb.effects) {
+    const EffectPtr proto = make_effect(e.name, e.initial);
+    for (auto& n : proto->param_names()) res.param_names.push_back(e.name + "." + n);
+    const auto p = proto->params();
+    const Eigen::Index old = g.size();
+    g.conservativeResize(old + static_cast<Eigen::Index>(p.size()));
+    for (size_t i = 0; i < p.size(); ++i) g[old + static_cast<Eigen::Index>(i)] = p[i];
+  }
+  const int P = static_cast<int>(g.size());
+  std::vector<Nuis> n(nt), mu(nt), sig(nt);
+  for (int i = 0; i < nt; ++i) {
+    n[i] = mu[i] = to_vec(pb.throws[i].prior);
+    for (int j = 0; j < 5; ++j) sig[i][j] = pb.throws[i].prior_std[j];
+  }
+  std::atomic<long> nsim{0};
+
+  // Residual of throw i (flight samples then tape), normalised by the noise.
+  auto residual = [&](int w, int i, const Vec& gp, const Nuis& ni, Vec& r) -> bool {
+    const FitThrow& t = pb.throws[i];
+    const FlightModel m = model_with_effects(pb.base_model, pb.effects, std::vector<double>(gp.data(), gp.data() + gp.size()));
+    const Release rel = to_release(ni);
+    try {
+      rel.validate();
+    } catch (const InvalidInput&) {
+      return false;
+    }
+    ThrowPrediction p = predict_throw(ws[w].sim, m, pb.env, rel, t.flight, opt.rtol);
+    ++nsim;
+    const int ns = static_cast<int>(t.flight.size());
+    r.resize(3 * ns + 1);
+    const auto& s = p.sim.samples;
+    if (s.rows() != ns || !std::isfinite(p.distance_m)) return false;
+    for (int k = 0; k < ns; ++k) {
+      r[3 * k] = (s(k, kColX) - t.flight.x_m[k]) / pb.noise.pos_m;
+      r[3 * k + 1] = (s(k, kColY) - t.flight.y_m[k]) / pb.noise.pos_m;
+      r[3 * k + 2] = (s(k, kColPhi) - t.flight.phi_rad[k]) / pb.noise.phi_rad;
+    }
+    r[3 * ns] = (p.distance_m - t.tape_m) / pb.tape_sigma_m;
+    return true;
+  };
+  auto prior_chi2 = [&](int i, const Nuis& ni) {
+    return pb.refine_release ? ((ni - mu[i]).cwiseQuotient(sig[i])).squaredNorm() : 0.0;
+  };
+
+  std::vector<Vec> r(nt);
+  std::vector<double> c2(nt);
+  auto evaluate_all = [&](const Vec& gp, const std::vector<Nuis>& nn, std::vector<Vec>& rr,
+                          std::vector<double>& cc) -> double {
+    std::vector<char> ok(nt, 1);
+    parallel_for(nt, threads, [&](int w, int i) { ok[i] = residual(w, i, gp, nn[i], rr[i]); });
+    double total = 0;
+    for (int i = 0; i < nt; ++i) {
+      if (!ok[i]) return std::numeric_limits<double>::infinity();
+      cc[i] = rr[i].squaredNorm();
+      total += cc[i] + prior_chi2(i, nn[i]);
+    }
+    return total;
+  };
+  double chi2 = evaluate_all(g, n, r, c2);
+  if (!std::isfinite(chi2))
+    throw SolverError("fit: a simulation failed at the starting point (release priors)", 0, 0);
+
+  std::vector<Mat> A(nt), B(nt);
+  double lambda = 1e-3;
+  bool converged = false;
+  int it = 0;
+  for (; it < opt.max_iterations; ++it) {
+    // Jacobians by forward differences, throws in parallel.
+    parallel_for(nt, threads, [&](int w, int i) {
+      const int m = static_cast<int>(r[i].size());
+      Vec rp;
+      if (pb.refine_release) {
+        A[i].resize(m, 5);
+        for (int j = 0; j < 5; ++j) {
+          Nuis np = n[i];
+          np[j] += kNuisStep[j];
+          if (!residual(w, i, g, np, rp)) {
+            np[j] = n[i][j] - kNuisStep[j];
+            residual(w, i, g, np, rp);
+            A[i].col(j) = (r[i] - rp) / kNuisStep[j];
+          } else {
+            A[i].col(j) = (rp - r[i]) / kNuisStep[j];
+          }
+        }
+      }
+      B[i].resize(m, P);
+      for (int j = 0; j < P; ++j) {
+        Vec gp = g;
+        const double h = 1e-6 * std::max(1.0, std::fabs(g[j]));
+        gp[j] += h;
+        residual(w, i, gp, n[i], rp);
+        B[i].col(j) = (rp - r[i]) / h;
+      }
+    });
+    // Normal equations.
+    std::vector<Eigen::Matrix<double, 5, 5>> U(nt);
+    std::vector<Mat> W(nt);
+    std::vector<Nuis> e(nt);
+    Mat V = Mat::Zero(P, P);
+    Vec eg = Vec::Zero(P);
+    for (int i = 0; i < nt; ++i) {
+      if (pb.refine_release) {
+        const Nuis d = sig[i].cwiseInverse();
+        U[i] = A[i].transpose() * A[i];
+        U[i].diagonal() += d.cwiseProduct(d);
+        W[i] = A[i].transpose() * B[i];
+        e[i] = A[i].transpose() * r[i] + (n[i] - mu[i]).cwiseProduct(d).cwiseProduct(d);
+      }
+      V += B[i].transpose() * B[i];
+      eg += B[i].transpose() * r[i];
+    }
+    bool improved = false;
+    for (int tries = 0; tries < 12 && !improved; ++tries) {
+      // Damped solve.
+      Mat S = V;
+      S.diagonal() *= (1.0 + lambda);
+      Vec rhs = -eg;
+      std::vector<Eigen::Matrix<double, 5, 5>> Ui(nt);
+      if (pb.refine_release)
+        for (int i = 0; i < nt; ++i) {
+          Eigen::Matrix<double, 5, 5> Ud = U[i];
+          Ud.diagonal() *= (1.0 + lambda);
+          Ui[i] = Ud.inverse();
+          if (P > 0) {
+            S -= W[i].transpose() * Ui[i] * W[i];
+            rhs += W[i].transpose() * Ui[i] * e[i];
+          }
+        }
+      Vec dg = P > 0 ? Vec(S.ldlt().solve(rhs)) : Vec();
+      std::vector<Nuis> n2 = n;
+      if (pb.refine_release)
+        for (int i = 0; i < nt; ++i) {
+          Nuis rhs_i = -e[i];
+          if (P > 0) rhs_i -= W[i] * dg;
+          n2[i] = n[i] + Ui[i] * rhs_i;
+        }
+      Vec g2 = P > 0 ? Vec(g + dg) : g;
+      std::vector<Vec> r2(nt);
+      std::vector<double> c22(nt);
+      const double chi2_new = evaluate_all(g2, n2, r2, c22);
+      if (chi2_new < chi2) {
+        const double drop = (chi2 - chi2_new) / chi2;
+        g = g2;
+        n = n2;
+        r = r2;
+        c2 = c22;
+        chi2 = chi2_new;
+        lambda = std::max(1e-9, lambda / 3.0);
+        improved = true;
+        if (opt.verbose)
+          std::cerr << "  fit iteration " << it + 1 << ": chi2 " << chi2 << " (lambda " << lambda << ")\n";
+        if (drop < opt.ftol) converged = true;
+      } else {
+        lambda *= 4.0;
+      }
+    }
+    if (!improved) {
+      converged = true;  // no descent direction left at this precision
+      break;
+    }
+    if (converged) break;
+  }
+
+  // Results and Gauss-Newton covariance of the shared parameters (Schur complement, lambda 0).
+  res.converged = converged;
+  res.iterations = it + (converged ? 1 : 0);
+  res.params.assign(g.data(), g.data() + P);
+  res.chi2 = chi2;
+  res.chi2_per_throw = c2;
+  long ntr = 0;
+  double ctr = 0;
+  for (int i = 0; i < nt; ++i) {
+    const long ns = static_cast<long>(pb.throws[i].flight.size());
+    ntr += 3 * ns;
+    ctr += r[i].head(3 * ns).squaredNorm();
+    res.releases.push_back(to_release(n[i]));
+  }
+  res.chi2_tracks = ctr;
+  res.n_track_residuals = ntr;
+  res.n_residuals = ntr + nt + (pb.refine_release ? 5L * nt : 0L);
+  const long dof = std::max(1L, res.n_residuals - P - (pb.refine_release ? 5L * nt : 0L));
+  res.reduced_chi2 = chi2 / static_cast<double>(dof);
+  res.bic = chi2 + P * std::log(static_cast<double>(res.n_residuals));
+  res.rms_normalised = std::sqrt(ctr / static_cast<double>(ntr));
+  if (P > 0) {
+    Mat S = Mat::Zero(P, P);
+    for (int i = 0; i < nt; ++i) {
+      S += B[i].transpose() * B[i];
+      if (pb.refine_release) {
+        const Nuis d = sig[i].cwiseInverse();
+        Eigen::Matrix<double, 5, 5> Ui = A[i].transpose() * A[i];
+        Ui.diagonal() += d.cwiseProduct(d);
+        const Mat Wi = A[i].transpose() * B[i];
+        S -= Wi.transpose() * Ui.inverse() * Wi;
+      }
+    }
+    res.covariance = S.inverse() * std::max(1.0, res.reduced_chi2);
+    for (int j = 0; j < P; ++j) res.params_std.push_back(std::sqrt(std::max(0.0, res.covariance(j, j))));
+  }
+  res.n_simulations = nsim;
+  std::ostringstream os;
+  os << (converged ? "converged" : "stopped at max_iterations") << " after " << res.iterations
+     << " iterations, " << res.n_simulations << " simulations";
+  res.message = os.str();
+  return res;
+}
+
+std::string FitResult::brief_report() const {
+  std::ostringstream os;
+  os.precision(5);
+  os << message << "; chi2 " << chi2 << " (" << n_residuals << " residuals), normalised RMS "
+     << rms_normalised << ", BIC " << bic;
+  for (size_t i = 0; i < params.size(); ++i)
+    os << "; " << param_names[i] << " = " << params[i] << " +- " << (i < params_std.size() ? params_std[i] : 0.0);
+  return os.str();
+}
+
+}  // namespace turbojav

@@ -1,0 +1,203 @@
+// Residuals of simulated flights against measured tracks.
+#include "turbojav/residuals.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace turbojav {
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t n = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + n, v.end());
+  double m = v[n];
+  if (v.size() % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + n));
+  return m;
+}
+
+// Robust sigma of white noise from third differences over equally spaced runs.
+double third_difference_sigma(const std::vector<double>& t, const std::vector<double>& z) {
+  std::vector<double> d3;
+  for (size_t i = 3; i < z.size(); ++i) {
+    const double h0 = t[i - 2] - t[i - 3], h1 = t[i - 1] - t[i - 2], h2 = t[i] - t[i - 1];
+    if (std::fabs(h1 - h0) > 0.05 * h0 || std::fabs(h2 - h0) > 0.05 * h0) continue;
+    d3.push_back(z[i] - 3 * z[i - 1] + 3 * z[i - 2] - z[i - 3]);
+  }
+  if (d3.size() < 3) return 0.0;
+  const double med = median(d3);
+  for (double& v : d3) v = std::fabs(v - med);
+  return 1.4826 * median(d3) / std::sqrt(20.0);
+}
+
+// Local polynomial of degree deg over [i-h, i+h]: derivative `order` at t_i.
+std::vector<double> local_poly_derivative(const std::vector<double>& t, const std::vector<double>& z,
+                                          int h, int deg, int order) {
+  const int n = static_cast<int>(z.size());
+  std::vector<double> out(n, 0.0);
+  for (int i = 0; i < n; ++i) {
+    int a = std::max(0, i - h), b = std::min(n - 1, i + h);
+    // keep the window size at the edges
+    if (b - a < 2 * h) {
+      if (a == 0) b = std::min(n - 1, 2 * h);
+      else a = std::max(0, n - 1 - 2 * h);
+    }
+    const int m = b - a + 1;
+    const int p = std::min(deg, m - 1);
+    Eigen::MatrixXd A(m, p + 1);
+    Eigen::VectorXd y(m);
+    for (int r = 0; r < m; ++r) {
+      const double dt = t[a + r] - t[i];
+      double pw = 1.0;
+      for (int c = 0; c <= p; ++c) {
+        A(r, c) = pw;
+        pw *= dt;
+      }
+      y[r] = z[a + r];
+    }
+    const Eigen::VectorXd c = A.colPivHouseholderQr().solve(y);
+    const double fact = order == 0 ? 1.0 : (order == 1 ? 1.0 : 2.0);
+    out[i] = order <= p ? fact * c[order] : 0.0;
+  }
+  return out;
+}
+
+}  // namespace
+
+TrackNoise estimate_track_noise(const Track& tr) {
+  TrackNoise n;
+  const double sx = third_difference_sigma(tr.t_s, tr.x_m), sy = third_difference_sigma(tr.t_s, tr.y_m);
+  n.pos_m = std::max(1e-4, std::sqrt(0.5 * (sx * sx + sy * sy)));
+  n.phi_rad = std::max(deg_to_rad(1e-3), third_difference_sigma(tr.t_s, tr.phi_rad));
+  return n;
+}
+
+TrackNoise pooled_track_noise(const std::vector<const Track*>& tracks) {
+  std::vector<double> p, f;
+  for (auto* t : tracks) {
+    const TrackNoise n = estimate_track_noise(*t);
+    p.push_back(n.pos_m);
+    f.push_back(n.phi_rad);
+  }
+  return {median(p), median(f)};
+}
+
+double track_apex_m(const Track& tr) {
+  const auto it = std::max_element(tr.y_m.begin(), tr.y_m.end());
+  const int i = static_cast<int>(it - tr.y_m.begin()), n = static_cast<int>(tr.size());
+  // Samples within +-0.2 s of the highest one: the parabola's vertex.
+  std::vector<int> idx;
+  for (int j = 0; j < n; ++j)
+    if (std::fabs(tr.t_s[j] - tr.t_s[i]) <= 0.2) idx.push_back(j);
+  if (idx.size() < 5) return *it;
+  Eigen::MatrixXd A(idx.size(), 3);
+  Eigen::VectorXd y(idx.size());
+  for (size_t r = 0; r < idx.size(); ++r) {
+    const double dt = tr.t_s[idx[r]] - tr.t_s[i];
+    A(r, 0) = 1;
+    A(r, 1) = dt;
+    A(r, 2) = dt * dt;
+    y[r] = tr.y_m[idx[r]];
+  }
+  const Eigen::Vector3d c = A.colPivHouseholderQr().solve(y);
+  if (!(c[2] < 0)) return *it;
+  const double tv = -c[1] / (2 * c[2]);
+  if (std::fabs(tv) > 0.2) return *it;
+  return c[0] + c[1] * tv + c[2] * tv * tv;
+}
+
+ThrowPrediction predict_throw(Simulator& simulator, const FlightModel& model, const Environment& env,
+                              const Release& release, const Track& flight, double rtol) {
+  SimOptions o;
+  o.rtol = rtol;
+  o.atol = rtol;
+  o.sample_times_s = flight.t_s;
+  o.continue_past_ground = true;
+  o.include_landing_sample = false;
+  ThrowPrediction p;
+  p.sim = simulator.run(model, env, release, o);
+  p.distance_m = p.sim.distance_m;
+  p.apex_m = p.sim.apex_m;
+  return p;
+}
+
+std::vector<double> track_alpha_rad(const Track& f, int hw) {
+  const auto vx = local_poly_derivative(f.t_s, f.x_m, hw, 2, 1);
+  const auto vy = local_poly_derivative(f.t_s, f.y_m, hw, 2, 1);
+  std::vector<double> a(f.size());
+  for (size_t i = 0; i < f.size(); ++i) a[i] = wrap_pi(f.phi_rad[i] - std::atan2(vy[i], vx[i]));
+  return a;
+}
+
+std::vector<double> smoothed_second_derivative(const std::vector<double>& t, const std::vector<double>& z,
+                                               int hw) {
+  return local_poly_derivative(t, z, hw, 3, 2);
+}
+
+ThrowErrors throw_errors(int id, const ThrowPrediction& p, const Track& f, double tape_m) {
+  ThrowErrors e;
+  e.id = id;
+  e.distance_sim_m = p.distance_m;
+  e.distance_tape_m = tape_m;
+  e.distance_track_m = f.x_m.back();  // last frame before landing (a lower bound)
+  e.distance_error_pct = 100.0 * (p.distance_m - tape_m) / tape_m;
+  e.apex_sim_m = p.apex_m;
+  e.apex_meas_m = track_apex_m(f);
+  const auto& s = p.sim.samples;
+  const int n = static_cast<int>(std::min<size_t>(f.size(), static_cast<size_t>(s.rows())));
+  double sp = 0, sf = 0, sa = 0;
+  const auto am = track_alpha_rad(f);
+  std::vector<double> as(n), amv(n);
+  for (int i = 0; i < n; ++i) {
+    const double dx = s(i, kColX) - f.x_m[i], dy = s(i, kColY) - f.y_m[i];
+    sp += dx * dx + dy * dy;
+    const double dp = s(i, kColPhi) - f.phi_rad[i];
+    sf += dp * dp;
+    const double da = wrap_pi(s(i, kColAlpha) - am[i]);
+    sa += da * da;
+    as[i] = s(i, kColAlpha);
+    amv[i] = am[i];
+  }
+  e.rmse_pos_m = std::sqrt(sp / n);
+  e.rmse_phi_rad = std::sqrt(sf / n);
+  e.rmse_alpha_rad = std::sqrt(sa / n);
+  auto var = [](const std::vector<double>& v) {
+    const double m = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+    double s2 = 0;
+    for (double x : v) s2 += (x - m) * (x - m);
+    return s2 / v.size();
+  };
+  // Measured amplitude with the white-noise variance removed.
+  const double sig = third_difference_sigma(f.t_s, amv);
+  const double vm = std::max(1e-12, var(amv) - sig * sig);
+  e.alpha_amp_ratio = std::sqrt(var(as) / vm);
+  return e;
+}
+
+Metrics pool_metrics(const std::vector<ThrowErrors>& errs) {
+  Metrics m;
+  if (errs.empty()) return m;
+  std::vector<double> ad, sd, ap;
+  double sp = 0, sf = 0;
+  int within = 0;
+  for (auto& e : errs) {
+    ad.push_back(std::fabs(e.distance_error_pct));
+    sd.push_back(e.distance_error_pct);
+    ap.push_back(std::fabs(e.apex_sim_m - e.apex_meas_m));
+    sp += e.rmse_pos_m * e.rmse_pos_m;
+    sf += e.rmse_phi_rad * e.rmse_phi_rad;
+    within += std::fabs(e.distance_error_pct) <= 5.0;
+  }
+  m.median_abs_distance_error_pct = median(ad);
+  m.max_abs_distance_error_pct = *std::max_element(ad.begin(), ad.end());
+  m.within_5pct_fraction = static_cast<double>(within) / errs.size();
+  m.trajectory_rmse_m = std::sqrt(sp / errs.size());
+  m.phi_rmse_deg = rad_to_deg(std::sqrt(sf / errs.size()));
+  m.apex_error_m = median(ap);
+  m.median_distance_bias_pct = median(sd);
+  return m;
+}
+
+}  // namespace turbojav
