@@ -1,0 +1,141 @@
+// jav_sim aero: wind-tunnel reduction to the aero table and the numbers of Fig. 2.
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+#include "turbojav/io.hpp"
+#include "turbojav/wind_tunnel.hpp"
+
+namespace turbojav::cli {
+namespace {
+
+nlohmann::json to_json(const AeroReduction& r) {
+  nlohmann::json j;
+  j["re_min"] = r.re_min;
+  j["re_max"] = r.re_max;
+  j["re_ref"] = r.re_ref;
+  j["dof"] = r.dof;
+  j["noise_scale_drag"] = r.channel_noise_scale[0];
+  j["noise_scale_lift"] = r.channel_noise_scale[1];
+  j["noise_scale_moment"] = r.channel_noise_scale[2];
+  j["slopes_in_table"] = r.slopes_in_table;
+  j["slope_rule"] = r.slope_rule;
+  const char* names[3] = {"Cd", "Cl", "Cm"};
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& s : r.alphas) {
+    nlohmann::json a;
+    a["alpha_deg"] = s.alpha_deg;
+    a["n"] = s.n;
+    a["n_runs"] = s.n_runs;
+    a["n_speeds"] = s.n_speeds;
+    a["slope_testable"] = s.slope_testable;
+    for (int k = 0; k < 3; ++k) {
+      const std::string c = names[k];
+      a[c] = s.mean[k];
+      a[c + "_std"] = s.std[k];
+      a[c + "_intercept"] = s.intercept[k];
+      if (s.slope_testable) {
+        a["d" + c + "_dlnRe"] = s.slope[k];
+        a["d" + c + "_dlnRe_se"] = s.slope_se[k];
+        a["d" + c + "_dlnRe_lo"] = s.slope_lo[k];
+        a["d" + c + "_dlnRe_hi"] = s.slope_hi[k];
+        a["d" + c + "_dlnRe_significant"] = s.significant[k];
+        a["d" + c + "_dlnRe_relevant"] = s.relevant[k];
+      }
+    }
+    rows.push_back(a);
+  }
+  j["alphas"] = rows;
+  nlohmann::json runs = nlohmann::json::array();
+  for (const auto& ro : r.runs)
+    runs.push_back({{"run", ro.run},
+                    {"temperature_C", ro.temperature_C},
+                    {"pressure_Pa", ro.pressure_Pa},
+                    {"drag_offset_N", ro.offset[0]},
+                    {"lift_offset_N", ro.offset[1]},
+                    {"moment_offset_Nm", ro.offset[2]}});
+  j["runs"] = runs;
+  j["checks"] = {{"cd_monotone", r.checks.cd_monotone},
+                 {"cl_peak_alpha_deg", r.checks.cl_peak_alpha_deg},
+                 {"cm_peak_alpha_deg", r.checks.cm_peak_alpha_deg},
+                 {"cl_peak_near_40", r.checks.cl_peak_near_40},
+                 {"cm_peak_near_40", r.checks.cm_peak_near_40},
+                 {"cm_negative", r.checks.cm_negative}};
+  j["warnings"] = r.warnings;
+  return j;
+}
+
+int run(int argc, char** argv) {
+  ArgParser p("jav_sim aero",
+              "Reduce raw wind-tunnel balance readings to the aerodynamic table (eq. 1): per-alpha\n"
+              "mean, std and count of Cd, Cl, Cm, a test of their Reynolds dependence (slope per\n"
+              "ln Re with its confidence interval, run-wise balance offsets separated), and the\n"
+              "data of Fig. 2.");
+  p.positional("WIND_TUNNEL_CSV",
+               "run,temperature_C,pressure_Pa,U_mps,alpha_deg,drag_N,lift_N,moment_Nm");
+  p.option("out", "FILE", "write the table alpha_deg,Cd,Cl,Cm,Cd_std,Cl_std,Cm_std,n[,slopes] (-o)")
+      .option("reduced", "DIR",
+              "write the Fig. 2 CSVs (coefficients_vs_re.csv, coefficients_vs_alpha_points.csv,\n"
+              "                            coefficients_vs_alpha_spline.csv, re_slopes.csv) there")
+      .option("re-alphas", "LIST",
+              "angles of the coefficients-vs-Re panel [deg]; default 0,10,20,30,40 (those measured)")
+      .option("spline-step", "DEG", "step of the spline curves [deg]", "0.5")
+      .option("javelin", "FILE", "javelin properties JSON (S, l)", "data/javelin.json (Table 1)")
+      .option("confidence", "P", "two-sided level of the slope intervals", "0.95")
+      .flag("no-run-offsets", "do not estimate a balance offset per run")
+      .flag("keep-insignificant-slopes", "write every slope as estimated (default: 0 if insignificant)")
+      .flag("json", "print the reduction as one JSON object on stdout (summary to stderr)");
+  p.epilog("Example:\n  jav_sim aero data/campaign/wind_tunnel.csv -o data/aero_coefficients.csv "
+           "--reduced data/reduced");
+  if (!p.parse(argc, argv)) return 0;
+
+  const JavelinModel jav = p.given("javelin") ? read_javelin_json(p.get("javelin")) : default_javelin();
+  ReductionOptions o;
+  o.confidence = p.number("confidence");
+  if (!(o.confidence > 0.0 && o.confidence < 1.0))
+    throw UsageError("--confidence = " + p.get("confidence") + ", need 0 < P < 1");
+  o.run_offsets = !p.flag_set("no-run-offsets");
+  o.zero_insignificant_slopes = !p.flag_set("keep-insignificant-slopes");
+
+  const WindTunnelData data = read_wind_tunnel_csv(p.arg(0));
+  const AeroReduction r = reduce_wind_tunnel(data, jav, o);
+
+  // Build every output first: nothing is written if any of them fails.
+  const std::string table = reduction_csv(r);
+  std::vector<std::pair<std::string, std::string>> files;
+  if (p.given("out")) files.emplace_back(p.get("out"), table);
+  if (p.given("reduced")) {
+    std::vector<double> re_alphas;
+    if (p.given("re-alphas")) {
+      re_alphas = p.numbers("re-alphas");
+    } else {
+      for (double a : {0.0, 10.0, 20.0, 30.0, 40.0})
+        for (const auto& s : r.alphas)
+          if (s.alpha_deg == a) re_alphas.push_back(a);
+    }
+    const double step = p.number("spline-step");
+    if (!(step > 0.0)) throw UsageError("--spline-step = " + p.get("spline-step") + ", need > 0");
+    const std::string dir = p.get("reduced");
+    std::filesystem::create_directories(dir);
+    files.emplace_back(dir + "/coefficients_vs_re.csv", coefficients_vs_re_csv(data, jav, re_alphas));
+    files.emplace_back(dir + "/coefficients_vs_alpha_points.csv", coefficients_vs_alpha_points_csv(r));
+    files.emplace_back(dir + "/coefficients_vs_alpha_spline.csv",
+                       coefficients_vs_alpha_spline_csv(r, step));
+    files.emplace_back(dir + "/re_slopes.csv", re_slopes_csv(r));
+  }
+  for (auto& f : files) write_file_atomic(f.first, f.second);
+
+  std::ostream& text = p.flag_set("json") ? std::cerr : std::cout;
+  text << "wind tunnel: " << p.arg(0) << ", " << data.samples.size() << " samples\n"
+       << r.brief_report();
+  for (const auto& w : r.warnings) std::cerr << "warning: " << w << "\n";
+  for (auto& f : files) text << "written " << f.first << "\n";
+  if (p.flag_set("json")) std::cout << to_json(r).dump(2) << "\n";
+  return 0;
+}
+
+const Register reg("aero", "wind-tunnel reduction to the aero table (Fig. 2 data)", run);
+
+}  // namespace
+}  // namespace turbojav::cli
