@@ -2,6 +2,30 @@
 /// @file release.hpp
 /// @brief Release conditions (V0, theta0, phi0, alpha0, phidot0, y0 at t = 0) estimated from a
 /// release-camera track by fitting a low-order physical model to the noisy samples.
+///
+/// Method kEngine (default): the engine's own flight model (javelin, aero table, effects of the
+/// given FlightModel; simulation A when it has none) is integrated from the trial release and
+/// sampled at the track's time stamps; Levenberg-Marquardt adjusts
+///   p = (V0, theta0, phi0, phidot0, y0, dx [, ax, ay] [, c2 [, c3]])
+/// to minimise the weighted squared residuals
+///   sum_i [(x_i - x_sim(t_i) - dx - ax t_i^2/2)^2 + (y_i - y_sim(t_i) - ay t_i^2/2)^2] / s_pos^2
+///       + (phi_i - phi_sim(t_i) - c2 t_i^2 - c3 t_i^3)^2 / s_phi^2 .
+/// dx is a nuisance offset of the camera's x origin (the release is reported with x0 = 0).
+/// The correction terms absorb what the model may lack over the window: ax, ay a constant
+/// extra acceleration [m/s^2]; 2 c2 an extra pitch acceleration at t = 0 [rad/s^2] (e.g. pitch
+/// damping missing from the nominal model gives 2 c2 of order 10 rad/s^2, which would bias
+/// phidot0 by ~c2 T if left out) and c3 its drift. Which terms enter is chosen by BIC
+/// (chi^2 + n_par ln n_res, noise fixed from the richest fit) over the six combinations
+/// {none, ax+ay} x {none, c2, c2+c3}.
+/// Noise: s_pos, s_phi are the given sigmas, or estimated from the residuals of the richest
+/// fit (RSS / (n - n_par) per channel). Uncertainties: the Gauss-Newton covariance
+/// (J^T J)^-1 of the weighted residuals, scaled by max(1, chi^2 / dof).
+///
+/// Method kPolynomial: x(t), y(t) polynomials of a common order (2 or 3), phi(t) of order 2..4,
+/// each order chosen by BIC; V0, theta0 from the slopes at t = 0; uncertainties by linear
+/// propagation of the least-squares covariance scaled by the residual variance. Kept as the
+/// model-free comparison and as the start of the engine fit.
+#include <Eigen/Core>
 #include <string>
 
 #include "turbojav/simulate.hpp"
@@ -9,10 +33,16 @@
 
 namespace turbojav {
 
+enum class ReleaseMethod { kEngine, kPolynomial };
+
 struct ReleaseOptions {
   double sigma_pos_m = 0.0;    ///< position noise [m]; 0 = estimate from the fit residuals
   double sigma_phi_rad = 0.0;  ///< attitude noise [rad]; 0 = estimate from the fit residuals
-  double g_mps2 = kStandardGravity_mps2;
+  double g_mps2 = kStandardGravity_mps2;  ///< gravity of the fit (overrides Environment::g_mps2)
+  ReleaseMethod method = ReleaseMethod::kEngine;  ///< engine fit or model-free polynomials
+  bool fit_x_offset = true;    ///< fit a nuisance offset of the x origin (release keeps x0 = 0)
+  bool select_corrections = true;  ///< false: never add the ax, ay, c2, c3 correction terms
+  int max_iterations = 40;     ///< Levenberg-Marquardt iterations per candidate model
   void validate() const;
 };
 
@@ -25,9 +55,32 @@ struct ReleaseEstimate {
   int n_samples = 0;
   std::string message;
   std::string brief_report() const;
+
+  // --- additions (fit details) ---
+  std::string method;                 ///< "engine" or "polynomial"
+  std::string terms;                  ///< model terms chosen, e.g. "dx + c2"
+  /// Covariance of (V0 [m/s], theta0 [rad], phi0 [rad], phidot0 [rad/s], y0 [m]).
+  Eigen::Matrix<double, 5, 5> covariance = Eigen::Matrix<double, 5, 5>::Zero();
+  double sigma_pos_m = 0, sigma_phi_rad = 0;  ///< noise used for the weights
+  bool noise_estimated = false;        ///< true if those came from the residuals
+  double chi2_reduced = 0;             ///< chi^2 / dof of the chosen fit with those weights
+  double x_offset_m = 0, x_offset_m_std = 0;  ///< nuisance x origin offset (0 if not fitted)
+  /// Correction terms (0 when not selected): extra pitch acceleration at t = 0 [rad/s^2]
+  /// and extra accelerations [m/s^2] relative to the model.
+  double pitch_accel_correction_rad_s2 = 0, pitch_accel_correction_rad_s2_std = 0;
+  double accel_correction_x_mps2 = 0, accel_correction_y_mps2 = 0;
+  int iterations = 0;                  ///< LM iterations of the chosen fit
 };
 
+/// @brief Estimate with the default nominal model: default_javelin(), default_aero_table(),
+/// no effects, air 20 C / 101325 Pa (use the four-argument form for a campaign's air).
 /// @throws DataError / InvalidInput when the track cannot support an estimate
 ReleaseEstimate estimate_release(const Track& release_track, const ReleaseOptions& options = {});
+
+/// @brief Estimate with the given model and surroundings (kEngine) — e.g. the campaign's
+/// reduced table and field air. @throws DataError (too few samples at t >= 0, bad track),
+/// InvalidInput (options), SolverError if no trial release can be integrated
+ReleaseEstimate estimate_release(const Track& release_track, const FlightModel& model,
+                                 const Environment& env, const ReleaseOptions& options = {});
 
 }  // namespace turbojav

@@ -19,4 +19,27 @@ struct Track {
 /// few samples (< min_samples) or non-increasing time
 Track read_track_csv(const std::string& path, size_t min_samples = 5);
 
+/// A track back to `t_s,x_m,y_m,phi_deg` CSV text (full precision, read back exactly by
+/// read_track_csv).
+std::string track_csv(const Track& track);
+
+/// @brief Check the invariant of Track (equal sizes, finite values, t strictly increasing,
+/// at least min_samples). @throws DataError naming track.source and the 1-based sample
+void validate_track(const Track& track, size_t min_samples = 5);
+
+/// A hole in the time stamps: the step from t_before_s to t_after_s is `ratio` times the
+/// median step (about ratio - 1 frames missing).
+struct TrackGap {
+  size_t index = 0;  ///< sample after the gap (0-based)
+  double t_before_s = 0.0, t_after_s = 0.0;
+  double ratio = 0.0;
+};
+
+/// @brief Steps larger than factor x the median time step (factor > 1; tracks with fewer
+/// than 3 samples have no median and give no gaps).
+std::vector<TrackGap> find_track_gaps(const Track& track, double factor);
+
+/// Median time step of a track [s] (0 for fewer than 2 samples).
+double median_time_step(const Track& track);
+
 }  // namespace turbojav

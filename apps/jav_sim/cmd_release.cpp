@@ -1,0 +1,153 @@
+// jav_sim release: release conditions from a release-camera track (or every throw of a campaign).
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+#include "model_options.hpp"
+#include "turbojav/campaign.hpp"
+#include "turbojav/release.hpp"
+#include "turbojav/wind_tunnel.hpp"
+
+namespace turbojav::cli {
+namespace {
+
+nlohmann::json to_json(const ReleaseEstimate& e) {
+  nlohmann::json j;
+  const Release& r = e.release;
+  j["V0_mps"] = r.V0_mps;
+  j["V0_mps_std"] = e.V0_mps_std;
+  j["theta0_deg"] = rad_to_deg(r.theta0_rad);
+  j["theta0_deg_std"] = rad_to_deg(e.theta0_rad_std);
+  j["phi0_deg"] = rad_to_deg(r.phi0_rad);
+  j["phi0_deg_std"] = rad_to_deg(e.phi0_rad_std);
+  j["alpha0_deg"] = rad_to_deg(r.alpha0_rad());
+  j["alpha0_deg_std"] = rad_to_deg(e.alpha0_rad_std);
+  j["phidot0_rad_s"] = r.phidot0_rad_s;
+  j["phidot0_rad_s_std"] = e.phidot0_rad_s_std;
+  j["y0_m"] = r.y0_m;
+  j["y0_m_std"] = e.y0_m_std;
+  j["x0_m"] = 0.0;
+  j["method"] = e.method;
+  j["terms"] = e.terms;
+  j["n_samples"] = e.n_samples;
+  j["rms_pos_m"] = e.rms_pos_m;
+  j["rms_phi_deg"] = rad_to_deg(e.rms_phi_rad);
+  j["sigma_pos_m"] = e.sigma_pos_m;
+  j["sigma_phi_deg"] = rad_to_deg(e.sigma_phi_rad);
+  j["noise_estimated"] = e.noise_estimated;
+  j["chi2_reduced"] = e.chi2_reduced;
+  j["x_offset_m"] = e.x_offset_m;
+  j["x_offset_m_std"] = e.x_offset_m_std;
+  j["pitch_accel_correction_rad_s2"] = e.pitch_accel_correction_rad_s2;
+  j["pitch_accel_correction_rad_s2_std"] = e.pitch_accel_correction_rad_s2_std;
+  j["accel_correction_x_mps2"] = e.accel_correction_x_mps2;
+  j["accel_correction_y_mps2"] = e.accel_correction_y_mps2;
+  nlohmann::json c = nlohmann::json::array();
+  for (int a = 0; a < 5; ++a) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int b = 0; b < 5; ++b) row.push_back(e.covariance(a, b));
+    c.push_back(row);
+  }
+  j["covariance_V0_theta0_phi0_phidot0_y0_SI"] = c;
+  j["message"] = e.message;
+  return j;
+}
+
+int run(int argc, char** argv) {
+  ArgParser p("jav_sim release",
+              "Estimate the release conditions V0, theta0, phi0, alpha0 = phi0 - theta0, phidot0 and\n"
+              "y0 at t = 0 (x0 = 0) with one-sigma uncertainties from a release-camera track\n"
+              "t_s,x_m,y_m,phi_deg. The default method fits the engine's own simulation (nominal\n"
+              "model: aero table, no extra term) to the samples by Levenberg-Marquardt, with a\n"
+              "nuisance x-origin offset and BIC-selected correction accelerations; the camera noise\n"
+              "is estimated from the residuals unless given. Given a campaign folder, every throw is\n"
+              "estimated with the campaign's field air and its reduced wind-tunnel table.");
+  p.positional("TRACK", "release track CSV, or a campaign folder");
+  p.option("method", "engine|poly", "engine fit, or model-free BIC-ordered polynomials", "engine")
+      .option("sigma-pos-m", "M", "release-camera position noise [m] (default: estimated)")
+      .option("sigma-phi-deg", "DEG", "release-camera attitude noise [deg] (default: estimated)")
+      .flag("no-corrections", "never add the correction accelerations (pure engine model)")
+      .flag("no-x-offset", "do not fit an x-origin offset (trust x = 0 at t = 0)")
+      .flag("skip-bad", "campaign: skip unusable throws with a warning instead of failing");
+  add_model_options(p, false);
+  p.flag("json", "print the estimate as one JSON object on stdout");
+  p.epilog("JSON keys: V0_mps, theta0_deg, phi0_deg, alpha0_deg, phidot0_rad_s, y0_m, each with a\n"
+           "_std twin, plus fit details; for a campaign {\"throws\": [{\"throw_id\", ...}], \"warnings\"}.\n"
+           "Example:\n  jav_sim release data/campaign/tracks/release/throw_01.csv --json");
+  if (!p.parse(argc, argv)) return 0;
+
+  ReleaseOptions o;
+  const std::string method = p.get("method");
+  if (method != "engine" && method != "poly")
+    throw UsageError("--method = " + method + ", need engine or poly");
+  o.method = method == "poly" ? ReleaseMethod::kPolynomial : ReleaseMethod::kEngine;
+  if (p.given("sigma-pos-m")) {
+    o.sigma_pos_m = p.number("sigma-pos-m");
+    if (!(o.sigma_pos_m > 0)) throw UsageError("--sigma-pos-m = " + p.get("sigma-pos-m") + ", need > 0");
+  }
+  if (p.given("sigma-phi-deg")) {
+    o.sigma_phi_rad = deg_to_rad(p.number("sigma-phi-deg"));
+    if (!(o.sigma_phi_rad > 0))
+      throw UsageError("--sigma-phi-deg = " + p.get("sigma-phi-deg") + ", need > 0");
+  }
+  o.select_corrections = !p.flag_set("no-corrections");
+  o.fit_x_offset = !p.flag_set("no-x-offset");
+  const bool json = p.flag_set("json");
+  const std::string path = p.arg(0);
+
+  std::error_code ec;
+  if (!std::filesystem::is_directory(path, ec)) {
+    FlightModel model = model_from_options(p, false);
+    const Environment env = env_from_options(p);
+    const Track track = read_track_csv(path, 2);
+    const ReleaseEstimate e = estimate_release(track, model, env, o);
+    if (json)
+      std::cout << to_json(e).dump(2) << "\n";
+    else
+      std::cout << path << ": " << e.brief_report() << "\n";
+    return 0;
+  }
+
+  // A campaign: its air and tunnel table unless overridden.
+  const Campaign c = read_campaign(path, p.flag_set("skip-bad"));
+  for (const auto& w : c.warnings) std::cerr << "warning: " << w << "\n";
+  FlightModel model;
+  model.javelin = p.given("javelin") ? read_javelin_json(p.get("javelin")) : default_javelin();
+  std::string aero_source;
+  if (p.given("aero")) {
+    model.aero = read_aero_csv(p.get("aero"));
+    aero_source = p.get("aero");
+  } else {
+    const AeroReduction red = reduce_wind_tunnel(read_wind_tunnel_csv(c.wind_tunnel_csv), model.javelin);
+    model.aero = AeroTable(red.table);
+    aero_source = c.wind_tunnel_csv + " (reduced)";
+  }
+  Environment env;
+  env.air = c.field_air;
+  if (p.given("temperature") || p.given("pressure")) env = env_from_options(p);
+  nlohmann::json all;
+  all["campaign"] = path;
+  all["aero"] = aero_source;
+  all["warnings"] = c.warnings;
+  all["throws"] = nlohmann::json::array();
+  for (const Throw& t : c.throws) {
+    const ReleaseEstimate e = estimate_release(t.release_track, model, env, o);
+    if (json) {
+      nlohmann::json j = to_json(e);
+      j["throw_id"] = t.id;
+      all["throws"].push_back(j);
+    } else {
+      std::cout << "throw " << std::setw(2) << t.id << ": " << e.brief_report() << "\n";
+    }
+  }
+  if (json) std::cout << all.dump(2) << "\n";
+  return 0;
+}
+
+const Register reg("release", "release conditions (with uncertainties) from release-camera tracks",
+                   run);
+
+}  // namespace
+}  // namespace turbojav::cli

@@ -1,0 +1,167 @@
+#pragma once
+/// @file synth.hpp
+/// @brief Synthetic campaigns in the campaign folder format (campaign.hpp): wind-tunnel data
+/// from a coefficient table with balance noise and run offsets, release conditions drawn from
+/// ranges, flights simulated with any in-flight effects, camera noise, tape noise. The truth
+/// goes to truth.json (or a path of one's choice), which no analysis reads.
+///
+/// What is generated (all noise Gaussian, independent):
+///   wind_tunnel.csv  runs 1..R; run r has air T_r = T + U(-dT, dT), p_r = p + U(-dp, dp) and
+///                    a balance offset per channel b ~ N(0, offset sd); each (U, alpha) row
+///                    D = q S Cd + b_D + e, L = q S Cl + b_L + e, M = q S l Cm + b_M + e with
+///                    q = rho_r U^2 / 2, coefficients of the table at (alpha, Re_r) and
+///                    e ~ N(0, max(rel |reading|, floor)). No in-flight effect enters here.
+///   tracks/release   t = t0 + k / rate (<= duration), CoM x, y with N(0, s_pos), phi with
+///                    N(0, s_phi), from simulate() with the effects;
+///   tracks/flight    the same at the field camera's rate, every frame before landing;
+///   throws.csv       simulated landing distance (CoM at y = 0) + N(0, tape sd);
+///   field_conditions.json  the field air used by every flight.
+/// Determinism: std::mt19937_64 with uniform and normal variates implemented here (not the
+/// implementation-defined std:: distributions); independent streams per purpose (releases,
+/// tunnel, each throw's noise) derived from the seed with splitmix64, so a given seed and options
+/// give byte-identical files, and throw i is the same whatever the number of throws.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "turbojav/aero_table.hpp"
+#include "turbojav/effects.hpp"
+#include "turbojav/javelin.hpp"
+#include "turbojav/simulate.hpp"
+#include "turbojav/track.hpp"
+
+namespace turbojav {
+
+/// Reproducible random numbers (mt19937_64 + explicit transforms).
+class SynthRng {
+ public:
+  explicit SynthRng(std::uint64_t seed) : g_(seed) {}
+  /// Uniform in [0, 1) with 53 random bits.
+  double uniform() { return static_cast<double>(g_() >> 11) * (1.0 / 9007199254740992.0); }
+  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+  /// Standard normal (Marsaglia polar method).
+  double normal();
+  std::uint64_t next() { return g_(); }
+
+ private:
+  std::mt19937_64 g_;
+  bool has_spare_ = false;
+  double spare_ = 0.0;
+};
+
+/// Seed of an independent stream `stream` of a master seed (splitmix64 of both).
+std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream);
+
+/// Release draws: each quantity uniform in [min, max] (min == max fixes it). Defaults span the
+/// release-camera estimates of the bundled campaign (V0 12.0-18.0 m/s, theta0 25-44 deg,
+/// alpha0 -9.4..19 deg, phidot0 -5.9..2.8 rad/s, y0 1.83-2.28 m; `jav_sim release data/campaign`).
+struct ReleaseRanges {
+  double V0_mps_min = 12.0, V0_mps_max = 18.0;
+  double theta0_deg_min = 25.0, theta0_deg_max = 45.0;
+  double alpha0_deg_min = -10.0, alpha0_deg_max = 20.0;
+  double phidot0_rad_s_min = -6.0, phidot0_rad_s_max = 3.0;
+  double y0_m_min = 1.8, y0_m_max = 2.3;
+  void validate() const;
+  /// One draw (V0, theta0, alpha0, phidot0, y0 in that order).
+  Release draw(SynthRng& rng) const;
+};
+
+/// An in-flight term by canonical name (effects.hpp) and parameters (empty = neutral).
+struct EffectSpec {
+  std::string name;
+  std::vector<double> params;
+};
+
+struct SynthOptions {
+  int n_throws = 35;                 ///< throws to generate (1..999); ignored if releases given
+  std::uint64_t seed = 1;            ///< master seed
+  std::vector<EffectSpec> effects;   ///< in-flight terms of the truth model (none = simulation A)
+  ReleaseRanges ranges;              ///< release draws
+  std::vector<Release> releases;     ///< explicit releases instead of draws (x0 must be 0)
+  // Cameras and tape.
+  double release_pos_noise_m = 0.002;     ///< release camera position noise sd [m]
+  double release_phi_noise_deg = 0.3;     ///< release camera attitude noise sd [deg]
+  double field_pos_noise_m = 0.02;        ///< field camera position noise sd [m]
+  double field_phi_noise_deg = 1.0;       ///< field camera attitude noise sd [deg]
+  double release_rate_hz = 1000.0;        ///< release camera frame rate [Hz]
+  double release_duration_s = 0.1;        ///< release track covers t0 .. this [s]
+  double release_t0_s = 0.0;              ///< time of the first release frame, in [0, 1/rate) [s]
+  double field_rate_hz = 60.0;            ///< field camera frame rate [Hz]
+  double field_t0_s = 0.0;                ///< time of the first field frame, in [0, 1/rate) [s]
+  double tape_noise_m = 0.05;             ///< tape sd [m]
+  // Air and model.
+  double temperature_C = 19.5;            ///< field air temperature [C]
+  double pressure_Pa = 101150.0;          ///< field air pressure [Pa]
+  double g_mps2 = kStandardGravity_mps2;
+  std::optional<AeroTable> aero;          ///< coefficient table; unset: default_aero_table()
+  std::string aero_source;                ///< where the table came from (recorded in the truth)
+  std::optional<JavelinModel> javelin;    ///< unset: default_javelin()
+  // Wind tunnel.
+  int tunnel_runs = 4;
+  std::vector<double> tunnel_speeds_mps = {12, 14, 16, 18, 20, 22, 24};
+  std::vector<double> tunnel_alphas_deg = {0, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50};
+  double tunnel_rel_noise = 0.005;        ///< balance noise, fraction of reading
+  double tunnel_force_floor_N = 1e-3;     ///< balance noise floor, forces [N]
+  double tunnel_moment_floor_Nm = 1e-4;   ///< balance noise floor, moment [N m]
+  double tunnel_offset_force_N = 1e-3;    ///< sd of a run's balance offset, forces [N]
+  double tunnel_offset_moment_Nm = 1e-4;  ///< sd of a run's balance offset, moment [N m]
+  double tunnel_temperature_spread_C = 4.0;  ///< run air T = field T + U(-spread, spread) [C]
+  double tunnel_pressure_spread_Pa = 500.0;  ///< run air p = field p + U(-spread, spread) [Pa]
+  // Output.
+  std::string truth_path;                 ///< empty: OUT_DIR/truth.json
+  int max_redraws = 100;                  ///< redraws per throw of a release that does not land
+  void validate() const;
+};
+
+struct SynthThrowTruth {
+  int id = 0;
+  Release release;
+  double distance_m = 0.0;       ///< simulated (CoM at y = 0)
+  double tape_m = 0.0;           ///< written to throws.csv
+  double flight_time_s = 0.0, apex_m = 0.0;
+  int n_release_samples = 0, n_flight_samples = 0;
+  int redraws = 0;
+};
+
+struct SynthTunnelRun {
+  int run = 0;
+  double temperature_C = 0.0, pressure_Pa = 0.0;
+  double offset_drag_N = 0.0, offset_lift_N = 0.0, offset_moment_Nm = 0.0;
+};
+
+/// A generated campaign in memory.
+struct SynthCampaign {
+  std::map<std::string, std::string> files;  ///< path relative to the folder -> content
+  std::vector<SynthThrowTruth> throws;
+  std::vector<SynthTunnelRun> tunnel_runs;
+  std::string truth_json;                    ///< the truth file's content
+};
+
+/// @brief Generate everything in memory. @throws InvalidInput for bad options or effects,
+/// SolverError if a flight cannot be integrated, DataError if a release never lands
+SynthCampaign generate_synthetic_campaign(const SynthOptions& options);
+
+/// @brief Generate and write the folder out_dir (and the truth file). The folder is built
+/// under a temporary name and renamed into place, so it is never half-written.
+/// @param overwrite replace an existing non-empty out_dir (else DataError)
+/// @return the generated campaign (files, truth)
+SynthCampaign make_synthetic_campaign(const SynthOptions& options, const std::string& out_dir,
+                                      bool overwrite = false);
+
+/// @brief One camera's track of a flight: simulate() at times t0 + k / rate_hz up to t_end_s
+/// (or landing), x, y + N(0, pos_sd), phi + N(0, phi_sd). Used by generate_synthetic_campaign
+/// and the tests. @param result optional: the simulation (landing distance, ...)
+Track synthetic_track(const FlightModel& model, const Environment& env, const Release& release,
+                      double rate_hz, double t0_s, double t_end_s, double pos_sd_m,
+                      double phi_sd_rad, SynthRng& rng, SimResult* result = nullptr);
+
+/// Build the effect list of specs (make_effect of each). @throws InvalidInput
+EffectList make_effects(const std::vector<EffectSpec>& specs);
+
+/// Parse "NAME=P1[,P2...]" or "NAME" (neutral). @throws InvalidInput naming the text
+EffectSpec parse_effect_spec(const std::string& text);
+
+}  // namespace turbojav

@@ -1,0 +1,531 @@
+// Release conditions from a release-camera track: the engine's simulation fitted by
+// Levenberg-Marquardt (default), or BIC-ordered polynomials (model-free comparison, start).
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "turbojav/errors.hpp"
+#include "turbojav/io.hpp"
+#include "turbojav/release.hpp"
+
+namespace turbojav {
+
+void ReleaseOptions::validate() const {
+  detail::require(std::isfinite(sigma_pos_m) && sigma_pos_m >= 0.0, "ReleaseOptions::sigma_pos_m",
+                  sigma_pos_m, ">= 0 (0 = estimate)");
+  detail::require(std::isfinite(sigma_phi_rad) && sigma_phi_rad >= 0.0,
+                  "ReleaseOptions::sigma_phi_rad", sigma_phi_rad, ">= 0 (0 = estimate)");
+  detail::require(std::isfinite(g_mps2) && g_mps2 > 0.0 && g_mps2 < 100.0, "ReleaseOptions::g_mps2",
+                  g_mps2, "0 < g < 100");
+  detail::require(max_iterations >= 1, "ReleaseOptions::max_iterations", max_iterations, ">= 1");
+}
+
+std::string ReleaseEstimate::brief_report() const {
+  std::ostringstream os;
+  os.precision(4);
+  os << std::fixed;
+  os << "V0 " << release.V0_mps << " +- " << V0_mps_std << " m/s, theta0 "
+     << rad_to_deg(release.theta0_rad) << " +- " << rad_to_deg(theta0_rad_std) << " deg, phi0 "
+     << rad_to_deg(release.phi0_rad) << " +- " << rad_to_deg(phi0_rad_std) << " deg, alpha0 "
+     << rad_to_deg(release.alpha0_rad()) << " +- " << rad_to_deg(alpha0_rad_std)
+     << " deg, phidot0 " << release.phidot0_rad_s << " +- " << phidot0_rad_s_std
+     << " rad/s, y0 " << release.y0_m << " +- " << y0_m_std << " m";
+  os.precision(2);
+  os << " [" << method << " fit (" << terms << "), " << n_samples << " samples, rms "
+     << rms_pos_m * 1e3 << " mm / " << rad_to_deg(rms_phi_rad) << " deg, chi2/dof "
+     << chi2_reduced << "]";
+  if (!message.empty()) os << "; " << message;
+  return os.str();
+}
+
+namespace {
+
+constexpr double kSigmaFloor = 1e-8;  // m or rad: keeps weights finite on noise-free tracks
+
+struct Samples {
+  std::vector<double> t, x, y, phi;
+  double T = 0.0;  // last time, the time scale of the polynomials
+  size_t n() const { return t.size(); }
+};
+
+/// Weighted-free least squares of v(t) = sum_{j=first}^{order} c_j t^j.
+struct PolyFit {
+  Eigen::VectorXd c;        // coefficients of t^first .. t^order (physical units)
+  Eigen::MatrixXd cov_unit;  // (A^T A)^-1 in physical units: multiply by sigma^2
+  double rss = 0.0;
+  int k = 0;  // number of coefficients
+};
+
+PolyFit polyfit(const Samples& s, const std::vector<double>& v, int first, int order) {
+  const int n = static_cast<int>(s.n()), k = order - first + 1;
+  Eigen::MatrixXd A(n, k);
+  Eigen::VectorXd b(n);
+  for (int i = 0; i < n; ++i) {
+    const double tau = s.t[i] / s.T;
+    for (int j = 0; j < k; ++j) A(i, j) = std::pow(tau, first + j);
+    b[i] = v[i];
+  }
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+  const Eigen::VectorXd cs = qr.solve(b);
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
+  const Eigen::MatrixXd Rinv = R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(k, k));
+  const Eigen::MatrixXd cs_cov = Rinv * Rinv.transpose();
+  PolyFit f;
+  f.k = k;
+  f.rss = (A * cs - b).squaredNorm();
+  Eigen::VectorXd scale(k);
+  for (int j = 0; j < k; ++j) scale[j] = 1.0 / std::pow(s.T, first + j);
+  f.c = cs.cwiseProduct(scale);
+  f.cov_unit = scale.asDiagonal() * cs_cov * scale.asDiagonal();
+  return f;
+}
+
+/// Covariance of (V0, theta0, phi0, phidot0, y0) from that of (vx, vy, y0, phi0, phidot0).
+Eigen::Matrix<double, 5, 5> propagate(double vx, double vy, const Eigen::Matrix<double, 5, 5>& c) {
+  const double V2 = vx * vx + vy * vy, V = std::sqrt(V2);
+  Eigen::Matrix<double, 5, 5> G = Eigen::Matrix<double, 5, 5>::Zero();
+  G(0, 0) = vx / V;
+  G(0, 1) = vy / V;
+  G(1, 0) = -vy / V2;
+  G(1, 1) = vx / V2;
+  G(2, 3) = 1.0;  // phi0
+  G(3, 4) = 1.0;  // phidot0
+  G(4, 2) = 1.0;  // y0
+  return G * c * G.transpose();
+}
+
+/// The model-free estimate (also the engine fit's start).
+struct PolyEstimate {
+  Release rel;
+  Eigen::Matrix<double, 5, 5> cov;
+  double sigma_pos = 0, sigma_phi = 0, rss_pos = 0, rss_phi = 0, x_offset = 0, x_offset_var = 0;
+  double pitch_acc = 0, pitch_acc_var = 0;
+  int order_pos = 2, order_phi = 2, n_par = 0;
+  double chi2 = 0;
+};
+
+PolyEstimate polynomial_estimate(const Samples& s, const ReleaseOptions& o) {
+  const int n = static_cast<int>(s.n());
+  const int xfirst = o.fit_x_offset ? 0 : 1;
+  PolyEstimate e;
+  // Position order by BIC with the variance estimated (n ln(RSS/n) + k ln n).
+  double best = std::numeric_limits<double>::infinity();
+  PolyFit fx, fy, fphi;
+  for (int m = 2; m <= 3; ++m) {
+    if (n < m + 3) break;
+    PolyFit ax = polyfit(s, s.x, xfirst, m), ay = polyfit(s, s.y, 0, m);
+    const double rss = std::max(ax.rss + ay.rss, 1e-300), np = 2.0 * n, k = ax.k + ay.k;
+    const double bic = np * std::log(rss / np) + k * std::log(np);
+    if (bic < best) { best = bic; fx = ax; fy = ay; e.order_pos = m; }
+  }
+  best = std::numeric_limits<double>::infinity();
+  for (int m = 2; m <= 4; ++m) {
+    if (n < m + 3) break;
+    PolyFit ap = polyfit(s, s.phi, 0, m);
+    const double rss = std::max(ap.rss, 1e-300);
+    const double bic = n * std::log(rss / n) + ap.k * std::log(static_cast<double>(n));
+    if (bic < best) { best = bic; fphi = ap; e.order_phi = m; }
+  }
+  e.rss_pos = fx.rss + fy.rss;
+  e.rss_phi = fphi.rss;
+  const int kpos = fx.k + fy.k, kphi = fphi.k;
+  const double sp_hat = std::sqrt(e.rss_pos / std::max(1, 2 * n - kpos));
+  const double sphi_hat = std::sqrt(e.rss_phi / std::max(1, n - kphi));
+  e.sigma_pos = std::max(o.sigma_pos_m > 0 ? o.sigma_pos_m : sp_hat, kSigmaFloor);
+  e.sigma_phi = std::max(o.sigma_phi_rad > 0 ? o.sigma_phi_rad : sphi_hat, kSigmaFloor);
+  e.n_par = kpos + kphi;
+  e.chi2 = e.rss_pos / (e.sigma_pos * e.sigma_pos) + e.rss_phi / (e.sigma_phi * e.sigma_phi);
+  const double scale = std::max(1.0, e.chi2 / std::max(1, 3 * n - e.n_par));
+  const double vp = e.sigma_pos * e.sigma_pos * scale, vphi = e.sigma_phi * e.sigma_phi * scale;
+  const int ix1 = 1 - xfirst;  // index of the t^1 coefficient of x
+  const double vx = fx.c[ix1], vy = fy.c[1];
+  Eigen::Matrix<double, 5, 5> c = Eigen::Matrix<double, 5, 5>::Zero();  // vx, vy, y0, phi0, phidot0
+  c(0, 0) = vp * fx.cov_unit(ix1, ix1);
+  c(1, 1) = vp * fy.cov_unit(1, 1);
+  c(1, 2) = c(2, 1) = vp * fy.cov_unit(0, 1);
+  c(2, 2) = vp * fy.cov_unit(0, 0);
+  c.block<2, 2>(3, 3) = vphi * fphi.cov_unit.topLeftCorner(2, 2);
+  e.cov = propagate(vx, vy, c);
+  e.rel.V0_mps = std::hypot(vx, vy);
+  e.rel.theta0_rad = std::atan2(vy, vx);
+  e.rel.phi0_rad = fphi.c[0];
+  e.rel.phidot0_rad_s = fphi.c[1];
+  e.rel.y0_m = fy.c[0];
+  e.rel.x0_m = 0.0;
+  if (o.fit_x_offset) {
+    e.x_offset = fx.c[0];
+    e.x_offset_var = vp * fx.cov_unit(0, 0);
+  }
+  e.pitch_acc = 2.0 * fphi.c[2];
+  e.pitch_acc_var = 4.0 * vphi * fphi.cov_unit(2, 2);
+  return e;
+}
+
+/// Engine model of the release window with optional nuisance and correction terms.
+class EngineFit {
+ public:
+  struct Layout {
+    bool dx = true, axy = false;
+    int n_phi = 0;  // 0, 1 (c2) or 2 (c2, c3)
+    int size() const { return 5 + (dx ? 1 : 0) + (axy ? 2 : 0) + n_phi; }
+    std::string describe() const {
+      std::string s = "engine";
+      if (dx) s += " + dx";
+      if (axy) s += " + ax, ay";
+      if (n_phi >= 1) s += " + c2";
+      if (n_phi >= 2) s += " + c3";
+      return s;
+    }
+  };
+
+  EngineFit(const FlightModel& model, const Environment& env, const Samples& s)
+      : model_(model), env_(env), s_(s) {
+    so_.rtol = 1e-10;
+    so_.atol = 1e-10;
+    so_.sample_times_s = s.t;
+    so_.continue_past_ground = true;  // a low release still gives every sample
+    so_.include_landing_sample = false;
+    so_.t_max_s = s.t.back() * (1.0 + 1e-9) + 1e-6;  // stop at the last sample
+  }
+
+  double sp = 1.0, sphi = 1.0;  // weights 1/sigma
+  int last_iterations = 0;
+
+  /// Residuals (model - data) / sigma, stacked x, y, phi. False if the trial is not a valid
+  /// release or cannot be integrated.
+  bool residuals(const Layout& L, const Eigen::VectorXd& p, Eigen::VectorXd& r) {
+    Eigen::MatrixXd sim;
+    if (!simulate_window(p, sim)) return false;
+    const int n = static_cast<int>(s_.n());
+    r.resize(3 * n);
+    int k = 5;
+    const double dx = L.dx ? p[k++] : 0.0;
+    const double ax = L.axy ? p[k++] : 0.0, ay = L.axy ? p[k++] : 0.0;
+    const double c2 = L.n_phi >= 1 ? p[k++] : 0.0, c3 = L.n_phi >= 2 ? p[k++] : 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double t = s_.t[i], t2 = t * t;
+      r[i] = (sim(i, 0) + dx + 0.5 * ax * t2 - s_.x[i]) / sp;
+      r[n + i] = (sim(i, 1) + 0.5 * ay * t2 - s_.y[i]) / sp;
+      r[2 * n + i] = (sim(i, 2) + c2 * t2 + c3 * t2 * t - s_.phi[i]) / sphi;
+    }
+    return true;
+  }
+
+  /// Jacobian of residuals(): central differences for the release, exact for the linear terms.
+  bool jacobian(const Layout& L, const Eigen::VectorXd& p, Eigen::MatrixXd& J) {
+    const int n = static_cast<int>(s_.n());
+    J.setZero(3 * n, L.size());
+    const double h[5] = {1e-5 * std::max(1.0, std::fabs(p[0])), 1e-6, 1e-6, 1e-5, 1e-6};
+    Eigen::MatrixXd sp_, sm_;
+    for (int j = 0; j < 5; ++j) {
+      Eigen::VectorXd a = p, b = p;
+      a[j] += h[j];
+      b[j] -= h[j];
+      if (!simulate_window(a, sp_) || !simulate_window(b, sm_)) return false;
+      for (int i = 0; i < n; ++i) {
+        J(i, j) = (sp_(i, 0) - sm_(i, 0)) / (2 * h[j]) / sp;
+        J(n + i, j) = (sp_(i, 1) - sm_(i, 1)) / (2 * h[j]) / sp;
+        J(2 * n + i, j) = (sp_(i, 2) - sm_(i, 2)) / (2 * h[j]) / sphi;
+      }
+    }
+    int k = 5;
+    for (int i = 0; i < n; ++i) {
+      const double t = s_.t[i], t2 = t * t;
+      int c = k;
+      if (L.dx) J(i, c++) = 1.0 / sp;
+      if (L.axy) {
+        J(i, c++) = 0.5 * t2 / sp;
+        J(n + i, c++) = 0.5 * t2 / sp;
+      }
+      if (L.n_phi >= 1) J(2 * n + i, c++) = t2 / sphi;
+      if (L.n_phi >= 2) J(2 * n + i, c++) = t2 * t / sphi;
+    }
+    return true;
+  }
+
+  /// Levenberg-Marquardt from p (updated in place). Returns chi^2 at the solution, J there.
+  double solve(const Layout& L, Eigen::VectorXd& p, int max_it, Eigen::MatrixXd& J) {
+    Eigen::VectorXd r, rn;
+    if (!residuals(L, p, r))
+      throw SolverError("release fit: the starting release cannot be integrated", 0, 0.0);
+    double chi2 = r.squaredNorm();
+    double lambda = 1e-4;
+    last_iterations = 0;
+    for (int it = 0; it < max_it; ++it) {
+      if (!jacobian(L, p, J))
+        throw SolverError("release fit: a release near the current estimate cannot be integrated",
+                          0, 0.0);
+      const Eigen::MatrixXd A = J.transpose() * J;
+      const Eigen::VectorXd g = J.transpose() * r;
+      bool accepted = false;
+      double chi2n = chi2;
+      while (lambda < 1e12) {
+        Eigen::MatrixXd M = A;
+        M.diagonal() += lambda * A.diagonal().cwiseMax(1e-300);
+        const Eigen::VectorXd d = M.ldlt().solve(-g);
+        Eigen::VectorXd pn = p + d;
+        if (d.allFinite() && residuals(L, pn, rn) && (chi2n = rn.squaredNorm()) < chi2) {
+          p = pn;
+          r = rn;
+          lambda = std::max(lambda * 0.1, 1e-12);
+          accepted = true;
+          break;
+        }
+        lambda *= 10.0;
+      }
+      last_iterations = it + 1;
+      if (!accepted) break;  // no decrease possible: at the minimum to machine precision
+      const double drop = chi2 - chi2n;
+      chi2 = chi2n;
+      if (drop <= 1e-10 * chi2 + 1e-14) break;
+    }
+    if (!jacobian(L, p, J))
+      throw SolverError("release fit: cannot integrate around the solution", 0, 0.0);
+    return chi2;
+  }
+
+  /// Raw (unweighted) residual sums at p.
+  void rss(const Layout& L, const Eigen::VectorXd& p, double& pos, double& phi) {
+    Eigen::VectorXd r;
+    residuals(L, p, r);
+    const int n = static_cast<int>(s_.n());
+    pos = r.head(2 * n).squaredNorm() * sp * sp;
+    phi = r.tail(n).squaredNorm() * sphi * sphi;
+  }
+
+ private:
+  bool simulate_window(const Eigen::VectorXd& p, Eigen::MatrixXd& out) {
+    Release rel;
+    rel.V0_mps = p[0];
+    rel.theta0_rad = p[1];
+    rel.phi0_rad = p[2];
+    rel.phidot0_rad_s = p[3];
+    rel.y0_m = p[4];
+    rel.x0_m = 0.0;
+    if (!p.head(5).allFinite()) return false;
+    try {
+      rel.validate();
+      const SimResult res = sim_.run(model_, env_, rel, so_);
+      const int n = static_cast<int>(s_.n());
+      if (res.samples.rows() != n) return false;
+      out.resize(n, 3);
+      for (int i = 0; i < n; ++i) {
+        out(i, 0) = res.samples(i, kColX);
+        out(i, 1) = res.samples(i, kColY);
+        out(i, 2) = res.samples(i, kColPhi);
+      }
+      return out.allFinite();
+    } catch (const InvalidInput&) {
+      return false;
+    } catch (const SolverError&) {
+      return false;
+    }
+  }
+
+  const FlightModel& model_;
+  Environment env_;
+  const Samples& s_;
+  Simulator sim_;
+  SimOptions so_;
+};
+
+Samples prepare(const Track& track, std::string& note) {
+  validate_track(track, 2);
+  Samples s;
+  size_t dropped = 0;
+  for (size_t i = 0; i < track.size(); ++i) {
+    if (track.t_s[i] < 0.0) {
+      ++dropped;
+      continue;
+    }
+    s.t.push_back(track.t_s[i]);
+    s.x.push_back(track.x_m[i]);
+    s.y.push_back(track.y_m[i]);
+    s.phi.push_back(track.phi_rad[i]);
+  }
+  if (dropped) note += std::to_string(dropped) + " sample(s) before t = 0 ignored; ";
+  const std::string src = track.source.empty() ? std::string("<release track>") : track.source;
+  if (s.n() < 8)
+    throw DataError(src, 0, "only " + std::to_string(s.n()) +
+                                " samples at t >= 0, need at least 8 for a release estimate");
+  s.T = s.t.back();
+  if (!(s.T > 0.0)) throw DataError(src, 0, "the track has no duration after t = 0");
+  const double med = median_time_step(track);
+  if (med > 0.0 && s.t.front() > 3.0 * med) {
+    std::ostringstream os;
+    os << "first sample at t = " << s.t.front() << " s (" << s.t.front() / med
+       << " frames after release): values at t = 0 are extrapolated; ";
+    note += os.str();
+  }
+  return s;
+}
+
+void fill_from_cov(ReleaseEstimate& e, const Eigen::Matrix<double, 5, 5>& c) {
+  e.covariance = c;
+  auto sd = [](double v) { return std::sqrt(std::max(0.0, v)); };
+  e.V0_mps_std = sd(c(0, 0));
+  e.theta0_rad_std = sd(c(1, 1));
+  e.phi0_rad_std = sd(c(2, 2));
+  e.phidot0_rad_s_std = sd(c(3, 3));
+  e.y0_m_std = sd(c(4, 4));
+  e.alpha0_rad_std = sd(c(2, 2) + c(1, 1) - 2.0 * c(1, 2));
+}
+
+}  // namespace
+
+ReleaseEstimate estimate_release(const Track& release_track, const ReleaseOptions& options) {
+  FlightModel model;
+  model.javelin = default_javelin();
+  model.aero = default_aero_table();
+  return estimate_release(release_track, model, Environment{}, options);
+}
+
+ReleaseEstimate estimate_release(const Track& track, const FlightModel& model,
+                                 const Environment& env_in, const ReleaseOptions& o) {
+  o.validate();
+  std::string note;
+  const Samples s = prepare(track, note);
+  const int n = static_cast<int>(s.n());
+  const PolyEstimate pe = polynomial_estimate(s, o);
+
+  ReleaseEstimate e;
+  e.n_samples = n;
+  if (o.method == ReleaseMethod::kPolynomial) {
+    e.release = pe.rel;
+    fill_from_cov(e, pe.cov);
+    e.method = "polynomial";
+    e.terms = "x, y order " + std::to_string(pe.order_pos) + ", phi order " +
+              std::to_string(pe.order_phi);
+    e.rms_pos_m = std::sqrt(pe.rss_pos / (2.0 * n));
+    e.rms_phi_rad = std::sqrt(pe.rss_phi / n);
+    e.sigma_pos_m = pe.sigma_pos;
+    e.sigma_phi_rad = pe.sigma_phi;
+    e.noise_estimated = !(o.sigma_pos_m > 0 && o.sigma_phi_rad > 0);
+    e.chi2_reduced = pe.chi2 / std::max(1, 3 * n - pe.n_par);
+    e.x_offset_m = pe.x_offset;
+    e.x_offset_m_std = std::sqrt(pe.x_offset_var);
+    e.pitch_accel_correction_rad_s2 = 0.0;  // a polynomial has no model to correct
+    e.message = note.empty() ? note : note.substr(0, note.size() - 2);
+    return e;
+  }
+
+  Environment env = env_in;
+  env.g_mps2 = o.g_mps2;
+  EngineFit fit(model, env, s);
+  fit.sp = pe.sigma_pos;
+  fit.sphi = pe.sigma_phi;
+
+  using Layout = EngineFit::Layout;
+  std::vector<Layout> cands;
+  for (int axy = 0; axy <= (o.select_corrections ? 1 : 0); ++axy)
+    for (int nphi = 0; nphi <= (o.select_corrections ? 2 : 0); ++nphi) {
+      Layout L;
+      L.dx = o.fit_x_offset;
+      L.axy = axy == 1;
+      L.n_phi = nphi;
+      if (3 * n - L.size() >= 3) cands.push_back(L);
+    }
+  if (cands.empty())
+    throw DataError(track.source, 0, "too few samples (" + std::to_string(n) + ") for the engine fit");
+
+  auto start = [&](const Layout& L) {
+    Eigen::VectorXd p = Eigen::VectorXd::Zero(L.size());
+    p[0] = pe.rel.V0_mps;
+    p[1] = pe.rel.theta0_rad;
+    p[2] = pe.rel.phi0_rad;
+    p[3] = pe.rel.phidot0_rad_s;
+    p[4] = pe.rel.y0_m;
+    if (L.dx) p[5] = pe.x_offset;
+    return p;
+  };
+
+  // 1. Richest model: noise level from its residuals (unless given).
+  const Layout& rich = cands.back();
+  Eigen::VectorXd p_rich = start(rich);
+  Eigen::MatrixXd J;
+  fit.solve(rich, p_rich, o.max_iterations, J);
+  double rss_pos = 0, rss_phi = 0;
+  fit.rss(rich, p_rich, rss_pos, rss_phi);
+  const int npos = 3 + (rich.dx ? 1 : 0) + (rich.axy ? 2 : 0), nphi = 2 + rich.n_phi;
+  const double sp_hat = std::sqrt(rss_pos / std::max(1, 2 * n - npos));
+  const double sphi_hat = std::sqrt(rss_phi / std::max(1, n - nphi));
+  fit.sp = std::max(o.sigma_pos_m > 0 ? o.sigma_pos_m : sp_hat, kSigmaFloor);
+  fit.sphi = std::max(o.sigma_phi_rad > 0 ? o.sigma_phi_rad : sphi_hat, kSigmaFloor);
+
+  // 2. Every candidate with that noise; BIC picks the terms.
+  double best_bic = std::numeric_limits<double>::infinity();
+  Layout best_L;
+  Eigen::VectorXd best_p;
+  Eigen::MatrixXd best_J;
+  double best_chi2 = 0;
+  int best_it = 0;
+  for (const Layout& L : cands) {
+    Eigen::VectorXd p = start(L);
+    p.head(5) = p_rich.head(5);
+    Eigen::MatrixXd JL;
+    const double chi2 = fit.solve(L, p, o.max_iterations, JL);
+    const double bic = chi2 + L.size() * std::log(3.0 * n);
+    if (bic < best_bic) {
+      best_bic = bic;
+      best_L = L;
+      best_p = p;
+      best_J = JL;
+      best_chi2 = chi2;
+      best_it = fit.last_iterations;
+    }
+  }
+
+  const int dof = 3 * n - best_L.size();
+  const double chi2_red = best_chi2 / std::max(1, dof);
+  const Eigen::MatrixXd A = best_J.transpose() * best_J;
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
+  if (!lu.isInvertible())
+    throw DataError(track.source, 0,
+                    "release fit is degenerate (the track does not determine every parameter)");
+  const Eigen::MatrixXd cov = lu.inverse() * std::max(1.0, chi2_red);
+
+  e.release.V0_mps = best_p[0];
+  e.release.theta0_rad = best_p[1];
+  e.release.phi0_rad = best_p[2];
+  e.release.phidot0_rad_s = best_p[3];
+  e.release.y0_m = best_p[4];
+  e.release.x0_m = 0.0;
+  fill_from_cov(e, cov.topLeftCorner(5, 5));
+  e.method = "engine";
+  e.terms = best_L.describe();
+  fit.rss(best_L, best_p, rss_pos, rss_phi);
+  e.rms_pos_m = std::sqrt(rss_pos / (2.0 * n));
+  e.rms_phi_rad = std::sqrt(rss_phi / n);
+  e.sigma_pos_m = fit.sp;
+  e.sigma_phi_rad = fit.sphi;
+  e.noise_estimated = !(o.sigma_pos_m > 0 && o.sigma_phi_rad > 0);
+  e.chi2_reduced = chi2_red;
+  e.iterations = best_it;
+  int k = 5;
+  if (best_L.dx) {
+    e.x_offset_m = best_p[k];
+    e.x_offset_m_std = std::sqrt(std::max(0.0, cov(k, k)));
+    ++k;
+  }
+  if (best_L.axy) {
+    e.accel_correction_x_mps2 = best_p[k++];
+    e.accel_correction_y_mps2 = best_p[k++];
+  }
+  if (best_L.n_phi >= 1) {
+    e.pitch_accel_correction_rad_s2 = 2.0 * best_p[k];
+    e.pitch_accel_correction_rad_s2_std = 2.0 * std::sqrt(std::max(0.0, cov(k, k)));
+  }
+  if (!cov.allFinite())
+    throw DataError(track.source, 0, "release fit gave a non-finite covariance");
+  e.message = note.empty() ? note : note.substr(0, note.size() - 2);
+  try {
+    e.release.validate();
+  } catch (const InvalidInput& err) {
+    throw DataError(track.source, 0, std::string("release fit left the valid domain: ") + err.what());
+  }
+  return e;
+}
+
+}  // namespace turbojav

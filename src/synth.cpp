@@ -1,0 +1,449 @@
+// Synthetic campaigns: tunnel data, release draws, simulated flights with effects, noise.
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+#include <unistd.h>
+
+#include "turbojav/errors.hpp"
+#include "turbojav/io.hpp"
+#include "turbojav/synth.hpp"
+
+namespace turbojav {
+namespace fs = std::filesystem;
+
+double SynthRng::normal() {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  double u, v, s;
+  do {
+    u = 2.0 * uniform() - 1.0;
+    v = 2.0 * uniform() - 1.0;
+    s = u * u + v * v;
+  } while (s >= 1.0 || s == 0.0);
+  const double m = std::sqrt(-2.0 * std::log(s) / s);
+  spare_ = v * m;
+  has_spare_ = true;
+  return u * m;
+}
+
+std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) {
+  auto mix = [](std::uint64_t z) {
+    z += 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  };
+  return mix(mix(seed) ^ (stream * 0xD1B54A32D192ED03ull + 0x8CB92BA72F3D8DD7ull));
+}
+
+void ReleaseRanges::validate() const {
+  auto pair = [](double lo, double hi, const char* name) {
+    detail::require(std::isfinite(lo) && std::isfinite(hi) && lo <= hi,
+                    std::string("ReleaseRanges::") + name + "_max", hi,
+                    ">= the _min value " + format_double(lo));
+  };
+  pair(V0_mps_min, V0_mps_max, "V0_mps");
+  pair(theta0_deg_min, theta0_deg_max, "theta0_deg");
+  pair(alpha0_deg_min, alpha0_deg_max, "alpha0_deg");
+  pair(phidot0_rad_s_min, phidot0_rad_s_max, "phidot0_rad_s");
+  pair(y0_m_min, y0_m_max, "y0_m");
+  detail::require(V0_mps_min > 0.0, "ReleaseRanges::V0_mps_min", V0_mps_min, "> 0");
+  detail::require(V0_mps_max <= 60.0, "ReleaseRanges::V0_mps_max", V0_mps_max, "<= 60");
+  detail::require(theta0_deg_min > -89.9 && theta0_deg_max < 89.9, "ReleaseRanges::theta0_deg_max",
+                  theta0_deg_max, "within (-89.9, 89.9) with its min");
+  detail::require(alpha0_deg_min >= -180.0 && alpha0_deg_max <= 180.0,
+                  "ReleaseRanges::alpha0_deg_max", alpha0_deg_max, "within [-180, 180] with its min");
+  detail::require(std::fabs(phidot0_rad_s_min) <= 100.0 && std::fabs(phidot0_rad_s_max) <= 100.0,
+                  "ReleaseRanges::phidot0_rad_s_max", phidot0_rad_s_max, "|phidot0| <= 100");
+  detail::require(y0_m_min > 0.0 && y0_m_max <= 100.0, "ReleaseRanges::y0_m_min", y0_m_min,
+                  "0 < y0 <= 100 with its max");
+}
+
+Release ReleaseRanges::draw(SynthRng& rng) const {
+  const double V0 = rng.uniform(V0_mps_min, V0_mps_max);
+  const double th = rng.uniform(theta0_deg_min, theta0_deg_max);
+  const double al = rng.uniform(alpha0_deg_min, alpha0_deg_max);
+  const double pd = rng.uniform(phidot0_rad_s_min, phidot0_rad_s_max);
+  const double y0 = rng.uniform(y0_m_min, y0_m_max);
+  return Release::from_degrees(V0, th, al, pd, y0);
+}
+
+void SynthOptions::validate() const {
+  using detail::require;
+  if (releases.empty())
+    require(n_throws >= 1 && n_throws <= 999, "SynthOptions::n_throws", n_throws, "1 .. 999");
+  else
+    require(releases.size() <= 999, "SynthOptions::releases size", static_cast<double>(releases.size()),
+            "<= 999");
+  ranges.validate();
+  for (size_t i = 0; i < releases.size(); ++i) {
+    releases[i].validate();
+    require(releases[i].x0_m == 0.0, "SynthOptions::releases[" + std::to_string(i) + "].x0_m",
+            releases[i].x0_m, "0 (the campaign frame starts at the release)");
+  }
+  auto nonneg = [](double v, const char* f) {
+    detail::require(std::isfinite(v) && v >= 0.0, std::string("SynthOptions::") + f, v, ">= 0");
+  };
+  auto pos = [](double v, const char* f) {
+    detail::require(std::isfinite(v) && v > 0.0, std::string("SynthOptions::") + f, v, "> 0");
+  };
+  nonneg(release_pos_noise_m, "release_pos_noise_m");
+  nonneg(release_phi_noise_deg, "release_phi_noise_deg");
+  nonneg(field_pos_noise_m, "field_pos_noise_m");
+  nonneg(field_phi_noise_deg, "field_phi_noise_deg");
+  nonneg(tape_noise_m, "tape_noise_m");
+  pos(release_rate_hz, "release_rate_hz");
+  pos(release_duration_s, "release_duration_s");
+  pos(field_rate_hz, "field_rate_hz");
+  require(release_rate_hz <= 1e5, "SynthOptions::release_rate_hz", release_rate_hz, "<= 100000");
+  require(field_rate_hz <= 1e4, "SynthOptions::field_rate_hz", field_rate_hz, "<= 10000");
+  require(std::isfinite(release_t0_s) && release_t0_s >= 0.0 && release_t0_s < 1.0 / release_rate_hz,
+          "SynthOptions::release_t0_s", release_t0_s, "0 <= t0 < 1 / release_rate_hz");
+  require(std::isfinite(field_t0_s) && field_t0_s >= 0.0 && field_t0_s < 1.0 / field_rate_hz,
+          "SynthOptions::field_t0_s", field_t0_s, "0 <= t0 < 1 / field_rate_hz");
+  require(release_duration_s * release_rate_hz >= 7.0, "SynthOptions::release_duration_s",
+          release_duration_s, ">= 7 frames of the release camera");
+  (void)make_air(temperature_C, pressure_Pa);
+  pos(g_mps2, "g_mps2");
+  require(tunnel_runs >= 1 && tunnel_runs <= 100, "SynthOptions::tunnel_runs", tunnel_runs, "1 .. 100");
+  require(!tunnel_speeds_mps.empty(), "SynthOptions::tunnel_speeds_mps size", 0, ">= 1");
+  require(tunnel_alphas_deg.size() >= 2, "SynthOptions::tunnel_alphas_deg size",
+          static_cast<double>(tunnel_alphas_deg.size()), ">= 2");
+  for (size_t i = 0; i < tunnel_speeds_mps.size(); ++i)
+    require(std::isfinite(tunnel_speeds_mps[i]) && tunnel_speeds_mps[i] > 0.0,
+            "SynthOptions::tunnel_speeds_mps[" + std::to_string(i) + "]", tunnel_speeds_mps[i], "> 0");
+  for (size_t i = 0; i < tunnel_alphas_deg.size(); ++i)
+    require(std::isfinite(tunnel_alphas_deg[i]) && tunnel_alphas_deg[i] >= 0.0 &&
+                tunnel_alphas_deg[i] < 89.0 && (i == 0 || tunnel_alphas_deg[i] > tunnel_alphas_deg[i - 1]),
+            "SynthOptions::tunnel_alphas_deg[" + std::to_string(i) + "]", tunnel_alphas_deg[i],
+            "0 <= alpha < 89, increasing");
+  nonneg(tunnel_rel_noise, "tunnel_rel_noise");
+  nonneg(tunnel_force_floor_N, "tunnel_force_floor_N");
+  nonneg(tunnel_moment_floor_Nm, "tunnel_moment_floor_Nm");
+  nonneg(tunnel_offset_force_N, "tunnel_offset_force_N");
+  nonneg(tunnel_offset_moment_Nm, "tunnel_offset_moment_Nm");
+  nonneg(tunnel_temperature_spread_C, "tunnel_temperature_spread_C");
+  nonneg(tunnel_pressure_spread_Pa, "tunnel_pressure_spread_Pa");
+  (void)make_air(temperature_C - tunnel_temperature_spread_C, pressure_Pa - tunnel_pressure_spread_Pa);
+  (void)make_air(temperature_C + tunnel_temperature_spread_C, pressure_Pa + tunnel_pressure_spread_Pa);
+  require(max_redraws >= 0, "SynthOptions::max_redraws", max_redraws, ">= 0");
+  (void)make_effects(effects);
+}
+
+EffectList make_effects(const std::vector<EffectSpec>& specs) {
+  EffectList out;
+  for (const auto& s : specs) out.push_back(make_effect(s.name, s.params));
+  return out;
+}
+
+EffectSpec parse_effect_spec(const std::string& text) {
+  EffectSpec s;
+  const auto eq = text.find('=');
+  s.name = text.substr(0, eq);
+  if (s.name.empty()) throw InvalidInput("effect '" + text + "': need NAME=P1[,P2...]");
+  if (eq != std::string::npos) {
+    std::stringstream ss(text.substr(eq + 1));
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(item.c_str(), &end);
+      if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v))
+        throw InvalidInput("effect '" + text + "': parameter '" + item + "' is not a finite number");
+      s.params.push_back(v);
+    }
+    if (s.params.empty()) throw InvalidInput("effect '" + text + "': no parameter after '='");
+  }
+  (void)make_effect(s.name, s.params);  // unknown name / wrong count -> InvalidInput
+  return s;
+}
+
+Track synthetic_track(const FlightModel& model, const Environment& env, const Release& release,
+                      double rate_hz, double t0_s, double t_end_s, double pos_sd_m,
+                      double phi_sd_rad, SynthRng& rng, SimResult* result) {
+  detail::require(std::isfinite(rate_hz) && rate_hz > 0.0, "synthetic_track rate_hz", rate_hz, "> 0");
+  detail::require(std::isfinite(t0_s) && t0_s >= 0.0, "synthetic_track t0_s", t0_s, ">= 0");
+  detail::require(std::isfinite(t_end_s) && t_end_s >= t0_s, "synthetic_track t_end_s", t_end_s,
+                  ">= t0_s");
+  SimOptions so;
+  so.include_landing_sample = false;
+  // Frame k at t0 + k / rate; the tolerance keeps a frame at exactly t_end_s.
+  const double eps = 1e-9 / rate_hz;
+  for (long k = 0;; ++k) {
+    const double t = t0_s + static_cast<double>(k) / rate_hz;
+    if (t > t_end_s + eps) break;
+    so.sample_times_s.push_back(t);
+  }
+  so.t_max_s = t_end_s * (1.0 + 1e-9) + 1e-6;  // no need to integrate past the last frame
+  const SimResult r = simulate(model, env, release, so);
+  Track tr;
+  tr.source = "synthetic";
+  for (int i = 0; i < r.samples.rows(); ++i) {
+    tr.t_s.push_back(r.samples(i, kColT));
+    tr.x_m.push_back(r.samples(i, kColX) + pos_sd_m * rng.normal());
+    tr.y_m.push_back(r.samples(i, kColY) + pos_sd_m * rng.normal());
+    tr.phi_rad.push_back(r.samples(i, kColPhi) + phi_sd_rad * rng.normal());
+  }
+  if (result) *result = r;
+  return tr;
+}
+
+namespace {
+
+constexpr std::uint64_t kStreamReleases = 1, kStreamTunnel = 2, kStreamThrowBase = 1000;
+constexpr double kFlightHorizon_s = 60.0;  // field camera frames are requested up to this time
+
+std::string wind_tunnel_text(const SynthOptions& o, const AeroTable& aero, const JavelinModel& jav,
+                             std::vector<SynthTunnelRun>& runs) {
+  SynthRng rng(derive_seed(o.seed, kStreamTunnel));
+  std::ostringstream os;
+  os << "run,temperature_C,pressure_Pa,U_mps,alpha_deg,drag_N,lift_N,moment_Nm\n";
+  for (int r = 1; r <= o.tunnel_runs; ++r) {
+    SynthTunnelRun run;
+    run.run = r;
+    run.temperature_C =
+        o.temperature_C + rng.uniform(-o.tunnel_temperature_spread_C, o.tunnel_temperature_spread_C);
+    run.pressure_Pa =
+        o.pressure_Pa + rng.uniform(-o.tunnel_pressure_spread_Pa, o.tunnel_pressure_spread_Pa);
+    run.offset_drag_N = o.tunnel_offset_force_N * rng.normal();
+    run.offset_lift_N = o.tunnel_offset_force_N * rng.normal();
+    run.offset_moment_Nm = o.tunnel_offset_moment_Nm * rng.normal();
+    const Air air = make_air(run.temperature_C, run.pressure_Pa);
+    for (double U : o.tunnel_speeds_mps)
+      for (double a : o.tunnel_alphas_deg) {
+        const double q = 0.5 * air.rho_kgm3 * U * U;
+        const AeroCoefficients c = aero.eval(deg_to_rad(a), reynolds(air, U, jav.length_m));
+        // Eq. (1) forwards, plus the run's offset and the balance noise.
+        const double D = q * jav.area_m2 * c.cd + run.offset_drag_N;
+        const double L = q * jav.area_m2 * c.cl + run.offset_lift_N;
+        const double M = q * jav.area_m2 * jav.length_m * c.cm + run.offset_moment_Nm;
+        const double eD = std::max(o.tunnel_rel_noise * std::fabs(D), o.tunnel_force_floor_N);
+        const double eL = std::max(o.tunnel_rel_noise * std::fabs(L), o.tunnel_force_floor_N);
+        const double eM = std::max(o.tunnel_rel_noise * std::fabs(M), o.tunnel_moment_floor_Nm);
+        const double Dm = D + eD * rng.normal(), Lm = L + eL * rng.normal(), Mm = M + eM * rng.normal();
+        os << r << ',' << format_double(run.temperature_C) << ',' << format_double(run.pressure_Pa)
+           << ',' << format_double(U) << ',' << format_double(a) << ',' << format_double(Dm) << ','
+           << format_double(Lm) << ',' << format_double(Mm) << '\n';
+      }
+    runs.push_back(run);
+  }
+  return os.str();
+}
+
+std::string throw_name(int id) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "throw_%02d.csv", id);
+  return buf;
+}
+
+nlohmann::json release_json(const Release& r) {
+  nlohmann::json j;
+  j["V0_mps"] = r.V0_mps;
+  j["theta0_deg"] = rad_to_deg(r.theta0_rad);
+  j["phi0_deg"] = rad_to_deg(r.phi0_rad);
+  j["alpha0_deg"] = rad_to_deg(r.alpha0_rad());
+  j["phidot0_rad_s"] = r.phidot0_rad_s;
+  j["y0_m"] = r.y0_m;
+  return j;
+}
+
+}  // namespace
+
+SynthCampaign generate_synthetic_campaign(const SynthOptions& o) {
+  o.validate();
+  FlightModel model;
+  model.javelin = o.javelin ? *o.javelin : default_javelin();
+  model.javelin.validate();
+  model.aero = o.aero ? *o.aero : default_aero_table();
+  model.effects = make_effects(o.effects);
+  Environment env;
+  env.air = make_air(o.temperature_C, o.pressure_Pa);
+  env.g_mps2 = o.g_mps2;
+
+  SynthCampaign out;
+  out.files["wind_tunnel.csv"] = wind_tunnel_text(o, model.aero, model.javelin, out.tunnel_runs);
+
+  const int n = o.releases.empty() ? o.n_throws : static_cast<int>(o.releases.size());
+  SynthRng draws(derive_seed(o.seed, kStreamReleases));
+  std::ostringstream throws_csv;
+  throws_csv << "throw_id,landing_distance_m\n";
+  const double sphi_rel = deg_to_rad(o.release_phi_noise_deg), sphi_fld = deg_to_rad(o.field_phi_noise_deg);
+  for (int id = 1; id <= n; ++id) {
+    SynthThrowTruth tt;
+    tt.id = id;
+    SimResult flight;
+    Track rel_track, fld_track;
+    for (int attempt = 0;; ++attempt) {
+      const Release rel = o.releases.empty() ? o.ranges.draw(draws) : o.releases[id - 1];
+      SynthRng noise(derive_seed(o.seed, kStreamThrowBase + static_cast<std::uint64_t>(id)));
+      fld_track = synthetic_track(model, env, rel, o.field_rate_hz, o.field_t0_s, kFlightHorizon_s,
+                                  o.field_pos_noise_m, sphi_fld, noise, &flight);
+      const bool ok = flight.status == SimStatus::kLanded &&
+                      flight.flight_time_s > o.release_duration_s && fld_track.size() >= 5;
+      if (ok) {
+        rel_track = synthetic_track(model, env, rel, o.release_rate_hz, o.release_t0_s,
+                                    o.release_duration_s, o.release_pos_noise_m, sphi_rel, noise);
+        tt.release = rel;
+        tt.tape_m = flight.distance_m + o.tape_noise_m * noise.normal();
+        tt.redraws = attempt;
+        break;
+      }
+      if (!o.releases.empty() || attempt >= o.max_redraws)
+        throw DataError("synthetic throw " + std::to_string(id), 0,
+                        "the release does not give a usable flight (" + flight.brief_report() +
+                            "); need a landing after the release window and >= 5 field frames");
+    }
+    if (!(tt.tape_m > 0.0))
+      throw DataError("synthetic throw " + std::to_string(id), 0,
+                      "tape distance " + format_double(tt.tape_m) + " m is not positive");
+    tt.distance_m = flight.distance_m;
+    tt.flight_time_s = flight.flight_time_s;
+    tt.apex_m = flight.apex_m;
+    tt.n_release_samples = static_cast<int>(rel_track.size());
+    tt.n_flight_samples = static_cast<int>(fld_track.size());
+    out.files["tracks/release/" + throw_name(id)] = track_csv(rel_track);
+    out.files["tracks/flight/" + throw_name(id)] = track_csv(fld_track);
+    throws_csv << id << ',' << format_double(tt.tape_m) << '\n';
+    out.throws.push_back(tt);
+  }
+  out.files["throws.csv"] = throws_csv.str();
+  {
+    nlohmann::json fc;
+    fc["temperature_C"] = o.temperature_C;
+    fc["pressure_Pa"] = o.pressure_Pa;
+    out.files["field_conditions.json"] = fc.dump(1) + "\n";
+  }
+  out.files["README.md"] =
+      "# Synthetic turbo-jav campaign\n\n"
+      "Generated by `jav_sim synth` (turbojav, seed " + std::to_string(o.seed) + ", " +
+      std::to_string(n) + " throws). Same folder format as `data/campaign/` (see its README):\n"
+      "`wind_tunnel.csv`, `throws.csv`, `field_conditions.json`, `tracks/release/throw_NN.csv`\n"
+      "(" + format_double(o.release_rate_hz) + " frames/s), `tracks/flight/throw_NN.csv` (" +
+      format_double(o.field_rate_hz) + " frames/s).\n\n"
+      "The generating truth is in a separate file (`truth.json` unless moved with `--truth`);\n"
+      "no analysis reads it.\n";
+
+  // Truth.
+  nlohmann::json t;
+  t["generator"] = "jav_sim synth (turbojav)";
+  t["seed"] = o.seed;
+  t["n_throws"] = n;
+  t["effects"] = nlohmann::json::array();
+  for (const auto& e : model.effects) {
+    nlohmann::json je, jp;
+    const auto names = e->param_names();
+    const auto vals = e->params();
+    for (size_t i = 0; i < names.size(); ++i) jp[names[i]] = vals[i];
+    je["effect"] = e->name();
+    je["params"] = jp;
+    t["effects"].push_back(je);
+  }
+  t["field_air"] = {{"temperature_C", o.temperature_C}, {"pressure_Pa", o.pressure_Pa}};
+  t["g_mps2"] = o.g_mps2;
+  t["noise"] = {{"release_pos_m", o.release_pos_noise_m},
+                {"release_phi_deg", o.release_phi_noise_deg},
+                {"field_pos_m", o.field_pos_noise_m},
+                {"field_phi_deg", o.field_phi_noise_deg},
+                {"tape_m", o.tape_noise_m},
+                {"tunnel_rel", o.tunnel_rel_noise},
+                {"tunnel_force_floor_N", o.tunnel_force_floor_N},
+                {"tunnel_moment_floor_Nm", o.tunnel_moment_floor_Nm},
+                {"tunnel_offset_force_N", o.tunnel_offset_force_N},
+                {"tunnel_offset_moment_Nm", o.tunnel_offset_moment_Nm}};
+  t["cameras"] = {{"release_rate_hz", o.release_rate_hz}, {"release_t0_s", o.release_t0_s},
+                  {"release_duration_s", o.release_duration_s}, {"field_rate_hz", o.field_rate_hz},
+                  {"field_t0_s", o.field_t0_s}};
+  if (o.releases.empty())
+    t["release_ranges"] = {{"V0_mps", {o.ranges.V0_mps_min, o.ranges.V0_mps_max}},
+                           {"theta0_deg", {o.ranges.theta0_deg_min, o.ranges.theta0_deg_max}},
+                           {"alpha0_deg", {o.ranges.alpha0_deg_min, o.ranges.alpha0_deg_max}},
+                           {"phidot0_rad_s", {o.ranges.phidot0_rad_s_min, o.ranges.phidot0_rad_s_max}},
+                           {"y0_m", {o.ranges.y0_m_min, o.ranges.y0_m_max}}};
+  const AeroTableData& ad = model.aero.data();
+  nlohmann::json ja;
+  ja["source"] = o.aero_source.empty() ? (o.aero ? "in memory" : "default_aero_table()") : o.aero_source;
+  ja["alpha_deg"] = ad.alpha_deg;
+  ja["Cd"] = ad.cd;
+  ja["Cl"] = ad.cl;
+  ja["Cm"] = ad.cm;
+  if (model.aero.has_reynolds()) {
+    ja["dCd_dlnRe"] = ad.dcd_dlnre;
+    ja["dCl_dlnRe"] = ad.dcl_dlnre;
+    ja["dCm_dlnRe"] = ad.dcm_dlnre;
+    ja["Re_ref"] = ad.re_ref;
+  }
+  t["aero_table"] = ja;
+  const JavelinModel& jv = model.javelin;
+  t["javelin"] = {{"length_m", jv.length_m},   {"mass_kg", jv.mass_kg},
+                  {"diameter_m", jv.diameter_m}, {"area_m2", jv.area_m2},
+                  {"com_from_tip_m", jv.com_from_tip_m}, {"inertia_kgm2", jv.inertia_kgm2}};
+  t["tunnel_runs"] = nlohmann::json::array();
+  for (const auto& r : out.tunnel_runs)
+    t["tunnel_runs"].push_back({{"run", r.run}, {"temperature_C", r.temperature_C},
+                                {"pressure_Pa", r.pressure_Pa}, {"offset_drag_N", r.offset_drag_N},
+                                {"offset_lift_N", r.offset_lift_N},
+                                {"offset_moment_Nm", r.offset_moment_Nm}});
+  t["throws"] = nlohmann::json::array();
+  for (const auto& tt : out.throws) {
+    nlohmann::json j = release_json(tt.release);
+    j["throw_id"] = tt.id;
+    j["distance_m"] = tt.distance_m;
+    j["landing_distance_m"] = tt.tape_m;
+    j["flight_time_s"] = tt.flight_time_s;
+    j["apex_m"] = tt.apex_m;
+    j["n_release_samples"] = tt.n_release_samples;
+    j["n_flight_samples"] = tt.n_flight_samples;
+    j["redraws"] = tt.redraws;
+    t["throws"].push_back(j);
+  }
+  out.truth_json = t.dump(1) + "\n";
+  return out;
+}
+
+SynthCampaign make_synthetic_campaign(const SynthOptions& o, const std::string& out_dir,
+                                      bool overwrite) {
+  detail::require(!out_dir.empty(), "make_synthetic_campaign out_dir (length)", 0, "a folder name");
+  SynthCampaign c = generate_synthetic_campaign(o);
+  std::error_code ec;
+  const fs::path dir = fs::path(out_dir).lexically_normal();
+  const fs::path target = dir.filename().empty() ? dir.parent_path() : dir;
+  if (fs::exists(target, ec)) {
+    if (!fs::is_directory(target, ec)) throw DataError(target.string(), 0, "exists and is not a folder");
+    if (!fs::is_empty(target, ec) && !overwrite)
+      throw DataError(target.string(), 0, "folder exists and is not empty (use --force to replace it)");
+  }
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  fs::create_directories(parent, ec);
+  const std::string tag = std::to_string(::getpid());
+  const fs::path tmp = parent / ("." + target.filename().string() + ".tmp-" + tag);
+  fs::remove_all(tmp, ec);
+  try {
+    fs::create_directories(tmp / "tracks" / "release");
+    fs::create_directories(tmp / "tracks" / "flight");
+    for (const auto& [rel, content] : c.files) write_file_atomic((tmp / rel).string(), content);
+    if (o.truth_path.empty()) write_file_atomic((tmp / "truth.json").string(), c.truth_json);
+    if (fs::exists(target, ec)) {
+      const fs::path old = parent / ("." + target.filename().string() + ".old-" + tag);
+      fs::rename(target, old);
+      fs::rename(tmp, target);
+      fs::remove_all(old, ec);
+    } else {
+      fs::rename(tmp, target);
+    }
+  } catch (const fs::filesystem_error& e) {
+    fs::remove_all(tmp, ec);
+    throw DataError(target.string(), 0, std::string("cannot write the campaign folder: ") + e.what());
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+  if (!o.truth_path.empty()) write_file_atomic(o.truth_path, c.truth_json);
+  return c;
+}
+
+}  // namespace turbojav
