@@ -39,4 +39,5 @@ PYBIND11_MODULE(turbojav_core, m) {
   tb::bind_errors(m);
   tb::bind_model(m);
   tb::bind_simulate(m);
+  tb::bind_aero_reduction(m);
 }
