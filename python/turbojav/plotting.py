@@ -78,7 +78,7 @@ def fig2a_coefficients_vs_re(groups, path, formats=("png",)):
             ax.set_ylabel(lab)
             ax.set_title(f"{sym} vs Re")
             ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
-        axes[0].legend(fontsize=8, loc="best")
+        axes[0].legend(fontsize=8, loc="center right")
         fig.suptitle("Fig. 2 (a): wind-tunnel coefficients against Reynolds number "
                      "(mean ± 1σ per speed)")
         return save(fig, path, formats)
@@ -192,10 +192,10 @@ def fig4_distance_maps(alpha0_deg, phidot0_rad_s, distance_m, theta0_deg, path,
                 ax.plot([oa], [op], marker="*", ms=14, color="red", mec="k",
                         label=f"max {od:.2f} m")
                 ax.legend(fontsize=8, loc="lower right")
-            ax.set_title(f"θ0 = {t:g}°")
-            ax.set_xlabel("release angle of attack α0 [deg]")
+            ax.set_title(rf"$\theta_0$ = {t:g}°")
+            ax.set_xlabel(r"release angle of attack $\alpha_0$ [deg]")
             ax.grid(False)
-        axes[0].set_ylabel("release pitch rate φ̇0 [rad/s]")
+        axes[0].set_ylabel(r"release pitch rate $\dot{\varphi}_0$ [rad/s]")
         cb = fig.colorbar(mesh, ax=list(axes), shrink=0.95, pad=0.02)
         cb.set_label("landing distance [m]")
         fig.suptitle("Fig. 4: landing distance over release angle of attack and pitch rate"
@@ -283,7 +283,7 @@ def residual_moment(phidot_rad_s, alpha_deg, moment_residual, path, formats=("pn
         raise ValueError(f"residual_moment: lengths {len(w)}, {len(a)}, {len(r)}, need equal")
     with plt.rc_context(_STYLE):
         fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.4), sharey=True)
-        for ax, x, lab in ((ax1, w, "pitch rate φ̇ [rad/s]"), (ax2, a, "angle of attack α [deg]")):
+        for ax, x, lab in ((ax1, w, r"pitch rate $\dot{\varphi}$ [rad/s]"), (ax2, a, "angle of attack α [deg]")):
             ax.plot(x, r, ".", ms=3, alpha=0.35, color="C0", label="samples")
             xc, yc = _binned_median(x, r)
             if len(xc):

@@ -1,0 +1,475 @@
+"""The whole study on a campaign folder, as one Markdown page with figures.
+
+    python -m turbojav.report OUT_DIR [--campaign DIR] [--svg]
+
+Sections: the aero table and Fig. 2, the release conditions, Fig. 3 for a representative
+throw, the closed-loop finding with before/after errors, the optimum table and Fig. 4. Each part
+uses the engine (turbojav_core) where its binding exists; a part whose engine piece is missing
+says so in the page instead of failing. Exit status: 0 when the page was written (parts may be
+marked "not available"), 1 if a part failed with an error (the page still names it), 2 usage.
+"""
+import argparse
+import json
+import os
+import sys
+import time
+import traceback
+from pathlib import Path
+
+import numpy as np
+
+from . import campaign as camp
+from . import core, data_dir
+from . import plotting
+
+# Release used when nothing else is known (the paper's Fig. 3 throw, jav_sim simulate defaults).
+K_SIMULATION_B = 0.9  # quadratic pitch damping of simulation B (CLI default)
+FIG4_THETA0_DEG = (30.0, 40.0, 50.0)
+
+
+class NotAvailable(Exception):
+    """A part of the study whose engine piece does not exist yet."""
+
+
+def _fmt(v, nd=3):
+    if v is None or (isinstance(v, float) and not np.isfinite(v)):
+        return "n/a"
+    return f"{v:.{nd}f}"
+
+
+def _table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+class Study:
+    """State shared by the sections: engine module, campaign, formats, output folder."""
+
+    def __init__(self, out_dir, campaign_dir, formats):
+        self.out = Path(out_dir)
+        self.fig_dir = self.out / "figures"
+        self.formats = formats
+        self.tc = core()
+        self.campaign_dir = Path(campaign_dir)
+        self.campaign = camp.read_campaign(self.campaign_dir)
+        self.air = self.campaign["air"]
+        jpath = self.campaign_dir / "javelin.json"
+        self.javelin_path = jpath if jpath.is_file() else data_dir() / "javelin.json"
+        self.javelin = camp.read_javelin(self.javelin_path)
+        self.aero = None          # AeroTable used by the simulations
+        self.aero_source = ""
+        self.releases = {}        # throw id -> dict(V0_mps, theta0_deg, alpha0_deg, phidot0_rad_s, y0_m)
+        self.release_method = ""
+        self.sims = {}            # (throw id, label) -> SimResult
+        self.notes = []
+
+    def need_core(self, what):
+        if self.tc is None:
+            raise NotAvailable(f"{what}: the Python module turbojav_core is not built or installed")
+        return self.tc
+
+    def fig(self, name):
+        return self.fig_dir / name
+
+    def rel(self, path):
+        return os.path.relpath(path, self.out)
+
+    def img(self, paths, alt):
+        p = paths[0]
+        links = " ".join(f"[{Path(q).suffix[1:]}]({self.rel(q)})" for q in paths[1:])
+        return f"![{alt}]({self.rel(p)})" + (f" ({links})" if links else "")
+
+    def sim_kwargs(self):
+        return {"javelin": str(self.javelin_path), "temperature_C": self.air["temperature_C"],
+                "pressure_Pa": self.air["pressure_Pa"]}
+
+
+# --------------------------------------------------------------------------- sections
+
+def section_aero(s):
+    tc = s.need_core("aero table")
+    wt = s.campaign["wind_tunnel_csv"]
+    lines = ["## 1. Aerodynamic coefficients (wind tunnel) and Fig. 2", ""]
+    if hasattr(tc, "reduce_wind_tunnel"):
+        red = tc.reduce_wind_tunnel(wt, javelin=str(s.javelin_path))
+        s.aero = tc.aero_table_from_wind_tunnel(wt, javelin=str(s.javelin_path))
+        s.aero_source = f"reduced from `{Path(wt).name}` by the engine (jav_sim aero)"
+        f2 = tc.fig2_data(wt, javelin=str(s.javelin_path))
+        rows = []
+        for a in red["alphas"]:
+            rows.append([f"{a['alpha_deg']:g}", a["n"],
+                         f"{a['Cd']:.3f} ± {a['Cd_std']:.3f}", f"{a['Cl']:.3f} ± {a['Cl_std']:.3f}",
+                         f"{a['Cm']:.3f} ± {a['Cm_std']:.3f}"])
+        lines += [f"Table: {s.aero_source}; Re {red['re_min']:.3g} .. {red['re_max']:.3g} "
+                  f"(reference {red['re_ref']:.3g}). Mean ± sample std over all runs and speeds.", "",
+                  _table(["α [deg]", "n", "Cd [-]", "Cl [-]", "Cm [-]"], rows), "",
+                  f"Reynolds dependence: {red['slope_rule']}; slopes in the table: "
+                  f"{'yes' if red['slopes_in_table'] else 'no'}.", ""]
+        ch = red["checks"]
+        lines += [f"Checks: Cd rising with α: {ch['cd_monotone']}; |Cl| peak at "
+                  f"{ch['cl_peak_alpha_deg']:g}°, |Cm| peak at {ch['cm_peak_alpha_deg']:g}°; Cm < 0 "
+                  f"for α > 0: {ch['cm_negative']}."]
+        for w in red["warnings"]:
+            lines.append(f"- warning: {w}")
+        lines.append("")
+        vr = f2["coefficients_vs_re"]
+        groups = {}
+        for a in np.unique(vr["alpha_deg"]):
+            m = vr["alpha_deg"] == a
+            groups[float(a)] = {"Re": vr["Re"][m], "cd": vr["Cd"][m], "cd_std": vr["Cd_std"][m],
+                                "cl": vr["Cl"][m], "cl_std": vr["Cl_std"][m],
+                                "cm": vr["Cm"][m], "cm_std": vr["Cm_std"][m]}
+        pts = f2["coefficients_vs_alpha_points"]
+        m = pts["alpha_deg"] >= 0
+        points = {"alpha_deg": pts["alpha_deg"][m], "cd": pts["Cd"][m], "cd_std": pts["Cd_std"][m],
+                  "cl": pts["Cl"][m], "cl_std": pts["Cl_std"][m], "cm": pts["Cm"][m],
+                  "cm_std": pts["Cm_std"][m]}
+    else:
+        s.aero = tc.AeroTable.default()
+        s.aero_source = f"`{tc.default_data_dir()}/aero_coefficients.csv` (engine reduction not bound)"
+        lines.append("> Not available yet: the engine's wind-tunnel reduction binding; the plain "
+                     "per-sample coefficients are computed here instead.")
+        c = camp.tunnel_coefficients(wt, s.javelin)
+        groups = {}
+        for a in (0, 10, 20, 30, 40):
+            m = c["alpha_deg"] == a
+            if not m.any():
+                continue
+            g = {"Re": []}
+            for u in np.unique(c["U_mps"][m]):
+                mm = m & (c["U_mps"] == u)
+                g["Re"].append(c["Re"][mm].mean())
+                for k in ("cd", "cl", "cm"):
+                    g.setdefault(k, []).append(c[k][mm].mean())
+                    g.setdefault(k + "_std", []).append(c[k][mm].std(ddof=1) if mm.sum() > 1 else 0)
+            groups[float(a)] = g
+        points = {"alpha_deg": None}
+        for k in ("cd", "cl", "cm"):
+            ua, mean, std, _n = camp.group_mean_std(c["alpha_deg"], c[k])
+            points["alpha_deg"], points[k], points[k + "_std"] = ua, mean, std
+    edge = s.aero.alpha_edge_deg
+    grid = np.linspace(-min(90.0, edge + 15.0), min(90.0, edge + 15.0), 481)
+    cd, cl, cm = s.aero.evaluate(grid)
+    curve = {"alpha_deg": grid, "cd": cd, "cl": cl, "cm": cm}
+    pa = plotting.fig2a_coefficients_vs_re(groups, s.fig("fig2a_coefficients_vs_re"), s.formats)
+    pb = plotting.fig2b_coefficients_vs_alpha(points, curve, s.fig("fig2b_coefficients_vs_alpha"),
+                                              s.formats, alpha_edge_deg=edge)
+    lines += [s.img(pa, "Fig. 2 (a)"), "", s.img(pb, "Fig. 2 (b)"), ""]
+    return lines
+
+
+def section_releases(s):
+    tc = s.need_core("release conditions")
+    lines = ["## 2. Release conditions (release camera, 1000 frames/s)", ""]
+    est = getattr(tc, "estimate_release", None)
+    rows = []
+    for th in s.campaign["throws"]:
+        tid = th["id"]
+        if est is not None:
+            r = est(str(s.campaign_dir / "tracks" / "release" / f"throw_{tid:02d}.csv"))
+            s.releases[tid] = r
+            rows.append([tid, f"{r['V0_mps']:.2f} ± {r['V0_mps_std']:.2f}",
+                         f"{r['theta0_deg']:.1f} ± {r['theta0_deg_std']:.1f}",
+                         f"{r['alpha0_deg']:.1f} ± {r['alpha0_deg_std']:.1f}",
+                         f"{r['phidot0_rad_s']:.2f} ± {r['phidot0_rad_s_std']:.2f}",
+                         f"{r['y0_m']:.3f} ± {r['y0_m_std']:.3f}", f"{th['tape_m']:.2f}"])
+        else:
+            r = camp.release_from_track(th["release"])
+            s.releases[tid] = r
+            rows.append([tid, f"{r['V0_mps']:.2f}", f"{r['theta0_deg']:.1f}", f"{r['alpha0_deg']:.1f}",
+                         f"{r['phidot0_rad_s']:.2f}", f"{r['y0_m']:.3f}", f"{th['tape_m']:.2f}"])
+    if est is not None:
+        s.release_method = "the engine's release estimator (estimate_release)"
+        lines.append(f"Estimated by {s.release_method}; ± one sigma.")
+    else:
+        s.release_method = "a model-free quadratic fit to the first 0.1 s"
+        lines.append("> Not available yet: the engine's release estimator binding "
+                     "(turbojav_core.estimate_release); the table uses a model-free quadratic fit "
+                     "x(t), y(t) + g t²/2, φ(t) to the release track instead (no uncertainties).")
+    lines += ["", _table(["throw", "V0 [m/s]", "θ0 [deg]", "α0 [deg]", "φ̇0 [rad/s]", "y0 [m]", "tape [m]"],
+                         rows), ""]
+    v = np.array([[r["V0_mps"], r["theta0_deg"], r["alpha0_deg"], r["phidot0_rad_s"], r["y0_m"]]
+                  for r in s.releases.values()])
+    med = np.median(v, axis=0)
+    lines.append(f"Medians: V0 {med[0]:.2f} m/s, θ0 {med[1]:.1f}°, α0 {med[2]:.1f}°, "
+                 f"φ̇0 {med[3]:.2f} rad/s, y0 {med[4]:.2f} m.")
+    lines.append("")
+    return lines
+
+
+def _simulate(s, tid, k, **extra):
+    key = (tid, k, tuple(sorted(extra)))
+    if key not in s.sims:
+        r = s.releases[tid]
+        s.sims[key] = s.tc.simulate(r["V0_mps"], r["theta0_deg"], r["alpha0_deg"], r["phidot0_rad_s"],
+                                    r["y0_m"], k=k, aero=s.aero, **s.sim_kwargs(), **extra)
+    return s.sims[key]
+
+
+def representative_throw(s):
+    """The throw whose tape distance is the median of the campaign."""
+    throws = s.campaign["throws"]
+    tape = np.array([t["tape_m"] for t in throws])
+    return throws[int(np.argsort(tape)[len(tape) // 2])]
+
+
+def section_fig3(s):
+    s.need_core("Fig. 3")
+    if not s.releases:
+        raise NotAvailable("Fig. 3: no release conditions (section 2 did not run)")
+    th = representative_throw(s)
+    tid = th["id"]
+    fl = th["flight"]
+    measured = {"x_m": fl["x_m"], "y_m": fl["y_m"], "alpha_deg": camp.track_alpha_deg(fl)}
+    a = _simulate(s, tid, 0.0)
+    b = _simulate(s, tid, K_SIMULATION_B)
+    r = s.releases[tid]
+    p = plotting.fig3_throw(measured, {"simulation A (k = 0)": a,
+                                       f"simulation B (k = {K_SIMULATION_B:g})": b},
+                            s.fig(f"fig3_throw_{tid:02d}"), s.formats,
+                            title=f"Fig. 3: throw {tid} (tape {th['tape_m']:.2f} m)")
+    lines = ["## 3. Fig. 3: a representative throw", "",
+             f"Throw {tid} (median tape distance of the campaign, {th['tape_m']:.2f} m). Release "
+             f"V0 {r['V0_mps']:.2f} m/s, θ0 {r['theta0_deg']:.1f}°, α0 {r['alpha0_deg']:.1f}°, "
+             f"φ̇0 {r['phidot0_rad_s']:.2f} rad/s, y0 {r['y0_m']:.2f} m; field air "
+             f"{s.air['temperature_C']:g} °C, {s.air['pressure_Pa']:g} Pa; aero table "
+             f"{s.aero_source}.", "",
+             _table(["model", "distance [m]", "error vs tape [%]", "apex [m]", "α range [deg]"],
+                    [[name, f"{x.distance_m:.2f}", f"{100 * (x.distance_m - th['tape_m']) / th['tape_m']:+.1f}",
+                      f"{x.apex_m:.2f}", f"{x.alpha_min_deg:.1f} .. {x.alpha_max_deg:.1f}"]
+                     for name, x in (("simulation A (k = 0)", a),
+                                     (f"simulation B (k = {K_SIMULATION_B:g})", b))]),
+             "", s.img(p, "Fig. 3"), ""]
+    return lines
+
+
+def _residual_series(s, k):
+    """Per-throw flight-track residuals (measured - simulated) at the track times."""
+    series, w_all, a_all, m_all = [], [], [], []
+    for th in s.campaign["throws"]:
+        fl = th["flight"]
+        t = fl["t_s"]
+        sim = _simulate(s, th["id"], k, sample_times_s=tuple(t), continue_past_ground=True)
+        if len(sim.t_s) < len(t):
+            continue
+        series.append({"id": th["id"], "t_s": t, "dx_m": fl["x_m"] - sim.x_m[:len(t)],
+                       "dy_m": fl["y_m"] - sim.y_m[:len(t)],
+                       "dphi_deg": fl["phi_deg"] - sim.phi_deg[:len(t)]})
+    return series
+
+
+def _moment_residual(s):
+    """Pitching moment the track needs (I phi'') minus the table's aerodynamic moment at the
+    measured state (simulation A model): samples of (phidot [rad/s], alpha [deg], dM [N m])."""
+    j = s.javelin
+    rho, _mu = camp.air(s.air["temperature_C"], s.air["pressure_Pa"])
+    W, A, M = [], [], []
+    for th in s.campaign["throws"]:
+        fl = th["flight"]
+        t = fl["t_s"]
+        if len(t) < 15:
+            continue
+        phi = np.radians(fl["phi_deg"])
+        hw = 6
+        w = camp.local_poly_derivative(t, phi, hw)
+        wd = camp.local_poly_derivative(t, w, hw)
+        vx = camp.local_poly_derivative(t, fl["x_m"], hw)
+        vy = camp.local_poly_derivative(t, fl["y_m"], hw)
+        alpha = np.degrees(phi - np.arctan2(vy, vx))
+        alpha = (alpha + 180) % 360 - 180
+        _cd, _cl, cm = s.aero.evaluate(alpha)
+        q = 0.5 * rho * (vx ** 2 + vy ** 2)
+        dm = j["inertia_kgm2"] * wd - q * j["area_m2"] * j["length_m"] * cm
+        sl = slice(hw, len(t) - hw)  # ends of a local fit are the least reliable
+        W.append(w[sl]); A.append(alpha[sl]); M.append(dm[sl])
+    return np.concatenate(W), np.concatenate(A), np.concatenate(M)
+
+
+def section_closed_loop(s):
+    s.need_core("closed loop")
+    if not s.releases:
+        raise NotAvailable("closed loop: no release conditions (section 2 did not run)")
+    lines = ["## 4. Closing the loop: model against the measured throws", ""]
+    tc = s.tc
+    analysis = None
+    if hasattr(tc, "analyze"):
+        analysis = tc.analyze(str(s.campaign_dir))
+    if analysis is not None:
+        lines += [analysis.get("explanation", ""), ""]
+        before, after = analysis.get("before", {}), analysis.get("after", {})
+        keys = sorted(set(before) | set(after))
+        lines += [_table(["metric", "before", "after"],
+                         [[k, _fmt(before.get(k)), _fmt(after.get(k))] for k in keys]), ""]
+        (s.out / "analysis.json").write_text(json.dumps(analysis, indent=2))
+        lines += ["Full finding: [analysis.json](analysis.json).", ""]
+    else:
+        lines += ["> Not available yet: the engine's closed-loop analysis (turbojav_core.analyze); "
+                  "below, simulation A (no extra term) against simulation B (quadratic pitch "
+                  f"damping k = {K_SIMULATION_B:g}) per throw, from the release conditions of "
+                  "section 2.", ""]
+    ids, ea, eb, rows = [], [], [], []
+    for th in s.campaign["throws"]:
+        a = _simulate(s, th["id"], 0.0)
+        b = _simulate(s, th["id"], K_SIMULATION_B)
+        e1 = 100 * (a.distance_m - th["tape_m"]) / th["tape_m"]
+        e2 = 100 * (b.distance_m - th["tape_m"]) / th["tape_m"]
+        ids.append(th["id"]); ea.append(e1); eb.append(e2)
+        rows.append([th["id"], f"{th['tape_m']:.2f}", f"{a.distance_m:.2f}", f"{e1:+.1f}",
+                     f"{b.distance_m:.2f}", f"{e2:+.1f}"])
+    ea, eb = np.array(ea), np.array(eb)
+    lines += [_table(["metric", "simulation A", f"simulation B (k = {K_SIMULATION_B:g})"], [
+        ["median abs distance error [%]", f"{np.median(np.abs(ea)):.2f}", f"{np.median(np.abs(eb)):.2f}"],
+        ["max abs distance error [%]", f"{np.max(np.abs(ea)):.2f}", f"{np.max(np.abs(eb)):.2f}"],
+        ["median signed error [%]", f"{np.median(ea):+.2f}", f"{np.median(eb):+.2f}"],
+        ["throws within 5 %", f"{np.mean(np.abs(ea) <= 5):.0%}", f"{np.mean(np.abs(eb) <= 5):.0%}"]]), ""]
+    p = plotting.distance_errors(ids, {"simulation A (k = 0)": ea,
+                                       f"simulation B (k = {K_SIMULATION_B:g})": eb},
+                                 s.fig("distance_errors"), s.formats)
+    lines += [s.img(p, "distance errors"), ""]
+    # Residual diagnosis of simulation A (the nominal model): what is missing?
+    series = _residual_series(s, 0.0)
+    pr = plotting.residuals_vs_time(series, s.fig("residuals_vs_time_simA"), s.formats,
+                                    title="Flight-track residuals of simulation A (measured - simulated)")
+    w, al, dm = _moment_residual(s)
+    rho, _ = camp.air(s.air["temperature_C"], s.air["pressure_Pa"])
+    j = s.javelin
+    wg = np.linspace(np.nanmin(w), np.nanmax(w), 100)
+    damp = -0.5 * K_SIMULATION_B * rho * j["length_m"] ** 3 * j["diameter_m"] * j["length_m"] * wg * np.abs(wg)
+    pm = plotting.residual_moment(w, al, dm, s.fig("residual_moment"), s.formats, model={
+        "phidot_rad_s": wg, "moment": damp, "label": f"eq. (6), k = {K_SIMULATION_B:g}"})
+    lines += ["Residual diagnosis of simulation A: residuals of the flight tracks against time, and "
+              "the pitching moment the measured attitude needs (I φ̈ from a local fit) minus the "
+              "table's moment at the measured state, against φ̇ and α. A trend against φ̇ "
+              "opposite in sign to φ̇ is the signature of the missing pitch damping.", "",
+              s.img(pr, "residuals vs time"), "", s.img(pm, "residual moment"), "",
+              "<details><summary>per-throw distances</summary>", "",
+              _table(["throw", "tape [m]", "A [m]", "A error [%]", "B [m]", "B error [%]"], rows),
+              "", "</details>", ""]
+    return lines
+
+
+def _distance_map(s, V0, y0, theta, alphas, phidots, k):
+    A, P = np.meshgrid(alphas, phidots)
+    rel = np.column_stack([np.full(A.size, V0), np.full(A.size, theta), A.ravel(), P.ravel(),
+                           np.full(A.size, y0)])
+    d = s.tc.simulate_batch(rel, k=k, aero=s.aero, **s.sim_kwargs())
+    return d.reshape(P.shape)
+
+
+def section_optimum(s):
+    tc = s.need_core("optimum")
+    lines = ["## 5. Optimal release and Fig. 4", ""]
+    if s.releases:
+        v = np.array([[r["V0_mps"], r["y0_m"]] for r in s.releases.values()])
+        V0, y0 = float(np.median(v[:, 0])), float(np.median(v[:, 1]))
+        where = "median release speed and height of the campaign"
+    else:
+        V0, y0 = 14.4, 2.21
+        where = "the paper's Fig. 3 release speed and height"
+    k = K_SIMULATION_B
+    alphas = np.linspace(-20, 20, 41)
+    phidots = np.linspace(-10, 10, 41)
+    maps, optima, rows = [], [], []
+    has_opt = hasattr(tc, "optimize")
+    for th in FIG4_THETA0_DEG:
+        if hasattr(tc, "distance_map"):
+            dm = tc.distance_map(V0, y0, th, k=k, aero=s.aero, **s.sim_kwargs())
+            alphas, phidots, d = dm["alpha0_deg"], dm["phidot0_rad_s"], dm["distance_m"]
+        else:
+            d = _distance_map(s, V0, y0, th, alphas, phidots, k)
+        maps.append(d)
+        i = np.unravel_index(np.nanargmax(d), d.shape)
+        if has_opt:
+            o = tc.optimize(V0, y0, k=k, aero=s.aero, theta0_deg=th, **s.sim_kwargs())
+            optima.append((o["alpha0_deg"], o["phidot0_rad_s"], o["distance_m"]))
+        else:
+            optima.append((alphas[i[1]], phidots[i[0]], d[i]))
+        rows.append([f"{th:g} (fixed)", f"{optima[-1][0]:.1f}", f"{optima[-1][1]:.2f}", f"{optima[-1][2]:.2f}"])
+    if has_opt:
+        o = tc.optimize(V0, y0, k=k, aero=s.aero, **s.sim_kwargs())
+        rows.append([f"{o['theta0_deg']:.1f} (free)", f"{o['alpha0_deg']:.1f}",
+                     f"{o['phidot0_rad_s']:.2f}", f"{o['distance_m']:.2f}"])
+        lines.append("Optimum by the engine's optimizer (turbojav_core.optimize).")
+    else:
+        lines.append("> Not available yet: the engine's optimizer binding (turbojav_core.optimize); "
+                     "the table gives the best point of a 41 × 41 grid (1° × 0.5 rad/s) per θ0, "
+                     "computed with simulate_batch, and a free-θ0 refinement by Nelder-Mead.")
+        from scipy.optimize import minimize  # noqa: PLC0415
+
+        def neg(x):
+            x = np.clip(x, [10, -20, -10], [70, 20, 10])
+            return -tc.simulate_batch(np.array([[V0, x[0], x[1], x[2], y0]]), k=k, aero=s.aero,
+                                      **s.sim_kwargs())[0]
+        best = int(np.argmax([o[2] for o in optima]))
+        x0 = [FIG4_THETA0_DEG[best], optima[best][0], optima[best][1]]
+        res = minimize(neg, x0, method="Nelder-Mead",
+                       options={"xatol": 1e-3, "fatol": 1e-5, "maxfev": 400,
+                                "initial_simplex": np.array(x0) + np.array([[0, 0, 0], [3, 0, 0], [0, 3, 0], [0, 0, 1]])})
+        x = np.clip(res.x, [10, -20, -10], [70, 20, 10])
+        rows.append([f"{x[0]:.1f} (free)", f"{x[1]:.1f}", f"{x[2]:.2f}", f"{-res.fun:.2f}"])
+    lines += ["", f"Model: simulation B (k = {k:g}), aero table {s.aero_source}; V0 = {V0:.2f} m/s and "
+              f"y0 = {y0:.2f} m ({where}); field air.", "",
+              _table(["θ0 [deg]", "α0* [deg]", "φ̇0* [rad/s]", "distance [m]"], rows), ""]
+    p = plotting.fig4_distance_maps(alphas, phidots, np.array(maps), FIG4_THETA0_DEG,
+                                    s.fig("fig4_distance_maps"), s.formats, optima=optima,
+                                    fixed=f"V0 = {V0:.1f} m/s, y0 = {y0:.2f} m, k = {k:g}")
+    lines += [s.img(p, "Fig. 4"), ""]
+    return lines
+
+
+SECTIONS = [("aero table and Fig. 2", section_aero), ("release conditions", section_releases),
+            ("Fig. 3", section_fig3), ("closed loop", section_closed_loop),
+            ("optimum and Fig. 4", section_optimum)]
+
+
+def write_report(out_dir, campaign_dir=None, formats=("png",), log=sys.stderr):
+    """Run every section; write OUT_DIR/report.md. Returns (path, failures: list of str)."""
+    t_start = time.time()
+    s = Study(out_dir, campaign_dir or data_dir() / "campaign", formats)
+    s.out.mkdir(parents=True, exist_ok=True)
+    body, failures, timings = [], [], []
+    for name, fn in SECTIONS:
+        t0 = time.time()
+        try:
+            body += fn(s)
+        except NotAvailable as e:
+            body += [f"## {name}", "", f"> Not available yet: {e}", ""]
+        except Exception as e:  # keep going: the page says which part failed and why
+            failures.append(f"{name}: {type(e).__name__}: {e}")
+            body += [f"## {name}", "", f"> **Failed**: `{type(e).__name__}: {e}`", ""]
+            traceback.print_exc(file=log)
+        timings.append((name, time.time() - t0))
+        print(f"report: {name}: {timings[-1][1]:.1f} s", file=log)
+    head = ["# turbo-jav study report", "",
+            f"Campaign: `{s.campaign_dir}` ({len(s.campaign['throws'])} throws); field air "
+            f"{s.air['temperature_C']:g} °C, {s.air['pressure_Pa']:g} Pa; javelin `{s.javelin_path}`.",
+            f"Engine: {'turbojav_core ' + s.tc.__version__ if s.tc else 'not available'}. "
+            f"Generated in {time.time() - t_start:.1f} s.", ""]
+    if failures:
+        head += ["**Parts that failed:** " + "; ".join(failures), ""]
+    text = "\n".join(head + body + ["---", "Timings: " + ", ".join(f"{n} {t:.1f} s" for n, t in timings), ""])
+    path = s.out / "report.md"
+    tmp = path.with_name(f".report.md.tmp.{os.getpid()}")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+    return path, failures
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m turbojav.report",
+                                 description="Run the whole study on a campaign folder and write "
+                                             "OUT_DIR/report.md with its figures.")
+    ap.add_argument("out_dir", help="output folder (created)")
+    ap.add_argument("--campaign", help="campaign folder (default: the bundled data/campaign)")
+    ap.add_argument("--svg", action="store_true", help="also write every figure as SVG")
+    a = ap.parse_args(argv)
+    path, failures = write_report(a.out_dir, a.campaign, ("png", "svg") if a.svg else ("png",))
+    print(f"report written to {path}")
+    for f in failures:
+        print(f"error: {f}", file=sys.stderr)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
