@@ -1,0 +1,63 @@
+#pragma once
+// Options shared by jav_sim optimize and jav_sim map: the flight model (k / --model / --aero),
+// the release speed and height, and the integration tolerance.
+#include <iostream>
+#include <string>
+
+#include "cli.hpp"
+#include "model_options.hpp"
+#include "turbojav/optimize.hpp"
+
+namespace turbojav::cli {
+
+inline void add_release_model_options(ArgParser& p) {
+  p.option("V0", "M/S", "release speed [m/s]", "16")
+      .option("y0", "M", "release height of the centre of mass [m]", "2.0");
+  add_model_options(p, true);
+  p.option("model", "FILE",
+           "effect model from the JSON of 'jav_sim analyze' (its 'selected' list); an explicit\n"
+           "                            --k replaces its pitch_damping_quadratic")
+      .option("rtol", "TOL", "CVODE relative (and absolute) tolerance of every flight", "1e-9");
+}
+
+/// Default k = 0.9 and the default table; --model replaces the effects; explicit --k or
+/// --aero override either.
+inline FlightModel release_model_from_options(const ArgParser& p, std::string* description) {
+  FlightModel m = model_from_options(p, false);
+  std::string desc = "aero " + (p.given("aero") ? p.get("aero") : std::string("default table"));
+  const double k = p.number("k");
+  if (k < 0.0) throw UsageError("--k = " + p.get("k") + ", need k >= 0");
+  if (p.given("model")) {
+    m.effects = read_model_effects_json(p.get("model"));
+    desc += ", effects of " + p.get("model");
+    if (p.given("k")) {
+      EffectList kept;
+      for (auto& e : m.effects)
+        if (e->name() != PitchDampingQuadratic::kName) kept.push_back(e);
+      m.effects = kept;
+      if (k != 0.0) m.effects.push_back(make_effect(PitchDampingQuadratic::kName, {k}));
+    }
+  } else if (k != 0.0) {
+    m.effects.push_back(make_effect(PitchDampingQuadratic::kName, {k}));
+  }
+  desc += ", effects:";
+  if (m.effects.empty()) desc += " none (simulation A)";
+  for (auto& e : m.effects) {
+    desc += " " + e->name() + "(";
+    auto names = e->param_names();
+    auto vals = e->params();
+    for (size_t i = 0; i < names.size(); ++i)
+      desc += (i ? ", " : "") + names[i] + " = " + format_double(vals[i]);
+    desc += ")";
+  }
+  if (description) *description = desc;
+  return m;
+}
+
+inline SimOptions sim_options_from(const ArgParser& p) {
+  SimOptions o;
+  o.rtol = o.atol = p.number("rtol");
+  return o;
+}
+
+}  // namespace turbojav::cli
