@@ -20,6 +20,8 @@ void ReleaseOptions::validate() const {
   detail::require(std::isfinite(g_mps2) && g_mps2 > 0.0 && g_mps2 < 100.0, "ReleaseOptions::g_mps2",
                   g_mps2, "0 < g < 100");
   detail::require(max_iterations >= 1, "ReleaseOptions::max_iterations", max_iterations, ">= 1");
+  detail::require(min_pitch_terms >= 0 && min_pitch_terms <= 2, "ReleaseOptions::min_pitch_terms",
+                  min_pitch_terms, "0, 1 or 2");
 }
 
 std::string ReleaseEstimate::brief_report() const {
@@ -121,7 +123,7 @@ PolyEstimate polynomial_estimate(const Samples& s, const ReleaseOptions& o) {
     if (bic < best) { best = bic; fx = ax; fy = ay; e.order_pos = m; }
   }
   best = std::numeric_limits<double>::infinity();
-  for (int m = 2; m <= 4; ++m) {
+  for (int m = 2 + o.min_pitch_terms; m <= 4; ++m) {
     if (n < m + 3) break;
     PolyFit ap = polyfit(s, s.phi, 0, m);
     const double rss = std::max(ap.rss, 1e-300);
@@ -420,7 +422,8 @@ ReleaseEstimate estimate_release(const Track& track, const FlightModel& model,
   using Layout = EngineFit::Layout;
   std::vector<Layout> cands;
   for (int axy = 0; axy <= (o.select_corrections ? 1 : 0); ++axy)
-    for (int nphi = 0; nphi <= (o.select_corrections ? 2 : 0); ++nphi) {
+    for (int nphi = o.min_pitch_terms; nphi <= std::max(o.min_pitch_terms, o.select_corrections ? 2 : 0);
+         ++nphi) {
       Layout L;
       L.dx = o.fit_x_offset;
       L.axy = axy == 1;

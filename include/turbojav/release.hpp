@@ -16,12 +16,14 @@
 /// damping missing from the nominal model gives 2 c2 of order 10 rad/s^2, which would bias
 /// phidot0 by ~c2 T if left out) and c3 its drift. Which terms enter is chosen by BIC
 /// (chi^2 + n_par ln n_res, noise fixed from the richest fit) over the six combinations
-/// {none, ax+ay} x {none, c2, c2+c3}.
+/// {none, ax+ay} x {none, c2, c2+c3}, with at least min_pitch_terms pitch terms (default: c2
+/// is always fitted; see ReleaseOptions::min_pitch_terms).
 /// Noise: s_pos, s_phi are the given sigmas, or estimated from the residuals of the richest
 /// fit (RSS / (n - n_par) per channel). Uncertainties: the Gauss-Newton covariance
 /// (J^T J)^-1 of the weighted residuals, scaled by max(1, chi^2 / dof).
 ///
-/// Method kPolynomial: x(t), y(t) polynomials of a common order (2 or 3), phi(t) of order 2..4,
+/// Method kPolynomial: x(t), y(t) polynomials of a common order (2 or 3), phi(t) of order
+/// 2 + min_pitch_terms .. 4,
 /// each order chosen by BIC; V0, theta0 from the slopes at t = 0; uncertainties by linear
 /// propagation of the least-squares covariance scaled by the residual variance. Kept as the
 /// model-free comparison and as the start of the engine fit.
@@ -42,6 +44,11 @@ struct ReleaseOptions {
   ReleaseMethod method = ReleaseMethod::kEngine;  ///< engine fit or model-free polynomials
   bool fit_x_offset = true;    ///< fit a nuisance offset of the x origin (release keeps x0 = 0)
   bool select_corrections = true;  ///< false: never add the ax, ay, c2, c3 correction terms
+  /// Pitch correction terms always in the model (0, 1 = c2, 2 = c2 + c3); BIC chooses beyond.
+  /// Default 1: a pitch moment missing from the model (damping, Cm error) that is too small
+  /// for BIC to detect would still bias phidot0 by ~1 sigma(c2) T with an unduly small
+  /// reported std (post-selection bias; measured rms error/std of phidot0 was 4.3 with 0).
+  int min_pitch_terms = 1;
   int max_iterations = 40;     ///< Levenberg-Marquardt iterations per candidate model
   void validate() const;
 };
