@@ -37,6 +37,11 @@ def _fmt(v, nd=3):
     return f"{v:.{nd}f}"
 
 
+def _pm(v, sd, nd):
+    """value ± std with the std to two significant digits."""
+    return f"{v:.{nd}f} ± {sd:.2g}"
+
+
 def _table(header, rows):
     out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
@@ -164,30 +169,35 @@ def section_releases(s):
     lines = ["## 2. Release conditions (release camera, 1000 frames/s)", ""]
     est = getattr(tc, "estimate_release", None)
     rows = []
-    for th in s.campaign["throws"]:
-        tid = th["id"]
-        if est is not None:
-            r = est(str(s.campaign_dir / "tracks" / "release" / f"throw_{tid:02d}.csv"))
-            s.releases[tid] = r
-            rows.append([tid, f"{r['V0_mps']:.2f} ± {r['V0_mps_std']:.2f}",
-                         f"{r['theta0_deg']:.1f} ± {r['theta0_deg_std']:.1f}",
-                         f"{r['alpha0_deg']:.1f} ± {r['alpha0_deg_std']:.1f}",
-                         f"{r['phidot0_rad_s']:.2f} ± {r['phidot0_rad_s_std']:.2f}",
-                         f"{r['y0_m']:.3f} ± {r['y0_m_std']:.3f}", f"{th['tape_m']:.2f}"])
-        else:
-            r = camp.release_from_track(th["release"])
-            s.releases[tid] = r
-            rows.append([tid, f"{r['V0_mps']:.2f}", f"{r['theta0_deg']:.1f}", f"{r['alpha0_deg']:.1f}",
-                         f"{r['phidot0_rad_s']:.2f}", f"{r['y0_m']:.3f}", f"{th['tape_m']:.2f}"])
+    tape = {th["id"]: th["tape_m"] for th in s.campaign["throws"]}
     if est is not None:
-        s.release_method = "the engine's release estimator (estimate_release)"
-        lines.append(f"Estimated by {s.release_method}; ± one sigma.")
+        res = est(str(s.campaign_dir), javelin=str(s.javelin_path))
+        for w in res["warnings"]:
+            lines.append(f"- warning: {w}")
+        for r in res["throws"]:
+            tid = int(r["throw_id"])
+            s.releases[tid] = r
+            rows.append([tid, _pm(r["V0_mps"], r["V0_mps_std"], 2), _pm(r["theta0_deg"], r["theta0_deg_std"], 2),
+                         _pm(r["alpha0_deg"], r["alpha0_deg_std"], 2),
+                         _pm(r["phidot0_rad_s"], r["phidot0_rad_s_std"], 2),
+                         _pm(r["y0_m"], r["y0_m_std"], 3), r["terms"], f"{tape[tid]:.2f}"])
+    else:
+        for th in s.campaign["throws"]:
+            r = camp.release_from_track(th["release"])
+            s.releases[th["id"]] = r
+            rows.append([th["id"], f"{r['V0_mps']:.2f}", f"{r['theta0_deg']:.1f}", f"{r['alpha0_deg']:.1f}",
+                         f"{r['phidot0_rad_s']:.2f}", f"{r['y0_m']:.3f}", "quadratic", f"{th['tape_m']:.2f}"])
+    if est is not None:
+        s.release_method = "the engine's release estimator (turbojav_core.estimate_release)"
+        lines.append(f"Estimated by {s.release_method}: a Levenberg-Marquardt fit of the engine's "
+                     "flight (simulation A, reduced table, field air) to the first 0.1 s, with the "
+                     "BIC-selected model terms shown; ± one sigma.")
     else:
         s.release_method = "a model-free quadratic fit to the first 0.1 s"
         lines.append("> Not available yet: the engine's release estimator binding "
                      "(turbojav_core.estimate_release); the table uses a model-free quadratic fit "
                      "x(t), y(t) + g t²/2, φ(t) to the release track instead (no uncertainties).")
-    lines += ["", _table(["throw", "V0 [m/s]", "θ0 [deg]", "α0 [deg]", "φ̇0 [rad/s]", "y0 [m]", "tape [m]"],
+    lines += ["", _table(["throw", "V0 [m/s]", "θ0 [deg]", "α0 [deg]", "φ̇0 [rad/s]", "y0 [m]", "terms", "tape [m]"],
                          rows), ""]
     v = np.array([[r["V0_mps"], r["theta0_deg"], r["alpha0_deg"], r["phidot0_rad_s"], r["y0_m"]]
                   for r in s.releases.values()])
