@@ -33,7 +33,7 @@ Release to_release(const Nuis& n) {
   return r;
 }
 // Forward-difference steps: small against every prior sigma, large against CVODE noise.
-const Nuis kNuisStep = (Nuis() << 1e-5, 1e-6, 1e-6, 1e-5, 1e-6).finished();
+const Nuis kNuisStep = (Nuis() << 1e-4, 1e-5, 1e-5, 1e-4, 1e-5).finished();
 
 struct Workspace {
   Simulator sim;
@@ -69,6 +69,8 @@ void FitProblem::validate() const {
                       s, "> 0");
   }
   for (auto& e : effects) (void)make_effect(e.name, e.initial);
+  detail::require(start.empty() || start.size() == throws.size(), "FitProblem::start size",
+                  static_cast<double>(start.size()), "0 or the number of throws");
 }
 
 void FitOptions::validate() const {
@@ -112,7 +114,8 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
   const int P = static_cast<int>(g.size());
   std::vector<Nuis> n(nt), mu(nt), sig(nt);
   for (int i = 0; i < nt; ++i) {
-    n[i] = mu[i] = to_vec(pb.throws[i].prior);
+    mu[i] = to_vec(pb.throws[i].prior);
+    n[i] = pb.start.size() == pb.throws.size() ? to_vec(pb.start[i]) : mu[i];
     for (int j = 0; j < 5; ++j) sig[i][j] = pb.throws[i].prior_std[j];
   }
   std::atomic<long> nsim{0};
@@ -189,7 +192,7 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
       B[i].resize(m, P);
       for (int j = 0; j < P; ++j) {
         Vec gp = g;
-        const double h = 1e-6 * std::max(1.0, std::fabs(g[j]));
+        const double h = 1e-5 * std::max(1.0, std::fabs(g[j]));
         gp[j] += h;
         residual(w, i, gp, n[i], rp);
         B[i].col(j) = (rp - r[i]) / h;

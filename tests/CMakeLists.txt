@@ -18,7 +18,7 @@ catch_discover_tests(turbojav_tests TEST_PREFIX "unit:" PROPERTIES ENVIRONMENT
   "TURBOJAV_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
 
 # Tracker tests (OpenCV) live in their own executable.
-if(TURBOJAV_WITH_TRACKER AND TARGET turbojav_track AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tracker)
+if(TURBOJAV_WITH_TRACKER AND TARGET turbojav_track AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tracker/CMakeLists.txt)
   add_subdirectory(tracker)
 endif()
 

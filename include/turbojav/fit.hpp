@@ -48,6 +48,7 @@ struct FitProblem {
   TrackNoise noise;              ///< sigma of the flight-track samples
   double tape_sigma_m = 0.05;    ///< sigma of a tape distance
   bool refine_release = true;    ///< false: releases held at their priors
+  std::vector<Release> start;    ///< starting releases (warm start); empty = the priors
   void validate() const;
 };
 

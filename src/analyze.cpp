@@ -1,0 +1,706 @@
+// The closed loop: nominal fit, residual evidence, candidate fits, selection, report.
+#include "turbojav/analyze.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <numeric>
+#include <sstream>
+#include <sys/stat.h>
+
+#include "turbojav/io.hpp"
+#include "turbojav/parallel.hpp"
+#include "turbojav/study.hpp"
+
+namespace turbojav {
+
+void AnalyzeOptions::validate() const {
+  detail::require(max_effects >= 0 && max_effects <= 4, "AnalyzeOptions::max_effects", max_effects, "0..4");
+  detail::require(bic_threshold >= 0, "AnalyzeOptions::bic_threshold", bic_threshold, ">= 0");
+  detail::require(min_rms_reduction >= 0 && min_rms_reduction < 1, "AnalyzeOptions::min_rms_reduction",
+                  min_rms_reduction, "0 <= x < 1");
+  detail::require(min_distance_shift_m >= 0, "AnalyzeOptions::min_distance_shift_m", min_distance_shift_m, ">= 0");
+  detail::require(tape_sigma_m > 0, "AnalyzeOptions::tape_sigma_m", tape_sigma_m, "> 0");
+  detail::require(cv_folds >= 2, "AnalyzeOptions::cv_folds", cv_folds, ">= 2");
+  for (auto& c : candidates) (void)make_effect(c);
+}
+
+namespace {
+
+using json = nlohmann::json;
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (auto& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream os;
+  os.precision(prec);
+  os << v;
+  return os.str();
+}
+
+std::vector<EffectSpec> specs(const std::vector<std::string>& names) {
+  std::vector<EffectSpec> s;
+  for (auto& n : names) s.push_back({n, {}});
+  return s;
+}
+
+json metrics_json(const Metrics& m) {
+  return json{{"distance_error_pct",
+               {{"median", m.median_abs_distance_error_pct},
+                {"max", m.max_abs_distance_error_pct},
+                {"within_5pct_fraction", m.within_5pct_fraction},
+                {"median_signed", m.median_distance_bias_pct}}},
+              {"trajectory_rmse_m", m.trajectory_rmse_m},
+              {"phi_rmse_deg", m.phi_rmse_deg},
+              {"apex_error_m", m.apex_error_m}};
+}
+
+// Parameters of a fit grouped by effect: {"k": 0.9}.
+json params_json(const FitResult& f, const std::string& effect, bool std_dev,
+                 const std::vector<double>* override_std = nullptr) {
+  json o = json::object();
+  for (size_t i = 0; i < f.param_names.size(); ++i) {
+    const std::string& pn = f.param_names[i];
+    if (pn.rfind(effect + ".", 0) != 0) continue;
+    const std::string key = pn.substr(effect.size() + 1);
+    double v = f.params[i];
+    if (std_dev) v = override_std && i < override_std->size() ? (*override_std)[i] : (i < f.params_std.size() ? f.params_std[i] : 0.0);
+    o[key] = v;
+  }
+  return o;
+}
+
+// Words for a term's physical signature, used in the explanation.
+std::string signature_words(const std::string& e) {
+  if (e == "pitch_damping_quadratic") return "proportional to -phidot|phidot|";
+  if (e == "pitch_damping_linear") return "proportional to -phidot V";
+  if (e == "wind") return "that of a steady horizontal wind (forces follow the air-relative velocity)";
+  if (e == "wind_vertical") return "that of a steady vertical air motion";
+  if (e == "drag_scale") return "proportional to the drag itself";
+  if (e == "lift_scale") return "proportional to the lift itself";
+  if (e == "moment_scale") return "proportional to the aerodynamic moment itself";
+  if (e == "drag_offset") return "a constant drag coefficient increment";
+  if (e == "lift_offset") return "a constant lift coefficient increment";
+  if (e == "moment_offset") return "a constant moment coefficient increment (a trim offset)";
+  return "matching the term";
+}
+
+// ---- Residual evidence: residual accelerations vs each candidate's signature ----------------
+struct Evidence {
+  std::string effect;
+  double r_moment = 0.0;  ///< correlation of residual pitch acceleration with the signature
+  double r_force = 0.0;   ///< same for the translational accelerations (x and y pooled)
+  double r_total = 0.0;   ///< weighted over all three components
+  double implied = 0.0;   ///< parameter change the projection implies
+};
+
+struct ResidualSeries {  // pooled samples for plots and evidence
+  std::vector<int> id;
+  std::vector<double> t, dx, dy, dphi, alpha, phidot, V, m_res, a_t;
+};
+
+void accumulate_evidence(const Study& s, const FlightModel& model, const std::vector<Release>& rel,
+                         const std::vector<std::string>& cands, int threads, std::vector<Evidence>& ev,
+                         ResidualSeries& series) {
+  const int n = static_cast<int>(s.fit_throws.size());
+  const int nc = static_cast<int>(cands.size());
+  const int nw = std::min(resolve_threads(threads), n);
+  std::vector<Simulator> sims(nw);
+  // Per throw: sums for the correlation of residual accel a with signature g (per component).
+  struct Sums { double ag = 0, gg = 0, aa = 0; };
+  std::vector<std::vector<std::array<Sums, 3>>> sums(n, std::vector<std::array<Sums, 3>>(nc));
+  std::vector<ResidualSeries> per(n);
+  const double sp = s.noise.pos_m, sf = s.noise.phi_rad;
+  parallel_for(n, nw, [&](int w, int i) {
+    const FitThrow& t = s.fit_throws[i];
+    const ThrowPrediction p = predict_throw(sims[w], model, s.env, rel[i], t.flight);
+    const auto& S = p.sim.samples;
+    const int ns = static_cast<int>(t.flight.size());
+    std::vector<double> ex(ns), ey(ns), ef(ns);
+    for (int k = 0; k < ns; ++k) {
+      ex[k] = t.flight.x_m[k] - S(k, kColX);
+      ey[k] = t.flight.y_m[k] - S(k, kColY);
+      ef[k] = t.flight.phi_rad[k] - S(k, kColPhi);
+    }
+    const int hw = 6;  // 13 samples: ~0.2 s at 60 fps, shorter than a pitch period
+    const auto ax = smoothed_second_derivative(t.flight.t_s, ex, hw);
+    const auto ay = smoothed_second_derivative(t.flight.t_s, ey, hw);
+    const auto af = smoothed_second_derivative(t.flight.t_s, ef, hw);
+    ResidualSeries& rs = per[i];
+    for (int k = 0; k < ns; ++k) {
+      if (S(k, kColY) < 0.0) continue;  // below ground: extrapolation only
+      State st;
+      for (int c = 0; c < 6; ++c) st[c] = S(k, c + 1);
+      const double tk = t.flight.t_s[k];
+      const State d0 = state_derivative(model, s.env, tk, st);
+      const double V = std::hypot(st[kVx], st[kVy]);
+      rs.id.push_back(t.id);
+      rs.t.push_back(tk);
+      rs.dx.push_back(ex[k]);
+      rs.dy.push_back(ey[k]);
+      rs.dphi.push_back(ef[k]);
+      rs.alpha.push_back(S(k, kColAlpha));
+      rs.phidot.push_back(st[kPhidot]);
+      rs.V.push_back(V);
+      rs.m_res.push_back(model.javelin.inertia_kgm2 * af[k]);
+      rs.a_t.push_back(V > 0 ? (ax[k] * st[kVx] + ay[k] * st[kVy]) / V : 0.0);
+      // Skip the smoothing windows' edges, where the local fit extrapolates.
+      if (k < hw || k >= ns - hw) continue;
+      for (int c = 0; c < nc; ++c) {
+        const EffectPtr e0 = make_effect(cands[c]);
+        std::vector<double> pp = e0->params();
+        const double h = 1e-3 * std::max(1.0, std::fabs(pp[0]));
+        pp[0] += h;
+        FlightModel mm = model;
+        mm.effects.push_back(e0->with_params(pp));
+        const State d1 = state_derivative(mm, s.env, tk, st);
+        const double g[3] = {(d1[kVx] - d0[kVx]) / h / sp, (d1[kVy] - d0[kVy]) / h / sp,
+                             (d1[kPhidot] - d0[kPhidot]) / h / sf};
+        const double a[3] = {ax[k] / sp, ay[k] / sp, af[k] / sf};
+        for (int q = 0; q < 3; ++q) {
+          sums[i][c][q].ag += a[q] * g[q];
+          sums[i][c][q].gg += g[q] * g[q];
+          sums[i][c][q].aa += a[q] * a[q];
+        }
+      }
+    }
+  });
+  ev.assign(nc, {});
+  for (int c = 0; c < nc; ++c) {
+    std::array<Sums, 3> tot{};
+    for (int i = 0; i < n; ++i)
+      for (int q = 0; q < 3; ++q) {
+        tot[q].ag += sums[i][c][q].ag;
+        tot[q].gg += sums[i][c][q].gg;
+        tot[q].aa += sums[i][c][q].aa;
+      }
+    auto corr = [](double ag, double gg, double aa) { return gg > 0 && aa > 0 ? ag / std::sqrt(gg * aa) : 0.0; };
+    ev[c].effect = cands[c];
+    ev[c].r_moment = corr(tot[2].ag, tot[2].gg, tot[2].aa);
+    ev[c].r_force = corr(tot[0].ag + tot[1].ag, tot[0].gg + tot[1].gg, tot[0].aa + tot[1].aa);
+    const double ag = tot[0].ag + tot[1].ag + tot[2].ag, gg = tot[0].gg + tot[1].gg + tot[2].gg;
+    ev[c].r_total = corr(ag, gg, tot[0].aa + tot[1].aa + tot[2].aa);
+    ev[c].implied = gg > 0 ? ag / gg : 0.0;
+  }
+  for (auto& r : per) {
+    series.id.insert(series.id.end(), r.id.begin(), r.id.end());
+    series.t.insert(series.t.end(), r.t.begin(), r.t.end());
+    series.dx.insert(series.dx.end(), r.dx.begin(), r.dx.end());
+    series.dy.insert(series.dy.end(), r.dy.begin(), r.dy.end());
+    series.dphi.insert(series.dphi.end(), r.dphi.begin(), r.dphi.end());
+    series.alpha.insert(series.alpha.end(), r.alpha.begin(), r.alpha.end());
+    series.phidot.insert(series.phidot.end(), r.phidot.begin(), r.phidot.end());
+    series.V.insert(series.V.end(), r.V.begin(), r.V.end());
+    series.m_res.insert(series.m_res.end(), r.m_res.begin(), r.m_res.end());
+    series.a_t.insert(series.a_t.end(), r.a_t.begin(), r.a_t.end());
+  }
+}
+
+// ---- Pitch-oscillation signatures of the nominal prediction against the tracks --------------
+struct PitchSignature {
+  double amp_ratio = 0;      ///< simulated / measured alpha amplitude (median)
+  double decay_meas_1_s = 0, decay_sim_1_s = 0;  ///< envelope decay rates (median)
+  double phase_drift_s = 0;  ///< lag of the simulated alpha oscillation late in flight (median)
+};
+
+double rms_about_mean(const std::vector<double>& v, size_t a, size_t b) {
+  if (b <= a + 1) return 0.0;
+  double m = 0;
+  for (size_t i = a; i < b; ++i) m += v[i];
+  m /= (b - a);
+  double s = 0;
+  for (size_t i = a; i < b; ++i) s += (v[i] - m) * (v[i] - m);
+  return std::sqrt(s / (b - a));
+}
+
+PitchSignature pitch_signature(const Study& s, const std::vector<ThrowPrediction>& preds) {
+  std::vector<double> ratio, dm, ds, lag;
+  for (size_t i = 0; i < s.fit_throws.size(); ++i) {
+    const Track& f = s.fit_throws[i].flight;
+    const auto am = track_alpha_rad(f);
+    const auto& S = preds[i].sim.samples;
+    const size_t n = std::min<size_t>(f.size(), S.rows());
+    if (n < 20) continue;
+    std::vector<double> as(n);
+    for (size_t k = 0; k < n; ++k) as[k] = S(k, kColAlpha);
+    const size_t h = n / 2;
+    const double m1 = rms_about_mean(am, 0, h), m2 = rms_about_mean(am, h, n);
+    const double s1 = rms_about_mean(as, 0, h), s2 = rms_about_mean(as, h, n);
+    const double dt = f.t_s[n - 1] / 2.0;
+    if (m1 > 0 && m2 > 0) dm.push_back(std::log(m1 / m2) / dt);
+    if (s1 > 0 && s2 > 0) ds.push_back(std::log(s1 / s2) / dt);
+    const double mall = rms_about_mean(am, 0, n);
+    if (mall > 0) ratio.push_back(rms_about_mean(as, 0, n) / mall);
+    // Lag (in samples) maximising the cross-correlation over the second half.
+    double best = -1e300;
+    int best_l = 0;
+    for (int l = -8; l <= 8; ++l) {
+      double c = 0;
+      for (size_t k = h; k < n; ++k) {
+        const long j = static_cast<long>(k) + l;
+        if (j < 0 || j >= static_cast<long>(n)) continue;
+        c += as[j] * am[k];
+      }
+      if (c > best) { best = c; best_l = l; }
+    }
+    const double step = (f.t_s[n - 1] - f.t_s[0]) / (n - 1);
+    lag.push_back(best_l * step);
+  }
+  return {median(ratio), median(dm), median(ds), median(lag)};
+}
+
+// ---- Candidate fitting and cross-validation ----------------------------------------------------
+struct Runner {
+  const Study& s;
+  const AnalyzeOptions& o;
+  FitOptions fo;
+
+  std::vector<Release> warm;  // releases of the latest accepted fit: warm start for the next
+
+  FitProblem problem(const std::vector<std::string>& effects, const std::vector<int>& idx,
+                     const std::vector<double>& start = {}) const {
+    FitProblem p;
+    if (warm.size() == s.fit_throws.size())
+      for (int i : idx) p.start.push_back(warm[i]);
+    p.base_model = s.nominal;
+    p.env = s.env;
+    p.noise = s.noise;
+    p.tape_sigma_m = o.tape_sigma_m;
+    for (int i : idx) p.throws.push_back(s.fit_throws[i]);
+    size_t k = 0;
+    for (auto& e : effects) {
+      EffectSpec sp{e, {}};
+      const size_t np = make_effect(e)->param_names().size();
+      if (k + np <= start.size()) sp.initial.assign(start.begin() + k, start.begin() + k + np);
+      k += np;
+      p.effects.push_back(sp);
+    }
+    return p;
+  }
+  std::vector<int> all() const {
+    std::vector<int> v(s.fit_throws.size());
+    std::iota(v.begin(), v.end(), 0);
+    return v;
+  }
+  FitResult run(const std::vector<std::string>& effects, const std::vector<double>& start = {}) const {
+    return fit(problem(effects, all(), start), fo);
+  }
+  // Leave-throws-out CV: fit on K-1 folds, predict the held-out throws from their release
+  // estimates; pooled RMS position error over all held-out samples. Also the jackknife std.
+  double cv(const std::vector<std::string>& effects, const std::vector<double>& start,
+            std::vector<double>* jack) const {
+    const int n = static_cast<int>(s.fit_throws.size());
+    const int K = std::min(o.cv_folds, n);
+    double se = 0;
+    long cnt = 0;
+    std::vector<std::vector<double>> fold_params;
+    Simulator sim;
+    for (int f = 0; f < K; ++f) {
+      std::vector<int> train, test;
+      for (int i = 0; i < n; ++i) (i % K == f ? test : train).push_back(i);
+      std::vector<double> p = start;
+      if (!effects.empty() && !train.empty()) {
+        FitOptions fo2 = fo;
+        fo2.verbose = false;
+        p = fit(problem(effects, train, start), fo2).params;
+        fold_params.push_back(p);
+      }
+      const FlightModel m = model_with_effects(s.nominal, specs(effects), p);
+      for (int i : test) {
+        const FitThrow& t = s.fit_throws[i];
+        const ThrowPrediction pr = predict_throw(sim, m, s.env, t.prior, t.flight, fo.rtol);
+        for (size_t k = 0; k < t.flight.size(); ++k) {
+          const double dx = pr.sim.samples(k, kColX) - t.flight.x_m[k];
+          const double dy = pr.sim.samples(k, kColY) - t.flight.y_m[k];
+          se += dx * dx + dy * dy;
+          ++cnt;
+        }
+      }
+    }
+    if (jack && !fold_params.empty()) {
+      const size_t P = fold_params[0].size();
+      jack->assign(P, 0.0);
+      for (size_t j = 0; j < P; ++j) {
+        double m = 0;
+        for (auto& fp : fold_params) m += fp[j];
+        m /= fold_params.size();
+        double v = 0;
+        for (auto& fp : fold_params) v += (fp[j] - m) * (fp[j] - m);
+        const double Kf = static_cast<double>(fold_params.size());
+        (*jack)[j] = std::sqrt((Kf - 1) / Kf * v);  // delete-group jackknife
+      }
+    }
+    return std::sqrt(se / std::max(1L, cnt));
+  }
+};
+
+double median_distance_shift(const Study& s, const FlightModel& a, const FlightModel& b, int threads) {
+  const auto ea = predict_study(s, a, threads), eb = predict_study(s, b, threads);
+  std::vector<double> d;
+  for (size_t i = 0; i < ea.size(); ++i) d.push_back(std::fabs(ea[i].distance_sim_m - eb[i].distance_sim_m));
+  return median(d);
+}
+
+void ensure_dir(const std::string& d) {
+  if (d.empty()) return;
+  ::mkdir(d.c_str(), 0755);
+  struct stat st;
+  if (::stat(d.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) throw DataError(d, 0, "cannot create report folder");
+}
+
+}  // namespace
+
+AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o) {
+  o.validate();
+  auto say = [&](const std::string& m) { if (o.verbose) std::cerr << "analyze: " << m << "\n"; };
+  const Study s = load_study(dir, o.javelin_path, o.verbose, o.threads);
+  const std::vector<std::string> cands = o.candidates.empty() ? effect_names() : o.candidates;
+  Runner run{s, o, {}};
+  run.fo.rtol = o.rtol;
+  run.fo.ftol = 1e-5;  // chi^2 to ~1e-5 relative: BIC differences that matter are >> 1
+  run.fo.threads = o.threads;
+  run.fo.verbose = false;
+
+  // 1. Baseline: simulation A from the release-camera estimates.
+  std::vector<ThrowPrediction> base_pred;
+  const std::vector<ThrowErrors> base_err = predict_study(s, s.nominal, o.threads, &base_pred);
+  const Metrics base_m = pool_metrics(base_err);
+  say("baseline (simulation A): median |distance error| " + fmt(base_m.median_abs_distance_error_pct) +
+      " %, trajectory RMSE " + fmt(base_m.trajectory_rmse_m) + " m");
+
+  // 2. Nominal fit (releases refined, no extra term).
+  const FitResult nom = run.run({});
+  run.warm = nom.releases;
+  say("nominal fit: normalised RMS residual " + fmt(nom.rms_normalised) + " (1 = camera noise " +
+      fmt(s.noise.pos_m * 1000, 3) + " mm, " + fmt(rad_to_deg(s.noise.phi_rad), 3) + " deg)");
+  const double cv_nom = run.cv({}, {}, nullptr);
+
+  // 3. Evidence from residual accelerations.
+  std::vector<Evidence> ev;
+  ResidualSeries series;
+  accumulate_evidence(s, s.nominal, nom.releases, cands, o.threads, ev, series);
+  const PitchSignature ps = pitch_signature(s, base_pred);
+
+  // 4. Single candidates.
+  std::vector<CandidateResult> all;
+  std::vector<std::string> current;
+  FitResult cur_fit = nom;
+  double cur_cv = cv_nom;
+  std::vector<double> cur_jack;
+  FlightModel cur_model = s.nominal;
+  std::vector<std::string> pool = cands;
+  for (int round = 0; round < o.max_effects && !pool.empty(); ++round) {
+    std::vector<CandidateResult> tried;
+    for (size_t c = 0; c < pool.size(); ++c) {
+      CandidateResult r;
+      r.effects = current;
+      r.effects.push_back(pool[c]);
+      say("fitting " + join(r.effects, " + ") + " (" + std::to_string(c + 1) + "/" + std::to_string(pool.size()) + ")");
+      const auto t_start = std::chrono::steady_clock::now();
+      std::vector<double> start = cur_fit.params;
+      try {
+        r.fit = run.run(r.effects, start);
+      } catch (const std::exception& e) {
+        r.reason = std::string("fit failed: ") + e.what();
+        tried.push_back(r);
+        continue;
+      }
+      r.delta_bic = r.fit.bic - cur_fit.bic;
+      r.rms_reduction = (cur_fit.rms_normalised - r.fit.rms_normalised) / cur_fit.rms_normalised;
+      r.distance_shift_m = median_distance_shift(
+          s, cur_model, model_with_effects(s.nominal, specs(r.effects), r.fit.params), o.threads);
+      const bool strong = r.delta_bic < -o.bic_threshold;
+      const bool practical = r.rms_reduction > o.min_rms_reduction || r.distance_shift_m > o.min_distance_shift_m;
+      if (!strong)
+        r.reason = "not supported: delta BIC " + fmt(r.delta_bic, 4) + " (need < -" + fmt(o.bic_threshold) + ")";
+      else if (!practical)
+        r.reason = "too small to matter: RMS residual -" + fmt(100 * r.rms_reduction, 2) + " % (need > " +
+                   fmt(100 * o.min_rms_reduction, 2) + " %), distances move " + fmt(100 * r.distance_shift_m, 2) +
+                   " cm (need > " + fmt(100 * o.min_distance_shift_m, 2) + " cm)";
+      else
+        r.accepted = true;  // eligible; cross-validated below in BIC order
+      if (o.verbose)
+        std::cerr << "    delta BIC " << fmt(r.delta_bic, 5) << ", RMS " << fmt(r.fit.rms_normalised, 4) << ", "
+                  << r.fit.iterations << " iterations, " << r.fit.n_simulations << " simulations, "
+                  << fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(), 3)
+                  << " s\n";
+      tried.push_back(r);
+    }
+    // Eligible candidates in BIC order; the first that also predicts held-out throws better wins.
+    std::vector<int> order;
+    for (size_t i = 0; i < tried.size(); ++i)
+      if (tried[i].accepted) order.push_back(static_cast<int>(i));
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return tried[a].fit.bic < tried[b].fit.bic; });
+    int best = -1;
+    for (int i : order) {
+      CandidateResult& r = tried[i];
+      if (best >= 0) {
+        r.accepted = false;
+        r.reason = "supported, but " + join(tried[best].effects, " + ") + " explains the data better (BIC " +
+                   fmt(tried[best].fit.bic, 7) + " vs " + fmt(r.fit.bic, 7) + "); not cross-validated";
+        continue;
+      }
+      say("cross-validating " + join(r.effects, " + ") + " (" + std::to_string(o.cv_folds) + " folds)");
+      r.cv_rmse_m = run.cv(r.effects, r.fit.params, &r.jackknife_std);
+      if (!(r.cv_rmse_m < cur_cv)) {
+        r.accepted = false;
+        r.reason = "does not predict held-out throws better: CV RMSE " + fmt(r.cv_rmse_m, 4) + " m vs " +
+                   fmt(cur_cv, 4) + " m";
+      } else {
+        best = i;
+      }
+    }
+    for (auto& t : tried) all.push_back(t);
+    if (best < 0) break;
+    const CandidateResult& b = tried[best];
+    current = b.effects;
+    cur_fit = b.fit;
+    cur_cv = b.cv_rmse_m;
+    cur_jack = b.jackknife_std;
+    cur_model = model_with_effects(s.nominal, specs(current), cur_fit.params);
+    run.warm = cur_fit.releases;
+    pool.erase(std::find(pool.begin(), pool.end(), b.effects.back()));
+    // Only terms that were strongly supported alone are worth pairing.
+    std::vector<std::string> keep;
+    for (auto& t : tried)
+      if (t.delta_bic < -o.bic_threshold && t.effects.back() != b.effects.back()) keep.push_back(t.effects.back());
+    pool = keep;
+  }
+
+  // 5. Final model and its errors from the release-camera estimates.
+  std::vector<ThrowPrediction> fin_pred;
+  const std::vector<ThrowErrors> fin_err = predict_study(s, cur_model, o.threads, &fin_pred);
+  const Metrics fin_m = pool_metrics(fin_err);
+
+  // 6. JSON.
+  json j;
+  j["campaign"] = dir;
+  j["n_throws"] = s.fit_throws.size();
+  j["javelin_source"] = s.javelin_source;
+  j["warnings"] = s.warnings;
+  j["nominal_model"] = {{"description", "simulation A: reduced tunnel table, field air, no extra term"},
+                        {"reynolds_dependence", s.reduction.slopes_in_table},
+                        {"air_temperature_C", s.env.air.temperature_C},
+                        {"air_pressure_Pa", s.env.air.pressure_Pa},
+                        {"air_density_kgm3", s.env.air.rho_kgm3}};
+  j["noise"] = {{"flight_pos_m", s.noise.pos_m}, {"flight_phi_deg", rad_to_deg(s.noise.phi_rad)},
+                {"tape_m", o.tape_sigma_m}};
+  j["baseline"] = metrics_json(base_m);
+  j["final"] = metrics_json(fin_m);
+  j["nominal_fit"] = {{"rms_normalised", nom.rms_normalised}, {"bic", nom.bic}, {"cv_rmse_m", cv_nom},
+                      {"chi2", nom.chi2}, {"n_residuals", nom.n_residuals}};
+  j["signatures"] = {{"distance_bias_pct", base_m.median_distance_bias_pct},
+                     {"apex_error_m", base_m.apex_error_m},
+                     {"alpha_amplitude_ratio_sim_over_meas", ps.amp_ratio},
+                     {"alpha_decay_rate_measured_1_s", ps.decay_meas_1_s},
+                     {"alpha_decay_rate_simulated_1_s", ps.decay_sim_1_s},
+                     {"pitch_phase_drift_s", ps.phase_drift_s},
+                     {"along_track_residual_accel_mps2", median(series.a_t)}};
+  json evj = json::array();
+  for (auto& e : ev)
+    evj.push_back({{"effect", e.effect}, {"r_moment", e.r_moment}, {"r_force", e.r_force},
+                   {"r_total", e.r_total}, {"implied_param_change", e.implied}});
+  j["evidence"] = evj;
+  json cj = json::array();
+  for (auto& c : all) {
+    json p = json::object(), ps2 = json::object();
+    for (size_t i = 0; i < c.fit.param_names.size(); ++i) {
+      p[c.fit.param_names[i]] = c.fit.params[i];
+      ps2[c.fit.param_names[i]] = i < c.fit.params_std.size() ? c.fit.params_std[i] : 0.0;
+    }
+    cj.push_back({{"effect", join(c.effects, "+")},
+                  {"params", p},
+                  {"params_std", ps2},
+                  {"bic", c.fit.bic},
+                  {"delta_bic", c.delta_bic},
+                  {"rms_normalised", c.fit.rms_normalised},
+                  {"rms_reduction_pct", 100 * c.rms_reduction},
+                  {"distance_shift_m", c.distance_shift_m},
+                  {"cv_rmse_m", c.cv_rmse_m >= 0 ? json(c.cv_rmse_m) : json(nullptr)},
+                  {"accepted", c.accepted},
+                  {"reason", c.reason}});
+  }
+  std::stable_sort(cj.begin(), cj.end(), [](const json& a, const json& b) { return a["bic"].get<double>() < b["bic"].get<double>(); });
+  j["candidates"] = cj;
+  json sj = json::array();
+  AnalysisResult out;
+  // Uncertainty: the larger of Gauss-Newton and the CV jackknife (model-form errors make GN optimistic).
+  std::vector<double> std_final = cur_fit.params_std;
+  for (size_t i = 0; i < std_final.size() && i < cur_jack.size(); ++i) std_final[i] = std::max(std_final[i], cur_jack[i]);
+  for (auto& e : current) {
+    sj.push_back({{"effect", e}, {"params", params_json(cur_fit, e, false)},
+                  {"params_std", params_json(cur_fit, e, true, &std_final)}});
+    out.selected.push_back(e);
+  }
+  out.selected_params = cur_fit.params;
+  j["selected"] = sj;
+
+  // 7. Explanation.
+  std::ostringstream ex;
+  ex.precision(3);
+  const double bias = base_m.median_distance_bias_pct;
+  ex << "With the release conditions measured by the release camera, the nominal model (simulation A) "
+     << (bias < 0 ? "under" : "over") << "-predicts the flight distance by " << std::fabs(bias)
+     << " % (median; " << 100 * base_m.within_5pct_fraction << " % of throws within 5 %), with an RMS position error of "
+     << base_m.trajectory_rmse_m << " m";
+  if (ps.decay_sim_1_s > 0 && ps.decay_meas_1_s > 0) {
+    const double ratio = ps.decay_meas_1_s / ps.decay_sim_1_s;
+    if (ratio > 1.5) ex << "; its pitch oscillation decays " << ratio << " times slower than measured";
+    else if (ratio < 1.0 / 1.5) ex << "; its pitch oscillation decays " << 1.0 / ratio << " times faster than measured";
+  } else if (ps.decay_meas_1_s > 0 && ps.decay_sim_1_s <= 0) {
+    ex << "; the measured pitch oscillation decays (" << ps.decay_meas_1_s << " 1/s) while the simulated one does not";
+  }
+  ex << ". Refining each throw's release within its camera uncertainty leaves a normalised RMS residual of "
+     << nom.rms_normalised << " (1 = camera noise). ";
+  if (current.empty()) {
+    ex << "That is within what the measurement noise and the tunnel table's own uncertainty explain: no candidate term "
+          "passed the tests (strong BIC support, a practically significant improvement, better prediction of held-out throws)";
+    if (!all.empty()) {
+      const auto bestc = std::min_element(all.begin(), all.end(), [](auto& a, auto& b) { return a.fit.bic < b.fit.bic; });
+      ex << "; the best, " << join(bestc->effects, " + ") << ", was rejected as " << bestc->reason;
+    }
+    ex << ". Nothing is missing from the model.";
+  } else {
+    for (size_t q = 0; q < current.size(); ++q) {
+      const std::string& e = current[q];
+      const Evidence* evi = nullptr;
+      for (auto& x : ev) if (x.effect == e) evi = &x;
+      ex << (q == 0 ? "The residual " : "In addition, the residual ");
+      if (evi) {
+        const bool moment = std::fabs(evi->r_moment) >= std::fabs(evi->r_force);
+        ex << (moment ? "moment" : "force") << " is " << signature_words(e) << " (r = "
+           << (moment ? evi->r_moment : evi->r_force) << ")";
+      }
+      ex << "; adding " << e << " with ";
+      const auto pj = params_json(cur_fit, e, false), sd = params_json(cur_fit, e, true, &std_final);
+      bool first = true;
+      for (auto it = pj.begin(); it != pj.end(); ++it) {
+        ex << (first ? "" : ", ") << it.key() << " = " << it.value().get<double>() << " +- " << sd[it.key()].get<double>();
+        first = false;
+      }
+      ex << ". ";
+    }
+    ex << "The " << (current.size() > 1 ? "terms cut" : "term cuts") << " the median distance error from "
+       << base_m.median_abs_distance_error_pct << " % to " << fin_m.median_abs_distance_error_pct
+       << " % and the RMS position error from " << base_m.trajectory_rmse_m << " m to " << fin_m.trajectory_rmse_m
+       << " m (normalised residual " << nom.rms_normalised << " -> " << cur_fit.rms_normalised
+       << ", delta BIC " << cur_fit.bic - nom.bic << ", cross-validated RMS " << cv_nom << " m -> " << cur_cv << " m).";
+  }
+  out.explanation = ex.str();
+  j["explanation"] = out.explanation;
+
+  // Per-throw before/after.
+  json pt = json::array();
+  for (size_t i = 0; i < base_err.size(); ++i)
+    pt.push_back({{"throw_id", base_err[i].id},
+                  {"tape_m", base_err[i].distance_tape_m},
+                  {"baseline_distance_m", base_err[i].distance_sim_m},
+                  {"final_distance_m", fin_err[i].distance_sim_m},
+                  {"baseline_error_pct", base_err[i].distance_error_pct},
+                  {"final_error_pct", fin_err[i].distance_error_pct},
+                  {"baseline_rmse_m", base_err[i].rmse_pos_m},
+                  {"final_rmse_m", fin_err[i].rmse_pos_m},
+                  {"baseline_phi_rmse_deg", rad_to_deg(base_err[i].rmse_phi_rad)},
+                  {"final_phi_rmse_deg", rad_to_deg(fin_err[i].rmse_phi_rad)}});
+  j["throws"] = pt;
+  out.json = j.dump(2);
+
+  // 8. Report folder: JSON, CSVs for the plotting layer, Markdown.
+  if (!o.report_dir.empty()) {
+    ensure_dir(o.report_dir);
+    write_file_atomic(o.report_dir + "/analysis.json", out.json + "\n");
+    std::ostringstream per;
+    per << "throw_id,tape_m,baseline_distance_m,final_distance_m,baseline_error_pct,final_error_pct,"
+           "baseline_rmse_m,final_rmse_m,baseline_phi_rmse_deg,final_phi_rmse_deg\n";
+    for (auto& r : pt)
+      per << r["throw_id"].get<int>() << "," << format_double(r["tape_m"]) << "," << format_double(r["baseline_distance_m"])
+          << "," << format_double(r["final_distance_m"]) << "," << format_double(r["baseline_error_pct"]) << ","
+          << format_double(r["final_error_pct"]) << "," << format_double(r["baseline_rmse_m"]) << ","
+          << format_double(r["final_rmse_m"]) << "," << format_double(r["baseline_phi_rmse_deg"]) << ","
+          << format_double(r["final_phi_rmse_deg"]) << "\n";
+    write_file_atomic(o.report_dir + "/throws_before_after.csv", per.str());
+    std::ostringstream rs;
+    rs << "throw_id,t_s,dx_m,dy_m,dphi_deg,alpha_deg,phidot_rad_s,V_mps,residual_moment_Nm,residual_along_track_accel_mps2\n";
+    for (size_t k = 0; k < series.t.size(); ++k)
+      rs << series.id[k] << "," << format_double(series.t[k]) << "," << format_double(series.dx[k]) << ","
+         << format_double(series.dy[k]) << "," << format_double(rad_to_deg(series.dphi[k])) << ","
+         << format_double(rad_to_deg(series.alpha[k])) << "," << format_double(series.phidot[k]) << ","
+         << format_double(series.V[k]) << "," << format_double(series.m_res[k]) << "," << format_double(series.a_t[k]) << "\n";
+    write_file_atomic(o.report_dir + "/residuals_nominal.csv", rs.str());
+    // Fig. 3 overlay of the throw closest to the median baseline error.
+    size_t rep = 0;
+    {
+      std::vector<double> e;
+      for (auto& b : base_err) e.push_back(std::fabs(b.distance_error_pct));
+      const double med = median(e);
+      for (size_t i = 0; i < e.size(); ++i) if (std::fabs(e[i] - med) < std::fabs(e[rep] - med)) rep = i;
+    }
+    const FitThrow& t = s.fit_throws[rep];
+    const auto am = track_alpha_rad(t.flight);
+    std::ostringstream f3;
+    f3 << "throw_id,t_s,x_meas_m,y_meas_m,phi_meas_deg,alpha_meas_deg,x_nominal_m,y_nominal_m,alpha_nominal_deg,"
+          "x_final_m,y_final_m,alpha_final_deg\n";
+    for (size_t k = 0; k < t.flight.size(); ++k) {
+      const auto& A = base_pred[rep].sim.samples;
+      const auto& B = fin_pred[rep].sim.samples;
+      f3 << t.id << "," << format_double(t.flight.t_s[k]) << "," << format_double(t.flight.x_m[k]) << ","
+         << format_double(t.flight.y_m[k]) << "," << format_double(rad_to_deg(t.flight.phi_rad[k])) << ","
+         << format_double(rad_to_deg(am[k])) << "," << format_double(A(k, kColX)) << "," << format_double(A(k, kColY))
+         << "," << format_double(rad_to_deg(A(k, kColAlpha))) << "," << format_double(B(k, kColX)) << ","
+         << format_double(B(k, kColY)) << "," << format_double(rad_to_deg(B(k, kColAlpha))) << "\n";
+    }
+    write_file_atomic(o.report_dir + "/fig3_overlay.csv", f3.str());
+    std::ostringstream md;
+    md.precision(4);
+    md << "# Closed-loop analysis of `" << dir << "`\n\n## Finding\n\n" << out.explanation << "\n\n"
+       << "Selected: " << (current.empty() ? std::string("nothing (the nominal model suffices)") : join(current, " + "))
+       << "\n\n## Before and after (predictions from the release-camera estimates)\n\n"
+       << "| metric | baseline (simulation A) | final |\n|---|---|---|\n"
+       << "| median distance error [%] | " << base_m.median_abs_distance_error_pct << " | " << fin_m.median_abs_distance_error_pct << " |\n"
+       << "| max distance error [%] | " << base_m.max_abs_distance_error_pct << " | " << fin_m.max_abs_distance_error_pct << " |\n"
+       << "| throws within 5 % | " << base_m.within_5pct_fraction << " | " << fin_m.within_5pct_fraction << " |\n"
+       << "| trajectory RMSE [m] | " << base_m.trajectory_rmse_m << " | " << fin_m.trajectory_rmse_m << " |\n"
+       << "| phi RMSE [deg] | " << base_m.phi_rmse_deg << " | " << fin_m.phi_rmse_deg << " |\n"
+       << "| apex error [m] | " << base_m.apex_error_m << " | " << fin_m.apex_error_m << " |\n\n"
+       << "## Candidate ranking\n\n| model | params | delta BIC | RMS change [%] | distance shift [cm] | CV RMSE [m] | verdict |\n|---|---|---|---|---|---|---|\n";
+    for (auto& c : cj) {
+      std::string p;
+      for (auto it = c["params"].begin(); it != c["params"].end(); ++it)
+        p += (p.empty() ? "" : ", ") + it.key() + " = " + fmt(it.value().get<double>(), 4);
+      md << "| " << c["effect"].get<std::string>() << " | " << p << " | " << fmt(c["delta_bic"].get<double>(), 5)
+         << " | " << fmt(-c["rms_reduction_pct"].get<double>(), 3) << " | " << fmt(100 * c["distance_shift_m"].get<double>(), 3)
+         << " | " << (c["cv_rmse_m"].is_null() ? std::string("-") : fmt(c["cv_rmse_m"].get<double>(), 4)) << " | "
+         << (c["accepted"].get<bool>() ? std::string("**selected**") : c["reason"].get<std::string>()) << " |\n";
+    }
+    md << "\nNominal cross-validated RMSE: " << cv_nom << " m. Noise: flight camera " << s.noise.pos_m * 1000 << " mm, "
+       << rad_to_deg(s.noise.phi_rad) << " deg (estimated from the tracks).\n\n## Per throw\n\n"
+       << "| throw | tape [m] | sim A [m] | final [m] | error A [%] | error final [%] | RMSE A [m] | RMSE final [m] |\n|---|---|---|---|---|---|---|---|\n";
+    for (auto& r : pt)
+      md << "| " << r["throw_id"].get<int>() << " | " << r["tape_m"].get<double>() << " | " << r["baseline_distance_m"].get<double>()
+         << " | " << r["final_distance_m"].get<double>() << " | " << r["baseline_error_pct"].get<double>() << " | "
+         << r["final_error_pct"].get<double>() << " | " << r["baseline_rmse_m"].get<double>() << " | "
+         << r["final_rmse_m"].get<double>() << " |\n";
+    md << "\n## Figures\n\nDrawn by the Python plotting layer from the CSVs in this folder "
+          "(`python -m turbojav.plotting analysis " << o.report_dir << "`):\n\n"
+          "![residuals vs time](residuals_vs_time.png)\n\n![residual moment](residual_moment.png)\n\n"
+          "![Fig. 3 overlay](fig3_overlay.png)\n";
+    write_file_atomic(o.report_dir + "/report.md", md.str());
+  }
+  return out;
+}
+
+}  // namespace turbojav

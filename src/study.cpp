@@ -1,0 +1,130 @@
+// Loading a campaign into a Study: tunnel reduction, javelin, release estimates, noise.
+#include "turbojav/study.hpp"
+
+#include <fstream>
+#include <iostream>
+#include <regex>
+#include <sstream>
+
+#include "turbojav/io.hpp"
+#include "turbojav/parallel.hpp"
+
+namespace turbojav {
+namespace {
+
+// Table 1 as the campaign README states it ("| length l | 0.696 m |" rows); all six or none.
+bool javelin_from_readme(const std::string& path, JavelinModel& out) {
+  std::ifstream in(path);
+  if (!in) return false;
+  JavelinModel j;
+  int found = 0;
+  std::string line;
+  const std::regex row(R"(^\|\s*([^|]+?)\s*\|\s*([-+0-9.eE]+)\s*([^|]*)\|)");
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (!std::regex_search(line, m, row)) continue;
+    std::string key = m[1];
+    for (auto& c : key) c = static_cast<char>(std::tolower(c));
+    double v = 0;
+    try {
+      v = std::stod(m[2]);
+    } catch (...) {
+      continue;
+    }
+    if (key.rfind("length", 0) == 0) { j.length_m = v; ++found; }
+    else if (key.rfind("mass", 0) == 0) { j.mass_kg = v; ++found; }
+    else if (key.rfind("diameter", 0) == 0) { j.diameter_m = v; ++found; }
+    else if (key.find("cross-section") != std::string::npos) { j.area_m2 = v; ++found; }
+    else if (key.find("centre of mass") != std::string::npos || key.find("center of mass") != std::string::npos) { j.com_from_tip_m = v; ++found; }
+    else if (key.find("inertia") != std::string::npos) { j.inertia_kgm2 = v; ++found; }
+  }
+  if (found != 6) return false;
+  try {
+    j.validate();
+  } catch (const InvalidInput&) {
+    return false;
+  }
+  out = j;
+  return true;
+}
+
+}  // namespace
+
+Study load_study(const std::string& dir, const std::string& javelin_path, bool verbose, int threads) {
+  Study s;
+  CampaignReadOptions ro;
+  ro.skip_bad = true;
+  s.campaign = read_campaign(dir, ro);
+  for (auto& w : s.campaign.warnings) s.warnings.push_back(w);
+  if (s.campaign.throws.empty()) throw DataError(dir, 0, "no usable throw in the campaign");
+
+  if (!javelin_path.empty()) {
+    s.nominal.javelin = read_javelin_json(javelin_path);
+    s.javelin_source = javelin_path;
+  } else if (std::ifstream(dir + "/javelin.json").good()) {
+    s.nominal.javelin = read_javelin_json(dir + "/javelin.json");
+    s.javelin_source = dir + "/javelin.json";
+  } else if (javelin_from_readme(dir + "/README.md", s.nominal.javelin)) {
+    s.javelin_source = dir + "/README.md (Table 1)";
+  } else {
+    s.nominal.javelin = default_javelin();
+    s.javelin_source = "bundled data/javelin.json (Table 1 of the paper)";
+  }
+
+  s.reduction = reduce_wind_tunnel(read_wind_tunnel_csv(s.campaign.wind_tunnel_csv), s.nominal.javelin);
+  for (auto& w : s.reduction.warnings) s.warnings.push_back("wind tunnel: " + w);
+  s.nominal.aero = AeroTable(s.reduction.table);
+  s.env.air = s.campaign.field_air;
+  if (verbose)
+    std::cerr << "study: " << s.campaign.throws.size() << " throws, javelin from " << s.javelin_source
+              << ", tunnel table " << (s.reduction.slopes_in_table ? "with" : "without")
+              << " Reynolds slopes\n";
+
+  // Release-camera estimates (nominal model), in parallel.
+  const int n = static_cast<int>(s.campaign.throws.size());
+  std::vector<ReleaseEstimate> est(n);
+  std::vector<std::string> err(n);
+  parallel_for(n, threads, [&](int, int i) {
+    try {
+      est[i] = estimate_release(s.campaign.throws[i].release_track, s.nominal, s.env);
+    } catch (const std::exception& e) {
+      err[i] = e.what();
+    }
+  });
+  Campaign kept = s.campaign;
+  kept.throws.clear();
+  for (int i = 0; i < n; ++i) {
+    const Throw& t = s.campaign.throws[i];
+    if (!err[i].empty()) {
+      s.warnings.push_back("throw " + std::to_string(t.id) + " skipped: release estimate failed: " + err[i]);
+      continue;
+    }
+    kept.throws.push_back(t);
+    s.releases.push_back(est[i]);
+    s.fit_throws.push_back(make_fit_throw(t.id, est[i], t.flight_track, t.landing_distance_m));
+  }
+  s.campaign = kept;
+  if (s.fit_throws.empty()) throw DataError(dir, 0, "no throw with a usable release estimate");
+  std::vector<const Track*> flights;
+  for (auto& t : s.campaign.throws) flights.push_back(&t.flight_track);
+  s.noise = pooled_track_noise(flights);
+  return s;
+}
+
+std::vector<ThrowErrors> predict_study(const Study& s, const FlightModel& model, int threads,
+                                       std::vector<ThrowPrediction>* preds) {
+  const int n = static_cast<int>(s.fit_throws.size());
+  std::vector<ThrowErrors> out(n);
+  std::vector<ThrowPrediction> p(n);
+  const int nw = std::min(resolve_threads(threads), n);
+  std::vector<Simulator> sims(nw);
+  parallel_for(n, nw, [&](int w, int i) {
+    const FitThrow& t = s.fit_throws[i];
+    p[i] = predict_throw(sims[w], model, s.env, t.prior, t.flight);
+    out[i] = throw_errors(t.id, p[i], t.flight, t.tape_m);
+  });
+  if (preds) *preds = std::move(p);
+  return out;
+}
+
+}  // namespace turbojav
