@@ -609,7 +609,7 @@ std::string AeroReduction::brief_report() const {
   os << std::setprecision(4);
   os << "\nReynolds dependence, slope dc/dlnRe [" << "interval], * = significant, ! = also "
         "practically relevant:\n alpha_deg";
-  for (int k = 0; k < 3; ++k) os << std::setw(28) << (std::string("d") + kCoefName[k] + "/dlnRe");
+  for (int k = 0; k < 3; ++k) os << std::setw(31) << (std::string("d") + kCoefName[k] + "/dlnRe ");
   os << "\n";
   for (const auto& s : alphas) {
     os << std::setw(10) << s.alpha_deg;
@@ -622,7 +622,7 @@ std::string AeroReduction::brief_report() const {
         c << s.slope[k] << " [" << s.slope_lo[k] << "," << s.slope_hi[k] << "]"
           << (s.relevant[k] ? "!" : (s.significant[k] ? "*" : " "));
       }
-      os << std::setw(28) << c.str();
+      os << std::setw(31) << c.str();
     }
     os << "\n";
   }

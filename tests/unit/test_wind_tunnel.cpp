@@ -202,6 +202,23 @@ TEST_CASE("95 % slope intervals cover the true slope about 95 % of the time", "[
   REQUIRE_THAT(coverage, WithinAbs(0.95, kCoverageTol));
 }
 
+TEST_CASE("one speed per run: offsets not identifiable, reduced without them and warned",
+          "[unit]") {
+  // Each run at its own single speed: a run offset b_r / (q S) is then a constant per run and
+  // cannot be told from the coefficients; the reduction must say so, not return nonsense.
+  WindTunnelData d = synth(5u, SynthSpec{});
+  WindTunnelData one;
+  for (const auto& s : d.samples)
+    if (s.U_mps == 12.0 + 2.0 * (s.run - 1)) one.samples.push_back(s);
+  const AeroReduction r = reduce_wind_tunnel(one);
+  REQUIRE(r.alphas.size() == 11);
+  bool warned = false;
+  for (const auto& w : r.warnings) warned = warned || w.find("not identifiable") != std::string::npos;
+  REQUIRE(warned);
+  for (const auto& ro : r.runs) REQUIRE(ro.offset[0] == 0.0);
+  for (const auto& s : r.alphas) REQUIRE(s.n == 4);
+}
+
 TEST_CASE("table with slopes evaluates c(a) + slope ln(Re / Re_ref)", "[unit]") {
   const AeroReduction r = reduce_wind_tunnel(synth(4242u, SynthSpec{}));
   REQUIRE(r.slopes_in_table);
