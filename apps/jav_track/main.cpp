@@ -1,0 +1,202 @@
+// jav_track: track the turbo-jav in a video of the release or the field camera.
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <sys/stat.h>
+
+#include "cli.hpp"
+#include "turbojav/io.hpp"
+#include "turbojav/release.hpp"
+#include "turbojav/tracker.hpp"
+
+using namespace turbojav;
+using namespace turbojav::cli;
+
+namespace {
+
+const char* status_name(TrackStatus s) {
+  return s == TrackStatus::kOk ? "ok" : s == TrackStatus::kPartial ? "partial" : "not_found";
+}
+
+Calibration load_calibration(const std::string& video, const std::string& given) {
+  std::string path = given;
+  if (path.empty()) {
+    path = default_calibration_path(video);
+    if (path.empty())
+      throw UsageError("no calibration: give --calib FILE or put " + video +
+                       " -> <stem>.calib.json beside the video");
+  }
+  return read_calibration_json(path);
+}
+
+struct Tracked {
+  Calibration cal;
+  TrackResult res;
+};
+
+Tracked track_one(const std::string& video, const std::string& calib, const std::string& overlay,
+                  bool quiet) {
+  Tracked t;
+  {
+    struct stat st;
+    if (stat(video.c_str(), &st) != 0) throw DataError(video, 0, "no such file");
+  }
+  t.cal = load_calibration(video, calib);
+  TrackOptions o;
+  o.javelin = default_javelin();
+  o.overlay_path = overlay;
+  if (!quiet) {
+    o.progress = [video](long done, long total) {
+      if (total > 0 && total < 100) return;  // short videos: no progress lines
+      std::cerr << "\r" << video << ": " << done << (total > 0 ? " / " + std::to_string(total) : "")
+                << " frames" << std::flush;
+    };
+  }
+  std::cerr << "calibration " << t.cal.source << ": " << t.cal.points.size()
+            << " markers, reprojection rms " << t.cal.reprojection_rms_px << " px, fps " << t.cal.fps
+            << ", t0_s " << t.cal.t0_s << "\n";
+  t.res = track_video(video, t.cal, o);
+  if (o.progress) std::cerr << "\r" << std::string(60, ' ') << "\r";
+  std::cerr << video << ": " << t.res.brief_report() << "\n";
+  return t;
+}
+
+nlohmann::json frames_json(const TrackResult& r) {
+  nlohmann::json missing = nlohmann::json::array(), partial = nlohmann::json::array();
+  for (const auto& f : r.frames) {
+    if (!(f.quality > 0)) missing.push_back(f.frame);
+    else if (f.partial) partial.push_back(f.frame);
+  }
+  return {{"missing_frames", missing}, {"partial_frames", partial}};
+}
+
+nlohmann::json release_json(const ReleaseEstimate& e) {
+  const auto& r = e.release;
+  return {{"V0_mps", r.V0_mps},
+          {"theta0_deg", rad_to_deg(r.theta0_rad)},
+          {"phi0_deg", rad_to_deg(r.phi0_rad)},
+          {"alpha0_deg", rad_to_deg(r.alpha0_rad())},
+          {"phidot0_rad_s", r.phidot0_rad_s},
+          {"y0_m", r.y0_m},
+          {"V0_mps_std", e.V0_mps_std},
+          {"theta0_deg_std", rad_to_deg(e.theta0_rad_std)},
+          {"phi0_deg_std", rad_to_deg(e.phi0_rad_std)},
+          {"alpha0_deg_std", rad_to_deg(e.alpha0_rad_std)},
+          {"phidot0_rad_s_std", e.phidot0_rad_s_std},
+          {"y0_m_std", e.y0_m_std},
+          {"rms_pos_m", e.rms_pos_m},
+          {"rms_phi_deg", rad_to_deg(e.rms_phi_rad)},
+          {"n_samples", e.n_samples}};
+}
+
+std::string found_only_csv(const Track& t) {
+  std::ostringstream os;
+  os << "t_s,x_m,y_m,phi_deg\n";
+  for (size_t i = 0; i < t.size(); ++i)
+    os << format_double(t.t_s[i]) << "," << format_double(t.x_m[i]) << "," << format_double(t.y_m[i])
+       << "," << format_double(rad_to_deg(t.phi_rad[i])) << "\n";
+  return os.str();
+}
+
+int run(int argc, char** argv) {
+  ArgParser p("jav_track",
+              "Track the turbo-jav in a video: per frame the centre of mass (placed by geometry at\n"
+              "com_from_tip_m from the tip along the axis) and the attitude, in the world frame of\n"
+              "the calibration's plane homography.");
+  p.positional("VIDEO", "release- or field-camera video");
+  p.option("calib", "FILE", "calibration JSON (default: <video stem>.calib.json beside the video)")
+      .option("out", "FILE", "write the track CSV frame,t_s,x_m,y_m,phi_deg,u_px,v_px,quality")
+      .option("overlay", "FILE", "write a checking video with the axis, centre of mass and tip drawn")
+      .flag("release", "also estimate the release conditions (VIDEO is a release-camera video)")
+      .option("field", "VIDEO", "combined form: the field-camera video of the same throw")
+      .option("field-calib", "FILE", "calibration of --field (default: beside it)")
+      .option("field-out", "FILE", "write the field track CSV")
+      .option("campaign-dir", "DIR", "combined form: write DIR/tracks/release/throw_NN.csv and "
+                                     "DIR/tracks/flight/throw_NN.csv")
+      .option("throw-id", "N", "throw number NN for --campaign-dir")
+      .flag("json", "print one JSON object on stdout (text goes to stderr)");
+  p.epilog("Frames where the javelin is not found have quality 0: they are left out of the CSV's data\n"
+           "rows and listed in place as '# not found: frame,t_s,...' comment lines, never\n"
+           "interpolated. Times are t0_s + frame / fps of the calibration (the capture rate), not\n"
+           "the file's playback rate; a mismatch is reported.\n"
+           "Exit codes: 0 ok, 1 runtime error (unreadable video, bad calibration, javelin never\n"
+           "found), 2 usage, 3 partial result (some frames not found or cut by the image border).\n"
+           "Example:\n  jav_track data/footage/sample_release.mp4 --release --out release.csv");
+  if (!p.parse(argc, argv)) return 0;
+  const bool json = p.flag_set("json");
+  if (p.given("campaign-dir") && (!p.given("field") || !p.given("throw-id")))
+    throw UsageError("--campaign-dir needs --field and --throw-id");
+  long throw_id = 0;
+  if (p.given("throw-id")) {
+    throw_id = p.integer("throw-id");
+    if (throw_id < 1 || throw_id > 999) throw UsageError("--throw-id must be 1 ... 999");
+  }
+  const Tracked main = track_one(p.arg(0), p.get("calib"), p.get("overlay"), json);
+  nlohmann::json out;
+  out["video"] = p.arg(0);
+  out["calibration"] = main.cal.source;
+  out["status"] = status_name(main.res.status);
+  out["message"] = main.res.message;
+  out["warnings"] = main.res.warnings;
+  out["n_frames"] = main.res.frames.size();
+  out["n_found"] = main.res.n_found;
+  out["capture_fps"] = main.cal.fps;
+  out["container_fps"] = main.res.container_fps;
+  out["reprojection_rms_px"] = main.cal.reprojection_rms_px;
+  out.update(frames_json(main.res));
+  if (main.res.status == TrackStatus::kNotFound) {
+    if (json) std::cout << out.dump(2) << "\n";
+    throw DataError(p.arg(0), 0, main.res.message);
+  }
+  if (p.given("out")) write_file_atomic(p.get("out"), main.res.csv());
+  const Track track = main.res.to_track(p.arg(0));
+  bool partial = main.res.status == TrackStatus::kPartial;
+  // Timebase check: vertical acceleration of the first 0.1 s (free flight, small aerodynamics).
+  if (track.size() >= 5 && track.t_s[std::min<size_t>(4, track.size() - 1)] - track.t_s[0] < 0.1) {
+    const auto g = fit_gravity(track, 0.1);
+    out["timebase_g_mps2"] = g[0];
+    out["timebase_g_mps2_std"] = g[1];
+    std::cerr << "timebase check: vertical acceleration over the first 0.1 s = " << -g[0]
+              << " +- " << g[1] << " m/s^2 (expect about -9.8 if fps and t0_s are right)\n";
+  }
+  if (p.flag_set("release") || p.given("campaign-dir")) {
+    const ReleaseEstimate est = estimate_release(track);
+    out["release"] = release_json(est);
+    std::cerr << est.brief_report() << "\n";
+  }
+  if (p.given("field")) {
+    const Tracked field = track_one(p.get("field"), p.get("field-calib"), "", json);
+    out["field"] = {{"video", p.get("field")},
+                    {"calibration", field.cal.source},
+                    {"status", status_name(field.res.status)},
+                    {"message", field.res.message},
+                    {"warnings", field.res.warnings},
+                    {"n_frames", field.res.frames.size()},
+                    {"n_found", field.res.n_found}};
+    out["field"].update(frames_json(field.res));
+    if (field.res.status == TrackStatus::kNotFound)
+      throw DataError(p.get("field"), 0, field.res.message);
+    if (field.res.status == TrackStatus::kPartial) partial = true;
+    if (p.given("field-out")) write_file_atomic(p.get("field-out"), field.res.csv());
+    if (p.given("campaign-dir")) {
+      char name[32];
+      std::snprintf(name, sizeof name, "throw_%02ld.csv", throw_id);
+      const std::string dir = p.get("campaign-dir");
+      for (const char* sub : {"/tracks", "/tracks/release", "/tracks/flight"})
+        ::mkdir((dir + sub).c_str(), 0755);
+      const std::string rp = dir + "/tracks/release/" + name, fp = dir + "/tracks/flight/" + name;
+      write_file_atomic(rp, found_only_csv(track));
+      write_file_atomic(fp, found_only_csv(field.res.to_track(p.get("field"))));
+      out["campaign_files"] = {rp, fp};
+      std::cerr << "wrote " << rp << " and " << fp << "\n";
+    }
+  }
+  if (json) std::cout << out.dump(2) << "\n";
+  else if (p.given("out")) std::cerr << "track written to " << p.get("out") << "\n";
+  return partial ? 3 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return guarded([&] { return run(argc, argv); }); }

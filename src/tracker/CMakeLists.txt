@@ -1,0 +1,12 @@
+# turbojav_track: the OpenCV video tracker and the footage renderer used to test it.
+# OpenCV stays PRIVATE: the public header tracker.hpp has no OpenCV types.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+file(GLOB TURBOJAV_TRACK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(turbojav_track STATIC ${TURBOJAV_TRACK_SOURCES})
+add_library(turbojav::track ALIAS turbojav_track)
+set_target_properties(turbojav_track PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(turbojav_track PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(turbojav_track
+  PUBLIC turbojav::sim
+  PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_compile_options(turbojav_track PRIVATE -Wall -Wextra)
