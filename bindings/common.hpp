@@ -22,6 +22,7 @@ void bind_model(py::module_& m);
 void bind_simulate(py::module_& m);
 void bind_aero_reduction(py::module_& m);
 void bind_release(py::module_& m);
+void bind_optimize(py::module_& m);
 
 /// str or os.PathLike -> std::string; anything else -> empty optional (caller decides).
 bool as_path(const py::handle& obj, std::string& out);

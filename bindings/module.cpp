@@ -41,4 +41,5 @@ PYBIND11_MODULE(turbojav_core, m) {
   tb::bind_simulate(m);
   tb::bind_aero_reduction(m);
   tb::bind_release(m);
+  tb::bind_optimize(m);
 }

@@ -378,49 +378,49 @@ def section_optimum(s):
         V0, y0 = 14.4, 2.21
         where = "the paper's Fig. 3 release speed and height"
     k = K_SIMULATION_B
-    alphas = np.linspace(-20, 20, 41)
-    phidots = np.linspace(-10, 10, 41)
-    maps, optima, rows = [], [], []
-    has_opt = hasattr(tc, "optimize")
-    for th in FIG4_THETA0_DEG:
-        if hasattr(tc, "distance_map"):
-            dm = tc.distance_map(V0, y0, th, k=k, aero=s.aero, **s.sim_kwargs())
-            alphas, phidots, d = dm["alpha0_deg"], dm["phidot0_rad_s"], dm["distance_m"]
-        else:
-            d = _distance_map(s, V0, y0, th, alphas, phidots, k)
-        maps.append(d)
-        i = np.unravel_index(np.nanargmax(d), d.shape)
-        if has_opt:
+    rows = []
+    if hasattr(tc, "distance_map"):
+        dm = tc.distance_map(V0, y0, list(FIG4_THETA0_DEG), k=k, aero=s.aero, grid=41, **s.sim_kwargs())
+        alphas, phidots = dm["alpha0_deg"], dm["phidot0_rad_s"]
+        maps = np.transpose(dm["distance_m"], (0, 2, 1))  # (theta, phidot, alpha) for the plot
+        map_note = f"engine distance_map, {dm['distance_m'].size} flights"
+    else:
+        alphas, phidots = np.linspace(-20, 20, 41), np.linspace(-10, 10, 41)
+        maps = np.array([_distance_map(s, V0, y0, th, alphas, phidots, k) for th in FIG4_THETA0_DEG])
+        map_note = f"simulate_batch grid, {maps.size} flights"
+    optima = []
+    if hasattr(tc, "optimize"):
+        for th in FIG4_THETA0_DEG:
             o = tc.optimize(V0, y0, k=k, aero=s.aero, theta0_deg=th, **s.sim_kwargs())
             optima.append((o["alpha0_deg"], o["phidot0_rad_s"], o["distance_m"]))
-        else:
-            optima.append((alphas[i[1]], phidots[i[0]], d[i]))
-        rows.append([f"{th:g} (fixed)", f"{optima[-1][0]:.1f}", f"{optima[-1][1]:.2f}", f"{optima[-1][2]:.2f}"])
-    if has_opt:
+            rows.append([f"{th:g} (fixed)", f"{o['alpha0_deg']:.2f}", f"{o['phidot0_rad_s']:.3f}",
+                         f"{o['distance_m']:.3f}", f"{o['loss_per_1deg_alpha0_m']:.3f}",
+                         f"{o['loss_per_0.1rad_s_phidot0_m']:.3f}", "n/a",
+                         "yes" if o["starts_agree"] else "NO"])
         o = tc.optimize(V0, y0, k=k, aero=s.aero, **s.sim_kwargs())
-        rows.append([f"{o['theta0_deg']:.1f} (free)", f"{o['alpha0_deg']:.1f}",
-                     f"{o['phidot0_rad_s']:.2f}", f"{o['distance_m']:.2f}"])
-        lines.append("Optimum by the engine's optimizer (turbojav_core.optimize).")
+        rows.append([f"{o['theta0_deg']:.2f} (free)", f"{o['alpha0_deg']:.2f}", f"{o['phidot0_rad_s']:.3f}",
+                     f"{o['distance_m']:.3f}", f"{o['loss_per_1deg_alpha0_m']:.3f}",
+                     f"{o['loss_per_0.1rad_s_phidot0_m']:.3f}", f"{o['loss_per_1deg_theta0_m']:.3f}",
+                     "yes" if o["starts_agree"] else "NO"])
+        (s.out / "optimum.json").write_text(json.dumps(o, indent=2))
+        lines.append("Optimum by the engine's optimizer (turbojav_core.optimize: DIRECT-L + BOBYQA, "
+                     "with extra CRS2 starts for the agreement check); the loss columns are the "
+                     "distance lost for a release error of 1° (α0, θ0) or 0.1 rad/s (φ̇0). Full result "
+                     "of the free search: [optimum.json](optimum.json).")
+        header = ["θ0 [deg]", "α0* [deg]", "φ̇0* [rad/s]", "distance [m]", "loss 1° α0 [m]",
+                  "loss 0.1 rad/s φ̇0 [m]", "loss 1° θ0 [m]", "starts agree"]
     else:
+        for i in range(len(FIG4_THETA0_DEG)):
+            j = np.unravel_index(np.nanargmax(maps[i]), maps[i].shape)
+            optima.append((alphas[j[1]], phidots[j[0]], maps[i][j]))
+            rows.append([f"{FIG4_THETA0_DEG[i]:g} (fixed)", f"{optima[-1][0]:.1f}",
+                         f"{optima[-1][1]:.2f}", f"{optima[-1][2]:.2f}"])
+        header = ["θ0 [deg]", "α0* [deg]", "φ̇0* [rad/s]", "distance [m]"]
         lines.append("> Not available yet: the engine's optimizer binding (turbojav_core.optimize); "
-                     "the table gives the best point of a 41 × 41 grid (1° × 0.5 rad/s) per θ0, "
-                     "computed with simulate_batch, and a free-θ0 refinement by Nelder-Mead.")
-        from scipy.optimize import minimize  # noqa: PLC0415
-
-        def neg(x):
-            x = np.clip(x, [10, -20, -10], [70, 20, 10])
-            return -tc.simulate_batch(np.array([[V0, x[0], x[1], x[2], y0]]), k=k, aero=s.aero,
-                                      **s.sim_kwargs())[0]
-        best = int(np.argmax([o[2] for o in optima]))
-        x0 = [FIG4_THETA0_DEG[best], optima[best][0], optima[best][1]]
-        res = minimize(neg, x0, method="Nelder-Mead",
-                       options={"xatol": 1e-3, "fatol": 1e-5, "maxfev": 400,
-                                "initial_simplex": np.array(x0) + np.array([[0, 0, 0], [3, 0, 0], [0, 3, 0], [0, 0, 1]])})
-        x = np.clip(res.x, [10, -20, -10], [70, 20, 10])
-        rows.append([f"{x[0]:.1f} (free)", f"{x[1]:.1f}", f"{x[2]:.2f}", f"{-res.fun:.2f}"])
+                     "the table gives the best grid point per θ0.")
     lines += ["", f"Model: simulation B (k = {k:g}), aero table {s.aero_source}; V0 = {V0:.2f} m/s and "
               f"y0 = {y0:.2f} m ({where}); field air.", "",
-              _table(["θ0 [deg]", "α0* [deg]", "φ̇0* [rad/s]", "distance [m]"], rows), ""]
+              _table(header, rows), "", f"Fig. 4 grid: {map_note}.", ""]
     p = plotting.fig4_distance_maps(alphas, phidots, np.array(maps), FIG4_THETA0_DEG,
                                     s.fig("fig4_distance_maps"), s.formats, optima=optima,
                                     fixed=f"V0 = {V0:.1f} m/s, y0 = {y0:.2f} m, k = {k:g}")
