@@ -53,10 +53,13 @@ std::string line_ref(const WindTunnelSample& s) {
   return s.line > 0 ? "line " + std::to_string(s.line) : "sample";
 }
 
+// Per-sample quantities, folded to alpha >= 0 by symmetry: Cd(-a) = Cd(a), Cl and Cm odd.
 struct Derived {
   double re = 0.0, q_Pa = 0.0;
-  std::array<double, 3> c{};
-  std::array<double, 3> load{};
+  double alpha_abs_deg = 0.0;  // |alpha|
+  double sign = 1.0;           // -1 if the sample was taken at alpha < 0
+  std::array<double, 3> c{};   // folded coefficients
+  std::array<double, 3> load{};  // as measured (for the weights)
 };
 
 Derived derive(const WindTunnelSample& s, const JavelinModel& jav) {
@@ -66,7 +69,9 @@ Derived derive(const WindTunnelSample& s, const JavelinModel& jav) {
   d.q_Pa = 0.5 * air.rho_kgm3 * s.U_mps * s.U_mps;
   const AeroCoefficients c =
       tunnel_coefficients({s.drag_N, s.lift_N, s.moment_Nm}, air, s.U_mps, jav);
-  d.c = {c.cd, c.cl, c.cm};
+  d.alpha_abs_deg = std::fabs(s.alpha_deg);
+  d.sign = s.alpha_deg < 0.0 ? -1.0 : 1.0;
+  d.c = {c.cd, d.sign * c.cl, d.sign * c.cm};
   d.load = {s.drag_N, s.lift_N, s.moment_Nm};
   return d;
 }
@@ -252,9 +257,8 @@ void validate_wind_tunnel(const WindTunnelData& data) {
     if (s.run < 0) bad("run = " + std::to_string(s.run) + ", need run >= 0");
     if (!(s.U_mps > 0.0))
       bad("U_mps = " + format_double(s.U_mps) + ", need a free-stream speed U_mps > 0");
-    if (!(s.alpha_deg >= 0.0 && s.alpha_deg < 89.0))
-      bad("alpha_deg = " + format_double(s.alpha_deg) +
-          ", need 0 <= alpha_deg < 89 (negative angles follow from symmetry)");
+    if (!(std::fabs(s.alpha_deg) < 89.0))
+      bad("alpha_deg = " + format_double(s.alpha_deg) + ", need -89 < alpha_deg < 89");
     try {
       (void)make_air(s.temperature_C, s.pressure_Pa);
     } catch (const InvalidInput& e) {
@@ -368,10 +372,13 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
   // Distinct alphas and runs.
   std::vector<double> alphas;
   std::vector<int> runs;
-  for (const auto& s : data.samples) {
-    if (std::find(alphas.begin(), alphas.end(), s.alpha_deg) == alphas.end())
-      alphas.push_back(s.alpha_deg);
+  bool folded = false;
+  for (size_t i = 0; i < N; ++i) {
+    const auto& s = data.samples[i];
+    if (std::find(alphas.begin(), alphas.end(), dv[i].alpha_abs_deg) == alphas.end())
+      alphas.push_back(dv[i].alpha_abs_deg);
     if (std::find(runs.begin(), runs.end(), s.run) == runs.end()) runs.push_back(s.run);
+    folded = folded || dv[i].sign < 0.0;
   }
   std::sort(alphas.begin(), alphas.end());
   std::sort(runs.begin(), runs.end());
@@ -380,8 +387,8 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
   const size_t A = alphas.size(), R = runs.size();
   std::vector<int> ai(N), ri(N);
   for (size_t i = 0; i < N; ++i) {
-    ai[i] = static_cast<int>(std::lower_bound(alphas.begin(), alphas.end(),
-                                              data.samples[i].alpha_deg) - alphas.begin());
+    ai[i] = static_cast<int>(std::lower_bound(alphas.begin(), alphas.end(), dv[i].alpha_abs_deg) -
+                             alphas.begin());
     ri[i] = static_cast<int>(std::lower_bound(runs.begin(), runs.end(), data.samples[i].run) -
                              runs.begin());
   }
@@ -463,7 +470,8 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
         const double scale = dv[i].q_Pa * jav.area_m2 * (k == 2 ? jav.length_m : 1.0);
         X(ii, ai[i]) = 1.0;
         if (slope_col[ai[i]] >= 0) X(ii, slope_col[ai[i]]) = std::log(dv[i].re / r.re_ref);
-        if (offsets) X(ii, P_no_offsets + ri[i]) = 1.0 / scale;
+        // A folded sample sees the lift/moment offset with the opposite sign.
+        if (offsets) X(ii, P_no_offsets + ri[i]) = (k == 0 ? 1.0 : dv[i].sign) / scale;
         y(ii) = dv[i].c[k];
         const double floor = k == 2 ? opt.moment_floor_Nm : opt.force_floor_N;
         const double sigma = std::max(opt.rel_uncertainty * std::fabs(dv[i].load[k]), floor) / scale;
@@ -483,6 +491,9 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
         "wind tunnel data: too few samples or speeds to fit the coefficients and their Re "
         "slopes (" + std::to_string(N) + " samples)");
   }
+  if (folded)
+    r.warnings.push_back("samples at alpha < 0 were folded onto |alpha| by symmetry (Cd even, "
+                         "Cl and Cm odd)");
   r.dof = fits[0].dof;
   r.t_quantile = detail::student_t_quantile(0.5 * (1.0 + opt.confidence), r.dof);
   double ns = 0.0;
@@ -693,7 +704,8 @@ std::string coefficients_vs_re_csv(const WindTunnelData& data, const JavelinMode
     std::vector<std::vector<size_t>> groups;
     for (size_t i = 0; i < data.samples.size(); ++i) {
       const auto& s = data.samples[i];
-      if (!same_value(s.alpha_deg, a) && !(s.alpha_deg == 0.0 && a == 0.0)) continue;
+      if (!same_value(std::fabs(s.alpha_deg), std::fabs(a)) && !(s.alpha_deg == 0.0 && a == 0.0))
+        continue;
       size_t g = 0;
       while (g < speeds.size() && !same_value(speeds[g], s.U_mps)) ++g;
       if (g == speeds.size()) {
@@ -704,7 +716,7 @@ std::string coefficients_vs_re_csv(const WindTunnelData& data, const JavelinMode
     }
     if (speeds.empty()) {
       std::set<double> have;
-      for (const auto& s : data.samples) have.insert(s.alpha_deg);
+      for (const auto& s : data.samples) have.insert(std::fabs(s.alpha_deg));
       std::string list;
       for (double h : have) list += (list.empty() ? "" : ",") + format_double(h);
       throw InvalidInput("Fig. 2 alpha_deg = " + format_double(a) +
@@ -721,7 +733,7 @@ std::string coefficients_vs_re_csv(const WindTunnelData& data, const JavelinMode
         re.push_back(d.re);
         for (int k = 0; k < 3; ++k) c[k].push_back(d.c[k]);
       }
-      os << format_double(a) << "," << format_double(speeds[g]) << "," << format_double(mean_of(re))
+      os << format_double(std::fabs(a)) << "," << format_double(speeds[g]) << "," << format_double(mean_of(re))
          << "," << re.size();
       for (int k = 0; k < 3; ++k) {
         os << "," << format_double(mean_of(c[k])) << ",";

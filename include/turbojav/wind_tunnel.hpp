@@ -7,6 +7,7 @@
 ///   q = 1/2 rho U^2,  Re = rho U l / mu,
 ///   Cd = D / (q S),  Cl = L / (q S),  Cm = M / (q S l)                      (eq. 1)
 /// Per alpha: plain mean, standard deviation (n - 1) and count of the per-sample coefficients.
+/// Samples at alpha < 0 are folded onto |alpha| by symmetry (Cd even, Cl and Cm odd).
 ///
 /// Reynolds test. For each channel (drag, lift, moment) one weighted least-squares model over
 /// all samples,
@@ -33,7 +34,7 @@ struct WindTunnelSample {
   double temperature_C = 0.0;  ///< tunnel air temperature of the run [C]
   double pressure_Pa = 0.0;    ///< tunnel air pressure of the run [Pa]
   double U_mps = 0.0;          ///< free-stream speed [m/s], > 0
-  double alpha_deg = 0.0;      ///< body axis to free stream [deg], 0 <= alpha < 89
+  double alpha_deg = 0.0;      ///< body axis to free stream [deg], |alpha| < 89
   double drag_N = 0.0;         ///< along the free stream, positive downstream [N]
   double lift_N = 0.0;         ///< normal to the stream, positive toward the nose side [N]
   double moment_Nm = 0.0;      ///< about the centre of mass, positive nose-up [N m]
@@ -50,7 +51,7 @@ struct WindTunnelData {
 /// (extra columns ignored; blank temperature/pressure cells take the run's value from its
 /// other rows).
 /// @throws DataError naming file and line: missing column, text in a number field, U <= 0,
-/// alpha outside [0, 89), non-integer run, a run with no temperature or pressure in any row,
+/// |alpha| >= 89, non-integer run, a run with no temperature or pressure in any row,
 /// temperature/pressure differing within a run, a duplicated (run, U, alpha) row, no rows
 WindTunnelData read_wind_tunnel_csv(const std::string& path);
 
@@ -156,7 +157,8 @@ std::string reduction_csv(const AeroReduction& r);
 /// slope_se,slope_lo,slope_hi,significant,relevant` (one row per alpha and coefficient).
 std::string re_slopes_csv(const AeroReduction& r);
 
-/// Fig. 2 left panel: at each alpha of alphas_deg and each speed, the mean and std over runs:
+/// Fig. 2 left panel: at each |alpha| of alphas_deg and each speed, the mean and std over runs
+/// (folded samples included):
 /// `alpha_deg,U_mps,Re,n_runs,Cd,Cd_std,Cl,Cl_std,Cm,Cm_std` (Re = mean over runs).
 /// @throws InvalidInput naming an alpha with no samples
 std::string coefficients_vs_re_csv(const WindTunnelData& data, const JavelinModel& jav,

@@ -41,6 +41,7 @@ struct SynthSpec {
   double offset_moment_sd_Nm = 2e-4;
   double rel_noise = 0.005;         // the reduction's nominal noise model
   double floor_force_N = 1e-3, floor_moment_Nm = 1e-4;
+  bool negative_even_runs = false;  // runs 2 and 4 at alpha = 0..-50 deg
 };
 
 // Four runs at different air, U = 12..24 m/s, alpha = 0..50 deg: the campaign's layout.
@@ -65,6 +66,8 @@ WindTunnelData synth(unsigned seed, const SynthSpec& sp, std::vector<std::array<
           c.cl += s.cl * l;
           c.cm += s.cm * l;
         }
+        const bool neg = sp.negative_even_runs && r % 2 == 1 && a > 0;
+        if (neg) c.cl = -c.cl, c.cm = -c.cm;  // Cl, Cm odd in alpha
         const TunnelLoads f = tunnel_loads(c, air, U, jav);
         auto noisy = [&](double v, double floor, double o) {
           return v + o + std::max(sp.rel_noise * std::fabs(v), floor) * n01(rng);
@@ -74,7 +77,7 @@ WindTunnelData synth(unsigned seed, const SynthSpec& sp, std::vector<std::array<
         s.temperature_C = T[r];
         s.pressure_Pa = p[r];
         s.U_mps = U;
-        s.alpha_deg = a;
+        s.alpha_deg = neg ? -a : a;
         s.drag_N = noisy(f.drag_N, sp.floor_force_N, off[0]);
         s.lift_N = noisy(f.lift_N, sp.floor_force_N, off[1]);
         s.moment_Nm = noisy(f.moment_Nm, sp.floor_moment_Nm, off[2]);
@@ -157,6 +160,29 @@ TEST_CASE("synthetic tunnel data: coefficients, slopes and offsets recovered wit
   REQUIRE(r.checks.cd_monotone);
   REQUIRE(r.checks.cm_negative);
   REQUIRE(r.warnings.empty());
+}
+
+TEST_CASE("samples at negative alpha are folded by symmetry, offsets keep their sign",
+          "[unit]") {
+  constexpr double kSigmas = 4.0;
+  SynthSpec sp;
+  sp.negative_even_runs = true;
+  std::vector<std::array<double, 3>> off;
+  const AeroReduction r = reduce_wind_tunnel(synth(2024u, sp, &off));
+  REQUIRE(r.alphas.size() == 11);  // 0..50 after folding
+  const double l = std::log(r.re_ref / sp.re_ref);
+  for (const auto& s : r.alphas) {
+    REQUIRE(s.n == 28);
+    for (int k = 0; k < 3; ++k) {
+      INFO("alpha " << s.alpha_deg << " coefficient " << k);
+      const double c_true = pick(truth(s.alpha_deg), k) + pick(truth_slope(s.alpha_deg), k) * l;
+      REQUIRE(std::fabs(s.intercept[k] - c_true) <= kSigmas * s.intercept_se[k]);
+    }
+  }
+  for (size_t j = 0; j < 4; ++j)
+    for (int k = 0; k < 3; ++k)
+      REQUIRE(std::fabs(r.runs[j].offset[k] - off[j][k]) <= kSigmas * r.runs[j].offset_se[k]);
+  REQUIRE(r.warnings.size() == 1);  // the folding note
 }
 
 TEST_CASE("plain means recover known coefficients within the standard error of the mean",
