@@ -138,7 +138,7 @@ void SynthOptions::validate() const {
 
 EffectList make_effects(const std::vector<EffectSpec>& specs) {
   EffectList out;
-  for (const auto& s : specs) out.push_back(make_effect(s.name, s.params));
+  for (const auto& s : specs) out.push_back(make_effect(s.name, s.initial));
   return out;
 }
 
@@ -155,11 +155,11 @@ EffectSpec parse_effect_spec(const std::string& text) {
       const double v = std::strtod(item.c_str(), &end);
       if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v))
         throw InvalidInput("effect '" + text + "': parameter '" + item + "' is not a finite number");
-      s.params.push_back(v);
+      s.initial.push_back(v);
     }
-    if (s.params.empty()) throw InvalidInput("effect '" + text + "': no parameter after '='");
+    if (s.initial.empty()) throw InvalidInput("effect '" + text + "': no parameter after '='");
   }
-  (void)make_effect(s.name, s.params);  // unknown name / wrong count -> InvalidInput
+  (void)make_effect(s.name, s.initial);  // unknown name / wrong count -> InvalidInput
   return s;
 }
 

@@ -29,6 +29,7 @@
 
 #include "turbojav/aero_table.hpp"
 #include "turbojav/effects.hpp"
+#include "turbojav/fit.hpp"
 #include "turbojav/javelin.hpp"
 #include "turbojav/simulate.hpp"
 #include "turbojav/track.hpp"
@@ -69,16 +70,13 @@ struct ReleaseRanges {
   Release draw(SynthRng& rng) const;
 };
 
-/// An in-flight term by canonical name (effects.hpp) and parameters (empty = neutral).
-struct EffectSpec {
-  std::string name;
-  std::vector<double> params;
-};
+// In-flight terms are given as EffectSpec (fit.hpp): canonical name (effects.hpp) and, in
+// `initial`, the parameter values of the truth (empty = the term's neutral parameters).
 
 struct SynthOptions {
   int n_throws = 35;                 ///< throws to generate (1..999); ignored if releases given
   std::uint64_t seed = 1;            ///< master seed
-  std::vector<EffectSpec> effects;   ///< in-flight terms of the truth model (none = simulation A)
+  std::vector<EffectSpec> effects;   ///< in-flight terms of the truth: {name, params} (none = sim. A)
   ReleaseRanges ranges;              ///< release draws
   std::vector<Release> releases;     ///< explicit releases instead of draws (x0 must be 0)
   // Cameras and tape.
