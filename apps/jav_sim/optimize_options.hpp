@@ -10,14 +10,14 @@
 
 namespace turbojav::cli {
 
-inline void add_release_model_options(ArgParser& p) {
+inline void add_release_model_options(ArgParser& p, const std::string& rtol = "1e-9") {
   p.option("V0", "M/S", "release speed [m/s]", "16")
       .option("y0", "M", "release height of the centre of mass [m]", "2.0");
   add_model_options(p, true);
   p.option("model", "FILE",
            "effect model from the JSON of 'jav_sim analyze' (its 'selected' list); an explicit\n"
            "                            --k replaces its pitch_damping_quadratic")
-      .option("rtol", "TOL", "CVODE relative (and absolute) tolerance of every flight", "1e-9");
+      .option("rtol", "TOL", "CVODE relative (and absolute) tolerance of every flight", rtol);
 }
 
 /// Default k = 0.9 and the default table; --model replaces the effects; explicit --k or

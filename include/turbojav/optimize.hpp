@@ -118,7 +118,14 @@ struct MapOptions {
   double phidot0_min_rad_s = -10.0, phidot0_max_rad_s = 10.0;
   int grid = 81;          ///< points per axis, >= 2
   int n_threads = 2;      ///< worker threads, each with its own Simulator (>= 1)
-  SimOptions sim;
+  /// Integration options; rtol = atol = 1e-7 by default: half the cost of 1e-9, and every
+  /// distance of the 81 x 81 x 3 map at V0 16 m/s within 4e-5 m of it (measured).
+  SimOptions sim = map_sim_defaults();
+  static SimOptions map_sim_defaults() {
+    SimOptions s;
+    s.rtol = s.atol = 1e-7;
+    return s;
+  }
   void validate() const;
 };
 
