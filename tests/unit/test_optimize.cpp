@@ -178,7 +178,7 @@ TEST_CASE("distance map: threads agree with one thread and with single flights",
   REQUIRE(two.phidot0_rad_s.back() == 10.0);
   Simulator sim;
   REQUIRE(two.at(1, 2, 5) == release_distance(sim, m, env, 16.0, 2.0, 45.0, two.alpha0_deg[2],
-                                               two.phidot0_rad_s[5]));
+                                               two.phidot0_rad_s[5], o.sim));
   const std::string csv = distance_map_csv(two);
   REQUIRE(std::count(csv.begin(), csv.end(), '\n') == 1 + 2 * 49);
   MapOptions bad;
