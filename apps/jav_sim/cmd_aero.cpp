@@ -117,13 +117,13 @@ int run(int argc, char** argv) {
     const double step = p.number("spline-step");
     if (!(step > 0.0)) throw UsageError("--spline-step = " + p.get("spline-step") + ", need > 0");
     const std::string dir = p.get("reduced");
-    std::filesystem::create_directories(dir);
     files.emplace_back(dir + "/coefficients_vs_re.csv", coefficients_vs_re_csv(data, jav, re_alphas));
     files.emplace_back(dir + "/coefficients_vs_alpha_points.csv", coefficients_vs_alpha_points_csv(r));
     files.emplace_back(dir + "/coefficients_vs_alpha_spline.csv",
                        coefficients_vs_alpha_spline_csv(r, step));
     files.emplace_back(dir + "/re_slopes.csv", re_slopes_csv(r));
   }
+  if (p.given("reduced")) std::filesystem::create_directories(p.get("reduced"));
   for (auto& f : files) write_file_atomic(f.first, f.second);
 
   std::ostream& text = p.flag_set("json") ? std::cerr : std::cout;

@@ -311,5 +311,15 @@ TEST_CASE("bad tunnel input names file and line; the CLI writes nothing", "[unit
   REQUIRE(WIFEXITED(rc));
   REQUIRE(WEXITSTATUS(rc) == 1);
   REQUIRE_FALSE(std::ifstream(out).good());
+  // A Fig. 2 angle with no samples: exit 1, neither the table nor the reduced folder written.
+  write_text(p, wind_tunnel_csv(synth(3u, SynthSpec{})));
+  const std::string dir = "test_bad_tunnel_reduced";
+  const std::string cmd2 = std::string(TURBOJAV_JAV_SIM) + " aero " + p + " -o " + out +
+                           " --reduced " + dir + " --re-alphas 0,12 2>/dev/null";
+  const int rc2 = std::system(cmd2.c_str());
+  REQUIRE(WIFEXITED(rc2));
+  REQUIRE(WEXITSTATUS(rc2) == 1);
+  REQUIRE_FALSE(std::ifstream(out).good());
+  REQUIRE_FALSE(std::ifstream(dir + "/re_slopes.csv").good());
   std::remove(p.c_str());
 }
