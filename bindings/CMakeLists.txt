@@ -29,7 +29,8 @@ set(TURBOJAV_PY_SOURCES
   bind_simulate.cpp
   bind_aero_reduction.cpp
   bind_release.cpp
-  bind_optimize.cpp)
+  bind_optimize.cpp
+  bind_fit.cpp)
 pybind11_add_module(turbojav_py MODULE ${TURBOJAV_PY_SOURCES})
 set_target_properties(turbojav_py PROPERTIES OUTPUT_NAME turbojav_core)
 target_link_libraries(turbojav_py PRIVATE turbojav::sim ${CMAKE_DL_LIBS})

@@ -97,7 +97,8 @@ py::dict to_dict(const AeroReduction& r) {
   return j;
 }
 
-/// A CSV text (header + rows) as {column: float64 array}; non-numeric columns stay lists of str.
+}  // namespace
+
 py::dict csv_columns(const std::string& text) {
   std::istringstream in(text);
   std::string line;
@@ -140,8 +141,6 @@ py::dict csv_columns(const std::string& text) {
   }
   return d;
 }
-
-}  // namespace
 
 void bind_aero_reduction(py::module_& m) {
   const char* common_args =

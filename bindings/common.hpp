@@ -23,6 +23,7 @@ void bind_simulate(py::module_& m);
 void bind_aero_reduction(py::module_& m);
 void bind_release(py::module_& m);
 void bind_optimize(py::module_& m);
+void bind_fit(py::module_& m);
 
 /// str or os.PathLike -> std::string; anything else -> empty optional (caller decides).
 bool as_path(const py::handle& obj, std::string& out);
@@ -39,6 +40,11 @@ Environment make_env(double temperature_C, double pressure_Pa);
 /// "adams"|"bdf" and "com"|"tip" -> enums. @throws InvalidInput
 Method parse_method(const std::string& s);
 GroundContact parse_ground(const std::string& s);
+
+/// A CSV text (header + rows) as {column: float64 array}; non-numeric columns stay lists of str.
+py::dict csv_columns(const std::string& text);
+/// json.loads(text).
+py::object json_loads(const std::string& text);
 
 /// 1-D float64 numpy array copied from a vector.
 py::array_t<double> to_array(const std::vector<double>& v);

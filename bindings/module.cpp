@@ -42,4 +42,5 @@ PYBIND11_MODULE(turbojav_core, m) {
   tb::bind_aero_reduction(m);
   tb::bind_release(m);
   tb::bind_optimize(m);
+  tb::bind_fit(m);
 }
