@@ -293,6 +293,12 @@ def residual_moment(phidot_rad_s, alpha_deg, moment_residual, path, formats=("pn
         if model is not None:
             ax1.plot(_arr(model, "phidot_rad_s"), _arr(model, "moment"), "--", color="k",
                      lw=1.4, label=_get(model, "label", "model term"))
+        # Robust limits: a few outliers (track glitches) must not flatten the trend.
+        fin = r[np.isfinite(r)]
+        if len(fin) > 20:
+            lo, hi = np.quantile(fin, [0.005, 0.995])
+            pad = 0.15 * (hi - lo)
+            ax1.set_ylim(lo - pad, hi + pad)
         ax1.set_ylabel(f"residual pitching moment [{unit}]")
         ax1.legend(fontsize=8)
         fig.suptitle(title or "Residual pitching moment against pitch rate and angle of attack")

@@ -69,6 +69,30 @@ class Study:
         self.sims = {}            # (throw id, label) -> SimResult
         self.notes = []
 
+    def analysis(self):
+        """The engine's closed-loop finding (turbojav_core.analyze), run once; None if not bound.
+        Its CSVs (residuals, before/after) go to OUT_DIR/analyze/."""
+        if not hasattr(self, "_analysis"):
+            self._analysis = None
+            if self.tc is not None and hasattr(self.tc, "analyze"):
+                d = self.out / "analyze"
+                self._analysis = self.tc.analyze(str(self.campaign_dir), report_dir=str(d))
+                self.analysis_json = d / "analysis.json"
+        return self._analysis
+
+    def model_b(self):
+        """(label, simulate kwargs) of simulation B: the analysis' selected terms when it found
+        some, else the paper's k = 0.9."""
+        a = self.analysis()
+        if a and a.get("selected"):
+            eff = {}
+            for e in a["selected"]:
+                p = e["params"]
+                eff[e["effect"]] = list(p.values()) if isinstance(p, dict) else list(p)
+            desc = ", ".join(f"{n}({', '.join(f'{v:.4g}' for v in ps)})" for n, ps in eff.items())
+            return f"simulation B (fitted: {desc})", {"k": 0.0, "effects": eff}
+        return f"simulation B (k = {K_SIMULATION_B:g})", {"k": K_SIMULATION_B}
+
     def need_core(self, what):
         if self.tc is None:
             raise NotAvailable(f"{what}: the Python module turbojav_core is not built or installed")
@@ -208,12 +232,13 @@ def section_releases(s):
     return lines
 
 
-def _simulate(s, tid, k, **extra):
-    key = (tid, k, tuple(sorted(extra)))
+def _simulate(s, tid, k, effects=None, **extra):
+    key = (tid, k, repr(effects), repr(sorted(extra.items())))
     if key not in s.sims:
         r = s.releases[tid]
         s.sims[key] = s.tc.simulate(r["V0_mps"], r["theta0_deg"], r["alpha0_deg"], r["phidot0_rad_s"],
-                                    r["y0_m"], k=k, aero=s.aero, **s.sim_kwargs(), **extra)
+                                    r["y0_m"], k=k, aero=s.aero, effects=effects, **s.sim_kwargs(),
+                                    **extra)
     return s.sims[key]
 
 
@@ -232,11 +257,11 @@ def section_fig3(s):
     tid = th["id"]
     fl = th["flight"]
     measured = {"x_m": fl["x_m"], "y_m": fl["y_m"], "alpha_deg": camp.track_alpha_deg(fl)}
+    label_b, kw_b = s.model_b()
     a = _simulate(s, tid, 0.0)
-    b = _simulate(s, tid, K_SIMULATION_B)
+    b = _simulate(s, tid, **kw_b)
     r = s.releases[tid]
-    p = plotting.fig3_throw(measured, {"simulation A (k = 0)": a,
-                                       f"simulation B (k = {K_SIMULATION_B:g})": b},
+    p = plotting.fig3_throw(measured, {"simulation A (k = 0)": a, label_b: b},
                             s.fig(f"fig3_throw_{tid:02d}"), s.formats,
                             title=f"Fig. 3: throw {tid} (tape {th['tape_m']:.2f} m)")
     lines = ["## 3. Fig. 3: a representative throw", "",
@@ -244,12 +269,12 @@ def section_fig3(s):
              f"V0 {r['V0_mps']:.2f} m/s, θ0 {r['theta0_deg']:.1f}°, α0 {r['alpha0_deg']:.1f}°, "
              f"φ̇0 {r['phidot0_rad_s']:.2f} rad/s, y0 {r['y0_m']:.2f} m; field air "
              f"{s.air['temperature_C']:g} °C, {s.air['pressure_Pa']:g} Pa; aero table "
-             f"{s.aero_source}.", "",
+             f"{s.aero_source}. Both simulations start from the release-camera estimate of "
+             "section 2 (no use of the flight track).", "",
              _table(["model", "distance [m]", "error vs tape [%]", "apex [m]", "α range [deg]"],
                     [[name, f"{x.distance_m:.2f}", f"{100 * (x.distance_m - th['tape_m']) / th['tape_m']:+.1f}",
                       f"{x.apex_m:.2f}", f"{x.alpha_min_deg:.1f} .. {x.alpha_max_deg:.1f}"]
-                     for name, x in (("simulation A (k = 0)", a),
-                                     (f"simulation B (k = {K_SIMULATION_B:g})", b))]),
+                     for name, x in (("simulation A (k = 0)", a), (label_b, b))]),
              "", s.img(p, "Fig. 3"), ""]
     return lines
 
@@ -296,62 +321,129 @@ def _moment_residual(s):
     return np.concatenate(W), np.concatenate(A), np.concatenate(M)
 
 
+def _damping_curve(s, k, w_rad_s):
+    """Eq. (6) moment -1/2 k rho l^3 S' w|w| [N m], S' = d l, in the field air."""
+    rho, _ = camp.air(s.air["temperature_C"], s.air["pressure_Pa"])
+    j = s.javelin
+    return -0.5 * k * rho * j["length_m"] ** 3 * j["diameter_m"] * j["length_m"] * w_rad_s * np.abs(w_rad_s)
+
+
+def _metrics_rows(before, after, label_before, label_after):
+    def g(d, *path):
+        for p in path:
+            d = d.get(p) if isinstance(d, dict) else None
+        return d
+    spec = [("median abs distance error [%]", ("distance_error_pct", "median"), 2),
+            ("max abs distance error [%]", ("distance_error_pct", "max"), 2),
+            ("median signed distance error [%]", ("distance_error_pct", "median_signed"), 2),
+            ("throws within 5 % [fraction]", ("distance_error_pct", "within_5pct_fraction"), 2),
+            ("trajectory RMSE [m]", ("trajectory_rmse_m",), 3),
+            ("attitude φ RMSE [deg]", ("phi_rmse_deg",), 2),
+            ("median apex error [m]", ("apex_error_m",), 3)]
+    rows = [[name, _fmt(g(before, *path), nd), _fmt(g(after, *path), nd)] for name, path, nd in spec]
+    return _table(["metric", label_before, label_after], rows)
+
+
 def section_closed_loop(s):
     s.need_core("closed loop")
+    lines = ["## 4. Closing the loop: model against the measured throws", ""]
+    a = s.analysis()
+    if a is not None:
+        lines += [f"**Finding** (turbojav_core.analyze, the same as `jav_sim analyze`): {a['explanation']}", ""]
+        if a["selected"]:
+            rows = []
+            for e in a["selected"]:
+                p, sd = e["params"], e.get("params_std", {})
+                items = p.items() if isinstance(p, dict) else enumerate(p)
+                for name, v in items:
+                    sdv = sd.get(name) if isinstance(sd, dict) else (sd[name] if sd else None)
+                    rows.append([e["effect"], name, f"{v:.4g}", _fmt(sdv, 4)])
+            lines += ["Selected term(s):", "", _table(["effect", "parameter", "value", "std"], rows), ""]
+        else:
+            lines += ["Selected terms: none (the nominal model is not improved significantly).", ""]
+        lines += ["Before (simulation A: reduced tunnel table, field air, no extra term) and after "
+                  "(with the selected terms), over all throws:", "",
+                  _metrics_rows(a["baseline"], a["final"], "before (simulation A)", "after (selected model)"), ""]
+        cands = sorted(a["candidates"], key=lambda c: c.get("delta_bic") or 0)[:8]
+        crow = []
+        for c in cands:
+            eff = c["effect"] if isinstance(c["effect"], str) else " + ".join(c["effect"])
+            crow.append([eff, _fmt(c.get("delta_bic"), 1), _fmt(c.get("rms_reduction_pct"), 2),
+                         _fmt(c.get("distance_shift_m"), 3),
+                         _fmt(c.get("cv_rmse_m"), 3) if (c.get("cv_rmse_m") or -1) >= 0 else "-",
+                         "yes" if c.get("accepted") else "no", c.get("reason", "")])
+        lines += ["Candidates tried (largest BIC decrease first; ΔBIC < 0 is an improvement):", "",
+                  _table(["terms", "ΔBIC", "RMS fall [%]", "distance shift [m]", "CV RMSE [m]", "accepted", "reason"], crow),
+                  "", "Full finding: [analyze/analysis.json](analyze/analysis.json), the engine's own page "
+                  "[analyze/report.md](analyze/report.md).", ""]
+        ids = [t["throw_id"] for t in a["throws"]]
+        p = plotting.distance_errors(ids, {"before (simulation A)": [t["baseline_error_pct"] for t in a["throws"]],
+                                           "after (selected model)": [t["final_error_pct"] for t in a["throws"]]},
+                                     s.fig("distance_errors"), s.formats)
+        lines += [s.img(p, "distance errors"), ""]
+        res_csv = s.out / "analyze" / "residuals_nominal.csv"
+        if res_csv.is_file():
+            r = camp.read_csv_columns(res_csv)
+            series = []
+            for tid in np.unique(r["throw_id"]):
+                m = r["throw_id"] == tid
+                series.append({"id": int(tid), "t_s": r["t_s"][m], "dx_m": r["dx_m"][m],
+                               "dy_m": r["dy_m"][m], "dphi_deg": r["dphi_deg"][m]})
+            pr = plotting.residuals_vs_time(series, s.fig("residuals_vs_time_nominal"), s.formats,
+                                            title="Flight-track residuals of the nominal model (measured - simulated)")
+            model = None
+            k_sel = [e for e in a["selected"] if e["effect"] == "pitch_damping_quadratic"]
+            if k_sel:
+                pk = k_sel[0]["params"]
+                k = list(pk.values())[0] if isinstance(pk, dict) else pk[0]
+                wg = np.linspace(np.nanmin(r["phidot_rad_s"]), np.nanmax(r["phidot_rad_s"]), 100)
+                model = {"phidot_rad_s": wg, "moment": _damping_curve(s, k, wg), "label": f"eq. (6), fitted k = {k:.3g}"}
+            pm = plotting.residual_moment(r["phidot_rad_s"], r["alpha_deg"], r["residual_moment_Nm"],
+                                          s.fig("residual_moment_nominal"), s.formats, model=model)
+            lines += ["Residual diagnosis of the nominal model (from analyze's residuals): track residuals "
+                      "against time, and the residual pitching moment against pitch rate and angle of "
+                      "attack. A trend opposite in sign to φ̇ is the signature of missing pitch damping.", "",
+                      s.img(pr, "residuals vs time"), "", s.img(pm, "residual moment"), ""]
+        rows = [[t["throw_id"], f"{t['tape_m']:.2f}", f"{t['baseline_distance_m']:.2f}",
+                 f"{t['baseline_error_pct']:+.2f}", f"{t['final_distance_m']:.2f}", f"{t['final_error_pct']:+.2f}"]
+                for t in a["throws"]]
+        lines += ["<details><summary>per-throw distances</summary>", "",
+                  _table(["throw", "tape [m]", "before [m]", "before error [%]", "after [m]", "after error [%]"], rows),
+                  "", "</details>", ""]
+        return lines
+    # Without the engine's analysis: simulation A against simulation B from the release estimates.
     if not s.releases:
         raise NotAvailable("closed loop: no release conditions (section 2 did not run)")
-    lines = ["## 4. Closing the loop: model against the measured throws", ""]
-    tc = s.tc
-    analysis = None
-    if hasattr(tc, "analyze"):
-        analysis = tc.analyze(str(s.campaign_dir))
-    if analysis is not None:
-        lines += [analysis.get("explanation", ""), ""]
-        before, after = analysis.get("before", {}), analysis.get("after", {})
-        keys = sorted(set(before) | set(after))
-        lines += [_table(["metric", "before", "after"],
-                         [[k, _fmt(before.get(k)), _fmt(after.get(k))] for k in keys]), ""]
-        (s.out / "analysis.json").write_text(json.dumps(analysis, indent=2))
-        lines += ["Full finding: [analysis.json](analysis.json).", ""]
-    else:
-        lines += ["> Not available yet: the engine's closed-loop analysis (turbojav_core.analyze); "
-                  "below, simulation A (no extra term) against simulation B (quadratic pitch "
-                  f"damping k = {K_SIMULATION_B:g}) per throw, from the release conditions of "
-                  "section 2.", ""]
+    lines += ["> Not available yet: the engine's closed-loop analysis (turbojav_core.analyze); "
+              "below, simulation A (no extra term) against simulation B (quadratic pitch "
+              f"damping k = {K_SIMULATION_B:g}) per throw, from the release conditions of "
+              "section 2.", ""]
     ids, ea, eb, rows = [], [], [], []
     for th in s.campaign["throws"]:
-        a = _simulate(s, th["id"], 0.0)
-        b = _simulate(s, th["id"], K_SIMULATION_B)
-        e1 = 100 * (a.distance_m - th["tape_m"]) / th["tape_m"]
-        e2 = 100 * (b.distance_m - th["tape_m"]) / th["tape_m"]
+        sa = _simulate(s, th["id"], 0.0)
+        sb = _simulate(s, th["id"], K_SIMULATION_B)
+        e1 = 100 * (sa.distance_m - th["tape_m"]) / th["tape_m"]
+        e2 = 100 * (sb.distance_m - th["tape_m"]) / th["tape_m"]
         ids.append(th["id"]); ea.append(e1); eb.append(e2)
-        rows.append([th["id"], f"{th['tape_m']:.2f}", f"{a.distance_m:.2f}", f"{e1:+.1f}",
-                     f"{b.distance_m:.2f}", f"{e2:+.1f}"])
+        rows.append([th["id"], f"{th['tape_m']:.2f}", f"{sa.distance_m:.2f}", f"{e1:+.1f}",
+                     f"{sb.distance_m:.2f}", f"{e2:+.1f}"])
     ea, eb = np.array(ea), np.array(eb)
-    lines += [_table(["metric", "simulation A", f"simulation B (k = {K_SIMULATION_B:g})"], [
-        ["median abs distance error [%]", f"{np.median(np.abs(ea)):.2f}", f"{np.median(np.abs(eb)):.2f}"],
-        ["max abs distance error [%]", f"{np.max(np.abs(ea)):.2f}", f"{np.max(np.abs(eb)):.2f}"],
-        ["median signed error [%]", f"{np.median(ea):+.2f}", f"{np.median(eb):+.2f}"],
-        ["throws within 5 %", f"{np.mean(np.abs(ea) <= 5):.0%}", f"{np.mean(np.abs(eb) <= 5):.0%}"]]), ""]
-    p = plotting.distance_errors(ids, {"simulation A (k = 0)": ea,
-                                       f"simulation B (k = {K_SIMULATION_B:g})": eb},
+    summ = lambda e: {"distance_error_pct": {"median": float(np.median(np.abs(e))), "max": float(np.max(np.abs(e))),
+                                             "median_signed": float(np.median(e)),
+                                             "within_5pct_fraction": float(np.mean(np.abs(e) <= 5))}}
+    lines += [_metrics_rows(summ(ea), summ(eb), "simulation A", f"simulation B (k = {K_SIMULATION_B:g})"), ""]
+    p = plotting.distance_errors(ids, {"simulation A (k = 0)": ea, f"simulation B (k = {K_SIMULATION_B:g})": eb},
                                  s.fig("distance_errors"), s.formats)
     lines += [s.img(p, "distance errors"), ""]
-    # Residual diagnosis of simulation A (the nominal model): what is missing?
     series = _residual_series(s, 0.0)
     pr = plotting.residuals_vs_time(series, s.fig("residuals_vs_time_simA"), s.formats,
                                     title="Flight-track residuals of simulation A (measured - simulated)")
     w, al, dm = _moment_residual(s)
-    rho, _ = camp.air(s.air["temperature_C"], s.air["pressure_Pa"])
-    j = s.javelin
     wg = np.linspace(np.nanmin(w), np.nanmax(w), 100)
-    damp = -0.5 * K_SIMULATION_B * rho * j["length_m"] ** 3 * j["diameter_m"] * j["length_m"] * wg * np.abs(wg)
     pm = plotting.residual_moment(w, al, dm, s.fig("residual_moment"), s.formats, model={
-        "phidot_rad_s": wg, "moment": damp, "label": f"eq. (6), k = {K_SIMULATION_B:g}"})
-    lines += ["Residual diagnosis of simulation A: residuals of the flight tracks against time, and "
-              "the pitching moment the measured attitude needs (I φ̈ from a local fit) minus the "
-              "table's moment at the measured state, against φ̇ and α. A trend against φ̇ "
-              "opposite in sign to φ̇ is the signature of the missing pitch damping.", "",
+        "phidot_rad_s": wg, "moment": _damping_curve(s, K_SIMULATION_B, wg), "label": f"eq. (6), k = {K_SIMULATION_B:g}"})
+    lines += ["Residual diagnosis of simulation A: the pitching moment the measured attitude needs "
+              "(I φ̈ from a local fit) minus the table's moment at the measured state.", "",
               s.img(pr, "residuals vs time"), "", s.img(pm, "residual moment"), "",
               "<details><summary>per-throw distances</summary>", "",
               _table(["throw", "tape [m]", "A [m]", "A error [%]", "B [m]", "B error [%]"], rows),
@@ -378,9 +470,16 @@ def section_optimum(s):
         V0, y0 = 14.4, 2.21
         where = "the paper's Fig. 3 release speed and height"
     k = K_SIMULATION_B
+    an = s.analysis() if hasattr(tc, "analyze") else None
+    if an is not None and an.get("selected"):
+        mkw = {"model": str(s.analysis_json)}
+        model_label = "the closed loop's selected model (" + s.model_b()[0].split("(", 1)[1]
+    else:
+        mkw = {"k": k}
+        model_label = f"simulation B (k = {k:g})"
     rows = []
     if hasattr(tc, "distance_map"):
-        dm = tc.distance_map(V0, y0, list(FIG4_THETA0_DEG), k=k, aero=s.aero, grid=41, **s.sim_kwargs())
+        dm = tc.distance_map(V0, y0, list(FIG4_THETA0_DEG), aero=s.aero, grid=41, **mkw, **s.sim_kwargs())
         alphas, phidots = dm["alpha0_deg"], dm["phidot0_rad_s"]
         maps = np.transpose(dm["distance_m"], (0, 2, 1))  # (theta, phidot, alpha) for the plot
         map_note = f"engine distance_map, {dm['distance_m'].size} flights"
@@ -391,20 +490,20 @@ def section_optimum(s):
     optima = []
     if hasattr(tc, "optimize"):
         for th in FIG4_THETA0_DEG:
-            o = tc.optimize(V0, y0, k=k, aero=s.aero, theta0_deg=th, **s.sim_kwargs())
+            o = tc.optimize(V0, y0, aero=s.aero, theta0_deg=th, starts=1, **mkw, **s.sim_kwargs())
             optima.append((o["alpha0_deg"], o["phidot0_rad_s"], o["distance_m"]))
             rows.append([f"{th:g} (fixed)", f"{o['alpha0_deg']:.2f}", f"{o['phidot0_rad_s']:.3f}",
                          f"{o['distance_m']:.3f}", f"{o['loss_per_1deg_alpha0_m']:.3f}",
                          f"{o['loss_per_0.1rad_s_phidot0_m']:.3f}", "n/a",
                          "yes" if o["starts_agree"] else "NO"])
-        o = tc.optimize(V0, y0, k=k, aero=s.aero, **s.sim_kwargs())
+        o = tc.optimize(V0, y0, aero=s.aero, **mkw, **s.sim_kwargs())
         rows.append([f"{o['theta0_deg']:.2f} (free)", f"{o['alpha0_deg']:.2f}", f"{o['phidot0_rad_s']:.3f}",
                      f"{o['distance_m']:.3f}", f"{o['loss_per_1deg_alpha0_m']:.3f}",
                      f"{o['loss_per_0.1rad_s_phidot0_m']:.3f}", f"{o['loss_per_1deg_theta0_m']:.3f}",
                      "yes" if o["starts_agree"] else "NO"])
         (s.out / "optimum.json").write_text(json.dumps(o, indent=2))
         lines.append("Optimum by the engine's optimizer (turbojav_core.optimize: DIRECT-L + BOBYQA, "
-                     "with extra CRS2 starts for the agreement check); the loss columns are the "
+                     "with extra CRS2 starts for the agreement check: 3 for the free search, 1 at fixed θ0); the loss columns are the "
                      "distance lost for a release error of 1° (α0, θ0) or 0.1 rad/s (φ̇0). Full result "
                      "of the free search: [optimum.json](optimum.json).")
         header = ["θ0 [deg]", "α0* [deg]", "φ̇0* [rad/s]", "distance [m]", "loss 1° α0 [m]",
@@ -418,12 +517,12 @@ def section_optimum(s):
         header = ["θ0 [deg]", "α0* [deg]", "φ̇0* [rad/s]", "distance [m]"]
         lines.append("> Not available yet: the engine's optimizer binding (turbojav_core.optimize); "
                      "the table gives the best grid point per θ0.")
-    lines += ["", f"Model: simulation B (k = {k:g}), aero table {s.aero_source}; V0 = {V0:.2f} m/s and "
+    lines += ["", f"Model: {model_label}, aero table {s.aero_source}; V0 = {V0:.2f} m/s and "
               f"y0 = {y0:.2f} m ({where}); field air.", "",
               _table(header, rows), "", f"Fig. 4 grid: {map_note}.", ""]
     p = plotting.fig4_distance_maps(alphas, phidots, np.array(maps), FIG4_THETA0_DEG,
                                     s.fig("fig4_distance_maps"), s.formats, optima=optima,
-                                    fixed=f"V0 = {V0:.1f} m/s, y0 = {y0:.2f} m, k = {k:g}")
+                                    fixed=f"V0 = {V0:.1f} m/s, y0 = {y0:.2f} m")
     lines += [s.img(p, "Fig. 4"), ""]
     return lines
 
