@@ -153,4 +153,54 @@ def simulate_batch(releases: npt.ArrayLike, k: float = 0.9, aero: AeroArg = None
                    t_max_s: float = 60.0, max_steps: int = 200000) -> ArrayF:
     """(N,) landing distances [m] of (N, 5) rows (V0, theta0_deg, alpha0_deg, phidot0, y0)."""
 
-def __getattr__(name: str) -> Any: ...
+def reduce_wind_tunnel(wind_tunnel_csv: PathArg, javelin: JavelinArg = None, confidence: float = 0.95,
+                       run_offsets: bool = True, keep_insignificant_slopes: bool = False) -> dict:
+    """The dict of `jav_sim aero --json` (per-alpha Cd, Cl, Cm [-], Re slopes, run offsets)."""
+def aero_table_from_wind_tunnel(wind_tunnel_csv: PathArg, javelin: JavelinArg = None,
+                                confidence: float = 0.95, run_offsets: bool = True,
+                                keep_insignificant_slopes: bool = False) -> AeroTable: ...
+def fig2_data(wind_tunnel_csv: PathArg, javelin: JavelinArg = None,
+              re_alphas_deg: Optional[Sequence[float]] = None, spline_step_deg: float = 0.5,
+              confidence: float = 0.95, run_offsets: bool = True,
+              keep_insignificant_slopes: bool = False) -> dict:
+    """{csv name: {column: float64 array}} as `jav_sim aero --reduced DIR` writes."""
+
+TrackArg = Union[str, PathLike, dict]
+
+def estimate_release(track: TrackArg, method: str = "engine", sigma_pos_m: Optional[float] = None,
+                     sigma_phi_deg: Optional[float] = None, corrections: bool = True,
+                     x_offset: bool = True, aero: AeroArg = None, javelin: JavelinArg = None,
+                     temperature_C: Optional[float] = None, pressure_Pa: Optional[float] = None,
+                     skip_bad: bool = False) -> dict:
+    """The dict of `jav_sim release --json` (V0_mps, theta0_deg, ..., each with _std)."""
+
+def optimize(V0: float = 16.0, y0: float = 2.0, k: Optional[float] = None, aero: AeroArg = None, *,
+             model: Optional[PathArg] = None, effects: Effects = None, javelin: JavelinArg = None,
+             temperature_C: float = 20.0, pressure_Pa: float = 101325.0,
+             theta0_min_deg: float = 10.0, theta0_max_deg: float = 70.0,
+             alpha0_min_deg: float = -20.0, alpha0_max_deg: float = 20.0,
+             phidot0_min_rad_s: float = -10.0, phidot0_max_rad_s: float = 10.0,
+             theta0_deg: Optional[float] = None, alpha0_deg: Optional[float] = None,
+             phidot0_rad_s: Optional[float] = None, global_algorithm: str = "direct-l",
+             local_algorithm: str = "bobyqa", global_evals: int = 600, local_evals: int = 400,
+             starts: int = 3, seed: int = 1, agree_tol_m: float = 0.01, rtol: float = 1e-9) -> dict:
+    """The dict of `jav_sim optimize --json`: optimal theta0_deg, alpha0_deg, phidot0_rad_s, distance_m."""
+
+def distance_map(V0: float = 16.0, y0: float = 2.0, theta0_deg: Sequence[float] = (30.0, 40.0, 50.0),
+                 k: Optional[float] = None, aero: AeroArg = None, *, model: Optional[PathArg] = None,
+                 effects: Effects = None, javelin: JavelinArg = None, temperature_C: float = 20.0,
+                 pressure_Pa: float = 101325.0, grid: int = 81, alpha0_min_deg: float = -20.0,
+                 alpha0_max_deg: float = 20.0, phidot0_min_rad_s: float = -10.0,
+                 phidot0_max_rad_s: float = 10.0, threads: int = 2, rtol: float = 1e-9) -> dict:
+    """{V0_mps, y0_m, theta0_deg, alpha0_deg, phidot0_rad_s, distance_m (nT, nA, nP), n_threads, model}."""
+
+def fit(campaign_dir: PathArg, effect: str = "pitch_damping_quadratic", throw_id: Optional[int] = None,
+        fig3_k: Optional[float] = None, *, javelin: Optional[PathArg] = None,
+        tape_sigma_m: float = 0.05, threads: int = 0, verbose: bool = False) -> dict:
+    """The dict of `jav_sim fit --json` (+ 'fig3_series' when throw_id is given)."""
+
+def analyze(campaign_dir: PathArg, *, candidates: Optional[Sequence[str]] = None, max_effects: int = 2,
+            bic_threshold: float = 10.0, min_rms_reduction: float = 0.03,
+            min_distance_shift_m: float = 0.05, cv_folds: int = 5, javelin: Optional[PathArg] = None,
+            threads: int = 0, verbose: bool = False, report_dir: Optional[PathArg] = None) -> dict:
+    """The dict of `jav_sim analyze --json`: explanation, selected terms, baseline/final errors."""

@@ -573,7 +573,11 @@ def main(argv=None):
     ap.add_argument("--campaign", help="campaign folder (default: the bundled data/campaign)")
     ap.add_argument("--svg", action="store_true", help="also write every figure as SVG")
     a = ap.parse_args(argv)
-    path, failures = write_report(a.out_dir, a.campaign, ("png", "svg") if a.svg else ("png",))
+    try:
+        path, failures = write_report(a.out_dir, a.campaign, ("png", "svg") if a.svg else ("png",))
+    except (OSError, ValueError, KeyError) as e:  # unreadable campaign folder: nothing written
+        print(f"error: {e}", file=sys.stderr)
+        return 1
     print(f"report written to {path}")
     for f in failures:
         print(f"error: {f}", file=sys.stderr)
