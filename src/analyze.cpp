@@ -548,6 +548,7 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   }
   out.selected_params = cur_fit.params;
   j["selected"] = sj;
+  j["final_fit"] = {{"rms_normalised", cur_fit.rms_normalised}, {"bic", cur_fit.bic}, {"cv_rmse_m", cur_cv}};
 
   // 7. Explanation.
   std::ostringstream ex;
@@ -599,6 +600,13 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
        << " % and the RMS position error from " << base_m.trajectory_rmse_m << " m to " << fin_m.trajectory_rmse_m
        << " m (normalised residual " << nom.rms_normalised << " -> " << cur_fit.rms_normalised
        << ", delta BIC " << cur_fit.bic - nom.bic << ", cross-validated RMS " << cv_nom << " m -> " << cur_cv << " m).";
+  }
+  // What is left: a residual well above the noise after selection points outside the library.
+  constexpr double kUnexplained = 1.10;  // normalised RMS above which we say something remains
+  if (cur_fit.rms_normalised > kUnexplained) {
+    ex << " A residual remains (normalised RMS " << cur_fit.rms_normalised << " > " << kUnexplained
+       << "): an effect outside the candidate library may be present; see the residual figures and the "
+          "evidence table (correlation of the residual force and moment with each term's signature).";
   }
   out.explanation = ex.str();
   j["explanation"] = out.explanation;

@@ -74,6 +74,80 @@ TrackNoise estimate_track_noise(const Track& tr) {
   return n;
 }
 
+namespace {
+// Leave-one-out misses of a local quadratic (+-4 samples) for one component, in robust sigmas.
+std::vector<double> loo_misses(const std::vector<double>& t, const std::vector<double>& z) {
+  const int n = static_cast<int>(z.size());
+  constexpr int h = 4;
+  std::vector<double> miss(n, 0.0);
+  for (int i = 0; i < n; ++i) {
+    int a = std::max(0, i - h), b = std::min(n - 1, i + h);
+    if (b - a < 2 * h) {
+      if (a == 0) b = std::min(n - 1, 2 * h);
+      else a = std::max(0, n - 1 - 2 * h);
+    }
+    Eigen::MatrixXd A(b - a, 3);
+    Eigen::VectorXd y(b - a);
+    int r = 0;
+    for (int j = a; j <= b; ++j) {
+      if (j == i) continue;
+      const double dt = t[j] - t[i];
+      A(r, 0) = 1;
+      A(r, 1) = dt;
+      A(r, 2) = dt * dt;
+      y[r++] = z[j];
+    }
+    miss[i] = z[i] - A.topRows(r).colPivHouseholderQr().solve(y.head(r))[0];
+  }
+  std::vector<double> am(miss);
+  for (double& v : am) v = std::fabs(v);
+  const double scale = 1.4826 * median(am);
+  for (double& v : miss) v = scale > 0 ? std::fabs(v) / scale : 0.0;
+  return miss;
+}
+}  // namespace
+
+std::vector<size_t> track_outliers(const Track& tr, double threshold) {
+  // Remove the worst sample while it exceeds the threshold, then look again: a glitch also
+  // spoils its neighbours' predictions, so one pass would flag them too.
+  std::vector<size_t> orig(tr.size());
+  for (size_t i = 0; i < orig.size(); ++i) orig[i] = i;
+  Track cur = tr;
+  std::vector<size_t> out;
+  while (cur.size() >= 9 && out.size() <= tr.size() / 10) {
+    double worst = 0;
+    size_t wi = 0;
+    for (const auto* z : {&cur.x_m, &cur.y_m, &cur.phi_rad}) {
+      const auto m = loo_misses(cur.t_s, *z);
+      for (size_t i = 0; i < m.size(); ++i)
+        if (m[i] > worst) { worst = m[i]; wi = i; }
+    }
+    if (worst <= threshold) break;
+    out.push_back(orig[wi]);
+    orig.erase(orig.begin() + static_cast<long>(wi));
+    cur = remove_samples(cur, {wi});
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+Track remove_samples(const Track& tr, const std::vector<size_t>& idx) {
+  Track o;
+  o.source = tr.source;
+  size_t k = 0;
+  for (size_t i = 0; i < tr.size(); ++i) {
+    if (k < idx.size() && idx[k] == i) {
+      ++k;
+      continue;
+    }
+    o.t_s.push_back(tr.t_s[i]);
+    o.x_m.push_back(tr.x_m[i]);
+    o.y_m.push_back(tr.y_m[i]);
+    o.phi_rad.push_back(tr.phi_rad[i]);
+  }
+  return o;
+}
+
 TrackNoise pooled_track_noise(const std::vector<const Track*>& tracks) {
   std::vector<double> p, f;
   for (auto* t : tracks) {

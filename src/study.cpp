@@ -80,6 +80,21 @@ Study load_study(const std::string& dir, const std::string& javelin_path, bool v
               << ", tunnel table " << (s.reduction.slopes_in_table ? "with" : "without")
               << " Reynolds slopes\n";
 
+  // Isolated tracking glitches would dominate a least-squares fit: drop them, say so.
+  for (auto& t : s.campaign.throws) {
+    for (Track* tr : {&t.release_track, &t.flight_track}) {
+      const auto bad = track_outliers(*tr);
+      // More than 5 % flagged is not a few glitches: keep the track as it is.
+      if (bad.empty() || bad.size() > tr->size() / 20 + 1) continue;
+      std::ostringstream w;
+      w << "throw " << t.id << ": " << bad.size() << " outlier sample(s) removed from " << tr->source << " (t_s =";
+      for (size_t b : bad) w << " " << tr->t_s[b];
+      w << ")";
+      s.warnings.push_back(w.str());
+      *tr = remove_samples(*tr, bad);
+    }
+  }
+
   // Release-camera estimates (nominal model), in parallel.
   const int n = static_cast<int>(s.campaign.throws.size());
   std::vector<ReleaseEstimate> est(n);

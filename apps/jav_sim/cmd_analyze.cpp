@@ -18,7 +18,7 @@ int run(int argc, char** argv) {
       .option("candidates", "LIST", "comma-separated effect names to try (default: the whole library)")
       .option("max-effects", "N", "largest number of terms added", "2")
       .option("bic-threshold", "X", "required BIC decrease", "10")
-      .option("min-rms-reduction", "F", "required relative fall of the normalised RMS residual", "0.03")
+      .option("min-rms-reduction", "F", "required relative fall of the normalised RMS residual", "0.02")
       .option("min-distance-shift", "M", "or required median shift of predicted distances [m]", "0.05")
       .option("cv-folds", "K", "leave-throws-out folds", "5")
       .option("javelin", "FILE", "javelin JSON (default: the campaign's, else its README's Table 1)")

@@ -21,6 +21,15 @@ struct TrackNoise {
 /// runs of equally spaced samples. Floors: 1e-4 m and 1e-3 deg (noise-free synthetic data).
 TrackNoise estimate_track_noise(const Track& track);
 
+/// @brief Indices of isolated outliers (tracking glitches) in a smooth track: each sample is
+/// predicted by a local quadratic through its neighbours (+-4 samples, itself left out); a
+/// sample whose x, y or phi misses its prediction by more than `threshold` robust sigmas
+/// (MAD of all such misses) is an outlier.
+std::vector<size_t> track_outliers(const Track& track, double threshold = 6.0);
+
+/// The track without the given samples.
+Track remove_samples(const Track& track, const std::vector<size_t>& indices);
+
 /// Pooled noise of several tracks (median of the per-track estimates).
 TrackNoise pooled_track_noise(const std::vector<const Track*>& tracks);
 
