@@ -421,7 +421,8 @@ ReleaseEstimate estimate_release(const Track& track, const FlightModel& model,
 
   using Layout = EngineFit::Layout;
   std::vector<Layout> cands;
-  for (int axy = 0; axy <= (o.select_corrections ? 1 : 0); ++axy)
+  const int axy_lo = o.always_fit_accel ? 1 : 0, axy_hi = std::max(axy_lo, o.select_corrections ? 1 : 0);
+  for (int axy = axy_lo; axy <= axy_hi; ++axy)
     for (int nphi = o.min_pitch_terms; nphi <= std::max(o.min_pitch_terms, o.select_corrections ? 2 : 0);
          ++nphi) {
       Layout L;

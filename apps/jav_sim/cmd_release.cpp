@@ -61,8 +61,9 @@ int run(int argc, char** argv) {
               "y0 at t = 0 (x0 = 0) with one-sigma uncertainties from a release-camera track\n"
               "t_s,x_m,y_m,phi_deg. The default method fits the engine's own simulation (nominal\n"
               "model: aero table, no extra term) to the samples by Levenberg-Marquardt, with a\n"
-              "nuisance x-origin offset and BIC-selected correction accelerations; the camera noise\n"
-              "is estimated from the residuals unless given. Given a campaign folder, every throw is\n"
+              "nuisance x-origin offset and correction accelerations (ax, ay, pitch; see release.hpp)\n"
+              "that keep the uncertainties honest when the model lacks a term; the camera noise is\n"
+              "estimated from the residuals unless given. Given a campaign folder, every throw is\n"
               "estimated with the campaign's field air and its reduced wind-tunnel table.");
   p.positional("TRACK", "release track CSV, or a campaign folder");
   p.option("method", "engine|poly", "engine fit, or model-free BIC-ordered polynomials", "engine")
@@ -92,7 +93,11 @@ int run(int argc, char** argv) {
     if (!(o.sigma_phi_rad > 0))
       throw UsageError("--sigma-phi-deg = " + p.get("sigma-phi-deg") + ", need > 0");
   }
-  o.select_corrections = !p.flag_set("no-corrections");
+  if (p.flag_set("no-corrections")) {
+    o.select_corrections = false;
+    o.always_fit_accel = false;
+    o.min_pitch_terms = 0;
+  }
   o.fit_x_offset = !p.flag_set("no-x-offset");
   const bool json = p.flag_set("json");
   const std::string path = p.arg(0);

@@ -16,8 +16,8 @@
 /// damping missing from the nominal model gives 2 c2 of order 10 rad/s^2, which would bias
 /// phidot0 by ~c2 T if left out) and c3 its drift. Which terms enter is chosen by BIC
 /// (chi^2 + n_par ln n_res, noise fixed from the richest fit) over the six combinations
-/// {none, ax+ay} x {none, c2, c2+c3}, with at least min_pitch_terms pitch terms (default: c2
-/// is always fitted; see ReleaseOptions::min_pitch_terms).
+/// {none, ax+ay} x {none, c2, c2+c3}, restricted by ReleaseOptions (default: ax, ay and c2
+/// always fitted, BIC decides c3; see always_fit_accel and min_pitch_terms for why).
 /// Noise: s_pos, s_phi are the given sigmas, or estimated from the residuals of the richest
 /// fit (RSS / (n - n_par) per channel). Uncertainties: the Gauss-Newton covariance
 /// (J^T J)^-1 of the weighted residuals, scaled by max(1, chi^2 / dof).
@@ -43,7 +43,13 @@ struct ReleaseOptions {
   double g_mps2 = kStandardGravity_mps2;  ///< gravity of the fit (overrides Environment::g_mps2)
   ReleaseMethod method = ReleaseMethod::kEngine;  ///< engine fit or model-free polynomials
   bool fit_x_offset = true;    ///< fit a nuisance offset of the x origin (release keeps x0 = 0)
-  bool select_corrections = true;  ///< false: never add the ax, ay, c2, c3 correction terms
+  bool select_corrections = true;  ///< false: no correction terms beyond the ones always fitted
+  /// ax, ay always in the model (default). Aerodynamic errors of the nominal model (wind,
+  /// scaled or offset coefficients) change the acceleration over the window by ~0.5 m/s^2,
+  /// below what BIC detects at 2 mm noise (sd(a) ~ 0.5 m/s^2), yet they bias theta0 by
+  /// ~a T / (2 V) ~ 0.1 deg, 5x the engine-only sd: measured rms error/std of theta0 was 6.4
+  /// with a 4 m/s wind when they were left to BIC.
+  bool always_fit_accel = true;
   /// Pitch correction terms always in the model (0, 1 = c2, 2 = c2 + c3); BIC chooses beyond.
   /// Default 1: a pitch moment missing from the model (damping, Cm error) that is too small
   /// for BIC to detect would still bias phidot0 by ~1 sigma(c2) T with an unduly small

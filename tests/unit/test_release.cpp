@@ -30,6 +30,8 @@ struct Case {
   double rate_hz, t0_s, duration_s;
   double k;          // quadratic pitch damping in the truth (the estimator uses k = 0)
   ReleaseMethod method;
+  const char* effect = nullptr;  // another in-flight term of the truth, with parameter value
+  double value = 0.0;
 };
 
 struct Errors {
@@ -65,6 +67,7 @@ Errors run_case(const Case& c, int n_seeds) {
   const FlightModel est_model = nominal();
   FlightModel truth_model = est_model;
   if (c.k > 0) truth_model.effects.push_back(make_effect("pitch_damping_quadratic", {c.k}));
+  if (c.effect) truth_model.effects.push_back(make_effect(c.effect, {c.value}));
   const Environment env = field_air();
   ReleaseRanges ranges;  // the campaign-like defaults
   ReleaseOptions o;
@@ -162,9 +165,46 @@ TEST_CASE("release: polynomial method is unbiased within its larger uncertainty"
   require_calibrated(e);
 }
 
+// Truths with other library terms, stronger than a campaign would show, that the nominal
+// estimator does not know about.
+const std::vector<Case> kOtherEffects = {
+    {"wind -4 m/s (head wind)", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "wind", -4.0},
+    {"wind +4 m/s", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "wind", 4.0},
+    {"wind_vertical +2 m/s", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "wind_vertical", 2.0},
+    {"pitch_damping_linear Cmq -15", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "pitch_damping_linear", -15.0},
+    {"drag_scale 1.4", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "drag_scale", 1.4},
+    {"lift_scale 0.6", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "lift_scale", 0.6},
+    {"moment_scale 1.5", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "moment_scale", 1.5},
+    {"moment_offset dCm 0.1", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "moment_offset", 0.1},
+    {"lift_offset dCl 0.2", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "lift_offset", 0.2},
+    {"drag_offset dCd 0.3", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "drag_offset", 0.3},
+};
+
 TEST_CASE("report: release accuracy table (prints the measured medians)", "[.report]") {
   for (const Case& c : {kCampaignNominal, kCampaignDamped, kFootage, kPolyDamped}) {
     print_case(c, run_case(c, 200));
+  }
+  for (const Case& c : kOtherEffects) print_case(c, run_case(c, 100));
+  // Beyond the library sizes the issue's tests use: the damping moment drifts within the
+  // window more than c2 (+ c3 when BIC takes it) follows.
+  print_case({"pitch_damping_linear Cmq -30", 1000, 0, 0.1, 0, ReleaseMethod::kEngine,
+              "pitch_damping_linear", -30.0},
+             run_case({"", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "pitch_damping_linear", -30.0}, 100));
+}
+
+TEST_CASE("release: targets met and uncertainties honest under every other library term",
+          "[unit]") {
+  // The estimator's model is nominal; the truth has one term it does not know.
+  constexpr int kEffectSeeds = 25;  // rms z of 25 trials: relative sd 14 %, band still > 3 sigma
+  for (const Case& c : kOtherEffects) {
+    INFO(c.name);
+    const Errors e = run_case(c, kEffectSeeds);
+    require_targets(e);
+    for (const auto* z : {&e.zV0, &e.ztheta0, &e.zalpha0, &e.zphidot0, &e.zy0}) {
+      INFO("rms of error / reported std = " << rms(*z));
+      CHECK(rms(*z) > 0.6);
+      CHECK(rms(*z) < 1.6);
+    }
   }
 }
 
@@ -186,7 +226,7 @@ TEST_CASE("release: noise-free track recovers the release to integration accurac
   CHECK_THAT(r.release.phidot0_rad_s, WithinAbs(truth.phidot0_rad_s, kTol));
   CHECK_THAT(r.release.y0_m, WithinAbs(truth.y0_m, kTol));
   CHECK(r.release.x0_m == 0.0);
-  CHECK(r.terms == "engine + dx + c2");  // nothing missing: BIC adds nothing beyond c2
+  CHECK(r.terms == "engine + dx + ax, ay + c2");  // nothing missing: BIC adds no c3
   CHECK(std::fabs(r.pitch_accel_correction_rad_s2) < 1e-3);
   CHECK(r.rms_pos_m < 1e-7);
 }
