@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -395,32 +396,42 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   accumulate_evidence(s, s.nominal, nom.releases, cands, o.threads, ev, series);
   const PitchSignature ps = pitch_signature(s, base_pred);
 
-  // 4. Single candidates.
+  // 4. Forward selection by BIC: each step adds the strongly supported, practically
+  // significant term with the lowest BIC. Cross-validation then chooses along that nested
+  // path (not per step: interacting effects, e.g. a head wind together with missing damping,
+  // can make the first correct term alone predict worse until its partner is added).
+  struct Step {
+    std::vector<std::string> effects;
+    FitResult fit;
+    double cv = 0;
+    std::vector<double> jack;
+    size_t cand = 0;  // index in `all`
+  };
   std::vector<CandidateResult> all;
-  std::vector<std::string> current;
-  FitResult cur_fit = nom;
-  double cur_cv = cv_nom;
-  std::vector<double> cur_jack;
-  FlightModel cur_model = s.nominal;
+  std::vector<Step> path{{{}, nom, cv_nom, {}, 0}};
   std::vector<std::string> pool = cands;
   for (int round = 0; round < o.max_effects && !pool.empty(); ++round) {
+    const Step& cur = path.back();
+    const FlightModel cur_model = model_with_effects(s.nominal, specs(cur.effects), cur.fit.params);
+    run.warm = cur.fit.releases;
     std::vector<CandidateResult> tried;
     for (size_t c = 0; c < pool.size(); ++c) {
       CandidateResult r;
-      r.effects = current;
+      r.effects = cur.effects;
       r.effects.push_back(pool[c]);
       say("fitting " + join(r.effects, " + ") + " (" + std::to_string(c + 1) + "/" + std::to_string(pool.size()) + ")");
       const auto t_start = std::chrono::steady_clock::now();
-      std::vector<double> start = cur_fit.params;
       try {
-        r.fit = run.run(r.effects, start);
+        r.fit = run.run(r.effects, cur.fit.params);
       } catch (const std::exception& e) {
         r.reason = std::string("fit failed: ") + e.what();
+        r.delta_bic = std::numeric_limits<double>::infinity();
+        r.fit.bic = std::numeric_limits<double>::infinity();
         tried.push_back(r);
         continue;
       }
-      r.delta_bic = r.fit.bic - cur_fit.bic;
-      r.rms_reduction = (cur_fit.rms_normalised - r.fit.rms_normalised) / cur_fit.rms_normalised;
+      r.delta_bic = r.fit.bic - cur.fit.bic;
+      r.rms_reduction = (cur.fit.rms_normalised - r.fit.rms_normalised) / cur.fit.rms_normalised;
       r.distance_shift_m = median_distance_shift(
           s, cur_model, model_with_effects(s.nominal, specs(r.effects), r.fit.params), o.threads);
       const bool strong = r.delta_bic < -o.bic_threshold;
@@ -432,7 +443,7 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
                    fmt(100 * o.min_rms_reduction, 2) + " %), distances move " + fmt(100 * r.distance_shift_m, 2) +
                    " cm (need > " + fmt(100 * o.min_distance_shift_m, 2) + " cm)";
       else
-        r.accepted = true;  // eligible; cross-validated below in BIC order
+        r.accepted = true;  // eligible for this step
       if (o.verbose)
         std::cerr << "    delta BIC " << fmt(r.delta_bic, 5) << ", RMS " << fmt(r.fit.rms_normalised, 4) << ", "
                   << r.fit.iterations << " iterations, " << r.fit.n_simulations << " simulations, "
@@ -440,46 +451,53 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
                   << " s\n";
       tried.push_back(r);
     }
-    // Eligible candidates in BIC order; the first that also predicts held-out throws better wins.
-    std::vector<int> order;
-    for (size_t i = 0; i < tried.size(); ++i)
-      if (tried[i].accepted) order.push_back(static_cast<int>(i));
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return tried[a].fit.bic < tried[b].fit.bic; });
     int best = -1;
-    for (int i : order) {
-      CandidateResult& r = tried[i];
-      if (best >= 0) {
-        r.accepted = false;
-        r.reason = "supported, but " + join(tried[best].effects, " + ") + " explains the data better (BIC " +
-                   fmt(tried[best].fit.bic, 7) + " vs " + fmt(r.fit.bic, 7) + "); not cross-validated";
-        continue;
+    for (size_t i = 0; i < tried.size(); ++i)
+      if (tried[i].accepted && (best < 0 || tried[i].fit.bic < tried[best].fit.bic)) best = static_cast<int>(i);
+    std::vector<std::string> keep;
+    for (size_t i = 0; i < tried.size(); ++i) {
+      if (tried[i].accepted && static_cast<int>(i) != best) {
+        tried[i].accepted = false;
+        tried[i].reason = "supported, but " + join(tried[best].effects, " + ") + " explains the data better (BIC " +
+                          fmt(tried[best].fit.bic, 7) + " vs " + fmt(tried[i].fit.bic, 7) + ")";
       }
-      say("cross-validating " + join(r.effects, " + ") + " (" + std::to_string(o.cv_folds) + " folds)");
-      r.cv_rmse_m = run.cv(r.effects, r.fit.params, &r.jackknife_std);
-      if (!(r.cv_rmse_m < cur_cv)) {
-        r.accepted = false;
-        r.reason = "does not predict held-out throws better: CV RMSE " + fmt(r.cv_rmse_m, 4) + " m vs " +
-                   fmt(cur_cv, 4) + " m";
-      } else {
-        best = i;
-      }
+      // Only terms strongly supported at this step are worth trying at the next.
+      if (static_cast<int>(i) != best && tried[i].delta_bic < -o.bic_threshold) keep.push_back(tried[i].effects.back());
     }
     for (auto& t : tried) all.push_back(t);
     if (best < 0) break;
-    const CandidateResult& b = tried[best];
-    current = b.effects;
-    cur_fit = b.fit;
-    cur_cv = b.cv_rmse_m;
-    cur_jack = b.jackknife_std;
-    cur_model = model_with_effects(s.nominal, specs(current), cur_fit.params);
-    run.warm = cur_fit.releases;
-    pool.erase(std::find(pool.begin(), pool.end(), b.effects.back()));
-    // Only terms that were strongly supported alone are worth pairing.
-    std::vector<std::string> keep;
-    for (auto& t : tried)
-      if (t.delta_bic < -o.bic_threshold && t.effects.back() != b.effects.back()) keep.push_back(t.effects.back());
+    path.push_back({tried[best].effects, tried[best].fit, 0, {}, all.size() - tried.size() + best});
     pool = keep;
   }
+  // Cross-validate the nested path; the simplest model within 0.2 % of the best CV RMSE wins.
+  constexpr double kCvTie = 0.002;
+  for (size_t k = 1; k < path.size(); ++k) {
+    say("cross-validating " + join(path[k].effects, " + ") + " (" + std::to_string(o.cv_folds) + " folds)");
+    run.warm = path[k].fit.releases;
+    path[k].cv = run.cv(path[k].effects, path[k].fit.params, &path[k].jack);
+    all[path[k].cand].cv_rmse_m = path[k].cv;
+    all[path[k].cand].jackknife_std = path[k].jack;
+  }
+  double cv_min = path[0].cv;
+  for (auto& st : path) cv_min = std::min(cv_min, st.cv);
+  size_t chosen = 0;
+  while (chosen < path.size() && path[chosen].cv > cv_min * (1 + kCvTie)) ++chosen;
+  for (size_t k = 1; k < path.size(); ++k) {
+    CandidateResult& c = all[path[k].cand];
+    if (k <= chosen) {
+      c.accepted = true;
+      c.reason = "selected";
+    } else {
+      c.accepted = false;
+      c.reason = "on the selection path, but held-out throws are not predicted better: CV RMSE " +
+                 fmt(path[k].cv, 4) + " m vs " + fmt(path[chosen].cv, 4) + " m";
+    }
+  }
+  const std::vector<std::string> current = path[chosen].effects;
+  const FitResult cur_fit = path[chosen].fit;
+  const double cur_cv = path[chosen].cv;
+  const std::vector<double> cur_jack = path[chosen].jack;
+  const FlightModel cur_model = model_with_effects(s.nominal, specs(current), cur_fit.params);
 
   // 5. Final model and its errors from the release-camera estimates.
   std::vector<ThrowPrediction> fin_pred;
@@ -556,7 +574,8 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   const double bias = base_m.median_distance_bias_pct;
   ex << "With the release conditions measured by the release camera, the nominal model (simulation A) "
      << (bias < 0 ? "under" : "over") << "-predicts the flight distance by " << std::fabs(bias)
-     << " % (median; " << 100 * base_m.within_5pct_fraction << " % of throws within 5 %), with an RMS position error of "
+     << " % (median signed error; median |error| " << base_m.median_abs_distance_error_pct << " %, "
+     << 100 * base_m.within_5pct_fraction << " % of throws within 5 %), with an RMS position error of "
      << base_m.trajectory_rmse_m << " m";
   if (ps.decay_sim_1_s > 0 && ps.decay_meas_1_s > 0) {
     const double ratio = ps.decay_meas_1_s / ps.decay_sim_1_s;
@@ -581,11 +600,15 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
       const Evidence* evi = nullptr;
       for (auto& x : ev) if (x.effect == e) evi = &x;
       ex << (q == 0 ? "The residual " : "In addition, the residual ");
-      if (evi) {
-        const bool moment = std::fabs(evi->r_moment) >= std::fabs(evi->r_force);
-        ex << (moment ? "moment" : "force") << " is " << signature_words(e) << " (r = "
-           << (moment ? evi->r_moment : evi->r_force) << ")";
-      }
+      constexpr double kEvidenceR = 0.1;  // below this the pooled correlation is too weak to quote
+      const bool moment = evi && std::fabs(evi->r_moment) >= std::fabs(evi->r_force);
+      const double r_best = evi ? (moment ? evi->r_moment : evi->r_force) : 0.0;
+      if (evi && std::fabs(r_best) >= kEvidenceR)
+        ex << (moment ? "moment" : "force") << " is " << signature_words(e) << " (r = " << r_best << ")";
+      else
+        ex << "trajectories carry the signature of " << e << " (" << signature_words(e)
+           << "; too weak in the differentiated residual force to quote, r = " << r_best
+           << ", but decisive in trajectory matching)";
       ex << "; adding " << e << " with ";
       const auto pj = params_json(cur_fit, e, false), sd = params_json(cur_fit, e, true, &std_final);
       bool first = true;

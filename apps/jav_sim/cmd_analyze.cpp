@@ -16,7 +16,7 @@ int run(int argc, char** argv) {
   p.positional("CAMPAIGN_DIR", "campaign folder (wind_tunnel.csv, throws.csv, tracks/, field_conditions.json)")
       .option("report", "OUT_DIR", "write report.md, analysis.json and the CSVs behind its figures")
       .option("candidates", "LIST", "comma-separated effect names to try (default: the whole library)")
-      .option("max-effects", "N", "largest number of terms added", "2")
+      .option("max-effects", "N", "largest number of terms added", "3")
       .option("bic-threshold", "X", "required BIC decrease", "10")
       .option("min-rms-reduction", "F", "required relative fall of the normalised RMS residual", "0.02")
       .option("min-distance-shift", "M", "or required median shift of predicted distances [m]", "0.05")

@@ -22,7 +22,7 @@ namespace turbojav {
 
 struct AnalyzeOptions {
   std::vector<std::string> candidates;  ///< effect names to try; empty = every effect_names()
-  int max_effects = 2;                  ///< largest number of terms added (forward selection)
+  int max_effects = 3;                  ///< largest number of terms added (forward selection)
   double bic_threshold = 10.0;          ///< required BIC decrease ("very strong" evidence)
   double min_rms_reduction = 0.02;      ///< required relative fall of the normalised RMS residual
   double min_distance_shift_m = 0.05;   ///< or: median shift of predicted distances (tape sigma)
