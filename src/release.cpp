@@ -19,6 +19,9 @@ void ReleaseOptions::validate() const {
                   "ReleaseOptions::sigma_phi_rad", sigma_phi_rad, ">= 0 (0 = estimate)");
   detail::require(std::isfinite(g_mps2) && g_mps2 > 0.0 && g_mps2 < 100.0, "ReleaseOptions::g_mps2",
                   g_mps2, "0 < g < 100");
+  detail::require(std::isfinite(outlier_threshold) && outlier_threshold >= 0.0 &&
+                      (outlier_threshold == 0.0 || outlier_threshold >= 3.0),
+                  "ReleaseOptions::outlier_threshold", outlier_threshold, "0 (off) or >= 3");
   detail::require(max_iterations >= 1, "ReleaseOptions::max_iterations", max_iterations, ">= 1");
   detail::require(min_pitch_terms >= 0 && min_pitch_terms <= 2, "ReleaseOptions::min_pitch_terms",
                   min_pitch_terms, "0, 1 or 2");
@@ -364,6 +367,36 @@ Samples prepare(const Track& track, std::string& note) {
   return s;
 }
 
+/// Samples whose residual from a flexible polynomial (order 3 in x, y, 4 in phi) exceeds
+/// threshold x the channel's robust sd (1.4826 MAD): isolated tracking glitches.
+std::vector<size_t> glitches(const Samples& s, double threshold) {
+  std::vector<size_t> out;
+  const int n = static_cast<int>(s.n());
+  if (threshold <= 0.0 || n < 12) return out;
+  std::vector<bool> bad(n, false);
+  const std::vector<double>* chans[3] = {&s.x, &s.y, &s.phi};
+  for (int c = 0; c < 3; ++c) {
+    const int order = c == 2 ? 4 : 3;
+    const PolyFit f = polyfit(s, *chans[c], 0, order);
+    std::vector<double> r(n), a(n);
+    for (int i = 0; i < n; ++i) {
+      double v = 0.0;
+      for (int j = order; j >= 0; --j) v = v * s.t[i] + f.c[j];
+      r[i] = (*chans[c])[i] - v;
+      a[i] = std::fabs(r[i]);
+    }
+    std::vector<double> m = a;
+    std::nth_element(m.begin(), m.begin() + n / 2, m.end());
+    const double sd = 1.4826 * m[n / 2];
+    if (!(sd > 0.0)) continue;
+    for (int i = 0; i < n; ++i)
+      if (a[i] > threshold * sd) bad[i] = true;
+  }
+  for (int i = 0; i < n; ++i)
+    if (bad[i]) out.push_back(static_cast<size_t>(i));
+  return out;
+}
+
 void fill_from_cov(ReleaseEstimate& e, const Eigen::Matrix<double, 5, 5>& c) {
   e.covariance = c;
   auto sd = [](double v) { return std::sqrt(std::max(0.0, v)); };
@@ -388,12 +421,41 @@ ReleaseEstimate estimate_release(const Track& track, const FlightModel& model,
                                  const Environment& env_in, const ReleaseOptions& o) {
   o.validate();
   std::string note;
-  const Samples s = prepare(track, note);
+  Samples s = prepare(track, note);
+  // Isolated glitches would dominate least squares: drop up to 5 % of the samples.
+  const std::vector<size_t> bad = glitches(s, o.outlier_threshold);
+  size_t n_outliers = 0;
+  if (!bad.empty() && bad.size() <= s.n() / 20 + 1) {
+    std::ostringstream os;
+    os << bad.size() << " outlier sample(s) ignored (t_s =";
+    for (size_t i : bad) os << ' ' << s.t[i];
+    os << "); ";
+    note += os.str();
+    Samples k;
+    size_t j = 0;
+    for (size_t i = 0; i < s.n(); ++i) {
+      if (j < bad.size() && bad[j] == i) {
+        ++j;
+        continue;
+      }
+      k.t.push_back(s.t[i]);
+      k.x.push_back(s.x[i]);
+      k.y.push_back(s.y[i]);
+      k.phi.push_back(s.phi[i]);
+    }
+    k.T = k.t.back();
+    s = std::move(k);
+    n_outliers = bad.size();
+  } else if (!bad.empty()) {
+    note += std::to_string(bad.size()) +
+            " samples far from a smooth track (more than 5 %: kept, not treated as glitches); ";
+  }
   const int n = static_cast<int>(s.n());
   const PolyEstimate pe = polynomial_estimate(s, o);
 
   ReleaseEstimate e;
   e.n_samples = n;
+  e.n_outliers = static_cast<int>(n_outliers);
   if (o.method == ReleaseMethod::kPolynomial) {
     e.release = pe.rel;
     fill_from_cov(e, pe.cov);

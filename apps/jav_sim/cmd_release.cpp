@@ -32,6 +32,7 @@ nlohmann::json to_json(const ReleaseEstimate& e) {
   j["method"] = e.method;
   j["terms"] = e.terms;
   j["n_samples"] = e.n_samples;
+  j["n_outliers"] = e.n_outliers;
   j["rms_pos_m"] = e.rms_pos_m;
   j["rms_phi_deg"] = rad_to_deg(e.rms_phi_rad);
   j["sigma_pos_m"] = e.sigma_pos_m;

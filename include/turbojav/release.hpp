@@ -56,6 +56,10 @@ struct ReleaseOptions {
   /// reported std (post-selection bias; measured rms error/std of phidot0 was 4.3 with 0).
   int min_pitch_terms = 1;
   int max_iterations = 40;     ///< Levenberg-Marquardt iterations per candidate model
+  /// Samples farther than this x the robust sd (1.4826 MAD) from a flexible polynomial
+  /// (order 3 in x, y; 4 in phi) are glitches and ignored, if they are at most 5 % + 1 of the
+  /// track (more are reported, not removed); 0 = keep every sample.
+  double outlier_threshold = 6.0;
   void validate() const;
 };
 
@@ -65,7 +69,7 @@ struct ReleaseEstimate {
   double V0_mps_std = 0, theta0_rad_std = 0, phi0_rad_std = 0, alpha0_rad_std = 0,
          phidot0_rad_s_std = 0, y0_m_std = 0;
   double rms_pos_m = 0, rms_phi_rad = 0;  ///< fit residuals
-  int n_samples = 0;
+  int n_samples = 0;  ///< samples used (t >= 0, outliers removed)
   std::string message;
   std::string brief_report() const;
 
@@ -83,6 +87,7 @@ struct ReleaseEstimate {
   double pitch_accel_correction_rad_s2 = 0, pitch_accel_correction_rad_s2_std = 0;
   double accel_correction_x_mps2 = 0, accel_correction_y_mps2 = 0;
   int iterations = 0;                  ///< LM iterations of the chosen fit
+  int n_outliers = 0;                  ///< glitches ignored (see ReleaseOptions::outlier_threshold)
 };
 
 /// @brief Estimate with the default nominal model: default_javelin(), default_aero_table(),

@@ -324,3 +324,31 @@ TEST_CASE("release: bad input is an error naming the track", "[unit]") {
   o.sigma_pos_m = -1;
   CHECK_THROWS_AS(estimate_release(few, m, env, o), InvalidInput);
 }
+
+TEST_CASE("release: isolated tracking glitches are ignored and reported", "[unit]") {
+  const FlightModel m = nominal();
+  const Environment env = field_air();
+  const Release truth = Release::from_degrees(15, 35, 8, -3, 2.0);
+  SynthRng rng(5);
+  Track tr = synthetic_track(m, env, truth, 1000, 0.0, 0.1, kPosNoise, deg_to_rad(kPhiNoiseDeg), rng);
+  const ReleaseEstimate clean = estimate_release(tr, m, env);
+  CHECK(clean.n_outliers == 0);
+  // Two glitches of 5 cm (25 sigma) and one of 10 deg.
+  tr.x_m[30] += 0.05;
+  tr.y_m[70] -= 0.05;
+  tr.phi_rad[50] += deg_to_rad(10);
+  const ReleaseEstimate r = estimate_release(tr, m, env);
+  CHECK(r.n_outliers == 3);
+  CHECK(r.n_samples == 98);
+  CHECK(r.message.find("3 outlier sample(s) ignored") != std::string::npos);
+  CHECK(std::fabs(r.release.V0_mps - truth.V0_mps) < 4 * r.V0_mps_std);
+  CHECK(std::fabs(r.release.theta0_rad - truth.theta0_rad) < 4 * r.theta0_rad_std);
+  CHECK(std::fabs(r.release.phi0_rad - truth.phi0_rad) < 4 * r.phi0_rad_std);
+  CHECK(std::fabs(r.release.phidot0_rad_s - truth.phidot0_rad_s) < 4 * r.phidot0_rad_s_std);
+  // Switched off, the glitches inflate the noise estimate (the estimate is not silently good).
+  ReleaseOptions off;
+  off.outlier_threshold = 0;
+  const ReleaseEstimate raw = estimate_release(tr, m, env, off);
+  CHECK(raw.n_outliers == 0);
+  CHECK(raw.sigma_pos_m > 1.5 * clean.sigma_pos_m);
+}
