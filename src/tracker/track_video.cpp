@@ -23,6 +23,8 @@
 #include <opencv2/videoio.hpp>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -109,19 +111,33 @@ struct FrameData {
 };
 
 // Per-pixel, per-channel median of the sample frames.
-cv::Mat median_background(const std::vector<cv::Mat>& samples) {
-  const int rows = samples[0].rows, cols = samples[0].cols * samples[0].channels();
+// With masks (CV_8U, same size, non-zero = the javelin was seen there; may be empty), a
+// sample's pixel under its mask is left out; a pixel masked in every sample uses them all.
+cv::Mat median_background(const std::vector<cv::Mat>& samples, const std::vector<cv::Mat>& masks = {}) {
+  const int rows = samples[0].rows, cols = samples[0].cols, ch = samples[0].channels();
   cv::Mat bg(samples[0].size(), samples[0].type());
   std::vector<uchar> v(samples.size());
-  const auto mid = static_cast<long>(samples.size() / 2);
+  const size_t ns = samples.size();
+  std::vector<const uchar*> ptr(ns), mp(ns);
   for (int r = 0; r < rows; ++r) {
-    std::vector<const uchar*> ptr(samples.size());
-    for (size_t k = 0; k < samples.size(); ++k) ptr[k] = samples[k].ptr<uchar>(r);
+    for (size_t k = 0; k < ns; ++k) {
+      ptr[k] = samples[k].ptr<uchar>(r);
+      mp[k] = k < masks.size() && !masks[k].empty() ? masks[k].ptr<uchar>(r) : nullptr;
+    }
     uchar* out = bg.ptr<uchar>(r);
     for (int c = 0; c < cols; ++c) {
-      for (size_t k = 0; k < samples.size(); ++k) v[k] = ptr[k][c];
-      std::nth_element(v.begin(), v.begin() + mid, v.end());
-      out[c] = v[static_cast<size_t>(mid)];
+      for (int q = 0; q < ch; ++q) {
+        size_t m = 0;
+        for (size_t k = 0; k < ns; ++k)
+          if (!mp[k] || !mp[k][c]) v[m++] = ptr[k][c * ch + q];
+        if (m == 0) {
+          for (size_t k = 0; k < ns; ++k) v[k] = ptr[k][c * ch + q];
+          m = ns;
+        }
+        const auto mid = static_cast<long>(m / 2);
+        std::nth_element(v.begin(), v.begin() + mid, v.begin() + static_cast<long>(m));
+        out[c * ch + q] = v[static_cast<size_t>(mid)];
+      }
     }
   }
   return bg;
@@ -158,7 +174,8 @@ FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o
   const auto [dmed, dsig] = robust_stats(D);
   fd.level = dmed;
   fd.sigma = dsig;
-  cv::Mat lo = S > med + 2.5 * sig, hi = S > med + o.threshold_sigma * sig;
+  const double thr_lo = med + 2.5 * sig, thr_hi = med + o.threshold_sigma * sig;
+  cv::Mat lo = S > thr_lo, hi = S > thr_hi;
   cv::dilate(lo, lo, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   cv::Mat labels, stats, cents;
   const int n = cv::connectedComponentsWithStats(lo, labels, stats, cents, 8, CV_32S);
@@ -182,7 +199,9 @@ FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o
       const float* s = S.ptr<float>(r);
       for (int c = box.x; c < box.x + box.width; ++c) {
         if (l[c] != i) continue;
-        const double w = std::max(0.0, s[c] - med);
+        // Weight above the low threshold: the faint halo of compression noise around a small
+        // javelin, joined by the hysteresis, then hardly counts.
+        const double w = std::max(0.0, s[c] - thr_lo);
         m0 += w;
         mx += w * c;
         my += w * r;
@@ -204,18 +223,19 @@ FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o
     cd.elongation = std::sqrt(l1 / std::max(l2, 0.05));
     cd.s_min = 1e300;
     cd.s_max = -1e300;
+    // Extent along the axis from the pixels above the middle of the two thresholds.
+    const double thr_mid = 0.5 * (thr_lo + thr_hi);
     for (int r = box.y; r < box.y + box.height; ++r) {
       const int* l = labels.ptr<int>(r);
+      const float* sr = S.ptr<float>(r);
       for (int c = box.x; c < box.x + box.width; ++c) {
-        if (l[c] != i) continue;
+        if (l[c] != i || sr[c] < thr_mid) continue;
         const double s = dot(Vec2{c - cd.c_px.x, r - cd.c_px.y}, cd.d_px);
         cd.s_min = std::min(cd.s_min, s);
         cd.s_max = std::max(cd.s_max, s);
       }
     }
-    // The dilation widened the region by one pixel at each end.
-    cd.s_min += 1.0;
-    cd.s_max -= 1.0;
+    if (!(cd.s_max > cd.s_min)) continue;
     Vec2 e1 = cd.c_px + cd.s_min * cd.d_px, e2 = cd.c_px + cd.s_max * cd.d_px;
     try {
       const Vec2 w1 = to_world(cal.H, e1), w2 = to_world(cal.H, e2);
@@ -233,8 +253,9 @@ FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o
     if (cd.elongation < 2.5) continue;
     cd.mass = m0;
     const double lr = std::log(cd.length_m / (1.1 * L));
+    // Elongation counts squared: birds and leaves are blobs of axis ratio 1-3, a javelin >= 5.
     cd.score = std::sqrt(m0) * std::exp(-lr * lr / (2 * 0.3 * 0.3)) *
-               std::min(1.0, cd.elongation / 5.0);
+               std::pow(std::min(1.0, cd.elongation / 6.0), 2);
     const double L_px = (cd.s_max - cd.s_min) * L / cd.length_m;
     const int margin = static_cast<int>(std::ceil(0.35 * L_px + 8));
     cv::Rect crop(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin);
@@ -245,46 +266,25 @@ FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o
   }
   std::sort(fd.cands.begin(), fd.cands.end(),
             [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
-  constexpr size_t kMaxCandidates = 8;
+  constexpr size_t kMaxCandidates = 30;
   if (fd.cands.size() > kMaxCandidates) fd.cands.resize(kMaxCandidates);
   return fd;
 }
 
-// Pick one candidate (or none, -1) per frame.
-std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
-                      const TrackOptions& o) {
+// Extend a chain from one seed candidate forwards and backwards: constant-velocity prediction
+// in the world and a gate. Returns the pick per frame (-1 none) and the chain's total score.
+std::pair<std::vector<int>, double> chain_from(const std::vector<FrameData>& fr, const Calibration& cal,
+                                               const TrackOptions& o, long seed, int seed_idx) {
   const long n = static_cast<long>(fr.size());
   std::vector<int> pick(static_cast<size_t>(n), -1);
   const double dt = 1.0 / cal.fps, L = o.javelin.length_m;
   const double vgate = o.max_speed_mps * dt;
-  // Seed: best candidate supported by candidates near it in the neighbouring frames.
-  long seed = -1;
-  double best = 0;
-  for (long k = 0; k < n; ++k) {
-    for (const auto& c : fr[static_cast<size_t>(k)].cands) {
-      double sc = c.score;
-      for (long j : {k - 1, k + 1}) {
-        if (j < 0 || j >= n) continue;
-        double b = 0;
-        for (const auto& q : fr[static_cast<size_t>(j)].cands)
-          if (norm(q.c_w - c.c_w) < vgate + 0.3 * L) b = std::max(b, q.score);
-        sc += b;
-      }
-      if (sc > best) {
-        best = sc;
-        seed = k;
-        pick[static_cast<size_t>(k)] = static_cast<int>(&c - fr[static_cast<size_t>(k)].cands.data());
-      }
-    }
-  }
-  if (seed < 0) return pick;
-  for (long k = 0; k < n; ++k)
-    if (k != seed) pick[static_cast<size_t>(k)] = -1;
+  pick[static_cast<size_t>(seed)] = seed_idx;
+  double total = fr[static_cast<size_t>(seed)].cands[static_cast<size_t>(seed_idx)].score;
   constexpr long kMaxGap = 15;  // frames without a detection before a direction gives up
   for (int dir : {+1, -1}) {
-    std::vector<std::pair<long, Vec2>> hist{{seed, fr[static_cast<size_t>(seed)]
-                                                       .cands[static_cast<size_t>(pick[static_cast<size_t>(seed)])]
-                                                       .c_w}};
+    std::vector<std::pair<long, Vec2>> hist{
+        {seed, fr[static_cast<size_t>(seed)].cands[static_cast<size_t>(seed_idx)].c_w}};
     for (long k = seed + dir; k >= 0 && k < n; k += dir) {
       const long gap = std::labs(k - hist.back().first);
       if (gap > kMaxGap) break;
@@ -312,10 +312,53 @@ std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
       }
       if (bi < 0) continue;
       pick[static_cast<size_t>(k)] = bi;
+      total += cs[static_cast<size_t>(bi)].score;
       hist.push_back({k, cs[static_cast<size_t>(bi)].c_w});
     }
   }
-  return pick;
+  return {pick, total};
+}
+
+// Pick one candidate (or none, -1) per frame: chains grown from the best-supported seeds (a
+// candidate plus the best candidates near it in the neighbouring frames); the chain with the
+// largest total score wins, so a consistent javelin beats a bird that is sometimes better.
+std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
+                      const TrackOptions& o) {
+  const long n = static_cast<long>(fr.size());
+  const double vgate = o.max_speed_mps / cal.fps, L = o.javelin.length_m;
+  struct Seed {
+    double support;
+    long frame;
+    int idx;
+  };
+  std::vector<Seed> seeds;
+  for (long k = 0; k < n; ++k) {
+    const auto& cs = fr[static_cast<size_t>(k)].cands;
+    for (size_t i = 0; i < std::min<size_t>(cs.size(), 4); ++i) {
+      double sc = cs[i].score;
+      for (long j : {k - 1, k + 1}) {
+        if (j < 0 || j >= n) continue;
+        double b = 0;
+        for (const auto& q : fr[static_cast<size_t>(j)].cands)
+          if (norm(q.c_w - cs[i].c_w) < vgate + 0.3 * L) b = std::max(b, q.score);
+        sc += b;
+      }
+      seeds.push_back({sc, k, static_cast<int>(i)});
+    }
+  }
+  std::sort(seeds.begin(), seeds.end(), [](const Seed& a, const Seed& b) { return a.support > b.support; });
+  std::vector<int> best(static_cast<size_t>(n), -1);
+  double best_total = -1;
+  constexpr size_t kSeeds = 12;
+  for (size_t s = 0; s < std::min(kSeeds, seeds.size()); ++s) {
+    if (best[static_cast<size_t>(seeds[s].frame)] == seeds[s].idx) continue;  // already in the best chain
+    auto [pick, total] = chain_from(fr, cal, o, seeds[s].frame, seeds[s].idx);
+    if (total > best_total) {
+      best_total = total;
+      best = std::move(pick);
+    }
+  }
+  return best;
 }
 
 // Result of the sub-pixel measurement of one candidate.
@@ -548,9 +591,14 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   if (!cap.isOpened()) throw DataError(video_path, 0, "cannot open as a video (unreadable or not a video file)");
   res.container_fps = cap.get(cv::CAP_PROP_FPS);
   const double count_hint = cap.get(cv::CAP_PROP_FRAME_COUNT);
-  const size_t want = static_cast<size_t>(o.background_samples);
+  // Samples stay in memory for the second background: at most about 160 MB of them.
+  const double frame_bytes = 3.0 * std::max(1.0, cap.get(cv::CAP_PROP_FRAME_WIDTH)) *
+                             std::max(1.0, cap.get(cv::CAP_PROP_FRAME_HEIGHT));
+  const size_t want = static_cast<size_t>(std::clamp<double>(
+      std::min<double>(o.background_samples, 160e6 / frame_bytes), 5.0, o.background_samples));
   long stride = count_hint > 0 ? std::max(1L, static_cast<long>(count_hint / static_cast<double>(want))) : 1;
   std::vector<cv::Mat> samples;
+  std::vector<long> sample_frame;  // frame index of each sample
   long nframes = 0;
   cv::Mat frame;
   while (cap.read(frame)) {
@@ -564,10 +612,16 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
     }
     if (nframes % stride == 0) {
       samples.push_back(frame.clone());
+      sample_frame.push_back(nframes);
       if (samples.size() >= 2 * want) {  // frame count was unknown or wrong: thin out
         std::vector<cv::Mat> kept;
-        for (size_t i = 0; i < samples.size(); i += 2) kept.push_back(samples[i]);
+        std::vector<long> kept_frame;
+        for (size_t i = 0; i < samples.size(); i += 2) {
+          kept.push_back(samples[i]);
+          kept_frame.push_back(sample_frame[i]);
+        }
         samples.swap(kept);
+        sample_frame.swap(kept_frame);
         stride *= 2;
       }
     }
@@ -591,29 +645,66 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   if (samples.size() < 3)
     res.warnings.push_back("only " + std::to_string(samples.size()) +
                            " frames for the background: a javelin that does not move cannot be told from it");
-  const cv::Mat bg = median_background(samples);
-  samples.clear();
+  cv::Mat bg = median_background(samples);
 
-  // Pass 2: candidates in every frame.
-  std::vector<FrameData> fr(static_cast<size_t>(nframes));
-  cap.open(video_path);
-  if (!cap.isOpened()) throw DataError(video_path, 0, "cannot re-open the video");
-  long k = 0;
-  std::vector<double> sigmas;
-  while (k < nframes && cap.read(frame)) {
-    frame = to_bgr(frame);
-    const cv::Mat D = colour_distance(frame, bg);
-    fr[static_cast<size_t>(k)] = detect(D, cal, o);
-    sigmas.push_back(fr[static_cast<size_t>(k)].sigma);
-    ++k;
-    if (o.progress && k % 10 == 0) o.progress(k, nframes);
+  // Pass 2: candidates in every frame, then linking. Run twice: the second time the background
+  // leaves out, in each sample, the javelin found there (a slow clip, where the javelin covers a
+  // pixel in about half the frames, would otherwise leave a ghost of it in the median).
+  std::vector<FrameData> fr;
+  std::vector<int> pick;
+  for (int round = 0; round < 2; ++round) {
+    fr.assign(static_cast<size_t>(nframes), FrameData{});
+    cap.open(video_path);
+    if (!cap.isOpened()) throw DataError(video_path, 0, "cannot re-open the video");
+    long k = 0;
+    std::vector<double> sigmas;
+    while (k < nframes && cap.read(frame)) {
+      frame = to_bgr(frame);
+      const cv::Mat D = colour_distance(frame, bg);
+      fr[static_cast<size_t>(k)] = detect(D, cal, o);
+      sigmas.push_back(fr[static_cast<size_t>(k)].sigma);
+      ++k;
+      if (o.progress && k % 10 == 0) o.progress(k, nframes);
+    }
+    cap.release();
+    if (!sigmas.empty()) {
+      std::nth_element(sigmas.begin(), sigmas.begin() + static_cast<long>(sigmas.size() / 2), sigmas.end());
+      res.noise_sigma = sigmas[sigmas.size() / 2];
+    }
+    pick = link(fr, cal, o);
+    if (std::getenv("TURBOJAV_TRACK_DEBUG")) {  // developer aid: candidates per frame on stderr
+      for (long i = 0; i < nframes; ++i) {
+        std::fprintf(stderr, "round %d frame %ld pick %d:", round, i, pick[static_cast<size_t>(i)]);
+        for (const auto& c : fr[static_cast<size_t>(i)].cands)
+          std::fprintf(stderr, " [%.1f,%.1f len %.3f el %.1f sc %.1f]", c.c_px.x, c.c_px.y, c.length_m,
+                       c.elongation, c.score);
+        std::fprintf(stderr, "\n");
+      }
+    }
+    if (round == 1 || samples.size() < 3) break;
+    std::vector<cv::Mat> masks(samples.size());
+    bool any = false;
+    for (size_t j = 0; j < samples.size(); ++j) {
+      const long f = sample_frame[j];
+      if (f >= nframes || pick[static_cast<size_t>(f)] < 0) continue;
+      const Candidate& cd = fr[static_cast<size_t>(f)].cands[static_cast<size_t>(pick[static_cast<size_t>(f)])];
+      const double L_px = (cd.s_max - cd.s_min) * L / std::max(cd.length_m, 1e-9);
+      const double m = 0.1 * L_px + 4.0, hw = 0.15 * L_px + 4.0;
+      const Vec2 nrm{-cd.d_px.y, cd.d_px.x};
+      std::vector<cv::Point> poly;
+      for (const auto& [s, t] : std::vector<std::pair<double, double>>{
+               {cd.s_min - m, -hw}, {cd.s_max + m, -hw}, {cd.s_max + m, hw}, {cd.s_min - m, hw}}) {
+        const Vec2 q = cd.c_px + s * cd.d_px + t * nrm;
+        poly.emplace_back(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y)));
+      }
+      masks[j] = cv::Mat::zeros(samples[j].size(), CV_8U);
+      cv::fillConvexPoly(masks[j], poly, cv::Scalar(255));
+      any = true;
+    }
+    if (!any) break;
+    bg = median_background(samples, masks);
   }
-  cap.release();
-  if (!sigmas.empty()) {
-    std::nth_element(sigmas.begin(), sigmas.begin() + static_cast<long>(sigmas.size() / 2), sigmas.end());
-    res.noise_sigma = sigmas[sigmas.size() / 2];
-  }
-  const std::vector<int> pick = link(fr, cal, o);
+  samples.clear();
 
   // Measurement of the picked candidates.
   struct Raw {
