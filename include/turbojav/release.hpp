@@ -101,4 +101,12 @@ ReleaseEstimate estimate_release(const Track& release_track, const ReleaseOption
 ReleaseEstimate estimate_release(const Track& release_track, const FlightModel& model,
                                  const Environment& env, const ReleaseOptions& options = {});
 
+/// @brief The estimate as JSON text (what `jav_sim release --json` prints): V0_mps, theta0_deg,
+/// phi0_deg, alpha0_deg, phidot0_rad_s, y0_m, each with a _std twin, x0_m, and the fit details
+/// (method, terms, n_samples, n_outliers, rms_pos_m, rms_phi_deg, sigma_pos_m, sigma_phi_deg,
+/// noise_estimated, chi2_reduced, x_offset_m[_std], pitch_accel_correction_rad_s2[_std],
+/// accel_correction_x_mps2, accel_correction_y_mps2, covariance_V0_theta0_phi0_phidot0_y0_SI,
+/// message). Full precision. @param indent as nlohmann::json::dump (-1 = one line)
+std::string release_estimate_json(const ReleaseEstimate& estimate, int indent = -1);
+
 }  // namespace turbojav

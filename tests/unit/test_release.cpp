@@ -5,6 +5,8 @@
 #include <iostream>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "catch.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
@@ -351,4 +353,24 @@ TEST_CASE("release: isolated tracking glitches are ignored and reported", "[unit
   const ReleaseEstimate raw = estimate_release(tr, m, env, off);
   CHECK(raw.n_outliers == 0);
   CHECK(raw.sigma_pos_m > 1.5 * clean.sigma_pos_m);
+}
+
+TEST_CASE("release: JSON carries every required key with its _std twin", "[unit]") {
+  const FlightModel m = nominal();
+  const Environment env = field_air();
+  SynthRng rng(6);
+  const Track tr = synthetic_track(m, env, Release::from_degrees(15, 35, 8, -3, 2.0), 1000, 0.0,
+                                   0.1, kPosNoise, deg_to_rad(kPhiNoiseDeg), rng);
+  const ReleaseEstimate e = estimate_release(tr, m, env);
+  const auto j = nlohmann::json::parse(release_estimate_json(e));
+  for (const char* k : {"V0_mps", "theta0_deg", "phi0_deg", "alpha0_deg", "phidot0_rad_s", "y0_m"}) {
+    INFO(k);
+    REQUIRE(j.contains(k));
+    REQUIRE(j.contains(std::string(k) + "_std"));
+    CHECK(j[std::string(k) + "_std"].get<double>() > 0.0);
+  }
+  // Full precision: the JSON value is the estimate's double exactly.
+  CHECK(j["V0_mps"].get<double>() == e.release.V0_mps);
+  CHECK(j["alpha0_deg"].get<double>() == rad_to_deg(e.release.alpha0_rad()));
+  CHECK(j["phidot0_rad_s_std"].get<double>() == e.phidot0_rad_s_std);
 }
