@@ -36,6 +36,12 @@ set_target_properties(turbojav_py PROPERTIES OUTPUT_NAME turbojav_core)
 target_link_libraries(turbojav_py PRIVATE turbojav::sim ${CMAKE_DL_LIBS})
 target_compile_definitions(turbojav_py PRIVATE TURBOJAV_VERSION="${PROJECT_VERSION}")
 target_compile_options(turbojav_py PRIVATE -Wall -Wextra)
+# track_video() when the OpenCV tracker is built (TURBOJAV_WITH_TRACKER).
+if(TARGET turbojav_track)
+  target_sources(turbojav_py PRIVATE bind_track.cpp)
+  target_link_libraries(turbojav_py PRIVATE turbojav::track)
+  target_compile_definitions(turbojav_py PRIVATE TURBOJAV_PY_WITH_TRACKER)
+endif()
 
 # pip install . (scikit-build-core): the module at the top of site-packages; the pure-Python
 # package turbojav/ (wheel.packages in pyproject.toml) gets the bundled data the engine reads.
@@ -54,6 +60,17 @@ endif()
 # configured before this folder (the top-level order), register it here instead.
 if(TURBOJAV_BUILD_TESTS AND TARGET turbojav_catch_main AND EXISTS ${PROJECT_SOURCE_DIR}/tests/python)
   add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q ${PROJECT_SOURCE_DIR}/tests/python)
-  set_tests_properties(python PROPERTIES ENVIRONMENT
-    "PYTHONPATH=$<TARGET_FILE_DIR:turbojav_py>:${PROJECT_SOURCE_DIR}/python;TURBOJAV_DATA_DIR=${PROJECT_SOURCE_DIR}/data;TURBOJAV_JAV_SIM=$<TARGET_FILE:jav_sim>;MPLBACKEND=Agg")
+  set(_turbojav_py_env
+    "PYTHONPATH=$<TARGET_FILE_DIR:turbojav_py>:${PROJECT_SOURCE_DIR}/python"
+    "TURBOJAV_DATA_DIR=${PROJECT_SOURCE_DIR}/data" "TURBOJAV_JAV_SIM=$<TARGET_FILE:jav_sim>" "MPLBACKEND=Agg")
+  if(TARGET jav_track)
+    list(APPEND _turbojav_py_env "TURBOJAV_JAV_TRACK=$<TARGET_FILE:jav_track>")
+  endif()
+  set_tests_properties(python PROPERTIES ENVIRONMENT "${_turbojav_py_env}")
+endif()
+# `pip install .` end to end (builds a second copy of the module: slow, excluded by test.sh).
+if(TURBOJAV_BUILD_TESTS AND EXISTS ${PROJECT_SOURCE_DIR}/tests/python/pip_install_check.py)
+  add_test(NAME python_pip_install COMMAND ${Python_EXECUTABLE}
+    ${PROJECT_SOURCE_DIR}/tests/python/pip_install_check.py ${PROJECT_SOURCE_DIR} $<TARGET_FILE:jav_sim>)
+  set_tests_properties(python_pip_install PROPERTIES LABELS slow TIMEOUT 1800)
 endif()

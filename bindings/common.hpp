@@ -24,6 +24,7 @@ void bind_aero_reduction(py::module_& m);
 void bind_release(py::module_& m);
 void bind_optimize(py::module_& m);
 void bind_fit(py::module_& m);
+void bind_track(py::module_& m);
 
 /// str or os.PathLike -> std::string; anything else -> empty optional (caller decides).
 bool as_path(const py::handle& obj, std::string& out);

@@ -43,4 +43,7 @@ PYBIND11_MODULE(turbojav_core, m) {
   tb::bind_release(m);
   tb::bind_optimize(m);
   tb::bind_fit(m);
+#ifdef TURBOJAV_PY_WITH_TRACKER
+  tb::bind_track(m);
+#endif
 }

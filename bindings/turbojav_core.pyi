@@ -204,3 +204,13 @@ def analyze(campaign_dir: PathArg, *, candidates: Optional[Sequence[str]] = None
             min_distance_shift_m: float = 0.05, cv_folds: int = 5, javelin: Optional[PathArg] = None,
             threads: int = 0, verbose: bool = False, report_dir: Optional[PathArg] = None) -> dict:
     """The dict of `jav_sim analyze --json`: explanation, selected terms, baseline/final errors."""
+
+def track_video(video: PathArg, calib: Optional[PathArg] = None, *, javelin: JavelinArg = None,
+                threshold_sigma: float = 5.0, end_fraction: float = 0.3, background_samples: int = 41,
+                max_speed_mps: float = 60.0, min_length_fraction: float = 0.45,
+                max_length_fraction: float = 2.5, overlay_path: Optional[PathArg] = None) -> dict:
+    """Per-frame CoM x_m, y_m [m], phi_deg [deg], pixels and quality of the javelin in a video
+    (only when built with the OpenCV tracker)."""
+
+def read_calibration(path: PathArg) -> dict:
+    """Camera calibration: fps, t0_s [s], image size [px], homography (3, 3)."""

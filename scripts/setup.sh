@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 ROOT=$PWD
 
 APT_PACKAGES=(build-essential cmake ninja-build pkg-config libeigen3-dev libsundials-dev libopencv-dev
-  libnlopt-cxx-dev catch2 pybind11-dev nlohmann-json3-dev python3-venv)
+  libnlopt-cxx-dev catch2 pybind11-dev nlohmann-json3-dev python3-venv python3-dev)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -32,7 +32,8 @@ fi
 
 BUILD=${TURBOJAV_BUILD_DIR:-build}
 JOBS=$(nproc)
-if [ ! -f "$BUILD/build.ninja" ]; then
+# Configure once; again only if a build folder predates the Python module (bindings/).
+if [ ! -f "$BUILD/build.ninja" ] || { [ -f bindings/CMakeLists.txt ] && [ ! -d "$BUILD/bindings" ]; }; then
   cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release \
     -DPython_EXECUTABLE="$ROOT/.venv/bin/python" ${TURBOJAV_CMAKE_ARGS:-} >/dev/null
 fi

@@ -1,0 +1,136 @@
+// Video tracking (tracker.hpp): track_video() on a video file with its calibration, per-frame
+// results as numpy arrays (frames not found are NaN with quality 0), and read_calibration().
+#include <cmath>
+
+#include "common.hpp"
+#include "turbojav/tracker.hpp"
+
+namespace turbojav::py_bindings {
+
+namespace {
+
+Calibration calib_from_arg(const py::object& calib, const std::string& video) {
+  std::string p;
+  if (calib.is_none()) {
+    p = default_calibration_path(video);
+    if (p.empty())
+      throw DataError(video, 0, "no calibration given and no <stem>.calib.json beside the video");
+  } else if (!as_path(calib, p)) {
+    throw InvalidInput("calib = " + py::repr(calib).cast<std::string>() + ", need a calibration JSON path");
+  }
+  return read_calibration_json(p);
+}
+
+py::dict calib_dict(const Calibration& c) {
+  py::dict d;
+  d["source"] = c.source;
+  d["camera"] = c.camera;
+  d["fps"] = c.fps;
+  d["t0_s"] = c.t0_s;
+  d["width_px"] = c.width_px;
+  d["height_px"] = c.height_px;
+  d["n_points"] = c.points.size();
+  d["reprojection_rms_px"] = c.reprojection_rms_px;
+  py::array_t<double> h({3, 3});
+  std::copy(c.H.matrix().begin(), c.H.matrix().end(), h.mutable_data());
+  d["homography"] = h;
+  return d;
+}
+
+py::dict run_track(const py::object& video, const py::object& calib, const py::object& javelin,
+                   double threshold_sigma, double end_fraction, int background_samples,
+                   double max_speed_mps, double min_length_fraction, double max_length_fraction,
+                   const py::object& overlay_path) {
+  std::string vp;
+  if (!as_path(video, vp)) throw InvalidInput("video = " + py::repr(video).cast<std::string>() + ", need a path");
+  const Calibration cal = calib_from_arg(calib, vp);
+  TrackOptions o;
+  o.javelin = javelin_from_arg(javelin);
+  o.threshold_sigma = threshold_sigma;
+  o.end_fraction = end_fraction;
+  o.background_samples = background_samples;
+  o.max_speed_mps = max_speed_mps;
+  o.min_length_fraction = min_length_fraction;
+  o.max_length_fraction = max_length_fraction;
+  if (!overlay_path.is_none()) {
+    std::string op;
+    if (!as_path(overlay_path, op)) throw InvalidInput("overlay_path: need a path");
+    o.overlay_path = op;
+  }
+  o.validate();
+  TrackResult r;
+  {
+    py::gil_scoped_release nogil;
+    r = track_video(vp, cal, o);
+  }
+  const auto n = static_cast<py::ssize_t>(r.frames.size());
+  py::array_t<long long> frame(n);
+  py::array_t<bool> found(n), partial(n);
+  std::vector<py::array_t<double>> cols;
+  const char* names[] = {"t_s", "x_m", "y_m", "phi_deg", "u_px", "v_px", "tip_u_px", "tip_v_px",
+                         "length_m", "quality"};
+  for (int c = 0; c < 10; ++c) cols.emplace_back(n);
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const TrackedFrame& f = r.frames[static_cast<size_t>(i)];
+    const bool ok = f.quality > 0;
+    frame.mutable_data()[i] = f.frame;
+    found.mutable_data()[i] = ok;
+    partial.mutable_data()[i] = f.partial;
+    const double nan = std::nan("");
+    const double v[10] = {f.t_s, ok ? f.x_m : nan, ok ? f.y_m : nan, ok ? rad_to_deg(f.phi_rad) : nan,
+                          ok ? f.u_px : nan, ok ? f.v_px : nan, ok ? f.tip_u_px : nan,
+                          ok ? f.tip_v_px : nan, ok ? f.length_m : nan, f.quality};
+    for (int c = 0; c < 10; ++c) cols[c].mutable_data()[i] = v[c];
+  }
+  py::dict d;
+  d["status"] = r.status == TrackStatus::kOk ? "ok" : (r.status == TrackStatus::kPartial ? "partial" : "not_found");
+  d["message"] = r.message;
+  d["warnings"] = r.warnings;
+  d["n_frames"] = n;
+  d["n_found"] = r.n_found;
+  d["container_fps"] = r.container_fps;
+  d["width_px"] = r.width_px;
+  d["height_px"] = r.height_px;
+  d["noise_sigma"] = r.noise_sigma;
+  d["frame"] = frame;
+  d["found"] = found;
+  d["partial"] = partial;
+  for (int c = 0; c < 10; ++c) d[names[c]] = cols[c];
+  d["csv"] = r.csv();
+  d["calibration"] = calib_dict(cal);
+  d["brief_report"] = r.brief_report();
+  return d;
+}
+
+}  // namespace
+
+void bind_track(py::module_& m) {
+  m.def("track_video", &run_track, py::arg("video"), py::arg("calib") = py::none(), py::kw_only(),
+        py::arg("javelin") = py::none(), py::arg("threshold_sigma") = 5.0,
+        py::arg("end_fraction") = 0.3, py::arg("background_samples") = 41,
+        py::arg("max_speed_mps") = 60.0, py::arg("min_length_fraction") = 0.45,
+        py::arg("max_length_fraction") = 2.5, py::arg("overlay_path") = py::none(),
+        "Track the javelin in every frame of a video (the engine of jav_track).\n\n"
+        "video: path; calib: calibration JSON (None = <stem>.calib.json beside the video);\n"
+        "javelin: None, Javelin or JSON path (length_m, com_from_tip_m used); threshold_sigma:\n"
+        "detection threshold in robust noise sigmas; end_fraction, background_samples,\n"
+        "max_speed_mps [m/s], min/max_length_fraction: tracker options (tracker.hpp);\n"
+        "overlay_path: also write a checking video.\n"
+        "Returns a dict: status ('ok'|'partial'|'not_found'), per-frame arrays frame (int64),\n"
+        "found, partial (bool), t_s [s], x_m, y_m [m] (CoM, world), phi_deg [deg], u_px, v_px,\n"
+        "tip_u_px, tip_v_px [px], length_m [m], quality (0 = not found; then NaN values), plus\n"
+        "n_found, csv (what jav_track --out writes), calibration, warnings. Releases the GIL.");
+  m.def(
+      "read_calibration",
+      [](const py::object& path) {
+        std::string p;
+        if (!as_path(path, p)) throw InvalidInput("path: need a calibration JSON path");
+        return calib_dict(read_calibration_json(p));
+      },
+      py::arg("path"),
+      "Read and check a camera calibration JSON: dict with camera, fps [1/s], t0_s [s],\n"
+      "width_px, height_px [px], n_points, reprojection_rms_px [px], homography (3, 3)\n"
+      "(world m -> pixel). Raises DataError naming the file and field.");
+}
+
+}  // namespace turbojav::py_bindings
