@@ -33,47 +33,8 @@ Track track_from_arg(const py::object& track, size_t min_samples) {
                      ", need a CSV path or a dict of arrays t_s, x_m, y_m, phi_deg");
 }
 
-py::dict release_dict(const ReleaseEstimate& e) {
-  const Release& r = e.release;
-  py::dict j;
-  j["V0_mps"] = r.V0_mps;
-  j["V0_mps_std"] = e.V0_mps_std;
-  j["theta0_deg"] = rad_to_deg(r.theta0_rad);
-  j["theta0_deg_std"] = rad_to_deg(e.theta0_rad_std);
-  j["phi0_deg"] = rad_to_deg(r.phi0_rad);
-  j["phi0_deg_std"] = rad_to_deg(e.phi0_rad_std);
-  j["alpha0_deg"] = rad_to_deg(r.alpha0_rad());
-  j["alpha0_deg_std"] = rad_to_deg(e.alpha0_rad_std);
-  j["phidot0_rad_s"] = r.phidot0_rad_s;
-  j["phidot0_rad_s_std"] = e.phidot0_rad_s_std;
-  j["y0_m"] = r.y0_m;
-  j["y0_m_std"] = e.y0_m_std;
-  j["x0_m"] = 0.0;
-  j["method"] = e.method;
-  j["terms"] = e.terms;
-  j["n_samples"] = e.n_samples;
-  j["rms_pos_m"] = e.rms_pos_m;
-  j["rms_phi_deg"] = rad_to_deg(e.rms_phi_rad);
-  j["sigma_pos_m"] = e.sigma_pos_m;
-  j["sigma_phi_deg"] = rad_to_deg(e.sigma_phi_rad);
-  j["noise_estimated"] = e.noise_estimated;
-  j["chi2_reduced"] = e.chi2_reduced;
-  j["x_offset_m"] = e.x_offset_m;
-  j["x_offset_m_std"] = e.x_offset_m_std;
-  j["pitch_accel_correction_rad_s2"] = e.pitch_accel_correction_rad_s2;
-  j["pitch_accel_correction_rad_s2_std"] = e.pitch_accel_correction_rad_s2_std;
-  j["accel_correction_x_mps2"] = e.accel_correction_x_mps2;
-  j["accel_correction_y_mps2"] = e.accel_correction_y_mps2;
-  py::list c;
-  for (int a = 0; a < 5; ++a) {
-    py::list row;
-    for (int b = 0; b < 5; ++b) row.append(e.covariance(a, b));
-    c.append(row);
-  }
-  j["covariance_V0_theta0_phi0_phidot0_y0_SI"] = c;
-  j["message"] = e.message;
-  return j;
-}
+/// The CLI's object for one estimate: the library's release_estimate_json(), parsed.
+py::dict release_dict(const ReleaseEstimate& e) { return json_loads(release_estimate_json(e)); }
 
 namespace {
 
