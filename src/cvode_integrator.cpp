@@ -10,6 +10,7 @@
 #include <limits>
 #include <sstream>
 
+#include "dopri5_stepper.hpp"
 #include "turbojav/simulate.hpp"
 
 namespace turbojav {
@@ -28,6 +29,9 @@ struct Simulator::Impl {
   GroundContact ground = GroundContact::kCentreOfMass;
   std::exception_ptr error;
   bool landed = false;
+
+  detail::Dopri5Stepper dopri;  // Method::kDopri5
+  std::vector<double> rows;     // flattened samples, kept between runs
 
   Impl() {
     if (SUNContext_Create(nullptr, &ctx) != 0) throw SolverError("SUNContext_Create failed", -1, 0);
@@ -108,26 +112,79 @@ struct Simulator::Impl {
   }
 };
 
-Simulator::Simulator() : impl_(std::make_unique<Impl>()) {}
-Simulator::~Simulator() = default;
+namespace {
 
-SimResult Simulator::run(const FlightModel& model, const Environment& env, const Release& release,
-                         const SimOptions& o) {
-  release.validate();
-  o.validate();
-  model.javelin.validate();
-  Impl& w = *impl_;
-  w.model = &model;
-  w.env = &env;
-  w.ground = o.ground;
-  w.error = nullptr;
-  w.landed = false;
-  const State s0 = release.initial_state();
-  w.setup(o, s0);
+// The CVODE side of the simulator loop, with the interface of detail::Dopri5Stepper
+// (W = Simulator::Impl, a template parameter so the private type is not named here).
+template <class W>
+class CvodeStepper {
+ public:
+  enum Flag { kStep = 0, kRoot = 1, kTstop = 2 };
+  using Vec6 = detail::Dopri5Stepper::Vec6;
+  CvodeStepper(W& w, double t_max) : w_(w), t_max_(t_max) {}
 
+  Flag step(double& t, Vec6& y) {
+    const int flag = CVode(w_.mem, t_max_, w_.y, &t, CV_ONE_STEP);
+    if (w_.error) std::rethrow_exception(w_.error);
+    if (flag < 0) {
+      std::ostringstream os;
+      os << "CVODE failed: " << CVodeGetReturnFlagName(flag) << " at t = " << t << " s"
+         << (flag == CV_TOO_MUCH_WORK ? " (max_steps reached; loosen rtol or raise max_steps)" : "")
+         << (flag == CV_REPTD_RHSFUNC_ERR || flag == CV_RHSFUNC_FAIL ? " (non-finite state derivative)" : "");
+      throw SolverError(os.str(), flag, t);
+    }
+    const double* p = N_VGetArrayPointer(w_.y);
+    for (int i = 0; i < 6; ++i) y[i] = p[i];
+    if (flag == CV_ROOT_RETURN) return kRoot;
+    return flag == CV_TSTOP_RETURN ? kTstop : kStep;
+  }
+  void root_info(int found[2]) const { CVodeGetRootInfo(w_.mem, found); }
+  bool dense(double ts, Vec6& y) const {
+    if (CVodeGetDky(w_.mem, ts, 0, w_.dky) < 0) return false;
+    const double* p = N_VGetArrayPointer(w_.dky);
+    for (int i = 0; i < 6; ++i) y[i] = p[i];
+    return true;
+  }
+  void set_landed(bool landed) { w_.landed = landed; }
+  long n_steps() const {
+    long n = 0;
+    CVodeGetNumSteps(w_.mem, &n);
+    return n;
+  }
+  long n_rhs() const {
+    long n = 0;
+    CVodeGetNumRhsEvals(w_.mem, &n);
+    return n;
+  }
+
+ private:
+  W& w_;
+  double t_max_;
+};
+
+// Dense output of the Dopri5 stepper always succeeds inside its step.
+struct Dopri5Adaptor {
+  detail::Dopri5Stepper& s;
+  using Flag = detail::Dopri5Stepper::Flag;
+  using Vec6 = detail::Dopri5Stepper::Vec6;
+  static constexpr Flag kRoot = detail::Dopri5Stepper::kRoot;
+  static constexpr Flag kTstop = detail::Dopri5Stepper::kTstop;
+  Flag step(double& t, detail::Dopri5Stepper::Vec6& y) { return s.step(t, y); }
+  void root_info(int found[2]) const { s.root_info(found); }
+  bool dense(double ts, detail::Dopri5Stepper::Vec6& y) const { s.dense(ts, y); return true; }
+  void set_landed(bool landed) { s.set_landed(landed); }
+  long n_steps() const { return s.n_steps(); }
+  long n_rhs() const { return s.n_rhs(); }
+};
+
+// The flight loop shared by both integrators: samples by dense output, landing and apex
+// roots, alpha / phidot extremes and time beyond the table over the steps.
+template <class Stepper>
+SimResult run_flight(Stepper& st, const FlightModel& model, const Environment& env,
+                     const Release& release, const SimOptions& o, const State& s0,
+                     std::vector<double>& rows) {
   SimResult r;
-  std::vector<double> rows;  // flattened samples
-  rows.reserve(8 * 256);
+  rows.clear();
   const double edge = model.aero.alpha_edge_rad();
   const bool table = !model.aero_off && edge > 0.0;
 
@@ -154,35 +211,28 @@ SimResult Simulator::run(const FlightModel& model, const Environment& env, const
   r.apex_m = s0[kY];
   double t = 0.0, t_prev = 0.0;
   bool beyond_prev = table && std::fabs(alpha0) > edge;
+  bool landed = false;
 
   // Samples at t = 0 exactly come from the initial state.
   while (next_sample() <= 0.0) { push(0.0, s0); ++next_k; }
 
+  typename Stepper::Vec6 yv;
   bool done = false;
   while (!done) {
-    const int flag = CVode(w.mem, o.t_max_s, w.y, &t, CV_ONE_STEP);
-    if (w.error) std::rethrow_exception(w.error);
-    if (flag < 0) {
-      std::ostringstream os;
-      os << "CVODE failed: " << CVodeGetReturnFlagName(flag) << " at t = " << t << " s"
-         << (flag == CV_TOO_MUCH_WORK ? " (max_steps reached; loosen rtol or raise max_steps)" : "")
-         << (flag == CV_REPTD_RHSFUNC_ERR || flag == CV_RHSFUNC_FAIL ? " (non-finite state derivative)" : "");
-      throw SolverError(os.str(), flag, t);
-    }
-    // Emit the samples that fall in (t_prev, t] by CVODE's dense output.
+    const auto flag = st.step(t, yv);
+    // Emit the samples that fall in (t_prev, t] by the integrator's dense output.
     for (double ts = next_sample(); ts <= t; ts = next_sample()) {
-      if (CVodeGetDky(w.mem, ts, 0, w.dky) < 0) break;
-      const double* p = N_VGetArrayPointer(w.dky);
+      typename Stepper::Vec6 p;
+      if (!st.dense(ts, p)) break;
       State q;
       for (int i = 0; i < 6; ++i) q[i] = p[i];
       if (!q.allFinite()) throw SolverError("non-finite state at t = " + std::to_string(ts), 0, ts);
       push(ts, q);
       ++next_k;
     }
-    const double* p = N_VGetArrayPointer(w.y);
-    for (int i = 0; i < 6; ++i) s[i] = p[i];
+    for (int i = 0; i < 6; ++i) s[i] = yv[i];
     if (!s.allFinite()) throw SolverError("non-finite state at t = " + std::to_string(t) + " s", 0, t);
-    if (!w.landed) {
+    if (!landed) {
       const double a = alpha_of(t, s);
       r.alpha_min_rad = std::min(r.alpha_min_rad, a);
       r.alpha_max_rad = std::max(r.alpha_max_rad, a);
@@ -193,12 +243,13 @@ SimResult Simulator::run(const FlightModel& model, const Environment& env, const
       beyond_prev = beyond;
     }
     t_prev = t;
-    if (flag == CV_ROOT_RETURN) {
+    if (flag == Stepper::kRoot) {
       int found[2] = {0, 0};
-      CVodeGetRootInfo(w.mem, found);
-      if (found[1] && !w.landed) r.apex_m = std::max(r.apex_m, s[kY]);
-      if (found[0] && !w.landed) {
-        w.landed = true;
+      st.root_info(found);
+      if (found[1] && !landed) r.apex_m = std::max(r.apex_m, s[kY]);
+      if (found[0] && !landed) {
+        landed = true;
+        st.set_landed(true);
         r.status = SimStatus::kLanded;
         r.distance_m = s[kX] - release.x0_m;
         r.flight_time_s = t;
@@ -206,9 +257,9 @@ SimResult Simulator::run(const FlightModel& model, const Environment& env, const
         if (!(o.continue_past_ground && explicit_times && next_sample() <= last_wanted)) done = true;
       }
     }
-    if (w.landed && o.continue_past_ground && next_sample() > last_wanted) done = true;
-    if (flag == CV_TSTOP_RETURN || t >= o.t_max_s) {
-      if (!w.landed) {
+    if (landed && o.continue_past_ground && next_sample() > last_wanted) done = true;
+    if (flag == Stepper::kTstop || t >= o.t_max_s) {
+      if (!landed) {
         r.status = SimStatus::kTimeLimit;
         r.message = "still airborne at t_max_s = " + std::to_string(o.t_max_s) + " s";
         r.distance_m = std::numeric_limits<double>::quiet_NaN();
@@ -218,19 +269,43 @@ SimResult Simulator::run(const FlightModel& model, const Environment& env, const
       done = true;
     }
   }
-  if (o.include_landing_sample && w.landed && !o.continue_past_ground &&
+  if (o.include_landing_sample && landed && !o.continue_past_ground &&
       (rows.empty() || rows[rows.size() - 8] < r.flight_time_s))
     push(r.flight_time_s, r.landing_state);
-  long nst = 0, nfe = 0;
-  CVodeGetNumSteps(w.mem, &nst);
-  CVodeGetNumRhsEvals(w.mem, &nfe);
-  r.n_steps = nst;
-  r.n_rhs = nfe;
+  r.n_steps = st.n_steps();
+  r.n_rhs = st.n_rhs();
   const long n = static_cast<long>(rows.size() / 8);
   r.samples.resize(n, kNumCols);
   std::copy(rows.begin(), rows.end(), r.samples.data());
   if (r.status == SimStatus::kLanded) r.message = "landed";
   return r;
+}
+
+}  // namespace
+
+Simulator::Simulator() : impl_(std::make_unique<Impl>()) {}
+Simulator::~Simulator() = default;
+
+SimResult Simulator::run(const FlightModel& model, const Environment& env, const Release& release,
+                         const SimOptions& o) {
+  release.validate();
+  o.validate();
+  model.javelin.validate();
+  Impl& w = *impl_;
+  const State s0 = release.initial_state();
+  if (o.method == Method::kDopri5) {
+    w.dopri.init(model, env, o.ground, o, s0);
+    Dopri5Adaptor a{w.dopri};
+    return run_flight(a, model, env, release, o, s0, w.rows);
+  }
+  w.model = &model;
+  w.env = &env;
+  w.ground = o.ground;
+  w.error = nullptr;
+  w.landed = false;
+  w.setup(o, s0);
+  CvodeStepper<Impl> st(w, o.t_max_s);
+  return run_flight(st, model, env, release, o, s0, w.rows);
 }
 
 SimResult simulate(const FlightModel& model, const Environment& env, const Release& release,

@@ -57,14 +57,17 @@ struct Release {
   }
 };
 
-enum class Method { kAdams, kBDF };
+/// Integrator: CVODE Adams (default) or BDF, or an explicit Dormand-Prince 5(4) with dense
+/// output and event location on its interpolant (no SUNDIALS; for sweeps, see the README's
+/// Performance section for its cost and accuracy per rtol).
+enum class Method { kAdams, kBDF, kDopri5 };
 enum class GroundContact { kCentreOfMass, kTip };
 
 /// Integration and output options.
 struct SimOptions {
   double rtol = 1e-9;           ///< CVODE relative tolerance (1e-9: distance within 1e-5 m of a 1e-12 run)
   double atol = 1e-9;           ///< CVODE absolute tolerance on every state component (SI)
-  Method method = Method::kAdams;  ///< Adams + fixed-point iteration suits this non-stiff system
+  Method method = Method::kAdams;  ///< CVODE Adams + fixed-point iteration suits this non-stiff system
   long max_steps = 200000;      ///< CVODE step budget for the whole flight
   double t_max_s = 60.0;        ///< give up (status kTimeLimit) if still airborne then [s]
   double rate_hz = 0.0;         ///< > 0: samples every 1/rate_hz from t = 0 [Hz]

@@ -1,0 +1,27 @@
+# Benchmarks (issue 9). `bash benchmarks/run.sh` builds and runs everything and prints the
+# README table; speed is measured here, never asserted in tests.
+find_package(Catch2 CONFIG REQUIRED)
+
+# Catch2 BENCHMARK cases, tagged [!benchmark] (run: turbojav_bench "[!benchmark]").
+add_executable(turbojav_bench bench_simulate.cpp)
+target_link_libraries(turbojav_bench PRIVATE turbojav::sim Catch2::Catch2)
+target_include_directories(turbojav_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(turbojav_bench PRIVATE CATCH_CONFIG_ENABLE_BENCHMARKING
+  TURBOJAV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+
+# The engine's numbers of the README table as JSON.
+add_executable(turbojav_bench_table bench_table.cpp)
+target_link_libraries(turbojav_bench_table PRIVATE turbojav::sim nlohmann_json::nlohmann_json)
+target_compile_definitions(turbojav_bench_table PRIVATE
+  TURBOJAV_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_compile_options(turbojav_bench_table PRIVATE -Wall -Wextra)
+
+# A plain OpenCV decode loop over a video, the yardstick of jav_track's frame rate.
+if(TURBOJAV_WITH_TRACKER)
+  find_package(OpenCV QUIET COMPONENTS core videoio)
+  if(OpenCV_FOUND)
+    add_executable(turbojav_decode_fps decode_fps.cpp)
+    target_include_directories(turbojav_decode_fps PRIVATE ${OpenCV_INCLUDE_DIRS})
+    target_link_libraries(turbojav_decode_fps PRIVATE ${OpenCV_LIBS})
+  endif()
+endif()
