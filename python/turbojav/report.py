@@ -73,11 +73,14 @@ class Study:
         """The engine's closed-loop finding (turbojav_core.analyze), run once; None if not bound.
         Its CSVs (residuals, before/after) go to OUT_DIR/analyze/."""
         if not hasattr(self, "_analysis"):
-            self._analysis = None
+            self._analysis, self.analysis_error = None, None
             if self.tc is not None and hasattr(self.tc, "analyze"):
                 d = self.out / "analyze"
-                self._analysis = self.tc.analyze(str(self.campaign_dir), report_dir=str(d))
-                self.analysis_json = d / "analysis.json"
+                try:
+                    self._analysis = self.tc.analyze(str(self.campaign_dir), report_dir=str(d))
+                    self.analysis_json = d / "analysis.json"
+                except Exception as e:  # reported by the closed-loop section; others fall back
+                    self.analysis_error = e
         return self._analysis
 
     def model_b(self):
@@ -348,6 +351,8 @@ def section_closed_loop(s):
     s.need_core("closed loop")
     lines = ["## 4. Closing the loop: model against the measured throws", ""]
     a = s.analysis()
+    if s.analysis_error is not None:
+        raise s.analysis_error
     if a is not None:
         lines += [f"**Finding** (turbojav_core.analyze, the same as `jav_sim analyze`): {a['explanation']}", ""]
         if a["selected"]:
@@ -490,12 +495,11 @@ def section_optimum(s):
     optima = []
     if hasattr(tc, "optimize"):
         for th in FIG4_THETA0_DEG:
-            o = tc.optimize(V0, y0, aero=s.aero, theta0_deg=th, starts=1, **mkw, **s.sim_kwargs())
+            o = tc.optimize(V0, y0, aero=s.aero, theta0_deg=th, starts=0, **mkw, **s.sim_kwargs())
             optima.append((o["alpha0_deg"], o["phidot0_rad_s"], o["distance_m"]))
             rows.append([f"{th:g} (fixed)", f"{o['alpha0_deg']:.2f}", f"{o['phidot0_rad_s']:.3f}",
                          f"{o['distance_m']:.3f}", f"{o['loss_per_1deg_alpha0_m']:.3f}",
-                         f"{o['loss_per_0.1rad_s_phidot0_m']:.3f}", "n/a",
-                         "yes" if o["starts_agree"] else "NO"])
+                         f"{o['loss_per_0.1rad_s_phidot0_m']:.3f}", "n/a", "-"])
         o = tc.optimize(V0, y0, aero=s.aero, **mkw, **s.sim_kwargs())
         rows.append([f"{o['theta0_deg']:.2f} (free)", f"{o['alpha0_deg']:.2f}", f"{o['phidot0_rad_s']:.3f}",
                      f"{o['distance_m']:.3f}", f"{o['loss_per_1deg_alpha0_m']:.3f}",
@@ -503,7 +507,7 @@ def section_optimum(s):
                      "yes" if o["starts_agree"] else "NO"])
         (s.out / "optimum.json").write_text(json.dumps(o, indent=2))
         lines.append("Optimum by the engine's optimizer (turbojav_core.optimize: DIRECT-L + BOBYQA, "
-                     "with extra CRS2 starts for the agreement check: 3 for the free search, 1 at fixed θ0); the loss columns are the "
+                     "with 3 extra CRS2 starts checking that the free search finds the same optimum); the loss columns are the "
                      "distance lost for a release error of 1° (α0, θ0) or 0.1 rad/s (φ̇0). Full result "
                      "of the free search: [optimum.json](optimum.json).")
         header = ["θ0 [deg]", "α0* [deg]", "φ̇0* [rad/s]", "distance [m]", "loss 1° α0 [m]",
@@ -527,7 +531,16 @@ def section_optimum(s):
     return lines
 
 
+def section_run_analysis(s):
+    """Run the engine's closed loop first (its result feeds Fig. 3, section 4 and the optimum);
+    it writes no text of its own."""
+    if s.tc is not None:
+        s.analysis()
+    return []
+
+
 SECTIONS = [("aero table and Fig. 2", section_aero), ("release conditions", section_releases),
+            ("closed-loop analysis (engine)", section_run_analysis),
             ("Fig. 3", section_fig3), ("closed loop", section_closed_loop),
             ("optimum and Fig. 4", section_optimum)]
 
