@@ -1,11 +1,15 @@
 // CSV, JSON and atomic-output helpers at the edge of the engine.
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <csignal>
+#include <mutex>
 #include <fstream>
 #include <sstream>
 #include <unistd.h>
@@ -148,7 +152,7 @@ nlohmann::json read_json(const std::string& path) {
     nlohmann::json j = nlohmann::json::parse(in);
     if (!j.is_object()) throw DataError(path, 0, "expected a JSON object");
     return j;
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error; out_of_range for 1e999
     throw DataError(path, 0, std::string("invalid JSON: ") + e.what());
   }
 }
@@ -207,14 +211,84 @@ JavelinModel default_javelin() {
   return in ? read_javelin_json(p) : JavelinModel{};
 }
 
+namespace {
+
+// Temporary files being written right now, so that SIGINT/SIGTERM/SIGHUP (default action:
+// terminate) do not leave a half-written "<path>.tmp.<pid>.<n>" behind. The handler only uses
+// async-signal-safe calls (unlink, sigaction, raise) and lock-free atomics.
+constexpr int kTmpSlots = 16;
+constexpr size_t kTmpPathMax = 4096;
+std::atomic<bool> g_tmp_used[kTmpSlots];
+char g_tmp_path[kTmpSlots][kTmpPathMax];
+std::atomic<unsigned long> g_tmp_counter{0};
+
+extern "C" void remove_temp_files_and_die(int sig) {
+  for (int i = 0; i < kTmpSlots; ++i)
+    if (g_tmp_used[i].load()) ::unlink(g_tmp_path[i]);
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  sigemptyset(&dfl.sa_mask);
+  sigaction(sig, &dfl, nullptr);
+  raise(sig);
+}
+
+// Install the handler for signals whose action is still the default (a program with its own
+// handler, e.g. Python's SIGINT, keeps it: it is not killed mid-write, so the rename completes).
+void install_temp_cleanup() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+      struct sigaction old {};
+      if (sigaction(sig, nullptr, &old) != 0 || old.sa_handler != SIG_DFL) continue;
+      struct sigaction sa {};
+      sa.sa_handler = remove_temp_files_and_die;
+      sigemptyset(&sa.sa_mask);
+      sigaction(sig, &sa, nullptr);
+    }
+  });
+}
+
+/// Registers a temporary path for the signal handler while it exists.
+class TempSlot {
+ public:
+  explicit TempSlot(const std::string& tmp) {
+    install_temp_cleanup();
+    if (tmp.size() >= kTmpPathMax) return;
+    for (int i = 0; i < kTmpSlots; ++i) {
+      if (!claimed_[i].exchange(true)) {
+        std::memcpy(g_tmp_path[i], tmp.c_str(), tmp.size() + 1);
+        g_tmp_used[i].store(true);  // only now: the handler never sees a half-copied path
+        slot_ = i;
+        return;
+      }
+    }
+  }
+  ~TempSlot() {
+    if (slot_ < 0) return;
+    g_tmp_used[slot_].store(false);
+    claimed_[slot_].store(false);
+  }
+  TempSlot(const TempSlot&) = delete;
+  TempSlot& operator=(const TempSlot&) = delete;
+
+ private:
+  static inline std::atomic<bool> claimed_[kTmpSlots];
+  int slot_ = -1;
+};
+
+}  // namespace
+
 void write_file_atomic(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." +
+                          std::to_string(g_tmp_counter.fetch_add(1));
+  const TempSlot slot(tmp);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw DataError(path, 0, "cannot open for writing (" + tmp + ")");
     out << content;
     out.flush();
     if (!out) {
+      out.close();
       std::remove(tmp.c_str());
       throw DataError(path, 0, "write failed");
     }

@@ -432,7 +432,7 @@ EffectList read_model_effects_json(const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error; out_of_range for 1e999
     throw DataError(path, 0, std::string("invalid JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("selected") || !j["selected"].is_array())

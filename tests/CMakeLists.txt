@@ -14,12 +14,21 @@ target_link_libraries(turbojav_tests PRIVATE turbojav::sim Catch2::Catch2 nlohma
 target_compile_definitions(turbojav_tests PRIVATE
   TURBOJAV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   TURBOJAV_JAV_SIM="$<TARGET_FILE:jav_sim>")
+if(TARGET jav_track AND TARGET jav_render)
+  target_compile_definitions(turbojav_tests PRIVATE TURBOJAV_JAV_TRACK="$<TARGET_FILE:jav_track>"
+    TURBOJAV_JAV_RENDER="$<TARGET_FILE:jav_render>")
+endif()
 catch_discover_tests(turbojav_tests TEST_PREFIX "unit:" PROPERTIES ENVIRONMENT
   "TURBOJAV_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
 
 # Tracker tests (OpenCV) live in their own executable.
 if(TURBOJAV_WITH_TRACKER AND TARGET turbojav_track AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tracker/CMakeLists.txt)
   add_subdirectory(tracker)
+endif()
+
+# Fuzz targets of every user-file parser (tests/fuzz/CMakeLists.txt; label "fuzz").
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
 endif()
 
 # Python tests run through pytest when the module is built.

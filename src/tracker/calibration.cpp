@@ -156,7 +156,7 @@ Calibration read_calibration_json(const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error; out_of_range for 1e999
     throw DataError(path, 0, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) throw DataError(path, 0, "need a JSON object");
