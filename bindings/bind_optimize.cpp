@@ -226,11 +226,12 @@ void bind_optimize(py::module_& m) {
         py::arg("temperature_C") = 20.0, py::arg("pressure_Pa") = 101325.0, py::arg("grid") = 81,
         py::arg("alpha0_min_deg") = -20.0, py::arg("alpha0_max_deg") = 20.0,
         py::arg("phidot0_min_rad_s") = -10.0, py::arg("phidot0_max_rad_s") = 10.0,
-        py::arg("threads") = 2, py::arg("rtol") = 1e-9,
+        py::arg("threads") = 2, py::arg("rtol") = 1e-7,
         "Landing distance over a grid of alpha0 [deg] x phidot0 [rad/s] at each theta0_deg [deg]\n"
         "(Fig. 4), as `jav_sim map`: dict with V0_mps, y0_m, theta0_deg (nT,), alpha0_deg (nA,),\n"
         "phidot0_rad_s (nP,), distance_m (nT, nA, nP) [m], n_threads, model. grid: points per\n"
-        "axis; threads: worker threads; other arguments as optimize().");
+        "axis; threads: worker threads; rtol: CVODE tolerance (also atol; 1e-7 as jav_sim map,\n"
+        "within 4e-5 m of 1e-9); other arguments as optimize().");
 }
 
 }  // namespace turbojav::py_bindings
