@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -56,8 +57,17 @@ std::pair<double, double> time_per_call(F&& fn, int reps, int batches) {
 int main(int argc, char** argv) {
   bool quick = false, map = true;
   std::string data = TURBOJAV_BENCH_DATA_DIR;
+  // --profile adams|dopri5 RTOL N: only N Fig. 3 trajectories (for callgrind / perf).
+  std::string prof_method;
+  double prof_tol = 1e-9;
+  int prof_n = 0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
+    else if (!std::strcmp(argv[i], "--profile") && i + 3 < argc) {
+      prof_method = argv[++i];
+      prof_tol = std::atof(argv[++i]);
+      prof_n = std::atoi(argv[++i]);
+    }
     else if (!std::strcmp(argv[i], "--no-map")) map = false;
     else if (!std::strcmp(argv[i], "--data") && i + 1 < argc) data = argv[++i];
     else {
@@ -72,6 +82,17 @@ int main(int argc, char** argv) {
     m.effects.push_back(make_effect("pitch_damping_quadratic", {0.9}));
     const Environment env;
     const Release rel = Release::from_degrees(14.4, 37.2, 13.8, -5.35, 2.21);
+    if (prof_n > 0) {
+      SimOptions o;
+      o.rtol = o.atol = prof_tol;
+      o.method = prof_method == "dopri5" ? Method::kDopri5 : Method::kAdams;
+      Simulator sim;
+      SimResult r;
+      for (int i = 0; i < prof_n; ++i) r = sim.run(m, env, rel, o);
+      std::printf("{\"distance_m\": %.17g, \"n_rhs\": %ld, \"n_steps\": %ld}\n", r.distance_m,
+                  r.n_rhs, r.n_steps);
+      return 0;
+    }
     nlohmann::json out;
     out["release"] = {{"V0_mps", 14.4}, {"theta0_deg", 37.2}, {"alpha0_deg", 13.8},
                       {"phidot0_rad_s", -5.35}, {"y0_m", 2.21}, {"k", 0.9}};

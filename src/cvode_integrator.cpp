@@ -121,7 +121,7 @@ class CvodeStepper {
  public:
   enum Flag { kStep = 0, kRoot = 1, kTstop = 2 };
   using Vec6 = detail::Dopri5Stepper::Vec6;
-  CvodeStepper(W& w, double t_max) : w_(w), t_max_(t_max) {}
+  CvodeStepper(W& w, double t_max, long max_steps) : w_(w), t_max_(t_max), max_steps_(max_steps) {}
 
   Flag step(double& t, Vec6& y) {
     const int flag = CVode(w_.mem, t_max_, w_.y, &t, CV_ONE_STEP);
@@ -132,6 +132,14 @@ class CvodeStepper {
          << (flag == CV_TOO_MUCH_WORK ? " (max_steps reached; loosen rtol or raise max_steps)" : "")
          << (flag == CV_REPTD_RHSFUNC_ERR || flag == CV_RHSFUNC_FAIL ? " (non-finite state derivative)" : "");
       throw SolverError(os.str(), flag, t);
+    }
+    // CVODE's own mxstep counts the steps of one CVode call, always 1 in CV_ONE_STEP mode:
+    // the flight's budget is enforced here.
+    if (n_steps() > max_steps_) {
+      std::ostringstream os;
+      os << "CVODE failed: CV_TOO_MUCH_WORK at t = " << t << " s (max_steps = " << max_steps_
+         << " reached; loosen rtol or raise max_steps)";
+      throw SolverError(os.str(), CV_TOO_MUCH_WORK, t);
     }
     const double* p = N_VGetArrayPointer(w_.y);
     for (int i = 0; i < 6; ++i) y[i] = p[i];
@@ -160,6 +168,7 @@ class CvodeStepper {
  private:
   W& w_;
   double t_max_;
+  long max_steps_;
 };
 
 // Dense output of the Dopri5 stepper always succeeds inside its step.
@@ -304,7 +313,7 @@ SimResult Simulator::run(const FlightModel& model, const Environment& env, const
   w.error = nullptr;
   w.landed = false;
   w.setup(o, s0);
-  CvodeStepper<Impl> st(w, o.t_max_s);
+  CvodeStepper<Impl> st(w, o.t_max_s, o.max_steps);
   return run_flight(st, model, env, release, o, s0, w.rows);
 }
 

@@ -120,7 +120,7 @@ class AeroTable {
   /// @brief Coefficients at angle of attack alpha [rad] (any value, wrapped) and Reynolds
   /// number re (ignored without slopes; must be > 0 with them).
   AeroCoefficients eval(double alpha_rad, double re = 0.0) const {
-    const double a = wrap_pi(alpha_rad);
+    const double a = (alpha_rad > -kPi && alpha_rad <= kPi) ? alpha_rad : wrap_pi(alpha_rad);
     const double aa = std::fabs(a);
     if (aa <= edge_rad_) return at(a, re);
     const double s = a < 0.0 ? -1.0 : 1.0;

@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "turbojav/errors.hpp"
@@ -45,6 +46,12 @@ class NaturalSpline {
       d.row(i) = (r - a * d.row(i - 1)) / denom;
     }
     for (int i = n - 2; i >= 1; --i) m_.row(i) = d.row(i) - c[i] * m_.row(i + 1);
+    // Uniform knots (e.g. a table every 5 deg, mirrored): O(1) interval lookup.
+    const double h = (x_.back() - x_.front()) / (n - 1);
+    uniform_ = true;
+    for (int i = 1; i < n && uniform_; ++i)
+      uniform_ = std::fabs((x_[i] - x_[i - 1]) - h) <= 1e-9 * h;
+    inv_h_ = 1.0 / h;
   }
 
   double x_min() const { return x_.front(); }
@@ -54,9 +61,7 @@ class NaturalSpline {
   /// Value (and optionally first derivative) of every column at x, x inside [x_min, x_max];
   /// outside, the end cubic is extended (callers decide the continuation).
   void eval(double x, std::array<double, K>& v, std::array<double, K>* dv = nullptr) const {
-    const int n = static_cast<int>(x_.size());
-    int i = static_cast<int>(std::upper_bound(x_.begin(), x_.end(), x) - x_.begin()) - 1;
-    i = std::clamp(i, 0, n - 2);
+    const int i = interval(x);
     const double h = x_[i + 1] - x_[i];
     const double A = (x_[i + 1] - x) / h, B = (x - x_[i]) / h;
     const double cA = (A * A * A - A) * h * h / 6.0, cB = (B * B * B - B) * h * h / 6.0;
@@ -70,16 +75,31 @@ class NaturalSpline {
 
   /// Second derivative of column k at x (piecewise linear in x).
   double second_derivative(double x, int k) const {
-    const int n = static_cast<int>(x_.size());
-    int i = static_cast<int>(std::upper_bound(x_.begin(), x_.end(), x) - x_.begin()) - 1;
-    i = std::clamp(i, 0, n - 2);
+    const int i = interval(x);
     const double h = x_[i + 1] - x_[i];
     const double A = (x_[i + 1] - x) / h, B = (x - x_[i]) / h;
     return A * m_(i, k) + B * m_(i + 1, k);
   }
 
  private:
+  /// Index i of the interval [x_i, x_{i+1}) holding x, clamped to [0, n - 2]: the same index as
+  /// upper_bound(x) - 1, found in O(1) on uniform knots (one correction step each way).
+  int interval(double x) const {
+    const int n = static_cast<int>(x_.size());
+    int i;
+    if (uniform_ && x >= x_.front() && x < x_.back()) {
+      i = std::clamp(static_cast<int>((x - x_.front()) * inv_h_), 0, n - 2);
+      if (x < x_[i]) --i;
+      else if (x >= x_[i + 1]) ++i;
+    } else {
+      i = static_cast<int>(std::upper_bound(x_.begin(), x_.end(), x) - x_.begin()) - 1;
+    }
+    return std::clamp(i, 0, n - 2);
+  }
+
   std::vector<double> x_;
+  bool uniform_ = false;
+  double inv_h_ = 0.0;
   Eigen::Matrix<double, Eigen::Dynamic, K> y_;
   Eigen::Matrix<double, Eigen::Dynamic, K> m_;
 };
