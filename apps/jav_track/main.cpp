@@ -151,17 +151,22 @@ int run(int argc, char** argv) {
   }
   if (p.given("out")) write_file_atomic(p.get("out"), main.res.csv());
   const Track track = main.res.to_track(p.arg(0));
+  // Estimates (timebase, release) use the frames with the whole javelin in view when there are
+  // enough of them: a silhouette cut by the border is placed from one end only.
+  long n_complete = 0;
+  for (const auto& f : main.res.frames) n_complete += f.quality > 0 && !f.partial;
+  const Track fit_track = n_complete >= 10 ? main.res.to_track(p.arg(0), true) : track;
   bool partial = main.res.status == TrackStatus::kPartial;
   // Timebase check: vertical acceleration of the first 0.1 s (free flight, small aerodynamics).
-  if (track.size() >= 5 && track.t_s[std::min<size_t>(4, track.size() - 1)] - track.t_s[0] < 0.1) {
-    const auto g = fit_gravity(track, 0.1);
+  if (fit_track.size() >= 5 && fit_track.t_s[4] - fit_track.t_s[0] < 0.1) {
+    const auto g = fit_gravity(fit_track, 0.1);
     out["timebase_g_mps2"] = g[0];
     out["timebase_g_mps2_std"] = g[1];
     std::cerr << "timebase check: vertical acceleration over the first 0.1 s = " << -g[0]
               << " +- " << g[1] << " m/s^2 (expect about -9.8 if fps and t0_s are right)\n";
   }
   if (p.flag_set("release") || p.given("campaign-dir")) {
-    const ReleaseEstimate est = estimate_release(track);
+    const ReleaseEstimate est = estimate_release(fit_track);
     out["release"] = release_json(est);
     std::cerr << est.brief_report() << "\n";
   }

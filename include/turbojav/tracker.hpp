@@ -80,6 +80,8 @@ struct TrackOptions {
   double end_fraction = 0.3;       ///< an end of the silhouette is where the along-axis profile
                                    ///< falls to this fraction of the body's level
   int background_samples = 41;     ///< frames sampled for the per-pixel median background
+  int background_rounds = 2;       ///< detect, then re-estimate the background leaving out the
+                                   ///< javelin found in each sample; this many times in all
   double max_speed_mps = 60.0;     ///< gate for frame-to-frame motion of the centre of mass
   double min_length_fraction = 0.45;  ///< a candidate's silhouette must be at least this
                                       ///< fraction of length_m in the world ...
@@ -115,8 +117,9 @@ struct TrackResult {
   double container_fps = 0;            ///< playback rate stored in the video file
   int width_px = 0, height_px = 0;
   double noise_sigma = 0;              ///< robust noise level of the background difference
-  /// Found frames as a Track (phi unwrapped to be continuous). @throws DataError if < 1 found
-  Track to_track(const std::string& source) const;
+  /// Found frames as a Track (phi unwrapped to be continuous); complete_only leaves out the
+  /// partial frames (one end outside the image). @throws DataError if no frame is left
+  Track to_track(const std::string& source, bool complete_only = false) const;
   /// CSV frame,t_s,x_m,y_m,phi_deg,u_px,v_px,quality for the found frames; each frame not found
   /// is listed in place as a comment line "# not found: frame,t_s,,,,,,0" (CSV readers skip it).
   std::string csv() const;

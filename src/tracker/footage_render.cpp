@@ -289,7 +289,7 @@ void render_footage(const Camera& cam, const Look& look, const PoseAt& pose,
   const int n_sub = look.exposure_s > 0 ? 8 : 1;  // sub-exposures (motion blur)
   const double cfps = opt.container_fps > 0 ? opt.container_fps : cam.fps;
   const std::string tmp_video = video_path + ".tmp.mp4";
-  cv::VideoWriter wr(tmp_video, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfps, cv::Size(W, Hh));
+  cv::VideoWriter wr(tmp_video, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfps, cv::Size(W, Hh));
   if (!wr.isOpened()) throw DataError(video_path, 0, "cannot open the video writer (mp4v)");
   std::ostringstream truth;
   truth << "t_s,x_m,y_m,phi_deg,u_px,v_px,frame,in_view\n";

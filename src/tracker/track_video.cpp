@@ -23,6 +23,8 @@
 #include <opencv2/videoio.hpp>
 
 #include <algorithm>
+#include <functional>
+#include <fstream>
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
@@ -45,6 +47,8 @@ void TrackOptions::validate() const {
                   "TrackOptions::end_fraction", end_fraction, "0.05 < end_fraction < 0.9");
   detail::require(background_samples >= 5 && background_samples <= 501,
                   "TrackOptions::background_samples", background_samples, "5 ... 501");
+  detail::require(background_rounds >= 1 && background_rounds <= 5, "TrackOptions::background_rounds",
+                  background_rounds, "1 ... 5");
   detail::require(std::isfinite(max_speed_mps) && max_speed_mps > 0, "TrackOptions::max_speed_mps",
                   max_speed_mps, "> 0");
   detail::require(min_length_fraction > 0 && min_length_fraction < 1,
@@ -187,15 +191,30 @@ FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o
       if (h[c]) seeded[static_cast<size_t>(l[c])] = 1;
   }
   const double L = o.javelin.length_m;
-  for (int i = 1; i < n; ++i) {
-    if (!seeded[static_cast<size_t>(i)] || stats.at<int>(i, cv::CC_STAT_AREA) < 4) continue;
-    const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
-    // A region larger than the image's half diagonal is background change, not a javelin.
-    if (std::hypot(box.width, box.height) > 0.5 * std::hypot(D.cols, D.rows)) continue;
+  std::function<void(const cv::Mat&, cv::Point, int, cv::Rect, bool)> consider;
+  auto split = [&](int i, cv::Rect box, const cv::Mat& lab, cv::Point off) {
+    if (box.area() < 12) return;
+    cv::Mat sub = cv::Mat::zeros(box.size(), CV_8U);
+    for (int r = 0; r < box.height; ++r) {
+      const int* l = lab.ptr<int>(box.y + r - off.y) - off.x;
+      const uchar* h = hi.ptr<uchar>(box.y + r);
+      for (int c = 0; c < box.width; ++c)
+        if (l[box.x + c] == i && h[box.x + c]) sub.at<uchar>(r, c) = 255;
+    }
+    cv::Mat sl, ss, sc;
+    const int m = cv::connectedComponentsWithStats(sub, sl, ss, sc, 8, CV_32S);
+    if (m <= 2) return;  // nothing to split
+    for (int j = 1; j < m; ++j) {
+      if (ss.at<int>(j, cv::CC_STAT_AREA) < 4) continue;
+      const cv::Rect b(box.x + ss.at<int>(j, cv::CC_STAT_LEFT), box.y + ss.at<int>(j, cv::CC_STAT_TOP),
+                       ss.at<int>(j, cv::CC_STAT_WIDTH), ss.at<int>(j, cv::CC_STAT_HEIGHT));
+      consider(sl, box.tl(), j, b, false);
+    }
+  };
+  consider = [&](const cv::Mat& lab, cv::Point off, int i, cv::Rect box, bool can_split) {
     double m0 = 0, mx = 0, my = 0, mxx = 0, myy = 0, mxy = 0;
     for (int r = box.y; r < box.y + box.height; ++r) {
-      const int* l = labels.ptr<int>(r);
+      const int* l = lab.ptr<int>(r - off.y) - off.x;
       const float* s = S.ptr<float>(r);
       for (int c = box.x; c < box.x + box.width; ++c) {
         if (l[c] != i) continue;
@@ -210,7 +229,7 @@ FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o
         mxy += w * c * r;
       }
     }
-    if (!(m0 > 0)) continue;
+    if (!(m0 > 0)) return;
     Candidate cd;
     cd.c_px = {mx / m0, my / m0};
     const double cxx = mxx / m0 - cd.c_px.x * cd.c_px.x, cyy = myy / m0 - cd.c_px.y * cd.c_px.y,
@@ -226,7 +245,7 @@ FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o
     // Extent along the axis from the pixels above the middle of the two thresholds.
     const double thr_mid = 0.5 * (thr_lo + thr_hi);
     for (int r = box.y; r < box.y + box.height; ++r) {
-      const int* l = labels.ptr<int>(r);
+      const int* l = lab.ptr<int>(r - off.y) - off.x;
       const float* sr = S.ptr<float>(r);
       for (int c = box.x; c < box.x + box.width; ++c) {
         if (l[c] != i || sr[c] < thr_mid) continue;
@@ -235,22 +254,26 @@ FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o
         cd.s_max = std::max(cd.s_max, s);
       }
     }
-    if (!(cd.s_max > cd.s_min)) continue;
+    if (!(cd.s_max > cd.s_min)) return;
     Vec2 e1 = cd.c_px + cd.s_min * cd.d_px, e2 = cd.c_px + cd.s_max * cd.d_px;
     try {
       const Vec2 w1 = to_world(cal.H, e1), w2 = to_world(cal.H, e2);
       cd.length_m = norm(w2 - w1);
       cd.c_w = to_world(cal.H, cd.c_px);
     } catch (const std::exception&) {
-      continue;
+      return;
     }
-    if (!std::isfinite(cd.length_m)) continue;
+    if (!std::isfinite(cd.length_m)) return;
     // A silhouette cut by the image border may be short: allow it if it touches the border.
     const bool at_border = box.x <= 1 || box.y <= 1 || box.x + box.width >= D.cols - 1 ||
                            box.y + box.height >= D.rows - 1;
     const double min_len = (at_border ? 0.2 : o.min_length_fraction) * L;
-    if (cd.length_m < min_len || cd.length_m > o.max_length_fraction * L) continue;
-    if (cd.elongation < 2.5) continue;
+    if (cd.length_m < min_len || cd.length_m > o.max_length_fraction * L || cd.elongation < 3.5) {
+      // birds and leaves: axis ratio <= 3. A javelin joined to a nearby blob by the low
+      // threshold: split the region at the high threshold and try its parts.
+      if (can_split) split(i, box, lab, off);
+      return;
+    }
     cd.mass = m0;
     const double lr = std::log(cd.length_m / (1.1 * L));
     // Elongation counts squared: birds and leaves are blobs of axis ratio 1-3, a javelin >= 5.
@@ -263,6 +286,14 @@ FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o
     cd.crop = D(crop).clone();
     cd.origin = crop.tl();
     fd.cands.push_back(std::move(cd));
+  };
+  for (int i = 1; i < n; ++i) {
+    if (!seeded[static_cast<size_t>(i)] || stats.at<int>(i, cv::CC_STAT_AREA) < 4) continue;
+    const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    // A region larger than the image's half diagonal is background change, not a javelin.
+    if (std::hypot(box.width, box.height) > 0.5 * std::hypot(D.cols, D.rows)) continue;
+    consider(labels, cv::Point(0, 0), i, box, true);
   }
   std::sort(fd.cands.begin(), fd.cands.end(),
             [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
@@ -586,8 +617,14 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   if (!(cal.fps > 0)) throw InvalidInput("Calibration::fps = " + std::to_string(cal.fps) + ", need > 0");
   TrackResult res;
   const double L = o.javelin.length_m;
+  {
+    std::ifstream probe(video_path, std::ios::binary);
+    if (!probe) throw DataError(video_path, 0, "cannot open the file (missing or unreadable)");
+    if (probe.peek() == std::ifstream::traits_type::eof())
+      throw DataError(video_path, 0, "the file is empty: no frames");
+  }
   // Pass 1: count frames and keep evenly spread samples for the background.
-  cv::VideoCapture cap(video_path);
+  cv::VideoCapture cap(video_path, cv::CAP_FFMPEG);
   if (!cap.isOpened()) throw DataError(video_path, 0, "cannot open as a video (unreadable or not a video file)");
   res.container_fps = cap.get(cv::CAP_PROP_FPS);
   const double count_hint = cap.get(cv::CAP_PROP_FRAME_COUNT);
@@ -652,9 +689,9 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   // pixel in about half the frames, would otherwise leave a ghost of it in the median).
   std::vector<FrameData> fr;
   std::vector<int> pick;
-  for (int round = 0; round < 2; ++round) {
+  for (int round = 0; round < o.background_rounds; ++round) {
     fr.assign(static_cast<size_t>(nframes), FrameData{});
-    cap.open(video_path);
+    cap.open(video_path, cv::CAP_FFMPEG);
     if (!cap.isOpened()) throw DataError(video_path, 0, "cannot re-open the video");
     long k = 0;
     std::vector<double> sigmas;
@@ -681,7 +718,7 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
         std::fprintf(stderr, "\n");
       }
     }
-    if (round == 1 || samples.size() < 3) break;
+    if (round + 1 == o.background_rounds || samples.size() < 3) break;
     std::vector<cv::Mat> masks(samples.size());
     bool any = false;
     for (size_t j = 0; j < samples.size(); ++j) {
@@ -835,11 +872,11 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
     } else if (!r.m.cut_b) {
       tip = r.wb - (0.5 * blur_m) * e;  // tip end seen, tail cut by the border
       f.partial = true;
-      q *= 0.5;
+      q *= 0.3;
     } else {
       tip = r.wa + (L + 0.5 * blur_m) * e;  // tail end seen, tip cut by the border
       f.partial = true;
-      q *= 0.5;
+      q *= 0.3;
     }
     const Vec2 com = tip - o.javelin.com_from_tip_m * e;
     f.x_m = com.x;
@@ -859,6 +896,28 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
     if (f.partial) ++n_partial;
     ++res.n_found;
   }
+  // A javelin that moves less than two of its lengths during the clip covers some pixels in
+  // more than half the frames: the median background then holds part of it.
+  {
+    long first = -1, lastf = -1;
+    for (long i = 0; i < nframes; ++i)
+      if (res.frames[static_cast<size_t>(i)].quality > 0) {
+        if (first < 0) first = i;
+        lastf = i;
+      }
+    if (first >= 0 && lastf > first) {
+      const auto& a = res.frames[static_cast<size_t>(first)];
+      const auto& b = res.frames[static_cast<size_t>(lastf)];
+      const double moved = std::hypot(b.x_m - a.x_m, b.y_m - a.y_m) / L;
+      if (moved < 2.0) {
+        std::ostringstream os;
+        os.precision(2);
+        os << "the javelin moves only " << moved << " of its lengths during the clip (need 2 for a"
+           << " clean background from the clip itself): expect worse accuracy";
+        res.warnings.push_back(os.str());
+      }
+    }
+  }
   if (res.n_found == 0) {
     res.status = TrackStatus::kNotFound;
     res.message = "the javelin was not found in any of the " + std::to_string(nframes) + " frames";
@@ -875,10 +934,10 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
 
   // Pass 3 (optional): the checking video.
   if (!o.overlay_path.empty()) {
-    cap.open(video_path);
+    cap.open(video_path, cv::CAP_FFMPEG);
     const double ofps = res.container_fps > 0 ? res.container_fps : 30.0;
     const std::string tmp = o.overlay_path + ".tmp.mp4";
-    cv::VideoWriter wr(tmp, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), ofps,
+    cv::VideoWriter wr(tmp, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), ofps,
                        cv::Size(res.width_px, res.height_px));
     if (!wr.isOpened()) throw DataError(o.overlay_path, 0, "cannot write the overlay video");
     for (long i = 0; i < nframes && cap.read(frame); ++i) {
@@ -911,13 +970,13 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   return res;
 }
 
-Track TrackResult::to_track(const std::string& source) const {
+Track TrackResult::to_track(const std::string& source, bool complete_only) const {
   Track t;
   t.source = source;
   double prev = 0;
   bool first = true;
   for (const auto& f : frames) {
-    if (!(f.quality > 0)) continue;
+    if (!(f.quality > 0) || (complete_only && f.partial)) continue;
     double phi = f.phi_rad;
     if (!first) phi = prev + wrap_pi(phi - prev);
     t.t_s.push_back(f.t_s);
@@ -927,7 +986,9 @@ Track TrackResult::to_track(const std::string& source) const {
     prev = phi;
     first = false;
   }
-  if (t.size() == 0) throw DataError(source, 0, "no frame with the javelin found");
+  if (t.size() == 0)
+    throw DataError(source, 0, complete_only ? "no frame with the whole javelin in view"
+                                             : "no frame with the javelin found");
   return t;
 }
 

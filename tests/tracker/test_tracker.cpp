@@ -1,0 +1,371 @@
+// Tracker tests: calibration, rendered footage of several looks (seeded, small), the bundled
+// sample footage, the timebase check, release conditions from a rendered video, bad input, CLI.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
+
+#include "catch.hpp"
+#include "footage_render.hpp"
+#include "turbojav/errors.hpp"
+#include "turbojav/io.hpp"
+#include "turbojav/release.hpp"
+#include "turbojav/tracker.hpp"
+
+using namespace turbojav;
+
+namespace {
+
+std::string tmp_dir() {
+  static std::string d = [] {
+    char tmpl[] = "/tmp/turbojav_tracker_XXXXXX";
+    const char* p = mkdtemp(tmpl);
+    REQUIRE(p != nullptr);
+    return std::string(p);
+  }();
+  return d;
+}
+
+struct Errors {
+  double com_med_mm = 0, com_p95_mm = 0, phi_med_deg = 0, phi_p95_deg = 0;
+  long found = 0, frames = 0;
+};
+
+double quantile(std::vector<double> v, double q) {
+  REQUIRE(!v.empty());
+  std::sort(v.begin(), v.end());
+  const double k = q * static_cast<double>(v.size() - 1);
+  const size_t i = static_cast<size_t>(k);
+  const size_t j = std::min(i + 1, v.size() - 1);
+  return v[i] + (v[j] - v[i]) * (k - static_cast<double>(i));
+}
+
+// Compare a result with a truth CSV (t_s,x_m,y_m,phi_deg,u_px,v_px,frame,in_view). Frames with
+// the javelin partly out of view are left out of the statistics when complete_only.
+Errors compare(const TrackResult& r, const std::string& truth_csv, bool complete_only = false) {
+  const CsvTable t = read_csv(truth_csv, {"frame", "x_m", "y_m", "phi_deg", "in_view"});
+  Errors e;
+  std::vector<double> dp, da;
+  for (size_t i = 0; i < t.rows.size(); ++i) {
+    const long f = static_cast<long>(t.rows[i][static_cast<size_t>(t.column("frame"))]);
+    REQUIRE(f < static_cast<long>(r.frames.size()));
+    const auto& fr = r.frames[static_cast<size_t>(f)];
+    if (complete_only && (t.rows[i][static_cast<size_t>(t.column("in_view"))] < 1.0 || fr.partial)) continue;
+    ++e.frames;
+    if (!(fr.quality > 0)) continue;
+    ++e.found;
+    REQUIRE(std::isfinite(fr.x_m));  // NaN check first
+    REQUIRE(std::isfinite(fr.y_m));
+    REQUIRE(std::isfinite(fr.phi_rad));
+    dp.push_back(1000.0 * std::hypot(fr.x_m - t.rows[i][static_cast<size_t>(t.column("x_m"))],
+                                     fr.y_m - t.rows[i][static_cast<size_t>(t.column("y_m"))]));
+    da.push_back(std::fabs(rad_to_deg(wrap_pi(
+        fr.phi_rad - deg_to_rad(t.rows[i][static_cast<size_t>(t.column("phi_deg"))])))));
+  }
+  e.com_med_mm = quantile(dp, 0.5);
+  e.com_p95_mm = quantile(dp, 0.95);
+  e.phi_med_deg = quantile(da, 0.5);
+  e.phi_p95_deg = quantile(da, 0.95);
+  return e;
+}
+
+void report(const std::string& what, const Errors& e) {
+  std::printf("%-34s found %ld/%ld  CoM median %.2f mm p95 %.2f mm  phi median %.3f deg p95 %.3f deg\n",
+              what.c_str(), e.found, e.frames, e.com_med_mm, e.com_p95_mm, e.phi_med_deg, e.phi_p95_deg);
+}
+
+// The issue's targets on the median, per camera.
+constexpr double kReleaseComMedian_mm = 3.0, kReleasePhiMedian_deg = 0.5;
+constexpr double kFieldComMedian_mm = 30.0, kFieldPhiMedian_deg = 1.5;
+// 95th percentiles: four times the median targets (the frames just inside the border and those
+// where a distractor crosses the javelin are allowed to be worse, not wild).
+constexpr double kP95Factor = 4.0;
+// At least 90 % of the frames with the whole javelin in view must be found.
+constexpr double kMinFoundFraction = 0.9;
+
+struct Rendered {
+  std::string video, calib, truth;
+};
+
+// The release-camera clip: the preset's 640 x 512 px (the targets are for a javelin of about
+// 150 px), 60 frames at 500 fps (the javelin must move two of its lengths for the median
+// background).
+render::Camera small_release() { return render::preset_camera("release", 1.0); }
+// A small field-camera clip: 480 x 300 px at the preset's 45 px/m (javelin about 31 px), the
+// first half second of the flight.
+render::Camera small_field() {
+  render::Camera c = render::preset_camera("field", 1.0);
+  c.width_px = 480;
+  c.height_px = 300;
+  c.centre_x_m = 3.5;
+  c.centre_y_m = 4.0;
+  c.distance_m = 40;
+  return c;
+}
+
+Rendered render_clip(const std::string& name, const render::Camera& cam, const render::Look& look,
+                     long frames, uint64_t seed, const render::PoseAt& pose, bool javelin = true) {
+  Rendered r{tmp_dir() + "/" + name + ".mp4", tmp_dir() + "/" + name + ".calib.json",
+             tmp_dir() + "/" + name + ".truth.csv"};
+  render::RenderOptions o;
+  o.javelin = default_javelin();
+  o.n_frames = frames;
+  o.seed = seed;
+  o.with_javelin = javelin;
+  render::render_footage(cam, look, pose, o, r.video, r.calib, r.truth);
+  return r;
+}
+
+const render::PoseAt& paper_throw() {
+  static const render::PoseAt p = render::pose_from_simulation(14.4, 37.2, 13.8, -5.35, 2.21);
+  return p;
+}
+
+TrackOptions opts() {
+  TrackOptions o;
+  o.javelin = default_javelin();
+  return o;
+}
+
+std::string sample(const std::string& f) { return test::data_dir() + "/footage/" + f; }
+
+int run_cli(const std::string& args) {
+  const std::string cmd = std::string(TURBOJAV_JAV_TRACK) + " " + args + " > /dev/null 2>&1";
+  const int st = std::system(cmd.c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+}  // namespace
+
+TEST_CASE("homography: exact points are reproduced; too few or collinear points are rejected",
+          "[tracker][unit]") {
+  render::Camera cam = render::preset_camera("release");
+  cam.roll_deg = 3;
+  cam.pitch_deg = 6;
+  cam.yaw_deg = -5;
+  const Homography H = cam.homography();
+  std::vector<CalibPoint> pts;
+  for (double x : {-0.4, 0.9, 2.2})
+    for (double y : {1.5, 3.2}) {
+      const auto q = H.to_pixel(x, y);
+      pts.push_back({q[0], q[1], x, y});
+    }
+  const Homography G = Homography::fit(pts);
+  constexpr double kExact_px = 1e-7;  // exact data: round-off only
+  for (double x : {0.0, 1.3, 2.0})
+    for (double y : {1.8, 2.9}) {
+      const auto a = H.to_pixel(x, y), b = G.to_pixel(x, y);
+      REQUIRE_THAT(b[0], WithinAbs(a[0], kExact_px));
+      REQUIRE_THAT(b[1], WithinAbs(a[1], kExact_px));
+      const auto w = G.to_world(b[0], b[1]);
+      REQUIRE_THAT(w[0], WithinAbs(x, 1e-9));
+      REQUIRE_THAT(w[1], WithinAbs(y, 1e-9));
+    }
+  std::vector<CalibPoint> three(pts.begin(), pts.begin() + 3);
+  REQUIRE_THROWS_AS(Homography::fit(three), InvalidInput);
+  std::vector<CalibPoint> line;
+  for (double x : {0.0, 1.0, 2.0, 3.0}) line.push_back({100 * x, 200.0, x, 2.0});
+  REQUIRE_THROWS_AS(Homography::fit(line), InvalidInput);
+  // Four points with three on one line leave the homography undetermined.
+  std::vector<CalibPoint> deg{{0, 0, 0, 0}, {100, 0, 1, 0}, {200, 0, 2, 0}, {0, 100, 0, 1}};
+  REQUIRE_THROWS_AS(Homography::fit(deg), InvalidInput);
+}
+
+TEST_CASE("calibration JSON: the sample files read; bad files name the problem", "[tracker][unit]") {
+  const Calibration c = read_calibration_json(sample("sample_release.calib.json"));
+  REQUIRE(c.fps == 500.0);
+  REQUIRE_THAT(c.t0_s, WithinAbs(0.001276, 1e-12));
+  REQUIRE(c.points.size() == 5);
+  constexpr double kMarkerRms_px = 0.5;  // markers are measured to a fraction of a pixel
+  REQUIRE(c.reprojection_rms_px < kMarkerRms_px);
+  REQUIRE_THAT(c.frame_time_s(10), WithinAbs(0.001276 + 10 / 500.0, 1e-15));
+  auto write = [](const std::string& name, const std::string& text) {
+    const std::string p = tmp_dir() + "/" + name;
+    std::ofstream(p) << text;
+    return p;
+  };
+  auto msg = [](const std::string& p) {
+    try {
+      read_calibration_json(p);
+    } catch (const DataError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string pts3 = R"("points": [{"pixel": [0, 0], "world": [0, 0]}, {"pixel": [10, 0], "world": [1, 0]},
+      {"pixel": [0, 10], "world": [0, 1]}])";
+  const std::string col = R"("points": [{"pixel": [0, 0], "world": [0, 0]}, {"pixel": [10, 0], "world": [1, 0]},
+      {"pixel": [20, 0], "world": [2, 0]}, {"pixel": [30, 0], "world": [3, 0]}])";
+  REQUIRE(msg(write("c3.json", "{\"fps\": 100, " + pts3 + "}")).find("at least 4") != std::string::npos);
+  REQUIRE(msg(write("cc.json", "{\"fps\": 100, " + col + "}")).find("collinear") != std::string::npos);
+  REQUIRE(msg(write("cf.json", "{" + col + "}")).find("fps") != std::string::npos);
+  REQUIRE(msg(write("cn.json", "{\"fps\": -5, " + col + "}")).find("fps > 0") != std::string::npos);
+  REQUIRE(msg(write("cj.json", "{\"fps\": 100,")).find("JSON") != std::string::npos);
+  REQUIRE(msg(tmp_dir() + "/missing.json").find("cannot open") != std::string::npos);
+}
+
+TEST_CASE("rendered release-camera footage of several looks meets the release targets",
+          "[tracker][render]") {
+  for (const char* name : {"clean", "lowcontrast", "distractors", "harsh"}) {
+    const auto look = render::Look::named(name);
+    const Rendered r = render_clip(std::string("rel_") + name, small_release(), look, 60, 11, paper_throw());
+    const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
+    const Errors e = compare(res, r.truth, true);
+    report(std::string("render release ") + name, e);
+    INFO("look " << name);
+    REQUIRE(e.found >= kMinFoundFraction * e.frames);
+    CHECK(e.com_med_mm <= kReleaseComMedian_mm);
+    CHECK(e.phi_med_deg <= kReleasePhiMedian_deg);
+    CHECK(e.com_p95_mm <= kP95Factor * kReleaseComMedian_mm);
+    CHECK(e.phi_p95_deg <= kP95Factor * kReleasePhiMedian_deg);
+  }
+}
+
+TEST_CASE("rendered field-camera footage (javelin ~31 px) meets the field targets", "[tracker][render]") {
+  for (const char* name : {"clean", "textured", "lowcontrast", "distractors"}) {
+    auto look = render::Look::named(name);
+    const Rendered r = render_clip(std::string("fld_") + name, small_field(), look, 30, 5, paper_throw());
+    const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
+    const Errors e = compare(res, r.truth, true);
+    report(std::string("render field ") + name, e);
+    INFO("look " << name);
+    REQUIRE(e.found >= kMinFoundFraction * e.frames);
+    CHECK(e.com_med_mm <= kFieldComMedian_mm);
+    CHECK(e.phi_med_deg <= kFieldPhiMedian_deg);
+    CHECK(e.com_p95_mm <= kP95Factor * kFieldComMedian_mm);
+    CHECK(e.phi_p95_deg <= kP95Factor * kFieldPhiMedian_deg);
+  }
+}
+
+TEST_CASE("a javelin flying right to left keeps its tip in front (tip/tail resolved)", "[tracker][render]") {
+  // Mirror of a straight ballistic flight: x decreasing, attitude about 140 deg.
+  const render::PoseAt pose = [](double t) {
+    return render::Pose{2.6 - 11.0 * t, 2.1 + 8.0 * t - 4.9 * t * t, deg_to_rad(140.0 + 20.0 * t)};
+  };
+  const Rendered r = render_clip("mirror", small_release(), render::Look::named("clean"), 60, 3, pose);
+  const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
+  const Errors e = compare(res, r.truth, true);
+  report("render release mirrored", e);
+  REQUIRE(e.found >= kMinFoundFraction * e.frames);
+  REQUIRE(e.phi_p95_deg <= kP95Factor * kReleasePhiMedian_deg);  // a flipped frame would be 180
+  REQUIRE(e.com_med_mm <= kReleaseComMedian_mm);
+}
+
+TEST_CASE("sample footage: both cameras meet their targets", "[tracker][sample]") {
+  struct Case {
+    const char* cam;
+    double com_mm, phi_deg;
+  };
+  for (const Case c : {Case{"release", kReleaseComMedian_mm, kReleasePhiMedian_deg},
+                       Case{"field", kFieldComMedian_mm, kFieldPhiMedian_deg}}) {
+    const std::string base = sample(std::string("sample_") + c.cam);
+    const TrackResult res = track_video(base + ".mp4", read_calibration_json(base + ".calib.json"), opts());
+    const Errors e = compare(res, base + ".truth.csv");
+    report(std::string("sample ") + c.cam, e);
+    INFO("camera " << c.cam);
+    REQUIRE(e.found >= kMinFoundFraction * e.frames);
+    CHECK(e.com_med_mm <= c.com_mm);
+    CHECK(e.phi_med_deg <= c.phi_deg);
+    CHECK(e.com_p95_mm <= kP95Factor * c.com_mm);
+    CHECK(e.phi_p95_deg <= kP95Factor * c.phi_deg);
+  }
+}
+
+TEST_CASE("timebase check: g from the early release frames of the sample footage", "[tracker][sample]") {
+  const std::string base = sample("sample_release");
+  const TrackResult res = track_video(base + ".mp4", read_calibration_json(base + ".calib.json"), opts());
+  const Track tr = res.to_track(base + ".mp4", true);
+  const auto g = fit_gravity(tr, 0.1);
+  std::printf("timebase: g = %.3f +- %.3f m/s^2 from %zu samples\n", g[0], g[1], tr.size());
+  // Tolerance 0.6 m/s^2: aerodynamic vertical force in the first 0.1 s is worth about 0.3 m/s^2
+  // (the same fit on the truth gives 10.08), plus twice the fit's standard error (~0.15).
+  constexpr double kTimebaseTol_mps2 = 0.6;
+  REQUIRE_THAT(g[0], WithinAbs(kStandardGravity_mps2, kTimebaseTol_mps2));
+  // A wrong capture rate (fps half the truth) scales g by 4 and fails the check clearly.
+  Track slow = tr;
+  for (auto& t : slow.t_s) t *= 2.0;
+  const auto g2 = fit_gravity(slow, 0.2);
+  REQUIRE(std::fabs(g2[0] - kStandardGravity_mps2) > 10 * kTimebaseTol_mps2);
+}
+
+TEST_CASE("release conditions from a rendered release video", "[tracker][render]") {
+  // Release camera (javelin ~150 px), 60 frames at 500 fps, clean look.
+  const Rendered r = render_clip("rel_full", render::preset_camera("release"), render::Look::named("clean"),
+                                 60, 21, paper_throw());
+  const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
+  const ReleaseEstimate est = estimate_release(res.to_track(r.video, true));
+  const Release& rel = est.release;
+  std::printf("release from render: %s\n", est.brief_report().c_str());
+  // Tolerances of the throws issue (median errors on synthetic tracks).
+  CHECK_THAT(rel.V0_mps, WithinRel(14.4, 0.005));
+  CHECK_THAT(rad_to_deg(rel.theta0_rad), WithinAbs(37.2, 0.3));
+  CHECK_THAT(rad_to_deg(rel.alpha0_rad()), WithinAbs(13.8, 0.5));
+  CHECK_THAT(rel.phidot0_rad_s, WithinAbs(-5.35, 0.3));
+  CHECK_THAT(rel.y0_m, WithinAbs(2.21, 0.005));
+}
+
+TEST_CASE("bad input: not a video, no frames, no javelin, size mismatch", "[tracker][unit]") {
+  const Calibration cal = read_calibration_json(sample("sample_release.calib.json"));
+  const std::string txt = tmp_dir() + "/not_a_video.mp4";
+  std::ofstream(txt) << "this is not a video\n";
+  REQUIRE_THROWS_AS(track_video(txt, cal, opts()), DataError);
+  const std::string empty = tmp_dir() + "/empty.mp4";
+  std::ofstream(empty).close();
+  REQUIRE_THROWS_AS(track_video(empty, cal, opts()), DataError);
+  REQUIRE_THROWS_AS(track_video(tmp_dir() + "/does_not_exist.mp4", cal, opts()), DataError);
+  // Zero frames: a clip rendered with n_frames = 0.
+  const Rendered z = render_clip("zero", small_release(), render::Look::named("clean"), 0, 1, paper_throw());
+  REQUIRE_THROWS_AS(track_video(z.video, read_calibration_json(z.calib), opts()), DataError);
+  // A javelin that never appears: background and distractors only.
+  const Rendered n = render_clip("none", small_release(), render::Look::named("distractors"), 20, 2,
+                                 paper_throw(), false);
+  const TrackResult res = track_video(n.video, read_calibration_json(n.calib), opts());
+  REQUIRE(res.status == TrackStatus::kNotFound);
+  REQUIRE(res.n_found == 0);
+  for (const auto& f : res.frames) REQUIRE(f.quality == 0.0);
+  // Video size different from the calibration's image_size.
+  REQUIRE_THROWS_AS(track_video(n.video, read_calibration_json(sample("sample_field.calib.json")), opts()),
+                    DataError);
+  // Bad options.
+  TrackOptions bad = opts();
+  bad.threshold_sigma = -1;
+  REQUIRE_THROWS_AS(track_video(n.video, read_calibration_json(n.calib), bad), InvalidInput);
+}
+
+TEST_CASE("jav_track CLI: exit codes, CSV, container-rate warning", "[tracker][cli]") {
+  REQUIRE(run_cli("") == 2);
+  REQUIRE(run_cli("--no-such-option x") == 2);
+  const std::string txt = tmp_dir() + "/cli_not_video.mp4";
+  std::ofstream(txt) << "garbage\n";
+  REQUIRE(run_cli(txt + " --calib " + sample("sample_release.calib.json")) == 1);
+  REQUIRE(run_cli(txt) == 2);  // no calibration beside it
+  // A clip stored at 30 frames/s playback, captured at 500: times follow the calibration.
+  render::Camera cam = small_release();
+  render::RenderOptions o;
+  o.n_frames = 20;
+  o.container_fps = 30;
+  const std::string v = tmp_dir() + "/cli_clip.mp4";
+  render::render_footage(cam, render::Look::named("clean"), paper_throw(), o, v,
+                         tmp_dir() + "/cli_clip.calib.json", tmp_dir() + "/cli_clip.truth.csv");
+  const std::string out = tmp_dir() + "/cli_clip.track.csv", js = tmp_dir() + "/cli_clip.json";
+  const std::string cmd = std::string(TURBOJAV_JAV_TRACK) + " " + v + " --out " + out + " --json > " + js + " 2>/dev/null";
+  const int st = std::system(cmd.c_str());
+  REQUIRE(WIFEXITED(st));
+  REQUIRE((WEXITSTATUS(st) == 0 || WEXITSTATUS(st) == 3));
+  std::ifstream jf(js);
+  const std::string jtext((std::istreambuf_iterator<char>(jf)), std::istreambuf_iterator<char>());
+  REQUIRE(jtext.find("playback rate of 30") != std::string::npos);
+  const CsvTable t = read_csv(out, {"frame", "t_s", "x_m", "y_m", "phi_deg", "u_px", "v_px", "quality"});
+  REQUIRE(t.rows.size() >= 18);
+  for (size_t i = 0; i < t.rows.size(); ++i) {
+    const double frame = t.rows[i][0], ts = t.rows[i][1];
+    REQUIRE_THAT(ts, WithinAbs(cam.t0_s + frame / cam.fps, 1e-12));
+  }
+  const Track tr = read_track_csv(out);  // drops straight into the campaign readers
+  REQUIRE(tr.size() == t.rows.size());
+}
