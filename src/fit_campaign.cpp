@@ -67,7 +67,12 @@ FitCampaignResult fit_campaign(const std::string& dir, const FitCampaignOptions&
                  {"baseline_distance_m", ea[i].distance_sim_m}, {"final_distance_m", eb[i].distance_sim_m},
                  {"baseline_error_pct", ea[i].distance_error_pct}, {"final_error_pct", eb[i].distance_error_pct},
                  {"baseline_rmse_m", ea[i].rmse_pos_m}, {"final_rmse_m", eb[i].rmse_pos_m},
-                 {"baseline_alpha_amp_ratio", ea[i].alpha_amp_ratio}, {"final_alpha_amp_ratio", eb[i].alpha_amp_ratio}});
+                 {"baseline_alpha_amp_ratio", ea[i].alpha_amp_ratio}, {"final_alpha_amp_ratio", eb[i].alpha_amp_ratio},
+                 {"distance_track_m", ea[i].distance_track_m},
+                 {"apex_meas_m", ea[i].apex_meas_m}, {"baseline_apex_m", ea[i].apex_sim_m}, {"final_apex_m", eb[i].apex_sim_m},
+                 {"baseline_phi_rmse_deg", rad_to_deg(ea[i].rmse_phi_rad)}, {"final_phi_rmse_deg", rad_to_deg(eb[i].rmse_phi_rad)},
+                 {"baseline_alpha_rmse_deg", rad_to_deg(ea[i].rmse_alpha_rad)},
+                 {"final_alpha_rmse_deg", rad_to_deg(eb[i].rmse_alpha_rad)}});
     tab << std::setw(5) << ea[i].id << std::setw(8) << ea[i].distance_tape_m << std::setw(9) << ea[i].distance_sim_m
         << std::setw(8) << ea[i].distance_error_pct << std::setw(9) << eb[i].distance_sim_m << std::setw(8)
         << eb[i].distance_error_pct << std::setw(9) << ea[i].rmse_pos_m << std::setw(8) << eb[i].rmse_pos_m << "\n";
