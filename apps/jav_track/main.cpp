@@ -1,6 +1,7 @@
 // jav_track: track the turbo-jav in a video of the release or the field camera.
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <sys/stat.h>
@@ -46,9 +47,11 @@ Tracked track_one(const std::string& video, const std::string& calib, const std:
   TrackOptions o;
   o.javelin = default_javelin();
   o.overlay_path = overlay;
+  auto shown = std::make_shared<bool>(false);
   if (!quiet) {
-    o.progress = [video](long done, long total) {
+    o.progress = [video, shown](long done, long total) {
       if (total > 0 && total < 100) return;  // short videos: no progress lines
+      *shown = true;
       std::cerr << "\r" << video << ": " << done << (total > 0 ? " / " + std::to_string(total) : "")
                 << " frames" << std::flush;
     };
@@ -57,7 +60,7 @@ Tracked track_one(const std::string& video, const std::string& calib, const std:
             << " markers, reprojection rms " << t.cal.reprojection_rms_px << " px, fps " << t.cal.fps
             << ", t0_s " << t.cal.t0_s << "\n";
   t.res = track_video(video, t.cal, o);
-  if (o.progress) std::cerr << "\r" << std::string(60, ' ') << "\r";
+  if (*shown) std::cerr << "\r" << std::string(78, ' ') << "\r";
   std::cerr << video << ": " << t.res.brief_report() << "\n";
   return t;
 }
