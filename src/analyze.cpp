@@ -370,7 +370,7 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   auto say = [&](const std::string& m) { if (o.verbose) std::cerr << "analyze: " << m << "\n"; };
   const Study s = load_study(dir, o.javelin_path, o.verbose, o.threads);
   const std::vector<std::string> cands = o.candidates.empty() ? effect_names() : o.candidates;
-  Runner run{s, o, {}};
+  Runner run{s, o, {}, {}};
   run.fo.rtol = o.rtol;
   run.fo.ftol = 1e-5;  // chi^2 to ~1e-5 relative: BIC differences that matter are >> 1
   run.fo.threads = o.threads;
