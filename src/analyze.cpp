@@ -12,6 +12,7 @@
 #include <sstream>
 #include <sys/stat.h>
 
+#include "metrics_json.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/parallel.hpp"
 #include "turbojav/study.hpp"
@@ -59,16 +60,7 @@ std::vector<EffectSpec> specs(const std::vector<std::string>& names) {
   return s;
 }
 
-json metrics_json(const Metrics& m) {
-  return json{{"distance_error_pct",
-               {{"median", m.median_abs_distance_error_pct},
-                {"max", m.max_abs_distance_error_pct},
-                {"within_5pct_fraction", m.within_5pct_fraction},
-                {"median_signed", m.median_distance_bias_pct}}},
-              {"trajectory_rmse_m", m.trajectory_rmse_m},
-              {"phi_rmse_deg", m.phi_rmse_deg},
-              {"apex_error_m", m.apex_error_m}};
-}
+using detail::metrics_json;
 
 // Parameters of a fit grouped by effect: {"k": 0.9}.
 json params_json(const FitResult& f, const std::string& effect, bool std_dev,

@@ -7,22 +7,14 @@
 #include <iomanip>
 #include <sstream>
 
+#include "metrics_json.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/study.hpp"
 
 namespace turbojav {
 namespace {
 using json = nlohmann::json;
-json metrics_json(const Metrics& m) {
-  return json{{"distance_error_pct",
-               {{"median", m.median_abs_distance_error_pct},
-                {"max", m.max_abs_distance_error_pct},
-                {"within_5pct_fraction", m.within_5pct_fraction},
-                {"median_signed", m.median_distance_bias_pct}}},
-              {"trajectory_rmse_m", m.trajectory_rmse_m},
-              {"phi_rmse_deg", m.phi_rmse_deg},
-              {"apex_error_m", m.apex_error_m}};
-}
+using detail::metrics_json;
 }  // namespace
 
 FitCampaignResult fit_campaign(const std::string& dir, const FitCampaignOptions& o) {
