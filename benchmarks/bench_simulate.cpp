@@ -1,6 +1,8 @@
 // Catch2 micro-benchmarks of the engine (run: turbojav_bench "[!benchmark]"). The README
 // table comes from turbojav_bench_table (benchmarks/run.sh); these are for quick looks.
 #define CATCH_CONFIG_MAIN
+#include <sstream>
+
 #include "catch.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/simulate.hpp"
@@ -26,8 +28,9 @@ TEST_CASE("one Fig. 3 trajectory with landing root", "[!benchmark]") {
       SimOptions o;
       o.rtol = o.atol = tol;
       o.method = meth;
-      const std::string name = std::string(meth == Method::kDopri5 ? "dopri5" : "cvode adams") +
-                               " rtol " + std::to_string(tol);
+      std::ostringstream name_os;
+      name_os << (meth == Method::kDopri5 ? "dopri5" : "cvode adams") << " rtol " << tol;
+      const std::string name = name_os.str();
       BENCHMARK(name.c_str()) { return sim.run(m, env, rel, o).distance_m; };
     }
 }
