@@ -31,7 +31,7 @@ int run(int argc, char** argv) {
       .option("sigma-phi-deg", "DEG", "release-camera attitude noise [deg] (default: estimated)")
       .flag("no-corrections", "never add the correction accelerations (pure engine model)")
       .flag("no-x-offset", "do not fit an x-origin offset (trust x = 0 at t = 0)")
-      .flag("skip-bad", "campaign: skip unusable throws with a warning instead of failing");
+      .flag("skip-bad", "campaign: skip unusable throws with a warning instead of failing (exit 3 if any)");
   add_model_options(p, false);
   p.flag("json", "print the estimate as one JSON object on stdout");
   p.epilog("JSON keys: V0_mps, theta0_deg, phi0_deg, alpha0_deg, phidot0_rad_s, y0_m, each with a\n"
@@ -108,6 +108,9 @@ int run(int argc, char** argv) {
     }
   }
   if (json) std::cout << all.dump(2) << "\n";
+  // --skip-bad: a campaign with skipped throws is a partial result (exit 3).
+  for (const auto& w : c.warnings)
+    if (w.size() >= 7 && w.compare(w.size() - 7, 7, "skipped") == 0) return 3;
   return 0;
 }
 

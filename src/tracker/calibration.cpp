@@ -178,7 +178,8 @@ Calibration read_calibration_json(const std::string& path) {
     if (!s.is_array() || s.size() != 2)
       throw DataError(path, 0, "\"image_size\": need [width, height]");
     const double wv = num(s[0], "\"image_size\"[0]"), hv = num(s[1], "\"image_size\"[1]");
-    if (!(wv >= 1 && hv >= 1)) throw DataError(path, 0, "\"image_size\": need positive sizes");
+    if (!(wv >= 1 && hv >= 1 && wv <= 1e5 && hv <= 1e5 && wv == std::floor(wv) && hv == std::floor(hv)))
+      throw DataError(path, 0, "\"image_size\": need whole numbers of pixels, 1 .. 100000");
     c.width_px = static_cast<int>(wv);
     c.height_px = static_cast<int>(hv);
   }

@@ -29,7 +29,7 @@ foreach(name ${TURBOJAV_FUZZ_NAMES})
     endif()
   endif()
   add_test(NAME fuzz:${name} COMMAND turbojav_fuzz ${name} --seed 1 --max-seconds 120 ${seeds})
-  set_tests_properties(fuzz:${name} PROPERTIES LABELS fuzz
+  set_tests_properties(fuzz:${name} PROPERTIES LABELS fuzz TIMEOUT 300
     ENVIRONMENT "TURBOJAV_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
 endforeach()
 
