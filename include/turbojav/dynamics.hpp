@@ -40,7 +40,7 @@ inline FlowState flow_state(const FlightModel& model, const Environment& env, do
   f.t_s = t_s;
   f.vax_mps = s[kVx] - wx;
   f.vay_mps = s[kVy] - wy;
-  f.V_mps = std::sqrt(f.vax_mps * f.vax_mps + f.vay_mps * f.vay_mps);  // no overflow at flight speeds; cheaper than hypot
+  f.V_mps = std::hypot(f.vax_mps, f.vay_mps);
   f.theta_rad = std::atan2(f.vay_mps, f.vax_mps);
   const double a = s[kPhi] - f.theta_rad;
   f.alpha_rad = (a > -kPi && a <= kPi) ? a : wrap_pi(a);  // wrap_pi(a) == a there; skips remainder()
@@ -70,9 +70,7 @@ inline Loads aero_loads(const FlightModel& model, const Environment& env, double
   const JavelinModel& j = model.javelin;
   const double D = f.q_Pa * j.area_m2 * c.cd;
   const double L = f.q_Pa * j.area_m2 * c.cl;
-  // sin and cos of theta = atan2(vay, vax) without the trigonometric calls.
-  const double st = f.V_mps > 0.0 ? f.vay_mps / f.V_mps : 0.0;
-  const double ct = f.V_mps > 0.0 ? f.vax_mps / f.V_mps : 1.0;
+  const double st = std::sin(f.theta_rad), ct = std::cos(f.theta_rad);
   ExtraLoads x;
   for (const auto& e : model.effects) e->add_loads(f, j, x);
   out.fx_N = -L * st - D * ct + x.fx_N;
