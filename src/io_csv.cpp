@@ -234,18 +234,17 @@ extern "C" void remove_temp_files_and_die(int sig) {
 
 // Install the handler for signals whose action is still the default (a program with its own
 // handler, e.g. Python's SIGINT, keeps it: it is not killed mid-write, so the rename completes).
+// Checked on every write, not once per process: the signal state may change in between (a
+// forked child that resets SIGINT to default before writing must get the cleanup too).
 void install_temp_cleanup() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
-      struct sigaction old {};
-      if (sigaction(sig, nullptr, &old) != 0 || old.sa_handler != SIG_DFL) continue;
-      struct sigaction sa {};
-      sa.sa_handler = remove_temp_files_and_die;
-      sigemptyset(&sa.sa_mask);
-      sigaction(sig, &sa, nullptr);
-    }
-  });
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction old {};
+    if (sigaction(sig, nullptr, &old) != 0 || old.sa_handler != SIG_DFL) continue;
+    struct sigaction sa {};
+    sa.sa_handler = remove_temp_files_and_die;
+    sigemptyset(&sa.sa_mask);
+    sigaction(sig, &sa, nullptr);
+  }
 }
 
 /// Registers a temporary path for the signal handler while it exists.

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "catch.hpp"
+#include "temp_dir.hpp"
 #include "turbojav/campaign.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
@@ -25,27 +26,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// A fresh folder under the system temp dir, removed at scope exit.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string t = (fs::temp_directory_path() / "turbojav_fail.XXXXXX").string();
-    REQUIRE(::mkdtemp(t.data()) != nullptr);
-    path = t;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
+struct TempDir : test::TempDir {
+  TempDir() : test::TempDir("turbojav_fail") {}
 };
-
-std::string slurp(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+using test::slurp;
 
 /// Run a shell command with stdout and stderr captured; returns the exit code.
 int run(const std::string& cmd, const TempDir& dir, std::string* out = nullptr,

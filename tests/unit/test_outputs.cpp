@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "catch.hpp"
+#include "temp_dir.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
 
@@ -25,26 +26,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string t = (fs::temp_directory_path() / "turbojav_out.XXXXXX").string();
-    REQUIRE(::mkdtemp(t.data()) != nullptr);
-    path = t;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
+struct TempDir : test::TempDir {
+  TempDir() : test::TempDir("turbojav_out") {}
 };
-
-std::string slurp(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+using test::slurp;
 
 /// Every regular file under dir: relative path -> bytes.
 std::map<std::string, std::string> snapshot(const fs::path& dir) {
