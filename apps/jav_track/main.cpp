@@ -5,8 +5,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <sys/stat.h>
+#include <utility>
+#include <vector>
 
 #include "cli.hpp"
+#include "turbojav/campaign.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/release.hpp"
 #include "turbojav/tracker.hpp"
@@ -135,6 +138,13 @@ int run(int argc, char** argv) {
     throw_id = p.integer("throw-id");
     if (throw_id < 1 || throw_id > 999) throw UsageError("--throw-id must be 1 ... 999");
   }
+  // The combined form writes into an existing campaign folder: check it before any tracking.
+  const std::string campaign_dir = p.get("campaign-dir");
+  if (!campaign_dir.empty()) {
+    struct stat st;
+    if (stat(campaign_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+      throw DataError(campaign_dir, 0, "--campaign-dir: no such folder (create it, with throws.csv, first)");
+  }
   const Tracked main = track_one(p.arg(0), p.get("calib"), p.get("overlay"), json);
   nlohmann::json out;
   out["video"] = p.arg(0);
@@ -152,7 +162,6 @@ int run(int argc, char** argv) {
     if (json) std::cout << out.dump(2) << "\n";
     throw DataError(p.arg(0), 0, main.res.message);
   }
-  if (p.given("out")) write_file_atomic(p.get("out"), main.res.csv());
   const Track track = main.res.to_track(p.arg(0));
   // Estimates (timebase, release) use the frames with the whole javelin in view when there are
   // enough of them: a silhouette cut by the border is placed from one end only.
@@ -173,6 +182,9 @@ int run(int argc, char** argv) {
     out["release"] = release_json(est);
     std::cerr << est.brief_report() << "\n";
   }
+  // Files are written only once everything is tracked: a failure leaves none behind.
+  std::vector<std::pair<std::string, std::string>> files;
+  if (p.given("out")) files.push_back({p.get("out"), main.res.csv()});
   if (p.given("field")) {
     const Tracked field = track_one(p.get("field"), p.get("field-calib"), "", json);
     out["field"] = {{"video", p.get("field")},
@@ -186,20 +198,50 @@ int run(int argc, char** argv) {
     if (field.res.status == TrackStatus::kNotFound)
       throw DataError(p.get("field"), 0, field.res.message);
     if (field.res.status == TrackStatus::kPartial) partial = true;
-    if (p.given("field-out")) write_file_atomic(p.get("field-out"), field.res.csv());
-    if (p.given("campaign-dir")) {
-      char name[32];
-      std::snprintf(name, sizeof name, "throw_%02ld.csv", throw_id);
-      const std::string dir = p.get("campaign-dir");
-      for (const char* sub : {"/tracks", "/tracks/release", "/tracks/flight"})
-        ::mkdir((dir + sub).c_str(), 0755);
-      const std::string rp = dir + "/tracks/release/" + name, fp = dir + "/tracks/flight/" + name;
-      write_file_atomic(rp, found_only_csv(track));
-      write_file_atomic(fp, found_only_csv(field.res.to_track(p.get("field"))));
+    if (p.given("field-out")) files.push_back({p.get("field-out"), field.res.csv()});
+    if (!campaign_dir.empty()) {
+      // The campaign tracks hold the frames with the whole javelin in view (what the release
+      // estimate above used) when there are enough of them; a track that read_campaign would
+      // reject (too few samples, a gap of >= 4 lost frames) is an error here, not a file there.
+      long n_field_complete = 0;
+      for (const auto& f : field.res.frames) n_field_complete += f.quality > 0 && !f.partial;
+      const Track flight = n_field_complete >= 10 ? field.res.to_track(p.get("field"), true)
+                                                  : field.res.to_track(p.get("field"));
+      const CampaignReadOptions cro;
+      auto check = [&](const Track& t, const std::string& video, size_t min_samples) {
+        if (t.size() < min_samples)
+          throw DataError(video, 0, std::to_string(t.size()) + " frames tracked, a campaign track needs " +
+                                        std::to_string(min_samples) + "; nothing written");
+        for (const auto& g : find_track_gaps(t, cro.max_gap_factor)) {
+          std::ostringstream os;
+          os << "no javelin from t = " << g.t_before_s << " to " << g.t_after_s << " s (" << g.ratio
+             << " x the frame step): read_campaign would reject the throw; nothing written";
+          throw DataError(video, 0, os.str());
+        }
+      };
+      check(fit_track, p.arg(0), cro.min_release_samples);
+      check(flight, p.get("field"), cro.min_flight_samples);
+      const int id = static_cast<int>(throw_id);
+      const std::string rp = campaign_track_path(campaign_dir, "release", id),
+                        fp = campaign_track_path(campaign_dir, "flight", id);
+      for (const char* sub : {"/tracks", "/tracks/release", "/tracks/flight"}) {
+        const std::string d = campaign_dir + sub;
+        struct stat st;
+        if (stat(d.c_str(), &st) != 0 && ::mkdir(d.c_str(), 0755) != 0)
+          throw DataError(d, 0, "cannot create the folder");
+      }
+      files.push_back({rp, found_only_csv(fit_track)});
+      files.push_back({fp, found_only_csv(flight)});
       out["campaign_files"] = {rp, fp};
-      std::cerr << "wrote " << rp << " and " << fp << "\n";
+      out["campaign_note"] = "add throw " + std::to_string(id) + " with its tape distance to " +
+                             campaign_dir + "/throws.csv";
     }
   }
+  for (const auto& [path, text] : files) write_file_atomic(path, text);
+  if (out.contains("campaign_files"))
+    std::cerr << "wrote " << out["campaign_files"][0].get<std::string>() << " and "
+              << out["campaign_files"][1].get<std::string>() << " (" << out["campaign_note"].get<std::string>()
+              << " if it is not there)\n";
   if (json) std::cout << out.dump(2) << "\n";
   else if (p.given("out")) std::cerr << "track written to " << p.get("out") << "\n";
   return partial ? 3 : 0;

@@ -5,7 +5,8 @@ target_include_directories(turbojav_tracker_tests PRIVATE ${PROJECT_SOURCE_DIR}/
 target_link_libraries(turbojav_tracker_tests PRIVATE turbojav_track turbojav::sim Catch2::Catch2)
 target_compile_definitions(turbojav_tracker_tests PRIVATE
   TURBOJAV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-  TURBOJAV_JAV_TRACK="$<TARGET_FILE:jav_track>")
-add_dependencies(turbojav_tracker_tests jav_track)
+  TURBOJAV_JAV_TRACK="$<TARGET_FILE:jav_track>"
+  TURBOJAV_JAV_SIM="$<TARGET_FILE:jav_sim>")
+add_dependencies(turbojav_tracker_tests jav_track jav_sim)
 catch_discover_tests(turbojav_tracker_tests TEST_PREFIX "tracker:" PROPERTIES ENVIRONMENT
   "TURBOJAV_DATA_DIR=${PROJECT_SOURCE_DIR}/data")

@@ -12,6 +12,7 @@
 
 #include "catch.hpp"
 #include "footage_render.hpp"
+#include "turbojav/campaign.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/release.hpp"
@@ -368,4 +369,90 @@ TEST_CASE("jav_track CLI: exit codes, CSV, container-rate warning", "[tracker][c
   }
   const Track tr = read_track_csv(out);  // drops straight into the campaign readers
   REQUIRE(tr.size() == t.rows.size());
+}
+
+namespace {
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+int run_cmd(const std::string& cmd) {
+  const int st = std::system(cmd.c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+}  // namespace
+
+TEST_CASE("jav_track combined form: release + field video of one throw -> a campaign throw",
+          "[tracker][cli][campaign]") {
+  // One simulated throw seen by both cameras: the release camera (640 x 512, 500 fps, 60 frames)
+  // and the small field camera (480 x 300 at 45 px/m, 60 fps, the first 0.5 s).
+  const Rendered rel = render_clip("camp_rel", render::preset_camera("release"),
+                                   render::Look::named("textured"), 60, 31, paper_throw());
+  const Rendered fld = render_clip("camp_fld", small_field(), render::Look::named("textured"), 30, 32,
+                                   paper_throw());
+  // A campaign folder with the files the tracker does not write (tunnel data, air, the tape).
+  const std::string dir = tmp_dir() + "/campaign";
+  REQUIRE(run_cmd("mkdir -p " + dir) == 0);
+  for (const char* f : {"wind_tunnel.csv", "field_conditions.json"})
+    REQUIRE(run_cmd("cp " + test::data_dir() + "/campaign/" + f + " " + dir + "/") == 0);
+  std::ofstream(dir + "/throws.csv") << "throw_id,landing_distance_m\n7,25.0\n";
+  const std::string js = tmp_dir() + "/camp.json";
+  const std::string base = std::string(TURBOJAV_JAV_TRACK) + " " + rel.video + " --field " + fld.video;
+  const int rc = run_cmd(base + " --campaign-dir " + dir + " --throw-id 7 --json > " + js + " 2>/dev/null");
+  REQUIRE((rc == 0 || rc == 3));
+  const std::string jtext = slurp(js);
+  REQUIRE(jtext.find("campaign_files") != std::string::npos);
+
+  // The campaign reader takes the folder as it is (no skipped throw, no gap warning).
+  const Campaign c = read_campaign(dir);
+  REQUIRE(c.throws.size() == 1);
+  REQUIRE(c.throws[0].id == 7);
+  for (const auto& w : c.warnings) INFO("campaign warning: " << w);
+  REQUIRE(c.warnings.empty());
+  const Track& rt = c.throws[0].release_track;
+  const Track& ft = c.throws[0].flight_track;
+  // Every frame with the whole javelin in view is in the campaign tracks (>= 90 %).
+  REQUIRE(rt.size() >= static_cast<size_t>(kMinFoundFraction * 55));
+  REQUIRE(ft.size() >= static_cast<size_t>(kMinFoundFraction * 25));
+  // The tracks agree with the truth within the camera targets (median of the CoM error).
+  auto median_com_error_mm = [](const Track& t, const std::string& truth) {
+    const CsvTable tr = read_csv(truth, {"t_s", "x_m", "y_m"});
+    std::vector<double> err;
+    for (size_t i = 0; i < t.size(); ++i)
+      for (const auto& row : tr.rows)
+        if (std::fabs(row[static_cast<size_t>(tr.column("t_s"))] - t.t_s[i]) < 1e-6)  // truth: 6 decimals
+          err.push_back(1000.0 * std::hypot(t.x_m[i] - row[static_cast<size_t>(tr.column("x_m"))],
+                                            t.y_m[i] - row[static_cast<size_t>(tr.column("y_m"))]));
+    REQUIRE(err.size() == t.size());  // every sample is at a frame time of the truth
+    return quantile(err, 0.5);
+  };
+  const double rel_med = median_com_error_mm(rt, rel.truth), fld_med = median_com_error_mm(ft, fld.truth);
+  std::printf("campaign throw: release track %zu samples (median CoM error %.2f mm), flight track %zu "
+              "samples (%.2f mm)\n", rt.size(), rel_med, ft.size(), fld_med);
+  CHECK(rel_med <= kReleaseComMedian_mm);
+  CHECK(fld_med <= kFieldComMedian_mm);
+  // Release conditions from the campaign's release track, within the throws issue's tolerances.
+  const ReleaseEstimate est = estimate_release(rt);
+  std::printf("release from the campaign throw: %s\n", est.brief_report().c_str());
+  CHECK_THAT(est.release.V0_mps, WithinRel(14.4, 0.005));
+  CHECK_THAT(rad_to_deg(est.release.theta0_rad), WithinAbs(37.2, 0.3));
+  CHECK_THAT(rad_to_deg(est.release.alpha0_rad()), WithinAbs(13.8, 0.5));
+  CHECK_THAT(est.release.phidot0_rad_s, WithinAbs(-5.35, 0.3));
+  CHECK_THAT(est.release.y0_m, WithinAbs(2.21, 0.005));
+  // The campaign tool reads the throw: jav_sim release DIR (tunnel-reduced table, field air).
+  const std::string sj = tmp_dir() + "/camp_release.json";
+  REQUIRE(run_cmd(std::string(TURBOJAV_JAV_SIM) + " release " + dir + " --json > " + sj + " 2>/dev/null") == 0);
+  REQUIRE(slurp(sj).find("\"throw_id\": 7") != std::string::npos);
+
+  // Bad use: nothing is written. No --throw-id (usage, 2); a field video that is not a video
+  // (runtime, 1): neither the release nor the flight file of throw 8 may appear.
+  REQUIRE(run_cmd(base + " --campaign-dir " + dir + " > /dev/null 2>&1") == 2);
+  const std::string bad = tmp_dir() + "/camp_bad.mp4";
+  std::ofstream(bad) << "not a video\n";
+  REQUIRE(run_cmd(std::string(TURBOJAV_JAV_TRACK) + " " + rel.video + " --field " + bad + " --field-calib " +
+                  fld.calib + " --campaign-dir " + dir + " --throw-id 8 > /dev/null 2>&1") == 1);
+  REQUIRE(!std::ifstream(dir + "/tracks/release/throw_08.csv").good());
+  REQUIRE(!std::ifstream(dir + "/tracks/flight/throw_08.csv").good());
+  // A campaign folder that does not exist: a clear error before any tracking, nothing written.
+  REQUIRE(run_cmd(base + " --campaign-dir " + tmp_dir() + "/no/such/dir --throw-id 9 > /dev/null 2>&1") == 1);
 }
