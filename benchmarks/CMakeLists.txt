@@ -25,3 +25,13 @@ if(TURBOJAV_WITH_TRACKER)
     target_link_libraries(turbojav_decode_fps PRIVATE ${OpenCV_LIBS})
   endif()
 endif()
+
+# Per-throw Jacobian of the fit's outputs: forward differences (CVODE, Dopri5) against CVODES
+# forward sensitivities and Dopri5 on the variational equations (benchmarks/jacobian_results.md).
+# SUNDIALS::cvodes is linked before turbojav::sim: CVODE and CVODES export the same names and
+# the CVODES copy must win for every CVode* call.
+add_executable(bench_jacobian bench_jacobian.cpp)
+target_link_libraries(bench_jacobian PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial
+  SUNDIALS::sunnonlinsolfixedpoint turbojav::sim)
+target_compile_definitions(bench_jacobian PRIVATE TURBOJAV_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_compile_options(bench_jacobian PRIVATE -Wall -Wextra)
