@@ -31,6 +31,7 @@
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <tuple>
 
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
@@ -117,19 +118,30 @@ struct FrameData {
 // Per-pixel, per-channel median of the sample frames.
 // With masks (CV_8U, same size, non-zero = the javelin was seen there; may be empty), a
 // sample's pixel under its mask is left out; a pixel masked in every sample uses them all.
-cv::Mat median_background(const std::vector<cv::Mat>& samples, const std::vector<cv::Mat>& masks = {}) {
+// With `prev` (the median of the same samples without masks), only the pixels masked in some
+// sample are recomputed: elsewhere the result is the same median.
+cv::Mat median_background(const std::vector<cv::Mat>& samples, const std::vector<cv::Mat>& masks = {},
+                          const cv::Mat& prev = cv::Mat()) {
   const int rows = samples[0].rows, cols = samples[0].cols, ch = samples[0].channels();
-  cv::Mat bg(samples[0].size(), samples[0].type());
+  cv::Mat bg = prev.empty() ? cv::Mat(samples[0].size(), samples[0].type()) : prev.clone();
   std::vector<uchar> v(samples.size());
   const size_t ns = samples.size();
   std::vector<const uchar*> ptr(ns), mp(ns);
   for (int r = 0; r < rows; ++r) {
+    bool row_masked = false;
     for (size_t k = 0; k < ns; ++k) {
       ptr[k] = samples[k].ptr<uchar>(r);
       mp[k] = k < masks.size() && !masks[k].empty() ? masks[k].ptr<uchar>(r) : nullptr;
+      if (mp[k] && cv::countNonZero(masks[k].row(r)) > 0) row_masked = true;
     }
+    if (!prev.empty() && !row_masked) continue;
     uchar* out = bg.ptr<uchar>(r);
     for (int c = 0; c < cols; ++c) {
+      if (!prev.empty()) {
+        bool masked = false;
+        for (size_t k = 0; k < ns && !masked; ++k) masked = mp[k] && mp[k][c];
+        if (!masked) continue;
+      }
       for (int q = 0; q < ch; ++q) {
         size_t m = 0;
         for (size_t k = 0; k < ns; ++k)
@@ -147,6 +159,11 @@ cv::Mat median_background(const std::vector<cv::Mat>& samples, const std::vector
   return bg;
 }
 
+// Colour distance |frame - bg| (Euclidean over the channels) in `roi`, into `out` (CV_32F, roi
+// size; its buffer is reused from frame to frame). 8-bit BGR goes through a table of square
+// roots of the integer sum of squares (the same float values as the general path below).
+void colour_distance(const cv::Mat& frame, const cv::Mat& bg, cv::Rect roi, cv::Mat& out);
+
 cv::Mat colour_distance(const cv::Mat& frame, const cv::Mat& bg) {
   cv::Mat f, b, d;
   frame.convertTo(f, CV_32F);
@@ -161,6 +178,28 @@ cv::Mat colour_distance(const cv::Mat& frame, const cv::Mat& bg) {
   return sum;
 }
 
+void colour_distance(const cv::Mat& frame, const cv::Mat& bg, cv::Rect roi, cv::Mat& out) {
+  if (frame.type() != CV_8UC3 || bg.type() != CV_8UC3) {
+    out = colour_distance(frame(roi), bg(roi));
+    return;
+  }
+  static const std::vector<float> root = [] {
+    std::vector<float> t(3 * 255 * 255 + 1);
+    for (size_t i = 0; i < t.size(); ++i) t[i] = std::sqrt(static_cast<float>(i));
+    return t;
+  }();
+  out.create(roi.size(), CV_32F);
+  for (int r = 0; r < roi.height; ++r) {
+    const uchar* f = frame.ptr<uchar>(roi.y + r) + 3 * roi.x;
+    const uchar* b = bg.ptr<uchar>(roi.y + r) + 3 * roi.x;
+    float* o = out.ptr<float>(r);
+    for (int c = 0; c < roi.width; ++c, f += 3, b += 3) {
+      const int d0 = f[0] - b[0], d1 = f[1] - b[1], d2 = f[2] - b[2];
+      o[c] = root[static_cast<size_t>(d0 * d0 + d1 * d1 + d2 * d2)];
+    }
+  }
+}
+
 cv::Mat to_bgr(const cv::Mat& f) {
   if (f.channels() == 3) return f;
   cv::Mat out;
@@ -169,15 +208,28 @@ cv::Mat to_bgr(const cv::Mat& f) {
   return out;
 }
 
-// Candidates of one frame.
-FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o) {
+// Robust statistics of a frame's difference image, kept so that a later search in a region of
+// the frame uses the same thresholds as the whole-frame search.
+struct DiffStats {
+  double s_med = 0, s_sig = 1;  // of the smoothed difference S
+  double d_med = 0, d_sig = 1;  // of D itself
+};
+
+// Candidates of one frame, or of the region `roi` of it (D is then that region's difference
+// image; `stats` the whole frame's, from an earlier search). Positions are in frame pixels.
+FrameData detect(const cv::Mat& D, cv::Rect roi, cv::Size frame_size, const Calibration& cal,
+                 const TrackOptions& o, DiffStats* fstats) {
   FrameData fd;
   cv::Mat S;
   cv::GaussianBlur(D, S, cv::Size(0, 0), 1.0);
-  const auto [med, sig] = robust_stats(S);
-  const auto [dmed, dsig] = robust_stats(D);
-  fd.level = dmed;
-  fd.sigma = dsig;
+  if (roi.size() == frame_size) {
+    std::tie(fstats->s_med, fstats->s_sig) = robust_stats(S);
+    std::tie(fstats->d_med, fstats->d_sig) = robust_stats(D);
+  }
+  const double med = fstats->s_med, sig = fstats->s_sig;
+  const Vec2 roi_off{static_cast<double>(roi.x), static_cast<double>(roi.y)};
+  fd.level = fstats->d_med;
+  fd.sigma = fstats->d_sig;
   const double thr_lo = med + 2.5 * sig, thr_hi = med + o.threshold_sigma * sig;
   cv::Mat lo = S > thr_lo, hi = S > thr_hi;
   cv::dilate(lo, lo, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
@@ -255,18 +307,19 @@ FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o
       }
     }
     if (!(cd.s_max > cd.s_min)) return;
-    Vec2 e1 = cd.c_px + cd.s_min * cd.d_px, e2 = cd.c_px + cd.s_max * cd.d_px;
+    Vec2 e1 = cd.c_px + cd.s_min * cd.d_px + roi_off, e2 = cd.c_px + cd.s_max * cd.d_px + roi_off;
     try {
       const Vec2 w1 = to_world(cal.H, e1), w2 = to_world(cal.H, e2);
       cd.length_m = norm(w2 - w1);
-      cd.c_w = to_world(cal.H, cd.c_px);
+      cd.c_w = to_world(cal.H, cd.c_px + roi_off);
     } catch (const std::exception&) {
       return;
     }
     if (!std::isfinite(cd.length_m)) return;
     // A silhouette cut by the image border may be short: allow it if it touches the border.
-    const bool at_border = box.x <= 1 || box.y <= 1 || box.x + box.width >= D.cols - 1 ||
-                           box.y + box.height >= D.rows - 1;
+    const bool at_border = box.x + roi.x <= 1 || box.y + roi.y <= 1 ||
+                           box.x + roi.x + box.width >= frame_size.width - 1 ||
+                           box.y + roi.y + box.height >= frame_size.height - 1;
     const double min_len = (at_border ? 0.2 : o.min_length_fraction) * L;
     if (cd.length_m < min_len || cd.length_m > o.max_length_fraction * L || cd.elongation < 3.5) {
       // birds and leaves: axis ratio <= 3. A javelin joined to a nearby blob by the low
@@ -284,7 +337,8 @@ FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o
     cv::Rect crop(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin);
     crop &= cv::Rect(0, 0, D.cols, D.rows);
     cd.crop = D(crop).clone();
-    cd.origin = crop.tl();
+    cd.origin = crop.tl() + roi.tl();
+    cd.c_px = cd.c_px + roi_off;
     fd.cands.push_back(std::move(cd));
   };
   for (int i = 1; i < n; ++i) {
@@ -292,7 +346,7 @@ FrameData detect(const cv::Mat& D, const Calibration& cal, const TrackOptions& o
     const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
                        stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
     // A region larger than the image's half diagonal is background change, not a javelin.
-    if (std::hypot(box.width, box.height) > 0.5 * std::hypot(D.cols, D.rows)) continue;
+    if (std::hypot(box.width, box.height) > 0.5 * std::hypot(frame_size.width, frame_size.height)) continue;
     consider(labels, cv::Point(0, 0), i, box, true);
   }
   std::sort(fd.cands.begin(), fd.cands.end(),
@@ -682,14 +736,35 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   if (samples.size() < 3)
     res.warnings.push_back("only " + std::to_string(samples.size()) +
                            " frames for the background: a javelin that does not move cannot be told from it");
-  cv::Mat bg = median_background(samples);
+  const cv::Mat bg0 = median_background(samples);
+  cv::Mat bg = bg0;
 
   // Pass 2: candidates in every frame, then linking. Run twice: the second time the background
   // leaves out, in each sample, the javelin found there (a slow clip, where the javelin covers a
   // pixel in about half the frames, would otherwise leave a ghost of it in the median).
+  //
+  // Speed: the first round searches every whole frame; later rounds search only a region around
+  // the javelin the previous round picked (its crop widened by 0.65 javelin lengths + 16 px, so
+  // the same silhouette with its measurement margin fits, whatever the new background removes)
+  // with the first round's thresholds, and the whole frame where it picked nothing.
   std::vector<FrameData> fr;
   std::vector<int> pick;
+  std::vector<DiffStats> dstats(static_cast<size_t>(nframes));
+  const cv::Size fsize(res.width_px, res.height_px);
+  const cv::Rect whole(0, 0, res.width_px, res.height_px);
+  cv::Mat D;
   for (int round = 0; round < o.background_rounds; ++round) {
+    std::vector<cv::Rect> roi(static_cast<size_t>(nframes), whole);
+    if (round > 0)
+      for (long i = 0; i < nframes; ++i) {
+        const int p = pick[static_cast<size_t>(i)];
+        if (p < 0) continue;
+        const Candidate& cd = fr[static_cast<size_t>(i)].cands[static_cast<size_t>(p)];
+        const double L_px = (cd.s_max - cd.s_min) * L / std::max(cd.length_m, 1e-9);
+        const int grow = static_cast<int>(std::ceil(0.65 * L_px + 16));
+        cv::Rect r(cd.origin.x - grow, cd.origin.y - grow, cd.crop.cols + 2 * grow, cd.crop.rows + 2 * grow);
+        roi[static_cast<size_t>(i)] = r & whole;
+      }
     fr.assign(static_cast<size_t>(nframes), FrameData{});
     cap.open(video_path, cv::CAP_FFMPEG);
     if (!cap.isOpened()) throw DataError(video_path, 0, "cannot re-open the video");
@@ -697,8 +772,11 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
     std::vector<double> sigmas;
     while (k < nframes && cap.read(frame)) {
       frame = to_bgr(frame);
-      const cv::Mat D = colour_distance(frame, bg);
-      fr[static_cast<size_t>(k)] = detect(D, cal, o);
+      const cv::Rect r = roi[static_cast<size_t>(k)];
+      colour_distance(frame, bg, r, D);
+      // A frame searched whole for the first time gets its own thresholds.
+      DiffStats& st = dstats[static_cast<size_t>(k)];
+      fr[static_cast<size_t>(k)] = detect(D, r, fsize, cal, o, &st);
       sigmas.push_back(fr[static_cast<size_t>(k)].sigma);
       ++k;
       if (o.progress && k % 10 == 0) o.progress(k, nframes);
@@ -739,7 +817,7 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
       any = true;
     }
     if (!any) break;
-    bg = median_background(samples, masks);
+    bg = median_background(samples, masks, bg0);
   }
   samples.clear();
 
