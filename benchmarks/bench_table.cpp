@@ -2,6 +2,7 @@
 // object on stdout (benchmarks/run.sh and compare_scipy.py read it).
 //
 //   turbojav_bench_table [--quick] [--no-map] [--data DIR]
+//   turbojav_bench_table --map-accuracy     (the sweep integrator's error over Fig. 4 maps)
 //
 // One trajectory (Fig. 3 release, k = 0.9, bundled aero table with its Re slopes): median wall
 // time, steps, RHS evaluations and distance error against a CVODE rtol = atol = 1e-12 reference
@@ -36,7 +37,7 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-const char* method_name(Method m) {
+const char* bench_name(Method m) {
   return m == Method::kDopri5 ? "dopri5" : (m == Method::kBDF ? "cvode_bdf" : "cvode_adams");
 }
 
@@ -52,6 +53,57 @@ std::pair<double, double> time_per_call(F&& fn, int reps, int batches) {
   return {median(v), *std::min_element(v.begin(), v.end())};
 }
 
+// Largest distance error of each candidate sweep integrator over the Fig. 4 maps
+// (alpha0 -20..20 deg x phidot0 -10..10 rad/s, theta0 30/40/50 deg, V0 12/16/20 m/s, y0 2 m)
+// against Dopri5 at 1e-12 (itself checked against CVODE at 1e-12 on every 10th point), and the
+// time per trajectory of each.
+nlohmann::json map_accuracy_json(const FlightModel& m, const Environment& env, int grid) {
+  struct Candidate { Method method; double rtol; double max_err = 0, sum_err = 0, seconds = 0; long n = 0, rhs = 0; };
+  std::vector<Candidate> cands = {{Method::kAdams, 1e-7}, {Method::kAdams, 1e-9}, {Method::kDopri5, 1e-8},
+                                  {Method::kDopri5, 1e-9}, {Method::kDopri5, 1e-10}};
+  Simulator sim;
+  SimOptions ref, check;
+  ref.rtol = ref.atol = 1e-12;
+  ref.method = Method::kDopri5;
+  check.rtol = check.atol = 1e-12;
+  double ref_vs_cvode = 0.0;
+  long k = 0;
+  for (double V0 : {12.0, 16.0, 20.0})
+    for (double th : {30.0, 40.0, 50.0})
+      for (int i = 0; i < grid; ++i)
+        for (int j = 0; j < grid; ++j, ++k) {
+          const double a = -20.0 + 40.0 * i / (grid - 1), q = -10.0 + 20.0 * j / (grid - 1);
+          const Release r = Release::from_degrees(V0, th, a, q, 2.0);
+          const double d_ref = sim.run(m, env, r, ref).distance_m;
+          if (k % 10 == 0)
+            ref_vs_cvode = std::max(ref_vs_cvode, std::fabs(sim.run(m, env, r, check).distance_m - d_ref));
+          for (auto& c : cands) {
+            SimOptions o;
+            o.rtol = o.atol = c.rtol;
+            o.method = c.method;
+            const auto t0 = Clock::now();
+            const SimResult s = sim.run(m, env, r, o);
+            c.seconds += seconds_since(t0);
+            const double e = std::fabs(s.distance_m - d_ref);
+            c.max_err = std::max(c.max_err, e);
+            c.sum_err += e;
+            c.rhs += s.n_rhs;
+            ++c.n;
+          }
+        }
+  nlohmann::json out;
+  out["grid"] = grid;
+  out["trajectories"] = k;
+  out["reference"] = {{"method", "dopri5"}, {"rtol", 1e-12}, {"max_diff_to_cvode_1e-12_m", ref_vs_cvode}};
+  std::vector<nlohmann::json> rows;
+  for (auto& c : cands)
+    rows.push_back({{"method", bench_name(c.method)}, {"rtol", c.rtol}, {"max_error_m", c.max_err},
+                    {"mean_error_m", c.sum_err / c.n}, {"mean_time_s", c.seconds / c.n},
+                    {"rhs_per_trajectory", static_cast<double>(c.rhs) / c.n}});
+  out["candidates"] = rows;
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -61,8 +113,10 @@ int main(int argc, char** argv) {
   std::string prof_method;
   double prof_tol = 1e-9;
   int prof_n = 0;
+  bool map_accuracy = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
+    else if (!std::strcmp(argv[i], "--map-accuracy")) map_accuracy = true;
     else if (!std::strcmp(argv[i], "--profile") && i + 3 < argc) {
       prof_method = argv[++i];
       prof_tol = std::atof(argv[++i]);
@@ -71,7 +125,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-map")) map = false;
     else if (!std::strcmp(argv[i], "--data") && i + 1 < argc) data = argv[++i];
     else {
-      std::cerr << "usage: turbojav_bench_table [--quick] [--no-map] [--data DIR]\n";
+      std::cerr << "usage: turbojav_bench_table [--quick] [--no-map] [--map-accuracy] [--data DIR]\n";
       return 2;
     }
   }
@@ -91,6 +145,10 @@ int main(int argc, char** argv) {
       for (int i = 0; i < prof_n; ++i) r = sim.run(m, env, rel, o);
       std::printf("{\"distance_m\": %.17g, \"n_rhs\": %ld, \"n_steps\": %ld}\n", r.distance_m,
                   r.n_rhs, r.n_steps);
+      return 0;
+    }
+    if (map_accuracy) {
+      std::cout << map_accuracy_json(m, env, quick ? 11 : 41).dump(1) << "\n";
       return 0;
     }
     nlohmann::json out;
@@ -144,7 +202,7 @@ int main(int argc, char** argv) {
         const SimResult r = sim.run(m, env, rel, o);
         const int reps = quick ? 20 : std::max(20, static_cast<int>(0.05 / std::max(1e-6, 2e-7 * r.n_rhs)));
         auto [med, mn] = time_per_call([&] { (void)sim.run(m, env, rel, o); }, reps, quick ? 5 : 15);
-        rows.push_back({{"method", method_name(meth)}, {"rtol", tol}, {"median_s", med}, {"min_s", mn},
+        rows.push_back({{"method", bench_name(meth)}, {"rtol", tol}, {"median_s", med}, {"min_s", mn},
                         {"n_steps", r.n_steps}, {"n_rhs", r.n_rhs}, {"distance_m", r.distance_m},
                         {"distance_error_m", r.distance_m - r_ref.distance_m}});
       }
@@ -152,7 +210,7 @@ int main(int argc, char** argv) {
     out["trajectory"] = rows;
 
     if (map) {
-      // Fig. 4 map, the jav_sim map defaults (k = 0.9, rtol = atol = 1e-7 CVODE Adams).
+      // Fig. 4 map (k = 0.9) with the jav_sim map default and CVODE.
       const int grid = quick ? 21 : 81;
       std::vector<nlohmann::json> mrows;
       for (Method meth : {Method::kAdams, Method::kDopri5}) {
@@ -161,7 +219,8 @@ int main(int argc, char** argv) {
           mo.grid = grid;
           mo.n_threads = threads;
           mo.sim.method = meth;
-          if (meth == Method::kDopri5) mo.sim.rtol = mo.sim.atol = 1e-8;
+          // the sweep default (Dopri5 1e-9) against CVODE at the map's earlier default 1e-7
+          mo.sim.rtol = mo.sim.atol = meth == Method::kDopri5 ? 1e-9 : 1e-7;
           std::vector<double> times;
           DistanceMap dm;
           for (int rep = 0; rep < (quick ? 1 : 3); ++rep) {
@@ -179,7 +238,7 @@ int main(int argc, char** argv) {
             ++npts;
           }
           const double t = median(times);
-          mrows.push_back({{"method", method_name(meth)}, {"rtol", mo.sim.rtol}, {"threads", threads},
+          mrows.push_back({{"method", bench_name(meth)}, {"rtol", mo.sim.rtol}, {"threads", threads},
                            {"grid", grid}, {"trajectories", n}, {"median_s", t},
                            {"trajectories_per_s_per_core", n / t / threads},
                            {"rhs_per_trajectory", static_cast<double>(nrhs) / npts}});

@@ -73,11 +73,7 @@ Environment make_env(double temperature_C, double pressure_Pa) {
   return e;
 }
 
-Method parse_method(const std::string& s) {
-  if (s == "adams") return Method::kAdams;
-  if (s == "bdf") return Method::kBDF;
-  throw InvalidInput("method = '" + s + "', need 'adams' or 'bdf'");
-}
+Method parse_method(const std::string& s) { return method_from_name(s); }
 
 GroundContact parse_ground(const std::string& s) {
   if (s == "com") return GroundContact::kCentreOfMass;

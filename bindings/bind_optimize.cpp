@@ -62,7 +62,7 @@ py::dict run_optimize(double V0, double y0, const py::object& k, const py::objec
                       const py::object& theta0_deg, const py::object& alpha0_deg,
                       const py::object& phidot0_rad_s, const std::string& global,
                       const std::string& local, int global_evals, int local_evals, int starts,
-                      long seed, double agree_tol_m, double rtol) {
+                      long seed, double agree_tol_m, const std::string& method, double rtol) {
   std::string desc;
   const FlightModel model = release_model(k, model_json, aero, javelin, effects, &desc);
   const Environment env = make_env(temperature_C, pressure_Pa);
@@ -91,6 +91,7 @@ py::dict run_optimize(double V0, double y0, const py::object& k, const py::objec
   detail::require(seed >= 0, "seed", static_cast<double>(seed), ">= 0");
   o.seed = static_cast<unsigned>(seed);
   o.agree_tol_m = agree_tol_m;
+  o.sim.method = parse_method(method);
   o.sim.rtol = o.sim.atol = rtol;
   OptimizeResult r;
   {
@@ -160,7 +161,7 @@ py::dict run_map(double V0, double y0, const std::vector<double>& theta0_deg, co
                  const py::object& aero, const py::object& model_json, const py::object& effects,
                  const py::object& javelin, double temperature_C, double pressure_Pa, int grid,
                  double alpha0_min_deg, double alpha0_max_deg, double phidot0_min_rad_s,
-                 double phidot0_max_rad_s, int threads, double rtol) {
+                 double phidot0_max_rad_s, int threads, const std::string& method, double rtol) {
   std::string desc;
   const FlightModel model = release_model(k, model_json, aero, javelin, effects, &desc);
   const Environment env = make_env(temperature_C, pressure_Pa);
@@ -171,6 +172,7 @@ py::dict run_map(double V0, double y0, const std::vector<double>& theta0_deg, co
   o.phidot0_min_rad_s = phidot0_min_rad_s;
   o.phidot0_max_rad_s = phidot0_max_rad_s;
   o.n_threads = threads;
+  o.sim.method = parse_method(method);
   o.sim.rtol = o.sim.atol = rtol;
   DistanceMap dm;
   {
@@ -208,7 +210,9 @@ void bind_optimize(py::module_& m) {
         py::arg("alpha0_deg") = py::none(), py::arg("phidot0_rad_s") = py::none(),
         py::arg("global_algorithm") = "direct-l", py::arg("local_algorithm") = "bobyqa",
         py::arg("global_evals") = 600, py::arg("local_evals") = 400, py::arg("starts") = 3,
-        py::arg("seed") = 1, py::arg("agree_tol_m") = 0.01, py::arg("rtol") = 1e-9,
+        py::arg("seed") = 1, py::arg("agree_tol_m") = 0.01,
+        py::arg("method") = method_name(sweep_sim_defaults().method),
+        py::arg("rtol") = sweep_sim_defaults().rtol,
         "Optimal release theta0 [deg], alpha0 [deg], phidot0 [rad/s] maximising the distance [m] at\n"
         "release speed V0 [m/s] and height y0 [m] -- the dict of `jav_sim optimize --json`.\n\n"
         "k: quadratic pitch damping [-] (None = 0.9, or the model's own with model=); aero: None,\n"
@@ -217,7 +221,8 @@ void bind_optimize(py::module_& m) {
         "*_min/_max: the search box; theta0_deg / alpha0_deg / phidot0_rad_s: hold that variable\n"
         "fixed; global_algorithm 'direct-l'|'crs2'|'mlsl', local_algorithm 'bobyqa'|'sbplx',\n"
         "global_evals, local_evals: flights per stage; starts: extra CRS2 searches for the\n"
-        "agreement check (seed, agree_tol_m [m]); rtol: CVODE tolerance (also atol).\n"
+        "agreement check (seed, agree_tol_m [m]); method 'dopri5'|'adams'|'bdf' and rtol (also\n"
+        "atol): the integrator of every flight, defaults as jav_sim optimize.\n"
         "Result 'status' is 'starts_disagree' when the searches found different optima.");
   m.def("distance_map", &run_map, py::arg("V0") = 16.0, py::arg("y0") = 2.0,
         py::arg("theta0_deg") = std::vector<double>{30.0, 40.0, 50.0}, py::arg("k") = py::none(),
@@ -226,12 +231,14 @@ void bind_optimize(py::module_& m) {
         py::arg("temperature_C") = 20.0, py::arg("pressure_Pa") = 101325.0, py::arg("grid") = 81,
         py::arg("alpha0_min_deg") = -20.0, py::arg("alpha0_max_deg") = 20.0,
         py::arg("phidot0_min_rad_s") = -10.0, py::arg("phidot0_max_rad_s") = 10.0,
-        py::arg("threads") = 2, py::arg("rtol") = 1e-7,
+        py::arg("threads") = 2,
+        py::arg("method") = method_name(sweep_sim_defaults().method),
+        py::arg("rtol") = sweep_sim_defaults().rtol,
         "Landing distance over a grid of alpha0 [deg] x phidot0 [rad/s] at each theta0_deg [deg]\n"
         "(Fig. 4), as `jav_sim map`: dict with V0_mps, y0_m, theta0_deg (nT,), alpha0_deg (nA,),\n"
         "phidot0_rad_s (nP,), distance_m (nT, nA, nP) [m], n_threads, model. grid: points per\n"
-        "axis; threads: worker threads; rtol: CVODE tolerance (also atol; 1e-7 as jav_sim map,\n"
-        "within 4e-5 m of 1e-9); other arguments as optimize().");
+        "axis; threads: worker threads; method, rtol: the integrator, defaults as jav_sim map;\n"
+        "other arguments as optimize().");
 }
 
 }  // namespace turbojav::py_bindings

@@ -227,7 +227,7 @@ void bind_simulate(py::module_& m) {
         "rate_hz trajectory sample rate [Hz] (None = 100 Hz as the CLI's --out, 0 = landing\n"
         "sample only); sample_times_s explicit sample times [s] (win over rate_hz); javelin\n"
         "None, Javelin or JSON path; temperature_C [C], pressure_Pa [Pa] air; effects extra\n"
-        "terms {name: [params]}; rtol, atol CVODE tolerances; method 'adams'|'bdf'; ground\n"
+        "terms {name: [params]}; rtol, atol tolerances; method 'adams'|'bdf' (CVODE) or 'dopri5'; ground\n"
         "'com'|'tip' (what ends the flight at y = 0); t_max_s [s], max_steps limits.\n"
         "Returns SimResult (a RuntimeWarning if not landed). Raises ValueError, DataError,\n"
         "SolverError. Releases the GIL while integrating.");

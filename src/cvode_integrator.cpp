@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "dopri5_stepper.hpp"
+#include "serial_vector_ops.hpp"
 #include "turbojav/simulate.hpp"
 
 namespace turbojav {
@@ -37,6 +38,8 @@ struct Simulator::Impl {
     if (SUNContext_Create(nullptr, &ctx) != 0) throw SolverError("SUNContext_Create failed", -1, 0);
     y = N_VNew_Serial(6, ctx);
     dky = N_VNew_Serial(6, ctx);
+    detail::use_fast_serial_ops(y);  // CVODE's vectors are clones of y
+    detail::use_fast_serial_ops(dky);
   }
   ~Impl() { release_mem(); N_VDestroy(y); N_VDestroy(dky); SUNContext_Free(&ctx); }
   void release_mem() {

@@ -15,7 +15,7 @@ int run(int argc, char** argv) {
               "Flight distance over a grid of release angle of attack alpha0 x pitch rate phidot0 at\n"
               "each given theta0, as CSV theta0_deg,alpha0_deg,phidot0_rad_s,distance_m (theta0\n"
               "slowest, phidot0 fastest) for the heat maps of Fig. 4. Evaluated on --threads threads.");
-  add_release_model_options(p, "1e-7");  // MapOptions' default: distances within 4e-5 m of 1e-9
+  add_release_model_options(p);
   p.option("theta0", "LIST", "release flight-path angles [deg], comma-separated", "30,40,50")
       .option("grid", "N", "points per axis", "81")
       .option("alpha0-min", "DEG", "alpha0 range start [deg]", "-20")

@@ -38,9 +38,9 @@ int run(int argc, char** argv) {
   add_model_options(p);
   p.option("rate", "HZ", "output sample rate of --out [Hz]", "100")
       .option("out", "FILE", "write the trajectory t_s,x_m,y_m,vx_mps,vy_mps,phi_deg,phidot_rad_s,alpha_deg")
-      .option("rtol", "TOL", "CVODE relative tolerance", "1e-9")
-      .option("atol", "TOL", "CVODE absolute tolerance", "1e-9")
-      .option("method", "adams|bdf", "CVODE linear multistep method", "adams")
+      .option("rtol", "TOL", "relative tolerance of the integrator", "1e-9")
+      .option("atol", "TOL", "absolute tolerance of the integrator", "1e-9")
+      .option("method", "adams|bdf|dopri5", "integrator: CVODE Adams or BDF, or Dopri5 5(4)", "adams")
       .option("ground", "com|tip", "what ends the flight at y = 0", "com")
       .flag("json", "print the summary as one JSON object on stdout");
   p.epilog("Defaults are the paper's Fig. 3 throw. Example:\n"
@@ -56,9 +56,10 @@ int run(int argc, char** argv) {
   o.atol = p.number("atol");
   o.rate_hz = p.given("out") ? p.number("rate") : 0.0;
   const std::string method = p.get("method"), ground = p.get("ground");
-  if (method != "adams" && method != "bdf") throw UsageError("--method = " + method + ", need adams or bdf");
+  if (method != "adams" && method != "bdf" && method != "dopri5")
+    throw UsageError("--method = " + method + ", need adams, bdf or dopri5");
   if (ground != "com" && ground != "tip") throw UsageError("--ground = " + ground + ", need com or tip");
-  o.method = method == "bdf" ? Method::kBDF : Method::kAdams;
+  o.method = method_from_name(method);
   o.ground = ground == "tip" ? GroundContact::kTip : GroundContact::kCentreOfMass;
 
   const SimResult r = simulate(model, env, rel, o);

@@ -10,14 +10,19 @@
 
 namespace turbojav::cli {
 
-inline void add_release_model_options(ArgParser& p, const std::string& rtol = "1e-9") {
+inline void add_release_model_options(ArgParser& p) {
   p.option("V0", "M/S", "release speed [m/s]", "16")
       .option("y0", "M", "release height of the centre of mass [m]", "2.0");
   add_model_options(p, true);
   p.option("model", "FILE",
            "effect model from the JSON of 'jav_sim analyze' (its 'selected' list); an explicit\n"
            "                            --k replaces its pitch_damping_quadratic")
-      .option("rtol", "TOL", "CVODE relative (and absolute) tolerance of every flight", rtol);
+      .option("method", "dopri5|adams|bdf",
+              "integrator of every flight: Dopri5 (default, measured faster and more accurate\n"
+              "                            for sweeps, README Performance) or CVODE Adams / BDF",
+              method_name(sweep_sim_defaults().method))
+      .option("rtol", "TOL", "relative (and absolute) tolerance of every flight",
+              format_double(sweep_sim_defaults().rtol));
 }
 
 /// Default k = 0.9 and the default table; --model replaces the effects; explicit --k or
@@ -55,8 +60,13 @@ inline FlightModel release_model_from_options(const ArgParser& p, std::string* d
 }
 
 inline SimOptions sim_options_from(const ArgParser& p) {
-  SimOptions o;
+  SimOptions o = sweep_sim_defaults();
   o.rtol = o.atol = p.number("rtol");
+  try {
+    o.method = method_from_name(p.get("method"));
+  } catch (const InvalidInput& e) {
+    throw UsageError(std::string("--method: ") + e.what());
+  }
   return o;
 }
 

@@ -58,7 +58,7 @@ struct OptimizeOptions {
   int n_starts = 3;             ///< extra CRS2 searches (seeds seed, seed+1, ...) for agreement
   unsigned seed = 1;            ///< first seed of the extra searches
   double agree_tol_m = 0.01;    ///< starts agree if every final distance is within this of the best [m]
-  SimOptions sim;               ///< integration options of every flight
+  SimOptions sim = sweep_sim_defaults();  ///< integration options of every flight
   void validate() const;        ///< @throws InvalidInput naming the field
 };
 
@@ -118,14 +118,7 @@ struct MapOptions {
   double phidot0_min_rad_s = -10.0, phidot0_max_rad_s = 10.0;
   int grid = 81;          ///< points per axis, >= 2
   int n_threads = 2;      ///< worker threads, each with its own Simulator (>= 1)
-  /// Integration options; rtol = atol = 1e-7 by default: half the cost of 1e-9, and every
-  /// distance of the 81 x 81 x 3 map at V0 16 m/s within 4e-5 m of it (measured).
-  SimOptions sim = map_sim_defaults();
-  static SimOptions map_sim_defaults() {
-    SimOptions s;
-    s.rtol = s.atol = 1e-7;
-    return s;
-  }
+  SimOptions sim = sweep_sim_defaults();  ///< integration options of every flight
   void validate() const;
 };
 

@@ -61,6 +61,18 @@ struct Release {
 /// output and event location on its interpolant (no SUNDIALS; for sweeps, see the README's
 /// Performance section for its cost and accuracy per rtol).
 enum class Method { kAdams, kBDF, kDopri5 };
+
+/// The method as the CLI and Python spell it: "adams", "bdf", "dopri5".
+inline std::string method_name(Method m) {
+  return m == Method::kDopri5 ? "dopri5" : (m == Method::kBDF ? "bdf" : "adams");
+}
+/// @throws InvalidInput naming the accepted spellings
+inline Method method_from_name(const std::string& s) {
+  if (s == "adams") return Method::kAdams;
+  if (s == "bdf") return Method::kBDF;
+  if (s == "dopri5") return Method::kDopri5;
+  throw InvalidInput("method = '" + s + "', need 'adams', 'bdf' or 'dopri5'");
+}
 enum class GroundContact { kCentreOfMass, kTip };
 
 /// Integration and output options.
@@ -95,6 +107,17 @@ struct SimOptions {
     }
   }
 };
+
+/// Integration options of sweeps (distance maps, the optimal-release search): Dopri5 at
+/// rtol = atol = 1e-9. Chosen by measurement over the Fig. 4 maps at V0 12/16/20 m/s (README,
+/// Performance): 1.7x faster than CVODE Adams at 1e-7 with a smaller worst-case distance error
+/// (2.2e-5 m against 5.1e-5 m) and a 20x smaller mean error (1.1e-7 m).
+inline SimOptions sweep_sim_defaults() {
+  SimOptions s;
+  s.method = Method::kDopri5;
+  s.rtol = s.atol = 1e-9;
+  return s;
+}
 
 enum class SimStatus { kLanded, kTimeLimit };
 

@@ -35,6 +35,8 @@ def test_simulate_summary_equals_cli_defaults(tc, jav_sim):
      {"temperature_C": 5.0, "pressure_Pa": 95000.0, "k": 0.5}),
     (["--method", "bdf", "--rtol", "1e-8", "--atol", "1e-8"], {"method": "bdf", "rtol": 1e-8, "atol": 1e-8}),
     (["--ground", "tip"], {"ground": "tip"}),
+    (["--method", "dopri5", "--rtol", "1e-10", "--atol", "1e-10"],
+     {"method": "dopri5", "rtol": 1e-10, "atol": 1e-10}),
 ])
 def test_simulate_options_equal_cli(tc, jav_sim, args, kwargs):
     kwargs = dict(kwargs)
@@ -143,7 +145,7 @@ def test_errors_carry_messages(tc, tmp_path):
         tc.simulate(-1, 37.2, 13.8, -5.35, 2.21)
     with pytest.raises(ValueError, match=r"k = -0.5"):
         tc.simulate(*FIG3, k=-0.5)
-    with pytest.raises(ValueError, match=r"method = 'rk4', need 'adams' or 'bdf'"):
+    with pytest.raises(ValueError, match=r"method = 'rk4', need 'adams', 'bdf' or 'dopri5'"):
         tc.simulate(*FIG3, method="rk4")
     with pytest.raises(ValueError, match=r"SimOptions::rtol"):
         tc.simulate(*FIG3, rtol=-1e-6)

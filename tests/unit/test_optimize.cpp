@@ -1,5 +1,6 @@
 // Optimal release: vacuum closed form, local maximum on a fine stencil, bounds and fixed
 // variables, bad bounds, distance map (threads agree), model JSON.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -78,7 +79,8 @@ TEST_CASE("optimum with aerodynamics is a local maximum on a fine stencil", "[un
       for (int c = -1; c <= 1; ++c) {
         if (a == 0 && b == 0 && c == 0) continue;
         const double d = release_distance(sim, m, env, 16.0, 2.0, r.theta0_deg + a * h[0],
-                                          r.alpha0_deg + b * h[1], r.phidot0_rad_s + c * h[2]);
+                                          r.alpha0_deg + b * h[1], r.phidot0_rad_s + c * h[2],
+                                          quick().sim);
         INFO("neighbour " << a << "," << b << "," << c << ": " << d << " vs " << r.distance_m);
         REQUIRE(d <= r.distance_m + kNoise_m);
       }
@@ -119,14 +121,15 @@ TEST_CASE("bounds and fixed variables are honoured", "[unit]") {
   REQUIRE(rf.fixed[0]);
   REQUIRE_FALSE(rf.fixed[1]);
   REQUIRE(rf.fixed[2]);
-  // One free variable: the best alpha0 beats its neighbours.
+  // One free variable: the best alpha0 beats its neighbours (flights integrated as the search does).
   Simulator sim;
+  const SimOptions so = quick().sim;
   for (double da : {-0.05, 0.05})
-    REQUIRE(release_distance(sim, m, env, 16.0, 2.0, 35.0, rf.alpha0_deg + da, -1.0) <= rf.distance_m + 1e-6);
+    REQUIRE(release_distance(sim, m, env, 16.0, 2.0, 35.0, rf.alpha0_deg + da, -1.0, so) <= rf.distance_m + 1e-6);
   // All fixed: just the flight.
   f.alpha0_deg = 0.0;
   const OptimizeResult ra = optimize_release(m, env, 16.0, 2.0, ReleaseBounds{}, f, quick());
-  REQUIRE_THAT(ra.distance_m, WithinAbs(release_distance(sim, m, env, 16.0, 2.0, 35.0, 0.0, -1.0), 1e-12));
+  REQUIRE_THAT(ra.distance_m, WithinAbs(release_distance(sim, m, env, 16.0, 2.0, 35.0, 0.0, -1.0, so), 1e-12));
 }
 
 TEST_CASE("inverted or infeasible bounds and fixed values give a clear error", "[unit]") {
@@ -185,6 +188,35 @@ TEST_CASE("distance map: threads agree with one thread and with single flights",
   bad.grid = 1;
   REQUIRE_THROWS_AS(distance_map(m, env, 16.0, 2.0, {40.0}, bad), InvalidInput);
   REQUIRE_THROWS_AS(distance_map(m, env, 16.0, 2.0, {}, MapOptions{}), InvalidInput);
+}
+
+TEST_CASE("sweep integrator default: map distances within 5e-5 m of a 1e-12 CVODE reference", "[unit]") {
+  // The default (Dopri5, 1e-9) was chosen by its measured worst case over the full Fig. 4 maps
+  // at V0 12/16/20 m/s: 2.2e-5 m (turbojav_bench_table --map-accuracy). Here a coarse grid over
+  // the same range, at the slowest and fastest speed, against CVODE Adams at 1e-12.
+  const FlightModel m = nominal();
+  const Environment env;
+  MapOptions o;
+  o.grid = 9;
+  REQUIRE(o.sim.method == Method::kDopri5);
+  SimOptions ref;
+  ref.rtol = ref.atol = 1e-12;
+  Simulator sim;
+  double worst = 0.0;
+  for (double V0 : {12.0, 20.0}) {
+    const DistanceMap dm = distance_map(m, env, V0, 2.0, {30.0, 50.0}, o);
+    for (size_t t = 0; t < 2; ++t)
+      for (size_t i = 0; i < dm.alpha0_deg.size(); ++i)
+        for (size_t j = 0; j < dm.phidot0_rad_s.size(); ++j) {
+          const double d = release_distance(sim, m, env, V0, 2.0, dm.theta0_deg[t], dm.alpha0_deg[i],
+                                            dm.phidot0_rad_s[j], ref);
+          worst = std::max(worst, std::fabs(dm.at(t, i, j) - d));
+        }
+  }
+  INFO("worst map distance error " << worst << " m");
+  REQUIRE(worst < 5e-5);
+  REQUIRE(method_from_name(method_name(Method::kBDF)) == Method::kBDF);
+  REQUIRE_THROWS_AS(method_from_name("rk4"), InvalidInput);
 }
 
 TEST_CASE("analyze JSON: selected effects are built by name; bad entries name the file", "[unit]") {
