@@ -61,6 +61,9 @@ void TrackOptions::validate() const {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// The ends are measured on luma when its profile has at least this fraction of the colour
+// distance's signal-to-noise ratio (each in its own noise units).
+constexpr double kLumaSnrFraction = 0.5;
 
 struct Vec2 {
   double x = 0, y = 0;
@@ -107,6 +110,7 @@ struct Candidate {
   Vec2 c_w;         // centroid in the world
   double length_m = 0, elongation = 0, mass = 0, score = 0;
   cv::Mat crop;     // D (float) around the candidate
+  cv::Mat crop_y;   // |luma difference| (float) over the same pixels (see luma_distance)
   cv::Point origin; // crop offset in the frame
 };
 
@@ -200,6 +204,34 @@ void colour_distance(const cv::Mat& frame, const cv::Mat& bg, cv::Rect roi, cv::
   }
 }
 
+cv::Mat to_bgr(const cv::Mat& f);
+
+// |Y(frame) - Y(bg)| in `rect` (Rec. 601 luma of BGR). Video codecs and most sensors keep luma
+// at full resolution but chroma at half (4:2:0): an end located on the colour distance is
+// smeared outward by the chroma's wider blur (measured: a red tip 1-1.5 px too far out in the
+// field camera), an end located on luma is not.
+cv::Mat luma_distance(const cv::Mat& frame, const cv::Mat& bg, cv::Rect rect) {
+  cv::Mat out(rect.size(), CV_32F);
+  if (frame.type() != CV_8UC3 || bg.type() != CV_8UC3) {
+    cv::Mat a, b;
+    cv::cvtColor(to_bgr(frame(rect)), a, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(to_bgr(bg(rect)), b, cv::COLOR_BGR2GRAY);
+    a.convertTo(a, CV_32F);
+    b.convertTo(b, CV_32F);
+    cv::absdiff(a, b, out);
+    return out;
+  }
+  for (int r = 0; r < rect.height; ++r) {
+    const uchar* f = frame.ptr<uchar>(rect.y + r) + 3 * rect.x;
+    const uchar* b = bg.ptr<uchar>(rect.y + r) + 3 * rect.x;
+    float* o = out.ptr<float>(r);
+    for (int c = 0; c < rect.width; ++c, f += 3, b += 3)
+      o[c] = std::fabs(0.114f * static_cast<float>(f[0] - b[0]) + 0.587f * static_cast<float>(f[1] - b[1]) +
+                       0.299f * static_cast<float>(f[2] - b[2]));
+  }
+  return out;
+}
+
 cv::Mat to_bgr(const cv::Mat& f) {
   if (f.channels() == 3) return f;
   cv::Mat out;
@@ -217,8 +249,9 @@ struct DiffStats {
 
 // Candidates of one frame, or of the region `roi` of it (D is then that region's difference
 // image; `stats` the whole frame's, from an earlier search). Positions are in frame pixels.
-FrameData detect(const cv::Mat& D, cv::Rect roi, cv::Size frame_size, const Calibration& cal,
-                 const TrackOptions& o, DiffStats* fstats) {
+FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv::Mat& bg,
+                 const Calibration& cal, const TrackOptions& o, DiffStats* fstats) {
+  const cv::Size frame_size = frame.size();
   FrameData fd;
   cv::Mat S;
   cv::GaussianBlur(D, S, cv::Size(0, 0), 1.0);
@@ -338,6 +371,7 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, cv::Size frame_size, const Cali
     crop &= cv::Rect(0, 0, D.cols, D.rows);
     cd.crop = D(crop).clone();
     cd.origin = crop.tl() + roi.tl();
+    cd.crop_y = luma_distance(frame, bg, cv::Rect(cd.origin, crop.size()));
     cd.c_px = cd.c_px + roi_off;
     fd.cands.push_back(std::move(cd));
   };
@@ -495,11 +529,48 @@ End find_end(const std::vector<double>& P, const std::vector<char>& valid, long 
     e.cut = true;
     return e;
   }
-  // The end's own level: the largest value within `window` samples inside the rough end.
-  double lev = 0;
+  // The end's own level. A tip of another colour, or a taper, has a level of its own below
+  // the body's: the flank of the end is the outermost rise, from the profile's foot to where
+  // that rise flattens (the smoothed slope falls below a quarter of its peak for two samples),
+  // whatever the body does further in. Without a clear plateau: the largest value within
+  // `window` samples inside the rough end.
+  double lev_window = 0;
   for (long j = last_high; std::labs(j - last_high) <= window && j >= 0 && j < n; j -= dir) {
-    lev = std::max(lev, at(j));
+    lev_window = std::max(lev_window, at(j));
     if (j == from) break;
+  }
+  double lev = lev_window;
+  {
+    const double foot = std::max(2.0 * noise, 0.05 * lev_window);
+    long kf = last_high;
+    while (at(kf) >= foot && kf + dir >= 0 && kf + dir < n && valid[static_cast<size_t>(kf + dir)]) kf += dir;
+    auto smooth = [&](long j) {
+      const long a = std::clamp(j - 1, 0L, n - 1), b = std::clamp(j + 1, 0L, n - 1);
+      return 0.25 * at(a) + 0.5 * at(j) + 0.25 * at(b);
+    };
+    double gmax = 0, peak_lev = 0;
+    int low = 0;
+    bool plateau = false;
+    for (long j = kf; std::labs(j - kf) <= std::labs(kf - last_high) + window; j -= dir) {
+      if (j - dir < 1 || j - dir >= n - 1 || j == from) break;
+      const double g = 0.5 * (smooth(j - dir) - smooth(j + dir));  // slope inward
+      peak_lev = std::max(peak_lev, at(j));
+      if (g > gmax) {
+        gmax = g;
+        low = 0;
+      } else if (gmax > 0 && g < 0.25 * gmax) {
+        if (++low >= 2) {
+          plateau = true;
+          break;
+        }
+      } else {
+        low = 0;
+      }
+    }
+    // Only a clear plateau: well above the noise, a sizeable part of the level further in, and
+    // an end region resolved by enough samples for a slope (not on a javelin of a few pixels).
+    if (plateau && window >= 12 && peak_lev > 10.0 * noise && peak_lev >= 0.35 * lev_window)
+      lev = peak_lev;
   }
   // Outer flank: from the outermost sample >= 0.6 lev to the first one below lo.
   const double hi = 0.6 * lev, lo = std::max(0.15 * lev, 2.0 * noise);
@@ -549,9 +620,8 @@ End find_end(const std::vector<double>& P, const std::vector<char>& valid, long 
   return e;
 }
 
-Measure measure(const Candidate& cd, double L_px, int frame_w, int frame_h) {
+Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w, int frame_h) {
   Measure m;
-  const cv::Mat& D = cd.crop;
   // Local background level and noise of D in the crop.
   const auto [b0, sig] = robust_stats(D);
   Vec2 c = cd.c_px - Vec2{static_cast<double>(cd.origin.x), static_cast<double>(cd.origin.y)};
@@ -776,7 +846,7 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
       colour_distance(frame, bg, r, D);
       // A frame searched whole for the first time gets its own thresholds.
       DiffStats& st = dstats[static_cast<size_t>(k)];
-      fr[static_cast<size_t>(k)] = detect(D, r, fsize, cal, o, &st);
+      fr[static_cast<size_t>(k)] = detect(D, r, frame, bg, cal, o, &st);
       sigmas.push_back(fr[static_cast<size_t>(k)].sigma);
       ++k;
       if (o.progress && k % 10 == 0) o.progress(k, nframes);
@@ -834,8 +904,14 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
     const Candidate& cd = fr[static_cast<size_t>(i)].cands[static_cast<size_t>(p)];
     const double L_px = (cd.s_max - cd.s_min) * L / std::max(cd.length_m, 1e-9);
     Raw r;
-    r.m = measure(cd, std::max(L_px, 8.0), res.width_px, res.height_px);
-    if (!r.m.ok) continue;
+    // Whether the frame has a usable silhouette is decided on the colour distance (what it was
+    // detected on); its ends are then measured on luma (full resolution in the codec) unless the
+    // javelin's luma contrast is too weak (e.g. a grey-on-grey or isoluminant look).
+    const Measure mc = measure(cd, cd.crop, std::max(L_px, 8.0), res.width_px, res.height_px);
+    if (!mc.ok) continue;
+    const Measure my = measure(cd, cd.crop_y, std::max(L_px, 8.0), res.width_px, res.height_px);
+    r.m = my.ok && my.snr >= kLumaSnrFraction * mc.snr ? my : mc;
+    r.m.snr = mc.snr;  // quality from the detection signal
     try {
       r.wa = to_world(cal.H, r.m.end_a);
       r.wb = to_world(cal.H, r.m.end_b);
@@ -971,6 +1047,10 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
     }
     // Quality is reported in (0, 1]: a found frame never reports 0.
     f.quality = std::clamp(q, 1e-3, 1.0);
+    if (std::getenv("TURBOJAV_TRACK_DEBUG"))  // developer aid: per-frame measurement on stderr
+      std::fprintf(stderr, "meas %ld snr %.2f len_m %.4f blur_m %.4f cut %d %d lev %.1f %.1f end_a %.2f %.2f end_b %.2f %.2f\n",
+                   i, r.m.snr, f.length_m, blur_m, r.m.cut_a, r.m.cut_b, r.m.level_a, r.m.level_b,
+                   r.m.end_a.x, r.m.end_a.y, r.m.end_b.x, r.m.end_b.y);
     if (f.partial) ++n_partial;
     ++res.n_found;
   }
