@@ -35,68 +35,6 @@ Reduced reduce(const py::object& path, const py::object& javelin, double confide
   return out;
 }
 
-/// The object `jav_sim aero --json` prints (apps/jav_sim/cmd_aero.cpp), key for key.
-py::dict to_dict(const AeroReduction& r) {
-  py::dict j;
-  j["re_min"] = r.re_min;
-  j["re_max"] = r.re_max;
-  j["re_ref"] = r.re_ref;
-  j["dof"] = r.dof;
-  j["noise_scale_drag"] = r.channel_noise_scale[0];
-  j["noise_scale_lift"] = r.channel_noise_scale[1];
-  j["noise_scale_moment"] = r.channel_noise_scale[2];
-  j["slopes_in_table"] = r.slopes_in_table;
-  j["slope_rule"] = r.slope_rule;
-  const char* names[3] = {"Cd", "Cl", "Cm"};
-  py::list rows;
-  for (const auto& s : r.alphas) {
-    py::dict a;
-    a["alpha_deg"] = s.alpha_deg;
-    a["n"] = s.n;
-    a["n_runs"] = s.n_runs;
-    a["n_speeds"] = s.n_speeds;
-    a["slope_testable"] = s.slope_testable;
-    for (int k = 0; k < 3; ++k) {
-      const std::string c = names[k];
-      a[py::str(c)] = s.mean[k];
-      a[py::str(c + "_std")] = s.std[k];
-      a[py::str(c + "_intercept")] = s.intercept[k];
-      if (s.slope_testable) {
-        a[py::str("d" + c + "_dlnRe")] = s.slope[k];
-        a[py::str("d" + c + "_dlnRe_se")] = s.slope_se[k];
-        a[py::str("d" + c + "_dlnRe_lo")] = s.slope_lo[k];
-        a[py::str("d" + c + "_dlnRe_hi")] = s.slope_hi[k];
-        a[py::str("d" + c + "_dlnRe_significant")] = s.significant[k];
-        a[py::str("d" + c + "_dlnRe_relevant")] = s.relevant[k];
-      }
-    }
-    rows.append(a);
-  }
-  j["alphas"] = rows;
-  py::list runs;
-  for (const auto& ro : r.runs) {
-    py::dict d;
-    d["run"] = ro.run;
-    d["temperature_C"] = ro.temperature_C;
-    d["pressure_Pa"] = ro.pressure_Pa;
-    d["drag_offset_N"] = ro.offset[0];
-    d["lift_offset_N"] = ro.offset[1];
-    d["moment_offset_Nm"] = ro.offset[2];
-    runs.append(d);
-  }
-  j["runs"] = runs;
-  py::dict checks;
-  checks["cd_monotone"] = r.checks.cd_monotone;
-  checks["cl_peak_alpha_deg"] = r.checks.cl_peak_alpha_deg;
-  checks["cm_peak_alpha_deg"] = r.checks.cm_peak_alpha_deg;
-  checks["cl_peak_near_40"] = r.checks.cl_peak_near_40;
-  checks["cm_peak_near_40"] = r.checks.cm_peak_near_40;
-  checks["cm_negative"] = r.checks.cm_negative;
-  j["checks"] = checks;
-  j["warnings"] = r.warnings;
-  return j;
-}
-
 }  // namespace
 
 py::dict csv_columns(const std::string& text) {
@@ -152,7 +90,7 @@ void bind_aero_reduction(py::module_& m) {
   m.def(
       "reduce_wind_tunnel",
       [](const py::object& path, const py::object& javelin, double confidence, bool run_offsets,
-         bool keep) { return to_dict(reduce(path, javelin, confidence, run_offsets, keep).r); },
+         bool keep) { return json_loads(reduction_json(reduce(path, javelin, confidence, run_offsets, keep).r)); },
       py::arg("wind_tunnel_csv"), py::arg("javelin") = py::none(), py::arg("confidence") = 0.95,
       py::arg("run_offsets") = true, py::arg("keep_insignificant_slopes") = false,
       (std::string("Wind-tunnel reduction (eq. 1): per-alpha mean/std of Cd, Cl, Cm [-], Reynolds\n"
@@ -177,14 +115,9 @@ void bind_aero_reduction(py::module_& m) {
         const Reduced red = reduce(path, javelin, confidence, run_offsets, keep);
         detail::require(std::isfinite(spline_step_deg) && spline_step_deg > 0.0, "spline_step_deg",
                         spline_step_deg, "> 0");
-        std::vector<double> alphas;
-        if (!re_alphas_deg.is_none()) {
-          alphas = re_alphas_deg.cast<std::vector<double>>();
-        } else {
-          for (double a : {0.0, 10.0, 20.0, 30.0, 40.0})
-            for (const auto& s : red.r.alphas)
-              if (s.alpha_deg == a) alphas.push_back(a);
-        }
+        const std::vector<double> alphas = re_alphas_deg.is_none()
+                                               ? default_re_alphas(red.r)
+                                               : re_alphas_deg.cast<std::vector<double>>();
         py::dict d;
         d["coefficients_vs_re"] = csv_columns(coefficients_vs_re_csv(red.data, red.jav, alphas));
         d["coefficients_vs_alpha_points"] = csv_columns(coefficients_vs_alpha_points_csv(red.r));

@@ -54,7 +54,7 @@ FlightModel release_model(const py::object& k, const py::object& model_json, con
   return m;
 }
 
-py::dict run_optimize(double V0, double y0, const py::object& k, const py::object& aero,
+py::object run_optimize(double V0, double y0, const py::object& k, const py::object& aero,
                       const py::object& model_json, const py::object& effects,
                       const py::object& javelin, double temperature_C, double pressure_Pa,
                       double theta0_min_deg, double theta0_max_deg, double alpha0_min_deg,
@@ -78,13 +78,16 @@ py::dict run_optimize(double V0, double y0, const py::object& k, const py::objec
   if (!alpha0_deg.is_none()) f.alpha0_deg = alpha0_deg.cast<double>();
   if (!phidot0_rad_s.is_none()) f.phidot0_rad_s = phidot0_rad_s.cast<double>();
   OptimizeOptions o;
-  if (global == "direct-l") o.global = GlobalAlgorithm::kDirectL;
-  else if (global == "crs2") o.global = GlobalAlgorithm::kCrs2;
-  else if (global == "mlsl") o.global = GlobalAlgorithm::kMlsl;
-  else throw InvalidInput("global_algorithm = '" + global + "', need 'direct-l', 'crs2' or 'mlsl'");
-  if (local == "bobyqa") o.local = LocalAlgorithm::kBobyqa;
-  else if (local == "sbplx") o.local = LocalAlgorithm::kSbplx;
-  else throw InvalidInput("local_algorithm = '" + local + "', need 'bobyqa' or 'sbplx'");
+  try {
+    o.global = global_algorithm_from_name(global);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(std::string("global_algorithm: ") + e.what());
+  }
+  try {
+    o.local = local_algorithm_from_name(local);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(std::string("local_algorithm: ") + e.what());
+  }
   o.global_max_evals = global_evals;
   o.local_max_evals = local_evals;
   o.n_starts = starts;
@@ -98,63 +101,7 @@ py::dict run_optimize(double V0, double y0, const py::object& k, const py::objec
     py::gil_scoped_release nogil;
     r = optimize_release(model, env, V0, y0, b, f, o);
   }
-  py::dict j;
-  j["status"] = r.status;
-  j["message"] = r.message;
-  j["V0_mps"] = r.V0_mps;
-  j["y0_m"] = r.y0_m;
-  j["theta0_deg"] = r.theta0_deg;
-  j["alpha0_deg"] = r.alpha0_deg;
-  j["phidot0_rad_s"] = r.phidot0_rad_s;
-  j["distance_m"] = r.distance_m;
-  j["flight_time_s"] = r.flight.flight_time_s;
-  j["apex_m"] = r.flight.apex_m;
-  j["model"] = desc;
-  const char* var[3] = {"theta0", "alpha0", "phidot0"};
-  py::dict fixed, at_bound;
-  for (int i = 0; i < 3; ++i) {
-    fixed[var[i]] = r.fixed[i];
-    at_bound[var[i]] = r.at_lower[i] ? "lower" : (r.at_upper[i] ? "upper" : "none");
-  }
-  j["fixed"] = fixed;
-  j["at_bound"] = at_bound;
-  j["loss_per_1deg_theta0_m"] = r.curvature.loss_m[0];
-  j["loss_per_1deg_alpha0_m"] = r.curvature.loss_m[1];
-  j["loss_per_0.1rad_s_phidot0_m"] = r.curvature.loss_m[2];
-  const auto& c = r.curvature;
-  auto curv = [&](int i, const char* step_key, double step, const char* d2_key) {
-    py::dict d;
-    d[step_key] = step;
-    d["loss_m"] = c.loss_m[i];
-    d["loss_minus_m"] = c.loss_minus_m[i];
-    d["loss_plus_m"] = c.loss_plus_m[i];
-    d[d2_key] = c.d2_distance[i];
-    return d;
-  };
-  py::dict cd;
-  cd["theta0"] = curv(0, "step_deg", 1.0, "d2_distance_m_per_deg2");
-  cd["alpha0"] = curv(1, "step_deg", 1.0, "d2_distance_m_per_deg2");
-  cd["phidot0"] = curv(2, "step_rad_s", 0.1, "d2_distance_m_per_rad_s2");
-  j["curvature"] = cd;
-  py::list st;
-  for (const auto& s : r.starts) {
-    py::dict d;
-    d["method"] = s.method;
-    d["theta0_deg"] = s.x[0];
-    d["alpha0_deg"] = s.x[1];
-    d["phidot0_rad_s"] = s.x[2];
-    d["distance_m"] = s.distance_m;
-    d["n_evals"] = s.n_evals;
-    st.append(d);
-  }
-  j["starts"] = st;
-  j["starts_agree"] = r.starts_agree;
-  j["spread_distance_m"] = r.spread_distance_m;
-  j["spread_theta0_deg"] = r.spread_x[0];
-  j["spread_alpha0_deg"] = r.spread_x[1];
-  j["spread_phidot0_rad_s"] = r.spread_x[2];
-  j["n_evals"] = r.n_evals;
-  return j;
+  return json_loads(optimize_result_json(r, desc));
 }
 
 py::dict run_map(double V0, double y0, const std::vector<double>& theta0_deg, const py::object& k,

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "csv_cells.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
 
@@ -22,23 +23,8 @@
 #endif
 
 namespace turbojav {
-namespace {
-
-std::string trim(const std::string& s) {
-  size_t a = s.find_first_not_of(" \t\r\n"), b = s.find_last_not_of(" \t\r\n");
-  return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream is(line);
-  while (std::getline(is, cell, ',')) out.push_back(trim(cell));
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-}  // namespace
+using detail::split_csv_line;
+using detail::trim;
 
 int CsvTable::column(const std::string& name) const {
   for (size_t i = 0; i < header.size(); ++i)
@@ -74,7 +60,7 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
     if (!trim(line).empty()) break;
   }
   if (trim(line).empty()) throw DataError(path, 0, "empty file, expected a CSV header line");
-  t.header = split(trim(line));
+  t.header = split_csv_line(trim(line));
   for (size_t i = 0; i < t.header.size(); ++i) {
     if (t.header[i].empty()) throw DataError(path, ln, "empty column name in header");
     for (size_t j = 0; j < i; ++j)
@@ -86,7 +72,7 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
     ++ln;
     const std::string tl = trim(line);
     if (tl.empty() || tl[0] == '#') continue;
-    auto cells = split(tl);
+    auto cells = split_csv_line(tl);
     if (cells.size() != t.header.size())
       throw DataError(path, ln, "expected " + std::to_string(t.header.size()) + " fields, found " +
                                     std::to_string(cells.size()));
@@ -94,11 +80,7 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
     for (size_t i = 0; i < cells.size(); ++i) {
       const std::string& c = cells[i];
       double v = 0.0;
-      const char* b = c.data();
-      const char* e = c.data() + c.size();
-      if (!c.empty() && *b == '+') ++b;
-      auto res = std::from_chars(b, e, v);
-      if (c.empty() || res.ec != std::errc() || res.ptr != e || !std::isfinite(v))
+      if (!detail::parse_finite_double(c, v))
         throw DataError(path, ln, "field '" + t.header[i] + "' = '" + c +
                                       "' is not a finite number");
       row[i] = v;

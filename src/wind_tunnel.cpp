@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "csv_cells.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
 
@@ -23,27 +24,8 @@ constexpr const char* kCoefName[3] = {"Cd", "Cl", "Cm"};
 // Two speeds (or Re values) closer than this relative amount are the same set point.
 constexpr double kSameValueRel = 1e-9;
 
-std::string trim(const std::string& s) {
-  size_t a = s.find_first_not_of(" \t\r\n"), b = s.find_last_not_of(" \t\r\n");
-  return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream is(line);
-  while (std::getline(is, cell, ',')) out.push_back(trim(cell));
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-bool parse_double(const std::string& c, double& v) {
-  const char* b = c.data();
-  const char* e = c.data() + c.size();
-  if (!c.empty() && *b == '+') ++b;
-  auto res = std::from_chars(b, e, v);
-  return !c.empty() && res.ec == std::errc() && res.ptr == e && std::isfinite(v);
-}
+using detail::trim;
+using detail::parse_finite_double;
 
 bool same_value(double a, double b) {
   return std::fabs(a - b) <= kSameValueRel * std::max(std::fabs(a), std::fabs(b));
@@ -162,7 +144,7 @@ WindTunnelData read_wind_tunnel_csv(const std::string& path) {
     if (!trim(line).empty()) break;
   }
   if (trim(line).empty()) throw DataError(path, 0, "empty file, expected a CSV header line");
-  const std::vector<std::string> header = split(trim(line));
+  const std::vector<std::string> header = detail::split_csv_line(trim(line));
   const std::vector<std::string> need = {"run",    "temperature_C", "pressure_Pa", "U_mps",
                                          "alpha_deg", "drag_N",    "lift_N",      "moment_Nm"};
   std::array<int, 8> col{};
@@ -183,7 +165,7 @@ WindTunnelData read_wind_tunnel_csv(const std::string& path) {
     ++ln;
     const std::string tl = trim(line);
     if (tl.empty() || tl[0] == '#') continue;
-    const auto cells = split(tl);
+    const auto cells = detail::split_csv_line(tl);
     if (cells.size() != header.size())
       throw DataError(path, ln, "expected " + std::to_string(header.size()) + " fields, found " +
                                     std::to_string(cells.size()));
@@ -195,7 +177,7 @@ WindTunnelData read_wind_tunnel_csv(const std::string& path) {
         bl[k - 1] = true;
         continue;
       }
-      if (!parse_double(c, v[k]))
+      if (!parse_finite_double(c, v[k]))
         throw DataError(path, ln, "field '" + need[k] + "' = '" + c + "' is not a finite number");
     }
     if (v[0] != std::floor(v[0]) || v[0] < 0.0 || v[0] > 1e9)

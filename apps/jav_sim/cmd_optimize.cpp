@@ -1,6 +1,5 @@
 // jav_sim optimize: the release theta0, alpha0, phidot0 maximising the flight distance.
 #include <iostream>
-#include <nlohmann/json.hpp>
 
 #include "cli.hpp"
 #include "optimize_options.hpp"
@@ -54,14 +53,16 @@ int run(int argc, char** argv) {
   if (p.given("alpha0")) f.alpha0_deg = p.number("alpha0");
   if (p.given("phidot0")) f.phidot0_rad_s = p.number("phidot0");
   OptimizeOptions o;
-  const std::string g = p.get("global"), l = p.get("local");
-  if (g == "direct-l") o.global = GlobalAlgorithm::kDirectL;
-  else if (g == "crs2") o.global = GlobalAlgorithm::kCrs2;
-  else if (g == "mlsl") o.global = GlobalAlgorithm::kMlsl;
-  else throw UsageError("--global = " + g + ", need direct-l, crs2 or mlsl");
-  if (l == "bobyqa") o.local = LocalAlgorithm::kBobyqa;
-  else if (l == "sbplx") o.local = LocalAlgorithm::kSbplx;
-  else throw UsageError("--local = " + l + ", need bobyqa or sbplx");
+  try {
+    o.global = global_algorithm_from_name(p.get("global"));
+  } catch (const InvalidInput& e) {
+    throw UsageError(std::string("--global: ") + e.what());
+  }
+  try {
+    o.local = local_algorithm_from_name(p.get("local"));
+  } catch (const InvalidInput& e) {
+    throw UsageError(std::string("--local: ") + e.what());
+  }
   o.global_max_evals = static_cast<int>(p.integer("global-evals"));
   o.local_max_evals = static_cast<int>(p.integer("local-evals"));
   o.n_starts = static_cast<int>(p.integer("starts"));
@@ -73,49 +74,7 @@ int run(int argc, char** argv) {
 
   const OptimizeResult r = optimize_release(model, env, p.number("V0"), p.number("y0"), b, f, o);
   if (p.flag_set("json")) {
-    nlohmann::json j;
-    j["status"] = r.status;
-    j["message"] = r.message;
-    j["V0_mps"] = r.V0_mps;
-    j["y0_m"] = r.y0_m;
-    j["theta0_deg"] = r.theta0_deg;
-    j["alpha0_deg"] = r.alpha0_deg;
-    j["phidot0_rad_s"] = r.phidot0_rad_s;
-    j["distance_m"] = r.distance_m;
-    j["flight_time_s"] = r.flight.flight_time_s;
-    j["apex_m"] = r.flight.apex_m;
-    j["model"] = desc;
-    const char* var[3] = {"theta0", "alpha0", "phidot0"};
-    for (int k = 0; k < 3; ++k) {
-      j["fixed"][var[k]] = r.fixed[k];
-      j["at_bound"][var[k]] = r.at_lower[k] ? "lower" : (r.at_upper[k] ? "upper" : "none");
-    }
-    // The coach's table: distance lost per typical release error (two-sided mean).
-    j["loss_per_1deg_theta0_m"] = r.curvature.loss_m[0];
-    j["loss_per_1deg_alpha0_m"] = r.curvature.loss_m[1];
-    j["loss_per_0.1rad_s_phidot0_m"] = r.curvature.loss_m[2];
-    j["curvature"] = {
-        {"theta0", {{"step_deg", 1.0}, {"loss_m", r.curvature.loss_m[0]},
-                    {"loss_minus_m", r.curvature.loss_minus_m[0]}, {"loss_plus_m", r.curvature.loss_plus_m[0]},
-                    {"d2_distance_m_per_deg2", r.curvature.d2_distance[0]}}},
-        {"alpha0", {{"step_deg", 1.0}, {"loss_m", r.curvature.loss_m[1]},
-                    {"loss_minus_m", r.curvature.loss_minus_m[1]}, {"loss_plus_m", r.curvature.loss_plus_m[1]},
-                    {"d2_distance_m_per_deg2", r.curvature.d2_distance[1]}}},
-        {"phidot0", {{"step_rad_s", 0.1}, {"loss_m", r.curvature.loss_m[2]},
-                     {"loss_minus_m", r.curvature.loss_minus_m[2]}, {"loss_plus_m", r.curvature.loss_plus_m[2]},
-                     {"d2_distance_m_per_rad_s2", r.curvature.d2_distance[2]}}}};
-    nlohmann::json starts = nlohmann::json::array();
-    for (const auto& s : r.starts)
-      starts.push_back({{"method", s.method}, {"theta0_deg", s.x[0]}, {"alpha0_deg", s.x[1]},
-                        {"phidot0_rad_s", s.x[2]}, {"distance_m", s.distance_m}, {"n_evals", s.n_evals}});
-    j["starts"] = starts;
-    j["starts_agree"] = r.starts_agree;
-    j["spread_distance_m"] = r.spread_distance_m;
-    j["spread_theta0_deg"] = r.spread_x[0];
-    j["spread_alpha0_deg"] = r.spread_x[1];
-    j["spread_phidot0_rad_s"] = r.spread_x[2];
-    j["n_evals"] = r.n_evals;
-    std::cout << j.dump(2) << "\n";
+    std::cout << optimize_result_json(r, desc) << "\n";
   } else {
     std::cout << desc << "\n" << r.brief_report() << "\n";
   }

@@ -47,6 +47,10 @@ struct FixedRelease {
 
 enum class GlobalAlgorithm { kDirectL, kCrs2, kMlsl };
 enum class LocalAlgorithm { kBobyqa, kSbplx };
+/// "direct-l", "crs2", "mlsl" / "bobyqa", "sbplx" (CLI and Python spelling).
+/// @throws InvalidInput naming the accepted names
+GlobalAlgorithm global_algorithm_from_name(const std::string& name);
+LocalAlgorithm local_algorithm_from_name(const std::string& name);
 
 /// Options of optimize_release().
 struct OptimizeOptions {
@@ -106,6 +110,10 @@ OptimizeResult optimize_release(const FlightModel& model, const Environment& env
                                 double y0_m, const ReleaseBounds& bounds = {},
                                 const FixedRelease& fixed = {},
                                 const OptimizeOptions& options = {});
+
+/// The result as the JSON object `jav_sim optimize --json` prints (Python returns the same
+/// dict); model_description names the flight model in the "model" field.
+std::string optimize_result_json(const OptimizeResult& r, const std::string& model_description);
 
 /// Flight distance of one release (degrees, rad/s), with a reusable workspace.
 double release_distance(Simulator& sim, const FlightModel& model, const Environment& env,

@@ -153,6 +153,13 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
 /// (read back by read_aero_csv).
 std::string reduction_csv(const AeroReduction& r);
 
+/// The reduction as the JSON object `jav_sim aero --json` prints (Python returns the same dict).
+std::string reduction_json(const AeroReduction& r);
+
+/// Angles of the coefficients-vs-Re panel of Fig. 2 by default: those of 0, 10, 20, 30, 40 deg
+/// that were measured.
+std::vector<double> default_re_alphas(const AeroReduction& r);
+
 /// Per-alpha Re test: `alpha_deg,n,coefficient,mean,std,intercept,intercept_se,slope_per_lnRe,
 /// slope_se,slope_lo,slope_hi,significant,relevant` (one row per alpha and coefficient).
 std::string re_slopes_csv(const AeroReduction& r);
