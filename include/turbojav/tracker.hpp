@@ -104,6 +104,10 @@ struct TrackedFrame {
   double length_m = 0;                    ///< measured silhouette length (blur included)
   double quality = 0;
   bool partial = false;                   ///< one end outside the image: placed from the other
+  /// Length or position disagrees with the track's own smooth motion (one end mis-measured, a
+  /// distractor touching): placed from the end that agrees with a local quadratic through the
+  /// neighbouring frames, or kept as measured if neither does; quality x 0.3 either way.
+  bool inconsistent = false;
 };
 
 enum class TrackStatus { kOk, kPartial, kNotFound };
@@ -118,7 +122,8 @@ struct TrackResult {
   int width_px = 0, height_px = 0;
   double noise_sigma = 0;              ///< robust noise level of the background difference
   /// Found frames as a Track (phi unwrapped to be continuous); complete_only leaves out the
-  /// partial frames (one end outside the image). @throws DataError if no frame is left
+  /// partial frames (one end outside the image) and the inconsistent ones.
+  /// @throws DataError if no frame is left
   Track to_track(const std::string& source, bool complete_only = false) const;
   /// CSV frame,t_s,x_m,y_m,phi_deg,u_px,v_px,quality for the found frames; each frame not found
   /// is listed in place as a comment line "# not found: frame,t_s,,,,,,0" (CSV readers skip it).

@@ -733,6 +733,166 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
   return m;
 }
 
+// The two ends of a complete silhouette in the world (b = tip end), for the consistency check.
+struct Ends {
+  bool complete = false;
+  Vec2 tail, tip, e;
+};
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+// Least-squares quadratic in time through the samples `val` of the frames j != i within
+// +-half_window of i that have `use[j]`, evaluated at frame i (needs >= 5 samples, some on each
+// side: no extrapolation). Returns false when it cannot.
+bool predict_quadratic(const std::vector<TrackedFrame>& frames, const std::vector<Vec2>& val,
+                       const std::vector<char>& use, long i, long half_window, Vec2& out) {
+  const long n = static_cast<long>(frames.size());
+  double S[5] = {0, 0, 0, 0, 0}, Rx[3] = {0, 0, 0}, Ry[3] = {0, 0, 0};
+  int m = 0, before = 0, after = 0;
+  const double ti = frames[static_cast<size_t>(i)].t_s;
+  for (long j = std::max(0L, i - half_window); j <= std::min(n - 1, i + half_window); ++j) {
+    if (j == i || !use[static_cast<size_t>(j)]) continue;
+    const Vec2 v = val[static_cast<size_t>(j)];
+    const double u = frames[static_cast<size_t>(j)].t_s - ti;
+    double p = 1;
+    for (double& x : S) {
+      x += p;
+      p *= u;
+    }
+    Rx[0] += v.x, Rx[1] += v.x * u, Rx[2] += v.x * u * u;
+    Ry[0] += v.y, Ry[1] += v.y * u, Ry[2] += v.y * u * u;
+    ++m;
+    (j < i ? before : after) += 1;
+  }
+  if (m < 5 || before < 1 || after < 1) return false;
+  const double A[3][3] = {{S[0], S[1], S[2]}, {S[1], S[2], S[3]}, {S[2], S[3], S[4]}};
+  auto det3 = [](const double M[3][3]) {
+    return M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+           M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
+  };
+  const double d = det3(A);
+  if (!(std::fabs(d) > 0)) return false;
+  auto c0 = [&](const double R[3]) {  // constant term, Cramer's rule
+    const double M[3][3] = {{R[0], A[0][1], A[0][2]}, {R[1], A[1][1], A[1][2]}, {R[2], A[2][1], A[2][2]}};
+    return det3(M) / d;
+  };
+  out = {c0(Rx), c0(Ry)};
+  return std::isfinite(out.x) && std::isfinite(out.y);
+}
+
+// The centre of mass from the two ends, weighted by how well each end follows the track's own
+// smooth motion, and the frames whose measurement disagrees with it.
+//
+// Each end gives an estimate on its own: C_tip = tip - (com_from_tip + b/2) e and
+// C_tail = tail + (L - com_from_tip + b/2) e, b = the clip's median excess length (blur plus
+// the ends' mean outward offsets, so both have the same along-axis bias as their midpoint). How
+// noisy each end is depends on the footage (a faint tapered tip in a small image, fins lost in
+// a textured background), not on a fixed rule: its along-axis scatter about a least-squares
+// quadratic in time through the neighbouring frames (+-kHalfWindow, the frame itself left out)
+// gives a robust sd per end, and the two estimates are combined with inverse-variance weights
+// (each at least kMinWeight; equal weights are the plain midpoint).
+// A frame whose combined estimate is more than kOutlier robust sds from the prediction of its
+// neighbours is inconsistent (a noise run beyond a faint tip, a bird touching an end): it is
+// placed from the end that agrees with the prediction if one does, else kept as measured; both
+// flagged (`inconsistent`, quality x 0.3), never dropped or smoothed.
+void combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, double blur_m,
+                  double com_from_tip_m, const Homography& H) {
+  constexpr double kOutlier = 4.0, kMinWeight = 0.1;
+  constexpr long kHalfWindow = 6;
+  const bool debug = std::getenv("TURBOJAV_TRACK_DEBUG") != nullptr;
+  auto& fr = res.frames;
+  const long n = static_cast<long>(fr.size());
+  std::vector<Vec2> c_tip(static_cast<size_t>(n)), c_tail(static_cast<size_t>(n)), c_mid(static_cast<size_t>(n));
+  std::vector<char> use(static_cast<size_t>(n), 0);
+  long n_complete = 0;
+  for (long i = 0; i < n; ++i) {
+    const Ends& en = ends[static_cast<size_t>(i)];
+    if (!en.complete) continue;
+    c_tip[static_cast<size_t>(i)] = en.tip - (com_from_tip_m + 0.5 * blur_m) * en.e;
+    c_tail[static_cast<size_t>(i)] = en.tail + (L - com_from_tip_m + 0.5 * blur_m) * en.e;
+    c_mid[static_cast<size_t>(i)] = 0.5 * (c_tip[static_cast<size_t>(i)] + c_tail[static_cast<size_t>(i)]);
+    use[static_cast<size_t>(i)] = 1;
+    ++n_complete;
+  }
+  if (n_complete < 8) return;
+  // Along-axis residual of each end's estimate about its neighbours' quadratic.
+  auto along_resid = [&](const std::vector<Vec2>& val, std::vector<double>& r, std::vector<char>& ok) {
+    r.assign(static_cast<size_t>(n), 0.0);
+    ok.assign(static_cast<size_t>(n), 0);
+    for (long i = 0; i < n; ++i) {
+      if (!use[static_cast<size_t>(i)]) continue;
+      Vec2 P;
+      if (!predict_quadratic(fr, val, use, i, kHalfWindow, P)) continue;
+      r[static_cast<size_t>(i)] = dot(val[static_cast<size_t>(i)] - P, ends[static_cast<size_t>(i)].e);
+      ok[static_cast<size_t>(i)] = 1;
+    }
+  };
+  auto robust_sd = [&](const std::vector<double>& r, const std::vector<char>& ok) {
+    std::vector<double> a;
+    for (long i = 0; i < n; ++i)
+      if (ok[static_cast<size_t>(i)]) a.push_back(std::fabs(r[static_cast<size_t>(i)]));
+    // Floor 0.2 % of L (1.4 mm): sharp, clean ends would otherwise get all the weight.
+    return a.size() < 5 ? kNaN : std::max(1.4826 * median_of(a), 0.002 * L);
+  };
+  std::vector<double> r_tip, r_tail;
+  std::vector<char> ok_tip, ok_tail;
+  along_resid(c_tip, r_tip, ok_tip);
+  along_resid(c_tail, r_tail, ok_tail);
+  const double s_tip = robust_sd(r_tip, ok_tip), s_tail = robust_sd(r_tail, ok_tail);
+  if (!std::isfinite(s_tip) || !std::isfinite(s_tail)) return;
+  const double w_tip = std::clamp(s_tail * s_tail / (s_tip * s_tip + s_tail * s_tail), kMinWeight, 1 - kMinWeight);
+  std::vector<Vec2> c(static_cast<size_t>(n));
+  for (long i = 0; i < n; ++i)
+    if (use[static_cast<size_t>(i)])
+      c[static_cast<size_t>(i)] = w_tip * c_tip[static_cast<size_t>(i)] + (1 - w_tip) * c_tail[static_cast<size_t>(i)];
+  // Outliers: against the prediction of the combined estimates of the frames that are
+  // themselves consistent with their ends' scatter (a first pass on each end's residual).
+  std::vector<char> good(static_cast<size_t>(n), 0);
+  for (long i = 0; i < n; ++i)
+    good[static_cast<size_t>(i)] = use[static_cast<size_t>(i)] &&
+                                   !(ok_tip[static_cast<size_t>(i)] && std::fabs(r_tip[static_cast<size_t>(i)]) > kOutlier * s_tip) &&
+                                   !(ok_tail[static_cast<size_t>(i)] && std::fabs(r_tail[static_cast<size_t>(i)]) > kOutlier * s_tail);
+  const double s_c = std::sqrt(w_tip * w_tip * s_tip * s_tip + (1 - w_tip) * (1 - w_tip) * s_tail * s_tail);
+  if (debug)
+    std::fprintf(stderr, "ends: sd tip %.4f m, tail %.4f m, weight of the tip %.3f, combined sd %.4f m\n", s_tip,
+                 s_tail, w_tip, s_c);
+  for (long i = 0; i < n; ++i) {
+    if (!use[static_cast<size_t>(i)]) continue;
+    TrackedFrame& f = fr[static_cast<size_t>(i)];
+    const Vec2 e = ends[static_cast<size_t>(i)].e;
+    Vec2 best = c[static_cast<size_t>(i)];
+    Vec2 P;
+    if (predict_quadratic(fr, c, good, i, kHalfWindow, P)) {
+      const double d = std::fabs(dot(best - P, e));
+      if (d > kOutlier * s_c) {
+        f.inconsistent = true;
+        const double dt = std::fabs(dot(c_tip[static_cast<size_t>(i)] - P, e)) / s_tip,
+                     da = std::fabs(dot(c_tail[static_cast<size_t>(i)] - P, e)) / s_tail;
+        if (std::min(dt, da) <= kOutlier) best = dt <= da ? c_tip[static_cast<size_t>(i)] : c_tail[static_cast<size_t>(i)];
+        if (debug)
+          std::fprintf(stderr, "inconsistent %ld: %.4f m from the prediction; tip %.1f sd, tail %.1f sd\n", i, d, dt, da);
+      }
+    }
+    f.x_m = best.x;
+    f.y_m = best.y;
+    try {
+      const Vec2 cp = to_pixel(H, best), tp = to_pixel(H, best + com_from_tip_m * e);
+      f.u_px = cp.x;
+      f.v_px = cp.y;
+      f.tip_u_px = tp.x;
+      f.tip_v_px = tp.y;
+    } catch (const std::exception&) {
+      f.u_px = f.v_px = f.tip_u_px = f.tip_v_px = kNaN;
+    }
+    if (f.inconsistent) f.quality = std::max(1e-3, 0.3 * f.quality);
+  }
+}
+
 }  // namespace
 
 TrackResult track_video(const std::string& video_path, const Calibration& cal,
@@ -1054,6 +1214,15 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
     if (f.partial) ++n_partial;
     ++res.n_found;
   }
+  {
+    std::vector<Ends> ends(static_cast<size_t>(nframes));
+    for (long i = 0; i < nframes; ++i) {
+      const auto& r = raw[static_cast<size_t>(i)];
+      if (!r.ok || r.m.cut_a || r.m.cut_b) continue;
+      ends[static_cast<size_t>(i)] = {true, r.wa, r.wb, dir[static_cast<size_t>(i)]};
+    }
+    combine_ends(res, ends, L, blur_m, o.javelin.com_from_tip_m, cal.H);
+  }
   // A javelin that moves less than two of its lengths during the clip covers some pixels in
   // more than half the frames: the median background then holds part of it.
   {
@@ -1134,7 +1303,7 @@ Track TrackResult::to_track(const std::string& source, bool complete_only) const
   double prev = 0;
   bool first = true;
   for (const auto& f : frames) {
-    if (!(f.quality > 0) || (complete_only && f.partial)) continue;
+    if (!(f.quality > 0) || (complete_only && (f.partial || f.inconsistent))) continue;
     double phi = f.phi_rad;
     if (!first) phi = prev + wrap_pi(phi - prev);
     t.t_s.push_back(f.t_s);
