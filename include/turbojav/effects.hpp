@@ -1,7 +1,8 @@
 #pragma once
 /// @file effects.hpp
 /// @brief Composable extra terms of the flight model (pitch damping, wind, coefficient
-/// scales and offsets), added without editing the core equations.
+/// scales and offsets, a common aerodynamic scale, incidence drag), added without editing the
+/// core equations.
 ///
 /// A term can (1) add to the velocity of the air, (2) modify the aerodynamic coefficients
 /// at the current flow state, (3) add forces and a moment. Adding a new term is a subclass of
@@ -179,11 +180,41 @@ using DragOffset = CoefficientOffset<0>;
 using LiftOffset = CoefficientOffset<1>;
 using MomentOffset = CoefficientOffset<2>;
 
+/// All three coefficients scaled alike: the loads of an air density (or an airspeed
+/// calibration) off by a common factor, one parameter where three scales would need three.
+class AeroScale : public detail::EffectN<AeroScale, 1> {
+ public:
+  static constexpr const char* kName = "aero_scale";
+  static std::array<const char*, 1> names() { return {"scale"}; }
+  static std::array<double, 1> neutral() { return {1.0}; }
+  using EffectN::EffectN;
+  void modify_coefficients(const FlowState&, AeroCoefficients& c) const override {
+    c.cd *= p_[0];
+    c.cl *= p_[0];
+    c.cm *= p_[0];
+  }
+};
+
+/// Drag that grows with incidence: Cd += dCd2 sin^2(alpha) (e.g. damaged or bent fins, a
+/// rougher body in cross-flow), leaving the zero-incidence drag as measured.
+class DragIncidence : public detail::EffectN<DragIncidence, 1> {
+ public:
+  static constexpr const char* kName = "drag_incidence";
+  static std::array<const char*, 1> names() { return {"dCd2"}; }
+  static std::array<double, 1> neutral() { return {0.0}; }
+  using EffectN::EffectN;
+  void modify_coefficients(const FlowState& f, AeroCoefficients& c) const override {
+    const double s = std::sin(f.alpha_rad);
+    c.cd += p_[0] * s * s;
+  }
+};
+
 /// Canonical names of every term make_effect() knows.
 inline std::vector<std::string> effect_names() {
   return {PitchDampingQuadratic::kName, PitchDampingLinear::kName, Wind::kName,
           WindVertical::kName, DragScale::kName, LiftScale::kName, MomentScale::kName,
-          DragOffset::kName, LiftOffset::kName, MomentOffset::kName};
+          DragOffset::kName, LiftOffset::kName, MomentOffset::kName, AeroScale::kName,
+          DragIncidence::kName};
 }
 
 /// @brief Build a term by canonical name; params empty gives its neutral parameters.
@@ -208,6 +239,8 @@ inline EffectPtr make_effect(const std::string& name, const std::vector<double>&
   if (name == DragOffset::kName) return build(DragOffset({0}));
   if (name == LiftOffset::kName) return build(LiftOffset({0}));
   if (name == MomentOffset::kName) return build(MomentOffset({0}));
+  if (name == AeroScale::kName) return build(AeroScale({1}));
+  if (name == DragIncidence::kName) return build(DragIncidence({0}));
   std::string known;
   for (auto& n : effect_names()) known += (known.empty() ? "" : ", ") + n;
   throw InvalidInput("unknown effect '" + name + "', need one of: " + known);

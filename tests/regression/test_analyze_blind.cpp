@@ -79,7 +79,8 @@ TEST_CASE("analyze: every library effect, blind, several sizes and seeds", "[reg
       {"wind_vertical", "wind_y_mps", 1.0}, {"drag_scale", "scale", 1.12},
       {"lift_scale", "scale", 0.8},        {"moment_scale", "scale", 1.2},
       {"drag_offset", "dCd", 0.12},         {"lift_offset", "dCl", 0.15},
-      {"moment_offset", "dCm", 0.08}};
+      {"moment_offset", "dCm", 0.08},       {"aero_scale", "scale", 0.85},
+      {"drag_incidence", "dCd2", 1.5}};
   std::uint64_t seed = 200;
   for (const auto& c : cases) {
     SECTION(c.effect + "=" + std::to_string(c.value)) {

@@ -69,3 +69,33 @@ TEST_CASE("coefficient scales multiply the loads", "[unit]") {
   REQUIRE_THAT(l1.m_Nm, WithinRel(1.5 * l0.m_Nm, 1e-12));
   REQUIRE_THAT(l1.fx_N, WithinRel(l0.fx_N, 1e-12));
 }
+
+TEST_CASE("aero_scale multiplies drag, lift and moment alike", "[unit]") {
+  const Environment env;
+  FlightModel m = base();
+  const State s = st(14.0, 5.0, 0.5, 0.0);  // alpha ~ 0.16 rad: all three loads non-zero
+  const Loads l0 = aero_loads(m, env, 0.0, s);
+  m.effects.push_back(make_effect("aero_scale", {0.8}));
+  const Loads l1 = aero_loads(m, env, 0.0, s);
+  REQUIRE(std::fabs(l0.m_Nm) > 1e-3);
+  REQUIRE_THAT(l1.m_Nm, WithinRel(0.8 * l0.m_Nm, 1e-12));
+  REQUIRE_THAT(l1.fx_N, WithinRel(0.8 * l0.fx_N, 1e-12));
+  REQUIRE_THAT(l1.fy_N, WithinRel(0.8 * l0.fy_N, 1e-12));
+}
+
+TEST_CASE("drag_incidence adds dCd2 sin^2(alpha): nothing at zero incidence", "[unit]") {
+  const Environment env;
+  FlightModel m = base();
+  m.effects.push_back(make_effect("drag_incidence", {2.0}));
+  const FlightModel plain = base();
+  // Along the velocity (alpha = 0): unchanged.
+  const double th = std::atan2(5.0, 14.0);
+  const State s0 = st(14.0, 5.0, th, 0.0);
+  REQUIRE_THAT(aero_loads(m, env, 0.0, s0).coeffs.cd, WithinAbs(aero_loads(plain, env, 0.0, s0).coeffs.cd, 1e-12));
+  // At alpha = 0.3 rad: Cd + 2 sin^2(0.3); lift and moment untouched.
+  const State s1 = st(14.0, 5.0, th + 0.3, 0.0);
+  const Loads a = aero_loads(m, env, 0.0, s1), b = aero_loads(plain, env, 0.0, s1);
+  REQUIRE_THAT(a.coeffs.cd - b.coeffs.cd, WithinRel(2.0 * std::sin(0.3) * std::sin(0.3), 1e-9));
+  REQUIRE(a.coeffs.cl == b.coeffs.cl);
+  REQUIRE(a.coeffs.cm == b.coeffs.cm);
+}

@@ -217,7 +217,8 @@ TEST_CASE("synth: every library effect enters the flights, none enters the tunne
     const double v = p[0] == 1.0 ? 1.2
                      : name == "pitch_damping_linear" ? -20.0
                      : (name == "wind" || name == "wind_vertical") ? 3.0
-                     : name == "pitch_damping_quadratic" ? 0.9 : 0.1;
+                     : name == "pitch_damping_quadratic" ? 0.9
+                     : name == "drag_incidence" ? 2.0 : 0.1;  // sin^2(alpha) is small: a larger dCd2
     o.effects.push_back({name, {v}});
     const SynthCampaign s = generate_synthetic_campaign(o);
     INFO(name << " = " << v);
