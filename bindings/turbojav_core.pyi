@@ -183,7 +183,8 @@ def optimize(V0: float = 16.0, y0: float = 2.0, k: Optional[float] = None, aero:
              theta0_deg: Optional[float] = None, alpha0_deg: Optional[float] = None,
              phidot0_rad_s: Optional[float] = None, global_algorithm: str = "direct-l",
              local_algorithm: str = "bobyqa", global_evals: int = 600, local_evals: int = 400,
-             starts: int = 3, seed: int = 1, agree_tol_m: float = 0.01, rtol: float = 1e-9) -> dict:
+             starts: int = 3, seed: int = 1, agree_tol_m: float = 0.01, method: str = "dopri5",
+             rtol: float = 1e-9) -> dict:
     """The dict of `jav_sim optimize --json`: optimal theta0_deg, alpha0_deg, phidot0_rad_s, distance_m."""
 
 def distance_map(V0: float = 16.0, y0: float = 2.0, theta0_deg: Sequence[float] = (30.0, 40.0, 50.0),
@@ -191,7 +192,8 @@ def distance_map(V0: float = 16.0, y0: float = 2.0, theta0_deg: Sequence[float] 
                  effects: Effects = None, javelin: JavelinArg = None, temperature_C: float = 20.0,
                  pressure_Pa: float = 101325.0, grid: int = 81, alpha0_min_deg: float = -20.0,
                  alpha0_max_deg: float = 20.0, phidot0_min_rad_s: float = -10.0,
-                 phidot0_max_rad_s: float = 10.0, threads: int = 2, rtol: float = 1e-7) -> dict:
+                 phidot0_max_rad_s: float = 10.0, threads: int = 2, method: str = "dopri5",
+                 rtol: float = 1e-9) -> dict:
     """{V0_mps, y0_m, theta0_deg, alpha0_deg, phidot0_rad_s, distance_m (nT, nA, nP), n_threads, model}."""
 
 def fit(campaign_dir: PathArg, effect: str = "pitch_damping_quadratic", throw_id: Optional[int] = None,
