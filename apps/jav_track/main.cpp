@@ -69,12 +69,14 @@ Tracked track_one(const std::string& video, const std::string& calib, const std:
 }
 
 nlohmann::json frames_json(const TrackResult& r) {
-  nlohmann::json missing = nlohmann::json::array(), partial = nlohmann::json::array();
+  nlohmann::json missing = nlohmann::json::array(), partial = nlohmann::json::array(),
+                 inconsistent = nlohmann::json::array();
   for (const auto& f : r.frames) {
     if (!(f.quality > 0)) missing.push_back(f.frame);
     else if (f.partial) partial.push_back(f.frame);
+    if (f.quality > 0 && f.inconsistent) inconsistent.push_back(f.frame);
   }
-  return {{"missing_frames", missing}, {"partial_frames", partial}};
+  return {{"missing_frames", missing}, {"partial_frames", partial}, {"inconsistent_frames", inconsistent}};
 }
 
 nlohmann::json release_json(const ReleaseEstimate& e) {

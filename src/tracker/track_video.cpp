@@ -20,6 +20,7 @@
 //     profile (the fin end carries more signal) as a weak second vote.
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/photo.hpp>
 #include <opencv2/videoio.hpp>
 
 #include <algorithm>
@@ -124,8 +125,11 @@ struct FrameData {
 // sample's pixel under its mask is left out; a pixel masked in every sample uses them all.
 // With `prev` (the median of the same samples without masks), only the pixels masked in some
 // sample are recomputed: elsewhere the result is the same median.
+// `unknown` (if given) gets the pixels masked in every sample: no sample shows the background
+// there (a javelin that moves less than its length between the first and last sample).
 cv::Mat median_background(const std::vector<cv::Mat>& samples, const std::vector<cv::Mat>& masks = {},
-                          const cv::Mat& prev = cv::Mat()) {
+                          const cv::Mat& prev = cv::Mat(), cv::Mat* unknown = nullptr) {
+  if (unknown) *unknown = cv::Mat::zeros(samples[0].size(), CV_8U);
   const int rows = samples[0].rows, cols = samples[0].cols, ch = samples[0].channels();
   cv::Mat bg = prev.empty() ? cv::Mat(samples[0].size(), samples[0].type()) : prev.clone();
   std::vector<uchar> v(samples.size());
@@ -153,6 +157,7 @@ cv::Mat median_background(const std::vector<cv::Mat>& samples, const std::vector
         if (m == 0) {
           for (size_t k = 0; k < ns; ++k) v[k] = ptr[k][c * ch + q];
           m = ns;
+          if (unknown) unknown->at<uchar>(r, c) = 255;
         }
         const auto mid = static_cast<long>(m / 2);
         std::nth_element(v.begin(), v.begin() + mid, v.begin() + static_cast<long>(m));
@@ -750,7 +755,8 @@ double median_of(std::vector<double> v) {
 // +-half_window of i that have `use[j]`, evaluated at frame i (needs >= 5 samples, some on each
 // side: no extrapolation). Returns false when it cannot.
 bool predict_quadratic(const std::vector<TrackedFrame>& frames, const std::vector<Vec2>& val,
-                       const std::vector<char>& use, long i, long half_window, Vec2& out) {
+                       const std::vector<char>& use, long i, long half_window, Vec2& out,
+                       bool two_sided = true) {
   const long n = static_cast<long>(frames.size());
   double S[5] = {0, 0, 0, 0, 0}, Rx[3] = {0, 0, 0}, Ry[3] = {0, 0, 0};
   int m = 0, before = 0, after = 0;
@@ -769,7 +775,7 @@ bool predict_quadratic(const std::vector<TrackedFrame>& frames, const std::vecto
     ++m;
     (j < i ? before : after) += 1;
   }
-  if (m < 5 || before < 1 || after < 1) return false;
+  if (m < 5 || (two_sided && (before < 1 || after < 1))) return false;
   const double A[3][3] = {{S[0], S[1], S[2]}, {S[1], S[2], S[3]}, {S[2], S[3], S[4]}};
   auto det3 = [](const double M[3][3]) {
     return M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
@@ -802,7 +808,7 @@ bool predict_quadratic(const std::vector<TrackedFrame>& frames, const std::vecto
 // flagged (`inconsistent`, quality x 0.3), never dropped or smoothed.
 void combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, double blur_m,
                   double com_from_tip_m, const Homography& H) {
-  constexpr double kOutlier = 4.0, kMinWeight = 0.1;
+  constexpr double kOutlier = 4.0, kMinWeight = 0.1, kLenOutlier = 5.0;
   constexpr long kHalfWindow = 6;
   const bool debug = std::getenv("TURBOJAV_TRACK_DEBUG") != nullptr;
   auto& fr = res.frames;
@@ -852,9 +858,20 @@ void combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, dou
       c[static_cast<size_t>(i)] = w_tip * c_tip[static_cast<size_t>(i)] + (1 - w_tip) * c_tail[static_cast<size_t>(i)];
   // Outliers: against the prediction of the combined estimates of the frames that are
   // themselves consistent with their ends' scatter (a first pass on each end's residual).
+  // A silhouette much longer or shorter than the clip's usual L + b has a bad end even when
+  // its neighbours share the fault (a ghost in the background joined to the tail for several
+  // frames): robust spread of the lengths, floor 0.5 % of L.
+  std::vector<double> dev;
+  for (long i = 0; i < n; ++i)
+    if (use[static_cast<size_t>(i)]) dev.push_back(std::fabs(fr[static_cast<size_t>(i)].length_m - L - blur_m));
+  const double s_len = std::max(1.4826 * median_of(dev), 0.005 * L);
+  std::vector<char> len_bad(static_cast<size_t>(n), 0);
+  for (long i = 0; i < n; ++i)
+    len_bad[static_cast<size_t>(i)] =
+        use[static_cast<size_t>(i)] && std::fabs(fr[static_cast<size_t>(i)].length_m - L - blur_m) > kLenOutlier * s_len;
   std::vector<char> good(static_cast<size_t>(n), 0);
   for (long i = 0; i < n; ++i)
-    good[static_cast<size_t>(i)] = use[static_cast<size_t>(i)] &&
+    good[static_cast<size_t>(i)] = use[static_cast<size_t>(i)] && !len_bad[static_cast<size_t>(i)] &&
                                    !(ok_tip[static_cast<size_t>(i)] && std::fabs(r_tip[static_cast<size_t>(i)]) > kOutlier * s_tip) &&
                                    !(ok_tail[static_cast<size_t>(i)] && std::fabs(r_tail[static_cast<size_t>(i)]) > kOutlier * s_tail);
   const double s_c = std::sqrt(w_tip * w_tip * s_tip * s_tip + (1 - w_tip) * (1 - w_tip) * s_tail * s_tail);
@@ -867,7 +884,19 @@ void combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, dou
     const Vec2 e = ends[static_cast<size_t>(i)].e;
     Vec2 best = c[static_cast<size_t>(i)];
     Vec2 P;
-    if (predict_quadratic(fr, c, good, i, kHalfWindow, P)) {
+    if (len_bad[static_cast<size_t>(i)]) {
+      // Which end is bad: the one whose estimate disagrees with the consistent frames nearby
+      // (a wider window, one side allowed: the neighbours may share the fault).
+      f.inconsistent = true;
+      if (predict_quadratic(fr, c, good, i, 3 * kHalfWindow, P, false)) {
+        const double dt = std::fabs(dot(c_tip[static_cast<size_t>(i)] - P, e)) / s_tip,
+                     da = std::fabs(dot(c_tail[static_cast<size_t>(i)] - P, e)) / s_tail;
+        if (std::min(dt, da) <= kOutlier) best = dt <= da ? c_tip[static_cast<size_t>(i)] : c_tail[static_cast<size_t>(i)];
+        if (debug)
+          std::fprintf(stderr, "inconsistent %ld: length %+.4f m off; tip %.1f sd, tail %.1f sd\n", i,
+                       fr[static_cast<size_t>(i)].length_m - L - blur_m, dt, da);
+      }
+    } else if (predict_quadratic(fr, c, good, i, kHalfWindow, P)) {
       const double d = std::fabs(dot(best - P, e));
       if (d > kOutlier * s_c) {
         f.inconsistent = true;
@@ -1047,7 +1076,19 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
       any = true;
     }
     if (!any) break;
-    bg = median_background(samples, masks, bg0);
+    cv::Mat unknown;
+    bg = median_background(samples, masks, bg0, &unknown);
+    // Pixels the javelin covers in every sample: the median there would hold the javelin itself
+    // (a ghost that joins the silhouette in the frames where it has moved on). Fill them from the
+    // background around them instead (Telea inpainting, exact for a smooth sky, an
+    // approximation for a textured one), and say so.
+    const int n_unknown = cv::countNonZero(unknown);
+    if (n_unknown > 0) {
+      cv::inpaint(bg, unknown, bg, 3.0, cv::INPAINT_TELEA);
+      if (round == 0)
+        res.warnings.push_back("the javelin covers " + std::to_string(n_unknown) +
+                               " pixels in every background sample: background filled in from around them");
+    }
   }
   samples.clear();
 

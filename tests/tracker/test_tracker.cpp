@@ -456,3 +456,64 @@ TEST_CASE("jav_track combined form: release + field video of one throw -> a camp
   // A campaign folder that does not exist: a clear error before any tracking, nothing written.
   REQUIRE(run_cmd(base + " --campaign-dir " + tmp_dir() + "/no/such/dir --throw-id 9 > /dev/null 2>&1") == 1);
 }
+
+TEST_CASE("a frame inconsistent with the smooth motion is flagged, not smoothed away", "[tracker][render]") {
+  // The clean release clip with the javelin displaced by 5 cm along x in one frame only (a
+  // glitch no flight makes): the tracker must flag that frame, keep its measured position (it
+  // is what the camera saw) and leave its neighbours alone.
+  constexpr long kGlitch = 30;
+  constexpr double kJump_m = 0.05;
+  const render::Camera cam = small_release();
+  const double t_glitch = cam.frame_time(kGlitch);
+  const render::PoseAt& base = paper_throw();
+  const render::PoseAt pose = [base, t_glitch, &cam](double t) {
+    render::Pose p = base(t);
+    if (std::fabs(t - t_glitch) < 0.5 / cam.fps) p.x_m += kJump_m;  // the whole exposure
+    return p;
+  };
+  const Rendered r = render_clip("glitch", cam, render::Look::named("textured"), 60, 13, pose);
+  const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
+  const Errors e = compare(res, r.truth, true);
+  report("render release with a glitch", e);
+  const auto& g = res.frames[static_cast<size_t>(kGlitch)];
+  REQUIRE(g.quality > 0);
+  CHECK(g.inconsistent);
+  const CsvTable t = read_csv(r.truth, {"frame", "x_m", "y_m"});
+  const auto& row = t.rows[static_cast<size_t>(kGlitch)];
+  REQUIRE(static_cast<long>(row[static_cast<size_t>(t.column("frame"))]) == kGlitch);
+  const double err_mm = 1000.0 * std::hypot(g.x_m - row[static_cast<size_t>(t.column("x_m"))],
+                                            g.y_m - row[static_cast<size_t>(t.column("y_m"))]);
+  CHECK(err_mm <= kReleaseComMedian_mm);  // measured as seen, not pulled to the prediction
+  long flagged = 0;
+  for (const auto& f : res.frames) flagged += f.quality > 0 && f.inconsistent;
+  // Besides the glitch, at most its two neighbours (whose prediction it disturbs) and 5 % of
+  // the rest may be flagged.
+  CHECK(flagged <= 3 + static_cast<long>(0.05 * static_cast<double>(res.frames.size())));
+  CHECK(e.com_med_mm <= kReleaseComMedian_mm);
+  // The reliable track leaves the flagged frame out.
+  const Track tr = res.to_track(r.video, true);
+  for (double ts : tr.t_s) REQUIRE(std::fabs(ts - g.t_s) > 1e-9);
+}
+
+TEST_CASE("a short release clip (javelin moves about one length) still meets the release targets",
+          "[tracker][render]") {
+  // 30 frames at 500 fps: the javelin moves ~1.2 of its lengths, so some pixels are covered in
+  // every background sample. The tracker fills those from the background around them (and
+  // warns) instead of keeping a ghost of the javelin in the median.
+  for (const char* name : {"clean", "textured", "harsh"}) {
+    const Rendered r = render_clip(std::string("short_") + name, small_release(), render::Look::named(name), 30,
+                                   17, paper_throw());
+    const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
+    const Errors e = compare(res, r.truth, true);
+    report(std::string("render release short ") + name, e);
+    INFO("look " << name);
+    bool filled = false;
+    for (const auto& w : res.warnings) filled = filled || w.find("filled in") != std::string::npos;
+    CHECK(filled);
+    REQUIRE(e.found >= kMinFoundFraction * e.frames);
+    CHECK(e.com_med_mm <= kReleaseComMedian_mm);
+    CHECK(e.phi_med_deg <= kReleasePhiMedian_deg);
+    CHECK(e.com_p95_mm <= kP95Factor * kReleaseComMedian_mm);
+    CHECK(e.phi_p95_deg <= kP95Factor * kReleasePhiMedian_deg);
+  }
+}
