@@ -827,29 +827,43 @@ void combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, dou
   }
   if (n_complete < 8) return;
   // Along-axis residual of each end's estimate about its neighbours' quadratic.
-  auto along_resid = [&](const std::vector<Vec2>& val, std::vector<double>& r, std::vector<char>& ok) {
+  auto along_resid = [&](const std::vector<Vec2>& val, const std::vector<char>& from, std::vector<double>& r,
+                         std::vector<char>& ok) {
     r.assign(static_cast<size_t>(n), 0.0);
     ok.assign(static_cast<size_t>(n), 0);
     for (long i = 0; i < n; ++i) {
       if (!use[static_cast<size_t>(i)]) continue;
       Vec2 P;
-      if (!predict_quadratic(fr, val, use, i, kHalfWindow, P)) continue;
+      if (!predict_quadratic(fr, val, from, i, kHalfWindow, P)) continue;
       r[static_cast<size_t>(i)] = dot(val[static_cast<size_t>(i)] - P, ends[static_cast<size_t>(i)].e);
       ok[static_cast<size_t>(i)] = 1;
     }
   };
-  auto robust_sd = [&](const std::vector<double>& r, const std::vector<char>& ok) {
+  auto robust_sd = [&](const std::vector<double>& r, const std::vector<char>& ok, const std::vector<char>& in) {
     std::vector<double> a;
     for (long i = 0; i < n; ++i)
-      if (ok[static_cast<size_t>(i)]) a.push_back(std::fabs(r[static_cast<size_t>(i)]));
+      if (ok[static_cast<size_t>(i)] && in[static_cast<size_t>(i)]) a.push_back(std::fabs(r[static_cast<size_t>(i)]));
     // Floor 0.2 % of L (1.4 mm): sharp, clean ends would otherwise get all the weight.
     return a.size() < 5 ? kNaN : std::max(1.4826 * median_of(a), 0.002 * L);
   };
+  // Two passes per end: the second predicts from the frames whose end was within kOutlier sds
+  // in the first, so that a few wild ends neither spoil their neighbours' predictions nor
+  // inflate the end's sd (least squares is not robust on its own).
+  auto end_scatter = [&](const std::vector<Vec2>& val, std::vector<double>& r, std::vector<char>& ok,
+                         std::vector<char>& inlier) {
+    along_resid(val, use, r, ok);
+    const double s1 = robust_sd(r, ok, use);
+    inlier = use;
+    if (!std::isfinite(s1)) return s1;
+    for (long i = 0; i < n; ++i)
+      if (ok[static_cast<size_t>(i)] && std::fabs(r[static_cast<size_t>(i)]) > kOutlier * s1) inlier[static_cast<size_t>(i)] = 0;
+    along_resid(val, inlier, r, ok);
+    return robust_sd(r, ok, inlier);
+  };
   std::vector<double> r_tip, r_tail;
-  std::vector<char> ok_tip, ok_tail;
-  along_resid(c_tip, r_tip, ok_tip);
-  along_resid(c_tail, r_tail, ok_tail);
-  const double s_tip = robust_sd(r_tip, ok_tip), s_tail = robust_sd(r_tail, ok_tail);
+  std::vector<char> ok_tip, ok_tail, in_tip, in_tail;
+  const double s_tip = end_scatter(c_tip, r_tip, ok_tip, in_tip),
+               s_tail = end_scatter(c_tail, r_tail, ok_tail, in_tail);
   if (!std::isfinite(s_tip) || !std::isfinite(s_tail)) return;
   const double w_tip = std::clamp(s_tail * s_tail / (s_tip * s_tip + s_tail * s_tail), kMinWeight, 1 - kMinWeight);
   std::vector<Vec2> c(static_cast<size_t>(n));
