@@ -89,6 +89,8 @@ std::string signature_words(const std::string& e) {
   if (e == "drag_offset") return "a constant drag coefficient increment";
   if (e == "lift_offset") return "a constant lift coefficient increment";
   if (e == "moment_offset") return "a constant moment coefficient increment (a trim offset)";
+  if (e == "aero_scale") return "proportional to all aerodynamic loads alike (air density or airspeed off by a factor)";
+  if (e == "drag_incidence") return "a drag increment growing as sin^2(alpha)";
   return "matching the term";
 }
 
