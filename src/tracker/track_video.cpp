@@ -892,11 +892,52 @@ void combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, dou
   if (debug)
     std::fprintf(stderr, "ends: sd tip %.4f m, tail %.4f m, weight of the tip %.3f, combined sd %.4f m\n", s_tip,
                  s_tail, w_tip, s_c);
+  // Attitude: the axis of a frame more than kOutlier robust sds from its neighbours' quadratic
+  // in time (two passes, as for the ends) is flagged too (a bird touching one end tilts it);
+  // its value is kept.
+  std::vector<char> phi_bad(static_cast<size_t>(n), 0);
+  {
+    std::vector<Vec2> phi(static_cast<size_t>(n));
+    double prev = 0;
+    bool first = true;
+    for (long i = 0; i < n; ++i) {
+      if (!use[static_cast<size_t>(i)]) continue;
+      double a = fr[static_cast<size_t>(i)].phi_rad;
+      if (!first) a = prev + wrap_pi(a - prev);
+      phi[static_cast<size_t>(i)] = {a, 0.0};
+      prev = a;
+      first = false;
+    }
+    std::vector<char> in = use;
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<double> r(static_cast<size_t>(n), 0.0), a;
+      std::vector<char> ok(static_cast<size_t>(n), 0);
+      for (long i = 0; i < n; ++i) {
+        Vec2 P;
+        if (!use[static_cast<size_t>(i)] || !predict_quadratic(fr, phi, in, i, kHalfWindow, P)) continue;
+        r[static_cast<size_t>(i)] = phi[static_cast<size_t>(i)].x - P.x;
+        ok[static_cast<size_t>(i)] = 1;
+        if (in[static_cast<size_t>(i)]) a.push_back(std::fabs(r[static_cast<size_t>(i)]));
+      }
+      if (a.size() < 5) break;
+      // Floor 0.05 deg: a clean release clip's scatter is far below what matters.
+      const double sd = std::max(1.4826 * median_of(a), deg_to_rad(0.05));
+      for (long i = 0; i < n; ++i) {
+        const bool bad = ok[static_cast<size_t>(i)] && std::fabs(r[static_cast<size_t>(i)]) > kOutlier * sd;
+        if (pass == 0) in[static_cast<size_t>(i)] = use[static_cast<size_t>(i)] && !bad;
+        else phi_bad[static_cast<size_t>(i)] = bad;
+      }
+    }
+  }
   for (long i = 0; i < n; ++i) {
     if (!use[static_cast<size_t>(i)]) continue;
     TrackedFrame& f = fr[static_cast<size_t>(i)];
     const Vec2 e = ends[static_cast<size_t>(i)].e;
     Vec2 best = c[static_cast<size_t>(i)];
+    if (phi_bad[static_cast<size_t>(i)]) {
+      f.inconsistent = true;
+      if (debug) std::fprintf(stderr, "inconsistent %ld: attitude off its neighbours\n", i);
+    }
     Vec2 P;
     if (len_bad[static_cast<size_t>(i)]) {
       // Which end is bad: the one whose estimate disagrees with the consistent frames nearby
