@@ -517,3 +517,21 @@ TEST_CASE("a short release clip (javelin moves about one length) still meets the
     CHECK(e.phi_p95_deg <= kP95Factor * kReleasePhiMedian_deg);
   }
 }
+
+TEST_CASE("release conditions from the sample release video agree with those of its truth track",
+          "[tracker][sample]") {
+  const std::string base = sample("sample_release");
+  const TrackResult res = track_video(base + ".mp4", read_calibration_json(base + ".calib.json"), opts());
+  const Release got = estimate_release(res.to_track(base + ".mp4", true)).release;
+  const Release want = estimate_release(read_track_csv(base + ".truth.csv")).release;
+  std::printf("sample release: V0 %.4f (truth track %.4f) m/s, theta0 %.3f (%.3f), alpha0 %.3f (%.3f) deg, "
+              "phidot0 %.3f (%.3f) rad/s, y0 %.4f (%.4f) m\n", got.V0_mps, want.V0_mps, rad_to_deg(got.theta0_rad),
+              rad_to_deg(want.theta0_rad), rad_to_deg(got.alpha0_rad()), rad_to_deg(want.alpha0_rad()),
+              got.phidot0_rad_s, want.phidot0_rad_s, got.y0_m, want.y0_m);
+  // Tolerances of the throws issue.
+  CHECK_THAT(got.V0_mps, WithinRel(want.V0_mps, 0.005));
+  CHECK_THAT(rad_to_deg(got.theta0_rad), WithinAbs(rad_to_deg(want.theta0_rad), 0.3));
+  CHECK_THAT(rad_to_deg(got.alpha0_rad()), WithinAbs(rad_to_deg(want.alpha0_rad()), 0.5));
+  CHECK_THAT(got.phidot0_rad_s, WithinAbs(want.phidot0_rad_s, 0.3));
+  CHECK_THAT(got.y0_m, WithinAbs(want.y0_m, 0.005));
+}
