@@ -6,9 +6,11 @@
 #include <atomic>
 #include <cmath>
 #include <iostream>
+#include <numeric>
 #include <sstream>
 
 #include "turbojav/parallel.hpp"
+#include "variational_dopri5.hpp"
 
 namespace turbojav {
 namespace {
@@ -37,7 +39,30 @@ const Nuis kNuisStep = (Nuis() << 1e-4, 1e-5, 1e-5, 1e-4, 1e-5).finished();
 
 struct Workspace {
   Simulator sim;
+  detail::VariationalDopri5 var;
 };
+
+// Unweighted outputs (x, y, phi per sample, then the distance) and their Jacobian from a
+// variational run; false if it did not land or stopped before the last sample.
+bool outputs_of(const detail::VariationalResult& v, int ns, Vec* out, Mat& J) {
+  if (!v.landed || v.states.rows() != ns || !std::isfinite(v.distance_m)) return false;
+  const Eigen::Index np = v.sens.cols();
+  J.resize(3 * ns + 1, np);
+  if (out) out->resize(3 * ns + 1);
+  for (int k = 0; k < ns; ++k) {
+    J.row(3 * k) = v.sens.row(6 * k + kX);
+    J.row(3 * k + 1) = v.sens.row(6 * k + kY);
+    J.row(3 * k + 2) = v.sens.row(6 * k + kPhi);
+    if (out) {
+      (*out)[3 * k] = v.states(k, kX);
+      (*out)[3 * k + 1] = v.states(k, kY);
+      (*out)[3 * k + 2] = v.states(k, kPhi);
+    }
+  }
+  J.row(3 * ns) = v.ddistance_dp;
+  if (out) (*out)[3 * ns] = v.distance_m;
+  return true;
+}
 
 }  // namespace
 
@@ -79,6 +104,25 @@ void FitOptions::validate() const {
   detail::require(ftol > 0, "FitOptions::ftol", ftol, "> 0");
 }
 
+ThrowJacobian throw_jacobian(const FlightModel& model, const Environment& env, const Release& release,
+                             const std::vector<double>& sample_times_s,
+                             const std::vector<int>& fitted_effects, double rtol) {
+  detail::require(std::isfinite(rtol) && rtol > 0 && rtol < 1e-3, "throw_jacobian rtol", rtol, "0 < rtol < 1e-3");
+  SimOptions so;
+  so.rtol = so.atol = rtol;
+  detail::VariationalParams vp;
+  vp.effects = fitted_effects;
+  detail::VariationalDopri5 var;
+  const detail::VariationalResult& v = var.run(model, env, release, sample_times_s, vp, so);
+  ThrowJacobian tj;
+  if (!outputs_of(v, static_cast<int>(sample_times_s.size()), &tj.outputs, tj.jacobian))
+    throw SolverError("throw_jacobian: the flight did not land before t_max_s or the last sample time",
+                      -1, v.flight_time_s);
+  tj.n_steps = v.n_steps;
+  tj.n_rhs = v.n_rhs;
+  return tj;
+}
+
 FlightModel model_with_effects(const FlightModel& base, const std::vector<EffectSpec>& effects,
                                const std::vector<double>& flat) {
   FlightModel m = base;
@@ -118,7 +162,7 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     n[i] = pb.start.size() == pb.throws.size() ? to_vec(pb.start[i]) : mu[i];
     for (int j = 0; j < 5; ++j) sig[i][j] = pb.throws[i].prior_std[j];
   }
-  std::atomic<long> nsim{0};
+  std::atomic<long> nsim{0}, nvar{0}, nfallback{0};
 
   // Residual of throw i (flight samples then tape), normalised by the noise.
   auto residual = [&](int w, int i, const Vec& gp, const Nuis& ni, Vec& r) -> bool {
@@ -148,6 +192,43 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     return pb.refine_release ? ((ni - mu[i]).cwiseQuotient(sig[i])).squaredNorm() : 0.0;
   };
 
+  // Jacobian of throw i at (g, n[i]) in residual units from one variational Dopri5 run (fitted
+  // effects are appended to the base model's, so their indices follow its effects). Every
+  // column is exact this way: the release enters through the initial state, every effect
+  // parameter through the RHS. false (forward differences then) if the run fails.
+  std::vector<int> fitted(pb.effects.size());
+  std::iota(fitted.begin(), fitted.end(), static_cast<int>(pb.base_model.effects.size()));
+  auto variational = [&](int w, int i, Mat& Ai, Mat& Bi) -> bool {
+    const FitThrow& t = pb.throws[i];
+    const FlightModel m = model_with_effects(pb.base_model, pb.effects, std::vector<double>(g.data(), g.data() + g.size()));
+    SimOptions so;  // predict_throw()'s options: centre-of-mass landing, default limits
+    so.rtol = so.atol = opt.rtol;
+    detail::VariationalParams vp;
+    vp.release = pb.refine_release;
+    vp.effects = fitted;
+    const int ns = static_cast<int>(t.flight.size());
+    Mat J;
+    try {
+      ++nvar;
+      if (!outputs_of(ws[w].var.run(m, pb.env, to_release(n[i]), t.flight.t_s, vp, so), ns, nullptr, J))
+        return false;
+    } catch (const SolverError&) {
+      return false;
+    } catch (const InvalidInput&) {
+      return false;
+    }
+    for (int k = 0; k < ns; ++k) {
+      J.row(3 * k) /= pb.noise.pos_m;
+      J.row(3 * k + 1) /= pb.noise.pos_m;
+      J.row(3 * k + 2) /= pb.noise.phi_rad;
+    }
+    J.row(3 * ns) /= pb.tape_sigma_m;
+    const int nc = pb.refine_release ? 5 : 0;
+    if (pb.refine_release) Ai = J.leftCols(5);
+    Bi = J.rightCols(J.cols() - nc);
+    return true;
+  };
+
   std::vector<Vec> r(nt);
   std::vector<double> c2(nt);
   auto evaluate_all = [&](const Vec& gp, const std::vector<Nuis>& nn, std::vector<Vec>& rr,
@@ -171,8 +252,13 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
   bool converged = false;
   int it = 0;
   for (; it < opt.max_iterations; ++it) {
-    // Jacobians by forward differences, throws in parallel.
+    // Jacobians, throws in parallel: variational, or forward differences (the option, or a
+    // throw whose variational run failed).
     parallel_for(nt, threads, [&](int w, int i) {
+      if (opt.jacobian == FitJacobian::kVariational && (pb.refine_release || P > 0)) {
+        if (variational(w, i, A[i], B[i])) return;
+        ++nfallback;
+      }
       const int m = static_cast<int>(r[i].size());
       Vec rp;
       if (pb.refine_release) {
@@ -257,6 +343,18 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
           std::cerr << "  fit iteration " << it + 1 << ": chi2 " << chi2 << " (lambda " << lambda << ")\n";
         if (drop < opt.ftol) converged = true;
       } else {
+        // A rejected step whose linearised model promises less than ftol cannot pass the
+        // convergence test even if it succeeded: the minimum is reached to ftol, and what is
+        // left is the residuals' integration noise (an exact Jacobian gets there; forward
+        // differences rarely do). Stop instead of shrinking the step further.
+        double predicted = chi2;
+        for (int i = 0; i < nt; ++i) {
+          Vec lin = r[i];
+          if (P > 0) lin += B[i] * dg;
+          if (pb.refine_release) lin += A[i] * (n2[i] - n[i]);
+          predicted -= lin.squaredNorm() + prior_chi2(i, n2[i]);
+        }
+        if (predicted < opt.ftol * chi2) break;
         lambda *= 4.0;
       }
     }
@@ -304,9 +402,15 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     for (int j = 0; j < P; ++j) res.params_std.push_back(std::sqrt(std::max(0.0, res.covariance(j, j))));
   }
   res.n_simulations = nsim;
+  res.n_variational_runs = nvar;
+  res.n_jacobian_fallbacks = nfallback;
   std::ostringstream os;
   os << (converged ? "converged" : "stopped at max_iterations") << " after " << res.iterations
      << " iterations, " << res.n_simulations << " simulations";
+  if (res.n_variational_runs > 0) {
+    os << ", " << res.n_variational_runs << " variational Jacobian runs";
+    if (res.n_jacobian_fallbacks > 0) os << " (" << res.n_jacobian_fallbacks << " fell back to forward differences)";
+  }
   res.message = os.str();
   return res;
 }

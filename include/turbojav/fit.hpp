@@ -8,8 +8,10 @@
 ///   sum_throws [ sum_frames ((x_sim-x)^2 + (y_sim-y)^2) / s_pos^2 + (phi_sim-phi)^2 / s_phi^2
 ///                + (d_sim - d_tape)^2 / s_tape^2 + sum_j ((n_j - n_j,prior) / s_j,prior)^2 ]
 /// with n = (V0, theta0, phi0, phidot0, y0). Solved by Levenberg-Marquardt on the block-arrow
-/// normal equations (Schur complement over the per-throw blocks), forward-difference
-/// Jacobians, throws evaluated in parallel.
+/// normal equations (Schur complement over the per-throw blocks), throws evaluated in parallel.
+/// Residuals (and so chi^2) come from CVODE simulations at FitOptions::rtol; the per-throw
+/// Jacobians from one Dormand-Prince run on the variational equations (throw_jacobian(),
+/// default) or from forward differences of CVODE simulations (FitOptions::jacobian).
 #include <array>
 #include <string>
 #include <vector>
@@ -52,12 +54,33 @@ struct FitProblem {
   void validate() const;
 };
 
+/// How fit() computes each throw's Jacobian.
+enum class FitJacobian {
+  kVariational,       ///< throw_jacobian(): Dopri5 on state + variational equations, 1 run
+  kForwardDifference  ///< forward differences of CVODE simulations, 1 per parameter
+};
+
+/// The method as spelt in JSON / on a command line: "variational", "forward_difference".
+inline std::string fit_jacobian_name(FitJacobian j) {
+  return j == FitJacobian::kVariational ? "variational" : "forward_difference";
+}
+/// @throws InvalidInput naming the accepted spellings
+inline FitJacobian fit_jacobian_from_name(const std::string& s) {
+  if (s == "variational") return FitJacobian::kVariational;
+  if (s == "forward_difference") return FitJacobian::kForwardDifference;
+  throw InvalidInput("fit jacobian = '" + s + "', need 'variational' or 'forward_difference'");
+}
+
 struct FitOptions {
   int max_iterations = 40;    ///< Levenberg-Marquardt iterations
   double rtol = 1e-9;         ///< simulation tolerance used inside the fit
   double ftol = 1e-7;         ///< stop when chi^2 falls by less than this fraction
   int threads = 0;            ///< 0 = all cores
   bool verbose = false;       ///< progress on stderr
+  /// Jacobian method. Variational: ~7x cheaper than forward differences and ~700x more
+  /// accurate (benchmarks/jacobian_results.md); a throw whose variational run fails falls back
+  /// to forward differences.
+  FitJacobian jacobian = FitJacobian::kVariational;
   void validate() const;
 };
 
@@ -77,12 +100,39 @@ struct FitResult {
   double bic = 0.0;                      ///< chi2 + P ln(n_residuals) (nuisance count is common)
   double rms_normalised = 0.0;           ///< sqrt(chi2_tracks / n_track_residuals): 1 = noise level
   int iterations = 0;
-  long n_simulations = 0;
+  long n_simulations = 0;                ///< CVODE simulations (residuals, forward differences)
+  long n_variational_runs = 0;           ///< variational Dopri5 runs (one per throw Jacobian)
+  long n_jacobian_fallbacks = 0;         ///< throw Jacobians that fell back to forward differences
   std::string brief_report() const;
 };
 
 /// @throws InvalidInput on an invalid problem, SolverError if every attempt fails
 FitResult fit(const FitProblem& problem, const FitOptions& options = {});
+
+/// Simulated outputs of one throw and their Jacobian.
+struct ThrowJacobian {
+  /// x_m, y_m, phi_rad at each sample time (3 k, 3 k + 1, 3 k + 2), then the landing
+  /// distance (size 3 n + 1)
+  Eigen::VectorXd outputs;
+  /// d outputs / d (V0_mps, theta0_rad, phi0_rad, phidot0_rad_s, y0_m, then every parameter of
+  /// each fitted effect in order); (3 n + 1) x (5 + P)
+  Eigen::MatrixXd jacobian;
+  long n_steps = 0, n_rhs = 0;
+};
+
+/// @brief Outputs and Jacobian of one throw from one Dormand-Prince 5(4) run on the state and
+/// its variational equations S' = (df/dy) S + df/dp, S(0) = d state0 / d release (error test on
+/// the state, so the state takes the steps of Method::kDopri5). Samples beyond the landing
+/// continue below the ground, as predict_throw() does; the distance row is
+/// dx_L/dp = S_x + vx dt_L/dp with dt_L/dp = -S_y / vy at the landing root (centre of mass).
+/// @param model          model including the fitted effects
+/// @param sample_times_s increasing, >= 0 (the flight track's frame times)
+/// @param fitted_effects indices into model.effects whose parameters are columns
+/// @param rtol           rtol = atol of the integration
+/// @throws InvalidInput on bad input, SolverError if the run fails or does not land
+ThrowJacobian throw_jacobian(const FlightModel& model, const Environment& env, const Release& release,
+                             const std::vector<double>& sample_times_s,
+                             const std::vector<int>& fitted_effects, double rtol = 1e-9);
 
 /// base model plus the given effects at the given parameters (flattened in effect order).
 FlightModel model_with_effects(const FlightModel& base, const std::vector<EffectSpec>& effects,
