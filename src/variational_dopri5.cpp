@@ -7,7 +7,6 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
-#include <typeinfo>
 
 #include "dopri5_tableau.hpp"
 
@@ -26,17 +25,9 @@ double fd_step(double x) {
 }  // namespace
 
 bool effects_position_free(const FlightModel& model) {
-  for (const auto& e : model.effects) {
-    const std::type_info& t = typeid(*e);
-    if (t != typeid(PitchDampingQuadratic) && t != typeid(PitchDampingLinear) &&
-        t != typeid(Wind) && t != typeid(WindVertical) && t != typeid(DragScale) &&
-        t != typeid(LiftScale) && t != typeid(MomentScale) && t != typeid(DragOffset) &&
-        t != typeid(LiftOffset) && t != typeid(MomentOffset) && t != typeid(AeroScale) &&
-        t != typeid(DragIncidence))
-      return false;  // a term from elsewhere may depend on x, y (add_wind sees the state):
-                     // then df/dx, df/dy are differenced too (2 more RHS per stage, still exact)
-  }
-  return true;
+  for (const auto& e : model.effects)
+    if (e->depends_on_position()) return false;  // then df/dx, df/dy are differenced too
+  return true;                                   // (2 more RHS per stage, still exact)
 }
 
 State VariationalDopri5::f(double t, const State& s, const FlightModel& m) {

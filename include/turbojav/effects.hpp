@@ -58,6 +58,10 @@ class Effect {
   /// Add forces and moment.
   virtual void add_loads(const FlowState& /*f*/, const JavelinModel& /*jav*/,
                          ExtraLoads& /*l*/) const {}
+  /// Whether the term reads the position x, y (add_wind sees the whole state). The fit's
+  /// variational Jacobian skips the position columns of df/dy when no term does; true unless a
+  /// term says otherwise, so a new term is never differentiated wrongly.
+  virtual bool depends_on_position() const { return true; }
 };
 
 using EffectPtr = std::shared_ptr<const Effect>;
@@ -74,6 +78,8 @@ class EffectN : public Effect {
               p_[i], "a finite number");
   }
   std::string name() const override { return Derived::kName; }
+  /// The library's terms read the velocity and the flow state only.
+  bool depends_on_position() const override { return false; }
   std::vector<std::string> param_names() const override {
     auto n = Derived::names();
     return {n.begin(), n.end()};

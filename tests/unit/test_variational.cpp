@@ -26,6 +26,7 @@ class WindShear : public detail::EffectN<WindShear, 1> {
   static std::array<double, 1> neutral() { return {0.0}; }
   using EffectN::EffectN;
   void add_wind(double, const State& s, double& wx, double&) const override { wx += p_[0] * s[kY]; }
+  bool depends_on_position() const override { return true; }  // the contract of effects.hpp
 };
 
 FlightModel bundled_model() {
