@@ -1372,8 +1372,9 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
         auto P = [](double u, double v) {
           return cv::Point(static_cast<int>(std::lround(u * 16)), static_cast<int>(std::lround(v * 16)));
         };
-        cv::line(frame, P(r.m.end_a.x, r.m.end_a.y), P(r.m.end_b.x, r.m.end_b.y), {0, 255, 255}, 1,
-                 cv::LINE_AA, kShift);
+        // Axis yellow; magenta for a flagged frame (partial or inconsistent) to look at first.
+        const cv::Scalar axis = f.partial || f.inconsistent ? cv::Scalar(255, 0, 255) : cv::Scalar(0, 255, 255);
+        cv::line(frame, P(r.m.end_a.x, r.m.end_a.y), P(r.m.end_b.x, r.m.end_b.y), axis, 1, cv::LINE_AA, kShift);
         cv::circle(frame, P(f.u_px, f.v_px), 4 * 16, {0, 255, 0}, 1, cv::LINE_AA, kShift);
         cv::drawMarker(frame, cv::Point(static_cast<int>(std::lround(f.tip_u_px)),
                                         static_cast<int>(std::lround(f.tip_v_px))),
@@ -1381,7 +1382,8 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
       }
       std::ostringstream os;
       os.precision(3);
-      os << "frame " << i << "  t " << std::fixed << f.t_s << " s  q " << f.quality;
+      os << "frame " << i << "  t " << std::fixed << f.t_s << " s  q " << f.quality
+         << (f.inconsistent ? "  inconsistent" : "") << (f.partial ? "  partial" : "");
       cv::putText(frame, os.str(), {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 255}, 1, cv::LINE_AA);
       wr.write(frame);
       if (o.progress && (i + 1) % 10 == 0) o.progress(i + 1, nframes);
