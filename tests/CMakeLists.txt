@@ -10,7 +10,10 @@ file(GLOB TURBOJAV_TEST_SOURCES CONFIGURE_DEPENDS
 add_executable(turbojav_tests ${TURBOJAV_TEST_SOURCES} $<TARGET_OBJECTS:turbojav_catch_main>)
 target_include_directories(turbojav_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support
   ${PROJECT_SOURCE_DIR}/apps/common)
-target_link_libraries(turbojav_tests PRIVATE turbojav::sim Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_link_libraries(turbojav_tests PRIVATE turbojav::sim Catch2::Catch2 nlohmann_json::nlohmann_json
+  SUNDIALS::nvecserial)
+# test_serial_vector_ops.cpp checks a private kernel of src/ against SUNDIALS' own vector.
+target_include_directories(turbojav_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(turbojav_tests PRIVATE
   TURBOJAV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   TURBOJAV_JAV_SIM="$<TARGET_FILE:jav_sim>")
