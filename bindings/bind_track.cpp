@@ -65,7 +65,7 @@ py::dict run_track(const py::object& video, const py::object& calib, const py::o
   }
   const auto n = static_cast<py::ssize_t>(r.frames.size());
   py::array_t<long long> frame(n);
-  py::array_t<bool> found(n), partial(n);
+  py::array_t<bool> found(n), partial(n), inconsistent(n);
   std::vector<py::array_t<double>> cols;
   const char* names[] = {"t_s", "x_m", "y_m", "phi_deg", "u_px", "v_px", "tip_u_px", "tip_v_px",
                          "length_m", "quality"};
@@ -76,6 +76,7 @@ py::dict run_track(const py::object& video, const py::object& calib, const py::o
     frame.mutable_data()[i] = f.frame;
     found.mutable_data()[i] = ok;
     partial.mutable_data()[i] = f.partial;
+    inconsistent.mutable_data()[i] = f.inconsistent;
     const double nan = std::nan("");
     const double v[10] = {f.t_s, ok ? f.x_m : nan, ok ? f.y_m : nan, ok ? rad_to_deg(f.phi_rad) : nan,
                           ok ? f.u_px : nan, ok ? f.v_px : nan, ok ? f.tip_u_px : nan,
@@ -95,6 +96,7 @@ py::dict run_track(const py::object& video, const py::object& calib, const py::o
   d["frame"] = frame;
   d["found"] = found;
   d["partial"] = partial;
+  d["inconsistent"] = inconsistent;
   for (int c = 0; c < 10; ++c) d[names[c]] = cols[c];
   d["csv"] = r.csv();
   d["calibration"] = calib_dict(cal);
@@ -117,7 +119,8 @@ void bind_track(py::module_& m) {
         "max_speed_mps [m/s], min/max_length_fraction: tracker options (tracker.hpp);\n"
         "overlay_path: also write a checking video.\n"
         "Returns a dict: status ('ok'|'partial'|'not_found'), per-frame arrays frame (int64),\n"
-        "found, partial (bool), t_s [s], x_m, y_m [m] (CoM, world), phi_deg [deg], u_px, v_px,\n"
+        "found, partial, inconsistent (bool; inconsistent: off the track's own smooth motion, kept\n"
+        "as measured and flagged), t_s [s], x_m, y_m [m] (CoM, world), phi_deg [deg], u_px, v_px,\n"
         "tip_u_px, tip_v_px [px], length_m [m], quality (0 = not found; then NaN values), plus\n"
         "n_found, csv (what jav_track --out writes), calibration, warnings. Releases the GIL.");
   m.def(

@@ -27,6 +27,10 @@ def test_track_arrays(tracked, data_dir):
     for k in ("t_s", "x_m", "y_m", "phi_deg", "u_px", "v_px", "quality"):
         assert r[k].shape == (n,) and r[k].dtype == np.float64, k
     assert np.all(np.isnan(r["x_m"][~r["found"]]))
+    # Flags are per frame; a flagged (inconsistent) frame is still a found frame with its values.
+    for k in ("partial", "inconsistent"):
+        assert r[k].shape == (n,) and r[k].dtype == np.bool_, k
+    assert not np.any(r["inconsistent"] & ~r["found"])
     truth = np.genfromtxt(data_dir / "footage" / "sample_release.truth.csv", delimiter=",", names=True)
     m = r["found"] & (np.arange(n) < len(truth))
     idx = r["frame"][m]
