@@ -5,6 +5,7 @@
 #include "dopri5_stepper.hpp"
 
 #include "dopri5_tableau.hpp"
+#include "illinois_root.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -183,28 +184,13 @@ Dopri5Stepper::Flag Dopri5Stepper::step(double& t, Vec6& y) {
   double t_root = std::numeric_limits<double>::infinity();
   int f[2] = {0, 0};
   for (int w = 0; w < 2; ++w) {
-    double a = t_cur_, b = t1_, ga = g(w, yc), gb = g(w, y1_);
+    const double ga = g(w, yc), gb = g(w, y1_);
     if (!(ga > 0.0 && gb <= 0.0)) continue;
-    // Illinois regula falsi on the interpolant, keeping g(a) > 0 >= g(b).
-    int side = 0;
     Vec6 ym;
-    for (int it = 0; it < 200 && b - a > ttol; ++it) {
-      double m = b - gb * (b - a) / (gb - ga);
-      if (!(m > a && m < b)) m = 0.5 * (a + b);
+    const double b = illinois_root(t_cur_, ga, t1_, gb, ttol, [&](double m) {
       dense(m, ym);
-      const double gm = g(w, ym);
-      if (gm > 0.0) {
-        a = m;
-        ga = gm;
-        if (side == 1) gb *= 0.5;
-        side = 1;
-      } else {
-        b = m;
-        gb = gm;
-        if (side == -1) ga *= 0.5;
-        side = -1;
-      }
-    }
+      return g(w, ym);
+    });
     if (b < t_root - ttol) {
       t_root = b;
       f[0] = f[1] = 0;

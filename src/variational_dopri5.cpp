@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "dopri5_tableau.hpp"
+#include "illinois_root.hpp"
 
 namespace turbojav::detail {
 using namespace dopri5;
@@ -301,26 +302,11 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
     // Landing root on the state's interpolant: Illinois regula falsi, g(a) > 0 >= g(b).
     if (!landed && g(y0) > 0.0 && g(y1) <= 0.0) {
       const double ttol = 100.0 * kEps * (std::fabs(t1) + std::fabs(t1 - t0));
-      double a = t0, b = t1, ga = g(y0), gb = g(y1);
-      int side = 0;
       double ym[6];
-      for (int it = 0; it < 200 && b - a > ttol; ++it) {
-        double m = b - gb * (b - a) / (gb - ga);
-        if (!(m > a && m < b)) m = 0.5 * (a + b);
+      const double b = illinois_root(t0, g(y0), t1, g(y1), ttol, [&](double m) {
         dense(m, ym, 6);
-        const double gm = g(ym);
-        if (gm > 0.0) {
-          a = m;
-          ga = gm;
-          if (side == 1) gb *= 0.5;
-          side = 1;
-        } else {
-          b = m;
-          gb = gm;
-          if (side == -1) ga *= 0.5;
-          side = -1;
-        }
-      }
+        return g(ym);
+      });
       landed = true;
       r.landed = true;
       r.flight_time_s = b;
