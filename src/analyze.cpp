@@ -610,6 +610,10 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
         ex << (first ? "" : ", ") << it.key() << " = " << it.value().get<double>() << " +- " << sd[it.key()].get<double>();
         first = false;
       }
+      if (e == AeroScale::kName && pj.contains("scale"))  // the same loads as a different air
+        ex << " (the loads of air at " << pj["scale"].get<double>() * s.env.air.rho_kgm3
+           << " kg/m^3 instead of the field conditions' " << s.env.air.rho_kgm3
+           << " kg/m^3, or of airspeeds off by a factor " << std::sqrt(pj["scale"].get<double>()) << ")";
       ex << ". ";
     }
     ex << "The " << (current.size() > 1 ? "terms cut" : "term cuts") << " the median distance error from "
