@@ -549,9 +549,9 @@ End find_end(const std::vector<double>& P, const std::vector<char>& valid, long 
     const double foot = std::max(2.0 * noise, 0.05 * lev_window);
     long kf = last_high;
     while (at(kf) >= foot && kf + dir >= 0 && kf + dir < n && valid[static_cast<size_t>(kf + dir)]) kf += dir;
-    auto smooth = [&](long j) {
+    auto smooth = [&](long j) {  // [1 2 1] / 4 with the profile's ends repeated
       const long a = std::clamp(j - 1, 0L, n - 1), b = std::clamp(j + 1, 0L, n - 1);
-      return 0.25 * at(a) + 0.5 * at(j) + 0.25 * at(b);
+      return 0.25 * at(a) + 0.5 * at(std::clamp(j, 0L, n - 1)) + 0.25 * at(b);
     };
     double gmax = 0, peak_lev = 0;
     int low = 0;
