@@ -35,3 +35,4 @@ target_link_libraries(bench_jacobian PRIVATE SUNDIALS::cvodes SUNDIALS::nvecseri
   SUNDIALS::sunnonlinsolfixedpoint turbojav::sim)
 target_compile_definitions(bench_jacobian PRIVATE TURBOJAV_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_compile_options(bench_jacobian PRIVATE -Wall -Wextra)
+target_include_directories(bench_jacobian PRIVATE ${PROJECT_SOURCE_DIR}/src)  # dopri5_tableau.hpp
