@@ -77,6 +77,21 @@ json params_json(const FitResult& f, const std::string& effect, bool std_dev,
   return o;
 }
 
+// Static margin of the table, x_sm / l, from Cm ~ -(x_sm / l) Cn with Cn = Cl cos a + Cd sin a
+// (least squares over 0 < alpha <= 20 deg at the reference Re): the moment arm of the normal
+// force behind the centre of mass. 0 if the table gives no normal force there.
+double static_margin_over_length(const AeroTable& t) {
+  double cn_cm = 0.0, cn_cn = 0.0;
+  for (double a_deg = 1.0; a_deg <= 20.0; a_deg += 1.0) {
+    const double a = deg_to_rad(a_deg);
+    const AeroCoefficients c = t.eval(a);
+    const double cn = c.cl * std::cos(a) + c.cd * std::sin(a);
+    cn_cm += cn * c.cm;
+    cn_cn += cn * cn;
+  }
+  return cn_cn > 0.0 ? -cn_cm / cn_cn : 0.0;
+}
+
 // Words for a term's physical signature, used in the explanation.
 std::string signature_words(const std::string& e) {
   if (e == "pitch_damping_quadratic") return "proportional to -phidot|phidot|";
@@ -609,6 +624,16 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
       for (auto it = pj.begin(); it != pj.end(); ++it) {
         ex << (first ? "" : ", ") << it.key() << " = " << it.value().get<double>() << " +- " << sd[it.key()].get<double>();
         first = false;
+      }
+      if (e == MomentScale::kName && pj.contains("scale")) {
+        // Cm ~ -m Cn: a scale s on Cm is, for the moment, a centre of mass (1 - s) m l further aft.
+        const double m = static_margin_over_length(s.nominal.aero);
+        if (m > 0.05) {
+          const double dx_m = (1.0 - pj["scale"].get<double>()) * m * s.nominal.javelin.length_m;
+          ex << " (the table's Cm is " << -m << " Cn, a static margin of " << m * s.nominal.javelin.length_m
+             << " m: for the moment, as if the centre of mass sat " << std::fabs(dx_m) * 100.0 << " cm "
+             << (dx_m < 0 ? "further forward" : "further aft") << " than declared)";
+        }
       }
       if (e == AeroScale::kName && pj.contains("scale"))  // the same loads as a different air
         ex << " (the loads of air at " << pj["scale"].get<double>() * s.env.air.rho_kgm3
