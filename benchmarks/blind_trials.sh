@@ -41,6 +41,7 @@ TRIALS=(
   "pitch_damping_quadratic=0.9 wind=-2;121;--effect pitch_damping_quadratic=0.9 --effect wind=-2"
   "pitch_damping_linear=-10 drag_scale=1.08;122;--effect pitch_damping_linear=-10 --effect drag_scale=1.08"
   "pitch_damping_quadratic=0.9 aero_scale=0.92;123;--effect pitch_damping_quadratic=0.9 --effect aero_scale=0.92"
+  "drag_scale=1.1 lift_scale=0.9 moment_scale=1.1;124;--effect drag_scale=1.1 --effect lift_scale=0.9 --effect moment_scale=1.1"
 )
 
 echo "| truth | selected (recovered) | dist. err. [%] | RMSE [m] | norm. RMS | time [s] |"
