@@ -198,9 +198,8 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
   // parameter through the RHS. false (forward differences then) if the run fails.
   std::vector<int> fitted(pb.effects.size());
   std::iota(fitted.begin(), fitted.end(), static_cast<int>(pb.base_model.effects.size()));
-  auto variational = [&](int w, int i, Mat& Ai, Mat& Bi) -> bool {
+  auto variational = [&](int w, int i, const FlightModel& m, Mat& Ai, Mat& Bi) -> bool {
     const FitThrow& t = pb.throws[i];
-    const FlightModel m = model_with_effects(pb.base_model, pb.effects, std::vector<double>(g.data(), g.data() + g.size()));
     SimOptions so;  // predict_throw()'s options: centre-of-mass landing, default limits
     so.rtol = so.atol = opt.rtol;
     detail::VariationalParams vp;
@@ -254,9 +253,13 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
   for (; it < opt.max_iterations; ++it) {
     // Jacobians, throws in parallel: variational, or forward differences (the option, or a
     // throw whose variational run failed).
+    const bool use_variational = opt.jacobian == FitJacobian::kVariational && (pb.refine_release || P > 0);
+    const FlightModel jac_model =  // the model at the current parameters, built once per iteration
+        use_variational ? model_with_effects(pb.base_model, pb.effects, std::vector<double>(g.data(), g.data() + g.size()))
+                        : FlightModel{};
     parallel_for(nt, threads, [&](int w, int i) {
-      if (opt.jacobian == FitJacobian::kVariational && (pb.refine_release || P > 0)) {
-        if (variational(w, i, A[i], B[i])) return;
+      if (use_variational) {
+        if (variational(w, i, jac_model, A[i], B[i])) return;
         ++nfallback;
       }
       const int m = static_cast<int>(r[i].size());

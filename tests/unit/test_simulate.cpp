@@ -5,19 +5,15 @@
 #include <fstream>
 
 #include "catch.hpp"
+#include "flight_fixtures.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/simulate.hpp"
 
 using namespace turbojav;
 
 namespace {
-FlightModel campaign_model(double k) {
-  FlightModel m;
-  m.aero = read_aero_csv(test::data_dir() + "/aero_coefficients.csv");
-  if (k > 0) m.effects.push_back(make_effect("pitch_damping_quadratic", {k}));
-  return m;
-}
-Release fig3() { return Release::from_degrees(14.4, 37.2, 13.8, -5.35, 2.21); }
+using test::campaign_model;
+using test::fig3;
 }  // namespace
 
 TEST_CASE("aerodynamics off: distance and flight time equal the vacuum solution", "[unit]") {

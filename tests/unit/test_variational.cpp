@@ -29,6 +29,18 @@ class WindShear : public detail::EffectN<WindShear, 1> {
   bool depends_on_position() const override { return true; }  // the contract of effects.hpp
 };
 
+// The bundled campaign's first n throws, fitting pitch_damping_quadratic.
+FitProblem campaign_problem(int n) {
+  const Study s = load_study(test::data_dir() + "/campaign");
+  FitProblem p;
+  p.base_model = s.nominal;
+  p.env = s.env;
+  p.noise = s.noise;
+  p.throws.assign(s.fit_throws.begin(), s.fit_throws.begin() + n);
+  p.effects = {{"pitch_damping_quadratic", {}}};
+  return p;
+}
+
 FlightModel bundled_model() {
   FlightModel m;
   m.aero = read_aero_csv(test::data_dir() + "/aero_coefficients.csv");
@@ -272,13 +284,7 @@ TEST_CASE("fit: variational and forward-difference Jacobians reach the same k; r
   // k_std from the Gauss-Newton covariance: the forward-difference Jacobian's error moves it
   // (measured 0.16 %).
   constexpr double kSameStd = 0.01;
-  const Study s = load_study(test::data_dir() + "/campaign");
-  FitProblem p;
-  p.base_model = s.nominal;
-  p.env = s.env;
-  p.noise = s.noise;
-  p.throws.assign(s.fit_throws.begin(), s.fit_throws.begin() + 8);
-  p.effects = {{"pitch_damping_quadratic", {}}};
+  FitProblem p = campaign_problem(8);
   FitOptions ov, of;
   ov.jacobian = FitJacobian::kVariational;
   of.jacobian = FitJacobian::kForwardDifference;
@@ -314,13 +320,7 @@ TEST_CASE("fit: variational and forward-difference Jacobians reach the same k; r
 TEST_CASE("fit: releases held at their priors, both Jacobians agree", "[unit]") {
   // Only the effect column is then computed (VariationalParams::release = false).
   constexpr double kSameK_sigmas = 0.1;
-  const Study s = load_study(test::data_dir() + "/campaign");
-  FitProblem p;
-  p.base_model = s.nominal;
-  p.env = s.env;
-  p.noise = s.noise;
-  p.throws.assign(s.fit_throws.begin(), s.fit_throws.begin() + 6);
-  p.effects = {{"pitch_damping_quadratic", {}}};
+  FitProblem p = campaign_problem(6);
   p.refine_release = false;
   FitOptions ov, of;
   of.jacobian = FitJacobian::kForwardDifference;
