@@ -6,7 +6,7 @@
 // Table (markdown) on stdout, per-column errors on stderr; results in
 // benchmarks/jacobian_results.md. HREF_SCALE=s multiplies the reference steps (to check them).
 //
-// Outputs, as src/fit.cpp sees one throw: x, y, phi at the field-camera frames (60 Hz from t = 0,
+// Outputs, as src/loop/fit.cpp sees one throw: x, y, phi at the field-camera frames (60 Hz from t = 0,
 // every frame before the landing of the nominal flight) and the landing distance (from the
 // ground root, so its derivative carries dt_land/dp). Parameters: the release (V0, theta0,
 // phi0, phidot0, y0) and k of pitch_damping_quadratic, at the paper's Fig. 3 release, k = 0.9.
@@ -19,7 +19,7 @@
 //                          J s + df/dp with J by central or forward differences of the
 //                          RHS; with Debian's serial N_Vector (built without optimisation) or
 //                          with compiled kernels installed in its ops table ("+fast vector ops",
-//                          like src/serial_vector_ops.cpp does for the Simulator's CVODE);
+//                          like src/integrate/serial_vector_ops.cpp does for the Simulator's CVODE);
 //   var_dopri5_*           Dormand-Prince 5(4) on the state + variational equations (42
 //                          components), J by central (or forward) differences of the RHS.
 // Reference: 4-point central differences (O(h^4)) of CVODE rtol = atol = 1e-12 simulations.
@@ -50,7 +50,7 @@
 #include <string>
 #include <vector>
 
-#include "dopri5_tableau.hpp"
+#include "integrate/dopri5_tableau.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/residuals.hpp"
 #include "turbojav/simulate.hpp"

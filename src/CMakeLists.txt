@@ -1,5 +1,11 @@
 # turbojav_sim: simulation, fitting, residuals, I/O. SUNDIALS and NLopt stay PRIVATE.
-file(GLOB TURBOJAV_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# One folder per pipeline stage (README "Layout"); tracker/ is its own library below.
+set(TURBOJAV_SIM_DOMAINS integrate io tunnel throws loop optimize)
+set(TURBOJAV_SIM_SOURCES)
+foreach(_d ${TURBOJAV_SIM_DOMAINS})
+  file(GLOB _s CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_d}/*.cpp)
+  list(APPEND TURBOJAV_SIM_SOURCES ${_s})
+endforeach()
 add_library(turbojav_sim STATIC ${TURBOJAV_SIM_SOURCES})
 add_library(turbojav::sim ALIAS turbojav_sim)
 target_link_libraries(turbojav_sim
@@ -8,6 +14,8 @@ target_link_libraries(turbojav_sim
           nlohmann_json::nlohmann_json)
 target_compile_definitions(turbojav_sim PRIVATE
   TURBOJAV_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+# Private headers are included by their domain path, e.g. "integrate/dopri5_tableau.hpp".
+target_include_directories(turbojav_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(turbojav_sim PRIVATE -Wall -Wextra)
 
 if(TURBOJAV_WITH_TRACKER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tracker/CMakeLists.txt)

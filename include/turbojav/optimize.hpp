@@ -2,7 +2,7 @@
 /// @file optimize.hpp
 /// @brief Optimal release (paper section 3.2, Fig. 4): the theta0, alpha0, phidot0 that
 /// maximise the flight distance at given release speed V0 and height y0, and the distance map
-/// over (alpha0, phidot0) at fixed theta0. NLopt stays in src/nlopt_optimize.cpp.
+/// over (alpha0, phidot0) at fixed theta0. NLopt stays in src/optimize/optimize.cpp.
 ///
 /// Objective: D(theta0, alpha0, phidot0) = x at ground contact of simulate() (SimOptions::ground,
 /// default centre of mass at y = 0). Search: a global NLopt stage over the box (DIRECT-L by

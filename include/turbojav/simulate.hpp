@@ -1,7 +1,7 @@
 #pragma once
 /// @file simulate.hpp
 /// @brief Release conditions, integration options and results; simulate() integrates the
-/// equations of dynamics.hpp with SUNDIALS CVODE (hidden in src/cvode_integrator.cpp) until the
+/// equations of dynamics.hpp with SUNDIALS CVODE (hidden in src/integrate/simulate_cvode.cpp) until the
 /// centre of mass (or the tip) reaches y = 0.
 #include <Eigen/Core>
 #include <memory>

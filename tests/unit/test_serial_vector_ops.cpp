@@ -1,4 +1,4 @@
-// The optimised serial N_Vector kernels (src/serial_vector_ops.cpp) against SUNDIALS' own serial
+// The optimised serial N_Vector kernels (src/integrate/serial_vector_ops.cpp) against SUNDIALS' own serial
 // vector, bit for bit: every operation, every special case of the linear sum (a, b = +-1, a = b,
 // a = -b, in place), and the fused operations against SUNDIALS' generic fallback.
 #include <nvector/nvector_serial.h>
@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "catch.hpp"
-#include "serial_vector_ops.hpp"
+#include "integrate/serial_vector_ops.hpp"
 
 namespace {
 

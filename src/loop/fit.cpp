@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "turbojav/parallel.hpp"
-#include "variational_dopri5.hpp"
+#include "integrate/variational_dopri5.hpp"
 
 namespace turbojav {
 namespace {

@@ -13,7 +13,7 @@
 #include <set>
 #include <sstream>
 
-#include "csv_cells.hpp"
+#include "io/csv_cells.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
 
