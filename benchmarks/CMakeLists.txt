@@ -3,11 +3,11 @@
 find_package(Catch2 CONFIG REQUIRED)
 
 # Catch2 BENCHMARK cases, tagged [!benchmark] (run: turbojav_bench "[!benchmark]").
-add_executable(turbojav_bench bench_simulate.cpp)
+add_executable(turbojav_bench bench_simulate.cpp ${PROJECT_SOURCE_DIR}/tests/support/test_paths.cpp)
 target_link_libraries(turbojav_bench PRIVATE turbojav::sim Catch2::Catch2)
 target_include_directories(turbojav_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(turbojav_bench PRIVATE CATCH_CONFIG_ENABLE_BENCHMARKING
-  TURBOJAV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  TURBOJAV_TEST_PATH_DATA="${PROJECT_SOURCE_DIR}/data")
 
 # The engine's numbers of the README table as JSON.
 add_executable(turbojav_bench_table bench_table.cpp)

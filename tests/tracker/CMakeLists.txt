@@ -1,12 +1,10 @@
 # Tracker tests (OpenCV): rendered footage of several looks, the bundled sample footage, bad input.
-add_executable(turbojav_tracker_tests test_tracker.cpp $<TARGET_OBJECTS:turbojav_catch_main>)
+add_executable(turbojav_tracker_tests test_tracker.cpp $<TARGET_OBJECTS:turbojav_catch_main>
+  $<TARGET_OBJECTS:turbojav_test_paths>)
 target_include_directories(turbojav_tracker_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support
   ${PROJECT_SOURCE_DIR}/src/tracker)
 target_link_libraries(turbojav_tracker_tests PRIVATE turbojav_track turbojav::sim Catch2::Catch2)
-target_compile_definitions(turbojav_tracker_tests PRIVATE
-  TURBOJAV_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-  TURBOJAV_JAV_TRACK="$<TARGET_FILE:jav_track>"
-  TURBOJAV_JAV_SIM="$<TARGET_FILE:jav_sim>")
+target_compile_definitions(turbojav_tracker_tests PRIVATE TURBOJAV_HAVE_TRACKER_APPS)
 add_dependencies(turbojav_tracker_tests jav_track jav_sim)
 catch_discover_tests(turbojav_tracker_tests TEST_PREFIX "tracker:" PROPERTIES ENVIRONMENT
   "TURBOJAV_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
