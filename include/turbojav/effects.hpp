@@ -7,9 +7,19 @@
 /// A term can (1) add to the velocity of the air, (2) modify the aerodynamic coefficients
 /// at the current flow state, (3) add forces and a moment. Adding a new term is a subclass of
 /// Effect with those hooks, a parameter list, and one line in make_effect().
+///
+/// All effect plumbing lives here: the terms, make_effect(), EffectSpec (a term by name with
+/// optional parameters), make_effects(), parse_effect_spec() ("NAME=P1[,P2]"),
+/// model_with_effects() and read_model_effects_json() (the last two compiled, in
+/// src/io/model_json.cpp). Include order stays acyclic: dynamics.hpp includes this header and
+/// defines FlightModel after it, so FlightModel is only forward-declared here (at the
+/// "Effect specs" section at the end) and model_with_effects() is declared, not defined inline.
+#include <array>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -251,5 +261,56 @@ inline EffectPtr make_effect(const std::string& name, const std::vector<double>&
   for (auto& n : effect_names()) known += (known.empty() ? "" : ", ") + n;
   throw InvalidInput("unknown effect '" + name + "', need one of: " + known);
 }
+
+// ---- Effect specs: terms by name, built into effect lists and models ----
+
+/// A term by canonical name with parameter values (truth, fit start, command line).
+struct EffectSpec {
+  std::string name;             ///< canonical name (make_effect())
+  std::vector<double> initial;  ///< start; empty = the effect's neutral parameters
+};
+
+/// Build the effect list of specs (make_effect of each). @throws InvalidInput
+inline EffectList make_effects(const std::vector<EffectSpec>& specs) {
+  EffectList out;
+  for (const auto& s : specs) out.push_back(make_effect(s.name, s.initial));
+  return out;
+}
+
+/// Parse "NAME=P1[,P2...]" or "NAME" (neutral). @throws InvalidInput naming the text
+inline EffectSpec parse_effect_spec(const std::string& text) {
+  EffectSpec s;
+  const auto eq = text.find('=');
+  s.name = text.substr(0, eq);
+  if (s.name.empty()) throw InvalidInput("effect '" + text + "': need NAME=P1[,P2...]");
+  if (eq != std::string::npos) {
+    std::stringstream ss(text.substr(eq + 1));
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(item.c_str(), &end);
+      if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v))
+        throw InvalidInput("effect '" + text + "': parameter '" + item + "' is not a finite number");
+      s.initial.push_back(v);
+    }
+    if (s.initial.empty()) throw InvalidInput("effect '" + text + "': no parameter after '='");
+  }
+  (void)make_effect(s.name, s.initial);  // unknown name / wrong count -> InvalidInput
+  return s;
+}
+
+struct FlightModel;  // dynamics.hpp (which includes this header)
+
+/// @brief base model plus the given effects at the given parameters (flattened in effect order).
+/// Defined in src/io/model_json.cpp (FlightModel is incomplete here).
+/// @throws InvalidInput for an unknown effect or too few parameters
+FlightModel model_with_effects(const FlightModel& base, const std::vector<EffectSpec>& effects,
+                               const std::vector<double>& flat_params);
+
+/// @brief The effect model chosen by `jav_sim analyze`: its JSON's `selected` list of
+/// {"effect": name, "params": {name: value, ...} or [values]} built with make_effect().
+/// Defined in src/io/model_json.cpp.
+/// @throws DataError naming the file and the entry (unknown effect, missing parameter, ...)
+EffectList read_model_effects_json(const std::string& path);
 
 }  // namespace turbojav

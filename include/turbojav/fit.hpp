@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 
+#include "turbojav/effects.hpp"
 #include "turbojav/release.hpp"
 #include "turbojav/residuals.hpp"
 #include "turbojav/simulate.hpp"
@@ -36,11 +37,7 @@ struct FitThrow {
 /// Build a FitThrow from a release estimate.
 FitThrow make_fit_throw(int id, const ReleaseEstimate& est, const Track& flight, double tape_m);
 
-/// An effect whose parameters are fitted.
-struct EffectSpec {
-  std::string name;             ///< canonical name (effects.hpp)
-  std::vector<double> initial;  ///< start; empty = the effect's neutral parameters
-};
+// The fitted terms are EffectSpec (effects.hpp): canonical name and starting parameters.
 
 struct FitProblem {
   FlightModel base_model;        ///< nominal model (its effects are kept fixed)
@@ -134,8 +131,6 @@ ThrowJacobian throw_jacobian(const FlightModel& model, const Environment& env, c
                              const std::vector<double>& sample_times_s,
                              const std::vector<int>& fitted_effects, double rtol = 1e-9);
 
-/// base model plus the given effects at the given parameters (flattened in effect order).
-FlightModel model_with_effects(const FlightModel& base, const std::vector<EffectSpec>& effects,
-                               const std::vector<double>& flat_params);
+// model_with_effects(): effects.hpp.
 
 }  // namespace turbojav

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "turbojav/dynamics.hpp"
+#include "turbojav/effects.hpp"
 #include "turbojav/simulate.hpp"
 
 namespace turbojav {
@@ -147,10 +148,7 @@ DistanceMap distance_map(const FlightModel& model, const Environment& env, doubl
                          double y0_m, const std::vector<double>& theta0_deg,
                          const MapOptions& options = {});
 
-/// @brief The effect model chosen by `jav_sim analyze`: its JSON's `selected` list of
-/// {"effect": name, "params": {name: value, ...} or [values]} built with make_effect().
-/// @throws DataError naming the file and the entry (unknown effect, missing parameter, ...)
-EffectList read_model_effects_json(const std::string& path);
+// read_model_effects_json() (the `--model` file of analyze's JSON): effects.hpp.
 
 /// Long-form CSV `theta0_deg,alpha0_deg,phidot0_rad_s,distance_m`, theta0 slowest, phidot0
 /// fastest (a grid x grid block per theta0).

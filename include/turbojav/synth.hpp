@@ -29,7 +29,6 @@
 
 #include "turbojav/aero_table.hpp"
 #include "turbojav/effects.hpp"
-#include "turbojav/fit.hpp"
 #include "turbojav/javelin.hpp"
 #include "turbojav/simulate.hpp"
 #include "turbojav/track.hpp"
@@ -70,7 +69,7 @@ struct ReleaseRanges {
   Release draw(SynthRng& rng) const;
 };
 
-// In-flight terms are given as EffectSpec (fit.hpp): canonical name (effects.hpp) and, in
+// In-flight terms are given as EffectSpec (effects.hpp): canonical name (effects.hpp) and, in
 // `initial`, the parameter values of the truth (empty = the term's neutral parameters).
 
 struct SynthOptions {
@@ -156,10 +155,6 @@ Track synthetic_track(const FlightModel& model, const Environment& env, const Re
                       double rate_hz, double t0_s, double t_end_s, double pos_sd_m,
                       double phi_sd_rad, SynthRng& rng, SimResult* result = nullptr);
 
-/// Build the effect list of specs (make_effect of each). @throws InvalidInput
-EffectList make_effects(const std::vector<EffectSpec>& specs);
-
-/// Parse "NAME=P1[,P2...]" or "NAME" (neutral). @throws InvalidInput naming the text
-EffectSpec parse_effect_spec(const std::string& text);
+// make_effects(), parse_effect_spec(): effects.hpp.
 
 }  // namespace turbojav

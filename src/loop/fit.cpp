@@ -123,21 +123,6 @@ ThrowJacobian throw_jacobian(const FlightModel& model, const Environment& env, c
   return tj;
 }
 
-FlightModel model_with_effects(const FlightModel& base, const std::vector<EffectSpec>& effects,
-                               const std::vector<double>& flat) {
-  FlightModel m = base;
-  size_t k = 0;
-  for (auto& e : effects) {
-    const EffectPtr proto = make_effect(e.name);
-    const size_t np = proto->param_names().size();
-    detail::require(k + np <= flat.size(), "model_with_effects parameter count",
-                    static_cast<double>(flat.size()), ">= " + std::to_string(k + np));
-    m.effects.push_back(proto->with_params(std::vector<double>(flat.begin() + k, flat.begin() + k + np)));
-    k += np;
-  }
-  return m;
-}
-
 FitResult fit(const FitProblem& pb, const FitOptions& opt) {
   pb.validate();
   opt.validate();

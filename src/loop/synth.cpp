@@ -136,33 +136,6 @@ void SynthOptions::validate() const {
   (void)make_effects(effects);
 }
 
-EffectList make_effects(const std::vector<EffectSpec>& specs) {
-  EffectList out;
-  for (const auto& s : specs) out.push_back(make_effect(s.name, s.initial));
-  return out;
-}
-
-EffectSpec parse_effect_spec(const std::string& text) {
-  EffectSpec s;
-  const auto eq = text.find('=');
-  s.name = text.substr(0, eq);
-  if (s.name.empty()) throw InvalidInput("effect '" + text + "': need NAME=P1[,P2...]");
-  if (eq != std::string::npos) {
-    std::stringstream ss(text.substr(eq + 1));
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-      char* end = nullptr;
-      const double v = std::strtod(item.c_str(), &end);
-      if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v))
-        throw InvalidInput("effect '" + text + "': parameter '" + item + "' is not a finite number");
-      s.initial.push_back(v);
-    }
-    if (s.initial.empty()) throw InvalidInput("effect '" + text + "': no parameter after '='");
-  }
-  (void)make_effect(s.name, s.initial);  // unknown name / wrong count -> InvalidInput
-  return s;
-}
-
 Track synthetic_track(const FlightModel& model, const Environment& env, const Release& release,
                       double rate_hz, double t0_s, double t_end_s, double pos_sd_m,
                       double phi_sd_rad, SynthRng& rng, SimResult* result) {

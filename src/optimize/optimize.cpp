@@ -2,9 +2,6 @@
 // the multi-threaded distance map.
 #include <nlopt.h>
 
-#include <fstream>
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -424,57 +421,6 @@ std::string distance_map_csv(const DistanceMap& m) {
         os << format_double(m.theta0_deg[t]) << "," << format_double(m.alpha0_deg[i]) << ","
            << format_double(m.phidot0_rad_s[j]) << "," << format_double(m.at(t, i, j)) << "\n";
   return os.str();
-}
-
-EffectList read_model_effects_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw DataError(path, 0, "cannot open file for reading");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {  // parse_error; out_of_range for 1e999
-    throw DataError(path, 0, std::string("invalid JSON: ") + e.what());
-  }
-  if (!j.is_object() || !j.contains("selected") || !j["selected"].is_array())
-    throw DataError(path, 0, "expected an object with a 'selected' list (the JSON of jav_sim analyze)");
-  EffectList out;
-  for (size_t i = 0; i < j["selected"].size(); ++i) {
-    const auto& e = j["selected"][i];
-    const std::string where = "selected[" + std::to_string(i) + "]";
-    if (!e.is_object() || !e.contains("effect") || !e["effect"].is_string())
-      throw DataError(path, 0, where + ": need an object with a string 'effect'");
-    const std::string name = e["effect"].get<std::string>();
-    EffectPtr proto;
-    try {
-      proto = make_effect(name);
-    } catch (const InvalidInput& x) {
-      throw DataError(path, 0, where + ": " + x.what());
-    }
-    const auto names = proto->param_names();
-    std::vector<double> params;
-    if (!e.contains("params") || e["params"].is_null()) {
-      throw DataError(path, 0, where + " (" + name + "): missing 'params'");
-    } else if (e["params"].is_object()) {
-      for (const auto& pn : names) {
-        if (!e["params"].contains(pn) || !e["params"][pn].is_number())
-          throw DataError(path, 0, where + " (" + name + "): params needs the number '" + pn + "'");
-        params.push_back(e["params"][pn].get<double>());
-      }
-    } else if (e["params"].is_array()) {
-      for (const auto& v : e["params"]) {
-        if (!v.is_number()) throw DataError(path, 0, where + " (" + name + "): params must be numbers");
-        params.push_back(v.get<double>());
-      }
-    } else {
-      throw DataError(path, 0, where + " (" + name + "): params must be an object or a list");
-    }
-    try {
-      out.push_back(make_effect(name, params));
-    } catch (const InvalidInput& x) {
-      throw DataError(path, 0, where + ": " + x.what());
-    }
-  }
-  return out;
 }
 
 }  // namespace turbojav
