@@ -33,7 +33,7 @@ find_package(Threads REQUIRED)
 add_library(turbojav_model INTERFACE)
 add_library(turbojav::model ALIAS turbojav_model)
 target_include_directories(turbojav_model INTERFACE
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(turbojav_model INTERFACE Eigen3::Eigen)
 target_compile_features(turbojav_model INTERFACE cxx_std_17)
 if(TURBOJAV_INIT_NAN)
@@ -42,6 +42,8 @@ endif()
 
 add_subdirectory(src)
 add_subdirectory(apps)
+# cmake --install: headers, libraries, apps, data and the turbojav CMake package.
+include(cmake/install.cmake)
 
 if(TURBOJAV_BUILD_TESTS)
   enable_testing()

@@ -15,6 +15,7 @@ target_link_libraries(turbojav_bench_table PRIVATE turbojav::sim nlohmann_json::
 target_compile_definitions(turbojav_bench_table PRIVATE
   TURBOJAV_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_compile_options(turbojav_bench_table PRIVATE -Wall -Wextra)
+target_include_directories(turbojav_bench_table PRIVATE ${PROJECT_SOURCE_DIR}/src)  # common/stats.hpp
 
 # A plain OpenCV decode loop over a video, the yardstick of jav_track's frame rate.
 if(TURBOJAV_WITH_TRACKER)
@@ -35,4 +36,4 @@ target_link_libraries(bench_jacobian PRIVATE SUNDIALS::cvodes SUNDIALS::nvecseri
   SUNDIALS::sunnonlinsolfixedpoint turbojav::sim)
 target_compile_definitions(bench_jacobian PRIVATE TURBOJAV_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_compile_options(bench_jacobian PRIVATE -Wall -Wextra)
-target_include_directories(bench_jacobian PRIVATE ${PROJECT_SOURCE_DIR}/src)  # dopri5_tableau.hpp
+target_include_directories(bench_jacobian PRIVATE ${PROJECT_SOURCE_DIR}/src)  # dopri5_step.hpp, stats.hpp

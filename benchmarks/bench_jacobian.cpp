@@ -50,8 +50,10 @@
 #include <string>
 #include <vector>
 
-#include "integrate/dopri5_tableau.hpp"
+#include "common/stats.hpp"
+#include "integrate/dopri5_step.hpp"
 #include "turbojav/io.hpp"
+#include "turbojav/release.hpp"
 #include "turbojav/residuals.hpp"
 #include "turbojav/simulate.hpp"
 
@@ -65,11 +67,7 @@ using PMat = Eigen::Matrix<double, 6, NP>;  // d state / d p
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using turbojav::detail::median;  // src/common/stats.hpp
 
 // ---------------------------------------------------------------------------------------------
 // The problem: model without the fitted effect, the effect's k as parameter p[5].
@@ -81,16 +79,7 @@ struct Problem {
   int n_out() const { return 3 * static_cast<int>(ts.size()) + 1; }
 };
 
-Release release_of(const PVec& p) {
-  Release r;
-  r.V0_mps = p[0];
-  r.theta0_rad = p[1];
-  r.phi0_rad = p[2];
-  r.phidot0_rad_s = p[3];
-  r.y0_m = p[4];
-  r.x0_m = 0.0;
-  return r;
-}
+Release release_of(const PVec& p) { return release_from_vector(p); }  // release.hpp's packing
 
 // d initial state / d p.
 PMat initial_sens(const PVec& p) {
@@ -619,7 +608,7 @@ class CvodesSens {
 
 // ---------------------------------------------------------------------------------------------
 // (d) Dopri5 on state + variational equations, z = (y, S e_0, ..., S e_5), 42 components.
-using namespace turbojav::detail::dopri5;  // the tableau and step control of src/ (dopri5_tableau.hpp)
+using namespace turbojav::detail::dopri5;  // the step of src/ (dopri5_step.hpp), one implementation
 
 struct VarConfig {
   double rtol = 1e-9;
@@ -639,14 +628,14 @@ class VarDopri5 {
   using Z = std::array<double, N>;
   VarDopri5(const Problem& pb, const VarConfig& c) : pb_(pb), c_(c) { rhs_.pb = &pb; }
 
-  void F(double t, const Z& z, Z& dz) {
-    rhs_.f(t, z.data(), dz.data());
+  void F(double t, const double* z, double* dz) {
+    rhs_.f(t, z, dz);
     double J[6][6];
-    rhs_.jac(t, z.data(), dz.data(), c_.central_jac, J);
-    const double dk = rhs_.dfdk_phidot(z.data());
+    rhs_.jac(t, z, dz, c_.central_jac, J);
+    const double dk = rhs_.dfdk_phidot(z);
     for (int j = 0; j < NP; ++j) {
-      const double* s = &z[6 + 6 * j];
-      double* d = &dz[6 + 6 * j];
+      const double* s = z + 6 + 6 * j;
+      double* d = dz + 6 + 6 * j;
       for (int r = 0; r < 6; ++r) {
         double a = 0.0;
         for (int cc = 2; cc < 6; ++cc) a += J[r][cc] * s[cc];
@@ -672,7 +661,7 @@ class VarDopri5 {
     for (int i = 0; i < 6; ++i) y0[i] = s0[i];
     for (int j = 0; j < NP; ++j)
       for (int i = 0; i < 6; ++i) y0[6 + 6 * j + i] = S0(i, j);
-    std::array<Z, 5> cont;
+    std::array<double, 5 * N> cont;
     JacResult jr;
     const int ns = static_cast<int>(pb_.ts.size());
     jr.out.resize(pb_.n_out());
@@ -684,83 +673,46 @@ class VarDopri5 {
       fill_frame(jr, k, z.data(), S);
     };
     auto dense = [&](double t0, double h, double ts, Z& z) {
-      const double th = (ts - t0) / h, th1 = 1.0 - th;
-      for (int i = 0; i < N; ++i)
-        z[i] = cont[0][i] + th * (cont[1][i] + th1 * (cont[2][i] + th * (cont[3][i] + th1 * cont[4][i])));
+      dense_eval<N>(N, (ts - t0) / h, cont.data(), N, z.data());
     };
     size_t next = 0;
     while (next < pb_.ts.size() && pb_.ts[next] <= 0.0) emit(static_cast<int>(next++), y0);
 
-    F(0.0, y0, k1);
-    // Starting step as the library's Dopri5 (Hairer), on the state components.
-    double h;
-    {
-      double dnf = 0, dny = 0;
-      for (int i = 0; i < 6; ++i) {
-        const double sk = atol + rtol * std::fabs(y0[i]);
-        dnf += (k1[i] / sk) * (k1[i] / sk);
-        dny += (y0[i] / sk) * (y0[i] / sk);
-      }
-      double h0 = std::sqrt(dny / dnf) * 0.01;
-      Z yy, ff;
-      for (int i = 0; i < 6; ++i) yy[i] = y0[i] + h0 * k1[i];
-      rhs_.f(h0, yy.data(), ff.data());
-      double der2 = 0;
-      for (int i = 0; i < 6; ++i) {
-        const double sk = atol + rtol * std::fabs(y0[i]);
-        der2 += ((ff[i] - k1[i]) / sk) * ((ff[i] - k1[i]) / sk);
-      }
-      der2 = std::sqrt(der2) / h0;
-      const double der12 = std::max(der2, std::sqrt(dnf));
-      h = std::min(100.0 * h0, std::pow(0.01 / der12, 0.2));
-    }
-    double t = 0.0, facold = 1e-4;
+    F(0.0, y0.data(), k1.data());
+    // Starting step of the library's Dopri5 (Hairer), on the state components.
+    double h = initial_step<6>(y0.data(), k1.data(), rtol, atol, 60.0,
+                               [&](double tt, const double* yy, double* ff) {
+                                 rhs_.f(tt, yy, ff);
+                                 return true;
+                               });
+    double t = 0.0;
+    StepControl control;
+    const StepArrays arrays{y0.data(), k1.data(), k2.data(), k3.data(), k4.data(),
+                            k5.data(), k6.data(), k7.data(), yt.data(), y1.data()};
     long nsteps = 0;
     for (;;) {
       double hh = h;
       double tn = 0.0;
       for (;;) {
-        for (int i = 0; i < N; ++i) yt[i] = y0[i] + hh * a21 * k1[i];
-        F(t + c2 * hh, yt, k2);
-        for (int i = 0; i < N; ++i) yt[i] = y0[i] + hh * (a31 * k1[i] + a32 * k2[i]);
-        F(t + c3 * hh, yt, k3);
-        for (int i = 0; i < N; ++i) yt[i] = y0[i] + hh * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
-        F(t + c4 * hh, yt, k4);
-        for (int i = 0; i < N; ++i)
-          yt[i] = y0[i] + hh * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
-        F(t + c5 * hh, yt, k5);
-        for (int i = 0; i < N; ++i)
-          yt[i] = y0[i] + hh * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
         tn = t + hh;
-        F(tn, yt, k6);
-        for (int i = 0; i < N; ++i)
-          y1[i] = y0[i] + hh * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
-        F(tn, y1, k7);
+        stages<N>(N, t, hh, tn, arrays, [&](double ts, const double* z, double* k) {
+          F(ts, z, k);
+          return true;
+        });
         double err = 0.0;
         for (int i = 0; i < nerr; ++i) {
-          const double e = hh * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
+          const double e = error_estimate(arrays, hh, i);
           const double sk = atolv[i] + rtol * std::max(std::fabs(y0[i]), std::fabs(y1[i]));
           err += (e / sk) * (e / sk);
         }
         err = std::sqrt(err / nerr);
-        const double fac11 = std::pow(err, kExpo);
         if (err <= 1.0) {
-          double fac = fac11 / std::pow(facold, kBeta) / kSafe;
-          fac = std::clamp(fac, 1.0 / kFacMax, 1.0 / kFacMin);
-          facold = std::max(err, 1e-4);
-          for (int i = 0; i < N; ++i) {
-            const double dy = y1[i] - y0[i], bspl = hh * k1[i] - dy;
-            cont[0][i] = y0[i];
-            cont[1][i] = dy;
-            cont[2][i] = bspl;
-            cont[3][i] = dy - hh * k7[i] - bspl;
-            cont[4][i] = hh * (d1 * k1[i] + d3 * k3[i] + d4 * k4[i] + d5 * k5[i] + d6 * k6[i] + d7 * k7[i]);
-          }
-          h = hh / fac;
+          h = control.next_after_accept(hh, err);
+          dense_coefficients<N>(N, hh, arrays, cont.data(), N);
           ++nsteps;
           break;
         }
-        hh = hh / std::min(1.0 / kFacMin, fac11 / kSafe);
+        hh = StepControl::retry_after_reject(hh, err);
       }
       // Landing root on the interpolant (Illinois), before the frames past it.
       double t_land = std::numeric_limits<double>::infinity();

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "common/stats.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/optimize.hpp"
 #include "turbojav/simulate.hpp"
@@ -31,11 +32,7 @@ namespace {
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using turbojav::detail::median;  // src/common/stats.hpp
 
 const char* bench_name(Method m) {
   return m == Method::kDopri5 ? "dopri5" : (m == Method::kBDF ? "cvode_bdf" : "cvode_adams");

@@ -33,7 +33,7 @@ set(TURBOJAV_PY_SOURCES
   bind_fit.cpp)
 pybind11_add_module(turbojav_py MODULE ${TURBOJAV_PY_SOURCES})
 set_target_properties(turbojav_py PROPERTIES OUTPUT_NAME turbojav_core)
-target_link_libraries(turbojav_py PRIVATE turbojav::sim ${CMAKE_DL_LIBS})
+target_link_libraries(turbojav_py PRIVATE turbojav::sim)
 target_compile_definitions(turbojav_py PRIVATE TURBOJAV_VERSION="${PROJECT_VERSION}")
 target_compile_options(turbojav_py PRIVATE -Wall -Wextra)
 # track_video() when the OpenCV tracker is built (TURBOJAV_WITH_TRACKER).

@@ -1,6 +1,7 @@
-// Wind-tunnel reduction (wind_tunnel.hpp): the dict of `jav_sim aero --json`, the reduced
-// AeroTable, and the data of Fig. 2 as numpy columns.
+// Wind-tunnel reduction (wind_tunnel.hpp): an AeroReduction (typed fields, to_dict() = `jav_sim
+// aero --json`), the reduced AeroTable, and the data of Fig. 2 as numpy columns.
 #include <cstdlib>
+#include <limits>
 #include <sstream>
 
 #include "common.hpp"
@@ -80,7 +81,95 @@ py::dict csv_columns(const std::string& text) {
   return d;
 }
 
+namespace {
+
+// Per-alpha statistics as numpy columns (one row per measured alpha).
+py::dict alpha_columns(const AeroReduction& r) {
+  const char* names[3] = {"Cd", "Cl", "Cm"};
+  std::vector<double> alpha, n, re_min, re_max;
+  std::vector<std::vector<double>> mean(3), sd(3), icpt(3), slope(3), lo(3), hi(3);
+  for (const auto& a : r.alphas) {
+    alpha.push_back(a.alpha_deg);
+    n.push_back(a.n);
+    re_min.push_back(a.re_min);
+    re_max.push_back(a.re_max);
+    for (int k = 0; k < 3; ++k) {
+      mean[k].push_back(a.mean[k]);
+      sd[k].push_back(a.std[k]);
+      icpt[k].push_back(a.intercept[k]);
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      slope[k].push_back(a.slope_testable ? a.slope[k] : nan);
+      lo[k].push_back(a.slope_testable ? a.slope_lo[k] : nan);
+      hi[k].push_back(a.slope_testable ? a.slope_hi[k] : nan);
+    }
+  }
+  py::dict d;
+  d["alpha_deg"] = to_array(alpha);
+  d["n"] = to_array(n);
+  d["Re_min"] = to_array(re_min);
+  d["Re_max"] = to_array(re_max);
+  for (int k = 0; k < 3; ++k) {
+    const std::string c = names[k];
+    d[py::str(c)] = to_array(mean[k]);
+    d[py::str(c + "_std")] = to_array(sd[k]);
+    d[py::str(c + "_intercept")] = to_array(icpt[k]);
+    d[py::str("d" + c + "_dlnRe")] = to_array(slope[k]);
+    d[py::str("d" + c + "_dlnRe_lo")] = to_array(lo[k]);
+    d[py::str("d" + c + "_dlnRe_hi")] = to_array(hi[k]);
+  }
+  return d;
+}
+
+py::dict reduction_dict(const AeroReduction& r) { return json_loads(reduction_json(r)); }
+
+}  // namespace
+
 void bind_aero_reduction(py::module_& m) {
+  using R = AeroReduction;
+  py::class_<R> c(m, "AeroReduction",
+                  "Result of the wind-tunnel reduction (wind_tunnel.hpp): typed fields, per-alpha\n"
+                  "columns (table()), status/message/brief_report(), and to_dict() equal to\n"
+                  "`jav_sim aero --json` (also readable as that dict: r['alphas']).");
+  c.def_property_readonly("status", [](const R& r) { return to_string(r.status); },
+                          "'ok', or 'warnings' when a data-quality check failed (see message).")
+      .def_readonly("message", &R::message, "'' or 'N check(s) failed: ...'.")
+      .def("brief_report", &R::brief_report, "Readable summary: Re range, table, Re test, checks.")
+      .def_readonly("re_min", &R::re_min, "Smallest Reynolds number of the samples [-].")
+      .def_readonly("re_max", &R::re_max, "Largest Reynolds number of the samples [-].")
+      .def_readonly("re_ref", &R::re_ref, "Reference Re of the slopes, exp(mean ln Re) [-].")
+      .def_readonly("dof", &R::dof, "Residual degrees of freedom of each channel's fit.")
+      .def_readonly("noise_scale", &R::noise_scale, "sqrt(chi^2/dof) averaged over channels (1 = nominal).")
+      .def_readonly("slopes_in_table", &R::slopes_in_table, "The table carries Re slopes.")
+      .def_readonly("slope_rule", &R::slope_rule, "The slope rule applied, in words.")
+      .def_readonly("warnings", &R::warnings, "Failed checks, untestable slopes, folded samples, ...")
+      .def_property_readonly("checks", [](const R& r) { return reduction_dict(r)["checks"]; },
+                             "The data-quality checks (dict, as in to_dict()).")
+      .def("table", &alpha_columns,
+           "Per-alpha columns {name: float64 array}: alpha_deg [deg], n, Re_min, Re_max, Cd, Cd_std,\n"
+           "Cd_intercept, dCd_dlnRe, dCd_dlnRe_lo, dCd_dlnRe_hi, the same for Cl and Cm [-] (slopes\n"
+           "NaN where not testable).")
+      .def(
+          "to_dataframe",
+          [](const R& r) {
+            py::module_ pd;
+            try {
+              pd = py::module_::import("pandas");
+            } catch (const py::error_already_set&) {
+              throw py::import_error("AeroReduction.to_dataframe() needs pandas (optional: pip install "
+                                     "pandas); table() gives the same columns as numpy arrays");
+            }
+            return pd.attr("DataFrame")(alpha_columns(r));
+          },
+          "table() as a pandas.DataFrame (pandas is optional; ImportError naming it if missing).")
+      .def_property_readonly("aero_table", [](const R& r) { return AeroTable(r.table); },
+                             "The reduced AeroTable (what aero_table_from_wind_tunnel returns).")
+      .def("__repr__", [](const R& r) {
+        return "AeroReduction(status=" + std::string(to_string(r.status)) + ", " +
+               std::to_string(r.alphas.size()) + " alphas, Re " + format_double(r.re_min) + " .. " +
+               format_double(r.re_max) + ")";
+      });
+  def_dict_view(c, &reduction_dict, "The dict of `jav_sim aero --json`.");
+
   const char* common_args =
       "wind_tunnel_csv: path to run,temperature_C,pressure_Pa,U_mps,alpha_deg,drag_N,lift_N,\n"
       "moment_Nm; javelin: None (default), Javelin or JSON path (S [m^2], l [m]); confidence:\n"
@@ -90,12 +179,13 @@ void bind_aero_reduction(py::module_& m) {
   m.def(
       "reduce_wind_tunnel",
       [](const py::object& path, const py::object& javelin, double confidence, bool run_offsets,
-         bool keep) { return json_loads(reduction_json(reduce(path, javelin, confidence, run_offsets, keep).r)); },
+         bool keep) { return reduce(path, javelin, confidence, run_offsets, keep).r; },
       py::arg("wind_tunnel_csv"), py::arg("javelin") = py::none(), py::arg("confidence") = 0.95,
       py::arg("run_offsets") = true, py::arg("keep_insignificant_slopes") = false,
       (std::string("Wind-tunnel reduction (eq. 1): per-alpha mean/std of Cd, Cl, Cm [-], Reynolds\n"
-                   "slopes dC/dlnRe with intervals, run offsets [N, N m], checks and warnings -- the\n"
-                   "dict of `jav_sim aero --json` (alpha in deg, Re dimensionless).\n") +
+                   "slopes dC/dlnRe with intervals, run offsets [N, N m], checks and warnings -- an\n"
+                   "AeroReduction whose to_dict() is `jav_sim aero --json` (alpha in deg, Re\n"
+                   "dimensionless).\n") +
        common_args + "\nRaises DataError (file, line) or ValueError.")
           .c_str());
   m.def(

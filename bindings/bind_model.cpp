@@ -272,8 +272,7 @@ void bind_model(py::module_& m) {
   m.def("effect_names", &effect_names,
         "Names of the extra model terms accepted by effects= {name: [params]}.");
   m.def("default_data_dir", &default_data_dir,
-        "Folder of the bundled data: $TURBOJAV_DATA_DIR, else the source tree's data/ (set to\n"
-        "the installed package's data/ on import when installed with pip).");
+        "The bundled data folder: the same as data_dir() (kept for existing callers).");
 }
 
 }  // namespace turbojav::py_bindings

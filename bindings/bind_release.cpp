@@ -1,5 +1,6 @@
-// Release estimation (release.hpp): the dict of `jav_sim release --json` for one track (a CSV
-// path or arrays) or for every throw of a campaign folder.
+// Release estimation (release.hpp): a ReleaseEstimate (typed fields, to_dict() = `jav_sim
+// release --json`) for one track (a CSV path or arrays), or for every throw of a campaign folder
+// the CLI's campaign object.
 #include <sys/stat.h>
 
 #include "common.hpp"
@@ -43,7 +44,7 @@ bool is_dir(const std::string& p) {
   return stat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
 }
 
-py::dict run_estimate(const py::object& track, const std::string& method,
+py::object run_estimate(const py::object& track, const std::string& method,
                       const py::object& sigma_pos_m, const py::object& sigma_phi_deg,
                       bool corrections, bool x_offset, const py::object& aero,
                       const py::object& javelin, const py::object& temperature_C,
@@ -80,7 +81,7 @@ py::dict run_estimate(const py::object& track, const std::string& method,
       py::gil_scoped_release nogil;
       e = estimate_release(t, model, env, o);
     }
-    return release_dict(e);
+    return py::cast(std::move(e));
   }
   // A campaign: its field air and its reduced tunnel table unless overridden (as the CLI).
   FlightModel model;
@@ -124,14 +125,69 @@ py::dict run_estimate(const py::object& track, const std::string& method,
 }  // namespace
 
 void bind_release(py::module_& m) {
+  using E = ReleaseEstimate;
+  py::class_<E> c(m, "ReleaseEstimate",
+                  "Release conditions at t = 0 with one-sigma uncertainties (release.hpp): typed\n"
+                  "fields in SI with angles in degrees, status/message/brief_report(), and to_dict()\n"
+                  "equal to `jav_sim release --json` (also readable as that dict: e['V0_mps']).");
+  auto deg = [](double rad) { return rad_to_deg(rad); };
+  c.def_property_readonly("status", [](const E& e) { return to_string(e.status); },
+                          "'ok' (an estimate that cannot be made raises instead).")
+      .def_readonly("message", &E::message, "Notes of the fit (glitches ignored, ...), or ''.")
+      .def("brief_report", &E::brief_report, "One-line readable summary.")
+      .def_readonly("method", &E::method, "'engine' or 'polynomial'.")
+      .def_readonly("terms", &E::terms, "Model terms chosen by BIC, e.g. 'dx + c2'.")
+      .def_property_readonly("V0_mps", [](const E& e) { return e.release.V0_mps; }, "Speed [m/s].")
+      .def_property_readonly("theta0_deg", [deg](const E& e) { return deg(e.release.theta0_rad); },
+                             "Flight-path angle [deg].")
+      .def_property_readonly("phi0_deg", [deg](const E& e) { return deg(e.release.phi0_rad); },
+                             "Attitude [deg].")
+      .def_property_readonly("alpha0_deg", [deg](const E& e) { return deg(e.release.alpha0_rad()); },
+                             "Angle of attack phi0 - theta0 [deg].")
+      .def_property_readonly("phidot0_rad_s", [](const E& e) { return e.release.phidot0_rad_s; },
+                             "Pitch rate [rad/s].")
+      .def_property_readonly("y0_m", [](const E& e) { return e.release.y0_m; }, "CoM height [m].")
+      .def_readonly("V0_mps_std", &E::V0_mps_std, "One sigma of V0 [m/s].")
+      .def_property_readonly("theta0_deg_std", [deg](const E& e) { return deg(e.theta0_rad_std); },
+                             "One sigma of theta0 [deg].")
+      .def_property_readonly("phi0_deg_std", [deg](const E& e) { return deg(e.phi0_rad_std); },
+                             "One sigma of phi0 [deg].")
+      .def_property_readonly("alpha0_deg_std", [deg](const E& e) { return deg(e.alpha0_rad_std); },
+                             "One sigma of alpha0 [deg].")
+      .def_readonly("phidot0_rad_s_std", &E::phidot0_rad_s_std, "One sigma of phidot0 [rad/s].")
+      .def_readonly("y0_m_std", &E::y0_m_std, "One sigma of y0 [m].")
+      .def_property_readonly(
+          "covariance",
+          [](const E& e) {
+            py::array_t<double> a({5, 5});
+            auto w = a.mutable_unchecked<2>();
+            for (int i = 0; i < 5; ++i)
+              for (int j = 0; j < 5; ++j) w(i, j) = e.covariance(i, j);
+            return a;
+          },
+          "Covariance of (V0 [m/s], theta0 [rad], phi0 [rad], phidot0 [rad/s], y0 [m]), 5 x 5.")
+      .def_readonly("n_samples", &E::n_samples, "Samples used (t >= 0, glitches removed).")
+      .def_readonly("n_outliers", &E::n_outliers, "Glitches ignored.")
+      .def_readonly("rms_pos_m", &E::rms_pos_m, "Position residual rms [m].")
+      .def_property_readonly("rms_phi_deg", [deg](const E& e) { return deg(e.rms_phi_rad); },
+                             "Attitude residual rms [deg].")
+      .def_readonly("sigma_pos_m", &E::sigma_pos_m, "Position noise of the weights [m].")
+      .def_property_readonly("sigma_phi_deg", [deg](const E& e) { return deg(e.sigma_phi_rad); },
+                             "Attitude noise of the weights [deg].")
+      .def_readonly("noise_estimated", &E::noise_estimated, "True if the noise came from the residuals.")
+      .def_readonly("chi2_reduced", &E::chi2_reduced, "chi^2 / dof of the chosen fit.")
+      .def_readonly("iterations", &E::iterations, "Levenberg-Marquardt iterations of the chosen fit.")
+      .def("__repr__", [](const E& e) { return "ReleaseEstimate(" + e.brief_report() + ")"; });
+  def_dict_view(c, &release_dict, "The dict of `jav_sim release --json` (full precision).");
+
   m.def("estimate_release", &run_estimate, py::arg("track"), py::arg("method") = "engine",
         py::arg("sigma_pos_m") = py::none(), py::arg("sigma_phi_deg") = py::none(),
         py::arg("corrections") = true, py::arg("x_offset") = true, py::arg("aero") = py::none(),
         py::arg("javelin") = py::none(), py::arg("temperature_C") = py::none(),
         py::arg("pressure_Pa") = py::none(), py::arg("skip_bad") = false,
-        "Release conditions at t = 0 with one-sigma uncertainties -- the dict of\n"
-        "`jav_sim release --json`: V0_mps [m/s], theta0_deg, phi0_deg, alpha0_deg [deg],\n"
-        "phidot0_rad_s [rad/s], y0_m [m], each with a _std twin, plus fit details.\n\n"
+        "Release conditions at t = 0 with one-sigma uncertainties -- a ReleaseEstimate whose\n"
+        "to_dict() is `jav_sim release --json`: V0_mps [m/s], theta0_deg, phi0_deg, alpha0_deg\n"
+        "[deg], phidot0_rad_s [rad/s], y0_m [m], each with a _std twin, plus fit details.\n\n"
         "track: a release-camera CSV t_s,x_m,y_m,phi_deg, a dict of those arrays [s, m, m, deg],\n"
         "or a campaign folder (then {'campaign', 'aero', 'warnings', 'throws': [... 'throw_id']},\n"
         "with the campaign's field air and reduced tunnel table unless aero/air are given);\n"

@@ -1,12 +1,11 @@
 // simulate(): one flight with the CLI's defaults, returned as numpy arrays; simulate_batch():
 // many releases' distances on all cores, GIL released, one Simulator (CVODE workspace) per thread.
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <exception>
-#include <thread>
 
 #include "common.hpp"
+#include "turbojav/parallel.hpp"
 
 namespace turbojav::py_bindings {
 
@@ -35,24 +34,9 @@ py::array_t<double> column(const SimResult& r, int c) {
   return a;
 }
 
-const char* status_name(SimStatus s) { return s == SimStatus::kLanded ? "landed" : "time_limit"; }
-
-/// The CLI's `simulate --json` object.
-py::dict summary(const SimResult& r) {
-  py::dict j;
-  j["status"] = status_name(r.status);
-  j["distance_m"] = r.distance_m;
-  j["flight_time_s"] = r.flight_time_s;
-  j["apex_m"] = r.apex_m;
-  j["alpha_min_deg"] = rad_to_deg(r.alpha_min_rad);
-  j["alpha_max_deg"] = rad_to_deg(r.alpha_max_rad);
-  j["phidot_min_rad_s"] = r.phidot_min_rad_s;
-  j["phidot_max_rad_s"] = r.phidot_max_rad_s;
-  j["time_beyond_table_s"] = r.time_beyond_table_s;
-  j["n_steps"] = r.n_steps;
-  j["n_rhs"] = r.n_rhs;
-  return j;
-}
+/// The CLI's `simulate --json` object: the library's sim_result_json(), parsed (a distance of a
+/// flight that did not land is NaN in C++ and null in JSON, so None here).
+py::dict summary(const SimResult& r) { return json_loads(sim_result_json(r)); }
 
 SimResult run_simulate(double V0, double theta0_deg, double alpha0_deg, double phidot0, double y0,
                        double k, const py::object& aero, const py::object& rate_hz,
@@ -111,27 +95,19 @@ py::array_t<double> run_batch(py::array_t<double, py::array::c_style | py::array
   std::vector<double> dist(n, 0.0);
   std::vector<std::exception_ptr> err(n);
   std::vector<std::string> not_landed(n);
-  unsigned nt = threads > 0 ? static_cast<unsigned>(threads) : std::thread::hardware_concurrency();
-  nt = std::max(1u, std::min<unsigned>(nt, static_cast<unsigned>(std::max<size_t>(n, 1))));
+  const int nw = std::max(1, std::min(resolve_threads(threads), static_cast<int>(n)));
   {
     py::gil_scoped_release nogil;
-    std::atomic<size_t> next{0};
-    auto worker = [&]() {
-      Simulator sim;  // one CVODE workspace per thread
-      for (size_t i = next++; i < n; i = next++) {
-        try {
-          const SimResult r = sim.run(model, env, rel[i], o);
-          if (r.status != SimStatus::kLanded) not_landed[i] = r.message;
-          dist[i] = r.distance_m;
-        } catch (...) {
-          err[i] = std::current_exception();
-        }
+    std::vector<Simulator> sims(static_cast<size_t>(nw));  // one CVODE workspace per worker
+    parallel_for(static_cast<int>(n), nw, [&](int w, int i) {
+      try {
+        const SimResult r = sims[static_cast<size_t>(w)].run(model, env, rel[i], o);
+        if (r.status != SimStatus::kLanded) not_landed[i] = r.message;
+        dist[i] = r.distance_m;
+      } catch (...) {
+        err[i] = std::current_exception();
       }
-    };
-    std::vector<std::thread> pool;
-    for (unsigned t = 1; t < nt; ++t) pool.emplace_back(worker);
-    worker();
-    for (auto& th : pool) th.join();
+    });
   }
   // Report the first failing row, keeping the exception type and message.
   for (size_t i = 0; i < n; ++i) {
@@ -159,7 +135,7 @@ void bind_simulate(py::module_& m) {
   py::class_<SimResult>(m, "SimResult",
                         "One simulated flight: summary fields and trajectory arrays (float64, 1-D, one\n"
                         "value per sample; angles in degrees as in the CLI's trajectory CSV).")
-      .def_property_readonly("status", [](const SimResult& r) { return status_name(r.status); },
+      .def_property_readonly("status", [](const SimResult& r) { return to_string(r.status); },
                              "'landed' or 'time_limit' (still airborne at t_max_s).")
       .def_readonly("message", &SimResult::message, "Solver/status message.")
       .def_readonly("distance_m", &SimResult::distance_m,
@@ -206,8 +182,10 @@ void bind_simulate(py::module_& m) {
       .def_property_readonly_static(
           "columns", [](const py::object&) { return sample_column_names(); },
           "Column names of `samples`: t_s, x_m, y_m, vx_mps, vy_mps, phi_deg, phidot_rad_s, alpha_deg.")
-      .def("summary", &summary,
-           "Summary dict with the keys and values of `jav_sim simulate --json` (SI units, degrees).")
+      .def("to_dict", &summary,
+           "Summary dict equal to `jav_sim simulate --json` (SI units, degrees; the distance of a\n"
+           "flight that did not land is None, as JSON's null).")
+      .def("summary", &summary, "The same as to_dict() (the older name).")
       .def("brief_report", &SimResult::brief_report, "One-paragraph readable summary.")
       .def("__repr__", [](const SimResult& r) { return "SimResult(" + r.brief_report() + ")"; });
 

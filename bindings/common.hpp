@@ -50,4 +50,36 @@ py::object json_loads(const std::string& text);
 /// 1-D float64 numpy array copied from a vector.
 py::array_t<double> to_array(const std::vector<double>& v);
 
+/// @brief A bound result struct as data: to_dict() (equal to the CLI's JSON object), and the
+/// read-only mapping protocol of that dict -- r["key"], "key" in r, r.keys(), len(r), iter(r),
+/// dict(r) -- with r == d comparing to_dict() to a dict d, so code written when the functions
+/// returned dicts keeps working. The typed fields are bound by the caller.
+template <class T, class ToDict>
+void def_dict_view(py::class_<T>& c, ToDict to_dict, const char* doc) {
+  c.def("to_dict", to_dict, doc)
+      .def("__getitem__",
+           [to_dict](const T& r, const std::string& key) -> py::object {
+             const py::dict d = to_dict(r);
+             if (!d.contains(key)) throw py::key_error(key);
+             return d[py::str(key)];
+           })
+      .def("__contains__",
+           [to_dict](const T& r, const py::object& key) { return to_dict(r).contains(key); })
+      .def("keys", [to_dict](const T& r) { return to_dict(r).attr("keys")(); },
+           "The keys of to_dict().")
+      .def("get",
+           [to_dict](const T& r, const py::object& key, const py::object& dflt) {
+             return to_dict(r).attr("get")(key, dflt);
+           },
+           py::arg("key"), py::arg("default") = py::none(), "to_dict().get(key, default).")
+      .def("__len__", [to_dict](const T& r) { return py::len(to_dict(r)); })
+      .def("__iter__", [to_dict](const T& r) { return py::iter(to_dict(r).attr("keys")()); })
+      .def("__eq__", [to_dict](const T& r, const py::object& other) -> py::object {
+        if (py::isinstance<py::dict>(other)) return py::bool_(to_dict(r).equal(other));
+        if (py::isinstance<T>(other)) return py::bool_(to_dict(r).equal(to_dict(other.cast<const T&>())));
+        return py::reinterpret_borrow<py::object>(Py_NotImplemented);
+      });
+  c.attr("__hash__") = py::none();
+}
+
 }  // namespace turbojav::py_bindings

@@ -87,6 +87,12 @@ def reynolds(speed_mps: float, temperature_C: float = 20.0, pressure_Pa: float =
              length_m: float = 0.696) -> float: ...
 def effect_names() -> list: ...
 def default_data_dir() -> str: ...
+def data_dir() -> str:
+    """The data folder: set_data_dir(), $TURBOJAV_DATA_DIR, an installed tree, the source tree."""
+def set_data_dir(folder: str) -> None:
+    """Use folder as the data folder from now on; "" clears the choice."""
+def data_dir_candidates() -> list:
+    """[{source, path, usable}] of data_dir()'s search, in order."""
 
 class SimResult:
     columns: list
@@ -133,8 +139,10 @@ class SimResult:
     @property
     def samples(self) -> ArrayF:
         """(N, 8) array, columns as `columns`."""
+    def to_dict(self) -> dict:
+        """Equal to `jav_sim simulate --json`."""
     def summary(self) -> dict:
-        """The keys and values of `jav_sim simulate --json`."""
+        """The same as to_dict()."""
     def brief_report(self) -> str: ...
 
 def simulate(V0: float, theta0_deg: float, alpha0_deg: float, phidot0: float, y0: float,
@@ -153,9 +161,38 @@ def simulate_batch(releases: npt.ArrayLike, k: float = 0.9, aero: AeroArg = None
                    t_max_s: float = 60.0, max_steps: int = 200000) -> ArrayF:
     """(N,) landing distances [m] of (N, 5) rows (V0, theta0_deg, alpha0_deg, phidot0, y0)."""
 
+class _DictView:
+    """A result readable as the dict of its to_dict(): r["key"], "key" in r, keys(), r == dict."""
+    def to_dict(self) -> dict: ...
+    def __getitem__(self, key: str) -> Any: ...
+    def __contains__(self, key: object) -> bool: ...
+    def keys(self) -> Any: ...
+    def get(self, key: str, default: Any = None) -> Any: ...
+    def __len__(self) -> int: ...
+
+class AeroReduction(_DictView):
+    """The wind-tunnel reduction; to_dict() equals `jav_sim aero --json`."""
+    status: str
+    message: str
+    re_min: float
+    re_max: float
+    re_ref: float
+    dof: float
+    noise_scale: float
+    slopes_in_table: bool
+    slope_rule: str
+    warnings: list
+    checks: dict
+    aero_table: AeroTable
+    def brief_report(self) -> str: ...
+    def table(self) -> dict:
+        """Per-alpha columns {name: float64 array}."""
+    def to_dataframe(self) -> Any:
+        """table() as a pandas.DataFrame (pandas optional)."""
+
 def reduce_wind_tunnel(wind_tunnel_csv: PathArg, javelin: JavelinArg = None, confidence: float = 0.95,
-                       run_offsets: bool = True, keep_insignificant_slopes: bool = False) -> dict:
-    """The dict of `jav_sim aero --json` (per-alpha Cd, Cl, Cm [-], Re slopes, run offsets)."""
+                       run_offsets: bool = True, keep_insignificant_slopes: bool = False) -> AeroReduction:
+    """Per-alpha Cd, Cl, Cm [-], Re slopes, run offsets; to_dict() = `jav_sim aero --json`."""
 def aero_table_from_wind_tunnel(wind_tunnel_csv: PathArg, javelin: JavelinArg = None,
                                 confidence: float = 0.95, run_offsets: bool = True,
                                 keep_insignificant_slopes: bool = False) -> AeroTable: ...
@@ -167,12 +204,43 @@ def fig2_data(wind_tunnel_csv: PathArg, javelin: JavelinArg = None,
 
 TrackArg = Union[str, PathLike, dict]
 
+class ReleaseEstimate(_DictView):
+    """Release conditions at t = 0 with one-sigma uncertainties; to_dict() = `jav_sim release --json`."""
+    status: str
+    message: str
+    method: str
+    terms: str
+    V0_mps: float
+    theta0_deg: float
+    phi0_deg: float
+    alpha0_deg: float
+    phidot0_rad_s: float
+    y0_m: float
+    V0_mps_std: float
+    theta0_deg_std: float
+    phi0_deg_std: float
+    alpha0_deg_std: float
+    phidot0_rad_s_std: float
+    y0_m_std: float
+    covariance: ArrayF
+    n_samples: int
+    n_outliers: int
+    rms_pos_m: float
+    rms_phi_deg: float
+    sigma_pos_m: float
+    sigma_phi_deg: float
+    noise_estimated: bool
+    chi2_reduced: float
+    iterations: int
+    def brief_report(self) -> str: ...
+
 def estimate_release(track: TrackArg, method: str = "engine", sigma_pos_m: Optional[float] = None,
                      sigma_phi_deg: Optional[float] = None, corrections: bool = True,
                      x_offset: bool = True, aero: AeroArg = None, javelin: JavelinArg = None,
                      temperature_C: Optional[float] = None, pressure_Pa: Optional[float] = None,
-                     skip_bad: bool = False) -> dict:
-    """The dict of `jav_sim release --json` (V0_mps, theta0_deg, ..., each with _std)."""
+                     skip_bad: bool = False) -> Union[ReleaseEstimate, dict]:
+    """A ReleaseEstimate for a track (to_dict() = `jav_sim release --json`); for a campaign folder
+    the CLI's dict {campaign, aero, warnings, throws: [dict with throw_id]}."""
 
 def optimize(V0: float = 16.0, y0: float = 2.0, k: Optional[float] = None, aero: AeroArg = None, *,
              model: Optional[PathArg] = None, effects: Effects = None, javelin: JavelinArg = None,

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite (the README's test command; CI runs exactly this through .ci/run):
-#  1. install what is missing, build, run every test of the normal build through CTest;
+#  1. install what is missing, build, run every test of the normal build through CTest, then
+#     install the build and build the find_package consumer (tests/consumer/) against it;
 #  2. build the library, apps, tests and fuzz targets again with AddressSanitizer and
 #     UndefinedBehaviorSanitizer (build-asan/, no Python module) and run the same CTest suite
 #     there, minus the few slowest numerical tests named in ASAN_EXCLUDE (never a parser or fuzz
@@ -14,7 +15,11 @@ bash scripts/setup.sh
 BUILD=${TURBOJAV_BUILD_DIR:-build}
 JOBS=$(nproc)
 echo "test: normal build ($BUILD)" >&2
-ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -LE slow ${TURBOJAV_CTEST_ARGS:-}
+ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -LE '^(slow|consumer)$' ${TURBOJAV_CTEST_ARGS:-}
+# The C++ package: install the build into a fresh prefix and build + run tests/consumer against it
+# (find_package(turbojav), the Fig. 3 throw); also CTest's `consumer` test, run here once.
+echo "test: installed package ($BUILD/consumer)" >&2
+bash tests/consumer/check.sh "$BUILD" "$BUILD/consumer"
 
 if [ "${TURBOJAV_SANITIZERS_RUN:-1}" != "0" ]; then
   ASAN_BUILD=${TURBOJAV_ASAN_BUILD_DIR:-build-asan}
@@ -31,6 +36,6 @@ if [ "${TURBOJAV_SANITIZERS_RUN:-1}" != "0" ]; then
   # The three slowest statistical tests (30 s each in the normal build); their code paths run
   # under the sanitizers through the other analyze/release tests.
   ASAN_EXCLUDE=${TURBOJAV_ASAN_EXCLUDE:-'^unit:(analyze: finds |release: targets met and uncertainties honest)'}
-  ctest --test-dir "$ASAN_BUILD" --output-on-failure -j "$JOBS" -LE slow -E "$ASAN_EXCLUDE" \
+  ctest --test-dir "$ASAN_BUILD" --output-on-failure -j "$JOBS" -LE '^(slow|consumer)$' -E "$ASAN_EXCLUDE" \
     ${TURBOJAV_CTEST_ARGS:-}
 fi

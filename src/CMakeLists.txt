@@ -12,10 +12,12 @@ target_link_libraries(turbojav_sim
   PUBLIC turbojav::model Threads::Threads
   PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunnonlinsolfixedpoint NLopt::nlopt
           nlohmann_json::nlohmann_json)
-# Only io.cpp needs the source tree's data folder (a per-file define keeps the other objects'
-# command lines free of absolute paths, so ccache can share them between checkouts).
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/io/io.cpp PROPERTIES
-  COMPILE_DEFINITIONS TURBOJAV_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+# Only data_dir.cpp knows the source tree's data folder and the configured install prefix (a
+# per-file define keeps the other objects' command lines free of absolute paths, so ccache can
+# share them between checkouts).
+include(GNUInstallDirs)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/io/data_dir.cpp PROPERTIES
+  COMPILE_DEFINITIONS "TURBOJAV_SOURCE_DATA_DIR=\"${PROJECT_SOURCE_DIR}/data\";TURBOJAV_INSTALL_DATA_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/turbojav/data\"")
 # Private headers are included by their domain path, e.g. "integrate/dopri5_tableau.hpp".
 target_include_directories(turbojav_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(turbojav_sim PRIVATE -Wall -Wextra)

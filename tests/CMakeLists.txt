@@ -50,3 +50,11 @@ if(TURBOJAV_BUILD_PYTHON AND TARGET turbojav_py AND EXISTS ${CMAKE_CURRENT_SOURC
   set_tests_properties(python PROPERTIES ENVIRONMENT
     "PYTHONPATH=$<TARGET_FILE_DIR:turbojav_py>:${PROJECT_SOURCE_DIR}/python;TURBOJAV_DATA_DIR=${PROJECT_SOURCE_DIR}/data;TURBOJAV_JAV_SIM=$<TARGET_FILE:jav_sim>")
 endif()
+
+# The installed C++ package: cmake --install into build/tests/consumer and build + run
+# tests/consumer against it (label "consumer"; scripts/test.sh runs it as its own step).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh)
+  add_test(NAME consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh
+    ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/consumer)
+  set_tests_properties(consumer PROPERTIES LABELS consumer)
+endif()

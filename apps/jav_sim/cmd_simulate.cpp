@@ -1,6 +1,5 @@
 // jav_sim simulate: one flight from given release conditions.
 #include <iostream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli.hpp"
@@ -65,19 +64,7 @@ int run(int argc, char** argv) {
   const SimResult r = simulate(model, env, rel, o);
   if (p.given("out")) write_file_atomic(p.get("out"), trajectory_csv(r));
   if (p.flag_set("json")) {
-    nlohmann::json j;
-    j["status"] = r.status == SimStatus::kLanded ? "landed" : "time_limit";
-    j["distance_m"] = r.distance_m;
-    j["flight_time_s"] = r.flight_time_s;
-    j["apex_m"] = r.apex_m;
-    j["alpha_min_deg"] = rad_to_deg(r.alpha_min_rad);
-    j["alpha_max_deg"] = rad_to_deg(r.alpha_max_rad);
-    j["phidot_min_rad_s"] = r.phidot_min_rad_s;
-    j["phidot_max_rad_s"] = r.phidot_max_rad_s;
-    j["time_beyond_table_s"] = r.time_beyond_table_s;
-    j["n_steps"] = r.n_steps;
-    j["n_rhs"] = r.n_rhs;
-    std::cout << j.dump(2) << "\n";
+    std::cout << sim_result_json(r, 2) << "\n";
   } else {
     std::cout << "release: V0 " << rel.V0_mps << " m/s, theta0 " << rad_to_deg(rel.theta0_rad)
               << " deg, alpha0 " << rad_to_deg(rel.alpha0_rad()) << " deg, phidot0 "

@@ -3,6 +3,7 @@
 /// @brief File formats at the edge of the engine: CSV tables, aero tables, javelin and air JSON,
 /// atomic output (temporary file + rename) and full-precision number formatting.
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,10 +39,33 @@ AeroTable read_aero_csv(const std::string& path);
 /// "inertia_kgm2"}; missing keys keep Table 1 values. @throws DataError
 JavelinModel read_javelin_json(const std::string& path);
 
+/// Table 1 of a campaign README, read with its units (read_javelin_readme()).
+struct JavelinReadme {
+  JavelinModel javelin;     ///< in SI (converted from the table's units)
+  std::string path;         ///< the README
+  long first_line = 0;      ///< 1-based lines of the first and last row read
+  long last_line = 0;
+  /// "javelin from <path>:<first>-<last> (Table 1 of the README): a campaign's javelin.json
+  /// is preferred ..." (callers print it: the table is read as a fallback).
+  std::string warning() const;
+};
+
+/// @brief The javelin of a campaign README's Markdown table: the rows `| quantity | value unit |`
+/// whose quantity names one of length, mass, diameter, reference cross-section (area),
+/// centre of mass from the tip, (pitch moment of) inertia. Units are read and converted:
+/// length mm/cm/m, mass g/kg, area mm^2/cm^2/m^2, inertia kg m^2, g cm^2, kg cm^2, g mm^2,
+/// kg mm^2 (also written m2, m², kg·m²); a unit of the wrong dimension, an unknown or missing
+/// unit is an error, never read as SI.
+/// @return std::nullopt if the file does not exist or no row names one of the quantities
+/// @throws DataError naming the file and line: unreadable value or unit, a quantity given
+/// twice, a table missing some of the six, or a javelin that fails JavelinModel::validate()
+std::optional<JavelinReadme> read_javelin_readme(const std::string& path);
+
 /// field_conditions.json: {"temperature_C", "pressure_Pa"}. @throws DataError
 Air read_air_json(const std::string& path);
 
-/// Folder of the bundled data: $TURBOJAV_DATA_DIR, else the source tree's data/.
+/// The bundled data folder: data_dir() (data_dir.hpp: set_data_dir(), $TURBOJAV_DATA_DIR, an
+/// installed tree's share/turbojav/data, the source tree's data/). Kept for existing callers.
 std::string default_data_dir();
 /// The project's default aero table (data/aero_coefficients.csv).
 AeroTable default_aero_table();

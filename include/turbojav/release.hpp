@@ -31,9 +31,36 @@
 #include <string>
 
 #include "turbojav/simulate.hpp"
+#include "turbojav/status.hpp"
 #include "turbojav/track.hpp"
 
 namespace turbojav {
+
+/// The release as the engine's 5-vectors order it (the release fit's first five parameters,
+/// ReleaseEstimate::covariance, the campaign fit's per-throw block):
+/// (V0 [m/s], theta0 [rad], phi0 [rad], phidot0 [rad/s], y0 [m]).
+using ReleaseVector = Eigen::Matrix<double, 5, 1>;
+
+/// @brief r packed as a ReleaseVector (x0_m is not part of it).
+inline ReleaseVector release_vector(const Release& r) {
+  ReleaseVector v;
+  v << r.V0_mps, r.theta0_rad, r.phi0_rad, r.phidot0_rad_s, r.y0_m;
+  return v;
+}
+
+/// @brief The release of the first five entries of p (any Eigen vector of size >= 5), with
+/// x0_m = 0 (the campaign frame). Not validated: call Release::validate().
+template <class Derived>
+Release release_from_vector(const Eigen::MatrixBase<Derived>& p) {
+  Release r;
+  r.V0_mps = p[0];
+  r.theta0_rad = p[1];
+  r.phi0_rad = p[2];
+  r.phidot0_rad_s = p[3];
+  r.y0_m = p[4];
+  r.x0_m = 0.0;
+  return r;
+}
 
 enum class ReleaseMethod { kEngine, kPolynomial };
 
@@ -65,6 +92,9 @@ struct ReleaseOptions {
 
 /// Estimate with one-sigma uncertainties (same units as the fields of Release).
 struct ReleaseEstimate {
+  /// Status::kOk (an estimate that cannot be made throws instead; the message lists the notes,
+  /// e.g. glitches ignored).
+  Status status = Status::kOk;
   Release release;  ///< x0_m = 0 by definition of the campaign frame
   double V0_mps_std = 0, theta0_rad_std = 0, phi0_rad_std = 0, alpha0_rad_std = 0,
          phidot0_rad_s_std = 0, y0_m_std = 0;

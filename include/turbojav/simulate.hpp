@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "turbojav/dynamics.hpp"
+#include "turbojav/status.hpp"
 
 namespace turbojav {
 
@@ -119,7 +120,8 @@ inline SimOptions sweep_sim_defaults() {
   return s;
 }
 
-enum class SimStatus { kLanded, kTimeLimit };
+/// Status of a flight: Status::kLanded or Status::kTimeLimit (status.hpp).
+using SimStatus = Status;
 
 /// Column order of SimResult::samples.
 enum SampleColumn : int { kColT = 0, kColX, kColY, kColVx, kColVy, kColPhi, kColPhidot, kColAlpha, kNumCols };
@@ -163,6 +165,12 @@ class Simulator {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// @brief The flight's summary as JSON text (what `jav_sim simulate --json` prints, and
+/// Python's SimResult.to_dict()): status ("landed" | "time_limit"), distance_m, flight_time_s,
+/// apex_m, alpha_min_deg, alpha_max_deg, phidot_min_rad_s, phidot_max_rad_s,
+/// time_beyond_table_s, n_steps, n_rhs. @param indent as nlohmann::json::dump (-1 = one line)
+std::string sim_result_json(const SimResult& result, int indent = -1);
 
 /// One flight with a temporary workspace.
 SimResult simulate(const FlightModel& model, const Environment& env, const Release& release,

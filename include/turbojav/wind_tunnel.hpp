@@ -25,6 +25,7 @@
 #include "turbojav/aero_table.hpp"
 #include "turbojav/atmosphere.hpp"
 #include "turbojav/javelin.hpp"
+#include "turbojav/status.hpp"
 
 namespace turbojav {
 
@@ -125,6 +126,10 @@ struct ReductionChecks {
 
 /// Result of reduce_wind_tunnel().
 struct AeroReduction {
+  /// Status::kOk, or Status::kWarnings when a data-quality check failed (ReductionChecks; the
+  /// table is still written: the checks are reported, never fatal).
+  Status status = Status::kOk;
+  std::string message;                 ///< "" or "N check(s) failed: ..." (the failed checks)
   std::vector<AlphaStats> alphas;      ///< sorted by alpha
   std::vector<RunOffset> runs;         ///< sorted by run id
   double re_min = 0.0, re_max = 0.0;   ///< over all samples

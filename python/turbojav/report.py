@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from . import campaign as camp
-from . import core, data_dir
+from . import ENGINE_FIX, core, data_dir
 from . import plotting
 
 # Release used when nothing else is known (the paper's Fig. 3 throw, jav_sim simulate defaults).
@@ -61,7 +61,13 @@ class Study:
         self.air = self.campaign["air"]
         jpath = self.campaign_dir / "javelin.json"
         self.javelin_path = jpath if jpath.is_file() else data_dir() / "javelin.json"
-        self.javelin = camp.read_javelin(self.javelin_path)
+        # The engine's reader (units, validation); None without the engine (every section then
+        # says so: there is no second implementation in Python).
+        self.javelin = None
+        if self.tc is not None:
+            jv = self.tc.Javelin.from_json(str(self.javelin_path))
+            self.javelin = {k: getattr(jv, k) for k in ("length_m", "mass_kg", "diameter_m", "area_m2",
+                                                       "com_from_tip_m", "inertia_kgm2")}
         self.aero = None          # AeroTable used by the simulations
         self.aero_source = ""
         self.releases = {}        # throw id -> dict(V0_mps, theta0_deg, alpha0_deg, phidot0_rad_s, y0_m)
@@ -96,9 +102,16 @@ class Study:
             return f"simulation B (fitted: {desc})", {"k": 0.0, "effects": eff}
         return f"simulation B (k = {K_SIMULATION_B:g})", {"k": K_SIMULATION_B}
 
-    def need_core(self, what):
+    def need_core(self, what, *functions):
+        """The engine module, with the named functions; NotAvailable (an installation error,
+        with the fix) if it is missing or older than this package."""
         if self.tc is None:
-            raise NotAvailable(f"{what}: the Python module turbojav_core is not built or installed")
+            raise NotAvailable(f"{what}: the Python module turbojav_core is not built or installed; "
+                               f"{ENGINE_FIX}")
+        missing = [f for f in functions if not hasattr(self.tc, f)]
+        if missing:
+            raise NotAvailable(f"{what}: turbojav_core {getattr(self.tc, '__version__', '?')} lacks "
+                               f"{', '.join(missing)} (an engine older than this package); {ENGINE_FIX}")
         return self.tc
 
     def fig(self, name):
@@ -120,66 +133,42 @@ class Study:
 # --------------------------------------------------------------------------- sections
 
 def section_aero(s):
-    tc = s.need_core("aero table")
+    tc = s.need_core("aero table", "reduce_wind_tunnel", "aero_table_from_wind_tunnel", "fig2_data")
     wt = s.campaign["wind_tunnel_csv"]
     lines = ["## 1. Aerodynamic coefficients (wind tunnel) and Fig. 2", ""]
-    if hasattr(tc, "reduce_wind_tunnel"):
-        red = tc.reduce_wind_tunnel(wt, javelin=str(s.javelin_path))
-        s.aero = tc.aero_table_from_wind_tunnel(wt, javelin=str(s.javelin_path))
-        s.aero_source = f"reduced from `{Path(wt).name}` by the engine (jav_sim aero)"
-        f2 = tc.fig2_data(wt, javelin=str(s.javelin_path))
-        rows = []
-        for a in red["alphas"]:
-            rows.append([f"{a['alpha_deg']:g}", a["n"],
-                         f"{a['Cd']:.3f} ± {a['Cd_std']:.3f}", f"{a['Cl']:.3f} ± {a['Cl_std']:.3f}",
-                         f"{a['Cm']:.3f} ± {a['Cm_std']:.3f}"])
-        lines += [f"Table: {s.aero_source}; Re {red['re_min']:.3g} .. {red['re_max']:.3g} "
-                  f"(reference {red['re_ref']:.3g}). Mean ± sample std over all runs and speeds.", "",
-                  _table(["α [deg]", "n", "Cd [-]", "Cl [-]", "Cm [-]"], rows), "",
-                  f"Reynolds dependence: {red['slope_rule']}; slopes in the table: "
-                  f"{'yes' if red['slopes_in_table'] else 'no'}.", ""]
-        ch = red["checks"]
-        lines += [f"Checks: Cd rising with α: {ch['cd_monotone']}; |Cl| peak at "
-                  f"{ch['cl_peak_alpha_deg']:g}°, |Cm| peak at {ch['cm_peak_alpha_deg']:g}°; Cm < 0 "
-                  f"for α > 0: {ch['cm_negative']}."]
-        for w in red["warnings"]:
-            lines.append(f"- warning: {w}")
-        lines.append("")
-        vr = f2["coefficients_vs_re"]
-        groups = {}
-        for a in np.unique(vr["alpha_deg"]):
-            m = vr["alpha_deg"] == a
-            groups[float(a)] = {"Re": vr["Re"][m], "cd": vr["Cd"][m], "cd_std": vr["Cd_std"][m],
-                                "cl": vr["Cl"][m], "cl_std": vr["Cl_std"][m],
-                                "cm": vr["Cm"][m], "cm_std": vr["Cm_std"][m]}
-        pts = f2["coefficients_vs_alpha_points"]
-        m = pts["alpha_deg"] >= 0
-        points = {"alpha_deg": pts["alpha_deg"][m], "cd": pts["Cd"][m], "cd_std": pts["Cd_std"][m],
-                  "cl": pts["Cl"][m], "cl_std": pts["Cl_std"][m], "cm": pts["Cm"][m],
-                  "cm_std": pts["Cm_std"][m]}
-    else:
-        s.aero = tc.AeroTable.default()
-        s.aero_source = f"`{tc.default_data_dir()}/aero_coefficients.csv` (engine reduction not bound)"
-        lines.append("> Not available yet: the engine's wind-tunnel reduction binding; the plain "
-                     "per-sample coefficients are computed here instead.")
-        c = camp.tunnel_coefficients(wt, s.javelin)
-        groups = {}
-        for a in (0, 10, 20, 30, 40):
-            m = c["alpha_deg"] == a
-            if not m.any():
-                continue
-            g = {"Re": []}
-            for u in np.unique(c["U_mps"][m]):
-                mm = m & (c["U_mps"] == u)
-                g["Re"].append(c["Re"][mm].mean())
-                for k in ("cd", "cl", "cm"):
-                    g.setdefault(k, []).append(c[k][mm].mean())
-                    g.setdefault(k + "_std", []).append(c[k][mm].std(ddof=1) if mm.sum() > 1 else 0)
-            groups[float(a)] = g
-        points = {"alpha_deg": None}
-        for k in ("cd", "cl", "cm"):
-            ua, mean, std, _n = camp.group_mean_std(c["alpha_deg"], c[k])
-            points["alpha_deg"], points[k], points[k + "_std"] = ua, mean, std
+    red = tc.reduce_wind_tunnel(wt, javelin=str(s.javelin_path))
+    s.aero = tc.aero_table_from_wind_tunnel(wt, javelin=str(s.javelin_path))
+    s.aero_source = f"reduced from `{Path(wt).name}` by the engine (jav_sim aero)"
+    f2 = tc.fig2_data(wt, javelin=str(s.javelin_path))
+    rows = []
+    for a in red["alphas"]:
+        rows.append([f"{a['alpha_deg']:g}", a["n"],
+                     f"{a['Cd']:.3f} ± {a['Cd_std']:.3f}", f"{a['Cl']:.3f} ± {a['Cl_std']:.3f}",
+                     f"{a['Cm']:.3f} ± {a['Cm_std']:.3f}"])
+    lines += [f"Table: {s.aero_source}; Re {red['re_min']:.3g} .. {red['re_max']:.3g} "
+              f"(reference {red['re_ref']:.3g}). Mean ± sample std over all runs and speeds.", "",
+              _table(["α [deg]", "n", "Cd [-]", "Cl [-]", "Cm [-]"], rows), "",
+              f"Reynolds dependence: {red['slope_rule']}; slopes in the table: "
+              f"{'yes' if red['slopes_in_table'] else 'no'}.", ""]
+    ch = red["checks"]
+    lines += [f"Checks: Cd rising with α: {ch['cd_monotone']}; |Cl| peak at "
+              f"{ch['cl_peak_alpha_deg']:g}°, |Cm| peak at {ch['cm_peak_alpha_deg']:g}°; Cm < 0 "
+              f"for α > 0: {ch['cm_negative']}."]
+    for w in red["warnings"]:
+        lines.append(f"- warning: {w}")
+    lines.append("")
+    vr = f2["coefficients_vs_re"]
+    groups = {}
+    for a in np.unique(vr["alpha_deg"]):
+        m = vr["alpha_deg"] == a
+        groups[float(a)] = {"Re": vr["Re"][m], "cd": vr["Cd"][m], "cd_std": vr["Cd_std"][m],
+                            "cl": vr["Cl"][m], "cl_std": vr["Cl_std"][m],
+                            "cm": vr["Cm"][m], "cm_std": vr["Cm_std"][m]}
+    pts = f2["coefficients_vs_alpha_points"]
+    m = pts["alpha_deg"] >= 0
+    points = {"alpha_deg": pts["alpha_deg"][m], "cd": pts["Cd"][m], "cd_std": pts["Cd_std"][m],
+              "cl": pts["Cl"][m], "cl_std": pts["Cl_std"][m], "cm": pts["Cm"][m],
+              "cm_std": pts["Cm_std"][m]}
     edge = s.aero.alpha_edge_deg
     grid = np.linspace(-min(90.0, edge + 15.0), min(90.0, edge + 15.0), 481)
     cd, cl, cm = s.aero.evaluate(grid)
@@ -192,38 +181,24 @@ def section_aero(s):
 
 
 def section_releases(s):
-    tc = s.need_core("release conditions")
+    tc = s.need_core("release conditions", "estimate_release")
     lines = ["## 2. Release conditions (release camera, 1000 frames/s)", ""]
-    est = getattr(tc, "estimate_release", None)
     rows = []
     tape = {th["id"]: th["tape_m"] for th in s.campaign["throws"]}
-    if est is not None:
-        res = est(str(s.campaign_dir), javelin=str(s.javelin_path))
-        for w in res["warnings"]:
-            lines.append(f"- warning: {w}")
-        for r in res["throws"]:
-            tid = int(r["throw_id"])
-            s.releases[tid] = r
-            rows.append([tid, _pm(r["V0_mps"], r["V0_mps_std"], 2), _pm(r["theta0_deg"], r["theta0_deg_std"], 2),
-                         _pm(r["alpha0_deg"], r["alpha0_deg_std"], 2),
-                         _pm(r["phidot0_rad_s"], r["phidot0_rad_s_std"], 2),
-                         _pm(r["y0_m"], r["y0_m_std"], 3), r["terms"], f"{tape[tid]:.2f}"])
-    else:
-        for th in s.campaign["throws"]:
-            r = camp.release_from_track(th["release"])
-            s.releases[th["id"]] = r
-            rows.append([th["id"], f"{r['V0_mps']:.2f}", f"{r['theta0_deg']:.1f}", f"{r['alpha0_deg']:.1f}",
-                         f"{r['phidot0_rad_s']:.2f}", f"{r['y0_m']:.3f}", "quadratic", f"{th['tape_m']:.2f}"])
-    if est is not None:
-        s.release_method = "the engine's release estimator (turbojav_core.estimate_release)"
-        lines.append(f"Estimated by {s.release_method}: a Levenberg-Marquardt fit of the engine's "
-                     "flight (simulation A, reduced table, field air) to the first 0.1 s, with the "
-                     "BIC-selected model terms shown; ± one sigma.")
-    else:
-        s.release_method = "a model-free quadratic fit to the first 0.1 s"
-        lines.append("> Not available yet: the engine's release estimator binding "
-                     "(turbojav_core.estimate_release); the table uses a model-free quadratic fit "
-                     "x(t), y(t) + g t²/2, φ(t) to the release track instead (no uncertainties).")
+    res = tc.estimate_release(str(s.campaign_dir), javelin=str(s.javelin_path))
+    for w in res["warnings"]:
+        lines.append(f"- warning: {w}")
+    for r in res["throws"]:
+        tid = int(r["throw_id"])
+        s.releases[tid] = r
+        rows.append([tid, _pm(r["V0_mps"], r["V0_mps_std"], 2), _pm(r["theta0_deg"], r["theta0_deg_std"], 2),
+                     _pm(r["alpha0_deg"], r["alpha0_deg_std"], 2),
+                     _pm(r["phidot0_rad_s"], r["phidot0_rad_s_std"], 2),
+                     _pm(r["y0_m"], r["y0_m_std"], 3), r["terms"], f"{tape[tid]:.2f}"])
+    s.release_method = "the engine's release estimator (turbojav_core.estimate_release)"
+    lines.append(f"Estimated by {s.release_method}: a Levenberg-Marquardt fit of the engine's "
+                 "flight (simulation A, reduced table, field air) to the first 0.1 s, with the "
+                 "BIC-selected model terms shown; ± one sigma.")
     lines += ["", _table(["throw", "V0 [m/s]", "θ0 [deg]", "α0 [deg]", "φ̇0 [rad/s]", "y0 [m]", "terms", "tape [m]"],
                          rows), ""]
     v = np.array([[r["V0_mps"], r["theta0_deg"], r["alpha0_deg"], r["phidot0_rad_s"], r["y0_m"]]
@@ -301,7 +276,7 @@ def _moment_residual(s):
     """Pitching moment the track needs (I phi'') minus the table's aerodynamic moment at the
     measured state (simulation A model): samples of (phidot [rad/s], alpha [deg], dM [N m])."""
     j = s.javelin
-    rho, _mu = camp.air(s.air["temperature_C"], s.air["pressure_Pa"])
+    rho = s.tc.air(s.air["temperature_C"], s.air["pressure_Pa"])["rho_kgm3"]
     W, A, M = [], [], []
     for th in s.campaign["throws"]:
         fl = th["flight"]
@@ -326,7 +301,7 @@ def _moment_residual(s):
 
 def _damping_curve(s, k, w_rad_s):
     """Eq. (6) moment -1/2 k rho l^3 S' w|w| [N m], S' = d l, in the field air."""
-    rho, _ = camp.air(s.air["temperature_C"], s.air["pressure_Pa"])
+    rho = s.tc.air(s.air["temperature_C"], s.air["pressure_Pa"])["rho_kgm3"]
     j = s.javelin
     return -0.5 * k * rho * j["length_m"] ** 3 * j["diameter_m"] * j["length_m"] * w_rad_s * np.abs(w_rad_s)
 

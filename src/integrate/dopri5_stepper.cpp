@@ -2,9 +2,10 @@
 // DOPRI5 coefficients, its 4th-order continuous extension and the PI step-size control; the
 // constants are in dopri5_tableau.hpp).
 // Plain arrays of 6 and no allocation per step: the cost is the 6 RHS evaluations of a step.
+// The step itself (stages, error estimate, dense output, step control) is dopri5_step.hpp's.
 #include "dopri5_stepper.hpp"
 
-#include "dopri5_tableau.hpp"
+#include "dopri5_step.hpp"
 #include "illinois_root.hpp"
 
 #include <algorithm>
@@ -15,7 +16,7 @@
 namespace turbojav::detail {
 using namespace dopri5;  // the tableau and step-control constants (dopri5_tableau.hpp)
 
-bool Dopri5Stepper::rhs(double t, const Vec6& y, Vec6& dy) {
+bool Dopri5Stepper::rhs(double t, const double* y, double* dy) {
   State s;
   for (int i = 0; i < 6; ++i) s[i] = y[i];
   const State d = state_derivative(*model_, *env_, t, s);
@@ -48,45 +49,24 @@ void Dopri5Stepper::init(const FlightModel& model, const Environment& env, Groun
   have_step_ = false;
   reached_tmax_ = false;
   n_steps_ = n_rhs_ = 0;
-  facold_ = 1e-4;
+  control_ = dopri5::StepControl{};
   t0_ = t1_ = t_cur_ = 0.0;
   for (int i = 0; i < 6; ++i) y0_[i] = y1_[i] = s0[i];
-  if (!rhs(0.0, y0_, k1_))
+  if (!rhs(0.0, y0_.data(), k1_.data()))
     throw SolverError("Dopri5: non-finite state derivative at the release (t = 0 s)", -1, 0.0);
   k7_ = k1_;
   initial_step();
 }
 
-// Hairer's starting step: h ~ 0.01 |y| / |f|, then one explicit Euler step bounds f'.
+// Hairer's starting step (dopri5_step.hpp).
 void Dopri5Stepper::initial_step() {
-  double dnf = 0.0, dny = 0.0;
-  for (int i = 0; i < 6; ++i) {
-    const double sk = atol_ + rtol_ * std::fabs(y0_[i]);
-    dnf += (k1_[i] / sk) * (k1_[i] / sk);
-    dny += (y0_[i] / sk) * (y0_[i] / sk);
-  }
-  double h = (dnf <= 1e-10 || dny <= 1e-10) ? 1e-6 : std::sqrt(dny / dnf) * 0.01;
-  h = std::min(h, t_max_);
-  Vec6 y, f;
-  for (int i = 0; i < 6; ++i) y[i] = y0_[i] + h * k1_[i];
-  double der2 = 0.0;
-  if (rhs(h, y, f)) {
-    for (int i = 0; i < 6; ++i) {
-      const double sk = atol_ + rtol_ * std::fabs(y0_[i]);
-      der2 += ((f[i] - k1_[i]) / sk) * ((f[i] - k1_[i]) / sk);
-    }
-    der2 = std::sqrt(der2) / h;
-  }
-  const double der12 = std::max(std::fabs(der2), std::sqrt(dnf));
-  const double h1 = der12 <= 1e-15 ? std::max(1e-6, std::fabs(h) * 1e-3) : std::pow(0.01 / der12, 0.2);
-  h_ = std::min({100.0 * h, h1, t_max_});
+  h_ = dopri5::initial_step<6>(y0_.data(), k1_.data(), rtol_, atol_, t_max_,
+                               [this](double t, const double* y, double* f) { return rhs(t, y, f); });
 }
 
 void Dopri5Stepper::dense(double ts, Vec6& y) const {
-  const double th = (ts - t0_) / (t1_ - t0_ > 0.0 ? t1_ - t0_ : 1.0), th1 = 1.0 - th;
-  for (int i = 0; i < 6; ++i)
-    y[i] = cont_[0][i] +
-           th * (cont_[1][i] + th1 * (cont_[2][i] + th * (cont_[3][i] + th1 * cont_[4][i])));
+  const double th = (ts - t0_) / (t1_ - t0_ > 0.0 ? t1_ - t0_ : 1.0);
+  dopri5::dense_eval<6>(6, th, cont_.data(), 6, y.data());
 }
 
 Dopri5Stepper::Flag Dopri5Stepper::step(double& t, Vec6& y) {
@@ -115,25 +95,11 @@ Dopri5Stepper::Flag Dopri5Stepper::step(double& t, Vec6& y) {
         os << "Dopri5 failed: step size underflow (h = " << h << " s) at t = " << t0_ << " s";
         throw SolverError(os.str(), -1, t0_);
       }
-      const Vec6& y0 = y0_;
-      const Vec6& k1 = k1_;
-      bool ok = true;
-      for (int i = 0; i < 6; ++i) yt[i] = y0[i] + h * a21 * k1[i];
-      ok = rhs(t0_ + c2 * h, yt, k2) && ok;
-      for (int i = 0; i < 6; ++i) yt[i] = y0[i] + h * (a31 * k1[i] + a32 * k2[i]);
-      ok = ok && rhs(t0_ + c3 * h, yt, k3);
-      for (int i = 0; ok && i < 6; ++i) yt[i] = y0[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
-      ok = ok && rhs(t0_ + c4 * h, yt, k4);
-      for (int i = 0; ok && i < 6; ++i)
-        yt[i] = y0[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
-      ok = ok && rhs(t0_ + c5 * h, yt, k5);
-      for (int i = 0; ok && i < 6; ++i)
-        yt[i] = y0[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
       const double tn = (h == t_max_ - t0_) ? t_max_ : t0_ + h;
-      ok = ok && rhs(tn, yt, k6);
-      for (int i = 0; ok && i < 6; ++i)
-        y5[i] = y0[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
-      ok = ok && rhs(tn, y5, k7);
+      const dopri5::StepArrays a{y0_.data(), k1_.data(), k2.data(), k3.data(), k4.data(),
+                                 k5.data(), k6.data(), k7.data(), yt.data(), y5.data()};
+      const bool ok = dopri5::stages<6>(
+          6, t0_, h, tn, a, [this](double ts, const double* z, double* k) { return rhs(ts, z, k); });
       if (!ok) {
         // Recoverable like CVODE's RHS return 1: retry with a smaller step.
         if (++bad > kMaxNonFinite) {
@@ -146,32 +112,21 @@ Dopri5Stepper::Flag Dopri5Stepper::step(double& t, Vec6& y) {
       }
       double err = 0.0;
       for (int i = 0; i < 6; ++i) {
-        const double e = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
-        const double sk = atol_ + rtol_ * std::max(std::fabs(y0[i]), std::fabs(y5[i]));
+        const double e = dopri5::error_estimate(a, h, i);
+        const double sk = atol_ + rtol_ * std::max(std::fabs(y0_[i]), std::fabs(y5[i]));
         err += (e / sk) * (e / sk);
       }
       err = std::sqrt(err / 6.0);
-      const double fac11 = std::pow(err, kExpo);
       if (err <= 1.0) {
-        double fac = fac11 / std::pow(facold_, kBeta) / kSafe;
-        fac = std::clamp(fac, 1.0 / kFacMax, 1.0 / kFacMin);
-        facold_ = std::max(err, 1e-4);
-        for (int i = 0; i < 6; ++i) {
-          const double dy = y5[i] - y0[i], bspl = h * k1[i] - dy;
-          cont_[0][i] = y0[i];
-          cont_[1][i] = dy;
-          cont_[2][i] = bspl;
-          cont_[3][i] = dy - h * k7[i] - bspl;
-          cont_[4][i] = h * (d1 * k1[i] + d3 * k3[i] + d4 * k4[i] + d5 * k5[i] + d6 * k6[i] + d7 * k7[i]);
-        }
+        h_ = control_.next_after_accept(h, err);
+        dopri5::dense_coefficients<6>(6, h, a, cont_.data(), 6);
         t1_ = tn;
         y1_ = y5;
         k7_ = k7;
-        h_ = h / fac;
         ++n_steps_;
         break;
       }
-      h_ = h / std::min(1.0 / kFacMin, fac11 / kSafe);
+      h_ = dopri5::StepControl::retry_after_reject(h, err);
     }
     have_step_ = true;
     t_cur_ = t0_;

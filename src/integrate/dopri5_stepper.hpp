@@ -8,6 +8,8 @@
 // kRootTol; dense() evaluates the interpolant anywhere in the current step.
 #include <array>
 
+#include "integrate/dopri5_step.hpp"
+
 #include "turbojav/dynamics.hpp"
 #include "turbojav/simulate.hpp"
 
@@ -32,7 +34,7 @@ class Dopri5Stepper {
   long n_rhs() const { return n_rhs_; }
 
  private:
-  bool rhs(double t, const Vec6& y, Vec6& dy);
+  bool rhs(double t, const double* y, double* dy);
   double g(int which, const Vec6& y) const;
   void initial_step();
 
@@ -43,10 +45,11 @@ class Dopri5Stepper {
   long max_steps_ = 0;
   bool landed_ = false;
 
-  double t0_ = 0.0, t1_ = 0.0, h_ = 0.0, t_cur_ = 0.0, facold_ = 1e-4;
+  double t0_ = 0.0, t1_ = 0.0, h_ = 0.0, t_cur_ = 0.0;
+  dopri5::StepControl control_;               // PI step-size control
   bool have_step_ = false, reached_tmax_ = false;
   Vec6 y0_{}, y1_{}, k1_{}, k7_{};            // step ends; derivative at t0 and at t1 (FSAL)
-  std::array<Vec6, 5> cont_{};                // dense output coefficients of the current step
+  std::array<double, 5 * 6> cont_{};          // dense output coefficients: cont_[6 j + i]
   int found_[2] = {0, 0};
   long n_steps_ = 0, n_rhs_ = 0;
 };

@@ -1,6 +1,7 @@
 // Dormand-Prince 5(4) on the state + variational equations (see variational_dopri5.hpp). The
-// state part repeats Dopri5Stepper::step() operation for operation, so its steps, and with them
-// the state at every sample, are those of a Method::kDopri5 simulation.
+// step is dopri5_step.hpp's, as in Dopri5Stepper::step(), and the state's error norm is the
+// same, so its steps, and with them the state at every sample, are those of a Method::kDopri5
+// simulation (when sens_tol_factor = 0; by construction, not by a copy of the code).
 #include "variational_dopri5.hpp"
 
 #include <algorithm>
@@ -8,7 +9,7 @@
 #include <limits>
 #include <sstream>
 
-#include "dopri5_tableau.hpp"
+#include "dopri5_step.hpp"
 #include "illinois_root.hpp"
 
 namespace turbojav::detail {
@@ -174,41 +175,23 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
   const double rtol = o.rtol, atol = o.atol, t_max = o.t_max_s;
   const double sens_tol = params.sens_tol_factor * rtol;
   // Hairer's starting step on the state, as Dopri5Stepper::initial_step().
-  double h_next;
-  {
-    double dnf = 0.0, dny = 0.0;
-    for (int i = 0; i < 6; ++i) {
-      const double sk = atol + rtol * std::fabs(y0[i]);
-      dnf += (k1[i] / sk) * (k1[i] / sk);
-      dny += (y0[i] / sk) * (y0[i] / sk);
-    }
-    double h = (dnf <= 1e-10 || dny <= 1e-10) ? 1e-6 : std::sqrt(dny / dnf) * 0.01;
-    h = std::min(h, t_max);
-    State y;
-    for (int i = 0; i < 6; ++i) y[i] = y0[i] + h * k1[i];
-    const State fy = f(h, y, *model_);
-    double der2 = 0.0;
-    if (fy.allFinite()) {
-      for (int i = 0; i < 6; ++i) {
-        const double sk = atol + rtol * std::fabs(y0[i]);
-        der2 += ((fy[i] - k1[i]) / sk) * ((fy[i] - k1[i]) / sk);
-      }
-      der2 = std::sqrt(der2) / h;
-    }
-    const double der12 = std::max(std::fabs(der2), std::sqrt(dnf));
-    const double h1 =
-        der12 <= 1e-15 ? std::max(1e-6, std::fabs(h) * 1e-3) : std::pow(0.01 / der12, 0.2);
-    h_next = std::min({100.0 * h, h1, t_max});
-  }
+  double h_next = dopri5::initial_step<6>(y0, k1, rtol, atol, t_max,
+                                          [&](double t, const double* y, double* fy) {
+                                            State sy;
+                                            for (int i = 0; i < 6; ++i) sy[i] = y[i];
+                                            const State d = f(t, sy, *model_);
+                                            for (int i = 0; i < 6; ++i) fy[i] = d[i];
+                                            return d.allFinite();
+                                          });
 
   auto g = [](const double* y) { return y[kY]; };  // centre of mass (checked above)
-  double t0 = 0.0, t1 = 0.0, facold = 1e-4;
+  double t0 = 0.0, t1 = 0.0;
+  dopri5::StepControl control;
   auto dense = [&](double ts, double* z, int ncomp) {
-    const double th = (ts - t0) / (t1 - t0 > 0.0 ? t1 - t0 : 1.0), th1 = 1.0 - th;
-    for (int i = 0; i < ncomp; ++i)
-      z[i] = cont[i] + th * (cont[N + i] + th1 * (cont[2 * N + i] +
-                                                  th * (cont[3 * N + i] + th1 * cont[4 * N + i])));
+    const double th = (ts - t0) / (t1 - t0 > 0.0 ? t1 - t0 : 1.0);
+    dopri5::dense_eval<dopri5::kDynamic>(ncomp, th, cont, N, z);
   };
+  const dopri5::StepArrays arrays{y0, k1, k2, k3, k4, k5, k6, k7, yt, y1};
   std::vector<double> zs(N);
   bool landed = false;
   for (;;) {
@@ -228,28 +211,14 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
         throw SolverError(os.str(), -1, t0);
       }
       // Stages; after a non-finite state derivative the rest is skipped (retry, as Dopri5Stepper).
-      bool ok = true;
-      auto stage = [&](double ts, const double* z, double* k) {
-        if (!ok) return;
-        F(ts, z, k);
-        for (int i = 0; i < 6; ++i) ok = ok && std::isfinite(k[i]);
-      };
-      for (int i = 0; i < N; ++i) yt[i] = y0[i] + h * a21 * k1[i];
-      stage(t0 + c2 * h, yt, k2);
-      for (int i = 0; ok && i < N; ++i) yt[i] = y0[i] + h * (a31 * k1[i] + a32 * k2[i]);
-      stage(t0 + c3 * h, yt, k3);
-      for (int i = 0; ok && i < N; ++i) yt[i] = y0[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
-      stage(t0 + c4 * h, yt, k4);
-      for (int i = 0; ok && i < N; ++i)
-        yt[i] = y0[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
-      stage(t0 + c5 * h, yt, k5);
-      for (int i = 0; ok && i < N; ++i)
-        yt[i] = y0[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
       const double tn = (h == t_max - t0) ? t_max : t0 + h;
-      stage(tn, yt, k6);
-      for (int i = 0; ok && i < N; ++i)
-        y1[i] = y0[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
-      stage(tn, y1, k7);
+      const bool ok = dopri5::stages<dopri5::kDynamic>(
+          N, t0, h, tn, arrays, [&](double ts, const double* z, double* k) {
+            F(ts, z, k);
+            bool finite = true;
+            for (int i = 0; i < 6; ++i) finite = finite && std::isfinite(k[i]);
+            return finite;
+          });
       if (!ok) {
         if (++bad > kMaxNonFinite) {
           std::ostringstream os;
@@ -261,7 +230,7 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
       }
       double err = 0.0;  // the state: alone, the steps of Method::kDopri5
       for (int i = 0; i < 6; ++i) {
-        const double e = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
+        const double e = dopri5::error_estimate(arrays, h, i);
         const double sk = atol + rtol * std::max(std::fabs(y0[i]), std::fabs(y1[i]));
         err += (e / sk) * (e / sk);
       }
@@ -272,31 +241,20 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
       if (sens_tol > 0.0) {
         double es = 0.0;
         for (int i = 6; i < N; ++i) {
-          const double e = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
+          const double e = dopri5::error_estimate(arrays, h, i);
           const double sk = sens_tol * (1.0 + std::max(std::fabs(y0[i]), std::fabs(y1[i])));
           es += (e / sk) * (e / sk);
         }
         err = std::max(err, std::sqrt(es / (N - 6)));
       }
-      const double fac11 = std::pow(err, kExpo);
       if (err <= 1.0) {
-        double fac = fac11 / std::pow(facold, kBeta) / kSafe;
-        fac = std::clamp(fac, 1.0 / kFacMax, 1.0 / kFacMin);
-        facold = std::max(err, 1e-4);
-        for (int i = 0; i < N; ++i) {
-          const double dy = y1[i] - y0[i], bspl = h * k1[i] - dy;
-          cont[i] = y0[i];
-          cont[N + i] = dy;
-          cont[2 * N + i] = bspl;
-          cont[3 * N + i] = dy - h * k7[i] - bspl;
-          cont[4 * N + i] = h * (d1 * k1[i] + d3 * k3[i] + d4 * k4[i] + d5 * k5[i] + d6 * k6[i] + d7 * k7[i]);
-        }
+        h_next = control.next_after_accept(h, err);
+        dopri5::dense_coefficients<dopri5::kDynamic>(N, h, arrays, cont, N);
         t1 = tn;
-        h_next = h / fac;
         ++r.n_steps;
         break;
       }
-      h_next = h / std::min(1.0 / kFacMin, fac11 / kSafe);
+      h_next = dopri5::StepControl::retry_after_reject(h, err);
     }
 
     // Landing root on the state's interpolant: Illinois regula falsi, g(a) > 0 >= g(b).

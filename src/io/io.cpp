@@ -14,13 +14,11 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "common/json_file.hpp"
 #include "csv_cells.hpp"
+#include "turbojav/data_dir.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
-
-#ifndef TURBOJAV_SOURCE_DATA_DIR
-#define TURBOJAV_SOURCE_DATA_DIR "data"
-#endif
 
 namespace turbojav {
 using detail::split_csv_line;
@@ -127,17 +125,7 @@ AeroTable read_aero_csv(const std::string& path) {
 }
 
 namespace {
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw DataError(path, 0, "cannot open file for reading");
-  try {
-    nlohmann::json j = nlohmann::json::parse(in);
-    if (!j.is_object()) throw DataError(path, 0, "expected a JSON object");
-    return j;
-  } catch (const nlohmann::json::exception& e) {  // parse_error; out_of_range for 1e999
-    throw DataError(path, 0, std::string("invalid JSON: ") + e.what());
-  }
-}
+nlohmann::json read_json(const std::string& path) { return detail::read_json_file(path); }
 double json_number(const nlohmann::json& j, const std::string& path, const char* key, double dflt,
                    bool required) {
   if (!j.contains(key)) {
@@ -180,10 +168,7 @@ Air read_air_json(const std::string& path) {
   }
 }
 
-std::string default_data_dir() {
-  if (const char* e = std::getenv("TURBOJAV_DATA_DIR"); e && *e) return e;
-  return TURBOJAV_SOURCE_DATA_DIR;
-}
+std::string default_data_dir() { return data_dir(); }
 
 AeroTable default_aero_table() { return read_aero_csv(default_data_dir() + "/aero_coefficients.csv"); }
 

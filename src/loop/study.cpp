@@ -3,52 +3,12 @@
 
 #include <fstream>
 #include <iostream>
-#include <regex>
 #include <sstream>
 
 #include "turbojav/io.hpp"
 #include "turbojav/parallel.hpp"
 
 namespace turbojav {
-namespace {
-
-// Table 1 as the campaign README states it ("| length l | 0.696 m |" rows); all six or none.
-bool javelin_from_readme(const std::string& path, JavelinModel& out) {
-  std::ifstream in(path);
-  if (!in) return false;
-  JavelinModel j;
-  int found = 0;
-  std::string line;
-  const std::regex row(R"(^\|\s*([^|]+?)\s*\|\s*([-+0-9.eE]+)\s*([^|]*)\|)");
-  while (std::getline(in, line)) {
-    std::smatch m;
-    if (!std::regex_search(line, m, row)) continue;
-    std::string key = m[1];
-    for (auto& c : key) c = static_cast<char>(std::tolower(c));
-    double v = 0;
-    try {
-      v = std::stod(m[2]);
-    } catch (...) {
-      continue;
-    }
-    if (key.rfind("length", 0) == 0) { j.length_m = v; ++found; }
-    else if (key.rfind("mass", 0) == 0) { j.mass_kg = v; ++found; }
-    else if (key.rfind("diameter", 0) == 0) { j.diameter_m = v; ++found; }
-    else if (key.find("cross-section") != std::string::npos) { j.area_m2 = v; ++found; }
-    else if (key.find("centre of mass") != std::string::npos || key.find("center of mass") != std::string::npos) { j.com_from_tip_m = v; ++found; }
-    else if (key.find("inertia") != std::string::npos) { j.inertia_kgm2 = v; ++found; }
-  }
-  if (found != 6) return false;
-  try {
-    j.validate();
-  } catch (const InvalidInput&) {
-    return false;
-  }
-  out = j;
-  return true;
-}
-
-}  // namespace
 
 Study load_study(const std::string& dir, const std::string& javelin_path, bool verbose, int threads) {
   Study s;
@@ -64,8 +24,10 @@ Study load_study(const std::string& dir, const std::string& javelin_path, bool v
   } else if (std::ifstream(dir + "/javelin.json").good()) {
     s.nominal.javelin = read_javelin_json(dir + "/javelin.json");
     s.javelin_source = dir + "/javelin.json";
-  } else if (javelin_from_readme(dir + "/README.md", s.nominal.javelin)) {
+  } else if (const auto t = read_javelin_readme(dir + "/README.md")) {  // units read, or throws
+    s.nominal.javelin = t->javelin;
     s.javelin_source = dir + "/README.md (Table 1)";
+    std::cerr << "warning: " << t->warning() << "\n";
   } else {
     s.nominal.javelin = default_javelin();
     s.javelin_source = "bundled data/javelin.json (Table 1 of the paper)";

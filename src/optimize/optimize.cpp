@@ -16,6 +16,7 @@
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/optimize.hpp"
+#include "turbojav/parallel.hpp"
 
 namespace turbojav {
 namespace {
@@ -391,26 +392,15 @@ DistanceMap distance_map(const FlightModel& model, const Environment& env, doubl
   so.sample_times_s.clear();
   so.include_landing_sample = false;
   const int nt = static_cast<int>(std::min<size_t>(static_cast<size_t>(o.n_threads), total));
-  std::vector<std::exception_ptr> errors(nt);
-  // Interleaved rows: neighbouring points cost about the same, so the threads stay balanced.
-  auto work = [&](int w) {
-    try {
-      Simulator sim;
-      for (size_t idx = static_cast<size_t>(w); idx < total; idx += static_cast<size_t>(nt)) {
-        const size_t j = idx % g, i = (idx / g) % g, t = idx / (static_cast<size_t>(g) * g);
-        m.distance_m[idx] = release_distance(sim, model, env, V0_mps, y0_m, theta0_deg[t],
-                                             m.alpha0_deg[i], m.phidot0_rad_s[j], so);
-      }
-    } catch (...) {
-      errors[w] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int w = 1; w < nt; ++w) threads.emplace_back(work, w);
-  work(0);
-  for (auto& th : threads) th.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  // One Simulator workspace per worker of the shared pool (parallel.hpp); every point is its own
+  // flight, so the map does not depend on the schedule.
+  std::vector<Simulator> sims(static_cast<size_t>(nt));
+  parallel_for(static_cast<int>(total), nt, [&](int w, int k) {
+    const size_t idx = static_cast<size_t>(k);
+    const size_t j = idx % g, i = (idx / g) % g, t = idx / (static_cast<size_t>(g) * g);
+    m.distance_m[idx] = release_distance(sims[static_cast<size_t>(w)], model, env, V0_mps, y0_m,
+                                         theta0_deg[t], m.alpha0_deg[i], m.phidot0_rad_s[j], so);
+  });
   m.n_threads = nt;
   return m;
 }

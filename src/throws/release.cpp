@@ -347,13 +347,7 @@ class EngineFit {
 
  private:
   bool simulate_window(const Eigen::VectorXd& p, Eigen::MatrixXd& out) {
-    Release rel;
-    rel.V0_mps = p[0];
-    rel.theta0_rad = p[1];
-    rel.phi0_rad = p[2];
-    rel.phidot0_rad_s = p[3];
-    rel.y0_m = p[4];
-    rel.x0_m = 0.0;
+    const Release rel = release_from_vector(p);
     if (!p.head(5).allFinite()) return false;
     try {
       rel.validate();
@@ -453,23 +447,13 @@ void fill_from_cov(ReleaseEstimate& e, const Eigen::Matrix<double, 5, 5>& c) {
   e.alpha0_rad_std = sd(c(2, 2) + c(1, 1) - 2.0 * c(1, 2));
 }
 
-}  // namespace
+// The passes of estimate_release(), in order.
 
-ReleaseEstimate estimate_release(const Track& release_track, const ReleaseOptions& options) {
-  FlightModel model;
-  model.javelin = default_javelin();
-  model.aero = default_aero_table();
-  return estimate_release(release_track, model, Environment{}, options);
-}
-
-ReleaseEstimate estimate_release(const Track& track, const FlightModel& model,
-                                 const Environment& env_in, const ReleaseOptions& o) {
-  o.validate();
-  std::string note;
-  Samples s = prepare(track, note);
-  // Isolated glitches would dominate least squares: drop up to 5 % of the samples.
-  const std::vector<size_t> bad = glitches(s, o.outlier_threshold);
-  size_t n_outliers = 0;
+// Isolated glitches would dominate least squares: drop them if they are at most 5 % + 1 of the
+// samples (noted); more are reported and kept.
+Samples drop_glitches(Samples s, double threshold, std::string& note, int& n_outliers) {
+  const std::vector<size_t> bad = glitches(s, threshold);
+  n_outliers = 0;
   if (!bad.empty() && bad.size() <= s.n() / 20 + 1) {
     std::ostringstream os;
     os << bad.size() << " outlier sample(s) ignored (t_s =";
@@ -489,43 +473,39 @@ ReleaseEstimate estimate_release(const Track& track, const FlightModel& model,
       k.phi.push_back(s.phi[i]);
     }
     k.T = k.t.back();
-    s = std::move(k);
-    n_outliers = bad.size();
-  } else if (!bad.empty()) {
+    n_outliers = static_cast<int>(bad.size());
+    return k;
+  }
+  if (!bad.empty())
     note += std::to_string(bad.size()) +
             " samples far from a smooth track (more than 5 %: kept, not treated as glitches); ";
-  }
-  const int n = static_cast<int>(s.n());
-  const PolyEstimate pe = polynomial_estimate(s, o);
+  return s;
+}
 
+// The model-free estimate as the result (ReleaseMethod::kPolynomial).
+ReleaseEstimate polynomial_result(const PolyEstimate& pe, const ReleaseOptions& o, int n) {
   ReleaseEstimate e;
   e.n_samples = n;
-  e.n_outliers = static_cast<int>(n_outliers);
-  if (o.method == ReleaseMethod::kPolynomial) {
-    e.release = pe.rel;
-    fill_from_cov(e, pe.cov);
-    e.method = "polynomial";
-    e.terms = "x, y order " + std::to_string(pe.order_pos) + ", phi order " +
-              std::to_string(pe.order_phi);
-    e.rms_pos_m = std::sqrt(pe.rss_pos / (2.0 * n));
-    e.rms_phi_rad = std::sqrt(pe.rss_phi / n);
-    e.sigma_pos_m = pe.sigma_pos;
-    e.sigma_phi_rad = pe.sigma_phi;
-    e.noise_estimated = !(o.sigma_pos_m > 0 && o.sigma_phi_rad > 0);
-    e.chi2_reduced = pe.chi2 / std::max(1, 3 * n - pe.n_par);
-    e.x_offset_m = pe.x_offset;
-    e.x_offset_m_std = std::sqrt(pe.x_offset_var);
-    e.pitch_accel_correction_rad_s2 = 0.0;  // a polynomial has no model to correct
-    e.message = note.empty() ? note : note.substr(0, note.size() - 2);
-    return e;
-  }
+  e.release = pe.rel;
+  fill_from_cov(e, pe.cov);
+  e.method = "polynomial";
+  e.terms = "x, y order " + std::to_string(pe.order_pos) + ", phi order " +
+            std::to_string(pe.order_phi);
+  e.rms_pos_m = std::sqrt(pe.rss_pos / (2.0 * n));
+  e.rms_phi_rad = std::sqrt(pe.rss_phi / n);
+  e.sigma_pos_m = pe.sigma_pos;
+  e.sigma_phi_rad = pe.sigma_phi;
+  e.noise_estimated = !(o.sigma_pos_m > 0 && o.sigma_phi_rad > 0);
+  e.chi2_reduced = pe.chi2 / std::max(1, 3 * n - pe.n_par);
+  e.x_offset_m = pe.x_offset;
+  e.x_offset_m_std = std::sqrt(pe.x_offset_var);
+  e.pitch_accel_correction_rad_s2 = 0.0;  // a polynomial has no model to correct
+  return e;
+}
 
-  Environment env = env_in;
-  env.g_mps2 = o.g_mps2;
-  EngineFit fit(model, env, s);
-  fit.sp = pe.sigma_pos;
-  fit.sphi = pe.sigma_phi;
-
+// The candidate models {none, ax+ay} x {none, c2, c2+c3} that the options allow and the samples
+// can support (at least 3 residuals more than parameters); the richest last.
+std::vector<EngineFit::Layout> candidate_layouts(const ReleaseOptions& o, int n) {
   using Layout = EngineFit::Layout;
   std::vector<Layout> cands;
   const int axy_lo = o.always_fit_accel ? 1 : 0, axy_hi = std::max(axy_lo, o.select_corrections ? 1 : 0);
@@ -538,23 +518,22 @@ ReleaseEstimate estimate_release(const Track& track, const FlightModel& model,
       L.n_phi = nphi;
       if (3 * n - L.size() >= 3) cands.push_back(L);
     }
-  if (cands.empty())
-    throw DataError(track.source, 0, "too few samples (" + std::to_string(n) + ") for the engine fit");
+  return cands;
+}
 
-  auto start = [&](const Layout& L) {
-    Eigen::VectorXd p = Eigen::VectorXd::Zero(L.size());
-    p[0] = pe.rel.V0_mps;
-    p[1] = pe.rel.theta0_rad;
-    p[2] = pe.rel.phi0_rad;
-    p[3] = pe.rel.phidot0_rad_s;
-    p[4] = pe.rel.y0_m;
-    if (L.dx) p[5] = pe.x_offset;
-    return p;
-  };
+// Start of a candidate's fit: the polynomial release (and x offset), corrections 0.
+Eigen::VectorXd start_vector(const EngineFit::Layout& L, const PolyEstimate& pe) {
+  Eigen::VectorXd p = Eigen::VectorXd::Zero(L.size());
+  p.head<5>() = release_vector(pe.rel);
+  if (L.dx) p[5] = pe.x_offset;
+  return p;
+}
 
-  // 1. Richest model: noise level from its residuals (unless given).
-  const Layout& rich = cands.back();
-  Eigen::VectorXd p_rich = start(rich);
+// The richest model fitted first: the noise level of the weights from its residuals (unless
+// given). @return its parameters (the start of every candidate's release)
+Eigen::VectorXd noise_from_richest(EngineFit& fit, const EngineFit::Layout& rich,
+                                   const PolyEstimate& pe, const ReleaseOptions& o, int n) {
+  Eigen::VectorXd p_rich = start_vector(rich, pe);
   Eigen::MatrixXd J;
   fit.solve(rich, p_rich, o.max_iterations, J);
   double rss_pos = 0, rss_phi = 0;
@@ -564,73 +543,136 @@ ReleaseEstimate estimate_release(const Track& track, const FlightModel& model,
   const double sphi_hat = std::sqrt(rss_phi / std::max(1, n - nphi));
   fit.sp = std::max(o.sigma_pos_m > 0 ? o.sigma_pos_m : sp_hat, kSigmaFloor);
   fit.sphi = std::max(o.sigma_phi_rad > 0 ? o.sigma_phi_rad : sphi_hat, kSigmaFloor);
+  return p_rich;
+}
 
-  // 2. Every candidate with that noise; BIC picks the terms.
+// The chosen candidate: its layout, parameters, Jacobian, chi^2 and iterations.
+struct EngineChoice {
+  EngineFit::Layout L;
+  Eigen::VectorXd p;
+  Eigen::MatrixXd J;
+  double chi2 = 0;
+  int iterations = 0;
+};
+
+// Every candidate with the noise of noise_from_richest(); BIC (chi^2 + n_par ln n_res) picks.
+EngineChoice select_by_bic(EngineFit& fit, const std::vector<EngineFit::Layout>& cands,
+                           const Eigen::VectorXd& p_rich, const PolyEstimate& pe,
+                           const ReleaseOptions& o, int n) {
   double best_bic = std::numeric_limits<double>::infinity();
-  Layout best_L;
-  Eigen::VectorXd best_p;
-  Eigen::MatrixXd best_J;
-  double best_chi2 = 0;
-  int best_it = 0;
-  for (const Layout& L : cands) {
-    Eigen::VectorXd p = start(L);
+  EngineChoice best;
+  for (const EngineFit::Layout& L : cands) {
+    Eigen::VectorXd p = start_vector(L, pe);
     p.head(5) = p_rich.head(5);
     Eigen::MatrixXd JL;
     const double chi2 = fit.solve(L, p, o.max_iterations, JL);
     const double bic = chi2 + L.size() * std::log(3.0 * n);
     if (bic < best_bic) {
       best_bic = bic;
-      best_L = L;
-      best_p = p;
-      best_J = JL;
-      best_chi2 = chi2;
-      best_it = fit.last_iterations;
+      best.L = L;
+      best.p = p;
+      best.J = JL;
+      best.chi2 = chi2;
+      best.iterations = fit.last_iterations;
     }
   }
+  return best;
+}
 
-  const int dof = 3 * n - best_L.size();
-  const double chi2_red = best_chi2 / std::max(1, dof);
-  const Eigen::MatrixXd A = best_J.transpose() * best_J;
+// Gauss-Newton covariance (J^T J)^-1 of the weighted residuals, scaled by max(1, chi^2/dof).
+// @throws DataError if the fit is degenerate
+Eigen::MatrixXd engine_covariance(const EngineChoice& c, int n, const std::string& source,
+                                  double& chi2_red) {
+  const int dof = 3 * n - c.L.size();
+  chi2_red = c.chi2 / std::max(1, dof);
+  const Eigen::MatrixXd A = c.J.transpose() * c.J;
   Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
   if (!lu.isInvertible())
-    throw DataError(track.source, 0,
+    throw DataError(source, 0,
                     "release fit is degenerate (the track does not determine every parameter)");
-  const Eigen::MatrixXd cov = lu.inverse() * std::max(1.0, chi2_red);
+  return lu.inverse() * std::max(1.0, chi2_red);
+}
 
-  e.release.V0_mps = best_p[0];
-  e.release.theta0_rad = best_p[1];
-  e.release.phi0_rad = best_p[2];
-  e.release.phidot0_rad_s = best_p[3];
-  e.release.y0_m = best_p[4];
-  e.release.x0_m = 0.0;
+// The chosen engine fit as the result's fields.
+void fill_engine_result(ReleaseEstimate& e, EngineFit& fit, const EngineChoice& c,
+                        const Eigen::MatrixXd& cov, double chi2_red, const ReleaseOptions& o,
+                        int n) {
+  e.release = release_from_vector(c.p);
   fill_from_cov(e, cov.topLeftCorner(5, 5));
   e.method = "engine";
-  e.terms = best_L.describe();
-  fit.rss(best_L, best_p, rss_pos, rss_phi);
+  e.terms = c.L.describe();
+  double rss_pos = 0, rss_phi = 0;
+  fit.rss(c.L, c.p, rss_pos, rss_phi);
   e.rms_pos_m = std::sqrt(rss_pos / (2.0 * n));
   e.rms_phi_rad = std::sqrt(rss_phi / n);
   e.sigma_pos_m = fit.sp;
   e.sigma_phi_rad = fit.sphi;
   e.noise_estimated = !(o.sigma_pos_m > 0 && o.sigma_phi_rad > 0);
   e.chi2_reduced = chi2_red;
-  e.iterations = best_it;
+  e.iterations = c.iterations;
   int k = 5;
-  if (best_L.dx) {
-    e.x_offset_m = best_p[k];
+  if (c.L.dx) {
+    e.x_offset_m = c.p[k];
     e.x_offset_m_std = std::sqrt(std::max(0.0, cov(k, k)));
     ++k;
   }
-  if (best_L.axy) {
-    e.accel_correction_x_mps2 = best_p[k++];
-    e.accel_correction_y_mps2 = best_p[k++];
+  if (c.L.axy) {
+    e.accel_correction_x_mps2 = c.p[k++];
+    e.accel_correction_y_mps2 = c.p[k++];
   }
-  if (best_L.n_phi >= 1) {
-    e.pitch_accel_correction_rad_s2 = 2.0 * best_p[k];
+  if (c.L.n_phi >= 1) {
+    e.pitch_accel_correction_rad_s2 = 2.0 * c.p[k];
     e.pitch_accel_correction_rad_s2_std = 2.0 * std::sqrt(std::max(0.0, cov(k, k)));
   }
+}
+
+}  // namespace
+
+ReleaseEstimate estimate_release(const Track& release_track, const ReleaseOptions& options) {
+  FlightModel model;
+  model.javelin = default_javelin();
+  model.aero = default_aero_table();
+  return estimate_release(release_track, model, Environment{}, options);
+}
+
+ReleaseEstimate estimate_release(const Track& track, const FlightModel& model,
+                                 const Environment& env_in, const ReleaseOptions& o) {
+  o.validate();
+  std::string note;
+  int n_outliers = 0;
+  const Samples s = drop_glitches(prepare(track, note), o.outlier_threshold, note, n_outliers);
+  const int n = static_cast<int>(s.n());
+  const PolyEstimate pe = polynomial_estimate(s, o);
+  // Notes end with "; " (the last one's is cut).
+  auto notes = [&] { return note.empty() ? note : note.substr(0, note.size() - 2); };
+
+  if (o.method == ReleaseMethod::kPolynomial) {
+    ReleaseEstimate e = polynomial_result(pe, o, n);
+    e.n_outliers = n_outliers;
+    e.message = notes();
+    return e;
+  }
+
+  Environment env = env_in;
+  env.g_mps2 = o.g_mps2;
+  EngineFit fit(model, env, s);
+  fit.sp = pe.sigma_pos;
+  fit.sphi = pe.sigma_phi;
+  const std::vector<EngineFit::Layout> cands = candidate_layouts(o, n);
+  if (cands.empty())
+    throw DataError(track.source, 0, "too few samples (" + std::to_string(n) + ") for the engine fit");
+  const Eigen::VectorXd p_rich = noise_from_richest(fit, cands.back(), pe, o, n);
+  const EngineChoice best = select_by_bic(fit, cands, p_rich, pe, o, n);
+  double chi2_red = 0.0;
+  const Eigen::MatrixXd cov = engine_covariance(best, n, track.source, chi2_red);
+
+  ReleaseEstimate e;
+  e.n_samples = n;
+  e.n_outliers = n_outliers;
+  fill_engine_result(e, fit, best, cov, chi2_red, o, n);
   if (!cov.allFinite())
     throw DataError(track.source, 0, "release fit gave a non-finite covariance");
-  e.message = note.empty() ? note : note.substr(0, note.size() - 2);
+  e.message = notes();
   try {
     e.release.validate();
   } catch (const InvalidInput& err) {

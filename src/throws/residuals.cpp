@@ -6,17 +6,12 @@
 #include <cmath>
 #include <numeric>
 
+#include "common/stats.hpp"
+
 namespace turbojav {
 namespace {
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const size_t n = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + n, v.end());
-  double m = v[n];
-  if (v.size() % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + n));
-  return m;
-}
+using detail::median;  // common/stats.hpp
 
 // Robust sigma of white noise from third differences over equally spaced runs.
 double third_difference_sigma(const std::vector<double>& t, const std::vector<double>& z) {

@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/stats.hpp"
 #include "io/csv_cells.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
@@ -58,18 +59,9 @@ Derived derive(const WindTunnelSample& s, const JavelinModel& jav) {
   return d;
 }
 
-double mean_of(const std::vector<double>& v) {
-  double s = 0.0;
-  for (double x : v) s += x;
-  return s / static_cast<double>(v.size());
-}
-double std_of(const std::vector<double>& v) {
-  if (v.size() < 2) return 0.0;
-  const double m = mean_of(v);
-  double s = 0.0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
+// Plain mean and sample std of common/stats.hpp.
+double mean_of(const std::vector<double>& v) { return detail::mean(v); }
+double std_of(const std::vector<double>& v) { return detail::sample_std(v); }
 
 // Regularised incomplete beta I_x(a, b) by Lentz's continued fraction.
 double betacf(double a, double b, double x) {
@@ -339,43 +331,43 @@ bool wls(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const Eigen::Vector
   return true;
 }
 
-}  // namespace
+// The passes of reduce_wind_tunnel(), in order; each fills its part of the AeroReduction.
 
-AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel& jav,
-                                 const ReductionOptions& opt) {
-  opt.validate();
-  jav.validate();
-  validate_wind_tunnel(data);
+// The samples indexed by their |alpha| and run (both sorted ascending).
+struct SampleIndex {
+  std::vector<double> alphas;  // distinct |alpha| [deg]
+  std::vector<int> runs;       // distinct run ids
+  std::vector<int> ai, ri;     // per sample: index into alphas, runs
+  bool folded = false;         // some sample had alpha < 0
+};
+
+SampleIndex index_samples(const WindTunnelData& data, const std::vector<Derived>& dv) {
   const size_t N = data.samples.size();
-  std::vector<Derived> dv(N);
-  for (size_t i = 0; i < N; ++i) dv[i] = derive(data.samples[i], jav);
-
-  AeroReduction r;
-  // Distinct alphas and runs.
-  std::vector<double> alphas;
-  std::vector<int> runs;
-  bool folded = false;
+  SampleIndex x;
   for (size_t i = 0; i < N; ++i) {
     const auto& s = data.samples[i];
-    if (std::find(alphas.begin(), alphas.end(), dv[i].alpha_abs_deg) == alphas.end())
-      alphas.push_back(dv[i].alpha_abs_deg);
-    if (std::find(runs.begin(), runs.end(), s.run) == runs.end()) runs.push_back(s.run);
-    folded = folded || dv[i].sign < 0.0;
+    if (std::find(x.alphas.begin(), x.alphas.end(), dv[i].alpha_abs_deg) == x.alphas.end())
+      x.alphas.push_back(dv[i].alpha_abs_deg);
+    if (std::find(x.runs.begin(), x.runs.end(), s.run) == x.runs.end()) x.runs.push_back(s.run);
+    x.folded = x.folded || dv[i].sign < 0.0;
   }
-  std::sort(alphas.begin(), alphas.end());
-  std::sort(runs.begin(), runs.end());
-  detail::require(alphas.size() >= 2, "wind tunnel distinct alpha_deg count",
-                  static_cast<double>(alphas.size()), ">= 2 (a table needs several angles)");
-  const size_t A = alphas.size(), R = runs.size();
-  std::vector<int> ai(N), ri(N);
+  std::sort(x.alphas.begin(), x.alphas.end());
+  std::sort(x.runs.begin(), x.runs.end());
+  detail::require(x.alphas.size() >= 2, "wind tunnel distinct alpha_deg count",
+                  static_cast<double>(x.alphas.size()), ">= 2 (a table needs several angles)");
+  x.ai.resize(N);
+  x.ri.resize(N);
   for (size_t i = 0; i < N; ++i) {
-    ai[i] = static_cast<int>(std::lower_bound(alphas.begin(), alphas.end(), dv[i].alpha_abs_deg) -
-                             alphas.begin());
-    ri[i] = static_cast<int>(std::lower_bound(runs.begin(), runs.end(), data.samples[i].run) -
-                             runs.begin());
+    x.ai[i] = static_cast<int>(
+        std::lower_bound(x.alphas.begin(), x.alphas.end(), dv[i].alpha_abs_deg) - x.alphas.begin());
+    x.ri[i] = static_cast<int>(
+        std::lower_bound(x.runs.begin(), x.runs.end(), data.samples[i].run) - x.runs.begin());
   }
+  return x;
+}
 
-  // Re range and reference.
+// Re range and the slopes' reference exp(mean ln Re).
+void reynolds_range(const std::vector<Derived>& dv, AeroReduction& r) {
   double sum_ln = 0.0;
   r.re_min = std::numeric_limits<double>::infinity();
   r.re_max = 0.0;
@@ -384,25 +376,29 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
     r.re_min = std::min(r.re_min, d.re);
     r.re_max = std::max(r.re_max, d.re);
   }
-  r.re_ref = std::exp(sum_ln / static_cast<double>(N));
+  r.re_ref = std::exp(sum_ln / static_cast<double>(dv.size()));
+}
 
-  // Plain statistics per alpha.
+// Plain statistics per alpha (mean, sample std, counts), and the warnings on coverage.
+void alpha_statistics(const WindTunnelData& data, const std::vector<Derived>& dv,
+                      const SampleIndex& x, AeroReduction& r) {
+  const size_t N = data.samples.size(), A = x.alphas.size(), R = x.runs.size();
   r.alphas.resize(A);
   for (size_t a = 0; a < A; ++a) {
     AlphaStats& st = r.alphas[a];
-    st.alpha_deg = alphas[a];
+    st.alpha_deg = x.alphas[a];
     std::array<std::vector<double>, 3> c;
     std::set<int> rs;
     std::vector<double> us, res;
     st.re_min = std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < N; ++i) {
-      if (ai[i] != static_cast<int>(a)) continue;
+      if (x.ai[i] != static_cast<int>(a)) continue;
       for (int k = 0; k < 3; ++k) c[k].push_back(dv[i].c[k]);
       rs.insert(data.samples[i].run);
       if (std::none_of(us.begin(), us.end(),
                        [&](double u) { return same_value(u, data.samples[i].U_mps); }))
         us.push_back(data.samples[i].U_mps);
-      if (std::none_of(res.begin(), res.end(), [&](double x) { return same_value(x, dv[i].re); }))
+      if (std::none_of(res.begin(), res.end(), [&](double v) { return same_value(v, dv[i].re); }))
         res.push_back(dv[i].re);
       st.re_min = std::min(st.re_min, dv[i].re);
       st.re_max = std::max(st.re_max, dv[i].re);
@@ -422,8 +418,14 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
       r.warnings.push_back("alpha " + format_double(st.alpha_deg) +
                            " deg: a single Reynolds number, the Re dependence cannot be tested");
   }
+}
 
-  // Reynolds test: one WLS fit per channel.
+// The Reynolds test: one weighted least-squares fit per channel (intercept and slope per alpha,
+// a balance offset per run when identifiable), then the slopes' intervals, significance and
+// practical relevance.
+void reynolds_test(const WindTunnelData& data, const std::vector<Derived>& dv, const SampleIndex& x,
+                   const JavelinModel& jav, const ReductionOptions& opt, AeroReduction& r) {
+  const size_t N = data.samples.size(), A = x.alphas.size(), R = x.runs.size();
   std::vector<int> slope_col(A, -1);
   int P = static_cast<int>(A);
   for (size_t a = 0; a < A; ++a)
@@ -432,9 +434,9 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
   bool offsets = opt.run_offsets;
   r.runs.resize(R);
   for (size_t j = 0; j < R; ++j) {
-    r.runs[j].run = runs[j];
+    r.runs[j].run = x.runs[j];
     for (size_t i = 0; i < N; ++i)
-      if (ri[i] == static_cast<int>(j)) {
+      if (x.ri[i] == static_cast<int>(j)) {
         r.runs[j].temperature_C = data.samples[i].temperature_C;
         r.runs[j].pressure_Pa = data.samples[i].pressure_Pa;
         break;
@@ -450,10 +452,10 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
       for (size_t i = 0; i < N; ++i) {
         const int ii = static_cast<int>(i);
         const double scale = dv[i].q_Pa * jav.area_m2 * (k == 2 ? jav.length_m : 1.0);
-        X(ii, ai[i]) = 1.0;
-        if (slope_col[ai[i]] >= 0) X(ii, slope_col[ai[i]]) = std::log(dv[i].re / r.re_ref);
+        X(ii, x.ai[i]) = 1.0;
+        if (slope_col[x.ai[i]] >= 0) X(ii, slope_col[x.ai[i]]) = std::log(dv[i].re / r.re_ref);
         // A folded sample sees the lift/moment offset with the opposite sign.
-        if (offsets) X(ii, P_no_offsets + ri[i]) = (k == 0 ? 1.0 : dv[i].sign) / scale;
+        if (offsets) X(ii, P_no_offsets + x.ri[i]) = (k == 0 ? 1.0 : dv[i].sign) / scale;
         y(ii) = dv[i].c[k];
         const double floor = k == 2 ? opt.moment_floor_Nm : opt.force_floor_N;
         const double sigma = std::max(opt.rel_uncertainty * std::fabs(dv[i].load[k]), floor) / scale;
@@ -473,7 +475,7 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
         "wind tunnel data: too few samples or speeds to fit the coefficients and their Re "
         "slopes (" + std::to_string(N) + " samples)");
   }
-  if (folded)
+  if (x.folded)
     r.warnings.push_back("samples at alpha < 0 were folded onto |alpha| by symmetry (Cd even, "
                          "Cl and Cm odd)");
   r.dof = fits[0].dof;
@@ -513,8 +515,10 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
                        std::fabs(st.slope[k]) * dln >= opt.relevance_fraction * ref;
     }
   }
+}
 
-  // Table: plain means; slopes when any is significant and practically relevant.
+// The table: plain means; slopes when any is significant and practically relevant.
+void build_table(const ReductionOptions& opt, AeroReduction& r) {
   AeroTableData& t = r.table;
   for (const auto& st : r.alphas) {
     t.alpha_deg.push_back(st.alpha_deg);
@@ -547,8 +551,13 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
       t.dcm_dlnre.push_back(s[2]);
     }
   }
+}
 
-  // Checks.
+// The data-quality checks (reported, never fatal), and the status they give.
+void quality_checks(const ReductionOptions& opt, AeroReduction& r) {
+  const AeroTableData& t = r.table;
+  const std::vector<double>& alphas = t.alpha_deg;
+  const size_t A = alphas.size();
   ReductionChecks& ch = r.checks;
   ch.cd_monotone = true;
   for (size_t a = 1; a < A; ++a) ch.cd_monotone = ch.cd_monotone && t.cd[a] > t.cd[a - 1];
@@ -564,19 +573,40 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
   ch.cm_negative = true;
   for (size_t a = 0; a < A; ++a)
     if (alphas[a] > 0.0) ch.cm_negative = ch.cm_negative && t.cm[a] < 0.0;
-  if (!ch.cd_monotone)
-    r.warnings.push_back("check failed: mean Cd does not rise monotonically with alpha");
+  std::vector<std::string> failed;
+  if (!ch.cd_monotone) failed.push_back("mean Cd does not rise monotonically with alpha");
   if (!ch.cl_peak_near_40)
-    r.warnings.push_back("check failed: |Cl| peaks at alpha = " + format_double(alphas[pl]) +
-                         " deg, not near 40 deg");
+    failed.push_back("|Cl| peaks at alpha = " + format_double(alphas[pl]) + " deg, not near 40 deg");
   if (!ch.cm_peak_near_40)
-    r.warnings.push_back("check failed: |Cm| peaks at alpha = " + format_double(alphas[pm]) +
-                         " deg, not near 40 deg");
+    failed.push_back("|Cm| peaks at alpha = " + format_double(alphas[pm]) + " deg, not near 40 deg");
   if (!ch.cm_negative)
-    r.warnings.push_back("check failed: mean Cm is not negative at every alpha > 0 "
-                         "(statically unstable somewhere)");
-  // The table itself must be valid for the simulator.
-  (void)AeroTable(t);
+    failed.push_back("mean Cm is not negative at every alpha > 0 (statically unstable somewhere)");
+  for (const auto& f : failed) r.warnings.push_back("check failed: " + f);
+  if (!failed.empty()) {
+    r.status = Status::kWarnings;
+    r.message = std::to_string(failed.size()) + (failed.size() == 1 ? " check" : " checks") +
+                " failed: ";
+    for (size_t i = 0; i < failed.size(); ++i) r.message += (i ? "; " : "") + failed[i];
+  }
+}
+
+}  // namespace
+
+AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel& jav,
+                                 const ReductionOptions& opt) {
+  opt.validate();
+  jav.validate();
+  validate_wind_tunnel(data);
+  std::vector<Derived> dv(data.samples.size());
+  for (size_t i = 0; i < data.samples.size(); ++i) dv[i] = derive(data.samples[i], jav);
+  AeroReduction r;
+  const SampleIndex x = index_samples(data, dv);
+  reynolds_range(dv, r);
+  alpha_statistics(data, dv, x, r);
+  reynolds_test(data, dv, x, jav, opt, r);
+  build_table(opt, r);
+  quality_checks(opt, r);
+  (void)AeroTable(r.table);  // the table itself must be valid for the simulator
   return r;
 }
 

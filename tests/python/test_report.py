@@ -42,6 +42,7 @@ def test_report_without_engine(tmp_path, data_dir, monkeypatch):
     assert failures == []
     assert text.count("Not available yet") == len(SECTIONS)
     assert "turbojav_core is not built or installed" in text
+    assert "pip install ." in text  # the fix, not a numpy stand-in
 
 
 def test_report_bad_campaign(tmp_path):

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "catch.hpp"
+#include "common/stats.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/release.hpp"
@@ -41,11 +42,7 @@ struct Errors {
   std::vector<double> zV0, ztheta0, zalpha0, zphidot0, zy0;  // error / reported std
 };
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using turbojav::detail::median;  // src/common/stats.hpp
 double rms(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x * x;

@@ -7,6 +7,7 @@
 #include "catch.hpp"
 #include "turbojav/fit.hpp"
 #include "turbojav/io.hpp"
+#include "turbojav/release.hpp"
 #include "turbojav/study.hpp"
 
 using namespace turbojav;
@@ -92,15 +93,7 @@ FlightModel with_params(const FlightModel& m, const std::vector<int>& fitted, co
   return q;
 }
 
-Release release_of(const Eigen::VectorXd& p) {
-  Release r;
-  r.V0_mps = p[0];
-  r.theta0_rad = p[1];
-  r.phi0_rad = p[2];
-  r.phidot0_rad_s = p[3];
-  r.y0_m = p[4];
-  return r;
-}
+Release release_of(const Eigen::VectorXd& p) { return release_from_vector(p); }  // release.hpp
 
 // Reference: 4-point central differences (O(h^4)) of CVODE rtol = atol = 1e-12 runs, the steps
 // of benchmarks/jacobian_results.md (where h and 2h agree to ~6e-8 per column).
