@@ -142,7 +142,11 @@ void bind_aero_reduction(py::module_& m) {
       .def_readonly("slopes_in_table", &R::slopes_in_table, "The table carries Re slopes.")
       .def_readonly("slope_rule", &R::slope_rule, "The slope rule applied, in words.")
       .def_readonly("warnings", &R::warnings, "Failed checks, untestable slopes, folded samples, ...")
-      .def_property_readonly("checks", [](const R& r) { return reduction_dict(r)["checks"]; },
+      .def_property_readonly("checks",
+                             [](const R& r) -> py::object {
+                               const py::dict d = reduction_dict(r);  // keep it alive
+                               return d["checks"];
+                             },
                              "The data-quality checks (dict, as in to_dict()).")
       .def("table", &alpha_columns,
            "Per-alpha columns {name: float64 array}: alpha_deg [deg], n, Re_min, Re_max, Cd, Cd_std,\n"
