@@ -1,6 +1,6 @@
 """Type stub of turbojav_core (pybind11). SI units; angles in degrees at the interface."""
 from os import PathLike
-from typing import Any, Optional, Sequence, Tuple, Union
+from typing import Any, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -184,8 +184,49 @@ def optimize(V0: float = 16.0, y0: float = 2.0, k: Optional[float] = None, aero:
              phidot0_rad_s: Optional[float] = None, global_algorithm: str = "direct-l",
              local_algorithm: str = "bobyqa", global_evals: int = 600, local_evals: int = 400,
              starts: int = 3, seed: int = 1, agree_tol_m: float = 0.01, method: str = "dopri5",
-             rtol: float = 1e-9) -> dict:
-    """The dict of `jav_sim optimize --json`: optimal theta0_deg, alpha0_deg, phidot0_rad_s, distance_m."""
+             rtol: float = 1e-9, robust: Optional[str] = None, sd_V0_mps: float = 0.5,
+             sd_theta0_deg: float = 2.0, sd_alpha0_deg: float = 3.0, sd_phidot0_rad_s: float = 1.0,
+             sd_y0_m: float = 0.05, cov: Union[npt.ArrayLike, PathArg, None] = None,
+             scatter_from: Optional[PathArg] = None, wind_mps: float = 0.0, wind_sd_mps: float = 0.0,
+             robust_samples: int = 256, check_samples: int = 4096, robust_seed: int = 1,
+             threads: int = 2) -> Union[dict, "RobustOptimizeResult"]:
+    """The dict of `jav_sim optimize --json`: optimal theta0_deg, alpha0_deg, phidot0_rad_s, distance_m.
+    With robust='mean'|'p10'|'p50': a RobustOptimizeResult (to_dict() = `--robust STAT --json`)."""
+
+# --- release scatter (dispersion.hpp) ---
+class DispersionResult:
+    """`jav_sim dispersion`: to_dict() is its JSON; the samples are numpy arrays."""
+    distance_m: ArrayF            # (N,) [m]
+    time_beyond_table_s: ArrayF   # (N,) [s]
+    inputs: ArrayF                # (N, 6) V0 [m/s], theta0 [deg], alpha0 [deg], phidot0 [rad/s], y0 [m], wind [m/s]
+    input_names: List[str]
+    active_inputs: List[str]      # columns of f_AB
+    f_B: ArrayF                   # (N,) [m]
+    f_AB: ArrayF                  # (N, d) [m]
+    n_flights: int
+    def to_dict(self) -> dict: ...
+    def brief_report(self) -> str: ...
+
+class RobustOptimizeResult:
+    """`jav_sim optimize --robust STAT`: to_dict() is its JSON."""
+    def to_dict(self) -> dict: ...
+    def brief_report(self) -> str: ...
+
+def dispersion(V0: float = 16.0, theta0_deg: float = 42.45, alpha0_deg: float = -0.48,
+               phidot0_rad_s: float = -0.458, y0: float = 2.0, *, k: Optional[float] = None,
+               aero: AeroArg = None, model: Optional[PathArg] = None, effects: Effects = None,
+               javelin: JavelinArg = None, temperature_C: float = 20.0, pressure_Pa: float = 101325.0,
+               sd_V0_mps: float = 0.5, sd_theta0_deg: float = 2.0, sd_alpha0_deg: float = 3.0,
+               sd_phidot0_rad_s: float = 1.0, sd_y0_m: float = 0.05,
+               cov: Union[npt.ArrayLike, PathArg, None] = None, scatter_from: Optional[PathArg] = None,
+               wind_mps: float = 0.0, wind_sd_mps: float = 0.0, samples: int = 4096, seed: int = 1,
+               marks_m: Sequence[float] = (), bootstrap: int = 100, conf_level: float = 0.95,
+               sobol: bool = True, threads: int = 2, method: str = "dopri5", rtol: float = 1e-9,
+               aim_from_campaign: bool = True) -> DispersionResult:
+    """Distance distribution, marks and Sobol indices of a scattered release (`jav_sim dispersion`)."""
+
+def campaign_scatter(campaign: PathArg) -> dict:
+    """{median, sd, covariance (5, 5), sample_covariance, estimation_covariance, n_throws, notes}."""
 
 def distance_map(V0: float = 16.0, y0: float = 2.0, theta0_deg: Sequence[float] = (30.0, 40.0, 50.0),
                  k: Optional[float] = None, aero: AeroArg = None, *, model: Optional[PathArg] = None,

@@ -3,6 +3,8 @@
 
 #include "cli.hpp"
 #include "optimize_options.hpp"
+#include "scatter_options.hpp"
+#include "turbojav/dispersion.hpp"
 #include "turbojav/optimize.hpp"
 
 namespace turbojav::cli {
@@ -32,10 +34,19 @@ int run(int argc, char** argv) {
       .option("starts", "N", "further CRS2 searches (seeds seed+1..) for the agreement check", "3")
       .option("seed", "N", "first random seed", "1")
       .option("agree-tol", "M", "the searches agree if their distances differ by less [m]", "0.01")
-      .flag("json", "print the result as one JSON object on stdout");
+      .option("robust", "mean|p10|p50",
+              "robust aim: maximise this statistic of the distance under the release scatter\n"
+              "                            (--sd-*, --cov, --scatter-from, --wind-sd), common random numbers")
+      .option("robust-samples", "N", "scatter draws per candidate aim (common to all aims)", "256")
+      .option("check-samples", "N", "independent draws of the check of robust vs nominal aim", "4096")
+      .option("robust-seed", "N", "seed of the robust draws (the check uses a derived stream), >= 1", "1");
+  add_scatter_options(p);
+  p.flag("json", "print the result as one JSON object on stdout");
   p.epilog("Example (the paper's section 3.2):\n  jav_sim optimize --V0 16 --y0 2.0 --k 0.9\n"
            "  jav_sim optimize --V0 16 --y0 2.0 --theta0 38      (a thrower's fixed theta0)\n"
-           "Exit codes: 0 ok, 1 error, 2 usage, 3 the searches found different optima (best reported).");
+           "  jav_sim optimize --V0 16 --robust p10 --sd-theta0 2 --sd-V0 0.5   (robust aim)\n"
+           "Exit codes: 0 ok, 1 error, 2 usage, 3 the searches found different optima (best reported)\n"
+           "or (--robust) the independent check puts the nominal aim ahead.");
   if (!p.parse(argc, argv)) return 0;
 
   std::string desc;
@@ -72,6 +83,32 @@ int run(int argc, char** argv) {
   o.agree_tol_m = p.number("agree-tol");
   o.sim = sim_options_from(p);
 
+  if (p.given("robust")) {
+    RobustOptions ro;
+    try {
+      ro.stat = robust_stat_from_name(p.get("robust"));
+    } catch (const InvalidInput& e) {
+      throw UsageError(std::string("--robust: ") + e.what());
+    }
+    ro.n_samples = static_cast<int>(p.integer("robust-samples"));
+    ro.n_check = static_cast<int>(p.integer("check-samples"));
+    const long rseed = p.integer("robust-seed");
+    if (rseed < 1) throw UsageError("--robust-seed = " + p.get("robust-seed") + ", need >= 1");
+    ro.seed = static_cast<std::uint64_t>(rseed);
+    ro.n_threads = threads_from_options(p);
+    ro.optimize = o;
+    const ScatterChoice sc = scatter_from_options(p);
+    desc += "; scatter from " + sc.source;
+    const RobustResult rr = optimize_robust_release(model, env, p.number("V0"), p.number("y0"),
+                                                    sc.scatter, b, f, ro);
+    if (p.flag_set("json"))
+      std::cout << robust_result_json(rr, desc) << "\n";
+    else
+      std::cout << desc << "\n" << rr.brief_report() << "\n";
+    if (!rr.nominal.starts_agree) std::cerr << "warning: " << rr.nominal.message << "\n";
+    if (!rr.check_holds) std::cerr << "warning: " << rr.message << "\n";
+    return rr.nominal.starts_agree && rr.check_holds ? 0 : 3;
+  }
   const OptimizeResult r = optimize_release(model, env, p.number("V0"), p.number("y0"), b, f, o);
   if (p.flag_set("json")) {
     std::cout << optimize_result_json(r, desc) << "\n";

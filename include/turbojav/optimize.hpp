@@ -115,6 +115,12 @@ OptimizeResult optimize_release(const FlightModel& model, const Environment& env
 /// dict); model_description names the flight model in the "model" field.
 std::string optimize_result_json(const OptimizeResult& r, const std::string& model_description);
 
+/// One flight of a release (degrees, rad/s) with a reusable workspace, which must land.
+/// @throws SolverError if it does not land (time limit) or its distance is not finite
+SimResult release_flight(Simulator& sim, const FlightModel& model, const Environment& env,
+                         double V0_mps, double y0_m, double theta0_deg, double alpha0_deg,
+                         double phidot0_rad_s, const SimOptions& options = {});
+
 /// Flight distance of one release (degrees, rad/s), with a reusable workspace.
 double release_distance(Simulator& sim, const FlightModel& model, const Environment& env,
                         double V0_mps, double y0_m, double theta0_deg, double alpha0_deg,

@@ -16,7 +16,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 __all__ = ["save", "fig2a_coefficients_vs_re", "fig2b_coefficients_vs_alpha", "fig3_throw",
-           "fig4_distance_maps", "distance_errors", "residuals_vs_time", "residual_moment"]
+           "fig4_distance_maps", "distance_errors", "residuals_vs_time", "residual_moment",
+           "dispersion_histogram", "sobol_indices"]
 
 _COEFFS = (("cd", "$C_d$", "drag coefficient $C_d$ [-]"),
            ("cl", "$C_l$", "lift coefficient $C_l$ [-]"),
@@ -302,4 +303,68 @@ def residual_moment(phidot_rad_s, alpha_deg, moment_residual, path, formats=("pn
         ax1.set_ylabel(f"residual pitching moment [{unit}]")
         ax1.legend(fontsize=8)
         fig.suptitle(title or "Residual pitching moment against pitch rate and angle of attack")
+        return save(fig, path, formats)
+
+
+def _as_dict(result):
+    """A turbojav_core.DispersionResult (its to_dict()) or the CLI's JSON dict."""
+    return result.to_dict() if hasattr(result, "to_dict") else result
+
+
+def dispersion_histogram(distance_m, path, marks_m=(), stats=None, formats=("png",), title=None):
+    """Histogram of the scattered distances [m] with the marks and the percentiles.
+
+    distance_m: (N,) distances (DispersionResult.distance_m); marks_m: distances to beat [m]
+    (each labelled with the share of draws beyond it); stats: the CLI's distance_m dict
+    {mean, p10, p50, p90, ...} (drawn as lines; default: computed from distance_m).
+    """
+    d = np.asarray(distance_m, dtype=float)
+    if d.ndim != 1 or d.size < 2 or not np.all(np.isfinite(d)):
+        raise ValueError("distance_m must be a 1-D array of at least 2 finite distances [m]")
+    if stats is None:
+        stats = {"p10": np.percentile(d, 10), "p50": np.percentile(d, 50), "p90": np.percentile(d, 90),
+                 "mean": float(np.mean(d))}
+    with plt.rc_context(_STYLE):
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.hist(d, bins=min(80, max(10, int(np.sqrt(d.size)))), color="C0", alpha=0.75,
+                label=f"{d.size} draws")
+        for i, key in enumerate(("p10", "p50", "p90")):
+            if key in stats:
+                ax.axvline(stats[key], color="k", lw=1.0, ls=("--", "-", "--")[i])
+                ax.annotate(f"{key} {stats[key]:.2f} m", (stats[key], 0.97), xycoords=("data", "axes fraction"),
+                            rotation=90, va="top", ha="right", fontsize=8)
+        for j, m in enumerate(marks_m):
+            p = float(np.mean(d > m))
+            ax.axvline(m, color=f"C{j + 1}", lw=1.5, label=f"mark {m:g} m: beaten by {100 * p:.1f} %")
+        ax.set_xlabel("distance [m]")
+        ax.set_ylabel("draws per bin")
+        ax.legend(fontsize=8, loc="upper left")
+        ax.set_title(title or "Distance distribution under the release scatter")
+        return save(fig, path, formats)
+
+
+def sobol_indices(result, path, formats=("png",), title=None):
+    """Sobol first-order and total indices per input with their intervals (bars + error bars).
+
+    result: a turbojav_core.DispersionResult or the dict of `jav_sim dispersion --json` (its
+    "sobol" entry: first, total, first_conf, total_conf keyed V0, theta0, alpha0, phidot0, y0, wind).
+    """
+    so = _as_dict(result).get("sobol")
+    if not so:
+        raise ValueError("the dispersion result has no Sobol indices (run it with sobol on and some scatter)")
+    names = [n for n in ("V0", "theta0", "alpha0", "phidot0", "y0", "wind") if so["active"].get(n)]
+    x = np.arange(len(names))
+    with plt.rc_context(_STYLE):
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for off, key, label in ((-0.2, "first", "first order $S_i$"), (0.2, "total", "total $S_{Ti}$")):
+            v = [so[key][n] for n in names]
+            e = [so[key + "_conf"][n] for n in names]
+            ax.bar(x + off, v, 0.4, yerr=e, capsize=3, label=label)
+        ax.set_xticks(x)
+        ax.set_xticklabels(names)
+        ax.set_ylabel("share of the distance variance [-]")
+        ax.set_ylim(min(0.0, ax.get_ylim()[0]), max(1.05, ax.get_ylim()[1]))
+        ax.axhline(0, color="k", lw=0.7)
+        ax.legend(fontsize=8)
+        ax.set_title(title or f"Sobol indices ({100 * so.get('conf_level', 0.95):.0f} % intervals)")
         return save(fig, path, formats)

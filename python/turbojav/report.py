@@ -531,6 +531,62 @@ def section_optimum(s):
     return lines
 
 
+# --------------------------------------------------------------------------- release scatter
+# Stated default scatter of the report's dispersion section (one sigma; the CLI's defaults):
+# an illustrative club athlete, not measured (`jav_sim dispersion --scatter-from` measures one).
+DEFAULT_SCATTER = {"sd_V0_mps": 0.5, "sd_theta0_deg": 2.0, "sd_alpha0_deg": 3.0,
+                   "sd_phidot0_rad_s": 1.0, "sd_y0_m": 0.05}
+DISPERSION_SAMPLES = 1024  # draws; the Sobol indices add 6 x 1024 flights (about a second)
+_SOBOL_LABEL = {"V0": "release speed V0", "theta0": "flight-path angle θ0",
+                "alpha0": "angle of attack α0", "phidot0": "pitch rate φ̇0", "y0": "release height y0",
+                "wind": "wind"}
+
+
+def section_dispersion(s):
+    tc = s.need_core("release scatter")
+    if not hasattr(tc, "dispersion"):
+        raise NotAvailable("release scatter: turbojav_core.dispersion is not bound")
+    if not s.releases:
+        raise NotAvailable("release scatter: no release conditions (section 2 did not run)")
+    keys = ("V0_mps", "theta0_deg", "alpha0_deg", "phidot0_rad_s", "y0_m")
+    med = {k: float(np.median([r[k] for r in s.releases.values()])) for k in keys}
+    an = s.analysis() if hasattr(tc, "analyze") else None
+    mkw = {"model": str(s.analysis_json)} if an is not None and an.get("selected") else {"k": K_SIMULATION_B}
+    r = tc.dispersion(med["V0_mps"], med["theta0_deg"], med["alpha0_deg"], med["phidot0_rad_s"],
+                      med["y0_m"], aero=s.aero, samples=DISPERSION_SAMPLES, **DEFAULT_SCATTER, **mkw,
+                      **s.sim_kwargs())
+    d = r.to_dict()
+    (s.out / "dispersion.json").write_text(json.dumps(d, indent=2))
+    dist, so = d["distance_m"], d["sobol"]
+    marks = [round(dist["p50"]), round(dist["p90"])]
+    lines = ["## 6. Release scatter at the campaign's median release", "",
+             f"Aim: the campaign's median release (V0 {med['V0_mps']:.2f} m/s, θ0 {med['theta0_deg']:.2f}°, "
+             f"α0 {med['alpha0_deg']:.2f}°, φ̇0 {med['phidot0_rad_s']:.3f} rad/s, y0 {med['y0_m']:.2f} m). "
+             "Stated default scatter (one sigma, illustrative, not measured): V0 "
+             f"{DEFAULT_SCATTER['sd_V0_mps']:g} m/s, θ0 {DEFAULT_SCATTER['sd_theta0_deg']:g}°, "
+             f"α0 {DEFAULT_SCATTER['sd_alpha0_deg']:g}°, φ̇0 {DEFAULT_SCATTER['sd_phidot0_rad_s']:g} rad/s, "
+             f"y0 {DEFAULT_SCATTER['sd_y0_m']:g} m; {d['n_samples']} quasi-random draws, "
+             f"{d['n_flights']} flights (turbojav_core.dispersion, as `jav_sim dispersion`). "
+             "Full result: [dispersion.json](dispersion.json).", "",
+             _table(["mean [m]", "sd [m]", "p10 [m]", "p50 [m]", "p90 [m]", "beyond the alpha table"],
+                    [[f"{dist['mean']:.2f}", f"{dist['std']:.2f}", f"{dist['p10']:.2f}", f"{dist['p50']:.2f}",
+                      f"{dist['p90']:.2f}", f"{100 * d['fraction_beyond_alpha_range']:.1f} %"]]), ""]
+    names = [n for n in ("V0", "theta0", "alpha0", "phidot0", "y0", "wind") if so["active"][n]]
+    rows = [[_SOBOL_LABEL[n], f"{so['first'][n]:.3f} ± {so['first_conf'][n]:.3f}",
+             f"{so['total'][n]:.3f} ± {so['total_conf'][n]:.3f}"] for n in names]
+    top = max(names, key=lambda n: so["total"][n])
+    lines += [_table(["input", "first-order index", "total index"], rows), "",
+              f"**The variable that matters most is the {_SOBOL_LABEL[top]}**: its total Sobol index is "
+              f"{so['total'][top]:.2f}, i.e. fixing it alone would remove about {100 * so['total'][top]:.0f} % "
+              "of the distance variance under this scatter (Saltelli/Jansen estimators, "
+              f"{100 * so['conf_level']:.0f} % bootstrap intervals).", ""]
+    p1 = plotting.dispersion_histogram(r.distance_m, s.fig("dispersion_histogram"), marks_m=marks,
+                                       stats=dist, formats=s.formats)
+    p2 = plotting.sobol_indices(d, s.fig("sobol_indices"), formats=s.formats)
+    lines += [s.img(p1, "distance histogram"), "", s.img(p2, "Sobol indices"), ""]
+    return lines
+
+
 def section_run_analysis(s):
     """Run the engine's closed loop first (its result feeds Fig. 3, section 4 and the optimum);
     it writes no text of its own."""
@@ -542,7 +598,7 @@ def section_run_analysis(s):
 SECTIONS = [("aero table and Fig. 2", section_aero), ("release conditions", section_releases),
             ("closed-loop analysis (engine)", section_run_analysis),
             ("Fig. 3", section_fig3), ("closed loop", section_closed_loop),
-            ("optimum and Fig. 4", section_optimum)]
+            ("optimum and Fig. 4", section_optimum), ("release scatter", section_dispersion)]
 
 
 def write_report(out_dir, campaign_dir=None, formats=("png",), log=sys.stderr):

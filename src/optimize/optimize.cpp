@@ -16,6 +16,7 @@
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/optimize.hpp"
+#include "optimize/release_search.hpp"
 
 namespace turbojav {
 namespace {
@@ -91,17 +92,25 @@ void MapOptions::validate() const {
   sim.validate();
 }
 
-double release_distance(Simulator& sim, const FlightModel& model, const Environment& env,
-                        double V0_mps, double y0_m, double theta0_deg, double alpha0_deg,
-                        double phidot0_rad_s, const SimOptions& options) {
+SimResult release_flight(Simulator& sim, const FlightModel& model, const Environment& env,
+                         double V0_mps, double y0_m, double theta0_deg, double alpha0_deg,
+                         double phidot0_rad_s, const SimOptions& options) {
   const Release rel = Release::from_degrees(V0_mps, theta0_deg, alpha0_deg, phidot0_rad_s, y0_m);
-  const SimResult r = sim.run(model, env, rel, options);
+  SimResult r = sim.run(model, env, rel, options);
   if (r.status != SimStatus::kLanded || !std::isfinite(r.distance_m))
     throw SolverError("flight did not land (" + r.message + ") at theta0 " +
                           format_double(theta0_deg) + " deg, alpha0 " + format_double(alpha0_deg) +
                           " deg, phidot0 " + format_double(phidot0_rad_s) + " rad/s",
                       0, r.flight_time_s);
-  return r.distance_m;
+  return r;
+}
+
+double release_distance(Simulator& sim, const FlightModel& model, const Environment& env,
+                        double V0_mps, double y0_m, double theta0_deg, double alpha0_deg,
+                        double phidot0_rad_s, const SimOptions& options) {
+  return release_flight(sim, model, env, V0_mps, y0_m, theta0_deg, alpha0_deg, phidot0_rad_s,
+                        options)
+      .distance_m;
 }
 
 namespace {
@@ -116,6 +125,7 @@ struct Problem {
   std::array<double, 3> lo{}, hi{};
   SimOptions sim_options;
   Simulator sim;
+  detail::ReleaseObjective fn;      // set: maximise fn(x) instead of the distance
   std::exception_ptr error;
   nlopt_opt running = nullptr;
   int evals = 0;
@@ -130,6 +140,7 @@ struct Problem {
   }
   double distance(const std::array<double, 3>& x) {
     ++evals;
+    if (fn) return fn(x);
     return release_distance(sim, *model, *env, V0, y0, x[0], x[1], x[2], sim_options);
   }
   static double objective(unsigned, const double* u, double*, void* data) {
@@ -202,7 +213,62 @@ const char* global_name(GlobalAlgorithm g) {
   }
 }
 
+// The free variables of p with their bounds, the fixed ones at their values. Bounds are only
+// checked for the variables they apply to (a fixed variable's bounds do not apply).
+void set_free_variables(Problem& p, const ReleaseBounds& bounds, const FixedRelease& fixed) {
+  for (int k = 0; k < 3; ++k) {
+    if (fixed.get(k)) {
+      p.base[k] = *fixed.get(k);
+      continue;
+    }
+    // Validate this variable's pair only (a fixed variable's bounds do not apply).
+    const double lo = bounds.lower(k), hi = bounds.upper(k);
+    check_domain(lo, k, std::string("ReleaseBounds::") + kVarName[k] + " lower bound");
+    check_domain(hi, k, std::string("ReleaseBounds::") + kVarName[k] + " upper bound");
+    detail::require(lo < hi, std::string("ReleaseBounds::") + kVarName[k] + " lower bound", lo,
+                    "< upper bound " + format_double(hi) +
+                        " (inverted or empty bounds; to hold a variable fix it instead)");
+    p.free.push_back(k);
+    p.lo[k] = lo;
+    p.hi[k] = hi;
+    p.base[k] = 0.5 * (lo + hi);
+  }
+}
+
 }  // namespace
+
+namespace detail {
+
+PolishResult polish_release(const ReleaseObjective& objective, const std::array<double, 3>& start,
+                            const ReleaseBounds& bounds, const FixedRelease& fixed,
+                            const OptimizeOptions& opt) {
+  fixed.validate();
+  opt.validate();
+  Problem p;
+  p.fn = objective;
+  set_free_variables(p, bounds, fixed);
+  PolishResult out;
+  const size_t n = p.free.size();
+  if (n == 0) {
+    out.x = p.base;
+    out.value = p.distance(p.base);
+    out.n_evals = p.evals;
+    return out;
+  }
+  std::vector<double> u(n);
+  for (size_t i = 0; i < n; ++i) {
+    const int k = p.free[i];
+    u[i] = std::clamp((start[k] - p.lo[k]) / (p.hi[k] - p.lo[k]), 0.0, 1.0);
+  }
+  const nlopt_algorithm local =
+      opt.local == LocalAlgorithm::kSbplx || n == 1 ? NLOPT_LN_SBPLX : NLOPT_LN_BOBYQA;
+  out.value = run_nlopt(p, local, u, opt.local_max_evals, opt.xtol_scaled, "robust polish");
+  out.x = p.physical(u.data());
+  out.n_evals = p.evals;
+  return out;
+}
+
+}  // namespace detail
 
 OptimizeResult optimize_release(const FlightModel& model, const Environment& env, double V0_mps,
                                 double y0_m, const ReleaseBounds& bounds, const FixedRelease& fixed,
@@ -221,24 +287,7 @@ OptimizeResult optimize_release(const FlightModel& model, const Environment& env
   p.sim_options.rate_hz = 0.0;
   p.sim_options.sample_times_s.clear();
   p.sim_options.include_landing_sample = false;
-  // Bounds are only checked for the variables they apply to.
-  for (int k = 0; k < 3; ++k) {
-    if (fixed.get(k)) {
-      p.base[k] = *fixed.get(k);
-      continue;
-    }
-    // Validate this variable's pair only (a fixed variable's bounds do not apply).
-    const double lo = bounds.lower(k), hi = bounds.upper(k);
-    check_domain(lo, k, std::string("ReleaseBounds::") + kVarName[k] + " lower bound");
-    check_domain(hi, k, std::string("ReleaseBounds::") + kVarName[k] + " upper bound");
-    detail::require(lo < hi, std::string("ReleaseBounds::") + kVarName[k] + " lower bound", lo,
-                    "< upper bound " + format_double(hi) +
-                        " (inverted or empty bounds; to hold a variable fix it instead)");
-    p.free.push_back(k);
-    p.lo[k] = lo;
-    p.hi[k] = hi;
-    p.base[k] = 0.5 * (lo + hi);
-  }
+  set_free_variables(p, bounds, fixed);
   OptimizeResult r;
   r.V0_mps = V0_mps;
   r.y0_m = y0_m;
