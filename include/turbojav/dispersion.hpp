@@ -24,8 +24,10 @@
 /// Robust aim: maximise a statistic (mean, p10, p50) of the distance over the aim (theta0,
 /// alpha0, phidot0) for a fixed set of scatter draws (common random numbers: every candidate
 /// aim sees the same z, so the objective is a smooth function of the aim); the search is the
-/// local polish of optimize.hpp started from the nominal optimum. Checked on an independent
-/// pseudo-random sample (new seed) for both aims.
+/// local polish of optimize.hpp started from the nominal optimum. The searched aim is kept only
+/// if its gain exceeds RobustOptions::gain_sigmas standard errors (paired bootstrap over the
+/// draws); else the nominal optimum is the robust aim. Checked on an independent pseudo-random
+/// sample (new seed) for both aims.
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
@@ -164,6 +166,11 @@ struct RobustOptions {
   int n_threads = 2;       ///< worker threads (results do not depend on it)
   /// A move below this (deg, deg, rad/s) is reported as "unchanged".
   std::array<double, 3> move_tol{0.05, 0.05, 0.005};
+  /// The searched aim replaces the nominal optimum only if its gain on the common draws exceeds
+  /// this many standard errors of the gain (paired bootstrap over the draws): below, the gain is
+  /// indistinguishable from the sampling noise the search has fitted.
+  double gain_sigmas = 2.0;
+  int n_bootstrap = 200;   ///< resamples of that standard error (>= 10)
   OptimizeOptions optimize;  ///< nominal search, local polish settings and integrator
   void validate() const;     ///< @throws InvalidInput naming the field
 };
@@ -179,6 +186,11 @@ struct RobustResult {
   OptimizeResult nominal;              ///< the nominal optimum (optimize_release)
   double nominal_stat_distance_m = 0;  ///< the nominal optimum's statistic on the same draws
   double gain_m = 0;                   ///< stat_distance_m - nominal_stat_distance_m
+  /// The search's best aim and its statistic (the robust aim if significant, else the nominal).
+  std::array<double, 3> searched{};
+  double searched_stat_distance_m = 0;
+  double searched_gain_m = 0, searched_gain_se_m = 0;  ///< its gain and the gain's standard error
+  bool significant = false;            ///< searched_gain_m > gain_sigmas x searched_gain_se_m
   std::array<double, 3> move{};        ///< robust - nominal (deg, deg, rad/s)
   std::array<std::string, 3> why;      ///< each move in words
   int n_samples = 0, n_check = 0;

@@ -110,6 +110,13 @@ std::string robust_result_json(const RobustResult& r, const std::string& model_d
                   {"distance_m", r.nominal.distance_m},
                   {"stat_distance_m", r.nominal_stat_distance_m},
                   {"starts_agree", r.nominal.starts_agree}};
+  j["searched"] = {{"theta0_deg", r.searched[0]},
+                   {"alpha0_deg", r.searched[1]},
+                   {"phidot0_rad_s", r.searched[2]},
+                   {"stat_distance_m", r.searched_stat_distance_m},
+                   {"gain_m", r.searched_gain_m},
+                   {"gain_se_m", r.searched_gain_se_m},
+                   {"significant", r.significant}};
   j["moves"] = {{"theta0_deg", r.move[0]}, {"alpha0_deg", r.move[1]}, {"phidot0_rad_s", r.move[2]},
                 {"why", {{"theta0", r.why[0]}, {"alpha0", r.why[1]}, {"phidot0", r.why[2]}}}};
   j["check"] = {{"n_samples", r.n_check},

@@ -18,6 +18,8 @@ namespace {
 
 // Stream of the independent check's pseudo-random draws (derive_seed of the user's seed).
 constexpr std::uint64_t kStreamCheck = 0xc4ec;
+// Stream of the paired bootstrap of the gain's standard error.
+constexpr std::uint64_t kStreamGain = 0x6a1e;
 // The check holds if the robust aim's statistic is at least the nominal's less this rounding
 // allowance [m] (both are evaluated on the same draws, so only rounding separates equal aims).
 constexpr double kCheckRounding_m = 1e-9;
@@ -87,6 +89,10 @@ void RobustOptions::validate() const {
                   "16 <= n_check <= 2^24");
   detail::require(n_threads >= 1 && n_threads <= 256, "RobustOptions::n_threads", n_threads,
                   "1 <= n_threads <= 256");
+  detail::require(std::isfinite(gain_sigmas) && gain_sigmas >= 0.0, "RobustOptions::gain_sigmas",
+                  gain_sigmas, ">= 0");
+  detail::require(n_bootstrap >= 10 && n_bootstrap <= 100000, "RobustOptions::n_bootstrap", n_bootstrap,
+                  "10 <= n_bootstrap <= 100000");
   for (int k = 0; k < 3; ++k)
     detail::require(std::isfinite(move_tol[k]) && move_tol[k] > 0.0,
                     "RobustOptions::move_tol[" + std::to_string(k) + "]", move_tol[k], "> 0");
@@ -118,25 +124,54 @@ RobustResult optimize_robust_release(const FlightModel& model, const Environment
   for (size_t i = 0; i < z.size(); ++i)
     for (int k = 0; k < kNumScatterInputs; ++k)
       z[i][k] = normal_quantile(seq.uniform(static_cast<std::uint32_t>(i), k));
-  auto stat_at = [&](const std::array<double, 3>& x,
-                     const std::vector<std::array<double, kNumScatterInputs>>& zs) {
+  auto distances_at = [&](const std::array<double, 3>& x,
+                          const std::vector<std::array<double, kNumScatterInputs>>& zs) {
     std::vector<detail::ScatterDraw> draws;
     draws.reserve(zs.size());
     for (const auto& zi : zs) draws.push_back(flights.draw({V0_mps, x[0], x[1], x[2], y0_m}, zi));
     std::vector<double> dist;
     flights.fly(draws, dist, nullptr);
-    return robust_statistic(std::move(dist), o.stat);
+    return dist;
+  };
+  auto stat_at = [&](const std::array<double, 3>& x,
+                     const std::vector<std::array<double, kNumScatterInputs>>& zs) {
+    return robust_statistic(distances_at(x, zs), o.stat);
   };
   const std::array<double, 3> x_nom{r.nominal.theta0_deg, r.nominal.alpha0_deg, r.nominal.phidot0_rad_s};
-  r.nominal_stat_distance_m = stat_at(x_nom, z);
+  const std::vector<double> d_nom = distances_at(x_nom, z);
+  r.nominal_stat_distance_m = robust_statistic(d_nom, o.stat);
   const detail::PolishResult pol = detail::polish_release(
       [&](const std::array<double, 3>& x) { return stat_at(x, z); }, x_nom, bounds, fixed, o.optimize);
-  std::array<double, 3> x_rob = pol.x;
-  r.stat_distance_m = pol.value;
+  r.searched = pol.x;
+  r.searched_stat_distance_m = pol.value;
   if (pol.value < r.nominal_stat_distance_m) {  // the polish returns its best; keep the start if better
-    x_rob = x_nom;
-    r.stat_distance_m = r.nominal_stat_distance_m;
+    r.searched = x_nom;
+    r.searched_stat_distance_m = r.nominal_stat_distance_m;
   }
+  r.searched_gain_m = r.searched_stat_distance_m - r.nominal_stat_distance_m;
+  // Standard error of the gain: paired bootstrap over the common draws (same rows for both aims).
+  {
+    const std::vector<double> d_rob = distances_at(r.searched, z);
+    SynthRng rng(derive_seed(o.seed, kStreamGain));
+    const size_t M = z.size();
+    std::vector<double> a(M), b(M);
+    double s1 = 0.0, s2 = 0.0;
+    for (int rep = 0; rep < o.n_bootstrap; ++rep) {
+      for (size_t i = 0; i < M; ++i) {
+        const size_t j = static_cast<size_t>(rng.next() % M);
+        a[i] = d_rob[j];
+        b[i] = d_nom[j];
+      }
+      const double g = robust_statistic(a, o.stat) - robust_statistic(b, o.stat);
+      s1 += g;
+      s2 += g * g;
+    }
+    const double nb = static_cast<double>(o.n_bootstrap);
+    r.searched_gain_se_m = std::sqrt(std::max(0.0, (s2 - s1 * s1 / nb) / (nb - 1.0)));
+  }
+  r.significant = r.searched_gain_m > o.gain_sigmas * r.searched_gain_se_m && r.searched_gain_m > 0.0;
+  const std::array<double, 3> x_rob = r.significant ? r.searched : x_nom;
+  r.stat_distance_m = r.significant ? r.searched_stat_distance_m : r.nominal_stat_distance_m;
   r.theta0_deg = x_rob[0];
   r.alpha0_deg = x_rob[1];
   r.phidot0_rad_s = x_rob[2];
@@ -145,6 +180,13 @@ RobustResult optimize_robust_release(const FlightModel& model, const Environment
   for (int k = 0; k < 3; ++k) {
     r.move[k] = x_rob[k] - x_nom[k];
     r.why[k] = explain_move(k, r.move[k], o.move_tol[k], r.nominal.curvature, r.nominal.fixed[k]);
+    if (!r.significant && !r.nominal.fixed[k]) {
+      std::ostringstream os;
+      os << std::setprecision(3) << r.why[k] << "; the search's best aim moved it by "
+         << r.searched[k] - x_nom[k] << " but gained only " << r.searched_gain_m << " m, within "
+         << o.gain_sigmas << " standard errors (" << r.searched_gain_se_m << " m) of the sampling noise";
+      r.why[k] = os.str();
+    }
   }
 
   // Independent check: pseudo-random normals from another stream, the same for both aims.
@@ -161,8 +203,15 @@ RobustResult optimize_robust_release(const FlightModel& model, const Environment
   r.check_holds = r.check_stat_distance_m >= r.check_nominal_stat_distance_m - kCheckRounding_m;
   r.n_flights = flights.n_flights() + r.nominal.n_evals;
   std::ostringstream msg;
-  msg << std::setprecision(4) << "robust " << robust_stat_name(o.stat) << " gains " << r.gain_m
-      << " m over the nominal optimum on " << o.n_samples << " common draws; on " << o.n_check
+  msg << std::setprecision(4);
+  if (r.significant)
+    msg << "robust " << robust_stat_name(o.stat) << " gains " << r.gain_m << " m (+- " << r.searched_gain_se_m
+        << " m) over the nominal optimum on " << o.n_samples << " common draws";
+  else
+    msg << "the nominal optimum is robust: the search's best gain " << r.searched_gain_m << " m is within "
+        << o.gain_sigmas << " standard errors (" << r.searched_gain_se_m << " m) on " << o.n_samples
+        << " common draws";
+  msg << "; on " << o.n_check
       << " independent draws " << r.check_stat_distance_m << " m vs " << r.check_nominal_stat_distance_m
       << " m";
   if (!r.check_holds) {
@@ -182,7 +231,10 @@ std::string RobustResult::brief_report() const {
   os << "nominal optimum: theta0 " << nominal.theta0_deg << " deg, alpha0 " << nominal.alpha0_deg
      << " deg, phidot0 " << nominal.phidot0_rad_s << " rad/s, distance " << nominal.distance_m << " m -> "
      << robust_stat_name(stat) << " " << nominal_stat_distance_m << " m under the same scatter\n";
-  os << "gain " << std::setprecision(4) << gain_m << " m\n";
+  os << "gain " << std::setprecision(4) << gain_m << " m (search's best aim: theta0 " << searched[0]
+     << " deg, alpha0 " << searched[1] << " deg, phidot0 " << searched[2] << " rad/s, gain " << searched_gain_m
+     << " +- " << searched_gain_se_m << " m: " << (significant ? "significant" : "not significant, nominal kept")
+     << ")\n";
   for (int k = 0; k < 3; ++k) os << "  " << why[k] << "\n";
   os << "check on " << n_check << " independent draws: robust " << check_stat_distance_m << " m, nominal "
      << check_nominal_stat_distance_m << " m (" << (check_holds ? "holds" : "FAILS") << ")\n";

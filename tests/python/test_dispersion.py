@@ -139,6 +139,11 @@ def test_robust_aim_beats_the_nominal_on_an_independent_sample_and_equals_the_cl
         assert key in d
     assert d["stat"] == "p10"
     assert d["gain_m"] >= 0.0
+    # The searched aim replaces the nominal only with a gain beyond 2 standard errors.
+    s = d["searched"]
+    assert s["significant"] == (s["gain_m"] > 2 * s["gain_se_m"] and s["gain_m"] > 0)
+    if not s["significant"]:
+        assert d["theta0_deg"] == d["nominal"]["theta0_deg"]
     assert d["check"]["holds"]
     assert d["check"]["stat_distance_m"] >= d["check"]["nominal_stat_distance_m"]
     assert set(d["moves"]["why"]) == {"theta0", "alpha0", "phidot0"}
