@@ -4,7 +4,7 @@ scattered flights in scipy (the model of compare_scipy.py: solve_ivp DOP853 at r
 its matched-accuracy setting, README Performance), in one run.
 
   PYTHONPATH=build/bindings:python python benchmarks/dispersion_scipy.py [--flights 100000]
-      [--scipy-flights 200] [--threads 2]
+      [--scipy-flights 200] [--threads 2] [--rtol 1e-9]
 
 The engine flies --flights flights (a Saltelli design of N = flights / 7 draws of the five release
 variables) on --threads threads; scipy flies --scipy-flights of the same scatter on one thread and
@@ -35,16 +35,17 @@ def main():
     ap.add_argument("--flights", type=int, default=100000)
     ap.add_argument("--scipy-flights", type=int, default=200)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--rtol", type=float, default=1e-9, help="engine rtol = atol (Dopri5)")
     a = ap.parse_args()
     import turbojav_core as tc
 
     n = max(16, a.flights // 7)
     sd = dict(zip(("sd_V0_mps", "sd_theta0_deg", "sd_alpha0_deg", "sd_phidot0_rad_s", "sd_y0_m"), SD))
     c0, t0 = time.process_time(), time.perf_counter()
-    r = tc.dispersion(*AIM, samples=n, threads=a.threads, **sd)
+    r = tc.dispersion(*AIM, samples=n, threads=a.threads, rtol=a.rtol, **sd)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     nf = r.n_flights
-    print(f"engine dispersion: {nf} flights ({n} draws, Sobol of 5 inputs), {a.threads} threads: "
+    print(f"engine dispersion (Dopri5 rtol {a.rtol:g}): {nf} flights ({n} draws, Sobol of 5 inputs), {a.threads} threads: "
           f"wall {wall:.2f} s, CPU {cpu:.2f} s, {nf / wall:.0f} flights/s, {nf / cpu:.0f} flights/s per thread "
           f"(CPU), {1e6 * cpu / nf:.1f} us CPU per flight")
     model = Model(0.9)
