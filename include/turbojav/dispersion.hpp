@@ -197,6 +197,9 @@ struct RobustResult {
   std::uint64_t seed = 0, check_seed = 0;
   double check_stat_distance_m = 0, check_nominal_stat_distance_m = 0;
   bool check_holds = true;             ///< robust >= nominal on the independent sample
+  /// The search's best aim on the independent sample (whether or not it was kept): tells whether
+  /// a move the gate rejected would have paid.
+  double check_searched_stat_distance_m = 0;
   int n_evals = 0;                     ///< candidate aims of the robust search
   long n_flights = 0;                  ///< flights in total (nominal search included)
   std::string brief_report() const;

@@ -331,14 +331,14 @@ def dispersion_histogram(distance_m, path, marks_m=(), stats=None, formats=("png
         for i, key in enumerate(("p10", "p50", "p90")):
             if key in stats:
                 ax.axvline(stats[key], color="k", lw=1.0, ls=("--", "-", "--")[i])
-                ax.annotate(f"{key} {stats[key]:.2f} m", (stats[key], 0.97), xycoords=("data", "axes fraction"),
-                            rotation=90, va="top", ha="right", fontsize=8)
+                ax.annotate(f"{key} {stats[key]:.2f} m", (stats[key], 0.02), xycoords=("data", "axes fraction"),
+                            rotation=90, va="bottom", ha="right", fontsize=8)
         for j, m in enumerate(marks_m):
             p = float(np.mean(d > m))
             ax.axvline(m, color=f"C{j + 1}", lw=1.5, label=f"mark {m:g} m: beaten by {100 * p:.1f} %")
         ax.set_xlabel("distance [m]")
         ax.set_ylabel("draws per bin")
-        ax.legend(fontsize=8, loc="upper left")
+        ax.legend(fontsize=8, loc="upper right")
         ax.set_title(title or "Distance distribution under the release scatter")
         return save(fig, path, formats)
 

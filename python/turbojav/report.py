@@ -10,6 +10,7 @@ marked "not available"), 1 if a part failed with an error (the page still names 
 """
 import argparse
 import json
+import math
 import os
 import sys
 import time
@@ -558,7 +559,7 @@ def section_dispersion(s):
     d = r.to_dict()
     (s.out / "dispersion.json").write_text(json.dumps(d, indent=2))
     dist, so = d["distance_m"], d["sobol"]
-    marks = [round(dist["p50"]), round(dist["p90"])]
+    marks = sorted({math.ceil(dist["p50"]), math.ceil(dist["p90"])})  # round marks a coach would set
     lines = ["## 6. Release scatter at the campaign's median release", "",
              f"Aim: the campaign's median release (V0 {med['V0_mps']:.2f} m/s, θ0 {med['theta0_deg']:.2f}°, "
              f"α0 {med['alpha0_deg']:.2f}°, φ̇0 {med['phidot0_rad_s']:.3f} rad/s, y0 {med['y0_m']:.2f} m). "

@@ -123,6 +123,7 @@ std::string robust_result_json(const RobustResult& r, const std::string& model_d
                 {"seed", r.check_seed},
                 {"stat_distance_m", r.check_stat_distance_m},
                 {"nominal_stat_distance_m", r.check_nominal_stat_distance_m},
+                {"searched_stat_distance_m", r.check_searched_stat_distance_m},
                 {"holds", r.check_holds}};
   j["n_samples"] = r.n_samples;
   j["seed"] = r.seed;

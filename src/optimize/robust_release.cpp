@@ -181,10 +181,17 @@ RobustResult optimize_robust_release(const FlightModel& model, const Environment
     r.move[k] = x_rob[k] - x_nom[k];
     r.why[k] = explain_move(k, r.move[k], o.move_tol[k], r.nominal.curvature, r.nominal.fixed[k]);
     if (!r.significant && !r.nominal.fixed[k]) {
+      static const char* name[3] = {"theta0", "alpha0", "phidot0"};
+      const double below = r.nominal.curvature.loss_minus_m[k], above = r.nominal.curvature.loss_plus_m[k];
       std::ostringstream os;
-      os << std::setprecision(3) << r.why[k] << "; the search's best aim moved it by "
-         << r.searched[k] - x_nom[k] << " but gained only " << r.searched_gain_m << " m, within "
-         << o.gain_sigmas << " standard errors (" << r.searched_gain_se_m << " m) of the sampling noise";
+      os << std::setprecision(3) << name[k] << " kept at the nominal optimum: the search's best aim moved it by "
+         << r.searched[k] - x_nom[k] << (k == 2 ? " rad/s" : " deg") << " for a gain of " << r.searched_gain_m
+         << " m, within " << o.gain_sigmas << " standard errors (" << r.searched_gain_se_m
+         << " m) of the sampling noise; the distance falls off "
+         << (std::fabs(below - above) <= 0.1 * std::max(below, above) ? "about equally on both sides"
+                                                                       : (below > above ? "faster below" : "faster above"))
+         << " (loss per " << (k == 2 ? "0.1 rad/s" : "1 deg") << ": " << below << " m below, " << above
+         << " m above)";
       r.why[k] = os.str();
     }
   }
@@ -200,6 +207,7 @@ RobustResult optimize_robust_release(const FlightModel& model, const Environment
     for (auto& v : zi) v = rng.normal();
   r.check_stat_distance_m = stat_at(x_rob, zc);
   r.check_nominal_stat_distance_m = stat_at(x_nom, zc);
+  r.check_searched_stat_distance_m = r.significant ? r.check_stat_distance_m : stat_at(r.searched, zc);
   r.check_holds = r.check_stat_distance_m >= r.check_nominal_stat_distance_m - kCheckRounding_m;
   r.n_flights = flights.n_flights() + r.nominal.n_evals;
   std::ostringstream msg;
@@ -237,7 +245,8 @@ std::string RobustResult::brief_report() const {
      << ")\n";
   for (int k = 0; k < 3; ++k) os << "  " << why[k] << "\n";
   os << "check on " << n_check << " independent draws: robust " << check_stat_distance_m << " m, nominal "
-     << check_nominal_stat_distance_m << " m (" << (check_holds ? "holds" : "FAILS") << ")\n";
+     << check_nominal_stat_distance_m << " m (" << (check_holds ? "holds" : "FAILS") << "); the search's best aim "
+     << check_searched_stat_distance_m << " m\n";
   os << n_evals << " candidate aims x " << n_samples << " draws; " << n_flights << " flights in total";
   return os.str();
 }

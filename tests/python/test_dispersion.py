@@ -13,6 +13,9 @@ AIM = (16.0, 42.45, -0.48, -0.458, 2.0)  # V0, theta0, alpha0, phidot0, y0: the 
 NAMES = ["V0", "theta0", "alpha0", "phidot0", "y0"]
 # Quick nominal search for the robust tests (the full default is the CLI's).
 QUICK = {"starts": 0, "global_evals": 300}
+# Looser integration where only statistics are compared: distances within 1.1e-5 m of the 1e-9
+# default (README "Release scatter"), far below every sampling tolerance here, at a quarter of the cost.
+FAST = 1e-6
 
 
 @pytest.fixture(scope="module")
@@ -80,7 +83,7 @@ def test_sobol_indices_agree_with_salibs_own_sampling(tc, disp):
     problem = {"num_vars": 5, "names": NAMES, "bounds": [[m, s] for m, s in zip(AIM, sds)],
                "dists": ["norm"] * 5}
     X = sobol_sample.sample(problem, 512, calc_second_order=False, seed=5)
-    Y = tc.simulate_batch(X, k=0.9, method="dopri5", rtol=1e-9, atol=1e-9, threads=2)
+    Y = tc.simulate_batch(X, k=0.9, method="dopri5", rtol=FAST, atol=FAST, threads=2)
     si = salib.analyze(problem, Y, calc_second_order=False, num_resamples=100, seed=3)
     so = disp.to_dict()["sobol"]
     for j, n in enumerate(NAMES):
@@ -93,13 +96,13 @@ def test_percentiles_agree_with_a_plain_monte_carlo_of_simulate(tc):
     # 2000 pseudo-random Gaussian releases flown by simulate_batch: the share of them below the
     # dispersion's p-quantile is p within 3 binomial standard deviations sqrt(p (1 - p) / n)
     # (the quasi-random quantile's own error is far smaller).
-    r = tc.dispersion(*AIM, samples=4096, sobol=False, **SCATTER).to_dict()["distance_m"]
+    r = tc.dispersion(*AIM, samples=4096, sobol=False, rtol=FAST, **SCATTER).to_dict()["distance_m"]
     rng = np.random.default_rng(17)
     sds = np.array([SCATTER[k] for k in ("sd_V0_mps", "sd_theta0_deg", "sd_alpha0_deg", "sd_phidot0_rad_s",
                                          "sd_y0_m")])
     n = 2000
     X = np.array(AIM) + rng.standard_normal((n, 5)) * sds
-    mc = tc.simulate_batch(X, k=0.9, method="dopri5", rtol=1e-9, atol=1e-9, threads=2)
+    mc = tc.simulate_batch(X, k=0.9, method="dopri5", rtol=FAST, atol=FAST, threads=2)
     for key, p in (("p05", 0.05), ("p10", 0.10), ("p50", 0.50), ("p90", 0.90), ("p95", 0.95)):
         share = float(np.mean(mc < r[key]))
         assert abs(share - p) <= 3 * math.sqrt(p * (1 - p) / n), (key, share)
@@ -107,8 +110,8 @@ def test_percentiles_agree_with_a_plain_monte_carlo_of_simulate(tc):
 
 
 def test_dispersion_is_deterministic_and_thread_independent(tc):
-    a = tc.dispersion(*AIM, samples=64, threads=1, wind_sd_mps=1.0, **SCATTER)
-    b = tc.dispersion(*AIM, samples=64, threads=2, wind_sd_mps=1.0, **SCATTER)
+    a = tc.dispersion(*AIM, samples=64, threads=1, wind_sd_mps=1.0, rtol=FAST, **SCATTER)
+    b = tc.dispersion(*AIM, samples=64, threads=2, wind_sd_mps=1.0, rtol=FAST, **SCATTER)
     assert a.to_dict() == b.to_dict()
     np.testing.assert_array_equal(a.distance_m, b.distance_m)
     assert "wind" in a.active_inputs
@@ -117,7 +120,7 @@ def test_dispersion_is_deterministic_and_thread_independent(tc):
 
 def test_zero_scatter_robust_aim_is_the_nominal_optimum(tc):
     zero = {k: 0.0 for k in SCATTER}
-    r = tc.optimize(16.0, 2.0, robust="p10", robust_samples=16, check_samples=16, **zero, **QUICK)
+    r = tc.optimize(16.0, 2.0, robust="p10", robust_samples=16, check_samples=16, rtol=FAST, **zero, **QUICK)
     d = r.to_dict()
     n = d["nominal"]
     # The polish starts at the nominal optimum of the very same objective; it stops at steps of
@@ -133,7 +136,7 @@ def test_zero_scatter_robust_aim_is_the_nominal_optimum(tc):
 def test_robust_aim_beats_the_nominal_on_an_independent_sample_and_equals_the_cli(tc, jav_sim):
     kw = {"robust_samples": 64, "check_samples": 1024, "sd_theta0_deg": 4.0, "sd_V0_mps": 0.5,
           "sd_alpha0_deg": 3.0, "sd_phidot0_rad_s": 1.0, "sd_y0_m": 0.05}
-    r = tc.optimize(16.0, 2.0, robust="p10", **kw, **QUICK)
+    r = tc.optimize(16.0, 2.0, robust="p10", rtol=FAST, **kw, **QUICK)
     d = r.to_dict()
     for key in ("theta0_deg", "alpha0_deg", "phidot0_rad_s", "stat", "stat_distance_m", "nominal"):
         assert key in d
@@ -148,7 +151,8 @@ def test_robust_aim_beats_the_nominal_on_an_independent_sample_and_equals_the_cl
     assert d["check"]["stat_distance_m"] >= d["check"]["nominal_stat_distance_m"]
     assert set(d["moves"]["why"]) == {"theta0", "alpha0", "phidot0"}
     cli = jav_sim("optimize", "--V0", 16, "--y0", 2, "--robust", "p10", "--robust-samples", 64,
-                  "--check-samples", 1024, "--sd-theta0", 4, "--starts", 0, "--global-evals", 300, "--json")
+                  "--check-samples", 1024, "--sd-theta0", 4, "--starts", 0, "--global-evals", 300,
+                  "--rtol", FAST, "--json")
     assert d == cli
 
 
