@@ -34,6 +34,14 @@ py::dict calib_dict(const Calibration& c) {
   py::array_t<double> h({3, 3});
   std::copy(c.H.matrix().begin(), c.H.matrix().end(), h.mutable_data());
   d["homography"] = h;
+  d["lens_distortion"] = c.lens.enabled;
+  if (c.lens.enabled) {
+    py::array_t<double> k({3, 3}), dc(5);
+    std::copy(c.lens.camera_matrix.begin(), c.lens.camera_matrix.end(), k.mutable_data());
+    std::copy(c.lens.dist_coeffs.begin(), c.lens.dist_coeffs.end(), dc.mutable_data());
+    d["camera_matrix"] = k;
+    d["dist_coeffs"] = dc;
+  }
   return d;
 }
 
@@ -67,9 +75,10 @@ py::dict run_track(const py::object& video, const py::object& calib, const py::o
   py::array_t<long long> frame(n);
   py::array_t<bool> found(n), partial(n), inconsistent(n);
   std::vector<py::array_t<double>> cols;
-  const char* names[] = {"t_s", "x_m", "y_m", "phi_deg", "u_px", "v_px", "tip_u_px", "tip_v_px",
-                         "length_m", "quality"};
-  for (int c = 0; c < 10; ++c) cols.emplace_back(n);
+  constexpr int kCols = 13;
+  const char* names[kCols] = {"t_s", "x_m", "y_m", "phi_deg", "u_px", "v_px", "tip_u_px", "tip_v_px",
+                              "length_m", "quality", "sigma_along_m", "sigma_cross_m", "sigma_phi_deg"};
+  for (int c = 0; c < kCols; ++c) cols.emplace_back(n);
   for (py::ssize_t i = 0; i < n; ++i) {
     const TrackedFrame& f = r.frames[static_cast<size_t>(i)];
     const bool ok = f.quality > 0;
@@ -78,10 +87,12 @@ py::dict run_track(const py::object& video, const py::object& calib, const py::o
     partial.mutable_data()[i] = f.partial;
     inconsistent.mutable_data()[i] = f.inconsistent;
     const double nan = std::nan("");
-    const double v[10] = {f.t_s, ok ? f.x_m : nan, ok ? f.y_m : nan, ok ? rad_to_deg(f.phi_rad) : nan,
-                          ok ? f.u_px : nan, ok ? f.v_px : nan, ok ? f.tip_u_px : nan,
-                          ok ? f.tip_v_px : nan, ok ? f.length_m : nan, f.quality};
-    for (int c = 0; c < 10; ++c) cols[c].mutable_data()[i] = v[c];
+    const double v[kCols] = {f.t_s, ok ? f.x_m : nan, ok ? f.y_m : nan, ok ? rad_to_deg(f.phi_rad) : nan,
+                             ok ? f.u_px : nan, ok ? f.v_px : nan, ok ? f.tip_u_px : nan,
+                             ok ? f.tip_v_px : nan, ok ? f.length_m : nan, f.quality,
+                             ok ? f.sigma_along_m : nan, ok ? f.sigma_cross_m : nan,
+                             ok ? rad_to_deg(f.sigma_phi_rad) : nan};
+    for (int c = 0; c < kCols; ++c) cols[c].mutable_data()[i] = v[c];
   }
   py::dict d;
   d["status"] = r.status == TrackStatus::kOk ? "ok" : (r.status == TrackStatus::kPartial ? "partial" : "not_found");
@@ -97,7 +108,7 @@ py::dict run_track(const py::object& video, const py::object& calib, const py::o
   d["found"] = found;
   d["partial"] = partial;
   d["inconsistent"] = inconsistent;
-  for (int c = 0; c < 10; ++c) d[names[c]] = cols[c];
+  for (int c = 0; c < kCols; ++c) d[names[c]] = cols[c];
   d["csv"] = r.csv();
   d["calibration"] = calib_dict(cal);
   d["brief_report"] = r.brief_report();
@@ -121,7 +132,8 @@ void bind_track(py::module_& m) {
         "Returns a dict: status ('ok'|'partial'|'not_found'), per-frame arrays frame (int64),\n"
         "found, partial, inconsistent (bool; inconsistent: off the track's own smooth motion, kept\n"
         "as measured and flagged), t_s [s], x_m, y_m [m] (CoM, world), phi_deg [deg], u_px, v_px,\n"
-        "tip_u_px, tip_v_px [px], length_m [m], quality (0 = not found; then NaN values), plus\n"
+        "tip_u_px, tip_v_px [px], length_m [m], quality (0 = not found; then NaN values),\n"
+        "sigma_along_m, sigma_cross_m [m], sigma_phi_deg [deg] (1-sigma per frame), plus\n"
         "n_found, csv (what jav_track --out writes), calibration, warnings. Releases the GIL.");
   m.def(
       "read_calibration",
@@ -133,7 +145,8 @@ void bind_track(py::module_& m) {
       py::arg("path"),
       "Read and check a camera calibration JSON: dict with camera, fps [1/s], t0_s [s],\n"
       "width_px, height_px [px], n_points, reprojection_rms_px [px], homography (3, 3)\n"
-      "(world m -> pixel). Raises DataError naming the file and field.");
+      "(world m -> ideal pixel), lens_distortion (bool; with it camera_matrix (3, 3) [px] and\n"
+      "dist_coeffs (5,) k1, k2, p1, p2, k3). Raises DataError naming the file and field.");
 }
 
 }  // namespace turbojav::py_bindings

@@ -25,7 +25,8 @@ static int run(int argc, char** argv) {
   p.positional("VIDEO", "output video (.mp4, mp4v codec)")
       .option("camera", "release|field", "camera preset", "release")
       .option("scale", "S", "resolution scale of the preset (0.5 = half width and height)", "1")
-      .option("look", "NAME", "clean|textured|lowcontrast|distractors|harsh", "clean")
+      .option("look", "NAME", "clean|textured|lowcontrast|distractors|harsh|dusk|bayer|treeline|bright|\n"
+                              "glare|barrel, combined with '+' (e.g. dusk+bayer)", "clean")
       .option("frames", "N", "number of frames (default: 60 release; whole flight field)")
       .option("fps", "HZ", "capture rate (default: the preset's)")
       .option("container-fps", "HZ", "playback rate stored in the file (default: capture rate)")
@@ -35,6 +36,7 @@ static int run(int argc, char** argv) {
       .option("jpeg", "Q", "JPEG quality of each frame, 0 = none (default: the look's)")
       .option("distractors", "N", "number of birds/leaves (default: the look's)")
       .option("roll", "DEG", "camera roll [deg] (default: the preset's)")
+      .option("barrel", "F", "barrel distortion: radial shrink at the half-width, e.g. 0.03 (default: the look's)")
       .option("seed", "N", "random seed", "1")
       .option("V0", "M/S", "release speed [m/s]", "14.4")
       .option("theta0", "DEG", "release flight-path angle [deg]", "37.2")
@@ -52,10 +54,16 @@ static int run(int argc, char** argv) {
   if (!(cam.fps > 0)) throw UsageError("--fps must be > 0");
   if (p.given("t0")) cam.t0_s = p.number("t0");
   if (p.given("roll")) cam.roll_deg = p.number("roll");
-  if (p.given("exposure")) look.exposure_s = p.number("exposure");
+  if (p.given("exposure")) {
+    look.exposure_s = p.number("exposure");
+    look.exposure_frames = 0;
+  }
+  if (p.given("barrel")) look.barrel = p.number("barrel");
+  if (!(look.barrel >= 0 && look.barrel < 0.2)) throw UsageError("--barrel must be in [0, 0.2)");
   if (p.given("noise")) look.noise_sigma = p.number("noise");
   if (p.given("jpeg")) look.jpeg_quality = static_cast<int>(p.integer("jpeg"));
   if (p.given("distractors")) look.distractors = static_cast<int>(p.integer("distractors"));
+  if (look.exposure_frames > 0) look.exposure_s = look.exposure_frames / cam.fps;
   if (look.exposure_s < 0 || look.exposure_s > 1.0 / cam.fps)
     throw UsageError("--exposure must be between 0 and one frame period");
   render::RenderOptions ro;

@@ -98,15 +98,6 @@ nlohmann::json release_json(const ReleaseEstimate& e) {
           {"n_samples", e.n_samples}};
 }
 
-std::string found_only_csv(const Track& t) {
-  std::ostringstream os;
-  os << "t_s,x_m,y_m,phi_deg\n";
-  for (size_t i = 0; i < t.size(); ++i)
-    os << format_double(t.t_s[i]) << "," << format_double(t.x_m[i]) << "," << format_double(t.y_m[i])
-       << "," << format_double(rad_to_deg(t.phi_rad[i])) << "\n";
-  return os.str();
-}
-
 int run(int argc, char** argv) {
   ArgParser p("jav_track",
               "Track the turbo-jav in a video: per frame the centre of mass (placed by geometry at\n"
@@ -114,14 +105,16 @@ int run(int argc, char** argv) {
               "the calibration's plane homography.");
   p.positional("VIDEO", "release- or field-camera video");
   p.option("calib", "FILE", "calibration JSON (default: <video stem>.calib.json beside the video)")
-      .option("out", "FILE", "write the track CSV frame,t_s,x_m,y_m,phi_deg,u_px,v_px,quality")
+      .option("out", "FILE", "write the track CSV frame,t_s,x_m,y_m,phi_deg,u_px,v_px,quality,\n"
+                            "sigma_along_m,sigma_cross_m,sigma_phi_deg")
       .option("overlay", "FILE", "write a checking video with the axis, centre of mass and tip drawn")
       .flag("release", "also estimate the release conditions (VIDEO is a release-camera video)")
       .option("field", "VIDEO", "combined form: the field-camera video of the same throw")
       .option("field-calib", "FILE", "calibration of --field (default: beside it)")
       .option("field-out", "FILE", "write the field track CSV")
       .option("campaign-dir", "DIR", "combined form: write DIR/tracks/release/throw_NN.csv and "
-                                     "DIR/tracks/flight/throw_NN.csv")
+                                     "DIR/tracks/flight/throw_NN.csv (t_s,x_m,y_m,phi_deg and the "
+                                     "three sigma columns)")
       .option("throw-id", "N", "throw number NN for --campaign-dir")
       .flag("json", "print one JSON object on stdout (text goes to stderr)");
   p.epilog("Frames where the javelin is not found have quality 0: they are left out of the CSV's data\n"
@@ -232,8 +225,8 @@ int run(int argc, char** argv) {
         if (stat(d.c_str(), &st) != 0 && ::mkdir(d.c_str(), 0755) != 0)
           throw DataError(d, 0, "cannot create the folder");
       }
-      files.push_back({rp, found_only_csv(fit_track)});
-      files.push_back({fp, found_only_csv(flight)});
+      files.push_back({rp, track_csv(fit_track)});
+      files.push_back({fp, track_csv(flight)});
       out["campaign_files"] = {rp, fp};
       out["campaign_note"] = "add throw " + std::to_string(id) + " with its tape distance to " +
                              campaign_dir + "/throws.csv";

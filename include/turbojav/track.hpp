@@ -12,19 +12,23 @@ namespace turbojav {
 struct Track {
   std::string source;  ///< file it came from (for messages)
   std::vector<double> t_s, x_m, y_m, phi_rad;
+  std::vector<double> sigma_along_m, sigma_cross_m, sigma_phi_rad;  ///< optional 1-sigma per sample (empty = not given)
   size_t size() const { return t_s.size(); }
 };
 
-/// Read `t_s,x_m,y_m,phi_deg` (other columns ignored). @throws DataError on bad rows, too
-/// few samples (< min_samples) or non-increasing time
+/// Read `t_s,x_m,y_m,phi_deg` and, when the columns are present, `sigma_along_m`,
+/// `sigma_cross_m`, `sigma_phi_deg` (each on its own; other columns ignored).
+/// @throws DataError on bad rows (a sigma <= 0 names its line and column), too few samples
+/// (< min_samples) or non-increasing time
 Track read_track_csv(const std::string& path, size_t min_samples = 5);
 
-/// A track back to `t_s,x_m,y_m,phi_deg` CSV text (full precision, read back exactly by
-/// read_track_csv).
+/// A track back to `t_s,x_m,y_m,phi_deg[,sigma_along_m][,sigma_cross_m][,sigma_phi_deg]` CSV
+/// text (full precision, read back exactly by read_track_csv; the sigma columns only when given).
 std::string track_csv(const Track& track);
 
 /// @brief Check the invariant of Track (equal sizes, finite values, t strictly increasing,
-/// at least min_samples). @throws DataError naming track.source and the 1-based sample
+/// at least min_samples, sigmas empty or one finite positive value per sample).
+/// @throws DataError naming track.source and the 1-based sample
 void validate_track(const Track& track, size_t min_samples = 5);
 
 /// A hole in the time stamps: the step from t_before_s to t_after_s is `ratio` times the

@@ -49,6 +49,21 @@ class Homography {
   std::array<double, 9> h_{1, 0, 0, 0, 1, 0, 0, 0, 1};
 };
 
+/// Lens distortion in OpenCV's model (Brown-Conrady with k1, k2, p1, p2, k3): a point of the
+/// ideal pinhole image x' = (u - cx) / fx, y' = (v - cy) / fy with r^2 = x'^2 + y'^2 is recorded at
+/// x'' = x' (1 + k1 r^2 + k2 r^4 + k3 r^6) + 2 p1 x' y' + p2 (r^2 + 2 x'^2),
+/// y'' = y' (1 + k1 r^2 + k2 r^4 + k3 r^6) + p1 (r^2 + 2 y'^2) + 2 p2 x' y',
+/// u = fx x'' + cx, v = fy y'' + cy (pixels as everywhere: integer = pixel centre).
+struct LensDistortion {
+  bool enabled = false;                        ///< false: pixels are used as recorded
+  std::array<double, 9> camera_matrix{1, 0, 0, 0, 1, 0, 0, 0, 1};  ///< K row-major [px]
+  std::array<double, 5> dist_coeffs{0, 0, 0, 0, 0};                 ///< k1, k2, p1, p2, k3
+  /// Ideal (undistorted) pixel -> recorded pixel (the model above).
+  std::array<double, 2> distort(double u_px, double v_px) const;
+  /// Recorded pixel -> ideal pixel (cv::undistortPoints with P = K).
+  std::array<double, 2> undistort(double u_px, double v_px) const;
+};
+
 /// A camera calibration file (see data/footage/README.md).
 struct Calibration {
   std::string source;          ///< file it came from
@@ -56,17 +71,27 @@ struct Calibration {
   double fps = 0;              ///< capture rate [frames per second]
   double t0_s = 0;             ///< time since release of the middle of frame 0's exposure
   int width_px = 0, height_px = 0;  ///< image_size (0 = not given)
-  std::vector<CalibPoint> points;
-  Homography H;                ///< fitted from points
-  double reprojection_rms_px = 0;   ///< rms of the markers' image residuals under H
+  std::vector<CalibPoint> points;   ///< markers as recorded (distorted pixels)
+  LensDistortion lens;         ///< camera_matrix + dist_coeffs when given
+  Homography H;                ///< world -> ideal (undistorted) pixel, fitted from the points
+  double reprojection_rms_px = 0;   ///< rms of the markers' image residuals under H (+ lens)
   /// Time of frame n [s]: t0_s + n / fps.
   double frame_time_s(long n) const { return t0_s + static_cast<double>(n) / fps; }
+  /// Recorded pixel -> world: undistort, then the inverse homography.
+  std::array<double, 2> to_world(double u_px, double v_px) const;
+  /// World -> recorded pixel: the homography, then the lens distortion.
+  /// @throws InvalidInput if the point maps to infinity
+  std::array<double, 2> to_pixel(double x_m, double y_m) const;
 };
 
 /// @brief Read and check a calibration JSON: {"camera", "fps", "t0_s", "image_size", "points":
-/// [{"pixel": [u, v], "world": [x, y]}, ...]}; other keys ignored; t0_s defaults to 0.
+/// [{"pixel": [u, v], "world": [x, y]}, ...], optional "camera_matrix": [[fx, 0, cx], [0, fy,
+/// cy], [0, 0, 1]] with "dist_coeffs": [k1, k2, p1, p2, k3] (OpenCV's; 4 values = k3 of 0; both or
+/// neither)}; other keys ignored; t0_s defaults to 0. With a lens model the marker pixels are
+/// undistorted before the homography is fitted.
 /// @throws DataError naming the file and the field (missing, not a number, fps <= 0, fewer than
-/// 4 points, collinear points)
+/// 4 points, collinear points, a camera_matrix not 3 x 3 or with fx, fy <= 0, dist_coeffs of
+/// another size, non-finite values, only one of the two lens fields)
 Calibration read_calibration_json(const std::string& path);
 
 /// The calibration beside a video: "clip.mp4" -> "clip.calib.json". Empty if it does not exist.
@@ -103,6 +128,10 @@ struct TrackedFrame {
   double tip_u_px = 0, tip_v_px = 0;      ///< tip at mid-exposure in the image
   double length_m = 0;                    ///< measured silhouette length (blur included)
   double quality = 0;
+  /// 1-sigma uncertainty of the centre of mass along the body axis and across it [m], and of
+  /// phi [rad] (NaN when not found): the frame's scatter about the clip's own smooth motion plus
+  /// a systematic part per pixel of the end measurement (see README, tracker section).
+  double sigma_along_m = 0, sigma_cross_m = 0, sigma_phi_rad = 0;
   bool partial = false;                   ///< one end outside the image: placed from the other
   /// Length or position disagrees with the track's own smooth motion (one end mis-measured, a
   /// distractor touching): placed from the end that agrees with a local quadratic through the
@@ -121,12 +150,14 @@ struct TrackResult {
   double container_fps = 0;            ///< playback rate stored in the video file
   int width_px = 0, height_px = 0;
   double noise_sigma = 0;              ///< robust noise level of the background difference
-  /// Found frames as a Track (phi unwrapped to be continuous); complete_only leaves out the
-  /// partial frames (one end outside the image) and the inconsistent ones.
+  /// Found frames as a Track (phi unwrapped to be continuous, with the per-frame sigmas);
+  /// complete_only leaves out the partial frames (one end outside the image) and the
+  /// inconsistent ones.
   /// @throws DataError if no frame is left
   Track to_track(const std::string& source, bool complete_only = false) const;
-  /// CSV frame,t_s,x_m,y_m,phi_deg,u_px,v_px,quality for the found frames; each frame not found
-  /// is listed in place as a comment line "# not found: frame,t_s,,,,,,0" (CSV readers skip it).
+  /// CSV frame,t_s,x_m,y_m,phi_deg,u_px,v_px,quality,sigma_along_m,sigma_cross_m,sigma_phi_deg
+  /// for the found frames; each frame not found is listed in place as a comment line
+  /// "# not found: frame,t_s,,,,,,0" (CSV readers skip it).
   std::string csv() const;
   std::string brief_report() const;
 };

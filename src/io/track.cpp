@@ -32,6 +32,26 @@ Track read_track_csv(const std::string& path, size_t min_samples) {
     tr.y_m.push_back(r[cy]);
     tr.phi_rad.push_back(deg_to_rad(r[cp]));
   }
+  // Optional per-sample 1-sigma columns, each read when present.
+  struct SigmaColumn {
+    const char* name;
+    std::vector<double>* out;
+    double scale;
+  };
+  for (const SigmaColumn& sc : {SigmaColumn{"sigma_along_m", &tr.sigma_along_m, 1.0},
+                                SigmaColumn{"sigma_cross_m", &tr.sigma_cross_m, 1.0},
+                                SigmaColumn{"sigma_phi_deg", &tr.sigma_phi_rad, deg_to_rad(1.0)}}) {
+    if (!t.has_column(sc.name)) continue;
+    const int c = t.column(sc.name);
+    sc.out->reserve(n);
+    for (size_t i = 0; i < n; ++i) {
+      const double v = t.rows[i][c];
+      if (!(std::isfinite(v) && v > 0.0))
+        throw DataError(path, t.lines[i],
+                        std::string(sc.name) + " = " + format_double(v) + ", need a finite value > 0");
+      sc.out->push_back(sc.scale * v);
+    }
+  }
   if (n < min_samples)
     throw DataError(path, 0, "only " + std::to_string(n) + " samples, need at least " +
                                  std::to_string(min_samples));
@@ -39,12 +59,24 @@ Track read_track_csv(const std::string& path, size_t min_samples) {
 }
 
 std::string track_csv(const Track& track) {
+  const size_t n = track.size();
+  const bool sa = !track.sigma_along_m.empty(), sc = !track.sigma_cross_m.empty(),
+             sp = !track.sigma_phi_rad.empty();
+  if ((sa && track.sigma_along_m.size() != n) || (sc && track.sigma_cross_m.size() != n) ||
+      (sp && track.sigma_phi_rad.size() != n))
+    throw InvalidInput("track_csv: a sigma column of " + track.source + " has a size other than the " +
+                       std::to_string(n) + " samples");
   std::ostringstream os;
-  os << "t_s,x_m,y_m,phi_deg\n";
-  for (size_t i = 0; i < track.size(); ++i)
+  os << "t_s,x_m,y_m,phi_deg" << (sa ? ",sigma_along_m" : "") << (sc ? ",sigma_cross_m" : "")
+     << (sp ? ",sigma_phi_deg" : "") << '\n';
+  for (size_t i = 0; i < n; ++i) {
     os << format_double(track.t_s[i]) << ',' << format_double(track.x_m[i]) << ','
-       << format_double(track.y_m[i]) << ',' << format_double(rad_to_deg(track.phi_rad[i]))
-       << '\n';
+       << format_double(track.y_m[i]) << ',' << format_double(rad_to_deg(track.phi_rad[i]));
+    if (sa) os << ',' << format_double(track.sigma_along_m[i]);
+    if (sc) os << ',' << format_double(track.sigma_cross_m[i]);
+    if (sp) os << ',' << format_double(rad_to_deg(track.sigma_phi_rad[i]));
+    os << '\n';
+  }
   return os.str();
 }
 
@@ -56,6 +88,11 @@ void validate_track(const Track& track, size_t min_samples) {
                                 std::to_string(track.x_m.size()) + ", y_m " +
                                 std::to_string(track.y_m.size()) + ", phi " +
                                 std::to_string(track.phi_rad.size()) + ")");
+  for (const auto& [name, sg] : {std::pair<const char*, const std::vector<double>*>{"sigma_along_m", &track.sigma_along_m},
+                                 {"sigma_cross_m", &track.sigma_cross_m}, {"sigma_phi_rad", &track.sigma_phi_rad}})
+    if (!sg->empty() && sg->size() != n)
+      throw DataError(src, 0, std::string(name) + " has " + std::to_string(sg->size()) + " values for " +
+                                  std::to_string(n) + " samples (need one per sample or none)");
   if (n < min_samples)
     throw DataError(src, 0, "only " + std::to_string(n) + " samples, need at least " +
                                 std::to_string(min_samples));
@@ -63,6 +100,9 @@ void validate_track(const Track& track, size_t min_samples) {
     if (!std::isfinite(track.t_s[i]) || !std::isfinite(track.x_m[i]) ||
         !std::isfinite(track.y_m[i]) || !std::isfinite(track.phi_rad[i]))
       throw DataError(src, 0, "sample " + std::to_string(i + 1) + " is not finite");
+    for (const auto* sg : {&track.sigma_along_m, &track.sigma_cross_m, &track.sigma_phi_rad})
+      if (!sg->empty() && !(std::isfinite((*sg)[i]) && (*sg)[i] > 0.0))
+        throw DataError(src, 0, "sample " + std::to_string(i + 1) + ": a sigma is not finite and > 0");
     if (i > 0 && !(track.t_s[i] > track.t_s[i - 1]))
       throw DataError(src, 0, "sample " + std::to_string(i + 1) + ": t_s = " +
                                   format_double(track.t_s[i]) +

@@ -1,6 +1,6 @@
 # turbojav_track: the OpenCV video tracker and the footage renderer used to test it.
 # OpenCV stays PRIVATE: the public header tracker.hpp has no OpenCV types.
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio photo)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio photo calib3d)
 file(GLOB TURBOJAV_TRACK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(turbojav_track STATIC ${TURBOJAV_TRACK_SOURCES})
 add_library(turbojav::track ALIAS turbojav_track)

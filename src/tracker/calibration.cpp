@@ -1,5 +1,8 @@
 // Camera calibration: the plane homography from marker points, and the calibration JSON.
 #include <Eigen/Dense>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -150,6 +153,40 @@ double Homography::px_per_m(double x_m, double y_m, double a_rad) const {
   return std::hypot(q[0] - p[0], q[1] - p[1]) / kStep_m;
 }
 
+std::array<double, 2> LensDistortion::distort(double u_px, double v_px) const {
+  if (!enabled) return {u_px, v_px};
+  const auto& K = camera_matrix;
+  const auto& d = dist_coeffs;
+  const double x = (u_px - K[2]) / K[0], y = (v_px - K[5]) / K[4];
+  const double r2 = x * x + y * y;
+  const double radial = 1 + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
+  const double xd = x * radial + 2 * d[2] * x * y + d[3] * (r2 + 2 * x * x);
+  const double yd = y * radial + d[2] * (r2 + 2 * y * y) + 2 * d[3] * x * y;
+  return {K[0] * xd + K[2], K[4] * yd + K[5]};
+}
+
+std::array<double, 2> LensDistortion::undistort(double u_px, double v_px) const {
+  if (!enabled) return {u_px, v_px};
+  const cv::Matx33d K(camera_matrix.data());
+  const cv::Matx<double, 1, 5> D(dist_coeffs.data());
+  std::vector<cv::Point2d> src{{u_px, v_px}}, dst;
+  // OpenCV's default is 5 fixed-point iterations, too few at a wide-angle lens's edge: iterate to
+  // 1e-12 in the normalised coordinates (about 1e-9 px).
+  cv::undistortPoints(src, dst, K, D, cv::noArray(), K,
+                      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
+  return {dst[0].x, dst[0].y};
+}
+
+std::array<double, 2> Calibration::to_world(double u_px, double v_px) const {
+  const auto p = lens.undistort(u_px, v_px);
+  return H.to_world(p[0], p[1]);
+}
+
+std::array<double, 2> Calibration::to_pixel(double x_m, double y_m) const {
+  const auto p = H.to_pixel(x_m, y_m);
+  return lens.distort(p[0], p[1]);
+}
+
 Calibration read_calibration_json(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw DataError(path, 0, "cannot open the calibration file");
@@ -201,14 +238,51 @@ Calibration read_calibration_json(const std::string& path) {
     cp.y_m = num(wd[1], where + ".world[1]");
     c.points.push_back(cp);
   }
+  // Lens distortion (optional): OpenCV's camera_matrix and dist_coeffs, both or neither.
+  const bool has_k = j.contains("camera_matrix"), has_d = j.contains("dist_coeffs");
+  if (has_k != has_d)
+    throw DataError(path, 0, std::string(has_k ? "\"camera_matrix\" given without \"dist_coeffs\"" :
+                                                 "\"dist_coeffs\" given without \"camera_matrix\"") +
+                                 ": the lens model needs both (OpenCV's calibrateCamera output)");
+  if (has_k) {
+    const auto& K = j["camera_matrix"];
+    if (!K.is_array() || K.size() != 3)
+      throw DataError(path, 0, "\"camera_matrix\": need 3 rows [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]");
+    for (size_t r = 0; r < 3; ++r) {
+      if (!K[r].is_array() || K[r].size() != 3)
+        throw DataError(path, 0, "\"camera_matrix\"[" + std::to_string(r) + "]: need 3 numbers");
+      for (size_t q = 0; q < 3; ++q)
+        c.lens.camera_matrix[3 * r + q] =
+            num(K[r][q], "\"camera_matrix\"[" + std::to_string(r) + "][" + std::to_string(q) + "]");
+    }
+    const auto& m = c.lens.camera_matrix;
+    if (!(m[0] > 0 && m[4] > 0))
+      throw DataError(path, 0, "\"camera_matrix\": need fx = [0][0] > 0 and fy = [1][1] > 0");
+    if (m[3] != 0 || m[6] != 0 || m[7] != 0 || m[8] != 1)
+      throw DataError(path, 0, "\"camera_matrix\": need the form [[fx, s, cx], [0, fy, cy], [0, 0, 1]]");
+    const auto& D = j["dist_coeffs"];
+    if (!D.is_array() || (D.size() != 4 && D.size() != 5))
+      throw DataError(path, 0, "\"dist_coeffs\": need [k1, k2, p1, p2, k3] (5 numbers; 4 = k3 of 0)");
+    for (size_t q = 0; q < D.size(); ++q)
+      c.lens.dist_coeffs[q] = num(D[q], "\"dist_coeffs\"[" + std::to_string(q) + "]");
+    c.lens.enabled = true;
+  }
+  std::vector<CalibPoint> ideal = c.points;  // the markers in the ideal (undistorted) image
+  for (auto& p : ideal) {
+    const auto q = c.lens.undistort(p.u_px, p.v_px);
+    if (!std::isfinite(q[0]) || !std::isfinite(q[1]))
+      throw DataError(path, 0, "\"dist_coeffs\": a marker pixel cannot be undistorted (lens model diverges)");
+    p.u_px = q[0];
+    p.v_px = q[1];
+  }
   try {
-    c.H = Homography::fit(c.points);
+    c.H = Homography::fit(ideal);
   } catch (const InvalidInput& e) {
     throw DataError(path, 0, e.what());
   }
   double ss = 0;
   for (const auto& p : c.points) {
-    const auto q = c.H.to_pixel(p.x_m, p.y_m);
+    const auto q = c.to_pixel(p.x_m, p.y_m);
     ss += (q[0] - p.u_px) * (q[0] - p.u_px) + (q[1] - p.v_px) * (q[1] - p.v_px);
   }
   c.reprojection_rms_px = std::sqrt(ss / static_cast<double>(c.points.size()));

@@ -46,10 +46,26 @@ struct Look {
   double noise_sigma = 2;      ///< sensor noise per channel [grey levels]
   int jpeg_quality = 90;       ///< 0 = no JPEG round trip
   double exposure_s = 0.0005;  ///< motion blur: the shutter is open this long around t
+  double exposure_frames = 0;  ///< > 0: the exposure is this fraction of the frame period instead
   int distractors = 0;         ///< birds and leaves moving across the view
   bool poles = true;           ///< draw the marker poles and targets
   double fin_span_m = 0.13;    ///< fin tip to fin tip at the trailing edge (side view)
-  /// Named looks: clean, textured, lowcontrast, distractors, harsh. @throws InvalidInput
+  /// Tree line: foliage below an irregular top edge at this fraction of the image height from
+  /// the top (0 = none), crossing the javelin's path; its BGR colour and texture amplitude.
+  double treeline_v = 0;
+  double treeline[3] = {45, 85, 55};
+  double treeline_amp = 30;
+  /// Sun glare: a bright halo (peak added level, radius as a fraction of the image width) at
+  /// (glare_u, glare_v) (fractions of width and height); the sensor clips at 255.
+  double glare_amp = 0, glare_radius = 0.25, glare_u = 0.55, glare_v = 0.3;
+  bool bayer = false;          ///< Bayer (BGGR) sensor: noise per photosite, bilinear demosaicing
+  /// Barrel distortion: the radial shrink at the half-width of the image (0.03 = 3 %):
+  /// k1 = -barrel / r_edge^2 plus a little tangential p1, p2 (see lens_for()); written to the
+  /// calibration JSON as camera_matrix and dist_coeffs.
+  double barrel = 0;
+  /// Named looks (clean, textured, lowcontrast, distractors, harsh, dusk, bayer, treeline, bright,
+  /// glare, barrel), combined with '+': "dusk+bayer" is dusk with a Bayer sensor (later names
+  /// set only what they change). @throws InvalidInput
   static Look named(const std::string& name);
 };
 
@@ -65,7 +81,12 @@ struct RenderOptions {
 /// in resolution by `scale`. @throws InvalidInput for other names
 Camera preset_camera(const std::string& name, double scale = 1.0);
 
-/// Render and write video_path (mp4v), calib_path (JSON) and truth_path (CSV).
+/// The lens of a camera with a barrel look (disabled when look.barrel == 0): camera_matrix from
+/// the camera's focal length and image centre, k1 from the shrink at the half-width.
+LensDistortion lens_for(const Camera& cam, const Look& look);
+
+/// Render and write video_path (mp4v), calib_path (JSON; with camera_matrix and dist_coeffs for
+/// a barrel look) and truth_path (CSV; pixels as recorded, i.e. distorted).
 /// @throws DataError if a file cannot be written
 void render_footage(const Camera& cam, const Look& look, const PoseAt& pose,
                     const RenderOptions& options, const std::string& video_path,

@@ -8,6 +8,7 @@
 #include <string>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "catch.hpp"
@@ -34,8 +35,17 @@ std::string tmp_dir() {
 
 struct Errors {
   double com_med_mm = 0, com_p95_mm = 0, phi_med_deg = 0, phi_p95_deg = 0;
+  double along_mean_mm = 0;  // mean CoM error along the body axis (+ = toward the tip)
   long found = 0, frames = 0;
+  // error / sigma of each found frame: along, across, attitude (for the sigma calibration)
+  std::vector<double> z_along, z_cross, z_phi;
 };
+
+double rms(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x * x;
+  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
+}
 
 double quantile(std::vector<double> v, double q) {
   REQUIRE(!v.empty());
@@ -63,11 +73,22 @@ Errors compare(const TrackResult& r, const std::string& truth_csv, bool complete
     REQUIRE(std::isfinite(fr.x_m));  // NaN check first
     REQUIRE(std::isfinite(fr.y_m));
     REQUIRE(std::isfinite(fr.phi_rad));
-    dp.push_back(1000.0 * std::hypot(fr.x_m - t.rows[i][static_cast<size_t>(t.column("x_m"))],
-                                     fr.y_m - t.rows[i][static_cast<size_t>(t.column("y_m"))]));
-    da.push_back(std::fabs(rad_to_deg(wrap_pi(
-        fr.phi_rad - deg_to_rad(t.rows[i][static_cast<size_t>(t.column("phi_deg"))])))));
+    const double ex = fr.x_m - t.rows[i][static_cast<size_t>(t.column("x_m"))],
+                 ey = fr.y_m - t.rows[i][static_cast<size_t>(t.column("y_m"))];
+    const double ephi = wrap_pi(fr.phi_rad - deg_to_rad(t.rows[i][static_cast<size_t>(t.column("phi_deg"))]));
+    dp.push_back(1000.0 * std::hypot(ex, ey));
+    da.push_back(std::fabs(rad_to_deg(ephi)));
+    const double along = ex * std::cos(fr.phi_rad) + ey * std::sin(fr.phi_rad),
+                 cross = -ex * std::sin(fr.phi_rad) + ey * std::cos(fr.phi_rad);
+    e.along_mean_mm += 1000.0 * along;
+    REQUIRE(fr.sigma_along_m > 0);  // every found frame carries its 1-sigma
+    REQUIRE(fr.sigma_cross_m > 0);
+    REQUIRE(fr.sigma_phi_rad > 0);
+    e.z_along.push_back(along / fr.sigma_along_m);
+    e.z_cross.push_back(cross / fr.sigma_cross_m);
+    e.z_phi.push_back(ephi / fr.sigma_phi_rad);
   }
+  if (e.found > 0) e.along_mean_mm /= static_cast<double>(e.found);
   e.com_med_mm = quantile(dp, 0.5);
   e.com_p95_mm = quantile(dp, 0.95);
   e.phi_med_deg = quantile(da, 0.5);
@@ -76,8 +97,10 @@ Errors compare(const TrackResult& r, const std::string& truth_csv, bool complete
 }
 
 void report(const std::string& what, const Errors& e) {
-  std::printf("%-34s found %ld/%ld  CoM median %.2f mm p95 %.2f mm  phi median %.3f deg p95 %.3f deg\n",
-              what.c_str(), e.found, e.frames, e.com_med_mm, e.com_p95_mm, e.phi_med_deg, e.phi_p95_deg);
+  std::printf("%-34s found %ld/%ld  CoM median %.2f mm p95 %.2f mm along mean %+.2f mm  phi median %.3f deg "
+              "p95 %.3f deg  z rms along %.2f cross %.2f phi %.2f\n",
+              what.c_str(), e.found, e.frames, e.com_med_mm, e.com_p95_mm, e.along_mean_mm, e.phi_med_deg,
+              e.phi_p95_deg, rms(e.z_along), rms(e.z_cross), rms(e.z_phi));
 }
 
 // The issue's targets on the median, per camera.
@@ -534,4 +557,185 @@ TEST_CASE("release conditions from the sample release video agree with those of 
   CHECK_THAT(rad_to_deg(got.alpha0_rad()), WithinAbs(rad_to_deg(want.alpha0_rad()), 0.5));
   CHECK_THAT(got.phidot0_rad_s, WithinAbs(want.phidot0_rad_s, 0.3));
   CHECK_THAT(got.y0_m, WithinAbs(want.y0_m, 0.005));
+}
+
+TEST_CASE("track CSV: optional sigma columns are written, read back and validated", "[tracker][unit]") {
+  Track t;
+  t.source = "sigmas";
+  for (int i = 0; i < 6; ++i) {
+    t.t_s.push_back(0.002 * i);
+    t.x_m.push_back(0.01 * i);
+    t.y_m.push_back(2.0 + 0.005 * i);
+    t.phi_rad.push_back(deg_to_rad(40.0 - i));
+    t.sigma_along_m.push_back(0.001 * (1 + i));
+    t.sigma_cross_m.push_back(0.0005);
+    t.sigma_phi_rad.push_back(deg_to_rad(0.05 * (1 + i)));
+  }
+  const std::string p = tmp_dir() + "/sigmas.csv";
+  std::ofstream(p) << track_csv(t);
+  const Track r = read_track_csv(p);
+  REQUIRE(r.size() == t.size());
+  REQUIRE(r.sigma_along_m.size() == t.size());
+  REQUIRE(r.sigma_cross_m.size() == t.size());
+  REQUIRE(r.sigma_phi_rad.size() == t.size());
+  constexpr double kRoundTrip = 1e-15;  // full-precision text; degrees and back for phi
+  for (size_t i = 0; i < t.size(); ++i) {
+    REQUIRE(r.sigma_along_m[i] == t.sigma_along_m[i]);
+    REQUIRE(r.sigma_cross_m[i] == t.sigma_cross_m[i]);
+    REQUIRE_THAT(r.sigma_phi_rad[i], WithinRel(t.sigma_phi_rad[i], kRoundTrip));
+  }
+  validate_track(r);
+  // Without the columns: empty sigmas, and track_csv writes the four columns only.
+  Track plain = t;
+  plain.sigma_along_m.clear();
+  plain.sigma_cross_m.clear();
+  plain.sigma_phi_rad.clear();
+  REQUIRE(track_csv(plain).rfind("t_s,x_m,y_m,phi_deg\n", 0) == 0);
+  std::ofstream(p) << track_csv(plain);
+  REQUIRE(read_track_csv(p).sigma_along_m.empty());
+  // A sigma <= 0 is an error naming the column and the line.
+  std::ofstream(p) << "t_s,x_m,y_m,phi_deg,sigma_along_m\n0,0,2,40,0.001\n0.002,0.01,2,40,0\n"
+                   << "0.004,0.02,2,40,0.001\n0.006,0.03,2,40,0.001\n0.008,0.04,2,40,0.001\n";
+  try {
+    read_track_csv(p);
+    FAIL("a zero sigma was accepted");
+  } catch (const DataError& e) {
+    const std::string m = e.what();
+    CHECK(m.find("sigma_along_m") != std::string::npos);
+    CHECK(m.find(":3") != std::string::npos);  // the line of the bad row
+  }
+  // A sigma vector of another length breaks the invariant.
+  Track bad = t;
+  bad.sigma_cross_m.pop_back();
+  REQUIRE_THROWS_AS(validate_track(bad), DataError);
+}
+
+TEST_CASE("calibration JSON with a lens model: undistortion, round trip, errors name the field",
+          "[tracker][unit]") {
+  render::Camera cam = render::preset_camera("release");
+  render::Look look = render::Look::named("barrel");
+  const LensDistortion lens = render::lens_for(cam, look);
+  REQUIRE(lens.enabled);
+  // distort and undistort are inverses over the whole image (OpenCV iterated to 1e-12).
+  constexpr double kRoundTrip_px = 1e-6;
+  for (double u : {0.0, 200.0, 639.0})
+    for (double v : {0.0, 300.0, 511.0}) {
+      const auto d = lens.distort(u, v);
+      const auto b = lens.undistort(d[0], d[1]);
+      REQUIRE_THAT(b[0], WithinAbs(u, kRoundTrip_px));
+      REQUIRE_THAT(b[1], WithinAbs(v, kRoundTrip_px));
+    }
+  // Barrel: a corner moves toward the centre by a few pixels (3 % at the half-width).
+  const auto corner = lens.distort(0.0, 0.0);
+  REQUIRE(corner[0] > 5.0);
+  REQUIRE(corner[1] > 5.0);
+  const std::string base = tmp_dir() + "/lens";
+  const Rendered r = render_clip("lens_cal", cam, look, 0, 3, paper_throw());
+  const Calibration c = read_calibration_json(r.calib);
+  REQUIRE(c.lens.enabled);
+  constexpr double kMarkerRms_px = 1e-6;  // exact markers through the same lens model
+  REQUIRE(c.reprojection_rms_px < kMarkerRms_px);
+  // World -> recorded pixel -> world.
+  const auto px = c.to_pixel(1.0, 2.5);
+  const auto w = c.to_world(px[0], px[1]);
+  REQUIRE_THAT(w[0], WithinAbs(1.0, 1e-9));
+  REQUIRE_THAT(w[1], WithinAbs(2.5, 1e-9));
+  // Bad lens fields: each error names its field.
+  auto write = [](const std::string& name, const std::string& text) {
+    const std::string p = tmp_dir() + "/" + name;
+    std::ofstream(p) << text;
+    return p;
+  };
+  auto msg = [](const std::string& p) {
+    try {
+      read_calibration_json(p);
+    } catch (const DataError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string pts = R"("fps": 100, "points": [{"pixel": [0, 0], "world": [0, 0]}, {"pixel": [100, 0], "world": [1, 0]},
+      {"pixel": [0, 100], "world": [0, 1]}, {"pixel": [100, 100], "world": [1, 1]}])";
+  const std::string K = R"("camera_matrix": [[500, 0, 50], [0, 500, 50], [0, 0, 1]])";
+  const std::string D = R"("dist_coeffs": [-0.1, 0.01, 0, 0, 0])";
+  REQUIRE(msg(write("l_ok.json", "{" + pts + ", " + K + ", " + D + "}")) == "no error");
+  REQUIRE(msg(write("l_k.json", "{" + pts + ", " + K + "}")).find("dist_coeffs") != std::string::npos);
+  REQUIRE(msg(write("l_d.json", "{" + pts + ", " + D + "}")).find("camera_matrix") != std::string::npos);
+  REQUIRE(msg(write("l_d3.json", "{" + pts + ", " + K + R"(, "dist_coeffs": [0.1, 0, 0]})"))
+              .find("\"dist_coeffs\"") != std::string::npos);
+  REQUIRE(msg(write("l_ds.json", "{" + pts + ", " + K + R"(, "dist_coeffs": [0.1, 0, 0, "x", 0]})"))
+              .find("\"dist_coeffs\"[3]") != std::string::npos);
+  REQUIRE(msg(write("l_k2.json", "{" + pts + R"(, "camera_matrix": [[500, 0, 50], [0, 500, 50]], )" + D + "}"))
+              .find("\"camera_matrix\"") != std::string::npos);
+  REQUIRE(msg(write("l_kf.json", "{" + pts + R"(, "camera_matrix": [[-5, 0, 50], [0, 500, 50], [0, 0, 1]], )" + D +
+                                     "}"))
+              .find("fx") != std::string::npos);
+  REQUIRE(msg(write("l_kn.json", "{" + pts + R"(, "camera_matrix": [[500, 0, 1e999], [0, 500, 50], [0, 0, 1]], )" +
+                                     D + "}"))
+              .find("JSON") != std::string::npos);  // 1e999 is not a JSON number nlohmann accepts
+}
+
+TEST_CASE("a release clip through a barrel lens meets the release targets with its calibration",
+          "[tracker][render]") {
+  // 3 % barrel distortion at the half-width (about 10 px at the image edge) with the lens
+  // written to the calibration; the same clip tracked with the lens fields removed is worse.
+  const Rendered r = render_clip("rel_barrel", small_release(), render::Look::named("textured+barrel"), 60, 41,
+                                 paper_throw());
+  const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
+  const Errors e = compare(res, r.truth, true);
+  report("render release textured+barrel", e);
+  REQUIRE(e.found >= kMinFoundFraction * e.frames);
+  CHECK(e.com_med_mm <= kReleaseComMedian_mm);
+  CHECK(e.phi_med_deg <= kReleasePhiMedian_deg);
+  CHECK(e.com_p95_mm <= kP95Factor * kReleaseComMedian_mm);
+  // Without the lens model the homography alone is off by millimetres at the image edges.
+  std::ifstream in(r.calib);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  nlohmann::json j = nlohmann::json::parse(text);
+  j.erase("camera_matrix");
+  j.erase("dist_coeffs");
+  const std::string plain = tmp_dir() + "/rel_barrel_nolens.calib.json";
+  std::ofstream(plain) << j.dump(1);
+  const Errors e0 = compare(track_video(r.video, read_calibration_json(plain), opts()), r.truth, true);
+  report("  ... without the lens model", e0);
+  CHECK(e0.com_med_mm > e.com_med_mm);
+}
+
+TEST_CASE("new looks (tree line, Bayer sensor) meet the camera targets; sigmas are calibrated",
+          "[tracker][render]") {
+  // The looks the tests use: treeline and bayer (each camera). The others (dusk, bright, glare,
+  // combinations, other seeds) are held out for the README's measurements.
+  std::vector<double> za, zc, zp;
+  struct Clip {
+    const char* look;
+    bool field;
+  };
+  for (const Clip c : {Clip{"treeline", false}, Clip{"bayer", false}, Clip{"treeline", true}, Clip{"bayer", true}}) {
+    const Rendered r = render_clip(std::string(c.field ? "fld_" : "rel_") + c.look, c.field ? small_field() : small_release(),
+                                   render::Look::named(c.look), c.field ? 30 : 60, 23, paper_throw());
+    const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
+    const Errors e = compare(res, r.truth, true);
+    report(std::string(c.field ? "render field " : "render release ") + c.look, e);
+    INFO("look " << c.look << (c.field ? " field" : " release"));
+    const double med = c.field ? kFieldComMedian_mm : kReleaseComMedian_mm,
+                 phi = c.field ? kFieldPhiMedian_deg : kReleasePhiMedian_deg;
+    REQUIRE(e.found >= kMinFoundFraction * e.frames);
+    CHECK(e.com_med_mm <= med);
+    CHECK(e.phi_med_deg <= phi);
+    CHECK(e.com_p95_mm <= kP95Factor * med);
+    CHECK(e.phi_p95_deg <= kP95Factor * phi);
+    za.insert(za.end(), e.z_along.begin(), e.z_along.end());
+    zc.insert(zc.end(), e.z_cross.begin(), e.z_cross.end());
+    zp.insert(zp.end(), e.z_phi.begin(), e.z_phi.end());
+  }
+  // The issue's calibration band for error / sigma, pooled over the clips.
+  constexpr double kZRmsMin = 0.7, kZRmsMax = 1.5;
+  std::printf("sigma calibration (pooled): rms z along %.2f, cross %.2f, phi %.2f over %zu frames\n", rms(za),
+              rms(zc), rms(zp), za.size());
+  CHECK(rms(za) >= kZRmsMin);
+  CHECK(rms(za) <= kZRmsMax);
+  CHECK(rms(zc) >= kZRmsMin);
+  CHECK(rms(zc) <= kZRmsMax);
+  CHECK(rms(zp) >= kZRmsMin);
+  CHECK(rms(zp) <= kZRmsMax);
 }

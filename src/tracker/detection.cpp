@@ -1,0 +1,305 @@
+// Pass 2 of track_video(): candidates in every frame (colour distance to the background,
+// hysteresis threshold, elongated regions of about the javelin's world length) and one chain of
+// them linked across frames with a constant-velocity gate in the world.
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <tuple>
+
+#include "track_passes.hpp"
+#include "turbojav/errors.hpp"
+
+namespace turbojav::track_detail {
+namespace {
+
+// Candidates of one frame, or of the region `roi` of it (D is then that region's difference
+// image; `stats` the whole frame's, from an earlier search). Positions are in frame pixels.
+FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv::Mat& bg,
+                 const Calibration& cal, const TrackOptions& o, DiffStats* fstats) {
+  const cv::Size frame_size = frame.size();
+  FrameData fd;
+  cv::Mat S;
+  cv::GaussianBlur(D, S, cv::Size(0, 0), 1.0);
+  if (roi.size() == frame_size) {
+    std::tie(fstats->s_med, fstats->s_sig) = robust_stats(S);
+    std::tie(fstats->d_med, fstats->d_sig) = robust_stats(D);
+  }
+  const double med = fstats->s_med, sig = fstats->s_sig;
+  const Vec2 roi_off{static_cast<double>(roi.x), static_cast<double>(roi.y)};
+  fd.level = fstats->d_med;
+  fd.sigma = fstats->d_sig;
+  const double thr_lo = med + 2.5 * sig, thr_hi = med + o.threshold_sigma * sig;
+  cv::Mat lo = S > thr_lo, hi = S > thr_hi;
+  cv::dilate(lo, lo, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+  cv::Mat labels, stats, cents;
+  const int n = cv::connectedComponentsWithStats(lo, labels, stats, cents, 8, CV_32S);
+  std::vector<char> seeded(static_cast<size_t>(n), 0);
+  for (int r = 0; r < hi.rows; ++r) {
+    const uchar* h = hi.ptr<uchar>(r);
+    const int* l = labels.ptr<int>(r);
+    for (int c = 0; c < hi.cols; ++c)
+      if (h[c]) seeded[static_cast<size_t>(l[c])] = 1;
+  }
+  const double L = o.javelin.length_m;
+  std::function<void(const cv::Mat&, cv::Point, int, cv::Rect, bool)> consider;
+  auto split = [&](int i, cv::Rect box, const cv::Mat& lab, cv::Point off) {
+    if (box.area() < 12) return;
+    cv::Mat sub = cv::Mat::zeros(box.size(), CV_8U);
+    for (int r = 0; r < box.height; ++r) {
+      const int* l = lab.ptr<int>(box.y + r - off.y) - off.x;
+      const uchar* h = hi.ptr<uchar>(box.y + r);
+      for (int c = 0; c < box.width; ++c)
+        if (l[box.x + c] == i && h[box.x + c]) sub.at<uchar>(r, c) = 255;
+    }
+    cv::Mat sl, ss, sc;
+    const int m = cv::connectedComponentsWithStats(sub, sl, ss, sc, 8, CV_32S);
+    if (m <= 2) return;  // nothing to split
+    for (int j = 1; j < m; ++j) {
+      if (ss.at<int>(j, cv::CC_STAT_AREA) < 4) continue;
+      const cv::Rect b(box.x + ss.at<int>(j, cv::CC_STAT_LEFT), box.y + ss.at<int>(j, cv::CC_STAT_TOP),
+                       ss.at<int>(j, cv::CC_STAT_WIDTH), ss.at<int>(j, cv::CC_STAT_HEIGHT));
+      consider(sl, box.tl(), j, b, false);
+    }
+  };
+  consider = [&](const cv::Mat& lab, cv::Point off, int i, cv::Rect box, bool can_split) {
+    double m0 = 0, mx = 0, my = 0, mxx = 0, myy = 0, mxy = 0;
+    for (int r = box.y; r < box.y + box.height; ++r) {
+      const int* l = lab.ptr<int>(r - off.y) - off.x;
+      const float* s = S.ptr<float>(r);
+      for (int c = box.x; c < box.x + box.width; ++c) {
+        if (l[c] != i) continue;
+        // Weight above the low threshold: the faint halo of compression noise around a small
+        // javelin, joined by the hysteresis, then hardly counts.
+        const double w = std::max(0.0, s[c] - thr_lo);
+        m0 += w;
+        mx += w * c;
+        my += w * r;
+        mxx += w * c * c;
+        myy += w * r * r;
+        mxy += w * c * r;
+      }
+    }
+    if (!(m0 > 0)) return;
+    Candidate cd;
+    cd.c_px = {mx / m0, my / m0};
+    const double cxx = mxx / m0 - cd.c_px.x * cd.c_px.x, cyy = myy / m0 - cd.c_px.y * cd.c_px.y,
+                 cxy = mxy / m0 - cd.c_px.x * cd.c_px.y;
+    const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
+    const double l1 = 0.5 * tr + std::sqrt(std::max(0.0, 0.25 * tr * tr - det)),
+                 l2 = std::max(0.0, tr - l1);
+    const double a = 0.5 * std::atan2(2 * cxy, cxx - cyy);
+    cd.d_px = {std::cos(a), std::sin(a)};
+    cd.elongation = std::sqrt(l1 / std::max(l2, 0.05));
+    cd.s_min = 1e300;
+    cd.s_max = -1e300;
+    // Extent along the axis from the pixels above the middle of the two thresholds.
+    const double thr_mid = 0.5 * (thr_lo + thr_hi);
+    for (int r = box.y; r < box.y + box.height; ++r) {
+      const int* l = lab.ptr<int>(r - off.y) - off.x;
+      const float* sr = S.ptr<float>(r);
+      for (int c = box.x; c < box.x + box.width; ++c) {
+        if (l[c] != i || sr[c] < thr_mid) continue;
+        const double s = dot(Vec2{c - cd.c_px.x, r - cd.c_px.y}, cd.d_px);
+        cd.s_min = std::min(cd.s_min, s);
+        cd.s_max = std::max(cd.s_max, s);
+      }
+    }
+    if (!(cd.s_max > cd.s_min)) return;
+    Vec2 e1 = cd.c_px + cd.s_min * cd.d_px + roi_off, e2 = cd.c_px + cd.s_max * cd.d_px + roi_off;
+    try {
+      const Vec2 w1 = to_world(cal, e1), w2 = to_world(cal, e2);
+      cd.length_m = norm(w2 - w1);
+      cd.c_w = to_world(cal, cd.c_px + roi_off);
+    } catch (const std::exception&) {
+      return;
+    }
+    if (!std::isfinite(cd.length_m)) return;
+    // A silhouette cut by the image border may be short: allow it if it touches the border.
+    const bool at_border = box.x + roi.x <= 1 || box.y + roi.y <= 1 ||
+                           box.x + roi.x + box.width >= frame_size.width - 1 ||
+                           box.y + roi.y + box.height >= frame_size.height - 1;
+    const double min_len = (at_border ? 0.2 : o.min_length_fraction) * L;
+    if (cd.length_m < min_len || cd.length_m > o.max_length_fraction * L || cd.elongation < 3.5) {
+      // birds and leaves: axis ratio <= 3. A javelin joined to a nearby blob by the low
+      // threshold: split the region at the high threshold and try its parts.
+      if (can_split) split(i, box, lab, off);
+      return;
+    }
+    cd.mass = m0;
+    const double lr = std::log(cd.length_m / (1.1 * L));
+    // Elongation counts squared: birds and leaves are blobs of axis ratio 1-3, a javelin >= 5.
+    cd.score = std::sqrt(m0) * std::exp(-lr * lr / (2 * 0.3 * 0.3)) *
+               std::pow(std::min(1.0, cd.elongation / 6.0), 2);
+    const double L_px = (cd.s_max - cd.s_min) * L / cd.length_m;
+    const int margin = static_cast<int>(std::ceil(0.35 * L_px + 8));
+    cv::Rect crop(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin);
+    crop &= cv::Rect(0, 0, D.cols, D.rows);
+    cd.crop = D(crop).clone();
+    cd.origin = crop.tl() + roi.tl();
+    cd.crop_y = luma_distance(frame, bg, cv::Rect(cd.origin, crop.size()));
+    cd.c_px = cd.c_px + roi_off;
+    fd.cands.push_back(std::move(cd));
+  };
+  for (int i = 1; i < n; ++i) {
+    if (!seeded[static_cast<size_t>(i)] || stats.at<int>(i, cv::CC_STAT_AREA) < 4) continue;
+    const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    // A region larger than the image's half diagonal is background change, not a javelin.
+    if (std::hypot(box.width, box.height) > 0.5 * std::hypot(frame_size.width, frame_size.height)) continue;
+    consider(labels, cv::Point(0, 0), i, box, true);
+  }
+  std::sort(fd.cands.begin(), fd.cands.end(),
+            [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+  constexpr size_t kMaxCandidates = 30;
+  if (fd.cands.size() > kMaxCandidates) fd.cands.resize(kMaxCandidates);
+  return fd;
+}
+
+// Extend a chain from one seed candidate forwards and backwards: constant-velocity prediction
+// in the world and a gate. Returns the pick per frame (-1 none) and the chain's total score.
+std::pair<std::vector<int>, double> chain_from(const std::vector<FrameData>& fr, const Calibration& cal,
+                                               const TrackOptions& o, long seed, int seed_idx) {
+  const long n = static_cast<long>(fr.size());
+  std::vector<int> pick(static_cast<size_t>(n), -1);
+  const double dt = 1.0 / cal.fps, L = o.javelin.length_m;
+  const double vgate = o.max_speed_mps * dt;
+  pick[static_cast<size_t>(seed)] = seed_idx;
+  double total = fr[static_cast<size_t>(seed)].cands[static_cast<size_t>(seed_idx)].score;
+  constexpr long kMaxGap = 15;  // frames without a detection before a direction gives up
+  for (int dir : {+1, -1}) {
+    std::vector<std::pair<long, Vec2>> hist{
+        {seed, fr[static_cast<size_t>(seed)].cands[static_cast<size_t>(seed_idx)].c_w}};
+    for (long k = seed + dir; k >= 0 && k < n; k += dir) {
+      const long gap = std::labs(k - hist.back().first);
+      if (gap > kMaxGap) break;
+      Vec2 pred = hist.back().second;
+      double gate = vgate * static_cast<double>(gap) + 0.3 * L;
+      if (hist.size() >= 2) {
+        const auto& a = hist[hist.size() - 2];
+        const auto& b = hist.back();
+        const Vec2 v = (1.0 / static_cast<double>(b.first - a.first)) * (b.second - a.second);
+        pred = b.second + static_cast<double>(k - b.first) * v;
+        gate = 0.25 * L + 0.5 * norm(v) * static_cast<double>(gap) +
+               0.5 * 9.81 * std::pow(gap * dt, 2) + 0.05 * L * static_cast<double>(gap);
+      }
+      int bi = -1;
+      double bc = 1e300;
+      const auto& cs = fr[static_cast<size_t>(k)].cands;
+      for (size_t i = 0; i < cs.size(); ++i) {
+        const double dist = norm(cs[i].c_w - pred);
+        if (dist > gate) continue;
+        const double cost = dist / gate - 0.2 * cs[i].score / cs[0].score;
+        if (cost < bc) {
+          bc = cost;
+          bi = static_cast<int>(i);
+        }
+      }
+      if (bi < 0) continue;
+      pick[static_cast<size_t>(k)] = bi;
+      total += cs[static_cast<size_t>(bi)].score;
+      hist.push_back({k, cs[static_cast<size_t>(bi)].c_w});
+    }
+  }
+  return {pick, total};
+}
+
+}  // namespace
+
+// Pick one candidate (or none, -1) per frame: chains grown from the best-supported seeds (a
+// candidate plus the best candidates near it in the neighbouring frames); the chain with the
+// largest total score wins, so a consistent javelin beats a bird that is sometimes better.
+std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
+                      const TrackOptions& o) {
+  const long n = static_cast<long>(fr.size());
+  const double vgate = o.max_speed_mps / cal.fps, L = o.javelin.length_m;
+  struct Seed {
+    double support;
+    long frame;
+    int idx;
+  };
+  std::vector<Seed> seeds;
+  for (long k = 0; k < n; ++k) {
+    const auto& cs = fr[static_cast<size_t>(k)].cands;
+    for (size_t i = 0; i < std::min<size_t>(cs.size(), 4); ++i) {
+      double sc = cs[i].score;
+      for (long j : {k - 1, k + 1}) {
+        if (j < 0 || j >= n) continue;
+        double b = 0;
+        for (const auto& q : fr[static_cast<size_t>(j)].cands)
+          if (norm(q.c_w - cs[i].c_w) < vgate + 0.3 * L) b = std::max(b, q.score);
+        sc += b;
+      }
+      seeds.push_back({sc, k, static_cast<int>(i)});
+    }
+  }
+  std::sort(seeds.begin(), seeds.end(), [](const Seed& a, const Seed& b) { return a.support > b.support; });
+  std::vector<int> best(static_cast<size_t>(n), -1);
+  double best_total = -1;
+  constexpr size_t kSeeds = 12;
+  for (size_t s = 0; s < std::min(kSeeds, seeds.size()); ++s) {
+    if (best[static_cast<size_t>(seeds[s].frame)] == seeds[s].idx) continue;  // already in the best chain
+    auto [pick, total] = chain_from(fr, cal, o, seeds[s].frame, seeds[s].idx);
+    if (total > best_total) {
+      best_total = total;
+      best = std::move(pick);
+    }
+  }
+  return best;
+}
+
+std::vector<FrameData> detect_all(const std::string& video_path, long nframes, const cv::Mat& bg,
+                                  const std::vector<cv::Rect>& roi, std::vector<DiffStats>& dstats,
+                                  const Calibration& cal, const TrackOptions& o, double* noise_sigma) {
+  std::vector<FrameData> fr(static_cast<size_t>(nframes));
+  cv::VideoCapture cap(video_path, cv::CAP_FFMPEG);
+  if (!cap.isOpened()) throw DataError(video_path, 0, "cannot re-open the video");
+  long k = 0;
+  std::vector<double> sigmas;
+  cv::Mat frame, D;
+  while (k < nframes && cap.read(frame)) {
+    frame = to_bgr(frame);
+    const cv::Rect r = roi.empty() ? cv::Rect(0, 0, frame.cols, frame.rows) : roi[static_cast<size_t>(k)];
+    colour_distance(frame, bg, r, D);
+    // A frame searched whole for the first time gets its own thresholds.
+    DiffStats& st = dstats[static_cast<size_t>(k)];
+    fr[static_cast<size_t>(k)] = detect(D, r, frame, bg, cal, o, &st);
+    sigmas.push_back(fr[static_cast<size_t>(k)].sigma);
+    ++k;
+    if (o.progress && k % 10 == 0) o.progress(k, nframes);
+  }
+  cap.release();
+  if (!sigmas.empty() && noise_sigma) *noise_sigma = median_of(sigmas);
+  return fr;
+}
+
+std::vector<cv::Rect> search_regions(const std::vector<FrameData>& fr, const std::vector<int>& pick,
+                                     cv::Size frame_size, double L) {
+  const cv::Rect whole(0, 0, frame_size.width, frame_size.height);
+  std::vector<cv::Rect> roi(fr.size(), whole);
+  for (size_t i = 0; i < fr.size(); ++i) {
+    const int p = pick[i];
+    if (p < 0) continue;
+    const Candidate& cd = fr[i].cands[static_cast<size_t>(p)];
+    const int grow = static_cast<int>(std::ceil(0.65 * cd.length_px(L) + 16));
+    cv::Rect r(cd.origin.x - grow, cd.origin.y - grow, cd.crop.cols + 2 * grow, cd.crop.rows + 2 * grow);
+    roi[i] = r & whole;
+  }
+  return roi;
+}
+
+void debug_candidates(int round, const std::vector<FrameData>& fr, const std::vector<int>& pick) {
+  for (size_t i = 0; i < fr.size(); ++i) {
+    std::fprintf(stderr, "round %d frame %zu pick %d:", round, i, pick[i]);
+    for (const auto& c : fr[i].cands)
+      std::fprintf(stderr, " [%.1f,%.1f len %.3f el %.1f sc %.1f]", c.c_px.x, c.c_px.y, c.length_m,
+                   c.elongation, c.score);
+    std::fprintf(stderr, "\n");
+  }
+}
+
+}  // namespace turbojav::track_detail

@@ -1,0 +1,333 @@
+// The sub-pixel measurement of a picked candidate: its axis from a weighted line fit to the
+// cross-section centroids on a strip along it, and each end from the zero crossing of its flank
+// in the along-axis profile (see measure()).
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "track_passes.hpp"
+
+namespace turbojav::track_detail {
+namespace {
+
+// The ends are measured on luma when its profile has at least this fraction of the colour
+// distance's signal-to-noise ratio (each in its own noise units).
+constexpr double kLumaSnrFraction = 0.5;
+// An end is taken from the colour distance instead when it lies further out there than on luma
+// by more than kChannelGap_px or kChannelGapFraction of the javelin's length in pixels: the end
+// (a tip of another colour, about as bright as the background) is then missing on luma, not
+// smeared on chroma (whose 4:2:0 smear is 1-1.5 px).
+constexpr bool kPerEndChannel = false;
+constexpr double kChannelGap_px = 2.5, kChannelGapFraction = 0.04;
+
+// For each end of the luma measurement `m`, the colour distance's end `mc` if it lies beyond it
+// along the axis by more than the gap (and neither is cut).
+void keep_outer_ends(Measure& m, const Measure& mc, double L_px) {
+  const double gap = std::max(kChannelGap_px, kChannelGapFraction * L_px);
+  const Vec2 d = m.d_px;  // from a to b
+  const double sd = dot(d, mc.d_px) >= 0 ? 1.0 : -1.0;  // mc's a/b may be the other way round
+  const Vec2 ca = sd > 0 ? mc.end_a : mc.end_b, cb = sd > 0 ? mc.end_b : mc.end_a;
+  const bool cut_ca = sd > 0 ? mc.cut_a : mc.cut_b, cut_cb = sd > 0 ? mc.cut_b : mc.cut_a;
+  if (!m.cut_b && !cut_cb && dot(cb - m.end_b, d) > gap) m.end_b = cb;
+  if (!m.cut_a && !cut_ca && dot(m.end_a - ca, d) > gap) m.end_a = ca;
+}
+
+double bilinear(const cv::Mat& m, double x, double y, bool& inside) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= m.cols || y0 + 1 >= m.rows) {
+    inside = false;
+    return 0.0;
+  }
+  const double fx = x - x0, fy = y - y0;
+  const float* r0 = m.ptr<float>(y0);
+  const float* r1 = m.ptr<float>(y0 + 1);
+  return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
+}
+
+// The end along the profile from index `from` (inside the body) walking with step `dir`.
+// Returns the sub-sample position (index units) and the end's own level; cut if it runs off.
+struct End {
+  double pos = 0, level = 0;
+  double flank = 0;  // flank width lev / |slope| [samples]
+  bool cut = false, ok = false;
+};
+End find_end(const std::vector<double>& P, const std::vector<char>& valid, long from, int dir,
+             long window, double body_level, double noise) {
+  End e;
+  const long n = static_cast<long>(P.size());
+  auto at = [&](long j) { return P[static_cast<size_t>(j)]; };
+  // Rough end: the last sample >= a quarter of the body level before the profile stays below
+  // it for more than 3 samples.
+  long k = from, last_high = from;
+  for (; k >= 0 && k < n; k += dir) {
+    if (!valid[static_cast<size_t>(k)]) {
+      e.cut = true;
+      return e;
+    }
+    if (at(k) >= 0.25 * body_level) last_high = k;
+    else if (std::labs(k - last_high) > 3) break;
+  }
+  if (k < 0 || k >= n) {
+    e.cut = true;
+    return e;
+  }
+  // The end's own level. A tip of another colour, or a taper, has a level of its own below
+  // the body's: the flank of the end is the outermost rise, from the profile's foot to where
+  // that rise flattens (the smoothed slope falls below a quarter of its peak for two samples),
+  // whatever the body does further in. Without a clear plateau: the largest value within
+  // `window` samples inside the rough end.
+  double lev_window = 0;
+  for (long j = last_high; std::labs(j - last_high) <= window && j >= 0 && j < n; j -= dir) {
+    lev_window = std::max(lev_window, at(j));
+    if (j == from) break;
+  }
+  double lev = lev_window;
+  {
+    const double foot = std::max(2.0 * noise, 0.05 * lev_window);
+    long kf = last_high;
+    while (at(kf) >= foot && kf + dir >= 0 && kf + dir < n && valid[static_cast<size_t>(kf + dir)]) kf += dir;
+    auto smooth = [&](long j) {  // [1 2 1] / 4 with the profile's ends repeated
+      const long a = std::clamp(j - 1, 0L, n - 1), b = std::clamp(j + 1, 0L, n - 1);
+      return 0.25 * at(a) + 0.5 * at(std::clamp(j, 0L, n - 1)) + 0.25 * at(b);
+    };
+    double gmax = 0, peak_lev = 0;
+    int low = 0;
+    bool plateau = false;
+    for (long j = kf; std::labs(j - kf) <= std::labs(kf - last_high) + window; j -= dir) {
+      if (j - dir < 1 || j - dir >= n - 1 || j == from) break;
+      const double g = 0.5 * (smooth(j - dir) - smooth(j + dir));  // slope inward
+      peak_lev = std::max(peak_lev, at(j));
+      if (g > gmax) {
+        gmax = g;
+        low = 0;
+      } else if (gmax > 0 && g < 0.25 * gmax) {
+        if (++low >= 2) {
+          plateau = true;
+          break;
+        }
+      } else {
+        low = 0;
+      }
+    }
+    // Only a clear plateau: well above the noise, a sizeable part of the level further in, and
+    // an end region resolved by enough samples for a slope (not on a javelin of a few pixels).
+    if (plateau && window >= 12 && peak_lev > 10.0 * noise && peak_lev >= 0.35 * lev_window)
+      lev = peak_lev;
+  }
+  // Outer flank: from the outermost sample >= 0.6 lev to the first one below lo.
+  const double hi = 0.6 * lev, lo = std::max(0.15 * lev, 2.0 * noise);
+  long khi = last_high;
+  for (long j = last_high; std::labs(j - last_high) <= window && j >= 0 && j < n; j -= dir) {
+    if (at(j) >= hi) {
+      khi = j;
+      break;
+    }
+    if (j == from) break;
+  }
+  long klo = khi;
+  while (at(klo) >= lo) {
+    if (klo + dir < 0 || klo + dir >= n || !valid[static_cast<size_t>(klo + dir)]) {
+      e.cut = true;
+      return e;
+    }
+    klo += dir;
+  }
+  // Least-squares line through the flank samples khi..klo; the end is its zero crossing,
+  // kept within the sampled flank (a flat flank would run away).
+  double sw = 0, ss = 0, sp = 0, sss = 0, ssp = 0;
+  for (long j = khi;; j += dir) {
+    const double s = static_cast<double>(j), p = at(j);
+    sw += 1;
+    ss += s;
+    sp += p;
+    sss += s * s;
+    ssp += s * p;
+    if (j == klo) break;
+  }
+  double pos = static_cast<double>(klo);
+  const double den = sw * sss - ss * ss;
+  if (sw >= 2 && std::fabs(den) > 1e-12) {
+    const double b = (sw * ssp - ss * sp) / den, a = (sp - b * ss) / sw;
+    if (std::fabs(b) > 1e-12) {
+      pos = -a / b;
+      e.flank = lev / std::fabs(b);
+    }
+    const double b1 = static_cast<double>(std::min(khi, klo)), b2 = static_cast<double>(std::max(khi, klo));
+    pos = std::clamp(pos, b1, b2);
+  }
+  if (!(e.flank > 0)) e.flank = static_cast<double>(std::labs(klo - khi)) / 0.45;
+  e.pos = pos;
+  e.level = lev;
+  e.ok = true;
+  return e;
+}
+
+Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w, int frame_h) {
+  Measure m;
+  // Local background level and noise of D in the crop.
+  const auto [b0, sig] = robust_stats(D);
+  Vec2 c = cd.c_px - Vec2{static_cast<double>(cd.origin.x), static_cast<double>(cd.origin.y)};
+  Vec2 d = cd.d_px;
+  double s_a = cd.s_min, s_b = cd.s_max;
+  const double hw = 0.15 * L_px + 3.0;      // half-width of the strip [px]
+  const double ext = 0.3 * L_px + 6.0;      // extra length beyond the region's extent [px]
+  constexpr double kStep = 0.5;             // sampling step [px]
+  std::vector<double> P;
+  std::vector<char> valid;
+  double s0 = 0;
+  const Vec2 org{static_cast<double>(cd.origin.x), static_cast<double>(cd.origin.y)};
+  for (int iter = 0; iter < 3; ++iter) {
+    const Vec2 nrm{-d.y, d.x};
+    s0 = s_a - ext;
+    const long ns = static_cast<long>((s_b - s_a + 2 * ext) / kStep) + 1;
+    const long nt = static_cast<long>(2 * hw / kStep) + 1;
+    P.assign(static_cast<size_t>(ns), 0.0);
+    valid.assign(static_cast<size_t>(ns), 1);
+    std::vector<double> tc(static_cast<size_t>(ns), 0.0), wsum(static_cast<size_t>(ns), 0.0);
+    for (long i = 0; i < ns; ++i) {
+      const double s = s0 + kStep * i;
+      double sum = 0, sw = 0, st = 0;
+      // A sample is valid when its axis point is inside the image (1 px margin); points of the
+      // strip outside the image or the crop contribute nothing.
+      const Vec2 pa = c + s * d + org;
+      if (pa.x < 1 || pa.y < 1 || pa.x > frame_w - 2 || pa.y > frame_h - 2) valid[static_cast<size_t>(i)] = 0;
+      for (long j = 0; j < nt; ++j) {
+        const double t = -hw + kStep * j;
+        const Vec2 p = c + s * d + t * nrm;
+        bool inside = true;
+        const double v = bilinear(D, p.x, p.y, inside);
+        if (!inside) continue;
+        sum += v - b0;
+        const double w = std::max(0.0, v - b0 - 2.0 * sig);
+        sw += w;
+        st += w * t;
+      }
+      P[static_cast<size_t>(i)] = sum * kStep;
+      wsum[static_cast<size_t>(i)] = sw;
+      tc[static_cast<size_t>(i)] = sw > 0 ? st / sw : 0.0;
+    }
+    if (iter == 2) break;
+    // Weighted line fit t = a + b s over the interior of the silhouette.
+    const double len = s_b - s_a;
+    double W = 0, Ss = 0, St = 0, Sss = 0, Sst = 0;
+    for (long i = 0; i < ns; ++i) {
+      const double s = s0 + kStep * i;
+      if (s < s_a + 0.1 * len || s > s_b - 0.1 * len || !valid[static_cast<size_t>(i)]) continue;
+      const double w = wsum[static_cast<size_t>(i)];
+      W += w;
+      Ss += w * s;
+      St += w * tc[static_cast<size_t>(i)];
+      Sss += w * s * s;
+      Sst += w * s * tc[static_cast<size_t>(i)];
+    }
+    const double den = W * Sss - Ss * Ss;
+    if (!(W > 0) || std::fabs(den) < 1e-12) break;
+    const double b = (W * Sst - Ss * St) / den, a = (St - b * Ss) / W;
+    c = c + a * nrm;
+    const double ang = std::atan(b);
+    d = Vec2{d.x * std::cos(ang) - d.y * std::sin(ang), d.x * std::sin(ang) + d.y * std::cos(ang)};
+  }
+  // Noise of one profile sample: sigma of D times sqrt(samples across), with the correlation of
+  // bilinear half-pixel sampling (about 2 samples per independent pixel).
+  const double noise = sig * std::sqrt(2.0 * hw / 1.0) * 1.0;
+  const long ns = static_cast<long>(P.size());
+  // Body level: median of the profile over the middle half of the region's extent.
+  std::vector<double> mid;
+  const long ia = static_cast<long>((s_a - s0) / kStep), ib = static_cast<long>((s_b - s0) / kStep);
+  for (long i = ia + (ib - ia) / 4; i <= ib - (ib - ia) / 4; ++i)
+    if (i >= 0 && i < ns && valid[static_cast<size_t>(i)]) mid.push_back(P[static_cast<size_t>(i)]);
+  if (mid.size() < 3) return m;
+  std::nth_element(mid.begin(), mid.begin() + static_cast<long>(mid.size() / 2), mid.end());
+  const double body = mid[mid.size() / 2];
+  if (!(body > 3.0 * noise)) return m;
+  const long centre = (ia + ib) / 2;
+  const long window = static_cast<long>(0.15 * L_px / kStep) + 2;
+  const End eb = find_end(P, valid, centre, +1, window, body, noise);
+  const End ea = find_end(P, valid, centre, -1, window, body, noise);
+  m.cut_a = ea.cut || !ea.ok;
+  m.cut_b = eb.cut || !eb.ok;
+  if (m.cut_a && m.cut_b) return m;
+  // A cut end is put at the last valid sample, so that a -> b still runs along the axis.
+  auto last_valid = [&](int dir) {
+    long j = centre;
+    while (j + dir >= 0 && j + dir < ns && valid[static_cast<size_t>(j + dir)]) j += dir;
+    return static_cast<double>(j);
+  };
+  // The zero crossing of a flank is the true end for a tapered end (the tip), but lies half the
+  // blur width w outward for a sharp end (fins' trailing edge), whose flank width is w itself.
+  // w is common to both ends (motion blur, optics, anti-aliasing): take the narrower flank, at
+  // least one pixel, and move each end inward by (w / 2) (w / flank)^2: w / 2 for a sharp end,
+  // next to nothing for a taper much longer than w.
+  double w = 1.0 / kStep;
+  if (!m.cut_a && !m.cut_b) w = std::max(w, std::min(ea.flank, eb.flank));
+  else if (!m.cut_a) w = std::max(w, ea.flank);
+  else if (!m.cut_b) w = std::max(w, eb.flank);
+  auto corr = [&](const End& e) { return 0.5 * w * std::pow(w / std::max(e.flank, w), 2); };
+  const double pa = m.cut_a ? last_valid(-1) : ea.pos + corr(ea),
+               pb = m.cut_b ? last_valid(+1) : eb.pos - corr(eb);
+  m.end_a = org + c + (s0 + kStep * pa) * d;
+  m.end_b = org + c + (s0 + kStep * pb) * d;
+  m.level_a = ea.level;
+  m.level_b = eb.level;
+  m.snr = body / std::max(noise, 1e-9);
+  m.d_px = d;
+  m.ok = true;
+  return m;
+}
+
+}  // namespace
+
+std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vector<int>& pick,
+                                const Calibration& cal, double L, int width_px, int height_px) {
+  const long nframes = static_cast<long>(fr.size());
+  std::vector<Raw> raw(static_cast<size_t>(nframes));
+  for (long i = 0; i < nframes; ++i) {
+    const int p = pick[static_cast<size_t>(i)];
+    if (p < 0) continue;
+    const Candidate& cd = fr[static_cast<size_t>(i)].cands[static_cast<size_t>(p)];
+    const double L_px = cd.length_px(L);
+    Raw r;
+    // Whether the frame has a usable silhouette is decided on the colour distance (what it was
+    // detected on); its ends are then measured on luma (full resolution in the codec) unless the
+    // javelin's luma contrast is too weak (e.g. a grey-on-grey or isoluminant look).
+    const Measure mc = measure(cd, cd.crop, std::max(L_px, 8.0), width_px, height_px);
+    if (!mc.ok) continue;
+    const Measure my = measure(cd, cd.crop_y, std::max(L_px, 8.0), width_px, height_px);
+    const bool use_luma = my.ok && my.snr >= kLumaSnrFraction * mc.snr;
+    r.m = use_luma ? my : mc;
+    if (kPerEndChannel && use_luma) keep_outer_ends(r.m, mc, std::max(L_px, 8.0));
+    r.m.snr = mc.snr;  // quality from the detection signal
+    try {
+      r.wa = to_world(cal, r.m.end_a);
+      r.wb = to_world(cal, r.m.end_b);
+    } catch (const std::exception&) {
+      continue;
+    }
+    r.ok = std::isfinite(r.wa.x) && std::isfinite(r.wa.y) && std::isfinite(r.wb.x) && std::isfinite(r.wb.y);
+    // A silhouette cut by the border must still show half the javelin for a usable axis.
+    if (r.ok && (r.m.cut_a || r.m.cut_b) && norm(r.wb - r.wa) < 0.5 * L) r.ok = false;
+    raw[static_cast<size_t>(i)] = r;
+  }
+  return raw;
+}
+
+double median_excess_length(const std::vector<Raw>& raw, double L) {
+  std::vector<double> excess;
+  for (auto& r : raw)
+    if (r.ok && !r.m.cut_a && !r.m.cut_b) excess.push_back(norm(r.wb - r.wa) - L);
+  return excess.empty() ? 0.0 : std::max(0.0, median_of(excess));
+}
+
+void debug_measurements(const std::vector<Raw>& raw, double blur_m) {
+  for (size_t i = 0; i < raw.size(); ++i) {
+    const Raw& r = raw[i];
+    if (!r.ok) continue;
+    std::fprintf(stderr, "meas %zu snr %.2f len_m %.4f blur_m %.4f cut %d %d lev %.1f %.1f end_a %.2f %.2f end_b %.2f %.2f\n",
+                 i, r.m.snr, norm(r.wb - r.wa), blur_m, r.m.cut_a, r.m.cut_b, r.m.level_a, r.m.level_b,
+                 r.m.end_a.x, r.m.end_a.y, r.m.end_b.x, r.m.end_b.y);
+  }
+}
+
+}  // namespace turbojav::track_detail

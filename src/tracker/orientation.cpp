@@ -1,0 +1,81 @@
+// Tip vs tail: the axis direction is made continuous from frame to frame, then one sign per
+// run of frames is chosen from the motion (the tip leads: e . v > 0) with the fins' heavier
+// profile (the fin end carries more signal) as a weak second vote.
+#include <cmath>
+#include <utility>
+
+#include "track_passes.hpp"
+
+namespace turbojav::track_detail {
+
+std::vector<Vec2> orient(std::vector<Raw>& raw, double L) {
+  const long nframes = static_cast<long>(raw.size());
+  // Orientation: world direction from a to b, made continuous; then one sign per run.
+  std::vector<Vec2> dir(static_cast<size_t>(nframes));
+  std::vector<Vec2> mid(static_cast<size_t>(nframes));
+  long prev = -1;
+  for (long i = 0; i < nframes; ++i) {
+    auto& r = raw[static_cast<size_t>(i)];
+    if (!r.ok) continue;
+    Vec2 e = r.wb - r.wa;
+    const double len = norm(e);
+    if (!(len > 1e-9)) {
+      r.ok = false;
+      continue;
+    }
+    e = (1.0 / len) * e;
+    bool flip = false;
+    if (prev >= 0 && dot(e, dir[static_cast<size_t>(prev)]) < 0) flip = true;
+    if (flip) {
+      r.swap_ends();
+      e = -1.0 * e;
+    }
+    dir[static_cast<size_t>(i)] = e;
+    mid[static_cast<size_t>(i)] = 0.5 * (r.wa + r.wb);
+    prev = i;
+  }
+  // Runs of frames: a gap longer than 10 frames or a turn beyond 60 degrees starts a new run.
+  std::vector<std::pair<long, long>> runs;
+  long start = -1, last = -1;
+  for (long i = 0; i < nframes; ++i) {
+    if (!raw[static_cast<size_t>(i)].ok) continue;
+    if (start < 0 || i - last > 10 ||
+        dot(dir[static_cast<size_t>(i)], dir[static_cast<size_t>(last)]) < 0.5) {
+      if (start >= 0) runs.push_back({start, last});
+      start = i;
+    }
+    last = i;
+  }
+  if (start >= 0) runs.push_back({start, last});
+  for (const auto& [r0, r1] : runs) {
+    double vote_motion = 0, vote_fins = 0;
+    long lastok = -1;
+    for (long i = r0; i <= r1; ++i) {
+      const auto& r = raw[static_cast<size_t>(i)];
+      if (!r.ok) continue;
+      if (lastok >= 0) {
+        const Vec2 v = mid[static_cast<size_t>(i)] - mid[static_cast<size_t>(lastok)];
+        const double sp = norm(v);
+        // A displacement well above the measurement noise (a few mm) votes by its direction.
+        if (sp > 0.02 * L) vote_motion += dot(v, dir[static_cast<size_t>(i)]) / sp;
+      }
+      // Fins at b: the b end carries more signal than the a end.
+      const double la = r.m.level_a, lb = r.m.level_b;
+      if (la + lb > 0 && !r.m.cut_a && !r.m.cut_b) vote_fins += (lb - la) / (la + lb);
+      lastok = i;
+    }
+    // b is the tip if the motion says so; fins at b say the tip is a.
+    const double vote = vote_motion - 0.5 * vote_fins;
+    if (vote < 0) {
+      for (long i = r0; i <= r1; ++i) {
+        auto& r = raw[static_cast<size_t>(i)];
+        if (!r.ok) continue;
+        r.swap_ends();
+        dir[static_cast<size_t>(i)] = -1.0 * dir[static_cast<size_t>(i)];
+      }
+    }
+  }
+  return dir;
+}
+
+}  // namespace turbojav::track_detail

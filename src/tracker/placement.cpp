@@ -1,0 +1,451 @@
+// Placement: the centre of mass and tip by geometry from the measured ends, the two ends'
+// estimates combined by how well each follows the clip's own smooth motion, and the frames whose
+// measurement disagrees with it flagged (never dropped, smoothed or interpolated).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "track_passes.hpp"
+#include "turbojav/units.hpp"
+
+namespace turbojav::track_detail {
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+Vec2 to_world(const Calibration& cal, Vec2 p) {
+  const auto w = cal.to_world(p.x, p.y);
+  return {w[0], w[1]};
+}
+Vec2 to_pixel(const Calibration& cal, Vec2 w) {
+  const auto p = cal.to_pixel(w.x, w.y);
+  return {p[0], p[1]};
+}
+
+long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir, double blur_m,
+                  const Calibration& cal, const TrackOptions& o, TrackResult& res) {
+  const long nframes = static_cast<long>(raw.size());
+  const double L = o.javelin.length_m;
+  res.frames.resize(static_cast<size_t>(nframes));
+  long n_partial = 0;
+  for (long i = 0; i < nframes; ++i) {
+    TrackedFrame& f = res.frames[static_cast<size_t>(i)];
+    f.frame = i;
+    f.t_s = cal.frame_time_s(i);
+    const auto& r = raw[static_cast<size_t>(i)];
+    if (!r.ok) {
+      f.x_m = f.y_m = f.phi_rad = f.u_px = f.v_px = f.tip_u_px = f.tip_v_px = f.length_m = kNaN;
+      continue;
+    }
+    const Vec2 e = dir[static_cast<size_t>(i)];
+    Vec2 tip;
+    double q = std::min(1.0, r.m.snr / 15.0);
+    f.length_m = norm(r.wb - r.wa);
+    if (!r.m.cut_a && !r.m.cut_b) {
+      tip = 0.5 * (r.wa + r.wb) + (0.5 * L) * e;
+      const double rel = (f.length_m - L - blur_m) / L;
+      q *= std::exp(-0.5 * (rel / 0.1) * (rel / 0.1));
+    } else if (!r.m.cut_b) {
+      tip = r.wb - (0.5 * blur_m) * e;  // tip end seen, tail cut by the border
+      f.partial = true;
+      q *= 0.3;
+    } else {
+      tip = r.wa + (L + 0.5 * blur_m) * e;  // tail end seen, tip cut by the border
+      f.partial = true;
+      q *= 0.3;
+    }
+    const Vec2 com = tip - o.javelin.com_from_tip_m * e;
+    f.x_m = com.x;
+    f.y_m = com.y;
+    f.phi_rad = std::atan2(e.y, e.x);
+    try {
+      const Vec2 cp = to_pixel(cal, com), tp = to_pixel(cal, tip);
+      f.u_px = cp.x;
+      f.v_px = cp.y;
+      f.tip_u_px = tp.x;
+      f.tip_v_px = tp.y;
+    } catch (const std::exception&) {
+      f.u_px = f.v_px = f.tip_u_px = f.tip_v_px = kNaN;
+    }
+    // Quality is reported in (0, 1]: a found frame never reports 0.
+    f.quality = std::clamp(q, 1e-3, 1.0);
+    if (f.partial) ++n_partial;
+    ++res.n_found;
+  }
+  return n_partial;
+}
+
+// Least-squares quadratic in time through the samples `val` of the frames j != i within
+// +-half_window of i that have `use[j]`, evaluated at frame i (needs >= 5 samples, some on each
+// side: no extrapolation). Returns false when it cannot.
+bool predict_quadratic(const std::vector<TrackedFrame>& frames, const std::vector<Vec2>& val,
+                       const std::vector<char>& use, long i, long half_window, Vec2& out,
+                       bool two_sided) {
+  const long n = static_cast<long>(frames.size());
+  double S[5] = {0, 0, 0, 0, 0}, Rx[3] = {0, 0, 0}, Ry[3] = {0, 0, 0};
+  int m = 0, before = 0, after = 0;
+  const double ti = frames[static_cast<size_t>(i)].t_s;
+  for (long j = std::max(0L, i - half_window); j <= std::min(n - 1, i + half_window); ++j) {
+    if (j == i || !use[static_cast<size_t>(j)]) continue;
+    const Vec2 v = val[static_cast<size_t>(j)];
+    const double u = frames[static_cast<size_t>(j)].t_s - ti;
+    double p = 1;
+    for (double& x : S) {
+      x += p;
+      p *= u;
+    }
+    Rx[0] += v.x, Rx[1] += v.x * u, Rx[2] += v.x * u * u;
+    Ry[0] += v.y, Ry[1] += v.y * u, Ry[2] += v.y * u * u;
+    ++m;
+    (j < i ? before : after) += 1;
+  }
+  if (m < 5 || (two_sided && (before < 1 || after < 1))) return false;
+  const double A[3][3] = {{S[0], S[1], S[2]}, {S[1], S[2], S[3]}, {S[2], S[3], S[4]}};
+  auto det3 = [](const double M[3][3]) {
+    return M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+           M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
+  };
+  const double d = det3(A);
+  if (!(std::fabs(d) > 0)) return false;
+  auto c0 = [&](const double R[3]) {  // constant term, Cramer's rule
+    const double M[3][3] = {{R[0], A[0][1], A[0][2]}, {R[1], A[1][1], A[1][2]}, {R[2], A[2][1], A[2][2]}};
+    return det3(M) / d;
+  };
+  out = {c0(Rx), c0(Ry)};
+  return std::isfinite(out.x) && std::isfinite(out.y);
+}
+
+namespace {
+
+constexpr double kOutlier = 4.0, kMinWeight = 0.1, kLenOutlier = 5.0;
+constexpr long kHalfWindow = 6;
+
+std::string note(const char* fmt, long i, double a, double b, double c) {
+  char line[160];
+  std::snprintf(line, sizeof line, fmt, i, a, b, c);
+  return line;
+}
+
+// Along-axis residual of each end's estimate about its neighbours' quadratic.
+void along_resid(const std::vector<TrackedFrame>& fr, const std::vector<Ends>& ends, const std::vector<char>& use,
+                 const std::vector<Vec2>& val, const std::vector<char>& from, std::vector<double>& r,
+                 std::vector<char>& ok) {
+  const long n = static_cast<long>(fr.size());
+  r.assign(static_cast<size_t>(n), 0.0);
+  ok.assign(static_cast<size_t>(n), 0);
+  for (long i = 0; i < n; ++i) {
+    if (!use[static_cast<size_t>(i)]) continue;
+    Vec2 P;
+    if (!predict_quadratic(fr, val, from, i, kHalfWindow, P)) continue;
+    r[static_cast<size_t>(i)] = dot(val[static_cast<size_t>(i)] - P, ends[static_cast<size_t>(i)].e);
+    ok[static_cast<size_t>(i)] = 1;
+  }
+}
+
+double robust_sd(const std::vector<double>& r, const std::vector<char>& ok, const std::vector<char>& in, double L) {
+  std::vector<double> a;
+  for (size_t i = 0; i < r.size(); ++i)
+    if (ok[i] && in[i]) a.push_back(std::fabs(r[i]));
+  // Floor 0.2 % of L (1.4 mm): sharp, clean ends would otherwise get all the weight.
+  return a.size() < 5 ? kNaN : std::max(1.4826 * median_of(a), 0.002 * L);
+}
+
+// Two passes per end: the second predicts from the frames whose end was within kOutlier sds
+// in the first, so that a few wild ends neither spoil their neighbours' predictions nor
+// inflate the end's sd (least squares is not robust on its own).
+double end_scatter(const std::vector<TrackedFrame>& fr, const std::vector<Ends>& ends, const std::vector<char>& use,
+                   double L, const std::vector<Vec2>& val, std::vector<double>& r, std::vector<char>& ok,
+                   std::vector<char>& inlier) {
+  along_resid(fr, ends, use, val, use, r, ok);
+  const double s1 = robust_sd(r, ok, use, L);
+  inlier = use;
+  if (!std::isfinite(s1)) return s1;
+  for (size_t i = 0; i < r.size(); ++i)
+    if (ok[i] && std::fabs(r[i]) > kOutlier * s1) inlier[i] = 0;
+  along_resid(fr, ends, use, val, inlier, r, ok);
+  return robust_sd(r, ok, inlier, L);
+}
+
+// Attitude: the axis of a frame more than kOutlier robust sds from its neighbours' quadratic
+// in time (two passes, as for the ends) is flagged (a bird touching one end tilts it); its
+// value is kept. Returns the flags; *sd_out gets the robust scatter (NaN if too few frames).
+std::vector<char> attitude_outliers(const std::vector<TrackedFrame>& fr, const std::vector<char>& use,
+                                    double* sd_out) {
+  const long n = static_cast<long>(fr.size());
+  std::vector<char> phi_bad(static_cast<size_t>(n), 0);
+  *sd_out = kNaN;
+  std::vector<Vec2> phi(static_cast<size_t>(n));
+  double prev = 0;
+  bool first = true;
+  for (long i = 0; i < n; ++i) {
+    if (!use[static_cast<size_t>(i)]) continue;
+    double a = fr[static_cast<size_t>(i)].phi_rad;
+    if (!first) a = prev + wrap_pi(a - prev);
+    phi[static_cast<size_t>(i)] = {a, 0.0};
+    prev = a;
+    first = false;
+  }
+  std::vector<char> in = use;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<double> r(static_cast<size_t>(n), 0.0), a;
+    std::vector<char> ok(static_cast<size_t>(n), 0);
+    for (long i = 0; i < n; ++i) {
+      Vec2 P;
+      if (!use[static_cast<size_t>(i)] || !predict_quadratic(fr, phi, in, i, kHalfWindow, P)) continue;
+      r[static_cast<size_t>(i)] = phi[static_cast<size_t>(i)].x - P.x;
+      ok[static_cast<size_t>(i)] = 1;
+      if (in[static_cast<size_t>(i)]) a.push_back(std::fabs(r[static_cast<size_t>(i)]));
+    }
+    if (a.size() < 5) break;
+    // Floor 0.05 deg: a clean release clip's scatter is far below what matters.
+    const double sd = std::max(1.4826 * median_of(a), deg_to_rad(0.05));
+    *sd_out = sd;
+    for (long i = 0; i < n; ++i) {
+      const bool bad = ok[static_cast<size_t>(i)] && std::fabs(r[static_cast<size_t>(i)]) > kOutlier * sd;
+      if (pass == 0) in[static_cast<size_t>(i)] = use[static_cast<size_t>(i)] && !bad;
+      else phi_bad[static_cast<size_t>(i)] = bad;
+    }
+  }
+  return phi_bad;
+}
+
+}  // namespace
+
+// The centre of mass from the two ends, weighted by how well each end follows the track's own
+// smooth motion, and the frames whose measurement disagrees with it.
+//
+// Each end gives an estimate on its own: C_tip = tip - (com_from_tip + b/2) e and
+// C_tail = tail + (L - com_from_tip + b/2) e, b = the clip's median excess length (blur plus
+// the ends' mean outward offsets, so both have the same along-axis bias as their midpoint). How
+// noisy each end is depends on the footage (a faint tapered tip in a small image, fins lost in
+// a textured background), not on a fixed rule: its along-axis scatter about a least-squares
+// quadratic in time through the neighbouring frames (+-kHalfWindow, the frame itself left out)
+// gives a robust sd per end, and the two estimates are combined with inverse-variance weights
+// (each at least kMinWeight; equal weights are the plain midpoint).
+// A frame whose combined estimate is more than kOutlier robust sds from the prediction of its
+// neighbours is inconsistent (a noise run beyond a faint tip, a bird touching an end): it is
+// placed from the end that agrees with the prediction if one does, else kept as measured; both
+// flagged (`inconsistent`, quality x 0.3), never dropped or smoothed.
+EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, double blur_m,
+                         double com_from_tip_m, const Calibration& cal) {
+  EndsSummary sum;
+  auto& fr = res.frames;
+  const long n = static_cast<long>(fr.size());
+  std::vector<Vec2> c_tip(static_cast<size_t>(n)), c_tail(static_cast<size_t>(n));
+  std::vector<char> use(static_cast<size_t>(n), 0);
+  long n_complete = 0;
+  for (long i = 0; i < n; ++i) {
+    const Ends& en = ends[static_cast<size_t>(i)];
+    if (!en.complete) continue;
+    c_tip[static_cast<size_t>(i)] = en.tip - (com_from_tip_m + 0.5 * blur_m) * en.e;
+    c_tail[static_cast<size_t>(i)] = en.tail + (L - com_from_tip_m + 0.5 * blur_m) * en.e;
+    use[static_cast<size_t>(i)] = 1;
+    ++n_complete;
+  }
+  if (n_complete < 8) return sum;
+  std::vector<double> r_tip, r_tail;
+  std::vector<char> ok_tip, ok_tail, in_tip, in_tail;
+  const double s_tip = end_scatter(fr, ends, use, L, c_tip, r_tip, ok_tip, in_tip),
+               s_tail = end_scatter(fr, ends, use, L, c_tail, r_tail, ok_tail, in_tail);
+  if (!std::isfinite(s_tip) || !std::isfinite(s_tail)) return sum;
+  const double w_tip = std::clamp(s_tail * s_tail / (s_tip * s_tip + s_tail * s_tail), kMinWeight, 1 - kMinWeight);
+  std::vector<Vec2> c(static_cast<size_t>(n));
+  for (long i = 0; i < n; ++i)
+    if (use[static_cast<size_t>(i)])
+      c[static_cast<size_t>(i)] = w_tip * c_tip[static_cast<size_t>(i)] + (1 - w_tip) * c_tail[static_cast<size_t>(i)];
+  // Outliers: against the prediction of the combined estimates of the frames that are
+  // themselves consistent with their ends' scatter (a first pass on each end's residual).
+  // A silhouette much longer or shorter than the clip's usual L + b has a bad end even when
+  // its neighbours share the fault (a ghost in the background joined to the tail for several
+  // frames): robust spread of the lengths, floor 0.5 % of L.
+  std::vector<double> dev;
+  for (long i = 0; i < n; ++i)
+    if (use[static_cast<size_t>(i)]) dev.push_back(std::fabs(fr[static_cast<size_t>(i)].length_m - L - blur_m));
+  const double s_len = std::max(1.4826 * median_of(dev), 0.005 * L);
+  std::vector<char> len_bad(static_cast<size_t>(n), 0);
+  for (long i = 0; i < n; ++i)
+    len_bad[static_cast<size_t>(i)] =
+        use[static_cast<size_t>(i)] && std::fabs(fr[static_cast<size_t>(i)].length_m - L - blur_m) > kLenOutlier * s_len;
+  std::vector<char> good(static_cast<size_t>(n), 0);
+  for (long i = 0; i < n; ++i)
+    good[static_cast<size_t>(i)] = use[static_cast<size_t>(i)] && !len_bad[static_cast<size_t>(i)] &&
+                                   !(ok_tip[static_cast<size_t>(i)] && std::fabs(r_tip[static_cast<size_t>(i)]) > kOutlier * s_tip) &&
+                                   !(ok_tail[static_cast<size_t>(i)] && std::fabs(r_tail[static_cast<size_t>(i)]) > kOutlier * s_tail);
+  const double s_c = std::sqrt(w_tip * w_tip * s_tip * s_tip + (1 - w_tip) * (1 - w_tip) * s_tail * s_tail);
+  sum.combined = true;
+  sum.s_tip_m = s_tip;
+  sum.s_tail_m = s_tail;
+  sum.w_tip = w_tip;
+  sum.s_combined_m = s_c;
+  const std::vector<char> phi_bad = attitude_outliers(fr, use, &sum.s_phi_rad);
+  for (long i = 0; i < n; ++i) {
+    if (!use[static_cast<size_t>(i)]) continue;
+    TrackedFrame& f = fr[static_cast<size_t>(i)];
+    const Vec2 e = ends[static_cast<size_t>(i)].e;
+    Vec2 best = c[static_cast<size_t>(i)];
+    if (phi_bad[static_cast<size_t>(i)]) {
+      f.inconsistent = true;
+      sum.notes.push_back("inconsistent " + std::to_string(i) + ": attitude off its neighbours");
+    }
+    Vec2 P;
+    if (len_bad[static_cast<size_t>(i)]) {
+      // Which end is bad: the one whose estimate disagrees with the consistent frames nearby
+      // (a wider window, one side allowed: the neighbours may share the fault).
+      f.inconsistent = true;
+      if (predict_quadratic(fr, c, good, i, 3 * kHalfWindow, P, false)) {
+        const double dt = std::fabs(dot(c_tip[static_cast<size_t>(i)] - P, e)) / s_tip,
+                     da = std::fabs(dot(c_tail[static_cast<size_t>(i)] - P, e)) / s_tail;
+        if (std::min(dt, da) <= kOutlier) best = dt <= da ? c_tip[static_cast<size_t>(i)] : c_tail[static_cast<size_t>(i)];
+        sum.notes.push_back(note("inconsistent %ld: length %+.4f m off; tip %.1f sd, tail %.1f sd", i,
+                                 fr[static_cast<size_t>(i)].length_m - L - blur_m, dt, da));
+      }
+    } else if (predict_quadratic(fr, c, good, i, kHalfWindow, P)) {
+      const double d = std::fabs(dot(best - P, e));
+      if (d > kOutlier * s_c) {
+        f.inconsistent = true;
+        const double dt = std::fabs(dot(c_tip[static_cast<size_t>(i)] - P, e)) / s_tip,
+                     da = std::fabs(dot(c_tail[static_cast<size_t>(i)] - P, e)) / s_tail;
+        if (std::min(dt, da) <= kOutlier) best = dt <= da ? c_tip[static_cast<size_t>(i)] : c_tail[static_cast<size_t>(i)];
+        sum.notes.push_back(note("inconsistent %ld: %.4f m from the prediction; tip %.1f sd, tail %.1f sd", i, d, dt, da));
+      }
+    }
+    f.x_m = best.x;
+    f.y_m = best.y;
+    try {
+      const Vec2 cp = to_pixel(cal, best), tp = to_pixel(cal, best + com_from_tip_m * e);
+      f.u_px = cp.x;
+      f.v_px = cp.y;
+      f.tip_u_px = tp.x;
+      f.tip_v_px = tp.y;
+    } catch (const std::exception&) {
+      f.u_px = f.v_px = f.tip_u_px = f.tip_v_px = kNaN;
+    }
+    if (f.inconsistent) f.quality = std::max(1e-3, 0.3 * f.quality);
+  }
+  return sum;
+}
+
+std::vector<Ends> complete_ends(const std::vector<Raw>& raw, const std::vector<Vec2>& dir) {
+  std::vector<Ends> ends(raw.size());
+  for (size_t i = 0; i < raw.size(); ++i) {
+    const auto& r = raw[i];
+    if (!r.ok || r.m.cut_a || r.m.cut_b) continue;
+    ends[i] = {true, r.wa, r.wb, dir[i]};
+  }
+  return ends;
+}
+
+void debug_ends(const EndsSummary& s) {
+  if (s.combined)
+    std::fprintf(stderr, "ends: sd tip %.4f m, tail %.4f m, weight of the tip %.3f, combined sd %.4f m\n", s.s_tip_m,
+                 s.s_tail_m, s.w_tip, s.s_combined_m);
+  for (const auto& n : s.notes) std::fprintf(stderr, "%s\n", n.c_str());
+}
+
+namespace {
+
+// Residuals of val (projected on dir[i]) about the neighbours' quadratic and their robust sd,
+// in two passes as end_scatter (no floor). ok[i]: the residual could be computed.
+double residual_scatter(const std::vector<TrackedFrame>& fr, const std::vector<Vec2>& val,
+                        const std::vector<Vec2>& dir, const std::vector<char>& use, std::vector<double>& r,
+                        std::vector<char>& ok) {
+  const long n = static_cast<long>(fr.size());
+  std::vector<char> in = use;
+  double sd = kNaN;
+  for (int pass = 0; pass < 2; ++pass) {
+    r.assign(static_cast<size_t>(n), 0.0);
+    ok.assign(static_cast<size_t>(n), 0);
+    std::vector<double> a;
+    for (long i = 0; i < n; ++i) {
+      if (!(fr[static_cast<size_t>(i)].quality > 0)) continue;
+      Vec2 P;
+      if (!predict_quadratic(fr, val, in, i, kHalfWindow, P)) continue;
+      r[static_cast<size_t>(i)] = dot(val[static_cast<size_t>(i)] - P, dir[static_cast<size_t>(i)]);
+      ok[static_cast<size_t>(i)] = 1;
+      if (in[static_cast<size_t>(i)]) a.push_back(std::fabs(r[static_cast<size_t>(i)]));
+    }
+    if (a.size() < 5) return kNaN;
+    sd = 1.4826 * median_of(a);
+    if (pass == 0)
+      for (long i = 0; i < n; ++i)
+        if (ok[static_cast<size_t>(i)] && std::fabs(r[static_cast<size_t>(i)]) > kOutlier * sd) in[static_cast<size_t>(i)] = 0;
+  }
+  return sd;
+}
+
+}  // namespace
+
+// 1-sigma per frame. The random part is the scatter of the frame's own output about the smooth
+// motion of its neighbours: the robust sd of the residual about the least-squares quadratic
+// through +-kHalfWindow frames (the frame left out), divided by kLeverage because that
+// prediction carries noise of its own (for 12 evenly spaced neighbours var(r) = 1.212 sigma^2).
+// Scatter cannot see an offset common to the clip (the two ends found a fraction of a pixel
+// in or out by different amounts); a systematic part of kSys*_px pixels, at the frame's own
+// scale, is added in quadrature. A frame off its neighbours by more than kOutlier sds gets its
+// own deviation added; a partial frame (one end seen) kPartialFactor times the clip's values.
+void assign_sigmas(TrackResult& res, const Calibration& cal, double L) {
+  // 1 / sqrt(1 + [(X^T X)^-1]_00) for a quadratic through t = +-1 ... +-6 frames.
+  constexpr double kLeverage = 1.101;
+  // Systematic part in pixels of the javelin's own image scale: along the axis (the two ends'
+  // offsets do not cancel), across it and over the length (attitude).
+  constexpr double kSysAlong_px = 0.3, kSysCross_px = 0.1, kSysPhi_px = 0.3;
+  constexpr double kPartialFactor = 2.0;
+  // Too few frames for a scatter: this many pixels instead.
+  constexpr double kFallbackAlong_px = 1.0, kFallbackCross_px = 0.5, kFallbackPhi_px = 1.0;
+  auto& fr = res.frames;
+  const long n = static_cast<long>(fr.size());
+  std::vector<Vec2> pos(static_cast<size_t>(n)), e(static_cast<size_t>(n)), nrm(static_cast<size_t>(n)),
+      phi(static_cast<size_t>(n)), ex(static_cast<size_t>(n), Vec2{1.0, 0.0});
+  std::vector<char> use(static_cast<size_t>(n), 0);
+  std::vector<double> L_px(static_cast<size_t>(n), kNaN);
+  double prev = 0;
+  bool first = true;
+  for (long i = 0; i < n; ++i) {
+    const TrackedFrame& f = fr[static_cast<size_t>(i)];
+    if (!(f.quality > 0)) continue;
+    const size_t k = static_cast<size_t>(i);
+    pos[k] = {f.x_m, f.y_m};
+    e[k] = {std::cos(f.phi_rad), std::sin(f.phi_rad)};
+    nrm[k] = {-e[k].y, e[k].x};
+    double a = f.phi_rad;
+    if (!first) a = prev + wrap_pi(a - prev);
+    phi[k] = {a, 0.0};
+    prev = a;
+    first = false;
+    use[k] = !f.partial && !f.inconsistent;
+    try {
+      L_px[k] = norm(to_pixel(cal, pos[k] + (0.5 * L) * e[k]) - to_pixel(cal, pos[k] - (0.5 * L) * e[k]));
+    } catch (const std::exception&) {
+    }
+  }
+  std::vector<double> r_a, r_c, r_p;
+  std::vector<char> ok_a, ok_c, ok_p;
+  const double s_a = residual_scatter(fr, pos, e, use, r_a, ok_a),
+               s_c = residual_scatter(fr, pos, nrm, use, r_c, ok_c),
+               s_p = residual_scatter(fr, phi, ex, use, r_p, ok_p);
+  for (long i = 0; i < n; ++i) {
+    TrackedFrame& f = fr[static_cast<size_t>(i)];
+    const size_t k = static_cast<size_t>(i);
+    if (!(f.quality > 0)) {
+      f.sigma_along_m = f.sigma_cross_m = f.sigma_phi_rad = kNaN;
+      continue;
+    }
+    const double lpx = std::isfinite(L_px[k]) && L_px[k] > 1.0 ? L_px[k] : 1.0;
+    const double m_px = L / lpx;  // metres per pixel along the javelin
+    auto one = [&](double s, double sys_px, double fallback_px, double scale, double r, bool ok) {
+      double sg = std::isfinite(s) ? std::hypot(s / kLeverage, sys_px * scale) : fallback_px * scale;
+      if (ok && std::isfinite(s) && std::fabs(r) > kOutlier * s) sg = std::hypot(sg, r);
+      if (f.partial) sg *= kPartialFactor;
+      return std::max(sg, 1e-6 * scale);
+    };
+    f.sigma_along_m = one(s_a, kSysAlong_px, kFallbackAlong_px, m_px, r_a[k], ok_a[k]);
+    f.sigma_cross_m = one(s_c, kSysCross_px, kFallbackCross_px, m_px, r_c[k], ok_c[k]);
+    f.sigma_phi_rad = one(s_p, kSysPhi_px, kFallbackPhi_px, 1.0 / lpx, r_p[k], ok_p[k]);
+  }
+}
+
+}  // namespace turbojav::track_detail

@@ -1,0 +1,200 @@
+#pragma once
+// The passes of track_video() (private to src/tracker/; OpenCV types allowed here, never in a
+// public header). One file per pass, in the order track_video() runs them:
+//   background.cpp   pass 1: decode, keep evenly spread samples, per-pixel median background;
+//                    later rounds leave out the javelin found in each sample (inpainting where
+//                    it covers a pixel in every sample)
+//   detection.cpp    pass 2: colour distance, hysteresis threshold, candidates; one chain of
+//                    candidates linked across frames in the world
+//   measurement.cpp  the picked candidate's axis and two ends on a strip along it (sub-pixel)
+//   orientation.cpp  tip vs tail: a continuous direction, one sign per run of frames
+//   placement.cpp    the centre of mass by geometry from the ends, the two ends' estimates
+//                    combined by their scatter, inconsistent frames flagged, 1-sigma per frame
+//   overlay.cpp      pass 3 (optional): the checking video
+// No pass formats text or writes files except overlay.cpp (its purpose) and the debug printer.
+#include <opencv2/core.hpp>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "turbojav/tracker.hpp"
+
+namespace turbojav::track_detail {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct Vec2 {
+  double x = 0, y = 0;
+};
+inline Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
+inline Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
+inline Vec2 operator*(double s, Vec2 a) { return {s * a.x, s * a.y}; }
+inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
+inline double norm(Vec2 a) { return std::hypot(a.x, a.y); }
+
+/// Pixel -> world and back through the calibration (lens distortion, then the homography).
+Vec2 to_world(const Calibration& cal, Vec2 p);
+Vec2 to_pixel(const Calibration& cal, Vec2 w);
+
+double median_of(std::vector<double> v);
+
+// ---- background.cpp -------------------------------------------------------------------------
+
+/// Robust location and scale (median, 1.4826 MAD floored at 1) of a float image.
+std::pair<double, double> robust_stats(const cv::Mat& S);
+/// Per-pixel, per-channel median of the samples (see background.cpp for masks, prev, unknown).
+cv::Mat median_background(const std::vector<cv::Mat>& samples, const std::vector<cv::Mat>& masks = {},
+                          const cv::Mat& prev = cv::Mat(), cv::Mat* unknown = nullptr);
+/// Colour distance |frame - bg| in `roi`, into `out` (CV_32F, roi size, buffer reused).
+void colour_distance(const cv::Mat& frame, const cv::Mat& bg, cv::Rect roi, cv::Mat& out);
+/// |Y(frame) - Y(bg)| (Rec. 601 luma) in `rect`.
+cv::Mat luma_distance(const cv::Mat& frame, const cv::Mat& bg, cv::Rect rect);
+cv::Mat to_bgr(const cv::Mat& f);
+
+/// Pass 1 over the video: frame count, size, evenly spread background samples.
+struct BackgroundSamples {
+  std::vector<cv::Mat> samples;
+  std::vector<long> sample_frame;  ///< frame index of each sample
+  long nframes = 0;
+};
+/// @throws DataError (cannot open, no frames, changing or wrong size); fills res's size, rate
+/// and warnings
+BackgroundSamples read_background_samples(const std::string& video_path, const Calibration& cal,
+                                          const TrackOptions& o, TrackResult& res);
+
+// ---- detection.cpp ---------------------------------------------------------------------------
+
+/// A candidate silhouette in one frame, with the crop of the difference image around it.
+struct Candidate {
+  Vec2 c_px;        // weighted centroid
+  Vec2 d_px;        // unit principal direction (sign arbitrary)
+  double s_min = 0, s_max = 0;  // extent along d from c [px]
+  Vec2 c_w;         // centroid in the world
+  double length_m = 0, elongation = 0, mass = 0, score = 0;
+  cv::Mat crop;     // D (float) around the candidate
+  cv::Mat crop_y;   // |luma difference| (float) over the same pixels (see luma_distance)
+  cv::Point origin; // crop offset in the frame
+  /// The javelin's length in pixels at this candidate (its extent scaled by the world length).
+  double length_px(double L) const { return (s_max - s_min) * L / std::max(length_m, 1e-9); }
+};
+
+struct FrameData {
+  std::vector<Candidate> cands;
+  double level = 0, sigma = 1;  // robust stats of D
+};
+
+/// Robust statistics of a frame's difference image (kept for a later search in a region).
+struct DiffStats {
+  double s_med = 0, s_sig = 1;  // of the smoothed difference S
+  double d_med = 0, d_sig = 1;  // of D itself
+};
+
+/// Pass 2 over the video with background `bg`: candidates in every frame, or in `roi[k]` of
+/// frame k (whole frames when roi is empty). Returns the candidates; sets the noise level.
+std::vector<FrameData> detect_all(const std::string& video_path, long nframes, const cv::Mat& bg,
+                                  const std::vector<cv::Rect>& roi, std::vector<DiffStats>& dstats,
+                                  const Calibration& cal, const TrackOptions& o, double* noise_sigma);
+/// One candidate (or none, -1) per frame: the best-scoring chain linked across frames.
+std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal, const TrackOptions& o);
+/// The search regions of the next round: each picked candidate's crop widened (whole frame
+/// where nothing was picked).
+std::vector<cv::Rect> search_regions(const std::vector<FrameData>& fr, const std::vector<int>& pick,
+                                     cv::Size frame_size, double L);
+/// Developer aid (TURBOJAV_TRACK_DEBUG): the candidates of every frame on stderr.
+void debug_candidates(int round, const std::vector<FrameData>& fr, const std::vector<int>& pick);
+/// The background again, leaving out in each sample the javelin picked there; pixels it covers
+/// in every sample are inpainted from around them. Returns the number of those pixels, or -1
+/// when no sample had a pick (bg unchanged).
+int refine_background(const BackgroundSamples& bs, const std::vector<FrameData>& fr,
+                      const std::vector<int>& pick, double L, const cv::Mat& bg0, cv::Mat& bg);
+
+// ---- measurement.cpp -------------------------------------------------------------------------
+
+/// Result of the sub-pixel measurement of one candidate.
+struct Measure {
+  bool ok = false;
+  Vec2 end_a, end_b;          // ends along +d (b) and -d (a), pixels
+  bool cut_a = false, cut_b = false;  // end outside the image / crop
+  double level_a = 0, level_b = 0;    // the ends' own profile levels
+  double snr = 0;
+  Vec2 d_px;
+  double cross_sd_px = 0;     // scatter of the cross-section centroids about the axis [px]
+  double cross_n = 0;         // number of independent cross-sections in that scatter
+};
+
+/// The measured silhouette of one frame: pixels and world ends.
+struct Raw {
+  bool ok = false;
+  Measure m;
+  Vec2 wa, wb;  // ends in the world
+  void swap_ends() {
+    std::swap(wa, wb);
+    std::swap(m.end_a, m.end_b);
+    std::swap(m.cut_a, m.cut_b);
+    std::swap(m.level_a, m.level_b);
+  }
+};
+
+/// Measure the picked candidate of every frame.
+std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vector<int>& pick,
+                                const Calibration& cal, double L, int width_px, int height_px);
+/// Median excess length (blur) of the complete silhouettes, >= 0.
+double median_excess_length(const std::vector<Raw>& raw, double L);
+/// Developer aid (TURBOJAV_TRACK_DEBUG): the measurement of every frame on stderr.
+void debug_measurements(const std::vector<Raw>& raw, double blur_m);
+
+// ---- orientation.cpp -------------------------------------------------------------------------
+
+/// Tip vs tail: after this, b is the tip end of every ok frame; returns the world unit axis
+/// (tail to tip) per frame.
+std::vector<Vec2> orient(std::vector<Raw>& raw, double L);
+
+// ---- placement.cpp ---------------------------------------------------------------------------
+
+/// The two ends of a complete silhouette in the world (b = tip end), for the consistency check.
+struct Ends {
+  bool complete = false;
+  Vec2 tail, tip, e;
+};
+
+/// Least-squares quadratic in time through val[j] (j != i, |j - i| <= half_window, use[j]),
+/// evaluated at frame i. False when it cannot (fewer than 5 samples, one-sided if two_sided).
+bool predict_quadratic(const std::vector<TrackedFrame>& frames, const std::vector<Vec2>& val,
+                       const std::vector<char>& use, long i, long half_window, Vec2& out,
+                       bool two_sided = true);
+
+/// What combine_ends found (for the 1-sigma per frame and the debug printer).
+struct EndsSummary {
+  bool combined = false;      ///< false: too few complete frames, the midpoint is kept
+  double s_tip_m = kNaN, s_tail_m = kNaN;  ///< robust along-axis scatter of each end's estimate
+  double w_tip = 0.5;         ///< weight of the tip's estimate
+  double s_combined_m = kNaN; ///< along-axis sd of the combined estimate
+  double s_phi_rad = kNaN;    ///< robust scatter of the attitude about its neighbours
+  std::vector<std::string> notes;  ///< one line per flagged frame (debug)
+};
+
+/// Place tip and centre of mass of every frame from its ends (b = tip end); returns the number
+/// of partial frames. Sets quality, partial, length_m, positions; n_found.
+long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir, double blur_m,
+                  const Calibration& cal, const TrackOptions& o, TrackResult& res);
+/// Combine the ends by their scatter and flag the inconsistent frames (see placement.cpp).
+EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, double blur_m,
+                         double com_from_tip_m, const Calibration& cal);
+/// The 1-sigma uncertainty of every found frame (see placement.cpp).
+void assign_sigmas(TrackResult& res, const Calibration& cal, double L);
+/// The complete silhouettes' ends (b = tip end) for combine_ends.
+std::vector<Ends> complete_ends(const std::vector<Raw>& raw, const std::vector<Vec2>& dir);
+/// Developer aid (TURBOJAV_TRACK_DEBUG): the ends' scatter and the flagged frames on stderr.
+void debug_ends(const EndsSummary& s);
+
+// ---- overlay.cpp -----------------------------------------------------------------------------
+
+/// Pass 3: the checking video (axis, centre of mass, tip drawn on every frame).
+/// @throws DataError if it cannot be written
+void write_overlay(const std::string& video_path, const TrackResult& res, const std::vector<Raw>& raw,
+                   const TrackOptions& o);
+
+}  // namespace turbojav::track_detail
