@@ -47,7 +47,8 @@ def run_clip(args, cam, look, seed, frames):
            "--seed", str(seed)]
     if frames:
         cmd += ["--frames", str(frames)]
-    subprocess.run(cmd, check=True, stderr=subprocess.DEVNULL)
+    if not (args.reuse and os.path.exists(video)):
+        subprocess.run(cmd, check=True, stderr=subprocess.DEVNULL)
     track = os.path.join(args.out, name + ".track.csv")
     t0 = time.time()
     rc = subprocess.run([os.path.join(args.bin, "jav_track", "jav_track"), video, "--out", track],
@@ -84,6 +85,7 @@ def main():
     ap.add_argument("--bin", default="build/apps", help="folder with jav_render/ and jav_track/")
     ap.add_argument("--out", default="/tmp/turbojav_looks", help="scratch folder for the clips")
     ap.add_argument("--clips", nargs="+", required=True, help="camera:look:seed[:frames]")
+    ap.add_argument("--reuse", action="store_true", help="keep clips already rendered in --out")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     print("| footage | found / in view | CoM median mm | CoM p95 mm | along mean mm | phi median deg "

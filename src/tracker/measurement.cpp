@@ -15,24 +15,6 @@ namespace {
 // The ends are measured on luma when its profile has at least this fraction of the colour
 // distance's signal-to-noise ratio (each in its own noise units).
 constexpr double kLumaSnrFraction = 0.5;
-// An end is taken from the colour distance instead when it lies further out there than on luma
-// by more than kChannelGap_px or kChannelGapFraction of the javelin's length in pixels: the end
-// (a tip of another colour, about as bright as the background) is then missing on luma, not
-// smeared on chroma (whose 4:2:0 smear is 1-1.5 px).
-constexpr bool kPerEndChannel = false;
-constexpr double kChannelGap_px = 2.5, kChannelGapFraction = 0.04;
-
-// For each end of the luma measurement `m`, the colour distance's end `mc` if it lies beyond it
-// along the axis by more than the gap (and neither is cut).
-void keep_outer_ends(Measure& m, const Measure& mc, double L_px) {
-  const double gap = std::max(kChannelGap_px, kChannelGapFraction * L_px);
-  const Vec2 d = m.d_px;  // from a to b
-  const double sd = dot(d, mc.d_px) >= 0 ? 1.0 : -1.0;  // mc's a/b may be the other way round
-  const Vec2 ca = sd > 0 ? mc.end_a : mc.end_b, cb = sd > 0 ? mc.end_b : mc.end_a;
-  const bool cut_ca = sd > 0 ? mc.cut_a : mc.cut_b, cut_cb = sd > 0 ? mc.cut_b : mc.cut_a;
-  if (!m.cut_b && !cut_cb && dot(cb - m.end_b, d) > gap) m.end_b = cb;
-  if (!m.cut_a && !cut_ca && dot(m.end_a - ca, d) > gap) m.end_a = ca;
-}
 
 double bilinear(const cv::Mat& m, double x, double y, bool& inside) {
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
@@ -271,6 +253,8 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
   m.end_b = org + c + (s0 + kStep * pb) * d;
   m.level_a = ea.level;
   m.level_b = eb.level;
+  m.flank_a_px = kStep * ea.flank;
+  m.flank_b_px = kStep * eb.flank;
   m.snr = body / std::max(noise, 1e-9);
   m.d_px = d;
   m.ok = true;
@@ -295,9 +279,7 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
     const Measure mc = measure(cd, cd.crop, std::max(L_px, 8.0), width_px, height_px);
     if (!mc.ok) continue;
     const Measure my = measure(cd, cd.crop_y, std::max(L_px, 8.0), width_px, height_px);
-    const bool use_luma = my.ok && my.snr >= kLumaSnrFraction * mc.snr;
-    r.m = use_luma ? my : mc;
-    if (kPerEndChannel && use_luma) keep_outer_ends(r.m, mc, std::max(L_px, 8.0));
+    r.m = my.ok && my.snr >= kLumaSnrFraction * mc.snr ? my : mc;
     r.m.snr = mc.snr;  // quality from the detection signal
     try {
       r.wa = to_world(cal, r.m.end_a);
@@ -311,6 +293,32 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
     raw[static_cast<size_t>(i)] = r;
   }
   return raw;
+}
+
+EndExtensions end_extensions(const std::vector<Raw>& raw, double L) {
+  // At least kMinFrames complete silhouettes for the medians; fewer: half the excess (>= 0) each.
+  constexpr size_t kMinFrames = 8;
+  std::vector<double> excess, fa, fb;
+  for (const auto& r : raw)
+    if (r.ok && !r.m.cut_a && !r.m.cut_b) {
+      excess.push_back(norm(r.wb - r.wa) - L);
+      fa.push_back(r.m.flank_a_px);
+      fb.push_back(r.m.flank_b_px);
+    }
+  EndExtensions x;
+  if (excess.empty()) return x;
+  x.excess_m = median_of(excess);
+  x.tip_m = x.tail_m = 0.5 * std::max(0.0, x.excess_m);
+  if (excess.size() < kMinFrames) return x;
+  x.flank_tail_px = median_of(fa);
+  x.flank_tip_px = median_of(fb);
+  if (!(x.flank_tail_px > 0 && x.flank_tip_px > 0)) return x;
+  // Each end's offset is taken as uncertain in proportion to the width of the flank it was
+  // located on: the excess is shared in that proportion.
+  x.tip_share = x.flank_tip_px / (x.flank_tip_px + x.flank_tail_px);
+  x.tip_m = x.tip_share * x.excess_m;
+  x.tail_m = (1 - x.tip_share) * x.excess_m;
+  return x;
 }
 
 double median_excess_length(const std::vector<Raw>& raw, double L) {
@@ -328,6 +336,11 @@ void debug_measurements(const std::vector<Raw>& raw, double blur_m) {
                  i, r.m.snr, norm(r.wb - r.wa), blur_m, r.m.cut_a, r.m.cut_b, r.m.level_a, r.m.level_b,
                  r.m.end_a.x, r.m.end_a.y, r.m.end_b.x, r.m.end_b.y);
   }
+}
+
+void debug_extensions(const EndExtensions& x) {
+  std::fprintf(stderr, "ends: excess %+.4f m, flank tip %.2f px tail %.2f px, tip share %.3f, extension tip %+.4f m tail %+.4f m\n",
+               x.excess_m, x.flank_tip_px, x.flank_tail_px, x.tip_share, x.tip_m, x.tail_m);
 }
 
 }  // namespace turbojav::track_detail

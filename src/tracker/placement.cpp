@@ -26,7 +26,7 @@ Vec2 to_pixel(const Calibration& cal, Vec2 w) {
   return {p[0], p[1]};
 }
 
-long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir, double blur_m,
+long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir, const EndExtensions& ext,
                   const Calibration& cal, const TrackOptions& o, TrackResult& res) {
   const long nframes = static_cast<long>(raw.size());
   const double L = o.javelin.length_m;
@@ -47,14 +47,14 @@ long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir, dou
     f.length_m = norm(r.wb - r.wa);
     if (!r.m.cut_a && !r.m.cut_b) {
       tip = 0.5 * (r.wa + r.wb) + (0.5 * L) * e;
-      const double rel = (f.length_m - L - blur_m) / L;
+      const double rel = (f.length_m - L - ext.tip_m - ext.tail_m) / L;
       q *= std::exp(-0.5 * (rel / 0.1) * (rel / 0.1));
     } else if (!r.m.cut_b) {
-      tip = r.wb - (0.5 * blur_m) * e;  // tip end seen, tail cut by the border
+      tip = r.wb - ext.tip_m * e;  // tip end seen, tail cut by the border
       f.partial = true;
       q *= 0.3;
     } else {
-      tip = r.wa + (L + 0.5 * blur_m) * e;  // tail end seen, tip cut by the border
+      tip = r.wa + (L + ext.tail_m) * e;  // tail end seen, tip cut by the border
       f.partial = true;
       q *= 0.3;
     }
@@ -122,6 +122,9 @@ bool predict_quadratic(const std::vector<TrackedFrame>& frames, const std::vecto
 namespace {
 
 constexpr double kOutlier = 4.0, kMinWeight = 0.1, kLenOutlier = 5.0;
+// A frame of the wrong length is placed from the end that agrees with its neighbours (within
+// kOutlier sds) or, when neither does, from the end that is kClearlyBetter times closer.
+constexpr double kClearlyBetter = 4.0;
 constexpr long kHalfWindow = 6;
 
 std::string note(const char* fmt, long i, double a, double b, double c) {
@@ -230,7 +233,7 @@ std::vector<char> attitude_outliers(const std::vector<TrackedFrame>& fr, const s
 // neighbours is inconsistent (a noise run beyond a faint tip, a bird touching an end): it is
 // placed from the end that agrees with the prediction if one does, else kept as measured; both
 // flagged (`inconsistent`, quality x 0.3), never dropped or smoothed.
-EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, double blur_m,
+EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, const EndExtensions& ext,
                          double com_from_tip_m, const Calibration& cal) {
   EndsSummary sum;
   auto& fr = res.frames;
@@ -241,8 +244,8 @@ EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double
   for (long i = 0; i < n; ++i) {
     const Ends& en = ends[static_cast<size_t>(i)];
     if (!en.complete) continue;
-    c_tip[static_cast<size_t>(i)] = en.tip - (com_from_tip_m + 0.5 * blur_m) * en.e;
-    c_tail[static_cast<size_t>(i)] = en.tail + (L - com_from_tip_m + 0.5 * blur_m) * en.e;
+    c_tip[static_cast<size_t>(i)] = en.tip - (com_from_tip_m + ext.tip_m) * en.e;
+    c_tail[static_cast<size_t>(i)] = en.tail + (L - com_from_tip_m + ext.tail_m) * en.e;
     use[static_cast<size_t>(i)] = 1;
     ++n_complete;
   }
@@ -264,12 +267,12 @@ EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double
   // frames): robust spread of the lengths, floor 0.5 % of L.
   std::vector<double> dev;
   for (long i = 0; i < n; ++i)
-    if (use[static_cast<size_t>(i)]) dev.push_back(std::fabs(fr[static_cast<size_t>(i)].length_m - L - blur_m));
+    if (use[static_cast<size_t>(i)]) dev.push_back(std::fabs(fr[static_cast<size_t>(i)].length_m - L - ext.tip_m - ext.tail_m));
   const double s_len = std::max(1.4826 * median_of(dev), 0.005 * L);
   std::vector<char> len_bad(static_cast<size_t>(n), 0);
   for (long i = 0; i < n; ++i)
     len_bad[static_cast<size_t>(i)] =
-        use[static_cast<size_t>(i)] && std::fabs(fr[static_cast<size_t>(i)].length_m - L - blur_m) > kLenOutlier * s_len;
+        use[static_cast<size_t>(i)] && std::fabs(fr[static_cast<size_t>(i)].length_m - L - ext.tip_m - ext.tail_m) > kLenOutlier * s_len;
   std::vector<char> good(static_cast<size_t>(n), 0);
   for (long i = 0; i < n; ++i)
     good[static_cast<size_t>(i)] = use[static_cast<size_t>(i)] && !len_bad[static_cast<size_t>(i)] &&
@@ -299,9 +302,10 @@ EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double
       if (predict_quadratic(fr, c, good, i, 3 * kHalfWindow, P, false)) {
         const double dt = std::fabs(dot(c_tip[static_cast<size_t>(i)] - P, e)) / s_tip,
                      da = std::fabs(dot(c_tail[static_cast<size_t>(i)] - P, e)) / s_tail;
-        if (std::min(dt, da) <= kOutlier) best = dt <= da ? c_tip[static_cast<size_t>(i)] : c_tail[static_cast<size_t>(i)];
+        if (std::min(dt, da) <= kOutlier || kClearlyBetter * std::min(dt, da) <= std::max(dt, da))
+          best = dt <= da ? c_tip[static_cast<size_t>(i)] : c_tail[static_cast<size_t>(i)];
         sum.notes.push_back(note("inconsistent %ld: length %+.4f m off; tip %.1f sd, tail %.1f sd", i,
-                                 fr[static_cast<size_t>(i)].length_m - L - blur_m, dt, da));
+                                 fr[static_cast<size_t>(i)].length_m - L - ext.tip_m - ext.tail_m, dt, da));
       }
     } else if (predict_quadratic(fr, c, good, i, kHalfWindow, P)) {
       const double d = std::fabs(dot(best - P, e));
@@ -386,13 +390,15 @@ double residual_scatter(const std::vector<TrackedFrame>& fr, const std::vector<V
 // Scatter cannot see an offset common to the clip (the two ends found a fraction of a pixel
 // in or out by different amounts); a systematic part of kSys*_px pixels, at the frame's own
 // scale, is added in quadrature. A frame off its neighbours by more than kOutlier sds gets its
-// own deviation added; a partial frame (one end seen) kPartialFactor times the clip's values.
-void assign_sigmas(TrackResult& res, const Calibration& cal, double L) {
+// own deviation added; a partial frame (one end seen) kPartialFactor times the clip's values; an
+// inconsistent one half its length's deviation from the clip's (ext_m: the ends' extensions).
+// Through a lens model, the cross-axis sigma adds the sagitta of the javelin's curved image.
+void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ext_m) {
   // 1 / sqrt(1 + [(X^T X)^-1]_00) for a quadratic through t = +-1 ... +-6 frames.
   constexpr double kLeverage = 1.101;
   // Systematic part in pixels of the javelin's own image scale: along the axis (the two ends'
   // offsets do not cancel), across it and over the length (attitude).
-  constexpr double kSysAlong_px = 0.3, kSysCross_px = 0.1, kSysPhi_px = 0.3;
+  constexpr double kSysAlong_px = 0.5, kSysCross_px = 0.1, kSysPhi_px = 0.5;
   constexpr double kPartialFactor = 2.0;
   // Too few frames for a scatter: this many pixels instead.
   constexpr double kFallbackAlong_px = 1.0, kFallbackCross_px = 0.5, kFallbackPhi_px = 1.0;
@@ -443,7 +449,26 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L) {
       return std::max(sg, 1e-6 * scale);
     };
     f.sigma_along_m = one(s_a, kSysAlong_px, kFallbackAlong_px, m_px, r_a[k], ok_a[k]);
+    // An inconsistent frame: one end may be off by as much as the length is, and the frame is
+    // placed from one end or the midpoint; half the length's deviation is its scale.
+    if (f.inconsistent && std::isfinite(f.length_m))
+      f.sigma_along_m = std::hypot(f.sigma_along_m, 0.5 * (f.length_m - L - ext_m));
+    // ... and its attitude at least the flagging threshold (kOutlier sds) off.
+    if (f.inconsistent && std::isfinite(s_p)) f.sigma_phi_rad = std::hypot(f.sigma_phi_rad, kOutlier * s_p);
     f.sigma_cross_m = one(s_c, kSysCross_px, kFallbackCross_px, m_px, r_c[k], ok_c[k]);
+    // Through a distorting lens the javelin's image is curved while the strip it is measured on
+    // is straight: the image's sagitta (its middle's distance from the chord of its ends,
+    // recorded pixels, from the lens model) is a cross-axis offset the scatter does not see.
+    if (cal.lens.enabled) {
+      try {
+        const Vec2 a = to_pixel(cal, pos[k] - (0.5 * L) * e[k]), b = to_pixel(cal, pos[k] + (0.5 * L) * e[k]),
+                   m = to_pixel(cal, pos[k]);
+        const Vec2 ab = b - a;
+        const double sag_px = std::fabs(ab.x * (m.y - a.y) - ab.y * (m.x - a.x)) / std::max(norm(ab), 1e-9);
+        f.sigma_cross_m = std::hypot(f.sigma_cross_m, sag_px * m_px);
+      } catch (const std::exception&) {
+      }
+    }
     f.sigma_phi_rad = one(s_p, kSysPhi_px, kFallbackPhi_px, 1.0 / lpx, r_p[k], ok_p[k]);
   }
 }

@@ -121,8 +121,7 @@ struct Measure {
   double level_a = 0, level_b = 0;    // the ends' own profile levels
   double snr = 0;
   Vec2 d_px;
-  double cross_sd_px = 0;     // scatter of the cross-section centroids about the axis [px]
-  double cross_n = 0;         // number of independent cross-sections in that scatter
+  double flank_a_px = 0, flank_b_px = 0;  // width of each end's flank (blur, taper) [px]
 };
 
 /// The measured silhouette of one frame: pixels and world ends.
@@ -135,14 +134,30 @@ struct Raw {
     std::swap(m.end_a, m.end_b);
     std::swap(m.cut_a, m.cut_b);
     std::swap(m.level_a, m.level_b);
+    std::swap(m.flank_a_px, m.flank_b_px);
   }
 };
 
 /// Measure the picked candidate of every frame.
 std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vector<int>& pick,
                                 const Calibration& cal, double L, int width_px, int height_px);
+/// How far each end, as measured, lies beyond the true end along the axis [m] (call after
+/// orient(): b = tip). The known length: the complete silhouettes' median excess over L (blur,
+/// and an end found short, e.g. a tapered tip of low contrast, makes it negative) is shared
+/// between the ends in proportion to the widths of the flanks they were located on (an end on a
+/// wide flank, the ogive's taper, is the uncertain one; the fins' sharp trailing edge is not).
+/// Fewer than 8 complete silhouettes: half of the excess, floored at 0, to each.
+struct EndExtensions {
+  double tip_m = 0, tail_m = 0;   ///< extension of the tip and tail ends
+  double excess_m = 0;            ///< median measured length - L
+  double flank_tip_px = 0, flank_tail_px = 0;  ///< median flank widths
+  double tip_share = 0.5;         ///< the tip's share of the excess
+};
+EndExtensions end_extensions(const std::vector<Raw>& raw, double L);
 /// Median excess length (blur) of the complete silhouettes, >= 0.
 double median_excess_length(const std::vector<Raw>& raw, double L);
+/// Developer aid (TURBOJAV_TRACK_DEBUG): the ends' extensions on stderr.
+void debug_extensions(const EndExtensions& x);
 /// Developer aid (TURBOJAV_TRACK_DEBUG): the measurement of every frame on stderr.
 void debug_measurements(const std::vector<Raw>& raw, double blur_m);
 
@@ -178,13 +193,13 @@ struct EndsSummary {
 
 /// Place tip and centre of mass of every frame from its ends (b = tip end); returns the number
 /// of partial frames. Sets quality, partial, length_m, positions; n_found.
-long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir, double blur_m,
+long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir, const EndExtensions& ext,
                   const Calibration& cal, const TrackOptions& o, TrackResult& res);
 /// Combine the ends by their scatter and flag the inconsistent frames (see placement.cpp).
-EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, double blur_m,
+EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, const EndExtensions& ext,
                          double com_from_tip_m, const Calibration& cal);
 /// The 1-sigma uncertainty of every found frame (see placement.cpp).
-void assign_sigmas(TrackResult& res, const Calibration& cal, double L);
+void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ext_m);
 /// The complete silhouettes' ends (b = tip end) for combine_ends.
 std::vector<Ends> complete_ends(const std::vector<Raw>& raw, const std::vector<Vec2>& dir);
 /// Developer aid (TURBOJAV_TRACK_DEBUG): the ends' scatter and the flagged frames on stderr.

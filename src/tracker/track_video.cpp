@@ -144,10 +144,13 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   const double blur_m = median_excess_length(raw, L);
   const std::vector<Vec2> dir = orient(raw, L);
   if (debug) debug_measurements(raw, blur_m);
-  const long n_partial = place_frames(raw, dir, blur_m, cal, o, res);
-  const EndsSummary ends = combine_ends(res, complete_ends(raw, dir), L, blur_m, o.javelin.com_from_tip_m, cal);
+  // The known length: how the clip's median excess over it is shared between the two ends.
+  const EndExtensions ext = end_extensions(raw, L);
+  if (debug) debug_extensions(ext);
+  const long n_partial = place_frames(raw, dir, ext, cal, o, res);
+  const EndsSummary ends = combine_ends(res, complete_ends(raw, dir), L, ext, o.javelin.com_from_tip_m, cal);
   if (debug) debug_ends(ends);
-  assign_sigmas(res, cal, L);
+  assign_sigmas(res, cal, L, ext.tip_m + ext.tail_m);
   const double moved = lengths_moved(res, L);
   if (moved < 2.0) {
     std::ostringstream os;
