@@ -26,6 +26,23 @@ Vec2 to_pixel(const Calibration& cal, Vec2 w) {
   return {p[0], p[1]};
 }
 
+namespace {
+
+// The centre of mass and the tip of a frame in recorded pixels (NaN if either maps to infinity).
+void set_pixels(TrackedFrame& f, const Calibration& cal, Vec2 com, Vec2 tip) {
+  try {
+    const Vec2 cp = to_pixel(cal, com), tp = to_pixel(cal, tip);
+    f.u_px = cp.x;
+    f.v_px = cp.y;
+    f.tip_u_px = tp.x;
+    f.tip_v_px = tp.y;
+  } catch (const std::exception&) {
+    f.u_px = f.v_px = f.tip_u_px = f.tip_v_px = kNaN;
+  }
+}
+
+}  // namespace
+
 long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir, const EndExtensions& ext,
                   const Calibration& cal, const TrackOptions& o, TrackResult& res) {
   const long nframes = static_cast<long>(raw.size());
@@ -62,15 +79,7 @@ long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir, con
     f.x_m = com.x;
     f.y_m = com.y;
     f.phi_rad = std::atan2(e.y, e.x);
-    try {
-      const Vec2 cp = to_pixel(cal, com), tp = to_pixel(cal, tip);
-      f.u_px = cp.x;
-      f.v_px = cp.y;
-      f.tip_u_px = tp.x;
-      f.tip_v_px = tp.y;
-    } catch (const std::exception&) {
-      f.u_px = f.v_px = f.tip_u_px = f.tip_v_px = kNaN;
-    }
+    set_pixels(f, cal, com, tip);
     // Quality is reported in (0, 1]: a found frame never reports 0.
     f.quality = std::clamp(q, 1e-3, 1.0);
     if (f.partial) ++n_partial;
@@ -319,15 +328,7 @@ EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double
     }
     f.x_m = best.x;
     f.y_m = best.y;
-    try {
-      const Vec2 cp = to_pixel(cal, best), tp = to_pixel(cal, best + com_from_tip_m * e);
-      f.u_px = cp.x;
-      f.v_px = cp.y;
-      f.tip_u_px = tp.x;
-      f.tip_v_px = tp.y;
-    } catch (const std::exception&) {
-      f.u_px = f.v_px = f.tip_u_px = f.tip_v_px = kNaN;
-    }
+    set_pixels(f, cal, best, best + com_from_tip_m * e);
     if (f.inconsistent) f.quality = std::max(1e-3, 0.3 * f.quality);
   }
   return sum;

@@ -27,6 +27,10 @@ def test_track_arrays(tracked, data_dir):
     for k in ("t_s", "x_m", "y_m", "phi_deg", "u_px", "v_px", "quality"):
         assert r[k].shape == (n,) and r[k].dtype == np.float64, k
     assert np.all(np.isnan(r["x_m"][~r["found"]]))
+    # Per-frame 1-sigma (m, m, deg): positive where found, NaN where not.
+    for k in ("sigma_along_m", "sigma_cross_m", "sigma_phi_deg"):
+        assert r[k].shape == (n,) and r[k].dtype == np.float64, k
+        assert np.all(r[k][r["found"]] > 0) and np.all(np.isnan(r[k][~r["found"]])), k
     # Flags are per frame; a flagged (inconsistent) frame is still a found frame with its values.
     for k in ("partial", "inconsistent"):
         assert r[k].shape == (n,) and r[k].dtype == np.bool_, k

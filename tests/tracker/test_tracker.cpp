@@ -158,6 +158,23 @@ TrackOptions opts() {
 
 std::string sample(const std::string& f) { return test::data_dir() + "/footage/" + f; }
 
+// A file in the test folder with this text; its path.
+std::string write(const std::string& name, const std::string& text) {
+  const std::string p = tmp_dir() + "/" + name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+// The error read_calibration_json gives for a file ("no error" if none).
+std::string msg(const std::string& p) {
+  try {
+    read_calibration_json(p);
+  } catch (const DataError& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+
 int run_cli(const std::string& args) {
   const std::string cmd = std::string(TURBOJAV_JAV_TRACK) + " " + args + " > /dev/null 2>&1";
   const int st = std::system(cmd.c_str());
@@ -208,19 +225,6 @@ TEST_CASE("calibration JSON: the sample files read; bad files name the problem",
   constexpr double kMarkerRms_px = 0.5;  // markers are measured to a fraction of a pixel
   REQUIRE(c.reprojection_rms_px < kMarkerRms_px);
   REQUIRE_THAT(c.frame_time_s(10), WithinAbs(0.001276 + 10 / 500.0, 1e-15));
-  auto write = [](const std::string& name, const std::string& text) {
-    const std::string p = tmp_dir() + "/" + name;
-    std::ofstream(p) << text;
-    return p;
-  };
-  auto msg = [](const std::string& p) {
-    try {
-      read_calibration_json(p);
-    } catch (const DataError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   const std::string pts3 = R"("points": [{"pixel": [0, 0], "world": [0, 0]}, {"pixel": [10, 0], "world": [1, 0]},
       {"pixel": [0, 10], "world": [0, 1]}])";
   const std::string col = R"("points": [{"pixel": [0, 0], "world": [0, 0]}, {"pixel": [10, 0], "world": [1, 0]},
@@ -649,19 +653,6 @@ TEST_CASE("calibration JSON with a lens model: undistortion, round trip, errors 
   REQUIRE_THAT(w[0], WithinAbs(1.0, 1e-9));
   REQUIRE_THAT(w[1], WithinAbs(2.5, 1e-9));
   // Bad lens fields: each error names its field.
-  auto write = [](const std::string& name, const std::string& text) {
-    const std::string p = tmp_dir() + "/" + name;
-    std::ofstream(p) << text;
-    return p;
-  };
-  auto msg = [](const std::string& p) {
-    try {
-      read_calibration_json(p);
-    } catch (const DataError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   const std::string pts = R"("fps": 100, "points": [{"pixel": [0, 0], "world": [0, 0]}, {"pixel": [100, 0], "world": [1, 0]},
       {"pixel": [0, 100], "world": [0, 1]}, {"pixel": [100, 100], "world": [1, 1]}])";
   const std::string K = R"("camera_matrix": [[500, 0, 50], [0, 500, 50], [0, 0, 1]])";
