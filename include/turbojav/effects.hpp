@@ -10,6 +10,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -213,6 +214,108 @@ class DragIncidence : public detail::EffectN<DragIncidence, 1> {
     const double s = std::sin(f.alpha_rad);
     c.cd += p_[0] * s * s;
   }
+};
+
+/// @brief A smooth correction dC(alpha) of one coefficient (0 Cd, 1 Cl, 2 Cm), given by its
+/// values at knots over |alpha| (degrees, e.g. the flight table's own alpha rows), mirrored like
+/// the table: Cd even, Cl and Cm odd (an odd correction is 0 at alpha = 0; a knot there carries
+/// no parameter). Inside [-a_e, a_e] (a_e = last knot) it is the natural cubic spline through the
+/// mirrored knot values, laid exactly as AeroTable lays its own, so with knots = the table's rows
+///   table + correction = the table whose column C holds C_i + dC_i (exact, any alpha).
+/// Beyond a_e (the explicit policy) the correction continues as AeroTable continues its own
+/// values, by the cross-flow model anchored at the edge, which is linear in the edge values:
+///   dCN_e = dCl_e cos a_e + dCd_e sin a_e,  dCA_e = dCd_e cos a_e - dCl_e sin a_e,
+///   dCN(a) = dCN_e sin^2 a / sin^2 a_e,  dCA(a) = dCA_e cos a / cos a_e,
+///   dCd = dCN sin|a| + dCA cos a,  dCl = sign(a) (dCN cos a - dCA sin|a|),
+///   dCm = sign(a) dCm_e sin^2 a / sin^2 a_e,
+/// so that identity holds beyond the edge too (a Cl correction then also moves Cd there, as the
+/// corrected table's continuation does). It acts on the coefficients before any term that comes
+/// after it in FlightModel::effects (put it first to match the corrected table under scales).
+/// Not a candidate of the analysis library (effect_names()); make_effect() cannot build it by
+/// name (it needs its knots): pass it to the fit as EffectSpec::prototype.
+class CoefficientCorrection : public Effect {
+ public:
+  /// @param which     0 Cd (even), 1 Cl, 2 Cm (odd)
+  /// @param knots_deg strictly increasing, >= 0, last < 89, at least 2 (3 if odd without a 0 knot)
+  /// @param values    dC at the knots, one per parameter (see n_params()); empty = all zero
+  /// @throws InvalidInput naming the bad argument
+  CoefficientCorrection(int which, std::vector<double> knots_deg, std::vector<double> values = {})
+      : which_(which), knots_deg_(std::move(knots_deg)), values_(std::move(values)) {
+    detail::require(which_ >= 0 && which_ <= 2, "CoefficientCorrection coefficient", which_,
+                    "0 (Cd), 1 (Cl) or 2 (Cm)");
+    detail::require(knots_deg_.size() >= 2, "CoefficientCorrection knot count",
+                    static_cast<double>(knots_deg_.size()), ">= 2");
+    if (values_.empty()) values_.assign(n_params(), 0.0);
+    detail::require(values_.size() == n_params(), name() + " parameter count",
+                    static_cast<double>(values_.size()), "== " + std::to_string(n_params()));
+    for (size_t i = 0; i < values_.size(); ++i)
+      detail::require(std::isfinite(values_[i]), name() + "." + param_names()[i], values_[i],
+                      "a finite number");
+    AeroTableData d;
+    d.alpha_deg = knots_deg_;  // AeroTable checks the knots (sorted, >= 0, < 89)
+    d.cd.assign(knots_deg_.size(), 0.0);
+    d.cl = d.cm = d.cd;
+    std::vector<double>& col = which_ == 0 ? d.cd : (which_ == 1 ? d.cl : d.cm);
+    for (size_t i = skip(), k = 0; i < knots_deg_.size(); ++i, ++k) col[i] = values_[k];
+    spline_ = AeroTable(std::move(d));
+    const double ae = spline_.alpha_edge_rad();
+    se2_ = std::sin(ae) * std::sin(ae);
+    se_ = std::sin(ae);
+    ce_ = std::cos(ae);
+  }
+
+  /// "cd_correction", "cl_correction" or "cm_correction".
+  std::string name() const override {
+    return which_ == 0 ? "cd_correction" : (which_ == 1 ? "cl_correction" : "cm_correction");
+  }
+  /// "dCm_at_5_deg", ... one per knot that carries a parameter.
+  std::vector<std::string> param_names() const override {
+    const char* c = which_ == 0 ? "dCd" : (which_ == 1 ? "dCl" : "dCm");
+    std::vector<std::string> n;
+    for (size_t i = skip(); i < knots_deg_.size(); ++i) {
+      std::ostringstream os;
+      os << c << "_at_" << knots_deg_[i] << "_deg";
+      n.push_back(os.str());
+    }
+    return n;
+  }
+  std::vector<double> params() const override { return values_; }
+  std::vector<double> neutral_params() const override { return std::vector<double>(n_params(), 0.0); }
+  std::shared_ptr<const Effect> with_params(const std::vector<double>& p) const override {
+    return std::make_shared<CoefficientCorrection>(which_, knots_deg_, p);
+  }
+  bool depends_on_position() const override { return false; }
+  void modify_coefficients(const FlowState& f, AeroCoefficients& c) const override {
+    const AeroCoefficients d = eval(f.alpha_rad);
+    c.cd += d.cd;
+    c.cl += d.cl;
+    c.cm += d.cm;
+  }
+
+  /// The correction alone at alpha [rad] (any value, wrapped): spline inside, continuation beyond.
+  AeroCoefficients eval(double alpha_rad) const {
+    const double a = (alpha_rad > -kPi && alpha_rad <= kPi) ? alpha_rad : wrap_pi(alpha_rad);
+    if (!spline_.beyond_range(a)) return spline_.eval(a);
+    const double s = a < 0.0 ? -1.0 : 1.0, aa = std::fabs(a);
+    const AeroCoefficients e = spline_.eval(spline_.alpha_edge_rad());
+    const double sa = std::sin(aa), ca = std::cos(aa);
+    const double cn = (e.cl * ce_ + e.cd * se_) * sa * sa / se2_;
+    const double cax = (e.cd * ce_ - e.cl * se_) * ca / ce_;
+    return {cn * sa + cax * ca, s * (cn * ca - cax * sa), s * e.cm * sa * sa / se2_};
+  }
+
+  int which() const { return which_; }
+  const std::vector<double>& knots_deg() const { return knots_deg_; }
+  /// Parameters: one per knot, less the alpha = 0 knot of an odd coefficient (dC(0) = 0 there).
+  size_t n_params() const { return knots_deg_.size() - skip(); }
+  /// Index of the first knot carrying a parameter (1 for an odd coefficient with a 0 knot).
+  size_t skip() const { return which_ != 0 && knots_deg_.front() == 0.0 ? 1 : 0; }
+
+ private:
+  int which_;
+  std::vector<double> knots_deg_, values_;
+  AeroTable spline_;  // the correction as a table with one non-zero column (same mirroring)
+  double se_ = 0.0, ce_ = 1.0, se2_ = 1.0;
 };
 
 /// Canonical names of every term make_effect() knows.

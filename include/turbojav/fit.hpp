@@ -40,6 +40,26 @@ FitThrow make_fit_throw(int id, const ReleaseEstimate& est, const Track& flight,
 struct EffectSpec {
   std::string name;             ///< canonical name (effects.hpp)
   std::vector<double> initial;  ///< start; empty = the effect's neutral parameters
+  /// Optional: the term itself, for one make_effect() cannot build by name (a
+  /// CoefficientCorrection with its knots); then `name` is ignored and the start is `initial`,
+  /// or the prototype's own parameters when `initial` is empty.
+  EffectPtr prototype = nullptr;
+};
+
+/// The term of a spec at its start: prototype (with `initial`) or make_effect(name, initial).
+/// @throws InvalidInput for an unknown name or a wrong parameter count
+EffectPtr make_effect(const EffectSpec& spec);
+
+/// @brief Quadratic penalty on fitted effect parameters (e.g. the roughness of a correction):
+///   chi2 += lambda |R p|^2,  p = FitResult::params[first .. first + R.cols()),
+/// i.e. rows sqrt(lambda) R p appended to the residuals: they enter chi^2 (and so the LM
+/// acceptance test and BIC), the normal equations (V += lambda R^T R, gradient += lambda R^T R p)
+/// and the Gauss-Newton covariance (the penalised one, (J^T J + lambda R^T R)^-1, the Bayesian
+/// band of a smoothing spline). They are not counted in n_residuals. lambda = 0: no penalty.
+struct FitPenalty {
+  int first = 0;         ///< index of the first penalised parameter in the flat parameter list
+  Eigen::MatrixXd rows;  ///< R, m x (number of penalised parameters), e.g. second differences
+  double lambda = 0.0;   ///< weight, >= 0
 };
 
 struct FitProblem {
@@ -51,6 +71,7 @@ struct FitProblem {
   double tape_sigma_m = 0.05;    ///< sigma of a tape distance
   bool refine_release = true;    ///< false: releases held at their priors
   std::vector<Release> start;    ///< starting releases (warm start); empty = the priors
+  std::vector<FitPenalty> penalties;  ///< quadratic penalties on the effect parameters (none: plain LSQ)
   void validate() const;
 };
 
@@ -92,7 +113,8 @@ struct FitResult {
   Eigen::MatrixXd covariance;
   std::vector<Release> releases;         ///< refined, in throw order
   std::vector<double> chi2_per_throw;    ///< flight + tape part of chi^2 per throw
-  double chi2 = 0.0;                     ///< total, priors included
+  double chi2 = 0.0;                     ///< total, priors (and penalties) included
+  double chi2_penalty = 0.0;             ///< the penalties' part of chi2 (0 without FitProblem::penalties)
   double chi2_tracks = 0.0;              ///< flight-track part only
   long n_track_residuals = 0;            ///< number of flight-track residuals
   long n_residuals = 0;                  ///< all residuals, priors included

@@ -79,6 +79,11 @@ FitThrow make_fit_throw(int id, const ReleaseEstimate& e, const Track& flight, d
   return t;
 }
 
+EffectPtr make_effect(const EffectSpec& spec) {
+  if (!spec.prototype) return make_effect(spec.name, spec.initial);
+  return spec.initial.empty() ? spec.prototype : spec.prototype->with_params(spec.initial);
+}
+
 void FitProblem::validate() const {
   detail::require(!throws.empty(), "FitProblem::throws size", 0, ">= 1");
   detail::require(std::isfinite(noise.pos_m) && noise.pos_m > 0, "FitProblem::noise.pos_m", noise.pos_m, "> 0");
@@ -93,7 +98,17 @@ void FitProblem::validate() const {
       detail::require(std::isfinite(s) && s > 0, "FitProblem throw " + std::to_string(t.id) + " prior_std",
                       s, "> 0");
   }
-  for (auto& e : effects) (void)make_effect(e.name, e.initial);
+  size_t n_params = 0;
+  for (auto& e : effects) n_params += make_effect(e)->params().size();
+  for (size_t k = 0; k < penalties.size(); ++k) {
+    const FitPenalty& q = penalties[k];
+    const std::string f = "FitProblem::penalties[" + std::to_string(k) + "]";
+    detail::require(std::isfinite(q.lambda) && q.lambda >= 0, f + ".lambda", q.lambda, ">= 0");
+    detail::require(q.first >= 0 && q.first + q.rows.cols() <= static_cast<Eigen::Index>(n_params),
+                    f + ".first", q.first,
+                    "first + R.cols() <= " + std::to_string(n_params) + " fitted parameters");
+    detail::require(q.rows.allFinite(), f + ".rows", 0, "finite entries");
+  }
   detail::require(start.empty() || start.size() == throws.size(), "FitProblem::start size",
                   static_cast<double>(start.size()), "0 or the number of throws");
 }
@@ -128,7 +143,7 @@ FlightModel model_with_effects(const FlightModel& base, const std::vector<Effect
   FlightModel m = base;
   size_t k = 0;
   for (auto& e : effects) {
-    const EffectPtr proto = make_effect(e.name);
+    const EffectPtr proto = make_effect(e);
     const size_t np = proto->param_names().size();
     detail::require(k + np <= flat.size(), "model_with_effects parameter count",
                     static_cast<double>(flat.size()), ">= " + std::to_string(k + np));
@@ -148,8 +163,8 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
   FitResult res;
   Vec g;  // shared parameters
   for (auto& e : pb.effects) {
-    const EffectPtr proto = make_effect(e.name, e.initial);
-    for (auto& n : proto->param_names()) res.param_names.push_back(e.name + "." + n);
+    const EffectPtr proto = make_effect(e);
+    for (auto& n : proto->param_names()) res.param_names.push_back(proto->name() + "." + n);
     const auto p = proto->params();
     const Eigen::Index old = g.size();
     g.conservativeResize(old + static_cast<Eigen::Index>(p.size()));
@@ -163,6 +178,14 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     for (int j = 0; j < 5; ++j) sig[i][j] = pb.throws[i].prior_std[j];
   }
   std::atomic<long> nsim{0}, nvar{0}, nfallback{0};
+  // Penalties as one P x P form Q = sum lambda R^T R: chi2 += g^T Q g.
+  Mat Q = Mat::Zero(P, P);
+  for (const FitPenalty& q : pb.penalties) {
+    const Eigen::Index c = q.rows.cols();
+    Q.block(q.first, q.first, c, c) += q.lambda * q.rows.transpose() * q.rows;
+  }
+  const bool penalised = !pb.penalties.empty();
+  auto penalty = [&](const Vec& gp) { return penalised ? gp.dot(Q * gp) : 0.0; };
 
   // Residual of throw i (flight samples then tape), normalised by the noise.
   auto residual = [&](int w, int i, const Vec& gp, const Nuis& ni, Vec& r) -> bool {
@@ -240,7 +263,7 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
       cc[i] = rr[i].squaredNorm();
       total += cc[i] + prior_chi2(i, nn[i]);
     }
-    return total;
+    return total + penalty(gp);
   };
   double chi2 = evaluate_all(g, n, r, c2);
   if (!std::isfinite(chi2))
@@ -304,6 +327,10 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
       V += B[i].transpose() * B[i];
       eg += B[i].transpose() * r[i];
     }
+    if (penalised) {
+      V += Q;
+      eg += Q * g;
+    }
     bool improved = false;
     for (int tries = 0; tries < 12 && !improved; ++tries) {
       // Damped solve.
@@ -357,6 +384,7 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
           if (pb.refine_release) lin += A[i] * (n2[i] - n[i]);
           predicted -= lin.squaredNorm() + prior_chi2(i, n2[i]);
         }
+        predicted -= penalty(g2);
         if (predicted < opt.ftol * chi2) break;
         lambda *= 4.0;
       }
@@ -373,6 +401,7 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
   res.iterations = it + (converged ? 1 : 0);
   res.params.assign(g.data(), g.data() + P);
   res.chi2 = chi2;
+  res.chi2_penalty = penalty(g);
   res.chi2_per_throw = c2;
   long ntr = 0;
   double ctr = 0;
@@ -390,7 +419,7 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
   res.bic = chi2 + P * std::log(static_cast<double>(res.n_residuals));
   res.rms_normalised = std::sqrt(ctr / static_cast<double>(ntr));
   if (P > 0) {
-    Mat S = Mat::Zero(P, P);
+    Mat S = Q;  // penalised Gauss-Newton: the penalty's curvature is part of the information
     for (int i = 0; i < nt; ++i) {
       S += B[i].transpose() * B[i];
       if (pb.refine_release) {

@@ -1,0 +1,144 @@
+// jav_sim discrepancy: the nonparametric dC(alpha) correction on top of a library model.
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cli.hpp"
+#include "turbojav/discrepancy.hpp"
+#include "turbojav/io.hpp"
+#include "turbojav/synth.hpp"
+
+namespace turbojav::cli {
+namespace {
+
+using json = nlohmann::json;
+
+// The library terms of an analysis.json: its "selected" list ({effect, params: {name: value}}).
+std::vector<EffectPtr> effects_from_analysis(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw DataError(path, 0, "cannot open file for reading");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw DataError(path, 0, std::string("invalid JSON: ") + e.what());
+  }
+  if (!j.is_object() || !j.contains("selected") || !j["selected"].is_array())
+    throw DataError(path, 0, "expected an analysis JSON object with a 'selected' list (jav_sim analyze --json)");
+  std::vector<EffectPtr> out;
+  for (const auto& s : j["selected"]) {
+    if (!s.contains("effect") || !s["effect"].is_string() || !s.contains("params") || !s["params"].is_object())
+      throw DataError(path, 0, "each 'selected' entry needs 'effect' (a name) and 'params' (an object)");
+    const std::string name = s["effect"];
+    EffectPtr e;
+    try {
+      e = make_effect(name);
+    } catch (const InvalidInput& err) {
+      throw DataError(path, 0, err.what());
+    }
+    std::vector<double> p;
+    for (const auto& pn : e->param_names()) {
+      if (!s["params"].contains(pn) || !s["params"][pn].is_number())
+        throw DataError(path, 0, "selected '" + name + "': missing number params." + pn);
+      p.push_back(s["params"][pn].get<double>());
+    }
+    out.push_back(e->with_params(p));
+  }
+  return out;
+}
+
+int run(int argc, char** argv) {
+  ArgParser p("jav_sim discrepancy",
+              "Fit a smooth correction dC(alpha) of the aerodynamic coefficients to a campaign's tracks, on top of a\n"
+              "library model (the nominal model plus the terms analyze selected), by the same trajectory matching,\n"
+              "with its roughness chosen by leave-throws-out cross-validation and a +-1 sigma band. Says where in\n"
+              "alpha the in-flight coefficient differs from the tunnel's and whether the correction predicts\n"
+              "held-out throws better than the library model. Writes the corrected table for --aero.");
+  p.positional("CAMPAIGN_DIR", "campaign folder (wind_tunnel.csv, throws.csv, tracks/, field_conditions.json)")
+      .option("model", "FILE", "library terms from an analysis JSON ('selected', e.g. analyze --report DIR)")
+      .option("effects", "A=P+B=P", "library terms, '+'-separated (e.g. pitch_damping_quadratic=0.9+wind=-1)")
+      .option("coefficient", "LIST", "coefficients in order, comma-separated: Cm, Cl, Cd", "Cm")
+      .option("out", "FILE", "write the corrected aero table (the corrections that win) as CSV")
+      .option("cv-folds", "K", "leave-throws-out folds", "5")
+      .option("javelin", "FILE", "javelin JSON (default: the campaign's, else its README's Table 1)")
+      .option("threads", "N", "worker threads (0 = all cores)", "0")
+      .flag("quiet", "no progress on stderr")
+      .flag("json", "print {library, discrepancy: [...]} as one JSON object on stdout");
+  p.epilog("Each coefficient is fitted after the previous ones; a correction that wins in cross-validation is\n"
+           "kept (folded into the table) for the next. Example:\n"
+           "  jav_sim analyze CAMPAIGN --report out && jav_sim discrepancy CAMPAIGN --model out/analysis.json \\\n"
+           "      --out corrected.csv && jav_sim simulate --aero corrected.csv ...");
+  if (!p.parse(argc, argv)) return 0;
+  const bool verbose = !p.flag_set("quiet");
+  const Study s = load_study(p.arg(0), p.get("javelin"), verbose, static_cast<int>(p.integer("threads")));
+  FlightModel model = s.nominal;
+  if (p.given("model")) model.effects = effects_from_analysis(p.get("model"));
+  if (p.given("effects")) {
+    std::stringstream ss(p.get("effects"));
+    std::string item;
+    while (std::getline(ss, item, '+')) {
+      try {
+        const EffectSpec e = parse_effect_spec(item);
+        model.effects.push_back(make_effect(e.name, e.initial));
+      } catch (const InvalidInput& err) {
+        throw UsageError(std::string("--effects: ") + err.what());
+      }
+    }
+  }
+  std::vector<std::string> coefs;
+  {
+    std::stringstream ss(p.get("coefficient"));
+    std::string c;
+    while (std::getline(ss, c, ',')) {
+      try {
+        (void)coefficient_index(c);
+      } catch (const InvalidInput& err) {
+        throw UsageError(std::string("--coefficient: ") + err.what());
+      }
+      coefs.push_back(c);
+    }
+  }
+  DiscrepancyOptions o;
+  o.cv_folds = static_cast<int>(p.integer("cv-folds"));
+  o.threads = static_cast<int>(p.integer("threads"));
+  o.verbose = verbose;
+  json out;
+  json lib = json::array();
+  for (const auto& e : model.effects) lib.push_back({{"effect", e->name()}, {"params", e->params()}});
+  out["library"] = lib;
+  out["discrepancy"] = json::array();
+  int won = 0;
+  for (const auto& c : coefs) {
+    o.coefficient = c;
+    const DiscrepancyResult r = fit_discrepancy(s, model, o);
+    out["discrepancy"].push_back(json::parse(discrepancy_json(r)));
+    (p.flag_set("json") ? std::cerr : std::cout) << (r.wins() ? "" : "(not kept) ") << discrepancy_words(r) << "\n";
+    if (r.wins()) {
+      model = r.corrected_model;
+      ++won;
+    }
+  }
+  if (p.given("out")) {
+    if (won == 0) {
+      std::cerr << "no correction wins in cross-validation: " << p.get("out") << " not written\n";
+    } else {
+      DiscrepancyResult last;  // the table with every kept correction; the CSV's extra columns are omitted
+      write_file_atomic(p.get("out"), corrected_aero_csv(model.aero, last));
+      std::cerr << "corrected table written to " << p.get("out") << " (use with --aero; library terms refitted:";
+      for (const auto& e : model.effects) {
+        std::cerr << " " << e->name();
+        for (double v : e->params()) std::cerr << " " << format_double(v);
+      }
+      std::cerr << ")\n";
+    }
+  }
+  if (p.flag_set("json")) std::cout << out.dump(2) << "\n";
+  return 0;
+}
+
+const Register reg("discrepancy", "fit a smooth dC(alpha) correction where the library model falls short", run);
+
+}  // namespace
+}  // namespace turbojav::cli

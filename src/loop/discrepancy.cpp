@@ -1,0 +1,585 @@
+// The nonparametric correction dC(alpha): penalised trajectory matching, linearised
+// leave-throws-out cross-validation over the penalty weight, the band, the corrected table.
+#include "turbojav/discrepancy.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <numeric>
+#include <sstream>
+
+#include "turbojav/io.hpp"
+#include "turbojav/parallel.hpp"
+
+namespace turbojav {
+
+int coefficient_index(const std::string& name) {
+  if (name == "Cd") return 0;
+  if (name == "Cl") return 1;
+  if (name == "Cm") return 2;
+  throw InvalidInput("coefficient = '" + name + "', need 'Cm', 'Cl' or 'Cd'");
+}
+
+std::string coefficient_name(int index) {
+  detail::require(index >= 0 && index <= 2, "coefficient index", index, "0 (Cd), 1 (Cl) or 2 (Cm)");
+  return index == 0 ? "Cd" : (index == 1 ? "Cl" : "Cm");
+}
+
+std::string discrepancy_status_name(DiscrepancyStatus s) {
+  return s == DiscrepancyStatus::kWins ? "wins" : (s == DiscrepancyStatus::kNotBetter ? "not_better" : "failed");
+}
+
+void DiscrepancyOptions::validate() const {
+  (void)coefficient_index(coefficient);
+  detail::require(!rho.empty(), "DiscrepancyOptions::rho size", 0, ">= 1");
+  for (size_t i = 0; i < rho.size(); ++i) {
+    detail::require(std::isfinite(rho[i]) && rho[i] > 0, "DiscrepancyOptions::rho[" + std::to_string(i) + "]",
+                    rho[i], "> 0");
+    if (i > 0)
+      detail::require(rho[i] > rho[i - 1], "DiscrepancyOptions::rho[" + std::to_string(i) + "]", rho[i],
+                      "> previous (increasing)");
+  }
+  detail::require(max_rounds >= 1, "DiscrepancyOptions::max_rounds", max_rounds, ">= 1");
+  detail::require(cv_folds >= 2, "DiscrepancyOptions::cv_folds", cv_folds, ">= 2");
+  detail::require(cv_tie >= 0 && cv_tie < 1, "DiscrepancyOptions::cv_tie", cv_tie, "0 <= x < 1");
+  detail::require(cv_margin >= 0 && cv_margin < 1, "DiscrepancyOptions::cv_margin", cv_margin, "0 <= x < 1");
+  detail::require(std::isfinite(tape_sigma_m) && tape_sigma_m > 0, "DiscrepancyOptions::tape_sigma_m",
+                  tape_sigma_m, "> 0");
+  detail::require(rtol > 0 && rtol < 1e-3, "DiscrepancyOptions::rtol", rtol, "0 < rtol < 1e-3");
+}
+
+namespace {
+
+using Vec = Eigen::VectorXd;
+using Mat = Eigen::MatrixXd;
+using json = nlohmann::json;
+
+constexpr double kFtol = 1e-5;  // chi^2 to ~1e-5 relative, as analyze's fits
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream os;
+  os.precision(prec);
+  os << v;
+  return os.str();
+}
+
+// Roughness rows of a correction: h^2 times the divided second difference at every interior knot
+// of the mirrored sequence with alpha >= 0 (rows identically zero by symmetry dropped).
+Mat roughness_rows(const CoefficientCorrection& c) {
+  const std::vector<double>& k = c.knots_deg();
+  const int n = static_cast<int>(k.size()), np = static_cast<int>(c.n_params()), sk = static_cast<int>(c.skip());
+  const bool odd = c.which() != 0, zero = k.front() == 0.0;
+  std::vector<double> x;
+  std::vector<Vec> v;
+  auto unit = [&](int j, double sign) {
+    Vec e = Vec::Zero(np);
+    if (j >= sk) e[j - sk] = sign;
+    return e;
+  };
+  for (int j = n - 1; j >= (zero ? 1 : 0); --j) {
+    x.push_back(-k[j]);
+    v.push_back(unit(j, odd ? -1.0 : 1.0));
+  }
+  if (zero) {
+    x.push_back(0.0);
+    v.push_back(odd ? Vec(Vec::Zero(np)) : unit(0, 1.0));
+  }
+  for (int j = zero ? 1 : 0; j < n; ++j) {
+    x.push_back(k[j]);
+    v.push_back(unit(j, 1.0));
+  }
+  const double h = (k.back() - k.front()) / (n - 1);
+  std::vector<Vec> rows;
+  for (size_t m = 1; m + 1 < x.size(); ++m) {
+    if (x[m] < 0.0) continue;
+    const double h0 = x[m] - x[m - 1], h1 = x[m + 1] - x[m];
+    Vec r = h * h * 2.0 / (h0 + h1) * ((v[m + 1] - v[m]) / h1 - (v[m] - v[m - 1]) / h0);
+    if (r.norm() > 1e-12) rows.push_back(r);
+  }
+  Mat R(static_cast<Eigen::Index>(rows.size()), np);
+  for (size_t i = 0; i < rows.size(); ++i) R.row(static_cast<Eigen::Index>(i)) = rows[i].transpose();
+  return R;
+}
+
+// Per-throw Schur-reduced normal equations (releases eliminated with their priors) at shared
+// parameters g and releases n: S_i = B'B - W'U^-1 W, b_i = B'r - W'U^-1 e. Empty on failure.
+struct Linearisation {
+  std::vector<Mat> S;
+  std::vector<Vec> b;
+  bool ok = false;
+};
+
+Linearisation linearise(const FitProblem& pb, const std::vector<double>& g, const std::vector<Release>& rel,
+                        double rtol, int threads) {
+  const int nt = static_cast<int>(pb.throws.size());
+  const FlightModel m = model_with_effects(pb.base_model, pb.effects, g);
+  std::vector<int> fitted(pb.effects.size());
+  std::iota(fitted.begin(), fitted.end(), static_cast<int>(pb.base_model.effects.size()));
+  Linearisation L;
+  L.S.resize(nt);
+  L.b.resize(nt);
+  std::vector<char> ok(nt, 0);
+  const int P = static_cast<int>(g.size());
+  parallel_for(nt, threads, [&](int, int i) {
+    const FitThrow& t = pb.throws[i];
+    ThrowJacobian tj;
+    try {
+      tj = throw_jacobian(m, pb.env, rel[i], t.flight.t_s, fitted, rtol);
+    } catch (const std::exception&) {
+      return;
+    }
+    const int ns = static_cast<int>(t.flight.size());
+    Vec r(3 * ns + 1);
+    Mat J = tj.jacobian;
+    for (int k = 0; k < ns; ++k) {
+      r[3 * k] = (tj.outputs[3 * k] - t.flight.x_m[k]) / pb.noise.pos_m;
+      r[3 * k + 1] = (tj.outputs[3 * k + 1] - t.flight.y_m[k]) / pb.noise.pos_m;
+      r[3 * k + 2] = (tj.outputs[3 * k + 2] - t.flight.phi_rad[k]) / pb.noise.phi_rad;
+      J.row(3 * k) /= pb.noise.pos_m;
+      J.row(3 * k + 1) /= pb.noise.pos_m;
+      J.row(3 * k + 2) /= pb.noise.phi_rad;
+    }
+    r[3 * ns] = (tj.outputs[3 * ns] - t.tape_m) / pb.tape_sigma_m;
+    J.row(3 * ns) /= pb.tape_sigma_m;
+    const Mat A = J.leftCols(5), B = J.rightCols(P);
+    Eigen::Matrix<double, 5, 1> d, dn;
+    const Release& mu = t.prior;
+    const Release& ni = rel[i];
+    dn << ni.V0_mps - mu.V0_mps, ni.theta0_rad - mu.theta0_rad, ni.phi0_rad - mu.phi0_rad,
+        ni.phidot0_rad_s - mu.phidot0_rad_s, ni.y0_m - mu.y0_m;
+    for (int j = 0; j < 5; ++j) d[j] = 1.0 / (t.prior_std[j] * t.prior_std[j]);
+    Mat U = A.transpose() * A;
+    U.diagonal() += d;
+    const Vec e = A.transpose() * r + dn.cwiseProduct(d);
+    const Mat W = A.transpose() * B;
+    const Eigen::LDLT<Mat> Uf(U);
+    L.S[i] = B.transpose() * B - W.transpose() * Uf.solve(W);
+    L.b[i] = B.transpose() * r - W.transpose() * Uf.solve(e);
+    ok[i] = 1;
+  });
+  L.ok = std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
+  return L;
+}
+
+// Linearised K-fold CV at the point g: per lambda the fold's Gauss-Newton step, then the held-out
+// throws simulated from their release-camera estimates. lambdas empty = no penalty (one point).
+std::vector<DiscrepancyCvPoint> linear_cv(const FitProblem& pb, const Linearisation& L, const std::vector<double>& g0,
+                                          const Mat& Q, const std::vector<double>& lambdas, int K, double rtol,
+                                          int threads) {
+  const int nt = static_cast<int>(pb.throws.size());
+  K = std::min(K, nt);
+  const int P = static_cast<int>(g0.size());
+  const Vec g = Eigen::Map<const Vec>(g0.data(), P);
+  const std::vector<double> lam = lambdas.empty() ? std::vector<double>{0.0} : lambdas;
+  const int G = static_cast<int>(lam.size());
+  // Parameters of each (fold, lambda).
+  std::vector<std::vector<std::vector<double>>> gp(K, std::vector<std::vector<double>>(G));
+  std::vector<DiscrepancyCvPoint> out(G);
+  Mat S_all = Mat::Zero(P, P);
+  for (int i = 0; i < nt; ++i) S_all += L.S[i];
+  for (int q = 0; q < G; ++q) {
+    out[q].lambda = lam[q];
+    out[q].edf = P > 0 ? Mat((S_all + lam[q] * Q).ldlt().solve(S_all)).trace() : 0.0;
+  }
+  for (int f = 0; f < K; ++f) {
+    Mat S = Mat::Zero(P, P);
+    Vec b = Vec::Zero(P);
+    for (int i = 0; i < nt; ++i)
+      if (i % K != f) {
+        S += L.S[i];
+        b += L.b[i];
+      }
+    for (int q = 0; q < G; ++q) {
+      Vec gf = g;
+      if (P > 0) gf -= Mat(S + lam[q] * Q).ldlt().solve(b + lam[q] * (Q * g));
+      gp[f][q].assign(gf.data(), gf.data() + P);
+    }
+  }
+  // Held-out predictions: task (lambda q, throw i) in i's own fold.
+  std::vector<double> se(static_cast<size_t>(G) * nt, 0.0);
+  std::vector<long> cnt(static_cast<size_t>(G) * nt, 0);
+  const int nw = std::min(resolve_threads(threads), G * nt);
+  std::vector<Simulator> sims(nw);
+  parallel_for(G * nt, nw, [&](int w, int task) {
+    const int q = task / nt, i = task % nt;
+    const FitThrow& t = pb.throws[i];
+    double s = std::numeric_limits<double>::infinity();
+    try {
+      const FlightModel m = model_with_effects(pb.base_model, pb.effects, gp[i % K][q]);
+      const ThrowPrediction pr = predict_throw(sims[w], m, pb.env, t.prior, t.flight, rtol);
+      if (pr.sim.samples.rows() == static_cast<Eigen::Index>(t.flight.size())) {
+        s = 0.0;
+        for (size_t k = 0; k < t.flight.size(); ++k) {
+          const double dx = pr.sim.samples(k, kColX) - t.flight.x_m[k];
+          const double dy = pr.sim.samples(k, kColY) - t.flight.y_m[k];
+          s += dx * dx + dy * dy;
+        }
+      }
+    } catch (const std::exception&) {
+    }
+    se[task] = s;
+    cnt[task] = static_cast<long>(t.flight.size());
+  });
+  for (int q = 0; q < G; ++q) {
+    double s = 0.0;
+    long c = 0;
+    for (int i = 0; i < nt; ++i) {
+      s += se[q * nt + i];
+      c += cnt[q * nt + i];
+    }
+    out[q].cv_rmse_m = std::sqrt(s / std::max(1L, c));
+  }
+  return out;
+}
+
+// Index of the chosen weight: the largest lambda within cv_tie of the lowest CV RMSE.
+size_t choose(const std::vector<DiscrepancyCvPoint>& cv, double tie) {
+  double best = std::numeric_limits<double>::infinity();
+  for (auto& p : cv) best = std::min(best, p.cv_rmse_m);
+  size_t k = 0;
+  for (size_t q = 0; q < cv.size(); ++q)
+    if (cv[q].cv_rmse_m <= best * (1.0 + tie)) k = q;
+  return k;
+}
+
+// The correction's value at |alpha| = a_deg per unit of each parameter (it is linear in them).
+Vec basis_at(const CoefficientCorrection& c, double a_deg) {
+  const int np = static_cast<int>(c.n_params());
+  Vec w(np);
+  for (int j = 0; j < np; ++j) {
+    std::vector<double> e(np, 0.0);
+    e[j] = 1.0;
+    const CoefficientCorrection u(c.which(), c.knots_deg(), e);
+    const AeroCoefficients d = u.eval(deg_to_rad(a_deg));
+    w[j] = c.which() == 0 ? d.cd : (c.which() == 1 ? d.cl : d.cm);
+  }
+  return w;
+}
+
+double column(const AeroCoefficients& a, int which) { return which == 0 ? a.cd : (which == 1 ? a.cl : a.cm); }
+
+// The |alpha| the flights reach: kVisitedQuantile of |alpha| over every throw's frames above
+// the ground, simulated from the fitted releases with the fitted model.
+constexpr double kVisitedQuantile = 0.99;
+double visited_alpha_deg(const FitProblem& pb, const std::vector<double>& g, const std::vector<Release>& rel,
+                         double rtol, int threads) {
+  const int nt = static_cast<int>(pb.throws.size());
+  const FlightModel m = model_with_effects(pb.base_model, pb.effects, g);
+  std::vector<std::vector<double>> a(nt);
+  const int nw = std::min(resolve_threads(threads), nt);
+  std::vector<Simulator> sims(nw);
+  parallel_for(nt, nw, [&](int w, int i) {
+    try {
+      const ThrowPrediction p = predict_throw(sims[w], m, pb.env, rel[i], pb.throws[i].flight, rtol);
+      for (Eigen::Index k = 0; k < p.sim.samples.rows(); ++k)
+        if (p.sim.samples(k, kColY) >= 0.0) a[i].push_back(std::fabs(rad_to_deg(p.sim.samples(k, kColAlpha))));
+    } catch (const std::exception&) {
+    }
+  });
+  std::vector<double> all;
+  for (auto& v : a) all.insert(all.end(), v.begin(), v.end());
+  if (all.empty()) return 0.0;
+  const size_t q = std::min(all.size() - 1, static_cast<size_t>(kVisitedQuantile * all.size()));
+  std::nth_element(all.begin(), all.begin() + static_cast<long>(q), all.end());
+  return all[q];
+}
+
+}  // namespace
+
+DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_model, const DiscrepancyOptions& o) {
+  o.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  auto say = [&](const std::string& m) {
+    if (o.verbose) std::cerr << "discrepancy: " << m << "\n";
+  };
+  DiscrepancyResult res;
+  res.coefficient = o.coefficient;
+  const int which = coefficient_index(o.coefficient);
+  const AeroTable& table = library_model.aero;
+  const std::vector<double>& knots = table.data().alpha_deg;
+  detail::require(!s.fit_throws.empty(), "fit_discrepancy study throws", 0, ">= 1");
+
+  // Library terms; the coefficient's own scale is absorbed into the correction's start.
+  const char* own_scale = which == 0 ? DragScale::kName : (which == 1 ? LiftScale::kName : MomentScale::kName);
+  const std::vector<double>& col = which == 0 ? table.data().cd : (which == 1 ? table.data().cl : table.data().cm);
+  CoefficientCorrection proto(which, knots);
+  std::vector<double> c0(proto.n_params(), 0.0);
+  std::vector<EffectSpec> lib;
+  for (const EffectPtr& e : library_model.effects) {
+    if (e->name() == own_scale) {
+      for (size_t j = 0; j < c0.size(); ++j) c0[j] += (e->params()[0] - 1.0) * col[j + proto.skip()];
+      continue;
+    }
+    lib.push_back({e->name(), e->params(), nullptr});
+  }
+  FlightModel base = library_model;
+  base.effects.clear();
+
+  FitProblem pb;
+  pb.base_model = base;
+  pb.env = s.env;
+  pb.throws = s.fit_throws;
+  pb.noise = s.noise;
+  pb.tape_sigma_m = o.tape_sigma_m;
+  pb.start = o.start;
+  FitOptions fo;
+  fo.rtol = o.rtol;
+  fo.ftol = kFtol;
+  fo.threads = o.threads;
+
+  try {
+    // 1. The library model: its fit (warm) and linearised CV, the reference of the comparison.
+    FitProblem pl = pb;
+    pl.effects = lib;
+    const FitResult lib_fit = fit(pl, fo);
+    const Linearisation Ll = linearise(pl, lib_fit.params, lib_fit.releases, o.rtol, o.threads);
+    if (!Ll.ok) throw SolverError("fit_discrepancy: a variational run failed at the library fit", -1, 0);
+    const int Pl = static_cast<int>(lib_fit.params.size());
+    res.library_cv_rmse_m = linear_cv(pl, Ll, lib_fit.params, Mat::Zero(Pl, Pl), {}, o.cv_folds, o.rtol, o.threads)[0].cv_rmse_m;
+    say("library model (" + std::to_string(lib.size()) + " refitted terms): normalised RMS " +
+        fmt(lib_fit.rms_normalised, 4) + ", linearised CV RMSE " + fmt(res.library_cv_rmse_m, 4) + " m");
+
+    // 2. The correction problem, correction first so that it acts on the table's coefficients.
+    pb.effects.push_back({proto.name(), c0, std::make_shared<CoefficientCorrection>(proto)});
+    for (size_t k = 0, at = 0; k < lib.size(); ++k) {  // each library term at its fitted values
+      const size_t np = make_effect(lib[k])->params().size();
+      pb.effects.push_back({lib[k].name, {lib_fit.params.begin() + at, lib_fit.params.begin() + at + np}, nullptr});
+      at += np;
+    }
+    pb.start = lib_fit.releases;
+    const Mat R = roughness_rows(proto);
+    const int Pc = static_cast<int>(proto.n_params());
+    const int P = Pc + Pl;
+    Mat Q = Mat::Zero(P, P);
+    Q.topLeftCorner(Pc, Pc) = R.transpose() * R;
+    pb.penalties = {{0, R, 0.0}};
+
+    std::vector<double> g(c0);
+    g.insert(g.end(), lib_fit.params.begin(), lib_fit.params.end());
+    std::vector<Release> rel = lib_fit.releases;
+    Linearisation L = linearise(pb, g, rel, o.rtol, o.threads);
+    if (!L.ok) throw SolverError("fit_discrepancy: a variational run failed at the start", -1, 0);
+    Mat S_all = Mat::Zero(P, P);
+    for (auto& Si : L.S) S_all += Si;
+    const double scale = S_all.topLeftCorner(Pc, Pc).trace() / Pc;
+    std::vector<double> lambdas;
+    for (double r : o.rho) lambdas.push_back(r * scale);
+
+    // 3. Rounds: linearised CV at the current point, full fit at the chosen weight.
+    double fitted_lambda = -1.0;
+    FitResult cur;
+    for (int round = 0;; ++round) {
+      res.cv_curve = linear_cv(pb, L, g, Q, lambdas, o.cv_folds, o.rtol, o.threads);
+      for (size_t q = 0; q < res.cv_curve.size(); ++q) res.cv_curve[q].rho = o.rho[q];
+      const size_t k = choose(res.cv_curve, o.cv_tie);
+      say("round " + std::to_string(round + 1) + ": CV RMSE min " + fmt(res.cv_curve[k].cv_rmse_m, 4) + " m at rho " +
+          fmt(o.rho[k]) + " (edf " + fmt(res.cv_curve[k].edf) + ")");
+      if (lambdas[k] == fitted_lambda || round >= o.max_rounds) break;
+      pb.penalties[0].lambda = lambdas[k];
+      pb.start = rel;
+      for (size_t e = 0, at = 0; e < pb.effects.size(); ++e) {
+        const size_t np = make_effect(pb.effects[e])->params().size();
+        pb.effects[e].initial.assign(g.begin() + at, g.begin() + at + np);
+        at += np;
+      }
+      cur = fit(pb, fo);
+      fitted_lambda = lambdas[k];
+      res.rho = o.rho[k];
+      res.lambda = lambdas[k];
+      g = cur.params;
+      rel = cur.releases;
+      say("  full fit at rho " + fmt(o.rho[k]) + ": normalised RMS " + fmt(cur.rms_normalised, 4) + ", " +
+          std::to_string(cur.iterations) + " iterations");
+      L = linearise(pb, g, rel, o.rtol, o.threads);
+      if (!L.ok) throw SolverError("fit_discrepancy: a variational run failed at the penalised fit", -1, 0);
+    }
+    res.fit = cur;
+    for (auto& p : res.cv_curve)
+      if (p.lambda == res.lambda) {
+        res.cv_rmse_m = p.cv_rmse_m;
+        res.edf = p.edf;
+      }
+
+    // 4. Knots, band, peak, the corrected model.
+    res.alpha_deg = knots;
+    res.delta.assign(knots.size(), 0.0);
+    res.delta_std.assign(knots.size(), 0.0);
+    // Band: Gauss-Newton variance plus the square of the penalty's plug-in smoothing bias,
+    // bias = -(S + lambda Q)^-1 lambda Q g (the estimate's own curvature pulled toward the
+    // penalty's null space), so that the band is an RMS error where the penalty flattens a peak.
+    const Mat& C = cur.covariance;
+    Mat S_fin = Mat::Zero(P, P);
+    for (auto& Si : L.S) S_fin += Si;
+    const Vec gv = Eigen::Map<const Vec>(g.data(), P);
+    // Pilot: the fit at lambda / kPilot (the Gauss-Newton step from this fit, where the data's
+    // gradient balances the penalty's, b = -lambda Q g), less flattened than the estimate.
+    Vec bias = Vec::Zero(P);
+    if (o.bias_pilot > 0) {
+      const double lp = res.lambda / o.bias_pilot;
+      const Vec pilot = gv + Mat(S_fin + lp * Q).ldlt().solve((res.lambda - lp) * (Q * gv));
+      bias = -Mat(S_fin + res.lambda * Q).ldlt().solve(res.lambda * (Q * pilot));
+    }
+    res.delta_bias.assign(knots.size(), 0.0);
+    for (int j = 0; j < Pc; ++j) {
+      res.delta[j + proto.skip()] = g[j];
+      res.delta_bias[j + proto.skip()] = bias[j];
+      res.delta_std[j + proto.skip()] = std::sqrt(std::max(0.0, C(j, j)) + bias[j] * bias[j]);
+    }
+    for (size_t i = 0; i < knots.size(); ++i) res.tunnel.push_back(column(table.eval(deg_to_rad(knots[i])), which));
+    const CoefficientCorrection fitted(which, knots, std::vector<double>(g.begin(), g.begin() + Pc));
+    res.alpha_visited_deg = visited_alpha_deg(pb, g, rel, o.rtol, o.threads);
+    const double a_hi = std::min(knots.back(), std::max(knots.front(), res.alpha_visited_deg));
+    double best = -1.0;
+    for (double a = knots.front(); a <= a_hi + 1e-9; a += 0.1) {
+      const double d = column(fitted.eval(deg_to_rad(a)), which);
+      if (std::fabs(d) > best) {
+        best = std::fabs(d);
+        res.peak_alpha_deg = a;
+        res.peak_delta = d;
+      }
+    }
+    const Vec w = basis_at(fitted, res.peak_alpha_deg);
+    const double wb = w.dot(bias.head(Pc));
+    res.peak_delta_std = std::sqrt(std::max(0.0, double(w.dot(C.topLeftCorner(Pc, Pc) * w))) + wb * wb);
+    res.peak_tunnel = column(table.eval(deg_to_rad(res.peak_alpha_deg)), which);
+    for (size_t e = 1, at = Pc; e < pb.effects.size(); ++e) {
+      const size_t np = make_effect(pb.effects[e])->params().size();
+      res.library.push_back({pb.effects[e].name, std::vector<double>(g.begin() + at, g.begin() + at + np), nullptr});
+      at += np;
+    }
+    res.corrected_model = library_model;
+    res.corrected_model.aero = corrected_table(table, res);
+    res.corrected_model.effects.clear();
+    for (size_t e = 0; e < lib.size(); ++e) res.corrected_model.effects.push_back(make_effect(res.library[e]));
+    const bool wins = res.cv_rmse_m < res.library_cv_rmse_m * (1.0 - o.cv_margin);
+    res.status = wins ? DiscrepancyStatus::kWins : DiscrepancyStatus::kNotBetter;
+    res.message = std::string(wins ? "the correction predicts held-out throws better" :
+                                     "held-out throws are not predicted better than by the library model") +
+                  ": CV RMSE " + fmt(res.cv_rmse_m, 4) + " m vs " + fmt(res.library_cv_rmse_m, 4) + " m";
+  } catch (const SolverError& e) {
+    res.status = DiscrepancyStatus::kFailed;
+    res.message = e.what();
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  say(res.brief_report());
+  return res;
+}
+
+EffectPtr discrepancy_effect(const DiscrepancyResult& r) {
+  const int which = coefficient_index(r.coefficient);
+  const CoefficientCorrection proto(which, r.alpha_deg);
+  return std::make_shared<CoefficientCorrection>(
+      which, r.alpha_deg, std::vector<double>(r.delta.begin() + static_cast<long>(proto.skip()), r.delta.end()));
+}
+
+AeroTable corrected_table(const AeroTable& table, const DiscrepancyResult& r) {
+  const int which = coefficient_index(r.coefficient);
+  AeroTableData d = table.data();
+  detail::require(r.alpha_deg == d.alpha_deg && r.delta.size() == d.alpha_deg.size(),
+                  "corrected_table knots", static_cast<double>(r.alpha_deg.size()),
+                  "the table's alpha rows (" + std::to_string(d.alpha_deg.size()) + ")");
+  std::vector<double>& c = which == 0 ? d.cd : (which == 1 ? d.cl : d.cm);
+  for (size_t i = 0; i < c.size(); ++i) c[i] += r.delta[i];
+  return AeroTable(d);
+}
+
+std::string corrected_aero_csv(const AeroTable& t, const DiscrepancyResult& r) {
+  const AeroTableData& d = t.data();
+  const bool re = t.has_reynolds();
+  const bool cols = r.alpha_deg == d.alpha_deg && r.delta_std.size() == d.alpha_deg.size();
+  std::ostringstream os;
+  os << "alpha_deg,Cd,Cl,Cm";
+  if (re) os << ",dCd_dlnRe,dCl_dlnRe,dCm_dlnRe,Re_ref";
+  if (cols) os << ",d" << r.coefficient << "_correction,d" << r.coefficient << "_correction_std";
+  os << "\n";
+  for (size_t i = 0; i < d.alpha_deg.size(); ++i) {
+    os << format_double(d.alpha_deg[i]) << "," << format_double(d.cd[i]) << "," << format_double(d.cl[i]) << ","
+       << format_double(d.cm[i]);
+    if (re)
+      os << "," << format_double(d.dcd_dlnre[i]) << "," << format_double(d.dcl_dlnre[i]) << ","
+         << format_double(d.dcm_dlnre[i]) << "," << format_double(d.re_ref);
+    if (cols) os << "," << format_double(r.delta[i]) << "," << format_double(r.delta_std[i]);
+    os << "\n";
+  }
+  return os.str();
+}
+
+std::string discrepancy_json(const DiscrepancyResult& r) {
+  json j;
+  j["coefficient"] = r.coefficient;
+  j["status"] = discrepancy_status_name(r.status);
+  j["message"] = r.message;
+  j["alpha_deg"] = r.alpha_deg;
+  j["delta"] = r.delta;
+  j["delta_std"] = r.delta_std;
+  j["delta_bias"] = r.delta_bias;
+  j["tunnel"] = r.tunnel;
+  j["peak_alpha_deg"] = r.peak_alpha_deg;
+  j["peak_delta"] = r.peak_delta;
+  j["peak_delta_std"] = r.peak_delta_std;
+  j["peak_tunnel"] = r.peak_tunnel;
+  j["alpha_visited_deg"] = r.alpha_visited_deg;
+  j["cv_rmse_m"] = r.cv_rmse_m >= 0 ? json(r.cv_rmse_m) : json(nullptr);
+  j["library_cv_rmse_m"] = r.library_cv_rmse_m >= 0 ? json(r.library_cv_rmse_m) : json(nullptr);
+  j["rho"] = r.rho;
+  j["lambda"] = r.lambda;
+  j["edf"] = r.edf;
+  j["rms_normalised"] = r.fit.rms_normalised;
+  json cv = json::array();
+  for (auto& p : r.cv_curve)
+    cv.push_back({{"rho", p.rho}, {"lambda", p.lambda},
+                  {"cv_rmse_m", std::isfinite(p.cv_rmse_m) ? json(p.cv_rmse_m) : json(nullptr)}, {"edf", p.edf}});
+  j["cv_curve"] = cv;
+  json lib = json::array();
+  for (auto& e : r.library) lib.push_back({{"effect", e.name}, {"params", e.initial}});
+  j["library"] = lib;
+  j["seconds"] = r.seconds;
+  return j.dump(2);
+}
+
+std::string discrepancy_words(const DiscrepancyResult& r) {
+  if (r.status == DiscrepancyStatus::kFailed) return "the " + r.coefficient + " correction failed: " + r.message;
+  const int which = coefficient_index(r.coefficient);
+  const double d = r.peak_delta, t = r.peak_tunnel;
+  // Where |dC| >= half its peak (same sign), around the peak.
+  const CoefficientCorrection c = *std::static_pointer_cast<const CoefficientCorrection>(discrepancy_effect(r));
+  auto at = [&](double a) { return column(c.eval(deg_to_rad(a)), which); };
+  double lo = r.peak_alpha_deg, hi = r.peak_alpha_deg;
+  const double a0 = r.alpha_deg.front(), a1 = r.alpha_deg.back();
+  while (lo - 0.1 >= a0 - 1e-9 && at(lo - 0.1) * d > 0 && std::fabs(at(lo - 0.1)) >= 0.5 * std::fabs(d)) lo -= 0.1;
+  const double a_hi = std::min(a1, std::max(a0, r.alpha_visited_deg));
+  while (hi + 0.1 <= a_hi + 1e-9 && at(hi + 0.1) * d > 0 && std::fabs(at(hi + 0.1)) >= 0.5 * std::fabs(d)) hi += 0.1;
+  std::string rel;
+  if (t < 0) rel = d > 0 ? "less negative" : "more negative";
+  else rel = d > 0 ? "larger" : "smaller";
+  std::ostringstream os;
+  os.precision(3);
+  os << "the in-flight " << r.coefficient << " is " << std::fabs(d) << " " << rel << " than the tunnel's between "
+     << std::round(lo * 10) / 10 << " and " << std::round(hi * 10) / 10 << " deg (peak " << std::showpos << d
+     << std::noshowpos << " +- " << r.peak_delta_std << " at " << std::round(r.peak_alpha_deg * 10) / 10 << " deg";
+  if (t != 0.0) os << ", " << std::fabs(100.0 * d / t) << " % of the tunnel's " << t << " there";
+  os << ")";
+  constexpr double kSignificant = 2.0;  // peak in sigmas below which the shape is not resolved
+  if (std::fabs(d) < kSignificant * r.peak_delta_std) os << "; not significant (peak below " << kSignificant << " sigma)";
+  os << "; cross-validated RMS position error " << r.cv_rmse_m << " m against the library model's "
+     << r.library_cv_rmse_m << " m (" << (r.wins() ? "the correction wins" : "no better") << ")";
+  return os.str();
+}
+
+std::string DiscrepancyResult::brief_report() const {
+  std::ostringstream os;
+  os.precision(4);
+  os << coefficient << " correction: " << discrepancy_status_name(status) << "; " << message;
+  if (status != DiscrepancyStatus::kFailed)
+    os << "; peak " << peak_delta << " +- " << peak_delta_std << " at " << peak_alpha_deg << " deg (tunnel "
+       << peak_tunnel << "), rho " << rho << " (edf " << edf << "), normalised RMS " << fit.rms_normalised << ", "
+       << seconds << " s";
+  return os.str();
+}
+
+}  // namespace turbojav
