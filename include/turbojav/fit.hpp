@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 
+#include "turbojav/effects.hpp"
 #include "turbojav/release.hpp"
 #include "turbojav/residuals.hpp"
 #include "turbojav/simulate.hpp"
@@ -36,19 +37,7 @@ struct FitThrow {
 /// Build a FitThrow from a release estimate.
 FitThrow make_fit_throw(int id, const ReleaseEstimate& est, const Track& flight, double tape_m);
 
-/// An effect whose parameters are fitted.
-struct EffectSpec {
-  std::string name;             ///< canonical name (effects.hpp)
-  std::vector<double> initial;  ///< start; empty = the effect's neutral parameters
-  /// Optional: the term itself, for one make_effect() cannot build by name (a
-  /// CoefficientCorrection with its knots); then `name` is ignored and the start is `initial`,
-  /// or the prototype's own parameters when `initial` is empty.
-  EffectPtr prototype = nullptr;
-};
-
-/// The term of a spec at its start: prototype (with `initial`) or make_effect(name, initial).
-/// @throws InvalidInput for an unknown name or a wrong parameter count
-EffectPtr make_effect(const EffectSpec& spec);
+// The fitted terms are EffectSpec (effects.hpp): canonical name and starting parameters.
 
 /// @brief Quadratic penalty on fitted effect parameters (e.g. the roughness of a correction):
 ///   chi2 += lambda |R p|^2,  p = FitResult::params[first .. first + R.cols()),
@@ -156,8 +145,6 @@ ThrowJacobian throw_jacobian(const FlightModel& model, const Environment& env, c
                              const std::vector<double>& sample_times_s,
                              const std::vector<int>& fitted_effects, double rtol = 1e-9);
 
-/// base model plus the given effects at the given parameters (flattened in effect order).
-FlightModel model_with_effects(const FlightModel& base, const std::vector<EffectSpec>& effects,
-                               const std::vector<double>& flat_params);
+// model_with_effects(): effects.hpp.
 
 }  // namespace turbojav

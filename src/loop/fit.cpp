@@ -79,11 +79,6 @@ FitThrow make_fit_throw(int id, const ReleaseEstimate& e, const Track& flight, d
   return t;
 }
 
-EffectPtr make_effect(const EffectSpec& spec) {
-  if (!spec.prototype) return make_effect(spec.name, spec.initial);
-  return spec.initial.empty() ? spec.prototype : spec.prototype->with_params(spec.initial);
-}
-
 void FitProblem::validate() const {
   detail::require(!throws.empty(), "FitProblem::throws size", 0, ">= 1");
   detail::require(std::isfinite(noise.pos_m) && noise.pos_m > 0, "FitProblem::noise.pos_m", noise.pos_m, "> 0");
@@ -136,21 +131,6 @@ ThrowJacobian throw_jacobian(const FlightModel& model, const Environment& env, c
   tj.n_steps = v.n_steps;
   tj.n_rhs = v.n_rhs;
   return tj;
-}
-
-FlightModel model_with_effects(const FlightModel& base, const std::vector<EffectSpec>& effects,
-                               const std::vector<double>& flat) {
-  FlightModel m = base;
-  size_t k = 0;
-  for (auto& e : effects) {
-    const EffectPtr proto = make_effect(e);
-    const size_t np = proto->param_names().size();
-    detail::require(k + np <= flat.size(), "model_with_effects parameter count",
-                    static_cast<double>(flat.size()), ">= " + std::to_string(k + np));
-    m.effects.push_back(proto->with_params(std::vector<double>(flat.begin() + k, flat.begin() + k + np)));
-    k += np;
-  }
-  return m;
 }
 
 FitResult fit(const FitProblem& pb, const FitOptions& opt) {

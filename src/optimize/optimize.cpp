@@ -2,9 +2,6 @@
 // the multi-threaded distance map.
 #include <nlopt.h>
 
-#include <fstream>
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -16,6 +13,7 @@
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/optimize.hpp"
+#include "turbojav/parallel.hpp"
 
 namespace turbojav {
 namespace {
@@ -391,26 +389,15 @@ DistanceMap distance_map(const FlightModel& model, const Environment& env, doubl
   so.sample_times_s.clear();
   so.include_landing_sample = false;
   const int nt = static_cast<int>(std::min<size_t>(static_cast<size_t>(o.n_threads), total));
-  std::vector<std::exception_ptr> errors(nt);
-  // Interleaved rows: neighbouring points cost about the same, so the threads stay balanced.
-  auto work = [&](int w) {
-    try {
-      Simulator sim;
-      for (size_t idx = static_cast<size_t>(w); idx < total; idx += static_cast<size_t>(nt)) {
-        const size_t j = idx % g, i = (idx / g) % g, t = idx / (static_cast<size_t>(g) * g);
-        m.distance_m[idx] = release_distance(sim, model, env, V0_mps, y0_m, theta0_deg[t],
-                                             m.alpha0_deg[i], m.phidot0_rad_s[j], so);
-      }
-    } catch (...) {
-      errors[w] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int w = 1; w < nt; ++w) threads.emplace_back(work, w);
-  work(0);
-  for (auto& th : threads) th.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  // One Simulator workspace per worker of the shared pool (parallel.hpp); every point is its own
+  // flight, so the map does not depend on the schedule.
+  std::vector<Simulator> sims(static_cast<size_t>(nt));
+  parallel_for(static_cast<int>(total), nt, [&](int w, int k) {
+    const size_t idx = static_cast<size_t>(k);
+    const size_t j = idx % g, i = (idx / g) % g, t = idx / (static_cast<size_t>(g) * g);
+    m.distance_m[idx] = release_distance(sims[static_cast<size_t>(w)], model, env, V0_mps, y0_m,
+                                         theta0_deg[t], m.alpha0_deg[i], m.phidot0_rad_s[j], so);
+  });
   m.n_threads = nt;
   return m;
 }
@@ -424,57 +411,6 @@ std::string distance_map_csv(const DistanceMap& m) {
         os << format_double(m.theta0_deg[t]) << "," << format_double(m.alpha0_deg[i]) << ","
            << format_double(m.phidot0_rad_s[j]) << "," << format_double(m.at(t, i, j)) << "\n";
   return os.str();
-}
-
-EffectList read_model_effects_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw DataError(path, 0, "cannot open file for reading");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {  // parse_error; out_of_range for 1e999
-    throw DataError(path, 0, std::string("invalid JSON: ") + e.what());
-  }
-  if (!j.is_object() || !j.contains("selected") || !j["selected"].is_array())
-    throw DataError(path, 0, "expected an object with a 'selected' list (the JSON of jav_sim analyze)");
-  EffectList out;
-  for (size_t i = 0; i < j["selected"].size(); ++i) {
-    const auto& e = j["selected"][i];
-    const std::string where = "selected[" + std::to_string(i) + "]";
-    if (!e.is_object() || !e.contains("effect") || !e["effect"].is_string())
-      throw DataError(path, 0, where + ": need an object with a string 'effect'");
-    const std::string name = e["effect"].get<std::string>();
-    EffectPtr proto;
-    try {
-      proto = make_effect(name);
-    } catch (const InvalidInput& x) {
-      throw DataError(path, 0, where + ": " + x.what());
-    }
-    const auto names = proto->param_names();
-    std::vector<double> params;
-    if (!e.contains("params") || e["params"].is_null()) {
-      throw DataError(path, 0, where + " (" + name + "): missing 'params'");
-    } else if (e["params"].is_object()) {
-      for (const auto& pn : names) {
-        if (!e["params"].contains(pn) || !e["params"][pn].is_number())
-          throw DataError(path, 0, where + " (" + name + "): params needs the number '" + pn + "'");
-        params.push_back(e["params"][pn].get<double>());
-      }
-    } else if (e["params"].is_array()) {
-      for (const auto& v : e["params"]) {
-        if (!v.is_number()) throw DataError(path, 0, where + " (" + name + "): params must be numbers");
-        params.push_back(v.get<double>());
-      }
-    } else {
-      throw DataError(path, 0, where + " (" + name + "): params must be an object or a list");
-    }
-    try {
-      out.push_back(make_effect(name, params));
-    } catch (const InvalidInput& x) {
-      throw DataError(path, 0, where + ": " + x.what());
-    }
-  }
-  return out;
 }
 
 }  // namespace turbojav
