@@ -1,7 +1,6 @@
 // jav_sim discrepancy: the nonparametric dC(alpha) correction on top of a library model.
 #include <nlohmann/json.hpp>
 
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -14,40 +13,6 @@ namespace turbojav::cli {
 namespace {
 
 using json = nlohmann::json;
-
-// The library terms of an analysis.json: its "selected" list ({effect, params: {name: value}}).
-std::vector<EffectPtr> effects_from_analysis(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw DataError(path, 0, "cannot open file for reading");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw DataError(path, 0, std::string("invalid JSON: ") + e.what());
-  }
-  if (!j.is_object() || !j.contains("selected") || !j["selected"].is_array())
-    throw DataError(path, 0, "expected an analysis JSON object with a 'selected' list (jav_sim analyze --json)");
-  std::vector<EffectPtr> out;
-  for (const auto& s : j["selected"]) {
-    if (!s.contains("effect") || !s["effect"].is_string() || !s.contains("params") || !s["params"].is_object())
-      throw DataError(path, 0, "each 'selected' entry needs 'effect' (a name) and 'params' (an object)");
-    const std::string name = s["effect"];
-    EffectPtr e;
-    try {
-      e = make_effect(name);
-    } catch (const InvalidInput& err) {
-      throw DataError(path, 0, err.what());
-    }
-    std::vector<double> p;
-    for (const auto& pn : e->param_names()) {
-      if (!s["params"].contains(pn) || !s["params"][pn].is_number())
-        throw DataError(path, 0, "selected '" + name + "': missing number params." + pn);
-      p.push_back(s["params"][pn].get<double>());
-    }
-    out.push_back(e->with_params(p));
-  }
-  return out;
-}
 
 int run(int argc, char** argv) {
   ArgParser p("jav_sim discrepancy",
@@ -74,7 +39,7 @@ int run(int argc, char** argv) {
   const bool verbose = !p.flag_set("quiet");
   const Study s = load_study(p.arg(0), p.get("javelin"), verbose, static_cast<int>(p.integer("threads")));
   FlightModel model = s.nominal;
-  if (p.given("model")) model.effects = effects_from_analysis(p.get("model"));
+  if (p.given("model")) model.effects = read_model_effects_json(p.get("model"));
   if (p.given("effects")) {
     std::stringstream ss(p.get("effects"));
     std::string item;
@@ -114,8 +79,8 @@ int run(int argc, char** argv) {
     o.coefficient = c;
     const DiscrepancyResult r = fit_discrepancy(s, model, o);
     out["discrepancy"].push_back(json::parse(discrepancy_json(r)));
-    (p.flag_set("json") ? std::cerr : std::cout) << (r.wins() ? "" : "(not kept) ") << discrepancy_words(r) << "\n";
-    if (r.wins()) {
+    (p.flag_set("json") ? std::cerr : std::cout) << (r.wins ? "" : "(not kept) ") << discrepancy_words(r) << "\n";
+    if (r.wins) {
       model = r.corrected_model;
       ++won;
     }

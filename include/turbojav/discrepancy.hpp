@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "turbojav/fit.hpp"
+#include "turbojav/status.hpp"
 #include "turbojav/study.hpp"
 
 namespace turbojav {
@@ -72,15 +73,6 @@ struct DiscrepancyOptions {
   void validate() const;
 };
 
-/// How the correction compares with the library model.
-enum class DiscrepancyStatus {
-  kWins,       ///< cross-validated RMS error below the library model's by more than cv_margin
-  kNotBetter,  ///< fitted, but held-out throws are not predicted better
-  kFailed      ///< the fit failed (message says why)
-};
-/// "wins", "not_better", "failed".
-std::string discrepancy_status_name(DiscrepancyStatus s);
-
 /// One rho of the cross-validation curve.
 struct DiscrepancyCvPoint {
   double rho = 0.0, lambda = 0.0;
@@ -89,8 +81,11 @@ struct DiscrepancyCvPoint {
 };
 
 struct DiscrepancyResult {
-  DiscrepancyStatus status = DiscrepancyStatus::kFailed;
+  /// How it ended (status.hpp): converged / not_converged (the final penalised fit), failed
+  Status status = Status::kFailed;
   std::string message;
+  /// The correction predicts held-out throws better: CV RMSE < library's (1 - cv_margin)
+  bool wins = false;
   std::string coefficient;           ///< "Cm", "Cl" or "Cd"
   std::vector<double> alpha_deg;     ///< the knots (the table's alpha rows)
   std::vector<double> delta;         ///< dC at the knots (0 at 0 for Cl, Cm)
@@ -111,14 +106,15 @@ struct DiscrepancyResult {
   std::vector<EffectSpec> library;   ///< the library terms at their refitted values
   FlightModel corrected_model;       ///< corrected table + the library terms (refitted)
   double seconds = 0.0;              ///< wall time
-  bool wins() const { return status == DiscrepancyStatus::kWins; }
   std::string brief_report() const;
 };
 
 /// @brief Fit the correction of options.coefficient to the study's throws on top of the best
 /// library model (its table and javelin are the base; its effects are the library terms).
+/// Instrument terms of the field camera are not flight-model terms: when analyze selected one,
+/// pass a study whose flight tracks are already corrected by it (they are held fixed here).
 /// @param library_model e.g. the study's nominal model plus analyze's selected terms
-/// @throws InvalidInput on bad options; a failing fit is reported in the result (kFailed)
+/// @throws InvalidInput on bad options; a failing fit is reported in the result (Status::kFailed)
 DiscrepancyResult fit_discrepancy(const Study& study, const FlightModel& library_model,
                                   const DiscrepancyOptions& options = {});
 
@@ -135,7 +131,7 @@ AeroTable corrected_table(const AeroTable& table, const DiscrepancyResult& r);
 std::string corrected_aero_csv(const AeroTable& corrected, const DiscrepancyResult& r);
 
 /// The JSON object {coefficient, alpha_deg[], delta[], delta_std[], peak_alpha_deg,
-/// peak_delta, cv_rmse_m} plus status, tunnel[], peak_delta_std, library_cv_rmse_m, rho, lambda,
+/// peak_delta, cv_rmse_m} plus status, wins, tunnel[], peak_delta_std, library_cv_rmse_m, rho, lambda,
 /// edf and cv_curve[] ({rho, lambda, cv_rmse_m, edf}).
 std::string discrepancy_json(const DiscrepancyResult& r);
 

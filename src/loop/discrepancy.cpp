@@ -30,10 +30,6 @@ std::string coefficient_name(int index) {
   return index == 0 ? "Cd" : (index == 1 ? "Cl" : "Cm");
 }
 
-std::string discrepancy_status_name(DiscrepancyStatus s) {
-  return s == DiscrepancyStatus::kWins ? "wins" : (s == DiscrepancyStatus::kNotBetter ? "not_better" : "failed");
-}
-
 void DiscrepancyOptions::validate() const {
   (void)coefficient_index(coefficient);
   detail::require(!rho.empty(), "DiscrepancyOptions::rho size", 0, ">= 1");
@@ -457,12 +453,13 @@ DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_mod
     res.corrected_model.effects.clear();
     for (size_t e = 0; e < lib.size(); ++e) res.corrected_model.effects.push_back(make_effect(res.library[e]));
     const bool wins = res.cv_rmse_m < res.library_cv_rmse_m * (1.0 - o.cv_margin);
-    res.status = wins ? DiscrepancyStatus::kWins : DiscrepancyStatus::kNotBetter;
+    res.wins = wins;
+    res.status = cur.converged ? Status::kConverged : Status::kNotConverged;
     res.message = std::string(wins ? "the correction predicts held-out throws better" :
                                      "held-out throws are not predicted better than by the library model") +
                   ": CV RMSE " + fmt(res.cv_rmse_m, 4) + " m vs " + fmt(res.library_cv_rmse_m, 4) + " m";
   } catch (const SolverError& e) {
-    res.status = DiscrepancyStatus::kFailed;
+    res.status = Status::kFailed;
     res.message = e.what();
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -512,7 +509,8 @@ std::string corrected_aero_csv(const AeroTable& t, const DiscrepancyResult& r) {
 std::string discrepancy_json(const DiscrepancyResult& r) {
   json j;
   j["coefficient"] = r.coefficient;
-  j["status"] = discrepancy_status_name(r.status);
+  j["status"] = to_string(r.status);
+  j["wins"] = r.wins;
   j["message"] = r.message;
   j["alpha_deg"] = r.alpha_deg;
   j["delta"] = r.delta;
@@ -543,7 +541,7 @@ std::string discrepancy_json(const DiscrepancyResult& r) {
 }
 
 std::string discrepancy_words(const DiscrepancyResult& r) {
-  if (r.status == DiscrepancyStatus::kFailed) return "the " + r.coefficient + " correction failed: " + r.message;
+  if (r.status == Status::kFailed) return "the " + r.coefficient + " correction failed: " + r.message;
   const int which = coefficient_index(r.coefficient);
   const double d = r.peak_delta, t = r.peak_tunnel;
   // Where |dC| >= half its peak (same sign), around the peak.
@@ -567,15 +565,15 @@ std::string discrepancy_words(const DiscrepancyResult& r) {
   constexpr double kSignificant = 2.0;  // peak in sigmas below which the shape is not resolved
   if (std::fabs(d) < kSignificant * r.peak_delta_std) os << "; not significant (peak below " << kSignificant << " sigma)";
   os << "; cross-validated RMS position error " << r.cv_rmse_m << " m against the library model's "
-     << r.library_cv_rmse_m << " m (" << (r.wins() ? "the correction wins" : "no better") << ")";
+     << r.library_cv_rmse_m << " m (" << (r.wins ? "the correction wins" : "no better") << ")";
   return os.str();
 }
 
 std::string DiscrepancyResult::brief_report() const {
   std::ostringstream os;
   os.precision(4);
-  os << coefficient << " correction: " << discrepancy_status_name(status) << "; " << message;
-  if (status != DiscrepancyStatus::kFailed)
+  os << coefficient << " correction: " << to_string(status) << (wins ? ", wins" : "") << "; " << message;
+  if (status != Status::kFailed)
     os << "; peak " << peak_delta << " +- " << peak_delta_std << " at " << peak_alpha_deg << " deg (tunnel "
        << peak_tunnel << "), rho " << rho << " (edf " << edf << "), normalised RMS " << fit.rms_normalised << ", "
        << seconds << " s";

@@ -233,7 +233,8 @@ TEST_CASE("discrepancy: a localised dCm band is found where it is, with its size
   const DiscrepancyResult r = fit_discrepancy(s, lib, o);
   INFO(r.brief_report());
   INFO(discrepancy_json(r));
-  REQUIRE(r.status == DiscrepancyStatus::kWins);
+  REQUIRE(r.status == Status::kConverged);
+  REQUIRE(r.wins);
   constexpr double kPeakAlphaTol_deg = 4.0;  // the issue's done-when
   constexpr double kPeakSizeTol = 0.30;
   REQUIRE_THAT(r.peak_alpha_deg, WithinAbs(band->peak_deg(), kPeakAlphaTol_deg));
@@ -273,7 +274,8 @@ TEST_CASE("discrepancy: on a null campaign the correction is consistent with zer
   lib.effects.push_back(make_effect("pitch_damping_quadratic", {0.9}));
   const DiscrepancyResult r = fit_discrepancy(s, lib, {});
   INFO(r.brief_report());
-  REQUIRE(r.status != DiscrepancyStatus::kFailed);
+  REQUIRE(r.status != Status::kFailed);
+  REQUIRE_FALSE(r.wins);
   constexpr double kZeroSigmas = 3.0;
   for (size_t i = 1; i < r.alpha_deg.size(); ++i) {
     INFO("knot " << r.alpha_deg[i] << " deg: " << r.delta[i] << " +- " << r.delta_std[i]);
@@ -296,7 +298,7 @@ TEST_CASE("discrepancy: the band is honest over seeds, the peak found in every o
     lib.effects.push_back(make_effect("pitch_damping_quadratic", {0.9}));
     const DiscrepancyResult r = fit_discrepancy(s, lib, {});
     INFO("seed " << seed << ": " << r.brief_report());
-    REQUIRE(r.wins());
+    REQUIRE(r.wins);
     REQUIRE_THAT(r.peak_alpha_deg, WithinAbs(band->peak_deg(), 4.0));
     REQUIRE_THAT(r.peak_delta, WithinRel(kAmp, 0.30));
     for (size_t i = 1; i < r.alpha_deg.size() && r.alpha_deg[i] <= r.alpha_visited_deg; ++i) {
