@@ -17,7 +17,7 @@ FlightModel model_with_effects(const FlightModel& base, const std::vector<Effect
   FlightModel m = base;
   size_t k = 0;
   for (auto& e : effects) {
-    const EffectPtr proto = make_effect(e.name);
+    const EffectPtr proto = make_effect(e);  // by name, or the spec's own term (prototype)
     const size_t np = proto->param_names().size();
     detail::require(k + np <= flat.size(), "model_with_effects parameter count",
                     static_cast<double>(flat.size()), ">= " + std::to_string(k + np));
