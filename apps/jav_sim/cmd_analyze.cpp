@@ -15,7 +15,7 @@ int run(int argc, char** argv) {
               "Says 'nothing is missing' when the nominal model explains the data to the noise level.");
   p.positional("CAMPAIGN_DIR", "campaign folder (wind_tunnel.csv, throws.csv, tracks/, field_conditions.json)")
       .option("report", "OUT_DIR", "write report.md, analysis.json and the CSVs behind its figures")
-      .option("candidates", "LIST", "comma-separated effect names to try (default: the whole library)")
+      .option("candidates", "LIST", "comma-separated term names to try (default: the whole library)")
       .option("max-effects", "N", "largest number of terms added", "3")
       .option("bic-threshold", "X", "required BIC decrease", "10")
       .option("min-rms-reduction", "F", "required relative fall of the normalised RMS residual", "0.02")
@@ -25,9 +25,14 @@ int run(int argc, char** argv) {
       .option("threads", "N", "worker threads (0 = all cores)", "0")
       .flag("quiet", "no progress on stderr")
       .flag("json", "print the finding as one JSON object on stdout");
-  p.epilog("Candidate terms: pitch_damping_quadratic (k), pitch_damping_linear (Cmq), wind (wind_x_mps),\n"
-           "wind_vertical (wind_y_mps), drag_scale, lift_scale, moment_scale (scale), drag_offset (dCd),\n"
-           "lift_offset (dCl), moment_offset (dCm).");
+  p.epilog("Candidate terms, physics: pitch_damping_quadratic (k), pitch_damping_linear (Cmq), wind (wind_x_mps),\n"
+           "wind_vertical (wind_y_mps), drag_scale, lift_scale, moment_scale, aero_scale (scale), drag_offset (dCd),\n"
+           "lift_offset (dCl), moment_offset (dCm), drag_incidence (dCd2); instrument (the field camera's\n"
+           "measurement model, applied to the comparison with its track, never to the flight):\n"
+           "field_time_scale (scale: file times / true times), field_pos_scale (scale: file positions / true\n"
+           "ones), field_time_offset (offset_s: file time of the true release instant).\n"
+           "Data checks (free fall, the two cameras over their common time, tape against track, noise)\n"
+           "run first; a failed one admits only instrument terms until one explains it.");
   if (!p.parse(argc, argv)) return 0;
   AnalyzeOptions o;
   if (p.given("candidates")) {

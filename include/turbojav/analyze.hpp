@@ -17,6 +17,7 @@
 
 #include "turbojav/fit.hpp"
 #include "turbojav/residuals.hpp"
+#include "turbojav/study.hpp"
 
 namespace turbojav {
 
@@ -33,8 +34,52 @@ struct AnalyzeOptions {
   bool verbose = true;                  ///< progress on stderr
   std::string javelin_path;             ///< override: javelin JSON; else campaign's, else Table 1
   std::string report_dir;               ///< non-empty: write CSVs + report.md there
+  /// Noise the campaign README states (data/campaign/README.md: field camera "about 2 cm and
+  /// 1 deg", release camera "about 2 mm ... and 0.3 deg"); the data checks compare the noise
+  /// estimated from the tracks with these.
+  double stated_field_pos_noise_m = 0.02;
+  double stated_field_phi_noise_deg = 1.0;
+  double stated_release_pos_noise_m = 0.002;
+  double stated_release_phi_noise_deg = 0.3;
   void validate() const;
 };
+
+/// @brief One check of the data that needs no aerodynamic model, or only its rough size.
+/// Verdict: "ok" if |value - expected| <= tolerance, "suspect" up to 2 x tolerance, "fail"
+/// beyond (the noise checks are never worse than "suspect": a noisier camera is not a fault of
+/// the measurement model). Tolerances come from the data's own scatter (see `basis`).
+struct DataCheck {
+  std::string name;      ///< e.g. "free_fall_g_mps2" (unit in the name)
+  double value = 0.0, expected = 0.0, tolerance = 0.0;
+  std::string verdict;   ///< "ok", "suspect" or "fail"
+  std::string basis;     ///< what was compared and where the tolerance comes from
+  std::vector<std::string> points_to;  ///< instrument terms a failure points to (instrument_names())
+};
+
+/// @brief The data checks of analyze, in this order:
+///  - free_fall_g_mps2: g x median over throws of a_meas / a_nominal, the mean vertical
+///    accelerations of the field track and of the nominal model at the same frames (quadratic
+///    fits over the whole track): the model corrects the aerodynamic part. A field time scale s
+///    gives g / s^2, a position scale s gives s g. Tolerance: 3 sigma of the median (robust
+///    scatter over throws) + half the nominal model's aerodynamic share of the vertical
+///    acceleration (the rough model may be that far off);
+///  - cameras_position_ratio: field / release camera positions (x, y about the ground point
+///    below the release) over their common time (the release track's span, first 0.1 s),
+///    least squares over all throws; tolerance 3 sigma from the field noise;
+///  - cameras_velocity_ratio: field / release camera velocity (line fits over the same window);
+///    a time scale s gives 1 / s, a position scale s gives s;
+///  - cameras_time_shift_s: shift along the path of the field track against the release
+///    track over the common time (a synchronisation offset);
+///  - tape_vs_track_ratio: landing point extrapolated from the field track's last 8 frames
+///    (quadratic in time to y = 0) over the tape, median over throws (a position scale s gives
+///    s; times do not change the path);
+///  - field/release_pos_noise_m, field/release_phi_noise_deg: noise estimated from the tracks
+///    (third differences) against the stated noise (AnalyzeOptions), tolerance 100 % (the
+///    README says "about").
+/// @param s       the study; its fit_throws' flight tracks are the ones checked
+/// @param nominal predictions of s.nominal at the flight frames (nullptr: computed here)
+std::vector<DataCheck> run_data_checks(const Study& s, const AnalyzeOptions& options,
+                                       const std::vector<ThrowPrediction>* nominal = nullptr);
 
 /// Outcome of one candidate model (one or more terms).
 struct CandidateResult {
@@ -44,9 +89,13 @@ struct CandidateResult {
   double rms_reduction = 0.0;      ///< relative fall of the normalised RMS residual
   double distance_shift_m = 0.0;   ///< median |predicted distance change| against that model
   double cv_rmse_m = -1.0;         ///< < 0: not computed (failed an earlier test)
+  double cv_tape_rmse_m = -1.0;    ///< held-out RMS landing-distance error against the tape
   std::vector<double> jackknife_std;  ///< from the CV folds
+  bool plausible = true;           ///< every parameter within its term's plausible range
   bool accepted = false;
   std::string reason;
+  /// "physics" or "instrument": the kind of the term this candidate adds (effects.back())
+  std::string kind() const;
 };
 
 struct AnalysisResult {

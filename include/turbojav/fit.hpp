@@ -42,11 +42,51 @@ struct EffectSpec {
   std::vector<double> initial;  ///< start; empty = the effect's neutral parameters
 };
 
+/// @brief Measurement model of the field camera: the "instrument" terms that compete with the
+/// physical effects in analyze. They act on the comparison of simulation and track, never on
+/// the flight:
+///   t_file = time_scale t_true + time_offset_s,   (x, y)_file = pos_scale (x, y)_true
+/// (positions about the ground point below the release, the track's origin), so the simulation
+/// is sampled at t_true = (t_file - time_offset_s) / time_scale and its x, y are multiplied by
+/// pos_scale before the residual. The tape and the release camera are separate instruments.
+struct FieldInstrument {
+  double time_scale = 1.0;     ///< field track times / true times [-] (> 0)
+  double pos_scale = 1.0;      ///< field track positions / true positions [-] (> 0)
+  double time_offset_s = 0.0;  ///< field track time at the true release instant [s]
+  double true_time_s(double t_file_s) const { return (t_file_s - time_offset_s) / time_scale; }
+  bool neutral() const { return time_scale == 1.0 && pos_scale == 1.0 && time_offset_s == 0.0; }
+};
+
+/// The instrument terms, each with one parameter: field_time_scale (scale),
+/// field_pos_scale (scale), field_time_offset (offset_s).
+inline std::vector<std::string> instrument_names() {
+  return {"field_time_scale", "field_pos_scale", "field_time_offset"};
+}
+inline bool is_instrument_name(const std::string& name) {
+  for (auto& n : instrument_names())
+    if (n == name) return true;
+  return false;
+}
+/// Parameter name of an instrument term ("scale" or "offset_s"). @throws InvalidInput
+std::string instrument_param_name(const std::string& name);
+/// Neutral parameter of an instrument term (1 for a scale, 0 for the offset).
+double instrument_neutral(const std::string& name);
+/// The instrument of the given terms at the given parameters (one each, in order).
+/// @throws InvalidInput on an unknown name, a non-positive scale or a size mismatch
+FieldInstrument field_instrument(const std::vector<std::string>& names, const std::vector<double>& params);
+
+/// @brief The field track as the true instrument would have recorded it: t_true, positions
+/// divided by pos_scale, phi unchanged; samples before the release instant (t_true < 0) dropped.
+Track corrected_track(const Track& file_track, const FieldInstrument& instrument);
+
 struct FitProblem {
   FlightModel base_model;        ///< nominal model (its effects are kept fixed)
   Environment env;
   std::vector<FitThrow> throws;
   std::vector<EffectSpec> effects;  ///< fitted terms, appended to base_model.effects
+  /// Fitted field-camera terms (instrument_names(), `initial` = one value or empty for the
+  /// neutral one); their parameters follow the effects' in FitResult::params.
+  std::vector<EffectSpec> instruments;
   TrackNoise noise;              ///< sigma of the flight-track samples
   double tape_sigma_m = 0.05;    ///< sigma of a tape distance
   bool refine_release = true;    ///< false: releases held at their priors

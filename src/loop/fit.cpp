@@ -79,6 +79,45 @@ FitThrow make_fit_throw(int id, const ReleaseEstimate& e, const Track& flight, d
   return t;
 }
 
+std::string instrument_param_name(const std::string& name) {
+  if (name == "field_time_scale" || name == "field_pos_scale") return "scale";
+  if (name == "field_time_offset") return "offset_s";
+  throw InvalidInput("instrument term '" + name +
+                     "' is unknown, need field_time_scale, field_pos_scale or field_time_offset");
+}
+
+double instrument_neutral(const std::string& name) { return instrument_param_name(name) == "scale" ? 1.0 : 0.0; }
+
+FieldInstrument field_instrument(const std::vector<std::string>& names, const std::vector<double>& params) {
+  detail::require(names.size() == params.size(), "field_instrument parameter count",
+                  static_cast<double>(params.size()), "== " + std::to_string(names.size()));
+  FieldInstrument f;
+  for (size_t i = 0; i < names.size(); ++i) {
+    (void)instrument_param_name(names[i]);
+    if (names[i] == "field_time_scale") f.time_scale = params[i];
+    else if (names[i] == "field_pos_scale") f.pos_scale = params[i];
+    else f.time_offset_s = params[i];
+  }
+  detail::require(std::isfinite(f.time_scale) && f.time_scale > 0, "field_time_scale.scale", f.time_scale, "> 0");
+  detail::require(std::isfinite(f.pos_scale) && f.pos_scale > 0, "field_pos_scale.scale", f.pos_scale, "> 0");
+  detail::require(std::isfinite(f.time_offset_s), "field_time_offset.offset_s", f.time_offset_s, "finite");
+  return f;
+}
+
+Track corrected_track(const Track& in, const FieldInstrument& ins) {
+  Track out;
+  out.source = in.source;
+  for (size_t k = 0; k < in.size(); ++k) {
+    const double t = ins.true_time_s(in.t_s[k]);
+    if (t < 0.0) continue;
+    out.t_s.push_back(t);
+    out.x_m.push_back(in.x_m[k] / ins.pos_scale);
+    out.y_m.push_back(in.y_m[k] / ins.pos_scale);
+    out.phi_rad.push_back(in.phi_rad[k]);
+  }
+  return out;
+}
+
 void FitProblem::validate() const {
   detail::require(!throws.empty(), "FitProblem::throws size", 0, ">= 1");
   detail::require(std::isfinite(noise.pos_m) && noise.pos_m > 0, "FitProblem::noise.pos_m", noise.pos_m, "> 0");
@@ -94,6 +133,14 @@ void FitProblem::validate() const {
                       s, "> 0");
   }
   for (auto& e : effects) (void)make_effect(e.name, e.initial);
+  for (size_t i = 0; i < instruments.size(); ++i) {
+    (void)instrument_param_name(instruments[i].name);
+    detail::require(instruments[i].initial.size() <= 1, "FitProblem::instruments[" + std::to_string(i) + "] initial size",
+                    static_cast<double>(instruments[i].initial.size()), "0 or 1");
+    for (size_t j = 0; j < i; ++j)
+      if (instruments[j].name == instruments[i].name)
+        throw InvalidInput("FitProblem::instruments: '" + instruments[i].name + "' given twice");
+  }
   detail::require(start.empty() || start.size() == throws.size(), "FitProblem::start size",
                   static_cast<double>(start.size()), "0 or the number of throws");
 }
@@ -155,7 +202,34 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     g.conservativeResize(old + static_cast<Eigen::Index>(p.size()));
     for (size_t i = 0; i < p.size(); ++i) g[old + static_cast<Eigen::Index>(i)] = p[i];
   }
+  const int Pe = static_cast<int>(g.size());  // effect parameters, then the instruments'
+  std::vector<std::string> ins_names;
+  for (auto& e : pb.instruments) {
+    ins_names.push_back(e.name);
+    res.param_names.push_back(e.name + "." + instrument_param_name(e.name));
+    g.conservativeResize(g.size() + 1);
+    g[g.size() - 1] = e.initial.empty() ? instrument_neutral(e.name) : e.initial[0];
+  }
   const int P = static_cast<int>(g.size());
+  const int Pi = P - Pe;
+  auto instrument_of = [&](const Vec& gp) {
+    return field_instrument(ins_names, std::vector<double>(gp.data() + Pe, gp.data() + P));
+  };
+  // Samples the simulation is compared with: t_true of every frame; frames before the release
+  // instant (t_true < 0, only with a time offset) are left out (zero residual rows).
+  auto sample_times = [&](const FitThrow& t, const FieldInstrument& ins, int& k0) {
+    std::vector<double> tt;
+    k0 = 0;
+    for (size_t k = 0; k < t.flight.size(); ++k) {
+      const double tk = ins.true_time_s(t.flight.t_s[k]);
+      if (tk < 0.0) {
+        ++k0;
+        continue;
+      }
+      tt.push_back(tk);
+    }
+    return tt;
+  };
   std::vector<Nuis> n(nt), mu(nt), sig(nt);
   for (int i = 0; i < nt; ++i) {
     mu[i] = to_vec(pb.throws[i].prior);
@@ -174,16 +248,41 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     } catch (const InvalidInput&) {
       return false;
     }
-    ThrowPrediction p = predict_throw(ws[w].sim, m, pb.env, rel, t.flight, opt.rtol);
-    ++nsim;
     const int ns = static_cast<int>(t.flight.size());
     r.resize(3 * ns + 1);
+    if (Pi == 0) {
+      ThrowPrediction p = predict_throw(ws[w].sim, m, pb.env, rel, t.flight, opt.rtol);
+      ++nsim;
+      const auto& s = p.sim.samples;
+      if (s.rows() != ns || !std::isfinite(p.distance_m)) return false;
+      for (int k = 0; k < ns; ++k) {
+        r[3 * k] = (s(k, kColX) - t.flight.x_m[k]) / pb.noise.pos_m;
+        r[3 * k + 1] = (s(k, kColY) - t.flight.y_m[k]) / pb.noise.pos_m;
+        r[3 * k + 2] = (s(k, kColPhi) - t.flight.phi_rad[k]) / pb.noise.phi_rad;
+      }
+      r[3 * ns] = (p.distance_m - t.tape_m) / pb.tape_sigma_m;
+      return true;
+    }
+    // Measurement model: simulation at t_true, positions times pos_scale (fit.hpp).
+    FieldInstrument ins;
+    try {
+      ins = instrument_of(gp);
+    } catch (const InvalidInput&) {
+      return false;
+    }
+    int k0 = 0;
+    Track at;
+    at.t_s = sample_times(t, ins, k0);
+    if (at.t_s.empty()) return false;
+    ThrowPrediction p = predict_throw(ws[w].sim, m, pb.env, rel, at, opt.rtol);
+    ++nsim;
     const auto& s = p.sim.samples;
-    if (s.rows() != ns || !std::isfinite(p.distance_m)) return false;
-    for (int k = 0; k < ns; ++k) {
-      r[3 * k] = (s(k, kColX) - t.flight.x_m[k]) / pb.noise.pos_m;
-      r[3 * k + 1] = (s(k, kColY) - t.flight.y_m[k]) / pb.noise.pos_m;
-      r[3 * k + 2] = (s(k, kColPhi) - t.flight.phi_rad[k]) / pb.noise.phi_rad;
+    if (s.rows() != ns - k0 || !std::isfinite(p.distance_m)) return false;
+    r.setZero();
+    for (int k = k0; k < ns; ++k) {
+      r[3 * k] = (ins.pos_scale * s(k - k0, kColX) - t.flight.x_m[k]) / pb.noise.pos_m;
+      r[3 * k + 1] = (ins.pos_scale * s(k - k0, kColY) - t.flight.y_m[k]) / pb.noise.pos_m;
+      r[3 * k + 2] = (s(k - k0, kColPhi) - t.flight.phi_rad[k]) / pb.noise.phi_rad;
     }
     r[3 * ns] = (p.distance_m - t.tape_m) / pb.tape_sigma_m;
     return true;
@@ -207,14 +306,53 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     vp.effects = fitted;
     const int ns = static_cast<int>(t.flight.size());
     Mat J;
+    Mat Jins;  // instrument columns (unweighted), 3 ns + 1 x Pi
     try {
       ++nvar;
-      if (!outputs_of(ws[w].var.run(m, pb.env, to_release(n[i]), t.flight.t_s, vp, so), ns, nullptr, J))
-        return false;
+      if (Pi == 0) {
+        if (!outputs_of(ws[w].var.run(m, pb.env, to_release(n[i]), t.flight.t_s, vp, so), ns, nullptr, J))
+          return false;
+      } else {
+        // Chain rule through the measurement model: d(ps z(t_true))/dp = ps dz/dp for the
+        // flight's parameters; d/d time_scale = ps z'(t_true) (-t_true / ts), d/d offset =
+        // ps z'(t_true) (-1 / ts), with z' the state derivative at the frame; d/d pos_scale = z.
+        const FieldInstrument ins = instrument_of(g);
+        int k0 = 0;
+        const std::vector<double> tt = sample_times(t, ins, k0);
+        if (tt.empty()) return false;
+        const detail::VariationalResult& v = ws[w].var.run(m, pb.env, to_release(n[i]), tt, vp, so);
+        Mat Js;
+        if (!outputs_of(v, ns - k0, nullptr, Js)) return false;
+        J = Mat::Zero(3 * ns + 1, Js.cols());
+        Jins = Mat::Zero(3 * ns + 1, Pi);
+        for (int k = k0; k < ns; ++k) {
+          const int q = k - k0;
+          J.row(3 * k) = ins.pos_scale * Js.row(3 * q);
+          J.row(3 * k + 1) = ins.pos_scale * Js.row(3 * q + 1);
+          J.row(3 * k + 2) = Js.row(3 * q + 2);
+          const double dz[3] = {ins.pos_scale * v.states(q, kVx), ins.pos_scale * v.states(q, kVy),
+                                v.states(q, kPhidot)};
+          for (int c = 0; c < Pi; ++c) {
+            const std::string& nm = ins_names[c];
+            for (int a = 0; a < 3; ++a) {
+              double d = 0.0;
+              if (nm == "field_time_scale") d = dz[a] * (-tt[q] / ins.time_scale);
+              else if (nm == "field_time_offset") d = dz[a] * (-1.0 / ins.time_scale);
+              else if (a < 2) d = v.states(q, a == 0 ? kX : kY);
+              Jins(3 * k + a, c) = d;
+            }
+          }
+        }
+        J.row(3 * ns) = Js.row(3 * (ns - k0));
+      }
     } catch (const SolverError&) {
       return false;
     } catch (const InvalidInput&) {
       return false;
+    }
+    if (Pi > 0) {
+      J.conservativeResize(Eigen::NoChange, J.cols() + Pi);
+      J.rightCols(Pi) = Jins;
     }
     for (int k = 0; k < ns; ++k) {
       J.row(3 * k) /= pb.noise.pos_m;
