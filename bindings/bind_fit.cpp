@@ -70,10 +70,10 @@ py::object run_fit(const py::object& campaign_dir, const std::string& effect,
   return d;
 }
 
-py::object run_analyze(const py::object& campaign_dir, const py::object& candidates, int max_effects,
-                       double bic_threshold, double min_rms_reduction, double min_distance_shift_m,
-                       int cv_folds, const py::object& javelin, int threads, bool verbose,
-                       const py::object& report_dir) {
+AnalysisResult run_analyze_result(const py::object& campaign_dir, const py::object& candidates, int max_effects,
+                                  double bic_threshold, double min_rms_reduction, double min_distance_shift_m,
+                                  int cv_folds, const py::object& javelin, int threads, bool verbose,
+                                  const py::object& report_dir) {
   AnalyzeOptions o;
   if (!candidates.is_none()) o.candidates = candidates.cast<std::vector<std::string>>();
   o.max_effects = max_effects;
@@ -91,12 +91,59 @@ py::object run_analyze(const py::object& campaign_dir, const py::object& candida
     py::gil_scoped_release nogil;
     r = analyze_campaign(dir, o);
   }
-  return json_loads(r.json);
+  return r;
+}
+
+py::object run_analyze(const py::object& campaign_dir, const py::object& candidates, int max_effects,
+                       double bic_threshold, double min_rms_reduction, double min_distance_shift_m,
+                       int cv_folds, const py::object& javelin, int threads, bool verbose,
+                       const py::object& report_dir) {
+  return json_loads(run_analyze_result(campaign_dir, candidates, max_effects, bic_threshold, min_rms_reduction,
+                                       min_distance_shift_m, cv_folds, javelin, threads, verbose, report_dir)
+                        .json);
+}
+
+void bind_analysis_types(py::module_& m) {
+  py::class_<DataCheck>(m, "DataCheck", "One data check of analyze (before any modelling).")
+      .def_readonly("name", &DataCheck::name)
+      .def_readonly("value", &DataCheck::value)
+      .def_readonly("expected", &DataCheck::expected)
+      .def_readonly("tolerance", &DataCheck::tolerance)
+      .def_readonly("verdict", &DataCheck::verdict, "'ok', 'suspect' or 'fail'")
+      .def_readonly("basis", &DataCheck::basis)
+      .def_readonly("points_to", &DataCheck::points_to, "instrument terms a failure points to")
+      .def("__repr__", [](const DataCheck& c) {
+        return "DataCheck(" + c.name + " = " + std::to_string(c.value) + ", " + c.verdict + ")";
+      });
+  py::class_<SelectedTerm>(m, "SelectedTerm", "One term of the selected model.")
+      .def_readonly("name", &SelectedTerm::name)
+      .def_readonly("kind", &SelectedTerm::kind, "'physics' or 'instrument'")
+      .def_readonly("param_names", &SelectedTerm::param_names)
+      .def_readonly("params", &SelectedTerm::params)
+      .def_readonly("params_std", &SelectedTerm::params_std, "larger of Gauss-Newton and the CV jackknife")
+      .def("__repr__", [](const SelectedTerm& t) { return "SelectedTerm(" + t.name + ", " + t.kind + ")"; });
+  py::class_<AnalysisResult>(m, "AnalysisResult",
+                             "The finding of analyze_campaign as data; to_dict() == `jav_sim analyze --json`.")
+      .def_property_readonly("status", [](const AnalysisResult& r) { return std::string(to_string(r.status)); },
+                             "'nothing_missing', 'explained' or 'unexplained'")
+      .def_readonly("message", &AnalysisResult::message)
+      .def_readonly("explanation", &AnalysisResult::explanation)
+      .def_readonly("data_checks", &AnalysisResult::data_checks)
+      .def_readonly("data_checks_corrected", &AnalysisResult::data_checks_corrected)
+      .def_readonly("selected_terms", &AnalysisResult::selected_terms)
+      .def_readonly("selected", &AnalysisResult::selected)
+      .def_property_readonly("nominal_rms_normalised", [](const AnalysisResult& r) { return r.nominal_fit.rms_normalised; })
+      .def_property_readonly("final_rms_normalised", [](const AnalysisResult& r) { return r.final_fit.rms_normalised; })
+      .def("brief_report", &AnalysisResult::brief_report)
+      .def("to_dict", [](const AnalysisResult& r) { return json_loads(r.json); },
+           "the dict of `jav_sim analyze --json` (the same JSON text)")
+      .def("__repr__", [](const AnalysisResult& r) { return "AnalysisResult(" + r.message + ")"; });
 }
 
 }  // namespace
 
 void bind_fit(py::module_& m) {
+  bind_analysis_types(m);
   m.def("fit", &run_fit, py::arg("campaign_dir"), py::arg("effect") = "pitch_damping_quadratic",
         py::arg("throw_id") = py::none(), py::arg("fig3_k") = py::none(), py::kw_only(),
         py::arg("javelin") = py::none(), py::arg("tape_sigma_m") = 0.05, py::arg("threads") = 0,
@@ -124,6 +171,14 @@ void bind_fit(py::module_& m) {
         "[-]; min_distance_shift_m [m]; cv_folds; javelin: JSON path; threads (0 = all cores);\n"
         "verbose: progress on stderr; report_dir: also write report.md and CSVs there.\n"
         "Releases the GIL.");
+  m.def("analyze_campaign", &run_analyze_result, py::arg("campaign_dir"), py::kw_only(),
+        py::arg("candidates") = py::none(), py::arg("max_effects") = 3, py::arg("bic_threshold") = 10.0,
+        py::arg("min_rms_reduction") = 0.02, py::arg("min_distance_shift_m") = 0.05, py::arg("cv_folds") = 5,
+        py::arg("javelin") = py::none(), py::arg("threads") = 0, py::arg("verbose") = false,
+        py::arg("report_dir") = py::none(),
+        "analyze() returning the typed AnalysisResult (status, data_checks, selected_terms with kind,\n"
+        "params and params_std, brief_report(); to_dict() is the dict of `jav_sim analyze --json`).\n"
+        "Defaults are the CLI's (max_effects 3, min_rms_reduction 0.02). Releases the GIL.");
 }
 
 }  // namespace turbojav::py_bindings

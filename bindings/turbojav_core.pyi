@@ -207,6 +207,43 @@ def analyze(campaign_dir: PathArg, *, candidates: Optional[Sequence[str]] = None
             threads: int = 0, verbose: bool = False, report_dir: Optional[PathArg] = None) -> dict:
     """The dict of `jav_sim analyze --json`: explanation, selected terms, baseline/final errors."""
 
+class DataCheck:
+    name: str
+    value: float
+    expected: float
+    tolerance: float
+    verdict: str  # 'ok', 'suspect', 'fail'
+    basis: str
+    points_to: list[str]
+
+class SelectedTerm:
+    name: str
+    kind: str  # 'physics' or 'instrument'
+    param_names: list[str]
+    params: list[float]
+    params_std: list[float]
+
+class AnalysisResult:
+    status: str  # 'nothing_missing', 'explained', 'unexplained'
+    message: str
+    explanation: str
+    data_checks: list[DataCheck]
+    data_checks_corrected: list[DataCheck]
+    selected_terms: list[SelectedTerm]
+    selected: list[str]
+    nominal_rms_normalised: float
+    final_rms_normalised: float
+    def brief_report(self) -> str: ...
+    def to_dict(self) -> dict:
+        """The dict of `jav_sim analyze --json`."""
+
+def analyze_campaign(campaign_dir: PathArg, *, candidates: Optional[Sequence[str]] = None, max_effects: int = 3,
+                     bic_threshold: float = 10.0, min_rms_reduction: float = 0.02,
+                     min_distance_shift_m: float = 0.05, cv_folds: int = 5, javelin: Optional[PathArg] = None,
+                     threads: int = 0, verbose: bool = False,
+                     report_dir: Optional[PathArg] = None) -> AnalysisResult:
+    """analyze() returning the typed AnalysisResult (to_dict() == `jav_sim analyze --json`)."""
+
 def track_video(video: PathArg, calib: Optional[PathArg] = None, *, javelin: JavelinArg = None,
                 threshold_sigma: float = 5.0, end_fraction: float = 0.3, background_samples: int = 41,
                 max_speed_mps: float = 60.0, min_length_fraction: float = 0.45,

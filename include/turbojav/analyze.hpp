@@ -46,8 +46,8 @@ struct AnalyzeOptions {
 
 /// @brief One check of the data that needs no aerodynamic model, or only its rough size.
 /// Verdict: "ok" if |value - expected| <= tolerance, "suspect" up to 2 x tolerance, "fail"
-/// beyond (the noise checks are never worse than "suspect": a noisier camera is not a fault of
-/// the measurement model). Tolerances come from the data's own scatter (see `basis`).
+/// beyond (the noise and free-fall checks are never worse than "suspect": a noisier camera is
+/// not a fault of the measurement model, and free fall leans on the rough nominal model). Tolerances come from the data's own scatter (see `basis`).
 struct DataCheck {
   std::string name;      ///< e.g. "free_fall_g_mps2" (unit in the name)
   double value = 0.0, expected = 0.0, tolerance = 0.0;
@@ -62,7 +62,8 @@ struct DataCheck {
 ///    fits over the whole track): the model corrects the aerodynamic part. A field time scale s
 ///    gives g / s^2, a position scale s gives s g. Tolerance: 3 sigma of the median (robust
 ///    scatter over throws) + half the nominal model's aerodynamic share of the vertical
-///    acceleration (the rough model may be that far off);
+///    acceleration (the rough model may be that far off); never worse than "suspect" (a missing
+///    damping term moves it by a few percent of g: it informs, the model-free checks steer);
 ///  - cameras_position_ratio: field / release camera positions (x, y about the ground point
 ///    below the release) over their common time (the release track's span, first 0.1 s),
 ///    least squares over all throws; tolerance 3 sigma from the field noise;
@@ -98,11 +99,56 @@ struct CandidateResult {
   std::string kind() const;
 };
 
+/// One term of the selected model.
+struct SelectedTerm {
+  std::string name;                      ///< effect (effects.hpp) or instrument term (fit.hpp)
+  std::string kind;                      ///< "physics" or "instrument"
+  std::vector<std::string> param_names;  ///< e.g. {"k"}
+  std::vector<double> params;
+  std::vector<double> params_std;        ///< the larger of Gauss-Newton and the CV jackknife
+};
+
+/// Fit statistics of a model (the nominal one or the selected one).
+struct ModelFitSummary {
+  double rms_normalised = 0.0;  ///< sqrt(chi2_tracks / n): 1 = camera noise
+  double bic = 0.0;
+  double cv_rmse_m = 0.0;       ///< leave-throws-out RMS position error
+  double cv_tape_rmse_m = 0.0;  ///< leave-throws-out RMS landing-distance error against the tape
+};
+
+/// What the analysis concluded.
+enum class AnalysisStatus {
+  kNothingMissing,  ///< nothing selected and the nominal model is at the noise level
+  kExplained,       ///< terms selected; the final residual is at the noise level, the data pass
+  kUnexplained      ///< a residual above the noise remains, or a data check still fails
+};
+inline const char* to_string(AnalysisStatus s) {
+  switch (s) {
+    case AnalysisStatus::kNothingMissing: return "nothing_missing";
+    case AnalysisStatus::kExplained: return "explained";
+    default: return "unexplained";
+  }
+}
+
+/// The finding of analyze_campaign as data (the JSON, the words and the report are written
+/// from the same computation; `json` is what `jav_sim analyze --json` prints).
 struct AnalysisResult {
+  AnalysisStatus status = AnalysisStatus::kNothingMissing;
+  std::string message;                     ///< one line: status and the selected terms
+  std::vector<DataCheck> data_checks;      ///< before any modelling
+  std::vector<DataCheck> data_checks_corrected;  ///< on the data as the selected instrument terms correct them
+  FieldInstrument instrument_correction;   ///< neutral unless an instrument term is selected
+  std::vector<CandidateResult> candidates; ///< every model tried, in the order tried
+  std::vector<SelectedTerm> selected_terms;
+  Metrics baseline, final_metrics;         ///< predictions from the release-camera estimates
+  std::vector<ThrowErrors> baseline_throws, final_throws;  ///< per throw, campaign order
+  ModelFitSummary nominal_fit, final_fit;
   std::string json;            ///< the whole finding as one JSON object (what --json prints)
   std::string explanation;     ///< a few sentences in words
-  std::vector<std::string> selected;  ///< selected effect names, empty = nothing missing
-  std::vector<double> selected_params;
+  std::vector<std::string> selected;  ///< selected term names, empty = nothing selected
+  std::vector<double> selected_params;  ///< every parameter of the selected model, fit order
+  /// Status, selected terms with their parameters, normalised residual nominal -> final.
+  std::string brief_report() const;
 };
 
 /// Run the loop on a campaign folder. @throws DataError / InvalidInput / SolverError

@@ -355,6 +355,12 @@ def section_closed_loop(s):
         raise s.analysis_error
     if a is not None:
         lines += [f"**Finding** (turbojav_core.analyze, the same as `jav_sim analyze`): {a['explanation']}", ""]
+        checks = a.get("data_checks", [])
+        if checks:
+            crows = [[c["name"], _fmt(c["value"], 6), _fmt(c["expected"], 6), _fmt(c["tolerance"], 3), c["verdict"]]
+                     for c in checks]
+            lines += ["Data checks before any modelling (tolerances from the data's own scatter):", "",
+                      _table(["check", "value", "expected", "tolerance", "verdict"], crows), ""]
         if a["selected"]:
             rows = []
             for e in a["selected"]:
@@ -362,8 +368,8 @@ def section_closed_loop(s):
                 items = p.items() if isinstance(p, dict) else enumerate(p)
                 for name, v in items:
                     sdv = sd.get(name) if isinstance(sd, dict) else (sd[name] if sd else None)
-                    rows.append([e["effect"], name, f"{v:.4g}", _fmt(sdv, 4)])
-            lines += ["Selected term(s):", "", _table(["effect", "parameter", "value", "std"], rows), ""]
+                    rows.append([e["effect"], e.get("kind", "physics"), name, f"{v:.6g}", _fmt(sdv, 4)])
+            lines += ["Selected term(s):", "", _table(["term", "kind", "parameter", "value", "std"], rows), ""]
         else:
             lines += ["Selected terms: none (the nominal model is not improved significantly).", ""]
         lines += ["Before (simulation A: reduced tunnel table, field air, no extra term) and after "

@@ -509,6 +509,20 @@ void ensure_dir(const std::string& d) {
 
 }  // namespace
 
+std::string AnalysisResult::brief_report() const {
+  std::ostringstream os;
+  os << message;
+  for (auto& t : selected_terms)
+    for (size_t i = 0; i < t.params.size(); ++i)
+      os << "; " << t.name << " (" << t.kind << ") " << t.param_names[i] << " = "
+         << detail::fmt_pm(t.params[i], t.params_std[i]);
+  os << "; normalised RMS " << fmt(nominal_fit.rms_normalised, 4) << " -> " << fmt(final_fit.rms_normalised, 4);
+  int bad = 0;
+  for (auto& c : data_checks) bad += c.verdict == "fail";
+  if (bad) os << "; " << bad << " data check(s) failed";
+  return os.str();
+}
+
 std::string CandidateResult::kind() const {
   return !effects.empty() && is_instrument_name(effects.back()) ? "instrument" : "physics";
 }
@@ -810,8 +824,29 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
     sj.push_back({{"effect", e}, {"kind", kind_of(e)}, {"params", params_json(cur_fit, e, false)},
                   {"params_std", params_json(cur_fit, e, true, &std_final)}});
     out.selected.push_back(e);
+    SelectedTerm st;
+    st.name = e;
+    st.kind = kind_of(e);
+    for (size_t i = 0; i < cur_fit.param_names.size(); ++i) {
+      const std::string& pn = cur_fit.param_names[i];
+      if (pn.rfind(e + ".", 0) != 0) continue;
+      st.param_names.push_back(pn.substr(e.size() + 1));
+      st.params.push_back(cur_fit.params[i]);
+      st.params_std.push_back(i < std_final.size() ? std_final[i] : 0.0);
+    }
+    out.selected_terms.push_back(st);
   }
   out.selected_params = cur_fit.params;
+  out.data_checks = checks;
+  out.data_checks_corrected = checks_after;
+  out.instrument_correction = cur_ins;
+  out.candidates = all;
+  out.baseline = base_m_r;
+  out.final_metrics = fin_m;
+  out.baseline_throws = base_err_r;
+  out.final_throws = fin_err;
+  out.nominal_fit = {nom.rms_normalised, nom.bic, cv_nom, cv_tape_nom};
+  out.final_fit = {cur_fit.rms_normalised, cur_fit.bic, cur_cv, path[chosen].cv_tape};
   j["selected"] = sj;
   j["final_fit"] = {{"rms_normalised", cur_fit.rms_normalised}, {"bic", cur_fit.bic}, {"cv_rmse_m", cur_cv}};
 
@@ -986,6 +1021,14 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
           "evidence table (correlation of the residual force and moment with each term's signature).";
   }
   out.explanation = ex.str();
+  out.status = current.empty() && nom.rms_normalised <= kUnexplained && failed.empty()
+                   ? AnalysisStatus::kNothingMissing
+                   : (!current.empty() && cur_fit.rms_normalised <= kUnexplained && blocking.empty()
+                          ? AnalysisStatus::kExplained
+                          : AnalysisStatus::kUnexplained);
+  out.message = std::string(to_string(out.status)) + ": " +
+                (current.empty() ? std::string("nothing selected") : "selected " + join(current, " + "));
+  j["status"] = to_string(out.status);
   j["explanation"] = out.explanation;
 
   // Per-throw before/after.

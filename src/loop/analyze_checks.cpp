@@ -100,8 +100,11 @@ std::vector<DataCheck> run_data_checks(const Study& s, const AnalyzeOptions& o,
       << "nominal model's at the same frames (quadratic fits); tolerance 3 sigma of the median (" << fmt_g(g * sd, 3)
       << " m/s^2 each) + " << 100 * kAeroShareSlack << " % of the model's aerodynamic share ("
       << fmt_g(100 * median_of(share), 3) << " % of g)";
+    // Never "fail": it leans on the nominal model's aerodynamics, which may be off by more than
+    // the check resolves (an undeclared Cmq = -15 moves it by 2.3 %); the camera and tape checks
+    // below need no model and are the ones that steer.
     out.push_back(make_check("free_fall_g_mps2", g * median_of(ratio), g, g * (kSigmas * sd + slack), b.str(),
-                             {"field_time_scale", "field_pos_scale"}));
+                             {"field_time_scale", "field_pos_scale"}, false));
   }
 
   // The two cameras over their common time.
