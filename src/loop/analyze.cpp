@@ -41,25 +41,10 @@ namespace {
 
 using json = nlohmann::json;
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-std::string join(const std::vector<std::string>& v, const std::string& sep) {
-  std::string s;
-  for (auto& x : v) s += (s.empty() ? "" : sep) + x;
-  return s;
-}
-
-std::string fmt(double v, int prec = 3) {
-  std::ostringstream os;
-  os.precision(prec);
-  os << v;
-  return os.str();
-}
+// One implementation each (analyze_detail.hpp), shared with the data checks.
+double median(const std::vector<double>& v) { return detail::median_of(v); }
+std::string join(const std::vector<std::string>& v, const std::string& sep) { return detail::join_names(v, sep); }
+std::string fmt(double v, int prec = 3) { return detail::fmt_g(v, prec); }
 
 std::vector<EffectSpec> specs(const std::vector<std::string>& names) {
   std::vector<EffectSpec> s;
