@@ -101,6 +101,26 @@ int run(int argc_in, char** argv) {
       .option("field-rate-hz", "HZ", "field camera frame rate", num(d.field_rate_hz))
       .option("field-t0-s", "S", "time of the first field frame, [0, 1/rate)", "0")
       .option("aero", "FILE", "coefficient table of the truth (tunnel and flights)", "data/aero_coefficients.csv")
+      .option("truth-aero", "FILE|analytic",
+              "model form of the truth (tunnel and flights): a table FILE (as --aero,\n"
+              "                            e.g. finer than the tunnel's angles) or 'analytic': a\n"
+              "                            slender-body normal + cross-flow model evaluated exactly\n"
+              "                            (no spline), near the bundled table in size", "the --aero table")
+      .option("truth-re", "SPEC",
+              "Reynolds behaviour of the truth: table (its ln Re slopes), none,\n"
+              "                            power:N[,RE_REF] (every coefficient x (Re/RE_REF)^N, RE_REF\n"
+              "                            8e5), crisis:RE_CRIT,DROP,WIDTH (Cd x (1 - DROP logistic of\n"
+              "                            ln(Re/RE_CRIT)/WIDTH))", "table")
+      .option("truth-method", "NAME", "integrator of the truth flights: adams, bdf, dopri5", "adams")
+      .option("truth-rtol", "R", "rtol = atol of the truth flights, 1e-13 .. 1e-2", "1e-09")
+      .option("field-time-scale", "S",
+              "field-camera fault: written times = S x true times (frame rate off), 0.5 .. 2", "1")
+      .option("field-pos-scale", "S",
+              "field-camera fault: written x, y = S x true, about the release point\n"
+              "                            on the ground (calibration off), 0.5 .. 2", "1")
+      .option("field-time-offset", "S",
+              "field-camera fault: written t = true t + S [s] (synchronisation to the\n"
+              "                            release instant off), |S| < 1", "0")
       .option("javelin", "FILE", "javelin properties JSON", "data/javelin.json (Table 1)")
       .option("temperature", "C", "field air temperature [C]", num(d.temperature_C))
       .option("pressure", "PA", "field air pressure [Pa]", num(d.pressure_Pa))
@@ -124,7 +144,18 @@ int run(int argc_in, char** argv) {
     std::string s;
     for (const auto& n : effect_names()) s += (s.empty() ? "" : ", ") + n;
     return s;
-  }() + ".\nExample:\n  jav_sim synth /tmp/syn --throws 35 --seed 7 --effect pitch_damping_quadratic=0.9");
+  }() + ".\nTruth-only effects (not among the analysis' candidates): " + [] {
+    std::string s;
+    for (const auto& n : truth_effect_names()) s += (s.empty() ? "" : ", ") + n;
+    return s;
+  }() + "\n  (cm_band=dCm,alpha_peak_deg,half_width_deg: dCm sign(a) cos^2(pi/2 (|a| - peak)/half_width)\n"
+         "   inside the band, likewise cl_band, cd_band (even); wind_profile=wind_ref_mps,y_ref_m,exponent:\n"
+         "   w(y) = wind_ref (y / y_ref)^exponent).\n"
+         "The faults and the model form are recorded in the truth file (keys instrument, truth_aero,\n"
+         "truth_integrator), never in the campaign folder.\n"
+         "Example:\n  jav_sim synth /tmp/syn --throws 35 --seed 7 --effect pitch_damping_quadratic=0.9\n"
+         "  jav_sim synth /tmp/syn2 --truth-aero analytic --tunnel-alphas-deg 0,4,8,12,16,20,24,28,32,36,40,44,48\n"
+         "                --truth-re power:-0.03 --field-time-scale 1.03");
   if (!p.parse(argc, rest.data(), 1)) return 0;
 
   SynthOptions o;
@@ -157,10 +188,36 @@ int run(int argc_in, char** argv) {
   o.release_t0_s = p.number("release-t0-s");
   o.field_rate_hz = p.number("field-rate-hz");
   o.field_t0_s = p.number("field-t0-s");
+  if (p.given("aero") && p.given("truth-aero"))
+    throw UsageError("--aero and --truth-aero both give the truth's table: use one");
   if (p.given("aero")) {
     o.aero = read_aero_csv(p.get("aero"));
     o.aero_source = p.get("aero");
   }
+  if (p.given("truth-aero")) {
+    const std::string ta = p.get("truth-aero");
+    if (ta.empty()) throw UsageError("--truth-aero needs a table FILE or 'analytic'");
+    if (ta == "analytic") {
+      o.truth_aero.analytic = AnalyticAero{};
+    } else {
+      o.aero = read_aero_csv(ta);
+      o.aero_source = ta;
+    }
+  }
+  try {
+    o.truth_aero.reynolds = parse_truth_reynolds(p.get("truth-re"));
+  } catch (const InvalidInput& e) {
+    throw UsageError(std::string("--truth-re: ") + e.what());
+  }
+  try {
+    o.truth_method = method_from_name(p.get("truth-method"));
+  } catch (const InvalidInput& e) {
+    throw UsageError(std::string("--truth-method: ") + e.what());
+  }
+  o.truth_rtol = p.number("truth-rtol");
+  o.field_time_scale = p.number("field-time-scale");
+  o.field_pos_scale = p.number("field-pos-scale");
+  o.field_time_offset_s = p.number("field-time-offset");
   if (p.given("javelin")) o.javelin = read_javelin_json(p.get("javelin"));
   o.temperature_C = p.number("temperature");
   o.pressure_Pa = p.number("pressure");

@@ -225,7 +225,80 @@ class DragIncidence : public detail::EffectN<DragIncidence, 1> {
   }
 };
 
-/// Canonical names of every term make_effect() knows.
+// ---- Truth-only terms: known to make_effect() (synthetic truths, `jav_sim synth --effect`),
+// deliberately absent from effect_names(), the analysis' default candidate library, so a blind
+// trial can put into a campaign a world the library does not contain. ----
+
+/// @brief A change of one coefficient localised in |alpha| (0 Cd, 1 Cl, 2 Cm): with
+/// u = (|alpha| - alpha_peak) / half_width,
+///   dC(alpha) = A s(alpha) cos^2(pi/2 u) for |u| < 1, else 0,
+/// s = sign(alpha) for the odd Cl and Cm (so dC(-alpha) = -dC(alpha)), s = 1 for the even Cd.
+/// Parameters (A, alpha_peak_deg, half_width_deg), need half_width > 0 and
+/// alpha_peak >= half_width, so the band is zero at alpha = 0 and beyond
+/// alpha_peak + half_width, and dC is continuous with its first derivative everywhere.
+/// Example: cm_band = (0.2, 10, 10) makes the restoring moment weaker (Cm less negative at
+/// alpha > 0) by up to 0.2 at 10 deg, between 0 and 20 deg, and leaves it unchanged above.
+template <int Which>
+class CoefficientBand : public detail::EffectN<CoefficientBand<Which>, 3> {
+ public:
+  static constexpr const char* kName =
+      Which == 0 ? "cd_band" : (Which == 1 ? "cl_band" : "cm_band");
+  static std::array<const char*, 3> names() {
+    return {Which == 0 ? "dCd" : (Which == 1 ? "dCl" : "dCm"), "alpha_peak_deg", "half_width_deg"};
+  }
+  static std::array<double, 3> neutral() { return {0.0, 10.0, 10.0}; }
+  explicit CoefficientBand(std::array<double, 3> p)
+      : detail::EffectN<CoefficientBand<Which>, 3>(p) {
+    detail::require(p[2] > 0.0 && p[2] <= 90.0, std::string(kName) + ".half_width_deg", p[2],
+                    "0 < half_width <= 90");
+    detail::require(p[1] >= p[2] && p[1] + p[2] <= 180.0, std::string(kName) + ".alpha_peak_deg",
+                    p[1], ">= half_width_deg (zero at alpha = 0) and peak + half_width <= 180");
+  }
+  /// dC at alpha [rad] (any value, wrapped to (-pi, pi]).
+  double delta(double alpha_rad) const {
+    const double a = wrap_pi(alpha_rad);
+    const double u = (std::fabs(a) * (180.0 / kPi) - this->p_[1]) / this->p_[2];
+    if (!(std::fabs(u) < 1.0)) return 0.0;
+    const double c = std::cos(0.5 * kPi * u);
+    const double s = Which == 0 ? 1.0 : (a < 0.0 ? -1.0 : 1.0);
+    return this->p_[0] * s * c * c;
+  }
+  void modify_coefficients(const FlowState& f, AeroCoefficients& c) const override {
+    (Which == 0 ? c.cd : (Which == 1 ? c.cl : c.cm)) += delta(f.alpha_rad);
+  }
+};
+using DragBand = CoefficientBand<0>;
+using LiftBand = CoefficientBand<1>;
+using MomentBand = CoefficientBand<2>;
+
+/// @brief Horizontal wind growing with height (power law, a sheared wind over the field):
+///   w(y) = wind_ref_mps (max(y, 0) / y_ref_m)^exponent, positive toward +x (tail wind),
+/// parameters (wind_ref_mps, y_ref_m > 0, exponent in [0, 1]; 1/7 is the classic open-field
+/// boundary layer). It reads the height, so depends_on_position() is true.
+class WindProfile : public detail::EffectN<WindProfile, 3> {
+ public:
+  static constexpr const char* kName = "wind_profile";
+  static std::array<const char*, 3> names() { return {"wind_ref_mps", "y_ref_m", "exponent"}; }
+  static std::array<double, 3> neutral() { return {0.0, 2.0, 0.2}; }
+  explicit WindProfile(std::array<double, 3> p) : EffectN(p) {
+    detail::require(p[1] > 0.0, "wind_profile.y_ref_m", p[1], "> 0");
+    detail::require(p[2] >= 0.0 && p[2] <= 1.0, "wind_profile.exponent", p[2], "0 <= exponent <= 1");
+  }
+  bool depends_on_position() const override { return true; }
+  /// w(y) [m/s].
+  double wind_at(double y_m) const {
+    if (p_[2] == 0.0) return p_[0];
+    return y_m > 0.0 ? p_[0] * std::pow(y_m / p_[1], p_[2]) : 0.0;
+  }
+  void add_wind(double, const State& s, double& wx, double&) const override { wx += wind_at(s[kY]); }
+};
+
+/// Canonical names of the truth-only terms (make_effect() knows them; effect_names() does not).
+inline std::vector<std::string> truth_effect_names() {
+  return {DragBand::kName, LiftBand::kName, MomentBand::kName, WindProfile::kName};
+}
+
+/// Canonical names of every library term (the analysis' default candidates).
 inline std::vector<std::string> effect_names() {
   return {PitchDampingQuadratic::kName, PitchDampingLinear::kName, Wind::kName,
           WindVertical::kName, DragScale::kName, LiftScale::kName, MomentScale::kName,
@@ -242,7 +315,8 @@ inline EffectPtr make_effect(const std::string& name, const std::vector<double>&
     std::vector<double> p = params.empty() ? std::vector<double>(n.begin(), n.end()) : params;
     detail::require(p.size() == n.size(), name + " parameter count", static_cast<double>(p.size()),
                     "== " + std::to_string(n.size()));
-    std::array<double, 1> a{p[0]};
+    decltype(n) a;
+    for (size_t i = 0; i < a.size(); ++i) a[i] = p[i];
     return std::make_shared<T>(a);
   };
   if (name == PitchDampingQuadratic::kName) return build(PitchDampingQuadratic({0}));
@@ -257,8 +331,13 @@ inline EffectPtr make_effect(const std::string& name, const std::vector<double>&
   if (name == MomentOffset::kName) return build(MomentOffset({0}));
   if (name == AeroScale::kName) return build(AeroScale({1}));
   if (name == DragIncidence::kName) return build(DragIncidence({0}));
+  if (name == DragBand::kName) return build(DragBand({0, 10, 10}));
+  if (name == LiftBand::kName) return build(LiftBand({0, 10, 10}));
+  if (name == MomentBand::kName) return build(MomentBand({0, 10, 10}));
+  if (name == WindProfile::kName) return build(WindProfile({0, 2, 0.2}));
   std::string known;
   for (auto& n : effect_names()) known += (known.empty() ? "" : ", ") + n;
+  for (auto& n : truth_effect_names()) known += ", " + n + " (truth only)";
   throw InvalidInput("unknown effect '" + name + "', need one of: " + known);
 }
 

@@ -9,11 +9,13 @@
 ///   wind_tunnel.csv  runs 1..R; run r has air T_r = T + U(-dT, dT), p_r = p + U(-dp, dp) and
 ///                    a balance offset per channel b ~ N(0, offset sd); each (U, alpha) row
 ///                    D = q S Cd + b_D + e, L = q S Cl + b_L + e, M = q S l Cm + b_M + e with
-///                    q = rho_r U^2 / 2, coefficients of the table at (alpha, Re_r) and
+///                    q = rho_r U^2 / 2, coefficients of the truth (TruthAero: by default the
+///                    table) at (alpha, Re_r) and
 ///                    e ~ N(0, max(rel |reading|, floor)). No in-flight effect enters here.
 ///   tracks/release   t = t0 + k / rate (<= duration), CoM x, y with N(0, s_pos), phi with
 ///                    N(0, s_phi), from simulate() with the effects;
-///   tracks/flight    the same at the field camera's rate, every frame before landing;
+///   tracks/flight    the same at the field camera's rate, every frame before landing, then the
+///                    field-camera faults (time scale, position scale, time offset) if any;
 ///   throws.csv       simulated landing distance (CoM at y = 0) + N(0, tape sd);
 ///   field_conditions.json  the field air used by every flight.
 /// Determinism: std::mt19937_64 with uniform and normal variates implemented here (not the
@@ -69,6 +71,65 @@ struct ReleaseRanges {
   Release draw(SynthRng& rng) const;
 };
 
+/// @brief Analytic slender-body aerodynamics: a truth of another functional form than the
+/// analysis' natural spline through tunnel readings (model-form mismatch in blind trials),
+/// evaluated exactly at every alpha (no table, no spline, no edge continuation):
+///   CN = cn_linear sin(2a) / 2 + cn_crossflow sin(a) |sin(a)|     (potential flow + cross flow)
+///   CA = (ca0 + ca2 sin^2 a) cos a                                 (axial force, 0 at 90 deg)
+///   Cm = -(x_linear cn_linear sin(2a) / 2 + x_crossflow cn_crossflow sin(a) |sin(a)|)
+///   Cd = CA cos a + CN sin a,  Cl = CN cos a - CA sin a
+/// x_* are the two parts' centres of pressure behind the CoM in body lengths, so the centre of
+/// pressure moves forward as the cross flow grows. Defaults: least squares on the bundled table
+/// over 0..50 deg (CN within 0.10, CA within 0.09, Cm within 0.35 of it: near in size, another
+/// form; e.g. no Cm extremum at 40 deg). Odd Cl, Cm and even Cd by construction.
+struct AnalyticAero {
+  double cn_linear = 10.2;     ///< normal-force slope at alpha = 0 [1/rad]
+  double cn_crossflow = 6.57;  ///< cross-flow normal force at 90 deg
+  double ca0 = 0.815;          ///< axial force at alpha = 0
+  double ca2 = 2.38;           ///< growth of the axial force with sin^2 alpha
+  double x_linear = 0.588;     ///< centre of pressure of the linear part [body lengths behind CoM]
+  double x_crossflow = -0.101; ///< centre of pressure of the cross-flow part [body lengths]
+  void validate() const;       ///< finite, cn_linear > 0, cn_crossflow >= 0, ca0 > 0
+  AeroCoefficients eval(double alpha_rad) const;
+};
+
+/// @brief Reynolds behaviour of the truth, in place of the table's c + dc/dlnRe ln(Re/Re_ref):
+///   kTable  the table's own slopes (an analytic truth then has none);
+///   kNone   no Reynolds dependence;
+///   kPower  every coefficient x (Re / re_ref)^exponent;
+///   kCrisis Cd x (1 - drop / (1 + exp(-ln(Re / re_crit) / width))) (a logistic drag crisis
+///           centred at re_crit, width in ln Re), Cl and Cm unchanged.
+/// Spelt "table", "none", "power:N[,RE_REF]" (RE_REF default 8e5, near the bundled table's),
+/// "crisis:RE_CRIT,DROP,WIDTH" (parse_truth_reynolds()).
+struct TruthReynolds {
+  enum class Kind { kTable, kNone, kPower, kCrisis };
+  Kind kind = Kind::kTable;
+  double exponent = 0.0;   ///< kPower
+  double re_ref = 8.0e5;   ///< kPower reference Reynolds number
+  double re_crit = 0.0;    ///< kCrisis centre
+  double drop = 0.0;       ///< kCrisis fractional drag drop, in [0, 1)
+  double width = 0.0;      ///< kCrisis width in ln(Re), > 0
+  void validate() const;
+  /// Factors on (Cd, Cl, Cm) at Reynolds number re (> 0); kTable and kNone give 1.
+  AeroCoefficients factors(double re) const;
+  std::string to_string() const;  ///< the spelling parse_truth_reynolds() reads
+};
+
+/// @throws InvalidInput naming the text and the accepted spellings
+TruthReynolds parse_truth_reynolds(const std::string& text);
+
+/// @brief The truth's aerodynamic coefficients, used alike for the tunnel readings and the
+/// flights: the table (SynthOptions::aero; spline with its Reynolds slopes) unless `analytic`
+/// is set, then `reynolds`' factors (kTable on the table: its slopes; otherwise the table is
+/// evaluated without its slopes).
+struct TruthAero {
+  std::optional<AnalyticAero> analytic;  ///< set: the analytic model instead of the table
+  TruthReynolds reynolds;
+  /// True when the truth is the table as the analysis would spline it (the default).
+  bool is_table() const { return !analytic && reynolds.kind == TruthReynolds::Kind::kTable; }
+  AeroCoefficients eval(const AeroTable& table, double alpha_rad, double re) const;
+};
+
 // In-flight terms are given as EffectSpec (effects.hpp): canonical name (effects.hpp) and, in
 // `initial`, the parameter values of the truth (empty = the term's neutral parameters).
 
@@ -95,6 +156,14 @@ struct SynthOptions {
   double g_mps2 = kStandardGravity_mps2;
   std::optional<AeroTable> aero;          ///< coefficient table; unset: default_aero_table()
   std::string aero_source;                ///< where the table came from (recorded in the truth)
+  // Model form of the truth (blind trials that are not the model against itself).
+  TruthAero truth_aero;                   ///< coefficients of tunnel and flights (default: `aero`)
+  Method truth_method = Method::kAdams;   ///< integrator of the truth flights (SimOptions::method)
+  double truth_rtol = 1e-9;               ///< its rtol = atol (the analysis simulates at 1e-9)
+  // Field-camera faults (the tape and the release camera are unaffected).
+  double field_time_scale = 1.0;     ///< written t = scale x true t (a frame rate off: 0.5 .. 2)
+  double field_pos_scale = 1.0;      ///< written x, y = scale x measured, about (0, 0) (0.5 .. 2)
+  double field_time_offset_s = 0.0;  ///< written t += offset: synchronisation error (|.| < 1 s)
   std::optional<JavelinModel> javelin;    ///< unset: default_javelin()
   // Wind tunnel.
   int tunnel_runs = 4;
@@ -151,9 +220,19 @@ SynthCampaign make_synthetic_campaign(const SynthOptions& options, const std::st
 /// @brief One camera's track of a flight: simulate() at times t0 + k / rate_hz up to t_end_s
 /// (or landing), x, y + N(0, pos_sd), phi + N(0, phi_sd). Used by generate_synthetic_campaign
 /// and the tests. @param result optional: the simulation (landing distance, ...)
+/// @param sim integration options (sample times, t_max_s and the landing sample are set here)
 Track synthetic_track(const FlightModel& model, const Environment& env, const Release& release,
                       double rate_hz, double t0_s, double t_end_s, double pos_sd_m,
-                      double phi_sd_rad, SynthRng& rng, SimResult* result = nullptr);
+                      double phi_sd_rad, SynthRng& rng, SimResult* result = nullptr,
+                      const SimOptions& sim = SimOptions());
+
+/// @brief The field-camera faults of the options applied to a track as written:
+/// t' = time_scale t + time_offset_s, x' = pos_scale x, y' = pos_scale y, phi unchanged.
+void apply_field_faults(const SynthOptions& options, Track& track);
+
+/// @brief The flight model of the truth: javelin, table and the in-flight effects of the
+/// options; a non-table TruthAero enters as a first term that replaces the coefficients.
+FlightModel synth_truth_model(const SynthOptions& options);
 
 // make_effects(), parse_effect_spec(): effects.hpp.
 

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <sstream>
@@ -74,6 +75,129 @@ Release ReleaseRanges::draw(SynthRng& rng) const {
   return Release::from_degrees(V0, th, al, pd, y0);
 }
 
+void AnalyticAero::validate() const {
+  const double v[] = {cn_linear, cn_crossflow, ca0, ca2, x_linear, x_crossflow};
+  const char* n[] = {"cn_linear", "cn_crossflow", "ca0", "ca2", "x_linear", "x_crossflow"};
+  for (int i = 0; i < 6; ++i)
+    detail::require(std::isfinite(v[i]), std::string("AnalyticAero::") + n[i], v[i], "a finite number");
+  detail::require(cn_linear > 0.0, "AnalyticAero::cn_linear", cn_linear, "> 0");
+  detail::require(cn_crossflow >= 0.0, "AnalyticAero::cn_crossflow", cn_crossflow, ">= 0");
+  detail::require(ca0 > 0.0, "AnalyticAero::ca0", ca0, "> 0");
+}
+
+AeroCoefficients AnalyticAero::eval(double alpha_rad) const {
+  const double a = wrap_pi(alpha_rad);
+  const double sa = std::sin(a), ca = std::cos(a);
+  const double cn_lin = cn_linear * sa * ca;  // sin(2a) / 2 = sin a cos a
+  const double cn_cf = cn_crossflow * sa * std::fabs(sa);
+  const double cn = cn_lin + cn_cf;
+  const double cax = (ca0 + ca2 * sa * sa) * ca;
+  AeroCoefficients c;
+  c.cd = cax * ca + cn * sa;
+  c.cl = cn * ca - cax * sa;
+  c.cm = -(x_linear * cn_lin + x_crossflow * cn_cf);
+  return c;
+}
+
+void TruthReynolds::validate() const {
+  using detail::require;
+  switch (kind) {
+    case Kind::kTable:
+    case Kind::kNone:
+      return;
+    case Kind::kPower:
+      require(std::isfinite(exponent) && std::fabs(exponent) <= 1.0, "TruthReynolds exponent",
+              exponent, "|exponent| <= 1");
+      require(std::isfinite(re_ref) && re_ref > 0.0, "TruthReynolds re_ref", re_ref, "> 0");
+      return;
+    case Kind::kCrisis:
+      require(std::isfinite(re_crit) && re_crit > 0.0, "TruthReynolds re_crit", re_crit, "> 0");
+      require(std::isfinite(drop) && drop >= 0.0 && drop < 1.0, "TruthReynolds drop", drop,
+              "0 <= drop < 1");
+      require(std::isfinite(width) && width > 0.0, "TruthReynolds width", width, "> 0 (in ln Re)");
+      return;
+  }
+}
+
+AeroCoefficients TruthReynolds::factors(double re) const {
+  AeroCoefficients f{1.0, 1.0, 1.0};
+  if (kind == Kind::kPower) {
+    const double k = std::pow(re / re_ref, exponent);
+    f = {k, k, k};
+  } else if (kind == Kind::kCrisis) {
+    f.cd = 1.0 - drop / (1.0 + std::exp(-std::log(re / re_crit) / width));
+  }
+  return f;
+}
+
+std::string TruthReynolds::to_string() const {
+  switch (kind) {
+    case Kind::kTable:
+      return "table";
+    case Kind::kNone:
+      return "none";
+    case Kind::kPower:
+      return "power:" + format_double(exponent) + "," + format_double(re_ref);
+    case Kind::kCrisis:
+      return "crisis:" + format_double(re_crit) + "," + format_double(drop) + "," + format_double(width);
+  }
+  return "table";
+}
+
+TruthReynolds parse_truth_reynolds(const std::string& text) {
+  const std::string accepted =
+      "need 'table', 'none', 'power:EXPONENT[,RE_REF]' or 'crisis:RE_CRIT,DROP,WIDTH'";
+  TruthReynolds r;
+  const auto colon = text.find(':');
+  const std::string kind = text.substr(0, colon);
+  std::vector<double> v;
+  if (colon != std::string::npos) {
+    std::stringstream ss(text.substr(colon + 1));
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      char* end = nullptr;
+      const double x = std::strtod(item.c_str(), &end);
+      if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(x))
+        throw InvalidInput("truth Reynolds '" + text + "': '" + item + "' is not a finite number; " +
+                           accepted);
+      v.push_back(x);
+    }
+  }
+  if (kind == "table" && colon == std::string::npos) {
+    r.kind = TruthReynolds::Kind::kTable;
+  } else if (kind == "none" && colon == std::string::npos) {
+    r.kind = TruthReynolds::Kind::kNone;
+  } else if (kind == "power" && (v.size() == 1 || v.size() == 2)) {
+    r.kind = TruthReynolds::Kind::kPower;
+    r.exponent = v[0];
+    if (v.size() == 2) r.re_ref = v[1];
+  } else if (kind == "crisis" && v.size() == 3) {
+    r.kind = TruthReynolds::Kind::kCrisis;
+    r.re_crit = v[0];
+    r.drop = v[1];
+    r.width = v[2];
+  } else {
+    throw InvalidInput("truth Reynolds '" + text + "': " + accepted);
+  }
+  try {
+    r.validate();
+  } catch (const InvalidInput& e) {
+    throw InvalidInput("truth Reynolds '" + text + "': " + e.what());
+  }
+  return r;
+}
+
+AeroCoefficients TruthAero::eval(const AeroTable& table, double alpha_rad, double re) const {
+  if (is_table()) return table.eval(alpha_rad, re);
+  // An analytic truth, or a table whose own ln(Re) slopes are replaced: no slopes here.
+  AeroCoefficients c = analytic ? analytic->eval(alpha_rad) : table.eval(alpha_rad, 0.0);
+  const AeroCoefficients f = reynolds.factors(re);
+  c.cd *= f.cd;
+  c.cl *= f.cl;
+  c.cm *= f.cm;
+  return c;
+}
+
 void SynthOptions::validate() const {
   using detail::require;
   if (releases.empty())
@@ -133,17 +257,28 @@ void SynthOptions::validate() const {
   (void)make_air(temperature_C - tunnel_temperature_spread_C, pressure_Pa - tunnel_pressure_spread_Pa);
   (void)make_air(temperature_C + tunnel_temperature_spread_C, pressure_Pa + tunnel_pressure_spread_Pa);
   require(max_redraws >= 0, "SynthOptions::max_redraws", max_redraws, ">= 0");
+  if (truth_aero.analytic) truth_aero.analytic->validate();
+  truth_aero.reynolds.validate();
+  require(std::isfinite(truth_rtol) && truth_rtol >= 1e-13 && truth_rtol < 1e-2,
+          "SynthOptions::truth_rtol", truth_rtol, "1e-13 <= rtol < 1e-2");
+  require(std::isfinite(field_time_scale) && field_time_scale >= 0.5 && field_time_scale <= 2.0,
+          "SynthOptions::field_time_scale", field_time_scale, "0.5 <= scale <= 2");
+  require(std::isfinite(field_pos_scale) && field_pos_scale >= 0.5 && field_pos_scale <= 2.0,
+          "SynthOptions::field_pos_scale", field_pos_scale, "0.5 <= scale <= 2");
+  require(std::isfinite(field_time_offset_s) && std::fabs(field_time_offset_s) < 1.0,
+          "SynthOptions::field_time_offset_s", field_time_offset_s, "|offset| < 1 s");
   (void)make_effects(effects);
 }
 
 Track synthetic_track(const FlightModel& model, const Environment& env, const Release& release,
                       double rate_hz, double t0_s, double t_end_s, double pos_sd_m,
-                      double phi_sd_rad, SynthRng& rng, SimResult* result) {
+                      double phi_sd_rad, SynthRng& rng, SimResult* result, const SimOptions& sim) {
   detail::require(std::isfinite(rate_hz) && rate_hz > 0.0, "synthetic_track rate_hz", rate_hz, "> 0");
   detail::require(std::isfinite(t0_s) && t0_s >= 0.0, "synthetic_track t0_s", t0_s, ">= 0");
   detail::require(std::isfinite(t_end_s) && t_end_s >= t0_s, "synthetic_track t_end_s", t_end_s,
                   ">= t0_s");
-  SimOptions so;
+  SimOptions so = sim;
+  so.sample_times_s.clear();
   so.include_landing_sample = false;
   // Frame k at t0 + k / rate; the tolerance keeps a frame at exactly t_end_s.
   const double eps = 1e-9 / rate_hz;
@@ -164,6 +299,53 @@ Track synthetic_track(const FlightModel& model, const Environment& env, const Re
   }
   if (result) *result = r;
   return tr;
+}
+
+void apply_field_faults(const SynthOptions& o, Track& tr) {
+  if (o.field_time_scale != 1.0 || o.field_time_offset_s != 0.0)
+    for (double& t : tr.t_s) t = o.field_time_scale * t + o.field_time_offset_s;
+  if (o.field_pos_scale != 1.0) {
+    for (double& x : tr.x_m) x *= o.field_pos_scale;
+    for (double& y : tr.y_m) y *= o.field_pos_scale;
+  }
+}
+
+namespace {
+
+/// The truth's coefficients in place of the table's (the first term of the truth model, so
+/// the in-flight effects modify the truth's coefficients, as they modify the table's).
+class TruthAeroTerm final : public Effect {
+ public:
+  TruthAeroTerm(TruthAero truth, AeroTable table) : truth_(std::move(truth)), table_(std::move(table)) {}
+  std::string name() const override { return "truth_aero"; }
+  std::vector<std::string> param_names() const override { return {}; }
+  std::vector<double> params() const override { return {}; }
+  std::vector<double> neutral_params() const override { return {}; }
+  std::shared_ptr<const Effect> with_params(const std::vector<double>& p) const override {
+    detail::require(p.empty(), "truth_aero parameter count", static_cast<double>(p.size()), "== 0");
+    return std::make_shared<TruthAeroTerm>(*this);
+  }
+  bool depends_on_position() const override { return false; }
+  void modify_coefficients(const FlowState& f, AeroCoefficients& c) const override {
+    c = truth_.eval(table_, f.alpha_rad, f.re);
+  }
+
+ private:
+  TruthAero truth_;
+  AeroTable table_;
+};
+
+}  // namespace
+
+FlightModel synth_truth_model(const SynthOptions& o) {
+  FlightModel model;
+  model.javelin = o.javelin ? *o.javelin : default_javelin();
+  model.javelin.validate();
+  model.aero = o.aero ? *o.aero : default_aero_table();
+  if (!o.truth_aero.is_table())
+    model.effects.push_back(std::make_shared<TruthAeroTerm>(o.truth_aero, model.aero));
+  for (const auto& e : make_effects(o.effects)) model.effects.push_back(e);
+  return model;
 }
 
 namespace {
@@ -190,7 +372,7 @@ std::string wind_tunnel_text(const SynthOptions& o, const AeroTable& aero, const
     for (double U : o.tunnel_speeds_mps)
       for (double a : o.tunnel_alphas_deg) {
         const double q = 0.5 * air.rho_kgm3 * U * U;
-        const AeroCoefficients c = aero.eval(deg_to_rad(a), reynolds(air, U, jav.length_m));
+        const AeroCoefficients c = o.truth_aero.eval(aero, deg_to_rad(a), reynolds(air, U, jav.length_m));
         // Eq. (1) forwards, plus the run's offset and the balance noise.
         const double D = q * jav.area_m2 * c.cd + run.offset_drag_N;
         const double L = q * jav.area_m2 * c.cl + run.offset_lift_N;
@@ -229,11 +411,11 @@ nlohmann::json release_json(const Release& r) {
 
 SynthCampaign generate_synthetic_campaign(const SynthOptions& o) {
   o.validate();
-  FlightModel model;
-  model.javelin = o.javelin ? *o.javelin : default_javelin();
-  model.javelin.validate();
-  model.aero = o.aero ? *o.aero : default_aero_table();
-  model.effects = make_effects(o.effects);
+  const FlightModel model = synth_truth_model(o);
+  const EffectList truth_effects = make_effects(o.effects);
+  SimOptions sim;
+  sim.method = o.truth_method;
+  sim.rtol = sim.atol = o.truth_rtol;
   Environment env;
   env.air = make_air(o.temperature_C, o.pressure_Pa);
   env.g_mps2 = o.g_mps2;
@@ -255,12 +437,14 @@ SynthCampaign generate_synthetic_campaign(const SynthOptions& o) {
       const Release rel = o.releases.empty() ? o.ranges.draw(draws) : o.releases[id - 1];
       SynthRng noise(derive_seed(o.seed, kStreamThrowBase + static_cast<std::uint64_t>(id)));
       fld_track = synthetic_track(model, env, rel, o.field_rate_hz, o.field_t0_s, kFlightHorizon_s,
-                                  o.field_pos_noise_m, sphi_fld, noise, &flight);
+                                  o.field_pos_noise_m, sphi_fld, noise, &flight, sim);
       const bool ok = flight.status == SimStatus::kLanded &&
                       flight.flight_time_s > o.release_duration_s && fld_track.size() >= 5;
       if (ok) {
         rel_track = synthetic_track(model, env, rel, o.release_rate_hz, o.release_t0_s,
-                                    o.release_duration_s, o.release_pos_noise_m, sphi_rel, noise);
+                                    o.release_duration_s, o.release_pos_noise_m, sphi_rel, noise,
+                                    nullptr, sim);
+        apply_field_faults(o, fld_track);
         tt.release = rel;
         tt.tape_m = flight.distance_m + o.tape_noise_m * noise.normal();
         tt.redraws = attempt;
@@ -307,7 +491,7 @@ SynthCampaign generate_synthetic_campaign(const SynthOptions& o) {
   t["seed"] = o.seed;
   t["n_throws"] = n;
   t["effects"] = nlohmann::json::array();
-  for (const auto& e : model.effects) {
+  for (const auto& e : truth_effects) {
     nlohmann::json je, jp;
     const auto names = e->param_names();
     const auto vals = e->params();
@@ -331,6 +515,30 @@ SynthCampaign generate_synthetic_campaign(const SynthOptions& o) {
   t["cameras"] = {{"release_rate_hz", o.release_rate_hz}, {"release_t0_s", o.release_t0_s},
                   {"release_duration_s", o.release_duration_s}, {"field_rate_hz", o.field_rate_hz},
                   {"field_t0_s", o.field_t0_s}};
+  // Written only when used, so a campaign without them has the same truth file as before.
+  if (o.field_time_scale != 1.0 || o.field_pos_scale != 1.0 || o.field_time_offset_s != 0.0)
+    t["instrument"] = {{"field_time_scale", o.field_time_scale},
+                       {"field_pos_scale", o.field_pos_scale},
+                       {"field_time_offset_s", o.field_time_offset_s}};
+  if (!o.truth_aero.is_table()) {
+    nlohmann::json jt;
+    if (o.truth_aero.analytic) {
+      const AnalyticAero& an = *o.truth_aero.analytic;
+      jt["kind"] = "analytic";
+      jt["cn_linear"] = an.cn_linear;
+      jt["cn_crossflow"] = an.cn_crossflow;
+      jt["ca0"] = an.ca0;
+      jt["ca2"] = an.ca2;
+      jt["x_linear"] = an.x_linear;
+      jt["x_crossflow"] = an.x_crossflow;
+    } else {
+      jt["kind"] = "table";
+    }
+    jt["reynolds"] = o.truth_aero.reynolds.to_string();
+    t["truth_aero"] = jt;
+  }
+  if (o.truth_method != Method::kAdams || o.truth_rtol != 1e-9)
+    t["truth_integrator"] = {{"method", method_name(o.truth_method)}, {"rtol", o.truth_rtol}};
   if (o.releases.empty())
     t["release_ranges"] = {{"V0_mps", {o.ranges.V0_mps_min, o.ranges.V0_mps_max}},
                            {"theta0_deg", {o.ranges.theta0_deg_min, o.ranges.theta0_deg_max}},
