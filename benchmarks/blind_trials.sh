@@ -13,7 +13,8 @@
 # Model-form mismatch ("mf" rows): the truth's coefficients come from the analytic slender-body
 # model (`--truth-aero analytic`, evaluated exactly, no spline), scale with (Re/8e5)^-0.03
 # (`--truth-re power:-0.03`, not the table's ln Re form), the tunnel is sampled at angles that
-# are not the 5-deg knots (0,4,8,13,18,24,30,36,42,48), and the truth flights are integrated by
+# are not the 5-deg knots and reach 72 deg (0,4,8,13,18,24,30,36,42,48,54,60,66,72: flights that
+# pass 50 deg would otherwise test only the table's continuation), and the truth flights by
 # Dopri5 at 1e-11 instead of CVODE Adams at 1e-9. The analysis sees only the campaign folder.
 #
 # Environment: BUILD_DIR (default build), JAV_SIM (default $BUILD_DIR/apps/jav_sim).
@@ -31,14 +32,14 @@ PATTERNS=()
 for a in "$@"; do
   case "$a" in
     --list) LIST=1 ;;
-    -h|--help) sed -n '2,23p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) PATTERNS+=("$a") ;;
   esac
 done
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
 
-MF="--truth-aero analytic --truth-re power:-0.03 --tunnel-alphas-deg 0,4,8,13,18,24,30,36,42,48 --truth-method dopri5 --truth-rtol 1e-11"
+MF="--truth-aero analytic --truth-re power:-0.03 --tunnel-alphas-deg 0,4,8,13,18,24,30,36,42,48,54,60,66,72 --truth-method dopri5 --truth-rtol 1e-11"
 
 # name;label;seed;synth arguments
 TRIALS=(

@@ -74,21 +74,24 @@ struct ReleaseRanges {
 /// @brief Analytic slender-body aerodynamics: a truth of another functional form than the
 /// analysis' natural spline through tunnel readings (model-form mismatch in blind trials),
 /// evaluated exactly at every alpha (no table, no spline, no edge continuation):
-///   CN = cn_linear sin(2a) / 2 + cn_crossflow sin(a) |sin(a)|     (potential flow + cross flow)
+///   CN = cn_linear sin(a) |cos(a)| + cn_crossflow sin(a) |sin(a)|  (potential + cross flow;
+///        sin a |cos a| = sin(2a)/2 for |a| <= 90 deg)
 ///   CA = (ca0 + ca2 sin^2 a) cos a                                 (axial force, 0 at 90 deg)
-///   Cm = -(x_linear cn_linear sin(2a) / 2 + x_crossflow cn_crossflow sin(a) |sin(a)|)
-///   Cd = CA cos a + CN sin a,  Cl = CN cos a - CA sin a
-/// x_* are the two parts' centres of pressure behind the CoM in body lengths, so the centre of
-/// pressure moves forward as the cross flow grows. Defaults: least squares on the bundled table
-/// over 0..50 deg (CN within 0.10, CA within 0.09, Cm within 0.35 of it: near in size, another
-/// form; e.g. no Cm extremum at 40 deg). Odd Cl, Cm and even Cd by construction.
+///   Cm = -(x_linear cn_linear sin(a) |cos(a)| + x_crossflow cn_crossflow sin(a) |sin(a)|)
+///   Cd = CA cos a + CN sin a (> 0 at every alpha),  Cl = CN cos a - CA sin a
+/// x_* are the two parts' centres of pressure behind the CoM in body lengths; with the default
+/// x_crossflow = 0 the cross flow acts at the CoM, so the centre of pressure moves toward the
+/// CoM as the cross flow grows and Cm stays restoring (toward alpha = 0) at every incidence.
+/// Defaults: least squares on the bundled table over 0..50 deg (x_crossflow held at 0; CN
+/// within 0.10, CA within 0.09, Cm within 0.5 of it: near in size, another form, e.g. no Cm
+/// extremum at 40 deg). Odd Cl, Cm and even Cd by construction.
 struct AnalyticAero {
   double cn_linear = 10.2;     ///< normal-force slope at alpha = 0 [1/rad]
   double cn_crossflow = 6.57;  ///< cross-flow normal force at 90 deg
   double ca0 = 0.815;          ///< axial force at alpha = 0
   double ca2 = 2.38;           ///< growth of the axial force with sin^2 alpha
-  double x_linear = 0.588;     ///< centre of pressure of the linear part [body lengths behind CoM]
-  double x_crossflow = -0.101; ///< centre of pressure of the cross-flow part [body lengths]
+  double x_linear = 0.538;     ///< centre of pressure of the linear part [body lengths behind CoM]
+  double x_crossflow = 0.0;    ///< centre of pressure of the cross-flow part [body lengths]
   void validate() const;       ///< finite, cn_linear > 0, cn_crossflow >= 0, ca0 > 0
   AeroCoefficients eval(double alpha_rad) const;
 };

@@ -88,7 +88,7 @@ void AnalyticAero::validate() const {
 AeroCoefficients AnalyticAero::eval(double alpha_rad) const {
   const double a = wrap_pi(alpha_rad);
   const double sa = std::sin(a), ca = std::cos(a);
-  const double cn_lin = cn_linear * sa * ca;  // sin(2a) / 2 = sin a cos a
+  const double cn_lin = cn_linear * sa * std::fabs(ca);  // sin(2a) / 2 for |a| <= 90 deg
   const double cn_cf = cn_crossflow * sa * std::fabs(sa);
   const double cn = cn_lin + cn_cf;
   const double cax = (ca0 + ca2 * sa * sa) * ca;

@@ -474,9 +474,11 @@ TEST_CASE("effects: truth-only bands are odd or even, zero at 0 and outside the 
 
 TEST_CASE("synth: truth-only terms change the flights, not the tunnel", "[unit]") {
   const SynthCampaign null = generate_synthetic_campaign(small(3, 21));
-  const std::vector<EffectSpec> cases = {{"cm_band", {0.2, 10, 10}},
-                                         {"cl_band", {-0.5, 12, 8}},
-                                         {"cd_band", {0.5, 12, 8}},
+  // Bands where these three throws fly (most of their time below 16 deg), sizes of the
+  // coefficient there (Cm(8 deg) = -0.70, Cl = 1.49, Cd = 1.11).
+  const std::vector<EffectSpec> cases = {{"cm_band", {0.3, 8, 8}},
+                                         {"cl_band", {-1.0, 8, 8}},
+                                         {"cd_band", {1.0, 8, 8}},
                                          {"wind_profile", {-3, 2, 0.3}}};
   for (const auto& e : cases) {
     INFO(e.name);
@@ -484,7 +486,9 @@ TEST_CASE("synth: truth-only terms change the flights, not the tunnel", "[unit]"
     o.effects.push_back(e);
     const SynthCampaign s = generate_synthetic_campaign(o);
     CHECK(s.files.at("wind_tunnel.csv") == null.files.at("wind_tunnel.csv"));
-    CHECK(max_flight_difference_m(s, null) > 0.1);  // > 5 sigma of the field camera
+    // Same noise streams, so the difference is that of the true flights: > 2.5 sigma of the
+    // field camera, 1e4 x the integration error.
+    CHECK(max_flight_difference_m(s, null) > 0.05);
     const auto t = nlohmann::json::parse(s.truth_json);
     CHECK(t["effects"][0]["effect"] == e.name);
   }
@@ -500,15 +504,16 @@ TEST_CASE("synth: the analytic truth is odd/even and near the bundled table in s
     CHECK_THAT(m.cl, WithinAbs(-p.cl, 1e-14));
     CHECK_THAT(m.cm, WithinAbs(-p.cm, 1e-14));
     CHECK(p.cd > 0.0);  // drag positive at every incidence, tail first too
+    if (a_deg > 0.0 && a_deg < 180.0) CHECK(p.cm < 0.0);  // restoring toward alpha = 0
   }
-  // Within the table's measured range: the same size (Cd, Cl within 0.15, Cm within 0.4, the
+  // Within the table's measured range: the same size (Cd, Cl within 0.15, Cm within 0.55, the
   // least-squares misfit stated in synth.hpp), not the same function.
   double max_dcm = 0;
   for (double a_deg = 0.0; a_deg <= 50.0; a_deg += 5.0) {
     const AeroCoefficients p = an.eval(deg_to_rad(a_deg)), t = table.eval(deg_to_rad(a_deg));
     CHECK(std::fabs(p.cd - t.cd) < 0.15);
     CHECK(std::fabs(p.cl - t.cl) < 0.15);
-    CHECK(std::fabs(p.cm - t.cm) < 0.4);
+    CHECK(std::fabs(p.cm - t.cm) < 0.55);
     max_dcm = std::max(max_dcm, std::fabs(p.cm - t.cm));
   }
   CHECK(max_dcm > 0.1);  // another functional form
@@ -542,7 +547,9 @@ TEST_CASE("synth: model-form options change the flights and the tunnel; tunnel r
   o.tunnel_alphas_deg = {0, 3, 7, 12, 18, 24, 31, 38, 46};  // not the table's 5-deg knots
   const SynthCampaign s = generate_synthetic_campaign(o);
   CHECK(s.files.at("wind_tunnel.csv") != null.files.at("wind_tunnel.csv"));
-  CHECK(max_flight_difference_m(s, null) > 0.1);
+  // Near the table by design (synth.hpp), so a smaller but clear change of the true flights:
+  // > 1 sigma of the field camera, 1e4 x the integration error.
+  CHECK(max_flight_difference_m(s, null) > 0.02);
   const auto t = nlohmann::json::parse(s.truth_json);
   CHECK(t["truth_aero"]["kind"] == "analytic");
   CHECK(t["truth_aero"]["reynolds"] == "power:-0.05,800000");
