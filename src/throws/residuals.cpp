@@ -139,6 +139,10 @@ Track remove_samples(const Track& tr, const std::vector<size_t>& idx) {
     o.x_m.push_back(tr.x_m[i]);
     o.y_m.push_back(tr.y_m[i]);
     o.phi_rad.push_back(tr.phi_rad[i]);
+    // The optional per-sample sigmas (track.hpp) follow their samples.
+    if (!tr.sigma_along_m.empty()) o.sigma_along_m.push_back(tr.sigma_along_m[i]);
+    if (!tr.sigma_cross_m.empty()) o.sigma_cross_m.push_back(tr.sigma_cross_m[i]);
+    if (!tr.sigma_phi_rad.empty()) o.sigma_phi_rad.push_back(tr.sigma_phi_rad[i]);
   }
   return o;
 }
