@@ -14,6 +14,7 @@
 
 #include "analyze_detail.hpp"
 #include "metrics_json.hpp"
+#include "turbojav/discrepancy.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/parallel.hpp"
 #include "turbojav/study.hpp"
@@ -1000,10 +1001,36 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
        << ": check the field camera (frame rate, calibration, synchronisation) before reading any physics into the "
           "residual.";
   // What is left: a residual well above the noise after selection points outside the library.
+  // Then the nonparametric dCm(alpha) correction (discrepancy.hpp) on the data as corrected by
+  // the selected instrument terms; it is reported only when it predicts held-out throws better.
+  bool disc_wins = false;
+  DiscrepancyResult disc;
+  if (cur_fit.rms_normalised > kUnexplained && o.discrepancy) {
+    DiscrepancyOptions dopt;
+    dopt.start = cur_fit.releases;
+    dopt.threads = o.threads;
+    dopt.cv_folds = o.cv_folds;
+    dopt.tape_sigma_m = o.tape_sigma_m;
+    try {
+      disc = fit_discrepancy(sf, cur_model, dopt);
+      disc_wins = disc.wins && disc.status != Status::kFailed;
+    } catch (const std::exception& e) {
+      disc.message = e.what();
+    }
+    if (disc_wins) j["discrepancy"] = json::parse(discrepancy_json(disc));
+  }
   if (cur_fit.rms_normalised > kUnexplained) {
     ex << " A residual remains (normalised RMS " << cur_fit.rms_normalised << " > " << kUnexplained
-       << "): an effect outside the candidate library may be present; see the residual figures and the "
-          "evidence table (correlation of the residual force and moment with each term's signature).";
+       << "): an effect outside the candidate library may be present.";
+    if (disc_wins)
+      ex << " A smooth correction of the moment coefficient over alpha, fitted by the same trajectory matching, "
+            "predicts held-out throws better (cross-validated RMS "
+         << fmt(disc.library_cv_rmse_m, 4) << " m -> " << fmt(disc.cv_rmse_m, 4) << " m): "
+         << discrepancy_words(disc) << (o.report_dir.empty() ? "." : "; the corrected table is corrected_aero.csv.");
+    else
+      ex << (o.discrepancy ? " The nonparametric dCm(alpha) correction does not predict held-out throws better." : "")
+         << " See the residual figures and the evidence table (correlation of the residual force and moment with "
+            "each term's signature).";
   }
   out.explanation = ex.str();
   out.status = current.empty() && nom.rms_normalised <= kUnexplained && failed.empty()
@@ -1036,6 +1063,9 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   if (!o.report_dir.empty()) {
     ensure_dir(o.report_dir);
     write_file_atomic(o.report_dir + "/analysis.json", out.json + "\n");
+    if (disc_wins)
+      write_file_atomic(o.report_dir + "/corrected_aero.csv",
+                        corrected_aero_csv(corrected_table(cur_model.aero, disc), disc));
     std::ostringstream per;
     per << "throw_id,tape_m,baseline_distance_m,final_distance_m,baseline_error_pct,final_error_pct,"
            "baseline_rmse_m,final_rmse_m,baseline_phi_rmse_deg,final_phi_rmse_deg\n";
