@@ -105,36 +105,36 @@ py::object run_analyze(const py::object& campaign_dir, const py::object& candida
 
 void bind_analysis_types(py::module_& m) {
   py::class_<DataCheck>(m, "DataCheck", "One data check of analyze (before any modelling).")
-      .def_readonly("name", &DataCheck::name)
-      .def_readonly("value", &DataCheck::value)
-      .def_readonly("expected", &DataCheck::expected)
-      .def_readonly("tolerance", &DataCheck::tolerance)
+      .def_readonly("name", &DataCheck::name, "check name, e.g. free_fall_g_mps2 (unit in the name)")
+      .def_readonly("value", &DataCheck::value, "measured value, in the unit of the name")
+      .def_readonly("expected", &DataCheck::expected, "value a correct instrument gives, same unit")
+      .def_readonly("tolerance", &DataCheck::tolerance, "allowed |value - expected| (3 sigma of the data), same unit")
       .def_readonly("verdict", &DataCheck::verdict, "'ok', 'suspect' or 'fail'")
-      .def_readonly("basis", &DataCheck::basis)
+      .def_readonly("basis", &DataCheck::basis, "how the value and its tolerance were obtained")
       .def_readonly("points_to", &DataCheck::points_to, "instrument terms a failure points to")
       .def("__repr__", [](const DataCheck& c) {
         return "DataCheck(" + c.name + " = " + std::to_string(c.value) + ", " + c.verdict + ")";
       });
   py::class_<SelectedTerm>(m, "SelectedTerm", "One term of the selected model.")
-      .def_readonly("name", &SelectedTerm::name)
+      .def_readonly("name", &SelectedTerm::name, "canonical term name")
       .def_readonly("kind", &SelectedTerm::kind, "'physics' or 'instrument'")
-      .def_readonly("param_names", &SelectedTerm::param_names)
-      .def_readonly("params", &SelectedTerm::params)
+      .def_readonly("param_names", &SelectedTerm::param_names, "parameter names (units in the names)")
+      .def_readonly("params", &SelectedTerm::params, "fitted parameter values")
       .def_readonly("params_std", &SelectedTerm::params_std, "larger of Gauss-Newton and the CV jackknife")
       .def("__repr__", [](const SelectedTerm& t) { return "SelectedTerm(" + t.name + ", " + t.kind + ")"; });
   py::class_<AnalysisResult>(m, "AnalysisResult",
                              "The finding of analyze_campaign as data; to_dict() == `jav_sim analyze --json`.")
       .def_property_readonly("status", [](const AnalysisResult& r) { return std::string(to_string(r.status)); },
                              "'nothing_missing', 'explained' or 'unexplained'")
-      .def_readonly("message", &AnalysisResult::message)
-      .def_readonly("explanation", &AnalysisResult::explanation)
-      .def_readonly("data_checks", &AnalysisResult::data_checks)
-      .def_readonly("data_checks_corrected", &AnalysisResult::data_checks_corrected)
-      .def_readonly("selected_terms", &AnalysisResult::selected_terms)
-      .def_readonly("selected", &AnalysisResult::selected)
-      .def_property_readonly("nominal_rms_normalised", [](const AnalysisResult& r) { return r.nominal_fit.rms_normalised; })
-      .def_property_readonly("final_rms_normalised", [](const AnalysisResult& r) { return r.final_fit.rms_normalised; })
-      .def("brief_report", &AnalysisResult::brief_report)
+      .def_readonly("message", &AnalysisResult::message, "status and the selected terms in one line")
+      .def_readonly("explanation", &AnalysisResult::explanation, "the finding in words")
+      .def_readonly("data_checks", &AnalysisResult::data_checks, "list of DataCheck on the data as given")
+      .def_readonly("data_checks_corrected", &AnalysisResult::data_checks_corrected, "the checks after the selected instrument terms correct the data")
+      .def_readonly("selected_terms", &AnalysisResult::selected_terms, "list of SelectedTerm")
+      .def_readonly("selected", &AnalysisResult::selected, "selected term names (empty: nothing selected)")
+      .def_property_readonly("nominal_rms_normalised", [](const AnalysisResult& r) { return r.nominal_fit.rms_normalised; }, "normalised RMS residual of the nominal fit (1 = camera noise)")
+      .def_property_readonly("final_rms_normalised", [](const AnalysisResult& r) { return r.final_fit.rms_normalised; }, "normalised RMS residual of the selected model's fit")
+      .def("brief_report", &AnalysisResult::brief_report, "one-paragraph summary (status, terms, residuals)")
       .def("to_dict", [](const AnalysisResult& r) { return json_loads(r.json); },
            "the dict of `jav_sim analyze --json` (the same JSON text)")
       .def("__repr__", [](const AnalysisResult& r) { return "AnalysisResult(" + r.message + ")"; });

@@ -316,7 +316,7 @@ void bind_optimize(py::module_& m) {
               for (py::ssize_t i = 0; i < n; ++i) v(i, j) = d.r.f_AB[static_cast<size_t>(j)][static_cast<size_t>(i)];
             return a;
           }, "(N, d) distances of the AB_i blocks [m], one column per active input")
-      .def_property_readonly("n_flights", [](const PyDispersion& d) { return d.r.n_flights; })
+      .def_property_readonly("n_flights", [](const PyDispersion& d) { return d.r.n_flights; }, "number of flights simulated")
       .def("brief_report", [](const PyDispersion& d) { return d.r.brief_report(); })
       .def("__repr__", [](const PyDispersion& d) {
             return "<DispersionResult p50 " + format_double(d.r.distance.p50_m) + " m, " +

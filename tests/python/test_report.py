@@ -10,7 +10,8 @@ import pytest
 from turbojav import report
 
 SECTIONS = ["## 1. Aerodynamic coefficients", "## 2. Release conditions", "## 3. Fig. 3",
-            "## 4. Closing the loop", "## 5. Optimal release and Fig. 4"]
+            "## 4. Closing the loop", "## 5. Optimal release and Fig. 4",
+            "## 6. Release scatter at the campaign's median release"]
 
 
 def _links(md_text):
