@@ -102,7 +102,8 @@ struct SimOut {
   double flight_time = 0.0;
 };
 
-SimOut simulate_outputs(Simulator& sim, const Problem& pb, const PVec& p, Method meth, double rtol) {
+SimOut simulate_outputs(Simulator& sim, const Problem& pb, const PVec& p, Method meth,
+                        double rtol) {
   FlightModel m = pb.model0;
   m.effects.push_back(make_effect("pitch_damping_quadratic", {p[5]}));
   SimOptions o;
@@ -329,8 +330,10 @@ booleantype inv_test(N_Vector x, N_Vector z) {
   R* Z = d(z);
   booleantype ok = SUNTRUE;
   for (sunindextype i = 0, m = n(x); i < m; ++i) {
-    if (X[i] == 0.0) ok = SUNFALSE;
-    else Z[i] = 1.0 / X[i];
+    if (X[i] == 0.0)
+      ok = SUNFALSE;
+    else
+      Z[i] = 1.0 / X[i];
   }
   return ok;
 }
@@ -414,13 +417,13 @@ void install(N_Vector v) {
 // ---------------------------------------------------------------------------------------------
 // (c) CVODES forward sensitivities.
 struct CvodesConfig {
-  int ism = CV_STAGGERED;   // CV_STAGGERED or CV_SIMULTANEOUS
-  bool user_fs = true;      // false: CVODES internal DQ (centered unless dq_forward)
+  int ism = CV_STAGGERED;  // CV_STAGGERED or CV_SIMULTANEOUS
+  bool user_fs = true;     // false: CVODES internal DQ (centered unless dq_forward)
   bool dq_forward = false;
   bool central_jac = true;  // user fS: J by central differences
   bool errcon = true;       // sensitivities in the local error test
   double rtol = 1e-9;
-  bool fast_ops = false;    // compiled N_Vector kernels (fastops) instead of Debian's
+  bool fast_ops = false;  // compiled N_Vector kernels (fastops) instead of Debian's
   std::string name() const {
     std::ostringstream os;
     os << "cvodes" << (fast_ops ? "+fast vector ops" : "") << " "
@@ -616,8 +619,8 @@ struct VarConfig {
   bool central_jac = true;
   std::string name() const {
     std::ostringstream os;
-    os << "variational dopri5, " << (central_jac ? "central-FD J" : "forward-FD J") << ", error test "
-       << (errcon_sens ? "state + sensitivities" : "state only");
+    os << "variational dopri5, " << (central_jac ? "central-FD J" : "forward-FD J")
+       << ", error test " << (errcon_sens ? "state + sensitivities" : "state only");
     return os.str();
   }
 };
@@ -788,7 +791,8 @@ Vec row_weights(const Problem& pb, double s_pos, double s_phi, double s_tape) {
 double col_error(const Mat& J, const Mat& Jr, const Vec& w) {
   double e = 0.0;
   for (int j = 0; j < NP; ++j)
-    e = std::max(e, (w.asDiagonal() * (J.col(j) - Jr.col(j))).norm() / (w.asDiagonal() * Jr.col(j)).norm());
+    e = std::max(
+        e, (w.asDiagonal() * (J.col(j) - Jr.col(j))).norm() / (w.asDiagonal() * Jr.col(j)).norm());
   return e;
 }
 double landing_row_error(const Mat& J, const Mat& Jr, const PVec& scale) {
@@ -820,9 +824,12 @@ int main(int argc, char** argv) {
   int reps = 31;
   std::string only;  // run only the cases whose name contains this
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
-    else if (!std::strcmp(argv[i], "--data") && i + 1 < argc) data = argv[++i];
+    if (!std::strcmp(argv[i], "--reps") && i + 1 < argc)
+      reps = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
+      only = argv[++i];
+    else if (!std::strcmp(argv[i], "--data") && i + 1 < argc)
+      data = argv[++i];
     else {
       std::cerr << "usage: bench_jacobian [--reps N] [--only SUBSTRING] [--data DIR]\n";
       return 2;
@@ -856,13 +863,17 @@ int main(int argc, char** argv) {
                   r.distance_m, r.flight_time_s);
       SimOptions o9;
       const SimResult r9 = sim.run(m, pb.env, rel, o9);
-      std::printf("default CVODE 1e-9 distance through this binary: %.14f m (must equal jav_sim simulate --k 0.9)\n",
-                  r9.distance_m);
+      std::printf(
+          "default CVODE 1e-9 distance through this binary: %.14f m (must equal jav_sim simulate "
+          "--k 0.9)\n",
+          r9.distance_m);
     }
     for (int k = 0; k / 60.0 < t_land; ++k) pb.ts.push_back(k / 60.0);
     const int ns = static_cast<int>(pb.ts.size());
-    std::printf("frames: %d (t = 0 .. %.4f s at 60 Hz), outputs %d (x, y, phi per frame + distance), parameters %d\n",
-                ns, pb.ts.back(), pb.n_out(), NP);
+    std::printf(
+        "frames: %d (t = 0 .. %.4f s at 60 Hz), outputs %d (x, y, phi per frame + distance), "
+        "parameters %d\n",
+        ns, pb.ts.back(), pb.n_out(), NP);
     std::printf("load average at start: ");
     {
       FILE* f = std::fopen("/proc/loadavg", "r");
@@ -880,13 +891,15 @@ int main(int argc, char** argv) {
     const Vec w = row_weights(pb, 0.02, deg_to_rad(1.0), 0.05);
     PVec pscale;  // typical parameter changes (prior sigmas; k: 0.01)
     pscale << 0.15, deg_to_rad(0.5), deg_to_rad(1.0), 0.5, 0.03, 0.01;
-    std::printf("reference: 4-point central differences, CVODE 1e-12, h = (%g, %g, %g, %g, %g, %g); "
-                "h vs 2h: column error %.1e, distance row %.1e\n",
-                href[0], href[1], href[2], href[3], href[4], href[5], col_error(Jref, Jref2, w),
-                landing_row_error(Jref, Jref2, pscale));
+    std::printf(
+        "reference: 4-point central differences, CVODE 1e-12, h = (%g, %g, %g, %g, %g, %g); "
+        "h vs 2h: column error %.1e, distance row %.1e\n",
+        href[0], href[1], href[2], href[3], href[4], href[5], col_error(Jref, Jref2, w),
+        landing_row_error(Jref, Jref2, pscale));
     std::printf("reference h vs 2h per column: ");
     for (int j = 0; j < NP; ++j)
-      std::printf("%.1e ", (w.asDiagonal() * (Jref.col(j) - Jref2.col(j))).norm() / (w.asDiagonal() * Jref.col(j)).norm());
+      std::printf("%.1e ", (w.asDiagonal() * (Jref.col(j) - Jref2.col(j))).norm() /
+                               (w.asDiagonal() * Jref.col(j)).norm());
     std::printf("\nreference columns |W J_j|: ");
     for (int j = 0; j < NP; ++j) std::printf("%.3g ", (w.asDiagonal() * Jref.col(j)).norm());
     std::printf("\nreference d distance / d p: ");
@@ -914,9 +927,10 @@ int main(int argc, char** argv) {
       const Mat A = w.asDiagonal() * Jref;
       Eigen::JacobiSVD<Mat> svd(A);
       const auto sv = svd.singularValues();
-      std::printf("residual: %d entries, |r|^2 = %.1f; cond(W J) = %.2e; reference GN step dk = %+.6f "
-                  "(with release priors), %+.6f (without)\n",
-                  static_cast<int>(r.size()), r.squaredNorm(), sv[0] / sv[NP - 1], dref_p[5], dref_n[5]);
+      std::printf(
+          "residual: %d entries, |r|^2 = %.1f; cond(W J) = %.2e; reference GN step dk = %+.6f "
+          "(with release priors), %+.6f (without)\n",
+          static_cast<int>(r.size()), r.squaredNorm(), sv[0] / sv[NP - 1], dref_p[5], dref_n[5]);
     }
 
     struct Row {
@@ -936,7 +950,8 @@ int main(int argc, char** argv) {
     };
     std::vector<Case> cases;
     auto measure = [&](const std::string& name, double rtol, std::function<JacResult()> fn) {
-      if (only.empty() || name.find(only) != std::string::npos) cases.push_back({name, rtol, std::move(fn)});
+      if (only.empty() || name.find(only) != std::string::npos)
+        cases.push_back({name, rtol, std::move(fn)});
     };
     auto run_cases = [&] {
       std::vector<JacResult> first;
@@ -969,11 +984,12 @@ int main(int argc, char** argv) {
         row.dk_p = std::fabs(sp[5] - dref_p[5]) / std::fabs(dref_p[5]);
         row.dk_n = std::fabs(sn[5] - dref_n[5]) / std::fabs(dref_n[5]);
         rows.push_back(row);
-        std::fprintf(stderr, "  %-78s rtol %g %9.1f us  rhs %7ld  col err", row.name.c_str(), row.rtol,
-                     row.t_med * 1e6, row.n_rhs);
+        std::fprintf(stderr, "  %-78s rtol %g %9.1f us  rhs %7ld  col err", row.name.c_str(),
+                     row.rtol, row.t_med * 1e6, row.n_rhs);
         for (int j = 0; j < NP; ++j)
-          std::fprintf(stderr, " %.1e", (w.asDiagonal() * (jr.J.col(j) - Jref.col(j))).norm() /
-                                            (w.asDiagonal() * Jref.col(j)).norm());
+          std::fprintf(stderr, " %.1e",
+                       (w.asDiagonal() * (jr.J.col(j) - Jref.col(j))).norm() /
+                           (w.asDiagonal() * Jref.col(j)).norm());
         std::fprintf(stderr, "\n");
       }
     };
@@ -1092,9 +1108,11 @@ int main(int argc, char** argv) {
       if (f && std::fgets(buf, sizeof buf, f)) std::printf("%s", buf);
       if (f) std::fclose(f);
     }
-    std::printf("\n| method | rtol = atol | median time | min time | steps | RHS evals | max column error "
-                "| distance-row error | GN step error (priors) | GN step error (no priors) | dk error (priors) "
-                "| dk error (no priors) |\n");
+    std::printf(
+        "\n| method | rtol = atol | median time | min time | steps | RHS evals | max column error "
+        "| distance-row error | GN step error (priors) | GN step error (no priors) | dk error "
+        "(priors) "
+        "| dk error (no priors) |\n");
     std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
     for (const auto& rw : rows) {
       std::printf("| %s | %g | %.0f us | %.0f us | %ld | %ld |", rw.name.c_str(), rw.rtol,
@@ -1102,8 +1120,8 @@ int main(int argc, char** argv) {
       if (rw.name.find("no Jacobian") != std::string::npos)
         std::printf(" - | - | - | - | - | - |\n");
       else
-        std::printf(" %.1e | %.1e | %.1e | %.1e | %.1e | %.1e |\n", rw.col_err, rw.dist_err, rw.step_p,
-                    rw.step_n, rw.dk_p, rw.dk_n);
+        std::printf(" %.1e | %.1e | %.1e | %.1e | %.1e | %.1e |\n", rw.col_err, rw.dist_err,
+                    rw.step_p, rw.step_n, rw.dk_p, rw.dk_n);
     }
   } catch (const std::exception& e) {
     std::cerr << "bench_jacobian: " << e.what() << "\n";

@@ -55,9 +55,17 @@ std::pair<double, double> time_per_call(F&& fn, int reps, int batches) {
 // against Dopri5 at 1e-12 (itself checked against CVODE at 1e-12 on every 10th point), and the
 // time per trajectory of each.
 nlohmann::json map_accuracy_json(const FlightModel& m, const Environment& env, int grid) {
-  struct Candidate { Method method; double rtol; double max_err = 0, sum_err = 0, seconds = 0; long n = 0, rhs = 0; };
-  std::vector<Candidate> cands = {{Method::kAdams, 1e-7}, {Method::kAdams, 1e-9}, {Method::kDopri5, 1e-8},
-                                  {Method::kDopri5, 1e-9}, {Method::kDopri5, 1e-10}};
+  struct Candidate {
+    Method method;
+    double rtol;
+    double max_err = 0, sum_err = 0, seconds = 0;
+    long n = 0, rhs = 0;
+  };
+  std::vector<Candidate> cands = {{Method::kAdams, 1e-7},
+                                  {Method::kAdams, 1e-9},
+                                  {Method::kDopri5, 1e-8},
+                                  {Method::kDopri5, 1e-9},
+                                  {Method::kDopri5, 1e-10}};
   Simulator sim;
   SimOptions ref, check;
   ref.rtol = ref.atol = 1e-12;
@@ -73,7 +81,8 @@ nlohmann::json map_accuracy_json(const FlightModel& m, const Environment& env, i
           const Release r = Release::from_degrees(V0, th, a, q, 2.0);
           const double d_ref = sim.run(m, env, r, ref).distance_m;
           if (k % 10 == 0)
-            ref_vs_cvode = std::max(ref_vs_cvode, std::fabs(sim.run(m, env, r, check).distance_m - d_ref));
+            ref_vs_cvode =
+                std::max(ref_vs_cvode, std::fabs(sim.run(m, env, r, check).distance_m - d_ref));
           for (auto& c : cands) {
             SimOptions o;
             o.rtol = o.atol = c.rtol;
@@ -91,11 +100,15 @@ nlohmann::json map_accuracy_json(const FlightModel& m, const Environment& env, i
   nlohmann::json out;
   out["grid"] = grid;
   out["trajectories"] = k;
-  out["reference"] = {{"method", "dopri5"}, {"rtol", 1e-12}, {"max_diff_to_cvode_1e-12_m", ref_vs_cvode}};
+  out["reference"] = {
+      {"method", "dopri5"}, {"rtol", 1e-12}, {"max_diff_to_cvode_1e-12_m", ref_vs_cvode}};
   std::vector<nlohmann::json> rows;
   for (auto& c : cands)
-    rows.push_back({{"method", bench_name(c.method)}, {"rtol", c.rtol}, {"max_error_m", c.max_err},
-                    {"mean_error_m", c.sum_err / c.n}, {"mean_time_s", c.seconds / c.n},
+    rows.push_back({{"method", bench_name(c.method)},
+                    {"rtol", c.rtol},
+                    {"max_error_m", c.max_err},
+                    {"mean_error_m", c.sum_err / c.n},
+                    {"mean_time_s", c.seconds / c.n},
                     {"rhs_per_trajectory", static_cast<double>(c.rhs) / c.n}});
   out["candidates"] = rows;
   return out;
@@ -112,17 +125,21 @@ int main(int argc, char** argv) {
   int prof_n = 0;
   bool map_accuracy = false;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--quick")) quick = true;
-    else if (!std::strcmp(argv[i], "--map-accuracy")) map_accuracy = true;
+    if (!std::strcmp(argv[i], "--quick"))
+      quick = true;
+    else if (!std::strcmp(argv[i], "--map-accuracy"))
+      map_accuracy = true;
     else if (!std::strcmp(argv[i], "--profile") && i + 3 < argc) {
       prof_method = argv[++i];
       prof_tol = std::atof(argv[++i]);
       prof_n = std::atoi(argv[++i]);
-    }
-    else if (!std::strcmp(argv[i], "--no-map")) map = false;
-    else if (!std::strcmp(argv[i], "--data") && i + 1 < argc) data = argv[++i];
+    } else if (!std::strcmp(argv[i], "--no-map"))
+      map = false;
+    else if (!std::strcmp(argv[i], "--data") && i + 1 < argc)
+      data = argv[++i];
     else {
-      std::cerr << "usage: turbojav_bench_table [--quick] [--no-map] [--map-accuracy] [--data DIR]\n";
+      std::cerr
+          << "usage: turbojav_bench_table [--quick] [--no-map] [--map-accuracy] [--data DIR]\n";
       return 2;
     }
   }
@@ -149,20 +166,25 @@ int main(int argc, char** argv) {
       return 0;
     }
     nlohmann::json out;
-    out["release"] = {{"V0_mps", 14.4}, {"theta0_deg", 37.2}, {"alpha0_deg", 13.8},
-                      {"phidot0_rad_s", -5.35}, {"y0_m", 2.21}, {"k", 0.9}};
+    out["release"] = {{"V0_mps", 14.4},         {"theta0_deg", 37.2}, {"alpha0_deg", 13.8},
+                      {"phidot0_rad_s", -5.35}, {"y0_m", 2.21},       {"k", 0.9}};
 
     SimOptions ref;
     ref.rtol = ref.atol = 1e-12;
     Simulator sim;
     const SimResult r_ref = sim.run(m, env, rel, ref);
-    out["reference"] = {{"method", "cvode_adams"}, {"rtol", 1e-12}, {"distance_m", r_ref.distance_m},
-                        {"flight_time_s", r_ref.flight_time_s}, {"n_rhs", r_ref.n_rhs}};
+    out["reference"] = {{"method", "cvode_adams"},
+                        {"rtol", 1e-12},
+                        {"distance_m", r_ref.distance_m},
+                        {"flight_time_s", r_ref.flight_time_s},
+                        {"n_rhs", r_ref.n_rhs}};
     {
       SimOptions d = ref;
       d.method = Method::kDopri5;
       const SimResult r = sim.run(m, env, rel, d);
-      out["reference_check"] = {{"method", "dopri5"}, {"rtol", 1e-12}, {"distance_m", r.distance_m},
+      out["reference_check"] = {{"method", "dopri5"},
+                                {"rtol", 1e-12},
+                                {"distance_m", r.distance_m},
                                 {"diff_m", r.distance_m - r_ref.distance_m}};
     }
 
@@ -197,10 +219,17 @@ int main(int argc, char** argv) {
         o.rtol = o.atol = tol;
         o.method = meth;
         const SimResult r = sim.run(m, env, rel, o);
-        const int reps = quick ? 20 : std::max(20, static_cast<int>(0.05 / std::max(1e-6, 2e-7 * r.n_rhs)));
-        auto [med, mn] = time_per_call([&] { (void)sim.run(m, env, rel, o); }, reps, quick ? 5 : 15);
-        rows.push_back({{"method", bench_name(meth)}, {"rtol", tol}, {"median_s", med}, {"min_s", mn},
-                        {"n_steps", r.n_steps}, {"n_rhs", r.n_rhs}, {"distance_m", r.distance_m},
+        const int reps =
+            quick ? 20 : std::max(20, static_cast<int>(0.05 / std::max(1e-6, 2e-7 * r.n_rhs)));
+        auto [med, mn] =
+            time_per_call([&] { (void)sim.run(m, env, rel, o); }, reps, quick ? 5 : 15);
+        rows.push_back({{"method", bench_name(meth)},
+                        {"rtol", tol},
+                        {"median_s", med},
+                        {"min_s", mn},
+                        {"n_steps", r.n_steps},
+                        {"n_rhs", r.n_rhs},
+                        {"distance_m", r.distance_m},
                         {"distance_error_m", r.distance_m - r_ref.distance_m}});
       }
     }
@@ -230,13 +259,18 @@ int main(int argc, char** argv) {
           const int n = grid * grid;
           for (int k = 0; k < n; k += 7) {
             const int i = k / grid, j = k % grid;
-            const Release rr = Release::from_degrees(16.0, 40.0, dm.alpha0_deg[i], dm.phidot0_rad_s[j], 2.0);
+            const Release rr =
+                Release::from_degrees(16.0, 40.0, dm.alpha0_deg[i], dm.phidot0_rad_s[j], 2.0);
             nrhs += sim.run(m, env, rr, mo.sim).n_rhs;
             ++npts;
           }
           const double t = median(times);
-          mrows.push_back({{"method", bench_name(meth)}, {"rtol", mo.sim.rtol}, {"threads", threads},
-                           {"grid", grid}, {"trajectories", n}, {"median_s", t},
+          mrows.push_back({{"method", bench_name(meth)},
+                           {"rtol", mo.sim.rtol},
+                           {"threads", threads},
+                           {"grid", grid},
+                           {"trajectories", n},
+                           {"median_s", t},
                            {"trajectories_per_s_per_core", n / t / threads},
                            {"rhs_per_trajectory", static_cast<double>(nrhs) / npts}});
         }

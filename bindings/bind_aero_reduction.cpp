@@ -21,8 +21,9 @@ Reduced reduce(const py::object& path, const py::object& javelin, double confide
                bool run_offsets, bool keep_insignificant_slopes) {
   std::string p;
   if (!as_path(path, p))
-    throw InvalidInput("wind_tunnel_csv = " + py::repr(path).cast<std::string>() +
-                       ", need a path to run,temperature_C,pressure_Pa,U_mps,alpha_deg,drag_N,lift_N,moment_Nm");
+    throw InvalidInput(
+        "wind_tunnel_csv = " + py::repr(path).cast<std::string>() +
+        ", need a path to run,temperature_C,pressure_Pa,U_mps,alpha_deg,drag_N,lift_N,moment_Nm");
   Reduced out;
   out.jav = javelin_from_arg(javelin);
   ReductionOptions o;
@@ -130,27 +131,33 @@ void bind_aero_reduction(py::module_& m) {
                   "Result of the wind-tunnel reduction (wind_tunnel.hpp): typed fields, per-alpha\n"
                   "columns (table()), status/message/brief_report(), and to_dict() equal to\n"
                   "`jav_sim aero --json` (also readable as that dict: r['alphas']).");
-  c.def_property_readonly("status", [](const R& r) { return to_string(r.status); },
-                          "'ok', or 'warnings' when a data-quality check failed (see message).")
+  c.def_property_readonly(
+       "status", [](const R& r) { return to_string(r.status); },
+       "'ok', or 'warnings' when a data-quality check failed (see message).")
       .def_readonly("message", &R::message, "'' or 'N check(s) failed: ...'.")
       .def("brief_report", &R::brief_report, "Readable summary: Re range, table, Re test, checks.")
       .def_readonly("re_min", &R::re_min, "Smallest Reynolds number of the samples [-].")
       .def_readonly("re_max", &R::re_max, "Largest Reynolds number of the samples [-].")
       .def_readonly("re_ref", &R::re_ref, "Reference Re of the slopes, exp(mean ln Re) [-].")
       .def_readonly("dof", &R::dof, "Residual degrees of freedom of each channel's fit.")
-      .def_readonly("noise_scale", &R::noise_scale, "sqrt(chi^2/dof) averaged over channels (1 = nominal).")
+      .def_readonly("noise_scale", &R::noise_scale,
+                    "sqrt(chi^2/dof) averaged over channels (1 = nominal).")
       .def_readonly("slopes_in_table", &R::slopes_in_table, "The table carries Re slopes.")
       .def_readonly("slope_rule", &R::slope_rule, "The slope rule applied, in words.")
-      .def_readonly("warnings", &R::warnings, "Failed checks, untestable slopes, folded samples, ...")
-      .def_property_readonly("checks",
-                             [](const R& r) -> py::object {
-                               const py::dict d = reduction_dict(r);  // keep it alive
-                               return d["checks"];
-                             },
-                             "The data-quality checks (dict, as in to_dict()).")
+      .def_readonly("warnings", &R::warnings,
+                    "Failed checks, untestable slopes, folded samples, ...")
+      .def_property_readonly(
+          "checks",
+          [](const R& r) -> py::object {
+            const py::dict d = reduction_dict(r);  // keep it alive
+            return d["checks"];
+          },
+          "The data-quality checks (dict, as in to_dict()).")
       .def("table", &alpha_columns,
-           "Per-alpha columns {name: float64 array}: alpha_deg [deg], n, Re_min, Re_max, Cd, Cd_std,\n"
-           "Cd_intercept, dCd_dlnRe, dCd_dlnRe_lo, dCd_dlnRe_hi, the same for Cl and Cm [-] (slopes\n"
+           "Per-alpha columns {name: float64 array}: alpha_deg [deg], n, Re_min, Re_max, Cd, "
+           "Cd_std,\n"
+           "Cd_intercept, dCd_dlnRe, dCd_dlnRe_lo, dCd_dlnRe_hi, the same for Cl and Cm [-] "
+           "(slopes\n"
            "NaN where not testable).")
       .def(
           "to_dataframe",
@@ -159,14 +166,16 @@ void bind_aero_reduction(py::module_& m) {
             try {
               pd = py::module_::import("pandas");
             } catch (const py::error_already_set&) {
-              throw py::import_error("AeroReduction.to_dataframe() needs pandas (optional: pip install "
-                                     "pandas); table() gives the same columns as numpy arrays");
+              throw py::import_error(
+                  "AeroReduction.to_dataframe() needs pandas (optional: pip install "
+                  "pandas); table() gives the same columns as numpy arrays");
             }
             return pd.attr("DataFrame")(alpha_columns(r));
           },
           "table() as a pandas.DataFrame (pandas is optional; ImportError naming it if missing).")
-      .def_property_readonly("aero_table", [](const R& r) { return AeroTable(r.table); },
-                             "The reduced AeroTable (what aero_table_from_wind_tunnel returns).")
+      .def_property_readonly(
+          "aero_table", [](const R& r) { return AeroTable(r.table); },
+          "The reduced AeroTable (what aero_table_from_wind_tunnel returns).")
       .def("__repr__", [](const R& r) {
         return "AeroReduction(status=" + std::string(to_string(r.status)) + ", " +
                std::to_string(r.alphas.size()) + " alphas, Re " + format_double(r.re_min) + " .. " +
@@ -186,16 +195,19 @@ void bind_aero_reduction(py::module_& m) {
          bool keep) { return reduce(path, javelin, confidence, run_offsets, keep).r; },
       py::arg("wind_tunnel_csv"), py::arg("javelin") = py::none(), py::arg("confidence") = 0.95,
       py::arg("run_offsets") = true, py::arg("keep_insignificant_slopes") = false,
-      (std::string("Wind-tunnel reduction (eq. 1): per-alpha mean/std of Cd, Cl, Cm [-], Reynolds\n"
-                   "slopes dC/dlnRe with intervals, run offsets [N, N m], checks and warnings -- an\n"
-                   "AeroReduction whose to_dict() is `jav_sim aero --json` (alpha in deg, Re\n"
-                   "dimensionless).\n") +
+      (std::string(
+           "Wind-tunnel reduction (eq. 1): per-alpha mean/std of Cd, Cl, Cm [-], Reynolds\n"
+           "slopes dC/dlnRe with intervals, run offsets [N, N m], checks and warnings -- an\n"
+           "AeroReduction whose to_dict() is `jav_sim aero --json` (alpha in deg, Re\n"
+           "dimensionless).\n") +
        common_args + "\nRaises DataError (file, line) or ValueError.")
           .c_str());
   m.def(
       "aero_table_from_wind_tunnel",
       [](const py::object& path, const py::object& javelin, double confidence, bool run_offsets,
-         bool keep) { return AeroTable(reduce(path, javelin, confidence, run_offsets, keep).r.table); },
+         bool keep) {
+        return AeroTable(reduce(path, javelin, confidence, run_offsets, keep).r.table);
+      },
       py::arg("wind_tunnel_csv"), py::arg("javelin") = py::none(), py::arg("confidence") = 0.95,
       py::arg("run_offsets") = true, py::arg("keep_insignificant_slopes") = false,
       (std::string("The reduced AeroTable (plain means per alpha [deg], with Re slopes when they\n"
@@ -224,11 +236,13 @@ void bind_aero_reduction(py::module_& m) {
       py::arg("re_alphas_deg") = py::none(), py::arg("spline_step_deg") = 0.5,
       py::arg("confidence") = 0.95, py::arg("run_offsets") = true,
       py::arg("keep_insignificant_slopes") = false,
-      (std::string("The data of Fig. 2 as the CSVs of `jav_sim aero --reduced DIR`, each a dict\n"
-                   "{column: float64 array}: coefficients_vs_re (alpha_deg, U_mps [m/s], Re, Cd, Cd_std,\n"
-                   "...), coefficients_vs_alpha_points (mirrored means +- std), coefficients_vs_alpha_spline\n"
-                   "(every spline_step_deg [deg]), re_slopes. re_alphas_deg: angles of the Re panel [deg]\n"
-                   "(default those of 0, 10, 20, 30, 40 that were measured).\n") +
+      (std::string(
+           "The data of Fig. 2 as the CSVs of `jav_sim aero --reduced DIR`, each a dict\n"
+           "{column: float64 array}: coefficients_vs_re (alpha_deg, U_mps [m/s], Re, Cd, Cd_std,\n"
+           "...), coefficients_vs_alpha_points (mirrored means +- std), "
+           "coefficients_vs_alpha_spline\n"
+           "(every spline_step_deg [deg]), re_slopes. re_alphas_deg: angles of the Re panel [deg]\n"
+           "(default those of 0, 10, 20, 30, 40 that were measured).\n") +
        common_args)
           .c_str());
 }

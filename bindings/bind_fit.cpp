@@ -16,7 +16,8 @@ namespace {
 std::string path_arg(const py::object& o, const char* what) {
   std::string p;
   if (!as_path(o, p))
-    throw InvalidInput(std::string(what) + " = " + py::repr(o).cast<std::string>() + ", need a path");
+    throw InvalidInput(std::string(what) + " = " + py::repr(o).cast<std::string>() +
+                       ", need a path");
   return p;
 }
 
@@ -70,9 +71,10 @@ py::object run_fit(const py::object& campaign_dir, const std::string& effect,
   return d;
 }
 
-AnalysisResult run_analyze_result(const py::object& campaign_dir, const py::object& candidates, int max_effects,
-                                  double bic_threshold, double min_rms_reduction, double min_distance_shift_m,
-                                  int cv_folds, const py::object& javelin, int threads, bool verbose,
+AnalysisResult run_analyze_result(const py::object& campaign_dir, const py::object& candidates,
+                                  int max_effects, double bic_threshold, double min_rms_reduction,
+                                  double min_distance_shift_m, int cv_folds,
+                                  const py::object& javelin, int threads, bool verbose,
                                   const py::object& report_dir) {
   AnalyzeOptions o;
   if (!candidates.is_none()) o.candidates = candidates.cast<std::vector<std::string>>();
@@ -94,21 +96,24 @@ AnalysisResult run_analyze_result(const py::object& campaign_dir, const py::obje
   return r;
 }
 
-py::object run_analyze(const py::object& campaign_dir, const py::object& candidates, int max_effects,
-                       double bic_threshold, double min_rms_reduction, double min_distance_shift_m,
-                       int cv_folds, const py::object& javelin, int threads, bool verbose,
-                       const py::object& report_dir) {
-  return json_loads(run_analyze_result(campaign_dir, candidates, max_effects, bic_threshold, min_rms_reduction,
-                                       min_distance_shift_m, cv_folds, javelin, threads, verbose, report_dir)
+py::object run_analyze(const py::object& campaign_dir, const py::object& candidates,
+                       int max_effects, double bic_threshold, double min_rms_reduction,
+                       double min_distance_shift_m, int cv_folds, const py::object& javelin,
+                       int threads, bool verbose, const py::object& report_dir) {
+  return json_loads(run_analyze_result(campaign_dir, candidates, max_effects, bic_threshold,
+                                       min_rms_reduction, min_distance_shift_m, cv_folds, javelin,
+                                       threads, verbose, report_dir)
                         .json);
 }
 
 void bind_analysis_types(py::module_& m) {
   py::class_<DataCheck>(m, "DataCheck", "One data check of analyze (before any modelling).")
-      .def_readonly("name", &DataCheck::name, "check name, e.g. free_fall_g_mps2 (unit in the name)")
+      .def_readonly("name", &DataCheck::name,
+                    "check name, e.g. free_fall_g_mps2 (unit in the name)")
       .def_readonly("value", &DataCheck::value, "measured value, in the unit of the name")
       .def_readonly("expected", &DataCheck::expected, "value a correct instrument gives, same unit")
-      .def_readonly("tolerance", &DataCheck::tolerance, "allowed |value - expected| (3 sigma of the data), same unit")
+      .def_readonly("tolerance", &DataCheck::tolerance,
+                    "allowed |value - expected| (3 sigma of the data), same unit")
       .def_readonly("verdict", &DataCheck::verdict, "'ok', 'suspect' or 'fail'")
       .def_readonly("basis", &DataCheck::basis, "how the value and its tolerance were obtained")
       .def_readonly("points_to", &DataCheck::points_to, "instrument terms a failure points to")
@@ -118,25 +123,42 @@ void bind_analysis_types(py::module_& m) {
   py::class_<SelectedTerm>(m, "SelectedTerm", "One term of the selected model.")
       .def_readonly("name", &SelectedTerm::name, "canonical term name")
       .def_readonly("kind", &SelectedTerm::kind, "'physics' or 'instrument'")
-      .def_readonly("param_names", &SelectedTerm::param_names, "parameter names (units in the names)")
+      .def_readonly("param_names", &SelectedTerm::param_names,
+                    "parameter names (units in the names)")
       .def_readonly("params", &SelectedTerm::params, "fitted parameter values")
-      .def_readonly("params_std", &SelectedTerm::params_std, "larger of Gauss-Newton and the CV jackknife")
-      .def("__repr__", [](const SelectedTerm& t) { return "SelectedTerm(" + t.name + ", " + t.kind + ")"; });
-  py::class_<AnalysisResult>(m, "AnalysisResult",
-                             "The finding of analyze_campaign as data; to_dict() == `jav_sim analyze --json`.")
-      .def_property_readonly("status", [](const AnalysisResult& r) { return std::string(to_string(r.status)); },
-                             "'nothing_missing', 'explained' or 'unexplained'")
-      .def_readonly("message", &AnalysisResult::message, "status and the selected terms in one line")
+      .def_readonly("params_std", &SelectedTerm::params_std,
+                    "larger of Gauss-Newton and the CV jackknife")
+      .def("__repr__",
+           [](const SelectedTerm& t) { return "SelectedTerm(" + t.name + ", " + t.kind + ")"; });
+  py::class_<AnalysisResult>(
+      m, "AnalysisResult",
+      "The finding of analyze_campaign as data; to_dict() == `jav_sim analyze --json`.")
+      .def_property_readonly(
+          "status", [](const AnalysisResult& r) { return std::string(to_string(r.status)); },
+          "'nothing_missing', 'explained' or 'unexplained'")
+      .def_readonly("message", &AnalysisResult::message,
+                    "status and the selected terms in one line")
       .def_readonly("explanation", &AnalysisResult::explanation, "the finding in words")
-      .def_readonly("data_checks", &AnalysisResult::data_checks, "list of DataCheck on the data as given")
-      .def_readonly("data_checks_corrected", &AnalysisResult::data_checks_corrected, "the checks after the selected instrument terms correct the data")
+      .def_readonly("data_checks", &AnalysisResult::data_checks,
+                    "list of DataCheck on the data as given")
+      .def_readonly("data_checks_corrected", &AnalysisResult::data_checks_corrected,
+                    "the checks after the selected instrument terms correct the data")
       .def_readonly("selected_terms", &AnalysisResult::selected_terms, "list of SelectedTerm")
-      .def_readonly("selected", &AnalysisResult::selected, "selected term names (empty: nothing selected)")
-      .def_property_readonly("nominal_rms_normalised", [](const AnalysisResult& r) { return r.nominal_fit.rms_normalised; }, "normalised RMS residual of the nominal fit (1 = camera noise)")
-      .def_property_readonly("final_rms_normalised", [](const AnalysisResult& r) { return r.final_fit.rms_normalised; }, "normalised RMS residual of the selected model's fit")
-      .def("brief_report", &AnalysisResult::brief_report, "one-paragraph summary (status, terms, residuals)")
-      .def("to_dict", [](const AnalysisResult& r) { return json_loads(r.json); },
-           "the dict of `jav_sim analyze --json` (the same JSON text)")
+      .def_readonly("selected", &AnalysisResult::selected,
+                    "selected term names (empty: nothing selected)")
+      .def_property_readonly(
+          "nominal_rms_normalised",
+          [](const AnalysisResult& r) { return r.nominal_fit.rms_normalised; },
+          "normalised RMS residual of the nominal fit (1 = camera noise)")
+      .def_property_readonly(
+          "final_rms_normalised",
+          [](const AnalysisResult& r) { return r.final_fit.rms_normalised; },
+          "normalised RMS residual of the selected model's fit")
+      .def("brief_report", &AnalysisResult::brief_report,
+           "one-paragraph summary (status, terms, residuals)")
+      .def(
+          "to_dict", [](const AnalysisResult& r) { return json_loads(r.json); },
+          "the dict of `jav_sim analyze --json` (the same JSON text)")
       .def("__repr__", [](const AnalysisResult& r) { return "AnalysisResult(" + r.message + ")"; });
 }
 
@@ -157,28 +179,32 @@ void bind_fit(py::module_& m) {
         "what --fig3-out writes); fig3_k: k of simulation B there (None = fitted); javelin:\n"
         "JSON path (None = the campaign's, else Table 1); tape_sigma_m: tape sigma [m];\n"
         "threads: 0 = all cores; verbose: progress on stderr. Releases the GIL.");
-  m.def("analyze", &run_analyze, py::arg("campaign_dir"), py::kw_only(),
-        py::arg("candidates") = py::none(), py::arg("max_effects") = 2,
-        py::arg("bic_threshold") = 10.0, py::arg("min_rms_reduction") = 0.03,
-        py::arg("min_distance_shift_m") = 0.05, py::arg("cv_folds") = 5,
-        py::arg("javelin") = py::none(), py::arg("threads") = 0, py::arg("verbose") = false,
-        py::arg("report_dir") = py::none(),
-        "Blind closed loop on a campaign folder: fit candidate extra terms, select by BIC,\n"
-        "practical significance (relative RMS fall, or median distance shift [m]) and\n"
-        "leave-throws-out cross-validation; explain what the nominal model lacks -- the dict of\n"
-        "`jav_sim analyze --json`. candidates: effect names (None = turbojav_core.effect_names());\n"
-        "max_effects: terms added at most; bic_threshold: required BIC fall; min_rms_reduction\n"
-        "[-]; min_distance_shift_m [m]; cv_folds; javelin: JSON path; threads (0 = all cores);\n"
-        "verbose: progress on stderr; report_dir: also write report.md and CSVs there.\n"
-        "Releases the GIL.");
-  m.def("analyze_campaign", &run_analyze_result, py::arg("campaign_dir"), py::kw_only(),
-        py::arg("candidates") = py::none(), py::arg("max_effects") = 3, py::arg("bic_threshold") = 10.0,
-        py::arg("min_rms_reduction") = 0.02, py::arg("min_distance_shift_m") = 0.05, py::arg("cv_folds") = 5,
-        py::arg("javelin") = py::none(), py::arg("threads") = 0, py::arg("verbose") = false,
-        py::arg("report_dir") = py::none(),
-        "analyze() returning the typed AnalysisResult (status, data_checks, selected_terms with kind,\n"
-        "params and params_std, brief_report(); to_dict() is the dict of `jav_sim analyze --json`).\n"
-        "Defaults are the CLI's (max_effects 3, min_rms_reduction 0.02). Releases the GIL.");
+  m.def(
+      "analyze", &run_analyze, py::arg("campaign_dir"), py::kw_only(),
+      py::arg("candidates") = py::none(), py::arg("max_effects") = 2,
+      py::arg("bic_threshold") = 10.0, py::arg("min_rms_reduction") = 0.03,
+      py::arg("min_distance_shift_m") = 0.05, py::arg("cv_folds") = 5,
+      py::arg("javelin") = py::none(), py::arg("threads") = 0, py::arg("verbose") = false,
+      py::arg("report_dir") = py::none(),
+      "Blind closed loop on a campaign folder: fit candidate extra terms, select by BIC,\n"
+      "practical significance (relative RMS fall, or median distance shift [m]) and\n"
+      "leave-throws-out cross-validation; explain what the nominal model lacks -- the dict of\n"
+      "`jav_sim analyze --json`. candidates: effect names (None = turbojav_core.effect_names());\n"
+      "max_effects: terms added at most; bic_threshold: required BIC fall; min_rms_reduction\n"
+      "[-]; min_distance_shift_m [m]; cv_folds; javelin: JSON path; threads (0 = all cores);\n"
+      "verbose: progress on stderr; report_dir: also write report.md and CSVs there.\n"
+      "Releases the GIL.");
+  m.def(
+      "analyze_campaign", &run_analyze_result, py::arg("campaign_dir"), py::kw_only(),
+      py::arg("candidates") = py::none(), py::arg("max_effects") = 3,
+      py::arg("bic_threshold") = 10.0, py::arg("min_rms_reduction") = 0.02,
+      py::arg("min_distance_shift_m") = 0.05, py::arg("cv_folds") = 5,
+      py::arg("javelin") = py::none(), py::arg("threads") = 0, py::arg("verbose") = false,
+      py::arg("report_dir") = py::none(),
+      "analyze() returning the typed AnalysisResult (status, data_checks, selected_terms with "
+      "kind,\n"
+      "params and params_std, brief_report(); to_dict() is the dict of `jav_sim analyze --json`).\n"
+      "Defaults are the CLI's (max_effects 3, min_rms_reduction 0.02). Releases the GIL.");
 }
 
 }  // namespace turbojav::py_bindings

@@ -54,8 +54,8 @@ FlightModel make_model(double k, const py::object& aero, const py::object& javel
     for (auto item : effects.cast<py::dict>()) {
       const std::string name = py::str(item.first).cast<std::string>();
       if (name == PitchDampingQuadratic::kName && k != 0.0)
-        throw InvalidInput("effects['" + name + "'] given together with k = " +
-                           std::to_string(k) + ", need k = 0 when the term is in effects");
+        throw InvalidInput("effects['" + name + "'] given together with k = " + std::to_string(k) +
+                           ", need k = 0 when the term is in effects");
       std::vector<double> params;
       if (py::isinstance<py::float_>(item.second) || py::isinstance<py::int_>(item.second))
         params.push_back(item.second.cast<double>());
@@ -128,7 +128,8 @@ py::tuple evaluate(const AeroTable& t, CArray alpha_deg, CArray re) {
   double* pm = cm.mutable_data();
   for (py::ssize_t i = 0; i < ab.size; ++i) {
     const double al = av[i], rei = rv[re_scalar ? 0 : i];
-    detail::require(std::isfinite(al), "alpha_deg[" + std::to_string(i) + "]", al, "a finite number");
+    detail::require(std::isfinite(al), "alpha_deg[" + std::to_string(i) + "]", al,
+                    "a finite number");
     detail::require(std::isfinite(rei) && rei >= 0.0, "re[" + std::to_string(i) + "]", rei,
                     ">= 0 (0 = ignore Reynolds slopes)");
     const AeroCoefficients c = t.eval(deg_to_rad(al), rei);
@@ -142,11 +143,12 @@ py::tuple evaluate(const AeroTable& t, CArray alpha_deg, CArray re) {
 }  // namespace
 
 void bind_model(py::module_& m) {
-  py::class_<AeroTable>(m, "AeroTable",
-                        "Measured Cd, Cl, Cm(alpha [, Re]) as a mirrored natural cubic spline.\n\n"
-                        "Rows are alpha >= 0 [deg]; Cd is mirrored even, Cl and Cm odd. Beyond the\n"
-                        "last measured alpha the cross-flow continuation of aero_table.hpp applies.\n"
-                        "Optional Reynolds slopes: c(a, Re) = c(a) + dc/dlnRe(a) ln(Re / re_ref).")
+  py::class_<AeroTable>(
+      m, "AeroTable",
+      "Measured Cd, Cl, Cm(alpha [, Re]) as a mirrored natural cubic spline.\n\n"
+      "Rows are alpha >= 0 [deg]; Cd is mirrored even, Cl and Cm odd. Beyond the\n"
+      "last measured alpha the cross-flow continuation of aero_table.hpp applies.\n"
+      "Optional Reynolds slopes: c(a, Re) = c(a) + dc/dlnRe(a) ln(Re / re_ref).")
       .def(py::init(&table_from_arrays), py::arg("alpha_deg"), py::arg("cd"), py::arg("cl"),
            py::arg("cm"), py::arg("dcd_dlnre") = py::none(), py::arg("dcl_dlnre") = py::none(),
            py::arg("dcm_dlnre") = py::none(), py::arg("re_ref") = 0.0,
@@ -172,38 +174,49 @@ void bind_model(py::module_& m) {
       .def("__call__", &evaluate, py::arg("alpha_deg"), py::arg("re") = 0.0,
            "Same as evaluate(alpha_deg [deg], re [-]) -> (cd, cl, cm).")
       .def(
-          "beyond_range", [](const AeroTable& t, double a) { return t.beyond_range(deg_to_rad(a)); },
+          "beyond_range",
+          [](const AeroTable& t, double a) { return t.beyond_range(deg_to_rad(a)); },
           py::arg("alpha_deg"), "True if |alpha_deg| [deg] lies beyond the measured range.")
-      .def_property_readonly("alpha_deg", [](const AeroTable& t) { return to_array(t.data().alpha_deg); },
-                             "Table rows' angle of attack [deg] (copy).")
-      .def_property_readonly("cd", [](const AeroTable& t) { return to_array(t.data().cd); },
-                             "Table rows' drag coefficient Cd [-] (copy).")
-      .def_property_readonly("cl", [](const AeroTable& t) { return to_array(t.data().cl); },
-                             "Table rows' lift coefficient Cl [-] (copy).")
-      .def_property_readonly("cm", [](const AeroTable& t) { return to_array(t.data().cm); },
-                             "Table rows' pitching-moment coefficient Cm about the CoM [-] (copy).")
-      .def_property_readonly("dcd_dlnre", [](const AeroTable& t) { return to_array(t.data().dcd_dlnre); },
-                             "Reynolds slopes dCd/dln(Re) [-] (empty without slopes).")
-      .def_property_readonly("dcl_dlnre", [](const AeroTable& t) { return to_array(t.data().dcl_dlnre); },
-                             "Reynolds slopes dCl/dln(Re) [-] (empty without slopes).")
-      .def_property_readonly("dcm_dlnre", [](const AeroTable& t) { return to_array(t.data().dcm_dlnre); },
-                             "Reynolds slopes dCm/dln(Re) [-] (empty without slopes).")
-      .def_property_readonly("re_ref", [](const AeroTable& t) { return t.data().re_ref; },
-                             "Reference Reynolds number of the slopes [-] (0 without slopes).")
+      .def_property_readonly(
+          "alpha_deg", [](const AeroTable& t) { return to_array(t.data().alpha_deg); },
+          "Table rows' angle of attack [deg] (copy).")
+      .def_property_readonly(
+          "cd", [](const AeroTable& t) { return to_array(t.data().cd); },
+          "Table rows' drag coefficient Cd [-] (copy).")
+      .def_property_readonly(
+          "cl", [](const AeroTable& t) { return to_array(t.data().cl); },
+          "Table rows' lift coefficient Cl [-] (copy).")
+      .def_property_readonly(
+          "cm", [](const AeroTable& t) { return to_array(t.data().cm); },
+          "Table rows' pitching-moment coefficient Cm about the CoM [-] (copy).")
+      .def_property_readonly(
+          "dcd_dlnre", [](const AeroTable& t) { return to_array(t.data().dcd_dlnre); },
+          "Reynolds slopes dCd/dln(Re) [-] (empty without slopes).")
+      .def_property_readonly(
+          "dcl_dlnre", [](const AeroTable& t) { return to_array(t.data().dcl_dlnre); },
+          "Reynolds slopes dCl/dln(Re) [-] (empty without slopes).")
+      .def_property_readonly(
+          "dcm_dlnre", [](const AeroTable& t) { return to_array(t.data().dcm_dlnre); },
+          "Reynolds slopes dCm/dln(Re) [-] (empty without slopes).")
+      .def_property_readonly(
+          "re_ref", [](const AeroTable& t) { return t.data().re_ref; },
+          "Reference Reynolds number of the slopes [-] (0 without slopes).")
       .def_property_readonly("has_reynolds", &AeroTable::has_reynolds,
                              "True if the table carries Reynolds slopes.")
-      .def_property_readonly("alpha_edge_deg",
-                             [](const AeroTable& t) { return rad_to_deg(t.alpha_edge_rad()); },
-                             "Largest measured |alpha| [deg].")
-      .def_property_readonly("cl0_offset", &AeroTable::cl0_offset,
-                             "Measured Cl at alpha = 0 (a balance offset, not used by the spline) [-].")
-      .def_property_readonly("cm0_offset", &AeroTable::cm0_offset,
-                             "Measured Cm at alpha = 0 (a balance offset, not used by the spline) [-].")
+      .def_property_readonly(
+          "alpha_edge_deg", [](const AeroTable& t) { return rad_to_deg(t.alpha_edge_rad()); },
+          "Largest measured |alpha| [deg].")
+      .def_property_readonly(
+          "cl0_offset", &AeroTable::cl0_offset,
+          "Measured Cl at alpha = 0 (a balance offset, not used by the spline) [-].")
+      .def_property_readonly(
+          "cm0_offset", &AeroTable::cm0_offset,
+          "Measured Cm at alpha = 0 (a balance offset, not used by the spline) [-].")
       .def("__repr__", [](const AeroTable& t) {
         std::ostringstream os;
         os << "AeroTable(" << t.data().alpha_deg.size() << " rows, alpha 0.."
-           << rad_to_deg(t.alpha_edge_rad()) << " deg" << (t.has_reynolds() ? ", with Re slopes" : "")
-           << ")";
+           << rad_to_deg(t.alpha_edge_rad()) << " deg"
+           << (t.has_reynolds() ? ", with Re slopes" : "") << ")";
         return os.str();
       });
 
@@ -227,7 +240,8 @@ void bind_model(py::module_& m) {
            "cross-section S) [m^2], com_from_tip_m [m], inertia_kgm2 (pitch, about the CoM)\n"
            "[kg m^2]. Raises ValueError naming a non-physical field.")
       .def_static(
-          "from_json", [](const py::object& path) { return javelin_from_arg(path); }, py::arg("path"),
+          "from_json", [](const py::object& path) { return javelin_from_arg(path); },
+          py::arg("path"),
           "Read a javelin JSON {length_m, mass_kg, diameter_m, area_m2, com_from_tip_m,\n"
           "inertia_kgm2}; missing keys keep Table 1. Raises DataError naming the file.")
       .def_static("default", &default_javelin,
@@ -237,7 +251,8 @@ void bind_model(py::module_& m) {
       .def_readonly("diameter_m", &JavelinModel::diameter_m, "Body diameter d [m].")
       .def_readonly("area_m2", &JavelinModel::area_m2, "Reference cross-section S [m^2].")
       .def_readonly("com_from_tip_m", &JavelinModel::com_from_tip_m, "CoM from the tip [m].")
-      .def_readonly("inertia_kgm2", &JavelinModel::inertia_kgm2, "Pitch inertia about the CoM [kg m^2].")
+      .def_readonly("inertia_kgm2", &JavelinModel::inertia_kgm2,
+                    "Pitch inertia about the CoM [kg m^2].")
       .def("__repr__", [](const JavelinModel& j) {
         std::ostringstream os;
         os << "Javelin(length_m=" << j.length_m << ", mass_kg=" << j.mass_kg

@@ -15,10 +15,12 @@ Track track_from_arg(const py::object& track, size_t min_samples) {
   if (as_path(track, path)) return read_track_csv(path, min_samples);
   if (py::isinstance<py::dict>(track) || py::hasattr(track, "t_s")) {
     auto get = [&](const char* k) -> std::vector<double> {
-      py::object v = py::isinstance<py::dict>(track) ? py::object(track.cast<py::dict>().attr("get")(k))
-                                                     : py::object(py::getattr(track, k, py::none()));
+      py::object v = py::isinstance<py::dict>(track)
+                         ? py::object(track.cast<py::dict>().attr("get")(k))
+                         : py::object(py::getattr(track, k, py::none()));
       if (v.is_none())
-        throw InvalidInput(std::string("track has no '") + k + "', need t_s [s], x_m [m], y_m [m], phi_deg [deg]");
+        throw InvalidInput(std::string("track has no '") + k +
+                           "', need t_s [s], x_m [m], y_m [m], phi_deg [deg]");
       return v.cast<std::vector<double>>();
     };
     Track t;
@@ -40,15 +42,15 @@ py::dict release_dict(const ReleaseEstimate& e) { return json_loads(release_esti
 namespace {
 
 bool is_dir(const std::string& p) {
-  struct stat st{};
+  struct stat st {};
   return stat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
 }
 
 py::object run_estimate(const py::object& track, const std::string& method,
-                      const py::object& sigma_pos_m, const py::object& sigma_phi_deg,
-                      bool corrections, bool x_offset, const py::object& aero,
-                      const py::object& javelin, const py::object& temperature_C,
-                      const py::object& pressure_Pa, bool skip_bad) {
+                        const py::object& sigma_pos_m, const py::object& sigma_phi_deg,
+                        bool corrections, bool x_offset, const py::object& aero,
+                        const py::object& javelin, const py::object& temperature_C,
+                        const py::object& pressure_Pa, bool skip_bad) {
   ReleaseOptions o;
   if (method != "engine" && method != "poly")
     throw InvalidInput("method = '" + method + "', need 'engine' or 'poly'");
@@ -101,14 +103,16 @@ py::object run_estimate(const py::object& track, const std::string& method,
     py::gil_scoped_release nogil;
     c = read_campaign(path, skip_bad);
     if (!aero_given) {
-      const AeroReduction red = reduce_wind_tunnel(read_wind_tunnel_csv(c.wind_tunnel_csv), model.javelin);
+      const AeroReduction red =
+          reduce_wind_tunnel(read_wind_tunnel_csv(c.wind_tunnel_csv), model.javelin);
       model.aero = AeroTable(red.table);
       aero_source = c.wind_tunnel_csv + " (reduced)";
     }
     Environment env;
     env.air = c.field_air;
     if (air_given) env = make_env(T, P);
-    for (const Throw& t : c.throws) out.emplace_back(t.id, estimate_release(t.release_track, model, env, o));
+    for (const Throw& t : c.throws)
+      out.emplace_back(t.id, estimate_release(t.release_track, model, env, o));
   }
   all["campaign"] = path;
   all["aero"] = aero_source;
@@ -126,34 +130,44 @@ py::object run_estimate(const py::object& track, const std::string& method,
 
 void bind_release(py::module_& m) {
   using E = ReleaseEstimate;
-  py::class_<E> c(m, "ReleaseEstimate",
-                  "Release conditions at t = 0 with one-sigma uncertainties (release.hpp): typed\n"
-                  "fields in SI with angles in degrees, status/message/brief_report(), and to_dict()\n"
-                  "equal to `jav_sim release --json` (also readable as that dict: e['V0_mps']).");
+  py::class_<E> c(
+      m, "ReleaseEstimate",
+      "Release conditions at t = 0 with one-sigma uncertainties (release.hpp): typed\n"
+      "fields in SI with angles in degrees, status/message/brief_report(), and to_dict()\n"
+      "equal to `jav_sim release --json` (also readable as that dict: e['V0_mps']).");
   auto deg = [](double rad) { return rad_to_deg(rad); };
-  c.def_property_readonly("status", [](const E& e) { return to_string(e.status); },
-                          "'ok' (an estimate that cannot be made raises instead).")
+  c.def_property_readonly(
+       "status", [](const E& e) { return to_string(e.status); },
+       "'ok' (an estimate that cannot be made raises instead).")
       .def_readonly("message", &E::message, "Notes of the fit (glitches ignored, ...), or ''.")
       .def("brief_report", &E::brief_report, "One-line readable summary.")
       .def_readonly("method", &E::method, "'engine' or 'polynomial'.")
       .def_readonly("terms", &E::terms, "Model terms chosen by BIC, e.g. 'dx + c2'.")
-      .def_property_readonly("V0_mps", [](const E& e) { return e.release.V0_mps; }, "Speed [m/s].")
-      .def_property_readonly("theta0_deg", [deg](const E& e) { return deg(e.release.theta0_rad); },
-                             "Flight-path angle [deg].")
-      .def_property_readonly("phi0_deg", [deg](const E& e) { return deg(e.release.phi0_rad); },
-                             "Attitude [deg].")
-      .def_property_readonly("alpha0_deg", [deg](const E& e) { return deg(e.release.alpha0_rad()); },
-                             "Angle of attack phi0 - theta0 [deg].")
-      .def_property_readonly("phidot0_rad_s", [](const E& e) { return e.release.phidot0_rad_s; },
-                             "Pitch rate [rad/s].")
-      .def_property_readonly("y0_m", [](const E& e) { return e.release.y0_m; }, "CoM height [m].")
+      .def_property_readonly(
+          "V0_mps", [](const E& e) { return e.release.V0_mps; }, "Speed [m/s].")
+      .def_property_readonly(
+          "theta0_deg", [deg](const E& e) { return deg(e.release.theta0_rad); },
+          "Flight-path angle [deg].")
+      .def_property_readonly(
+          "phi0_deg", [deg](const E& e) { return deg(e.release.phi0_rad); }, "Attitude [deg].")
+      .def_property_readonly(
+          "alpha0_deg", [deg](const E& e) { return deg(e.release.alpha0_rad()); },
+          "Angle of attack phi0 - theta0 [deg].")
+      .def_property_readonly(
+          "phidot0_rad_s", [](const E& e) { return e.release.phidot0_rad_s; },
+          "Pitch rate [rad/s].")
+      .def_property_readonly(
+          "y0_m", [](const E& e) { return e.release.y0_m; }, "CoM height [m].")
       .def_readonly("V0_mps_std", &E::V0_mps_std, "One sigma of V0 [m/s].")
-      .def_property_readonly("theta0_deg_std", [deg](const E& e) { return deg(e.theta0_rad_std); },
-                             "One sigma of theta0 [deg].")
-      .def_property_readonly("phi0_deg_std", [deg](const E& e) { return deg(e.phi0_rad_std); },
-                             "One sigma of phi0 [deg].")
-      .def_property_readonly("alpha0_deg_std", [deg](const E& e) { return deg(e.alpha0_rad_std); },
-                             "One sigma of alpha0 [deg].")
+      .def_property_readonly(
+          "theta0_deg_std", [deg](const E& e) { return deg(e.theta0_rad_std); },
+          "One sigma of theta0 [deg].")
+      .def_property_readonly(
+          "phi0_deg_std", [deg](const E& e) { return deg(e.phi0_rad_std); },
+          "One sigma of phi0 [deg].")
+      .def_property_readonly(
+          "alpha0_deg_std", [deg](const E& e) { return deg(e.alpha0_rad_std); },
+          "One sigma of alpha0 [deg].")
       .def_readonly("phidot0_rad_s_std", &E::phidot0_rad_s_std, "One sigma of phidot0 [rad/s].")
       .def_readonly("y0_m_std", &E::y0_m_std, "One sigma of y0 [m].")
       .def_property_readonly(
@@ -169,14 +183,18 @@ void bind_release(py::module_& m) {
       .def_readonly("n_samples", &E::n_samples, "Samples used (t >= 0, glitches removed).")
       .def_readonly("n_outliers", &E::n_outliers, "Glitches ignored.")
       .def_readonly("rms_pos_m", &E::rms_pos_m, "Position residual rms [m].")
-      .def_property_readonly("rms_phi_deg", [deg](const E& e) { return deg(e.rms_phi_rad); },
-                             "Attitude residual rms [deg].")
+      .def_property_readonly(
+          "rms_phi_deg", [deg](const E& e) { return deg(e.rms_phi_rad); },
+          "Attitude residual rms [deg].")
       .def_readonly("sigma_pos_m", &E::sigma_pos_m, "Position noise of the weights [m].")
-      .def_property_readonly("sigma_phi_deg", [deg](const E& e) { return deg(e.sigma_phi_rad); },
-                             "Attitude noise of the weights [deg].")
-      .def_readonly("noise_estimated", &E::noise_estimated, "True if the noise came from the residuals.")
+      .def_property_readonly(
+          "sigma_phi_deg", [deg](const E& e) { return deg(e.sigma_phi_rad); },
+          "Attitude noise of the weights [deg].")
+      .def_readonly("noise_estimated", &E::noise_estimated,
+                    "True if the noise came from the residuals.")
       .def_readonly("chi2_reduced", &E::chi2_reduced, "chi^2 / dof of the chosen fit.")
-      .def_readonly("iterations", &E::iterations, "Levenberg-Marquardt iterations of the chosen fit.")
+      .def_readonly("iterations", &E::iterations,
+                    "Levenberg-Marquardt iterations of the chosen fit.")
       .def("__repr__", [](const E& e) { return "ReleaseEstimate(" + e.brief_report() + ")"; });
   def_dict_view(c, &release_dict, "The dict of `jav_sim release --json` (full precision).");
 

@@ -16,7 +16,8 @@ Calibration calib_from_arg(const py::object& calib, const std::string& video) {
     if (p.empty())
       throw DataError(video, 0, "no calibration given and no <stem>.calib.json beside the video");
   } else if (!as_path(calib, p)) {
-    throw InvalidInput("calib = " + py::repr(calib).cast<std::string>() + ", need a calibration JSON path");
+    throw InvalidInput("calib = " + py::repr(calib).cast<std::string>() +
+                       ", need a calibration JSON path");
   }
   return read_calibration_json(p);
 }
@@ -50,7 +51,8 @@ py::dict run_track(const py::object& video, const py::object& calib, const py::o
                    double max_speed_mps, double min_length_fraction, double max_length_fraction,
                    const py::object& overlay_path) {
   std::string vp;
-  if (!as_path(video, vp)) throw InvalidInput("video = " + py::repr(video).cast<std::string>() + ", need a path");
+  if (!as_path(video, vp))
+    throw InvalidInput("video = " + py::repr(video).cast<std::string>() + ", need a path");
   const Calibration cal = calib_from_arg(calib, vp);
   TrackOptions o;
   o.javelin = javelin_from_arg(javelin);
@@ -76,8 +78,10 @@ py::dict run_track(const py::object& video, const py::object& calib, const py::o
   py::array_t<bool> found(n), partial(n), inconsistent(n);
   std::vector<py::array_t<double>> cols;
   constexpr int kCols = 13;
-  const char* names[kCols] = {"t_s", "x_m", "y_m", "phi_deg", "u_px", "v_px", "tip_u_px", "tip_v_px",
-                              "length_m", "quality", "sigma_along_m", "sigma_cross_m", "sigma_phi_deg"};
+  const char* names[kCols] = {"t_s",          "x_m",     "y_m",           "phi_deg",
+                              "u_px",         "v_px",    "tip_u_px",      "tip_v_px",
+                              "length_m",     "quality", "sigma_along_m", "sigma_cross_m",
+                              "sigma_phi_deg"};
   for (int c = 0; c < kCols; ++c) cols.emplace_back(n);
   for (py::ssize_t i = 0; i < n; ++i) {
     const TrackedFrame& f = r.frames[static_cast<size_t>(i)];
@@ -87,15 +91,25 @@ py::dict run_track(const py::object& video, const py::object& calib, const py::o
     partial.mutable_data()[i] = f.partial;
     inconsistent.mutable_data()[i] = f.inconsistent;
     const double nan = std::nan("");
-    const double v[kCols] = {f.t_s, ok ? f.x_m : nan, ok ? f.y_m : nan, ok ? rad_to_deg(f.phi_rad) : nan,
-                             ok ? f.u_px : nan, ok ? f.v_px : nan, ok ? f.tip_u_px : nan,
-                             ok ? f.tip_v_px : nan, ok ? f.length_m : nan, f.quality,
-                             ok ? f.sigma_along_m : nan, ok ? f.sigma_cross_m : nan,
+    const double v[kCols] = {f.t_s,
+                             ok ? f.x_m : nan,
+                             ok ? f.y_m : nan,
+                             ok ? rad_to_deg(f.phi_rad) : nan,
+                             ok ? f.u_px : nan,
+                             ok ? f.v_px : nan,
+                             ok ? f.tip_u_px : nan,
+                             ok ? f.tip_v_px : nan,
+                             ok ? f.length_m : nan,
+                             f.quality,
+                             ok ? f.sigma_along_m : nan,
+                             ok ? f.sigma_cross_m : nan,
                              ok ? rad_to_deg(f.sigma_phi_rad) : nan};
     for (int c = 0; c < kCols; ++c) cols[c].mutable_data()[i] = v[c];
   }
   py::dict d;
-  d["status"] = r.status == TrackStatus::kOk ? "ok" : (r.status == TrackStatus::kPartial ? "partial" : "not_found");
+  d["status"] = r.status == TrackStatus::kOk
+                    ? "ok"
+                    : (r.status == TrackStatus::kPartial ? "partial" : "not_found");
   d["message"] = r.message;
   d["warnings"] = r.warnings;
   d["n_frames"] = n;
@@ -118,23 +132,24 @@ py::dict run_track(const py::object& video, const py::object& calib, const py::o
 }  // namespace
 
 void bind_track(py::module_& m) {
-  m.def("track_video", &run_track, py::arg("video"), py::arg("calib") = py::none(), py::kw_only(),
-        py::arg("javelin") = py::none(), py::arg("threshold_sigma") = 5.0,
-        py::arg("end_fraction") = 0.3, py::arg("background_samples") = 41,
-        py::arg("max_speed_mps") = 60.0, py::arg("min_length_fraction") = 0.45,
-        py::arg("max_length_fraction") = 2.5, py::arg("overlay_path") = py::none(),
-        "Track the javelin in every frame of a video (the engine of jav_track).\n\n"
-        "video: path; calib: calibration JSON (None = <stem>.calib.json beside the video);\n"
-        "javelin: None, Javelin or JSON path (length_m, com_from_tip_m used); threshold_sigma:\n"
-        "detection threshold in robust noise sigmas; end_fraction, background_samples,\n"
-        "max_speed_mps [m/s], min/max_length_fraction: tracker options (tracker.hpp);\n"
-        "overlay_path: also write a checking video.\n"
-        "Returns a dict: status ('ok'|'partial'|'not_found'), per-frame arrays frame (int64),\n"
-        "found, partial, inconsistent (bool; inconsistent: off the track's own smooth motion, kept\n"
-        "as measured and flagged), t_s [s], x_m, y_m [m] (CoM, world), phi_deg [deg], u_px, v_px,\n"
-        "tip_u_px, tip_v_px [px], length_m [m], quality (0 = not found; then NaN values),\n"
-        "sigma_along_m, sigma_cross_m [m], sigma_phi_deg [deg] (1-sigma per frame), plus\n"
-        "n_found, csv (what jav_track --out writes), calibration, warnings. Releases the GIL.");
+  m.def(
+      "track_video", &run_track, py::arg("video"), py::arg("calib") = py::none(), py::kw_only(),
+      py::arg("javelin") = py::none(), py::arg("threshold_sigma") = 5.0,
+      py::arg("end_fraction") = 0.3, py::arg("background_samples") = 41,
+      py::arg("max_speed_mps") = 60.0, py::arg("min_length_fraction") = 0.45,
+      py::arg("max_length_fraction") = 2.5, py::arg("overlay_path") = py::none(),
+      "Track the javelin in every frame of a video (the engine of jav_track).\n\n"
+      "video: path; calib: calibration JSON (None = <stem>.calib.json beside the video);\n"
+      "javelin: None, Javelin or JSON path (length_m, com_from_tip_m used); threshold_sigma:\n"
+      "detection threshold in robust noise sigmas; end_fraction, background_samples,\n"
+      "max_speed_mps [m/s], min/max_length_fraction: tracker options (tracker.hpp);\n"
+      "overlay_path: also write a checking video.\n"
+      "Returns a dict: status ('ok'|'partial'|'not_found'), per-frame arrays frame (int64),\n"
+      "found, partial, inconsistent (bool; inconsistent: off the track's own smooth motion, kept\n"
+      "as measured and flagged), t_s [s], x_m, y_m [m] (CoM, world), phi_deg [deg], u_px, v_px,\n"
+      "tip_u_px, tip_v_px [px], length_m [m], quality (0 = not found; then NaN values),\n"
+      "sigma_along_m, sigma_cross_m [m], sigma_phi_deg [deg] (1-sigma per frame), plus\n"
+      "n_found, csv (what jav_track --out writes), calibration, warnings. Releases the GIL.");
   m.def(
       "read_calibration",
       [](const py::object& path) {

@@ -65,18 +65,21 @@ void def_dict_view(py::class_<T>& c, ToDict to_dict, const char* doc) {
            })
       .def("__contains__",
            [to_dict](const T& r, const py::object& key) { return to_dict(r).contains(key); })
-      .def("keys", [to_dict](const T& r) { return to_dict(r).attr("keys")(); },
-           "The keys of to_dict().")
-      .def("get",
-           [to_dict](const T& r, const py::object& key, const py::object& dflt) {
-             return to_dict(r).attr("get")(key, dflt);
-           },
-           py::arg("key"), py::arg("default") = py::none(), "to_dict().get(key, default).")
+      .def(
+          "keys", [to_dict](const T& r) { return to_dict(r).attr("keys")(); },
+          "The keys of to_dict().")
+      .def(
+          "get",
+          [to_dict](const T& r, const py::object& key, const py::object& dflt) {
+            return to_dict(r).attr("get")(key, dflt);
+          },
+          py::arg("key"), py::arg("default") = py::none(), "to_dict().get(key, default).")
       .def("__len__", [to_dict](const T& r) { return py::len(to_dict(r)); })
       .def("__iter__", [to_dict](const T& r) { return py::iter(to_dict(r).attr("keys")()); })
       .def("__eq__", [to_dict](const T& r, const py::object& other) -> py::object {
         if (py::isinstance<py::dict>(other)) return py::bool_(to_dict(r).equal(other));
-        if (py::isinstance<T>(other)) return py::bool_(to_dict(r).equal(to_dict(other.cast<const T&>())));
+        if (py::isinstance<T>(other))
+          return py::bool_(to_dict(r).equal(to_dict(other.cast<const T&>())));
         return py::reinterpret_borrow<py::object>(Py_NotImplemented);
       });
   c.attr("__hash__") = py::none();

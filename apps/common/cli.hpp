@@ -21,7 +21,8 @@ struct UsageError : std::runtime_error {
 
 class ArgParser {
  public:
-  ArgParser(std::string prog, std::string summary) : prog_(std::move(prog)), summary_(std::move(summary)) {}
+  ArgParser(std::string prog, std::string summary)
+      : prog_(std::move(prog)), summary_(std::move(summary)) {}
 
   ArgParser& positional(const std::string& name, const std::string& help, bool required = true) {
     pos_.push_back({name, help, required});
@@ -65,7 +66,8 @@ class ArgParser {
           flags_[name] = true;
         } else {
           if (!has_eq) {
-            if (i + 1 >= argc) throw UsageError("option --" + name + " needs a value (" + o->metavar + ")");
+            if (i + 1 >= argc)
+              throw UsageError("option --" + name + " needs a value (" + o->metavar + ")");
             value = argv[++i];
           }
           values_[name] = value;
@@ -81,9 +83,11 @@ class ArgParser {
     size_t required = 0;
     for (auto& p : pos_) required += p.required ? 1 : 0;
     if (args_.size() < required)
-      throw UsageError("missing argument " + pos_[args_.size()].name + " (see " + prog_ + " --help)");
+      throw UsageError("missing argument " + pos_[args_.size()].name + " (see " + prog_ +
+                       " --help)");
     if (args_.size() > pos_.size())
-      throw UsageError("unexpected argument '" + args_[pos_.size()] + "' (see " + prog_ + " --help)");
+      throw UsageError("unexpected argument '" + args_[pos_.size()] + "' (see " + prog_ +
+                       " --help)");
     return true;
   }
 
@@ -112,7 +116,8 @@ class ArgParser {
     std::stringstream ss(get(name));
     std::string item;
     while (std::getline(ss, item, ',')) out.push_back(parse_number(item, "--" + name));
-    if (out.empty()) throw UsageError("option --" + name + " needs a comma-separated list of numbers");
+    if (out.empty())
+      throw UsageError("option --" + name + " needs a comma-separated list of numbers");
     return out;
   }
   const std::vector<std::string>& args() const { return args_; }
@@ -149,10 +154,17 @@ class ArgParser {
   }
 
  private:
-  struct Pos { std::string name, help; bool required; };
-  struct Opt { std::string name, metavar, help, dflt; bool is_flag; };
+  struct Pos {
+    std::string name, help;
+    bool required;
+  };
+  struct Opt {
+    std::string name, metavar, help, dflt;
+    bool is_flag;
+  };
   const Opt* find(const std::string& n) const {
-    for (auto& o : opts_) if (o.name == n) return &o;
+    for (auto& o : opts_)
+      if (o.name == n) return &o;
     return nullptr;
   }
   std::string defaults(const std::string& n) const {
@@ -160,7 +172,8 @@ class ArgParser {
     return o ? o->dflt : std::string();
   }
   static std::string pad(const std::string& s, size_t w) {
-    return s.size() + 1 >= w ? s + "\n" + std::string(w + 2, ' ') : s + std::string(w - s.size(), ' ');
+    return s.size() + 1 >= w ? s + "\n" + std::string(w + 2, ' ')
+                             : s + std::string(w - s.size(), ' ');
   }
   std::string prog_, summary_, epilog_;
   std::vector<Pos> pos_;
@@ -180,7 +193,8 @@ inline std::vector<Command>& registry() {
   return r;
 }
 struct Register {
-  Register(const std::string& name, const std::string& summary, std::function<int(int, char**)> fn) {
+  Register(const std::string& name, const std::string& summary,
+           std::function<int(int, char**)> fn) {
     registry().push_back({name, summary, std::move(fn)});
   }
 };

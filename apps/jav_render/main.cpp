@@ -14,19 +14,24 @@ using namespace turbojav::cli;
 static std::string stem(const std::string& path) {
   const auto slash = path.find_last_of('/');
   const auto dot = path.find_last_of('.');
-  return dot != std::string::npos && (slash == std::string::npos || dot > slash) ? path.substr(0, dot) : path;
+  return dot != std::string::npos && (slash == std::string::npos || dot > slash)
+             ? path.substr(0, dot)
+             : path;
 }
 
 static int run(int argc, char** argv) {
-  ArgParser p("jav_render",
-              "Render a video of the turbo-jav along a simulated trajectory (or a track CSV) as seen\n"
-              "by the release or field camera, and write VIDEO, VIDEO-stem.calib.json and\n"
-              "VIDEO-stem.truth.csv (t_s,x_m,y_m,phi_deg,u_px,v_px,frame,in_view at mid-exposure).");
+  ArgParser p(
+      "jav_render",
+      "Render a video of the turbo-jav along a simulated trajectory (or a track CSV) as seen\n"
+      "by the release or field camera, and write VIDEO, VIDEO-stem.calib.json and\n"
+      "VIDEO-stem.truth.csv (t_s,x_m,y_m,phi_deg,u_px,v_px,frame,in_view at mid-exposure).");
   p.positional("VIDEO", "output video (.mp4, mp4v codec)")
       .option("camera", "release|field", "camera preset", "release")
       .option("scale", "S", "resolution scale of the preset (0.5 = half width and height)", "1")
-      .option("look", "NAME", "clean|textured|lowcontrast|distractors|harsh|dusk|bayer|treeline|bright|\n"
-                              "glare|barrel, combined with '+' (e.g. dusk+bayer)", "clean")
+      .option("look", "NAME",
+              "clean|textured|lowcontrast|distractors|harsh|dusk|bayer|treeline|bright|\n"
+              "glare|barrel, combined with '+' (e.g. dusk+bayer)",
+              "clean")
       .option("frames", "N", "number of frames (default: 60 release; whole flight field)")
       .option("fps", "HZ", "capture rate (default: the preset's)")
       .option("container-fps", "HZ", "playback rate stored in the file (default: capture rate)")
@@ -36,7 +41,8 @@ static int run(int argc, char** argv) {
       .option("jpeg", "Q", "JPEG quality of each frame, 0 = none (default: the look's)")
       .option("distractors", "N", "number of birds/leaves (default: the look's)")
       .option("roll", "DEG", "camera roll [deg] (default: the preset's)")
-      .option("barrel", "F", "barrel distortion: radial shrink at the half-width, e.g. 0.03 (default: the look's)")
+      .option("barrel", "F",
+              "barrel distortion: radial shrink at the half-width, e.g. 0.03 (default: the look's)")
       .option("seed", "N", "random seed", "1")
       .option("V0", "M/S", "release speed [m/s]", "14.4")
       .option("theta0", "DEG", "release flight-path angle [deg]", "37.2")
@@ -45,8 +51,9 @@ static int run(int argc, char** argv) {
       .option("y0", "M", "release height of the centre of mass [m]", "2.21")
       .option("track", "CSV", "draw this track (t_s,x_m,y_m,phi_deg) instead of a simulation")
       .flag("no-javelin", "draw the background and distractors only");
-  p.epilog("Example:\n  jav_render /tmp/r.mp4 --camera release --look harsh --seed 3\n"
-           "  jav_track /tmp/r.mp4 --out /tmp/r.track.csv");
+  p.epilog(
+      "Example:\n  jav_render /tmp/r.mp4 --camera release --look harsh --seed 3\n"
+      "  jav_track /tmp/r.mp4 --out /tmp/r.track.csv");
   if (!p.parse(argc, argv)) return 0;
   render::Camera cam = render::preset_camera(p.get("camera"), p.number("scale"));
   render::Look look = render::Look::named(p.get("look"));
@@ -95,9 +102,11 @@ static int run(int argc, char** argv) {
   const std::string video = p.arg(0), base = stem(video);
   render::render_footage(cam, look, pose, ro, video, base + ".calib.json", base + ".truth.csv");
   std::cerr << "wrote " << video << " (" << ro.n_frames << " frames, " << cam.width_px << " x "
-            << cam.height_px << " px, " << cam.fps << " fps, look " << look.name << "), "
-            << base << ".calib.json" << (ro.with_javelin ? ", " + base + ".truth.csv" : "") << "\n";
+            << cam.height_px << " px, " << cam.fps << " fps, look " << look.name << "), " << base
+            << ".calib.json" << (ro.with_javelin ? ", " + base + ".truth.csv" : "") << "\n";
   return 0;
 }
 
-int main(int argc, char** argv) { return guarded([&] { return run(argc, argv); }); }
+int main(int argc, char** argv) {
+  return guarded([&] { return run(argc, argv); });
+}

@@ -10,30 +10,35 @@ namespace turbojav::cli {
 namespace {
 
 int run(int argc, char** argv) {
-  ArgParser p("jav_sim aero",
-              "Reduce raw wind-tunnel balance readings to the aerodynamic table (eq. 1): per-alpha\n"
-              "mean, std and count of Cd, Cl, Cm, a test of their Reynolds dependence (slope per\n"
-              "ln Re with its confidence interval, run-wise balance offsets separated), and the\n"
-              "data of Fig. 2.");
+  ArgParser p(
+      "jav_sim aero",
+      "Reduce raw wind-tunnel balance readings to the aerodynamic table (eq. 1): per-alpha\n"
+      "mean, std and count of Cd, Cl, Cm, a test of their Reynolds dependence (slope per\n"
+      "ln Re with its confidence interval, run-wise balance offsets separated), and the\n"
+      "data of Fig. 2.");
   p.positional("WIND_TUNNEL_CSV",
                "run,temperature_C,pressure_Pa,U_mps,alpha_deg,drag_N,lift_N,moment_Nm");
   p.option("out", "FILE", "write the table alpha_deg,Cd,Cl,Cm,Cd_std,Cl_std,Cm_std,n[,slopes] (-o)")
       .option("reduced", "DIR",
               "write the Fig. 2 CSVs (coefficients_vs_re.csv, coefficients_vs_alpha_points.csv,\n"
               "                            coefficients_vs_alpha_spline.csv, re_slopes.csv) there")
-      .option("re-alphas", "LIST",
-              "angles of the coefficients-vs-Re panel [deg]; default 0,10,20,30,40 (those measured)")
+      .option(
+          "re-alphas", "LIST",
+          "angles of the coefficients-vs-Re panel [deg]; default 0,10,20,30,40 (those measured)")
       .option("spline-step", "DEG", "step of the spline curves [deg]", "0.5")
       .option("javelin", "FILE", "javelin properties JSON (S, l)", "data/javelin.json (Table 1)")
       .option("confidence", "P", "two-sided level of the slope intervals", "0.95")
       .flag("no-run-offsets", "do not estimate a balance offset per run")
-      .flag("keep-insignificant-slopes", "write every slope as estimated (default: 0 if insignificant)")
+      .flag("keep-insignificant-slopes",
+            "write every slope as estimated (default: 0 if insignificant)")
       .flag("json", "print the reduction as one JSON object on stdout (summary to stderr)");
-  p.epilog("Example:\n  jav_sim aero data/campaign/wind_tunnel.csv -o data/aero_coefficients.csv "
-           "--reduced data/reduced");
+  p.epilog(
+      "Example:\n  jav_sim aero data/campaign/wind_tunnel.csv -o data/aero_coefficients.csv "
+      "--reduced data/reduced");
   if (!p.parse(argc, argv)) return 0;
 
-  const JavelinModel jav = p.given("javelin") ? read_javelin_json(p.get("javelin")) : default_javelin();
+  const JavelinModel jav =
+      p.given("javelin") ? read_javelin_json(p.get("javelin")) : default_javelin();
   ReductionOptions o;
   o.confidence = p.number("confidence");
   if (!(o.confidence > 0.0 && o.confidence < 1.0))
@@ -54,8 +59,10 @@ int run(int argc, char** argv) {
     const double step = p.number("spline-step");
     if (!(step > 0.0)) throw UsageError("--spline-step = " + p.get("spline-step") + ", need > 0");
     const std::string dir = p.get("reduced");
-    files.emplace_back(dir + "/coefficients_vs_re.csv", coefficients_vs_re_csv(data, jav, re_alphas));
-    files.emplace_back(dir + "/coefficients_vs_alpha_points.csv", coefficients_vs_alpha_points_csv(r));
+    files.emplace_back(dir + "/coefficients_vs_re.csv",
+                       coefficients_vs_re_csv(data, jav, re_alphas));
+    files.emplace_back(dir + "/coefficients_vs_alpha_points.csv",
+                       coefficients_vs_alpha_points_csv(r));
     files.emplace_back(dir + "/coefficients_vs_alpha_spline.csv",
                        coefficients_vs_alpha_spline_csv(r, step));
     files.emplace_back(dir + "/re_slopes.csv", re_slopes_csv(r));

@@ -8,33 +8,48 @@ namespace turbojav::cli {
 namespace {
 
 int run(int argc, char** argv) {
-  ArgParser p("jav_sim analyze",
-              "Close the loop on a campaign folder without being told what is in it: reduce the wind tunnel,\n"
-              "estimate every release, simulate the nominal model (simulation A), find the residuals against\n"
-              "the flight tracks, trace them to the missing effect(s), fit, and report the error before and after.\n"
-              "Says 'nothing is missing' when the nominal model explains the data to the noise level.");
-  p.positional("CAMPAIGN_DIR", "campaign folder (wind_tunnel.csv, throws.csv, tracks/, field_conditions.json)")
+  ArgParser p(
+      "jav_sim analyze",
+      "Close the loop on a campaign folder without being told what is in it: reduce the wind "
+      "tunnel,\n"
+      "estimate every release, simulate the nominal model (simulation A), find the residuals "
+      "against\n"
+      "the flight tracks, trace them to the missing effect(s), fit, and report the error before "
+      "and after.\n"
+      "Says 'nothing is missing' when the nominal model explains the data to the noise level.");
+  p.positional("CAMPAIGN_DIR",
+               "campaign folder (wind_tunnel.csv, throws.csv, tracks/, field_conditions.json)")
       .option("report", "OUT_DIR", "write report.md, analysis.json and the CSVs behind its figures")
-      .option("candidates", "LIST", "comma-separated term names to try (default: the whole library)")
+      .option("candidates", "LIST",
+              "comma-separated term names to try (default: the whole library)")
       .option("max-effects", "N", "largest number of terms added", "3")
       .option("bic-threshold", "X", "required BIC decrease", "10")
-      .option("min-rms-reduction", "F", "required relative fall of the normalised RMS residual", "0.02")
-      .option("min-distance-shift", "M", "or required median shift of predicted distances [m]", "0.05")
+      .option("min-rms-reduction", "F", "required relative fall of the normalised RMS residual",
+              "0.02")
+      .option("min-distance-shift", "M", "or required median shift of predicted distances [m]",
+              "0.05")
       .option("cv-folds", "K", "leave-throws-out folds", "5")
-      .option("javelin", "FILE", "javelin JSON (default: the campaign's, else its README's Table 1)")
+      .option("javelin", "FILE",
+              "javelin JSON (default: the campaign's, else its README's Table 1)")
       .option("threads", "N", "worker threads (0 = all cores)", "0")
       .flag("quiet", "no progress on stderr")
-      .flag("discrepancy", "experimental: when a residual above the noise remains, fit the nonparametric "
-                           "dCm(alpha) correction (jav_sim discrepancy) and report it if it wins in CV")
+      .flag("discrepancy",
+            "experimental: when a residual above the noise remains, fit the nonparametric "
+            "dCm(alpha) correction (jav_sim discrepancy) and report it if it wins in CV")
       .flag("json", "print the finding as one JSON object on stdout");
-  p.epilog("Candidate terms, physics: pitch_damping_quadratic (k), pitch_damping_linear (Cmq), wind (wind_x_mps),\n"
-           "wind_vertical (wind_y_mps), drag_scale, lift_scale, moment_scale, aero_scale (scale), drag_offset (dCd),\n"
-           "lift_offset (dCl), moment_offset (dCm), drag_incidence (dCd2); instrument (the field camera's\n"
-           "measurement model, applied to the comparison with its track, never to the flight):\n"
-           "field_time_scale (scale: file times / true times), field_pos_scale (scale: file positions / true\n"
-           "ones), field_time_offset (offset_s: file time of the true release instant).\n"
-           "Data checks (free fall, the two cameras over their common time, tape against track, noise)\n"
-           "run first; a failed one admits only instrument terms until one explains it.");
+  p.epilog(
+      "Candidate terms, physics: pitch_damping_quadratic (k), pitch_damping_linear (Cmq), wind "
+      "(wind_x_mps),\n"
+      "wind_vertical (wind_y_mps), drag_scale, lift_scale, moment_scale, aero_scale (scale), "
+      "drag_offset (dCd),\n"
+      "lift_offset (dCl), moment_offset (dCm), drag_incidence (dCd2); instrument (the field "
+      "camera's\n"
+      "measurement model, applied to the comparison with its track, never to the flight):\n"
+      "field_time_scale (scale: file times / true times), field_pos_scale (scale: file positions / "
+      "true\n"
+      "ones), field_time_offset (offset_s: file time of the true release instant).\n"
+      "Data checks (free fall, the two cameras over their common time, tape against track, noise)\n"
+      "run first; a failed one admits only instrument terms until one explains it.");
   if (!p.parse(argc, argv)) return 0;
   AnalyzeOptions o;
   if (p.given("candidates")) {
@@ -57,7 +72,7 @@ int run(int argc, char** argv) {
     std::cout << r.json << "\n";
   } else {
     std::cout << r.explanation << "\n";
-    std::cout << "selected: " << (r.selected.empty() ? std::string("nothing") : "") ;
+    std::cout << "selected: " << (r.selected.empty() ? std::string("nothing") : "");
     for (size_t i = 0; i < r.selected.size(); ++i) std::cout << (i ? " + " : "") << r.selected[i];
     std::cout << "\n";
   }

@@ -15,29 +15,42 @@ namespace {
 using json = nlohmann::json;
 
 int run(int argc, char** argv) {
-  ArgParser p("jav_sim discrepancy",
-              "Fit a smooth correction dC(alpha) of the aerodynamic coefficients to a campaign's tracks, on top of a\n"
-              "library model (the nominal model plus the terms analyze selected), by the same trajectory matching,\n"
-              "with its roughness chosen by leave-throws-out cross-validation and a +-1 sigma band. Says where in\n"
-              "alpha the in-flight coefficient differs from the tunnel's and whether the correction predicts\n"
-              "held-out throws better than the library model. Writes the corrected table for --aero.");
-  p.positional("CAMPAIGN_DIR", "campaign folder (wind_tunnel.csv, throws.csv, tracks/, field_conditions.json)")
-      .option("model", "FILE", "library terms from an analysis JSON ('selected', e.g. analyze --report DIR)")
-      .option("effects", "A=P+B=P", "library terms, '+'-separated (e.g. pitch_damping_quadratic=0.9+wind=-1)")
+  ArgParser p(
+      "jav_sim discrepancy",
+      "Fit a smooth correction dC(alpha) of the aerodynamic coefficients to a campaign's tracks, "
+      "on top of a\n"
+      "library model (the nominal model plus the terms analyze selected), by the same trajectory "
+      "matching,\n"
+      "with its roughness chosen by leave-throws-out cross-validation and a +-1 sigma band. Says "
+      "where in\n"
+      "alpha the in-flight coefficient differs from the tunnel's and whether the correction "
+      "predicts\n"
+      "held-out throws better than the library model. Writes the corrected table for --aero.");
+  p.positional("CAMPAIGN_DIR",
+               "campaign folder (wind_tunnel.csv, throws.csv, tracks/, field_conditions.json)")
+      .option("model", "FILE",
+              "library terms from an analysis JSON ('selected', e.g. analyze --report DIR)")
+      .option("effects", "A=P+B=P",
+              "library terms, '+'-separated (e.g. pitch_damping_quadratic=0.9+wind=-1)")
       .option("coefficient", "LIST", "coefficients in order, comma-separated: Cm, Cl, Cd", "Cm")
       .option("out", "FILE", "write the corrected aero table (the corrections that win) as CSV")
       .option("cv-folds", "K", "leave-throws-out folds", "5")
-      .option("javelin", "FILE", "javelin JSON (default: the campaign's, else its README's Table 1)")
+      .option("javelin", "FILE",
+              "javelin JSON (default: the campaign's, else its README's Table 1)")
       .option("threads", "N", "worker threads (0 = all cores)", "0")
       .flag("quiet", "no progress on stderr")
       .flag("json", "print {library, discrepancy: [...]} as one JSON object on stdout");
-  p.epilog("Each coefficient is fitted after the previous ones; a correction that wins in cross-validation is\n"
-           "kept (folded into the table) for the next. Example:\n"
-           "  jav_sim analyze CAMPAIGN --report out && jav_sim discrepancy CAMPAIGN --model out/analysis.json \\\n"
-           "      --out corrected.csv && jav_sim simulate --aero corrected.csv ...");
+  p.epilog(
+      "Each coefficient is fitted after the previous ones; a correction that wins in "
+      "cross-validation is\n"
+      "kept (folded into the table) for the next. Example:\n"
+      "  jav_sim analyze CAMPAIGN --report out && jav_sim discrepancy CAMPAIGN --model "
+      "out/analysis.json \\\n"
+      "      --out corrected.csv && jav_sim simulate --aero corrected.csv ...");
   if (!p.parse(argc, argv)) return 0;
   const bool verbose = !p.flag_set("quiet");
-  const Study s = load_study(p.arg(0), p.get("javelin"), verbose, static_cast<int>(p.integer("threads")));
+  const Study s =
+      load_study(p.arg(0), p.get("javelin"), verbose, static_cast<int>(p.integer("threads")));
   FlightModel model = s.nominal;
   if (p.given("model")) model.effects = read_model_effects_json(p.get("model"));
   if (p.given("effects")) {
@@ -71,7 +84,8 @@ int run(int argc, char** argv) {
   o.verbose = verbose;
   json out;
   json lib = json::array();
-  for (const auto& e : model.effects) lib.push_back({{"effect", e->name()}, {"params", e->params()}});
+  for (const auto& e : model.effects)
+    lib.push_back({{"effect", e->name()}, {"params", e->params()}});
   out["library"] = lib;
   out["discrepancy"] = json::array();
   int won = 0;
@@ -79,7 +93,8 @@ int run(int argc, char** argv) {
     o.coefficient = c;
     const DiscrepancyResult r = fit_discrepancy(s, model, o);
     out["discrepancy"].push_back(json::parse(discrepancy_json(r)));
-    (p.flag_set("json") ? std::cerr : std::cout) << (r.wins ? "" : "(not kept) ") << discrepancy_words(r) << "\n";
+    (p.flag_set("json") ? std::cerr : std::cout)
+        << (r.wins ? "" : "(not kept) ") << discrepancy_words(r) << "\n";
     if (r.wins) {
       model = r.corrected_model;
       ++won;
@@ -89,9 +104,11 @@ int run(int argc, char** argv) {
     if (won == 0) {
       std::cerr << "no correction wins in cross-validation: " << p.get("out") << " not written\n";
     } else {
-      DiscrepancyResult last;  // the table with every kept correction; the CSV's extra columns are omitted
+      DiscrepancyResult
+          last;  // the table with every kept correction; the CSV's extra columns are omitted
       write_file_atomic(p.get("out"), corrected_aero_csv(model.aero, last));
-      std::cerr << "corrected table written to " << p.get("out") << " (use with --aero; library terms refitted:";
+      std::cerr << "corrected table written to " << p.get("out")
+                << " (use with --aero; library terms refitted:";
       for (const auto& e : model.effects) {
         std::cerr << " " << e->name();
         for (double v : e->params()) std::cerr << " " << format_double(v);
@@ -103,7 +120,8 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-const Register reg("discrepancy", "fit a smooth dC(alpha) correction where the library model falls short", run);
+const Register reg("discrepancy",
+                   "fit a smooth dC(alpha) correction where the library model falls short", run);
 
 }  // namespace
 }  // namespace turbojav::cli

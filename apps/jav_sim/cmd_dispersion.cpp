@@ -10,18 +10,20 @@ namespace turbojav::cli {
 namespace {
 
 int run(int argc, char** argv) {
-  ArgParser p("jav_sim dispersion",
-              "Distance distribution of an athlete's throws: Gaussian scatter of the release about\n"
-              "the aim (and an unknown steady wind), quasi-random draws (shifted Sobol points), one\n"
-              "flight each; the mean, sd and percentiles of the distance, the probability of beating\n"
-              "each mark, the share of flights leaving the measured alpha range, and the Sobol\n"
-              "indices (first order and total, Saltelli/Jansen, bootstrap intervals) of each input.");
+  ArgParser p(
+      "jav_sim dispersion",
+      "Distance distribution of an athlete's throws: Gaussian scatter of the release about\n"
+      "the aim (and an unknown steady wind), quasi-random draws (shifted Sobol points), one\n"
+      "flight each; the mean, sd and percentiles of the distance, the probability of beating\n"
+      "each mark, the share of flights leaving the measured alpha range, and the Sobol\n"
+      "indices (first order and total, Saltelli/Jansen, bootstrap intervals) of each input.");
   add_release_model_options(p);
   p.option("theta0", "DEG", "aimed flight-path angle [deg]", "42.45")
       .option("alpha0", "DEG", "aimed angle of attack [deg]", "-0.48")
       .option("phidot0", "RAD/S", "aimed pitch rate [rad/s]", "-0.458");
   add_scatter_options(p);
-  p.option("samples", "N", "draws of the distribution; the Sobol indices add N (d + 1) flights", "4096")
+  p.option("samples", "N", "draws of the distribution; the Sobol indices add N (d + 1) flights",
+           "4096")
       .option("seed", "N", "seed of the Sobol shift and the bootstrap (>= 1)", "1")
       .option("mark", "M,M,...", "marks whose probability of being beaten is reported [m]")
       .option("bootstrap", "N", "bootstrap resamples of the Sobol intervals", "100")
@@ -29,10 +31,11 @@ int run(int argc, char** argv) {
       .flag("no-sobol", "only the distribution (N flights)")
       .option("out", "FILE", "write the N samples as CSV (inputs, distance_m, time_beyond_table_s)")
       .flag("json", "print the result as one JSON object on stdout");
-  p.epilog("The default aim is the nominal optimum at V0 16 m/s, y0 2 m (jav_sim optimize); with\n"
-           "--scatter-from the campaign's median release unless --V0/--theta0/... are given.\n"
-           "Example:\n  jav_sim dispersion --V0 16 --samples 12500 --mark 25,27 --json\n"
-           "  jav_sim dispersion --scatter-from data/campaign --samples 2048");
+  p.epilog(
+      "The default aim is the nominal optimum at V0 16 m/s, y0 2 m (jav_sim optimize); with\n"
+      "--scatter-from the campaign's median release unless --V0/--theta0/... are given.\n"
+      "Example:\n  jav_sim dispersion --V0 16 --samples 12500 --mark 25,27 --json\n"
+      "  jav_sim dispersion --scatter-from data/campaign --samples 2048");
   if (!p.parse(argc, argv)) return 0;
 
   std::string desc;
@@ -68,7 +71,8 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-const Register reg("dispersion", "distance distribution and Sobol indices of the release scatter", run);
+const Register reg("dispersion", "distance distribution and Sobol indices of the release scatter",
+                   run);
 
 }  // namespace
 }  // namespace turbojav::cli

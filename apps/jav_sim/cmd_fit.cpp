@@ -9,17 +9,21 @@ namespace turbojav::cli {
 namespace {
 
 int run(int argc, char** argv) {
-  ArgParser p("jav_sim fit",
-              "Fit the quadratic pitch-damping parameter k (eq. 6) by least squares over every throw of a\n"
-              "campaign folder, and compare simulation A (k = 0) with the fitted simulation B per throw.\n"
-              "Objective: weighted squared residuals of x, y (sigma_pos) and phi (sigma_phi) over the flight\n"
-              "tracks plus the tape distances (sigma 5 cm), each throw's release refined within its\n"
-              "release-camera uncertainty. k_std: Gauss-Newton, scaled by the reduced chi^2.");
-  p.positional("CAMPAIGN_DIR", "campaign folder (wind_tunnel.csv, throws.csv, tracks/, field_conditions.json)")
+  ArgParser p(
+      "jav_sim fit",
+      "Fit the quadratic pitch-damping parameter k (eq. 6) by least squares over every throw of a\n"
+      "campaign folder, and compare simulation A (k = 0) with the fitted simulation B per throw.\n"
+      "Objective: weighted squared residuals of x, y (sigma_pos) and phi (sigma_phi) over the "
+      "flight\n"
+      "tracks plus the tape distances (sigma 5 cm), each throw's release refined within its\n"
+      "release-camera uncertainty. k_std: Gauss-Newton, scaled by the reduced chi^2.");
+  p.positional("CAMPAIGN_DIR",
+               "campaign folder (wind_tunnel.csv, throws.csv, tracks/, field_conditions.json)")
       .option("effect", "NAME", "term whose parameter is fitted", "pitch_damping_quadratic")
       .option("throw", "NN", "also write Fig. 3 data (measured, simulation A, B) of this throw")
       .option("fig3-k", "K", "k of simulation B in Fig. 3 (default: the fitted k)")
-      .option("fig3-out", "FILE", "Fig. 3 CSV series,t_s,x_m,y_m,phi_deg,alpha_deg", "fig3_throw_NN.csv")
+      .option("fig3-out", "FILE", "Fig. 3 CSV series,t_s,x_m,y_m,phi_deg,alpha_deg",
+              "fig3_throw_NN.csv")
       .option("javelin", "FILE", "javelin JSON (default: the campaign's, else Table 1)")
       .option("threads", "N", "worker threads (0 = all cores)", "0")
       .flag("json", "print the result as one JSON object on stdout");

@@ -11,10 +11,11 @@ namespace turbojav::cli {
 namespace {
 
 int run(int argc, char** argv) {
-  ArgParser p("jav_sim map",
-              "Flight distance over a grid of release angle of attack alpha0 x pitch rate phidot0 at\n"
-              "each given theta0, as CSV theta0_deg,alpha0_deg,phidot0_rad_s,distance_m (theta0\n"
-              "slowest, phidot0 fastest) for the heat maps of Fig. 4. Evaluated on --threads threads.");
+  ArgParser p(
+      "jav_sim map",
+      "Flight distance over a grid of release angle of attack alpha0 x pitch rate phidot0 at\n"
+      "each given theta0, as CSV theta0_deg,alpha0_deg,phidot0_rad_s,distance_m (theta0\n"
+      "slowest, phidot0 fastest) for the heat maps of Fig. 4. Evaluated on --threads threads.");
   add_release_model_options(p);
   p.option("theta0", "LIST", "release flight-path angles [deg], comma-separated", "30,40,50")
       .option("grid", "N", "points per axis", "81")
@@ -32,8 +33,10 @@ int run(int argc, char** argv) {
   const Environment env = env_from_options(p);
   MapOptions o;
   const long grid = p.integer("grid"), threads = p.integer("threads");
-  if (grid < 2 || grid > 2001) throw UsageError("--grid = " + p.get("grid") + ", need 2 <= N <= 2001");
-  if (threads < 1 || threads > 256) throw UsageError("--threads = " + p.get("threads") + ", need 1..256");
+  if (grid < 2 || grid > 2001)
+    throw UsageError("--grid = " + p.get("grid") + ", need 2 <= N <= 2001");
+  if (threads < 1 || threads > 256)
+    throw UsageError("--threads = " + p.get("threads") + ", need 1..256");
   o.grid = static_cast<int>(grid);
   o.n_threads = static_cast<int>(threads);
   o.alpha0_min_deg = p.number("alpha0-min");
@@ -42,21 +45,26 @@ int run(int argc, char** argv) {
   o.phidot0_max_rad_s = p.number("phidot0-max");
   o.sim = sim_options_from(p);
   const auto t0 = std::chrono::steady_clock::now();
-  const DistanceMap m = distance_map(model, env, p.number("V0"), p.number("y0"), p.numbers("theta0"), o);
+  const DistanceMap m =
+      distance_map(model, env, p.number("V0"), p.number("y0"), p.numbers("theta0"), o);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string csv = distance_map_csv(m);
-  if (p.given("out")) write_file_atomic(p.get("out"), csv);
-  else std::cout << csv;
+  if (p.given("out"))
+    write_file_atomic(p.get("out"), csv);
+  else
+    std::cout << csv;
   // Summary on stderr: best point per theta0.
-  std::cerr << desc << "\n" << m.distance_m.size() << " flights on " << m.n_threads << " threads in "
-            << secs << " s\n";
+  std::cerr << desc << "\n"
+            << m.distance_m.size() << " flights on " << m.n_threads << " threads in " << secs
+            << " s\n";
   for (size_t t = 0; t < m.theta0_deg.size(); ++t) {
     size_t bi = 0, bj = 0;
     for (size_t i = 0; i < m.alpha0_deg.size(); ++i)
       for (size_t j = 0; j < m.phidot0_rad_s.size(); ++j)
         if (m.at(t, i, j) > m.at(t, bi, bj)) bi = i, bj = j;
     std::cerr << "theta0 " << m.theta0_deg[t] << " deg: best grid point alpha0 " << m.alpha0_deg[bi]
-              << " deg, phidot0 " << m.phidot0_rad_s[bj] << " rad/s, distance " << m.at(t, bi, bj) << " m\n";
+              << " deg, phidot0 " << m.phidot0_rad_s[bj] << " rad/s, distance " << m.at(t, bi, bj)
+              << " m\n";
   }
   if (p.given("out")) std::cerr << "written " << p.get("out") << "\n";
   return 0;

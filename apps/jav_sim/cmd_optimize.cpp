@@ -11,12 +11,13 @@ namespace turbojav::cli {
 namespace {
 
 int run(int argc, char** argv) {
-  ArgParser p("jav_sim optimize",
-              "Find the release flight-path angle theta0, angle of attack alpha0 and pitch rate\n"
-              "phidot0 that maximise the flight distance at release speed V0 and height y0: a global\n"
-              "NLopt search (DIRECT-L) and a local polish (BOBYQA), repeated from further stochastic\n"
-              "searches (CRS2, several seeds) to show that the optimum does not depend on the start;\n"
-              "then the distance lost per 1 deg of theta0 and alpha0 and per 0.1 rad/s of phidot0.");
+  ArgParser p(
+      "jav_sim optimize",
+      "Find the release flight-path angle theta0, angle of attack alpha0 and pitch rate\n"
+      "phidot0 that maximise the flight distance at release speed V0 and height y0: a global\n"
+      "NLopt search (DIRECT-L) and a local polish (BOBYQA), repeated from further stochastic\n"
+      "searches (CRS2, several seeds) to show that the optimum does not depend on the start;\n"
+      "then the distance lost per 1 deg of theta0 and alpha0 and per 0.1 rad/s of phidot0.");
   add_release_model_options(p);
   p.option("theta0-min", "DEG", "lower bound of theta0 [deg]", "10")
       .option("theta0-max", "DEG", "upper bound of theta0 [deg]", "70")
@@ -36,17 +37,21 @@ int run(int argc, char** argv) {
       .option("agree-tol", "M", "the searches agree if their distances differ by less [m]", "0.01")
       .option("robust", "mean|p10|p50",
               "robust aim: maximise this statistic of the distance under the release scatter\n"
-              "                            (--sd-*, --cov, --scatter-from, --wind-sd), common random numbers")
+              "                            (--sd-*, --cov, --scatter-from, --wind-sd), common "
+              "random numbers")
       .option("robust-samples", "N", "scatter draws per candidate aim (common to all aims)", "256")
-      .option("check-samples", "N", "independent draws of the check of robust vs nominal aim", "4096")
-      .option("robust-seed", "N", "seed of the robust draws (the check uses a derived stream), >= 1", "1");
+      .option("check-samples", "N", "independent draws of the check of robust vs nominal aim",
+              "4096")
+      .option("robust-seed", "N",
+              "seed of the robust draws (the check uses a derived stream), >= 1", "1");
   add_scatter_options(p);
   p.flag("json", "print the result as one JSON object on stdout");
-  p.epilog("Example (the paper's section 3.2):\n  jav_sim optimize --V0 16 --y0 2.0 --k 0.9\n"
-           "  jav_sim optimize --V0 16 --y0 2.0 --theta0 38      (a thrower's fixed theta0)\n"
-           "  jav_sim optimize --V0 16 --robust p10 --sd-theta0 2 --sd-V0 0.5   (robust aim)\n"
-           "Exit codes: 0 ok, 1 error, 2 usage, 3 the searches found different optima (best reported)\n"
-           "or (--robust) the independent check puts the nominal aim ahead.");
+  p.epilog(
+      "Example (the paper's section 3.2):\n  jav_sim optimize --V0 16 --y0 2.0 --k 0.9\n"
+      "  jav_sim optimize --V0 16 --y0 2.0 --theta0 38      (a thrower's fixed theta0)\n"
+      "  jav_sim optimize --V0 16 --robust p10 --sd-theta0 2 --sd-V0 0.5   (robust aim)\n"
+      "Exit codes: 0 ok, 1 error, 2 usage, 3 the searches found different optima (best reported)\n"
+      "or (--robust) the independent check puts the nominal aim ahead.");
   if (!p.parse(argc, argv)) return 0;
 
   std::string desc;
@@ -99,8 +104,8 @@ int run(int argc, char** argv) {
     ro.optimize = o;
     const ScatterChoice sc = scatter_from_options(p);
     desc += "; scatter from " + sc.source;
-    const RobustResult rr = optimize_robust_release(model, env, p.number("V0"), p.number("y0"),
-                                                    sc.scatter, b, f, ro);
+    const RobustResult rr =
+        optimize_robust_release(model, env, p.number("V0"), p.number("y0"), sc.scatter, b, f, ro);
     if (p.flag_set("json"))
       std::cout << robust_result_json(rr, desc) << "\n";
     else

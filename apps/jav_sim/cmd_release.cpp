@@ -13,30 +13,36 @@
 namespace turbojav::cli {
 namespace {
 
-nlohmann::json to_json(const ReleaseEstimate& e) { return nlohmann::json::parse(release_estimate_json(e)); }
+nlohmann::json to_json(const ReleaseEstimate& e) {
+  return nlohmann::json::parse(release_estimate_json(e));
+}
 
 int run(int argc, char** argv) {
-  ArgParser p("jav_sim release",
-              "Estimate the release conditions V0, theta0, phi0, alpha0 = phi0 - theta0, phidot0 and\n"
-              "y0 at t = 0 (x0 = 0) with one-sigma uncertainties from a release-camera track\n"
-              "t_s,x_m,y_m,phi_deg. The default method fits the engine's own simulation (nominal\n"
-              "model: aero table, no extra term) to the samples by Levenberg-Marquardt, with a\n"
-              "nuisance x-origin offset and correction accelerations (ax, ay, pitch; see release.hpp)\n"
-              "that keep the uncertainties honest when the model lacks a term; the camera noise is\n"
-              "estimated from the residuals unless given. Given a campaign folder, every throw is\n"
-              "estimated with the campaign's field air and its reduced wind-tunnel table.");
+  ArgParser p(
+      "jav_sim release",
+      "Estimate the release conditions V0, theta0, phi0, alpha0 = phi0 - theta0, phidot0 and\n"
+      "y0 at t = 0 (x0 = 0) with one-sigma uncertainties from a release-camera track\n"
+      "t_s,x_m,y_m,phi_deg. The default method fits the engine's own simulation (nominal\n"
+      "model: aero table, no extra term) to the samples by Levenberg-Marquardt, with a\n"
+      "nuisance x-origin offset and correction accelerations (ax, ay, pitch; see release.hpp)\n"
+      "that keep the uncertainties honest when the model lacks a term; the camera noise is\n"
+      "estimated from the residuals unless given. Given a campaign folder, every throw is\n"
+      "estimated with the campaign's field air and its reduced wind-tunnel table.");
   p.positional("TRACK", "release track CSV, or a campaign folder");
   p.option("method", "engine|poly", "engine fit, or model-free BIC-ordered polynomials", "engine")
       .option("sigma-pos-m", "M", "release-camera position noise [m] (default: estimated)")
       .option("sigma-phi-deg", "DEG", "release-camera attitude noise [deg] (default: estimated)")
       .flag("no-corrections", "never add the correction accelerations (pure engine model)")
       .flag("no-x-offset", "do not fit an x-origin offset (trust x = 0 at t = 0)")
-      .flag("skip-bad", "campaign: skip unusable throws with a warning instead of failing (exit 3 if any)");
+      .flag("skip-bad",
+            "campaign: skip unusable throws with a warning instead of failing (exit 3 if any)");
   add_model_options(p, false);
   p.flag("json", "print the estimate as one JSON object on stdout");
-  p.epilog("JSON keys: V0_mps, theta0_deg, phi0_deg, alpha0_deg, phidot0_rad_s, y0_m, each with a\n"
-           "_std twin, plus fit details; for a campaign {\"throws\": [{\"throw_id\", ...}], \"warnings\"}.\n"
-           "Example:\n  jav_sim release data/campaign/tracks/release/throw_01.csv --json");
+  p.epilog(
+      "JSON keys: V0_mps, theta0_deg, phi0_deg, alpha0_deg, phidot0_rad_s, y0_m, each with a\n"
+      "_std twin, plus fit details; for a campaign {\"throws\": [{\"throw_id\", ...}], "
+      "\"warnings\"}.\n"
+      "Example:\n  jav_sim release data/campaign/tracks/release/throw_01.csv --json");
   if (!p.parse(argc, argv)) return 0;
 
   ReleaseOptions o;
@@ -46,7 +52,8 @@ int run(int argc, char** argv) {
   o.method = method == "poly" ? ReleaseMethod::kPolynomial : ReleaseMethod::kEngine;
   if (p.given("sigma-pos-m")) {
     o.sigma_pos_m = p.number("sigma-pos-m");
-    if (!(o.sigma_pos_m > 0)) throw UsageError("--sigma-pos-m = " + p.get("sigma-pos-m") + ", need > 0");
+    if (!(o.sigma_pos_m > 0))
+      throw UsageError("--sigma-pos-m = " + p.get("sigma-pos-m") + ", need > 0");
   }
   if (p.given("sigma-phi-deg")) {
     o.sigma_phi_rad = deg_to_rad(p.number("sigma-phi-deg"));
@@ -85,7 +92,8 @@ int run(int argc, char** argv) {
     model.aero = read_aero_csv(p.get("aero"));
     aero_source = p.get("aero");
   } else {
-    const AeroReduction red = reduce_wind_tunnel(read_wind_tunnel_csv(c.wind_tunnel_csv), model.javelin);
+    const AeroReduction red =
+        reduce_wind_tunnel(read_wind_tunnel_csv(c.wind_tunnel_csv), model.javelin);
     model.aero = AeroTable(red.table);
     aero_source = c.wind_tunnel_csv + " (reduced)";
   }

@@ -36,14 +36,17 @@ int run(int argc, char** argv) {
       .option("y0", "M", "release height of the centre of mass [m]", "2.21");
   add_model_options(p);
   p.option("rate", "HZ", "output sample rate of --out [Hz]", "100")
-      .option("out", "FILE", "write the trajectory t_s,x_m,y_m,vx_mps,vy_mps,phi_deg,phidot_rad_s,alpha_deg")
+      .option("out", "FILE",
+              "write the trajectory t_s,x_m,y_m,vx_mps,vy_mps,phi_deg,phidot_rad_s,alpha_deg")
       .option("rtol", "TOL", "relative tolerance of the integrator", "1e-9")
       .option("atol", "TOL", "absolute tolerance of the integrator", "1e-9")
-      .option("method", "adams|bdf|dopri5", "integrator: CVODE Adams or BDF, or Dopri5 5(4)", "adams")
+      .option("method", "adams|bdf|dopri5", "integrator: CVODE Adams or BDF, or Dopri5 5(4)",
+              "adams")
       .option("ground", "com|tip", "what ends the flight at y = 0", "com")
       .flag("json", "print the summary as one JSON object on stdout");
-  p.epilog("Defaults are the paper's Fig. 3 throw. Example:\n"
-           "  jav_sim simulate --V0 14.4 --theta0 37.2 --alpha0 13.8 --phidot0 -5.35 --y0 2.21 --k 0");
+  p.epilog(
+      "Defaults are the paper's Fig. 3 throw. Example:\n"
+      "  jav_sim simulate --V0 14.4 --theta0 37.2 --alpha0 13.8 --phidot0 -5.35 --y0 2.21 --k 0");
   if (!p.parse(argc, argv)) return 0;
 
   const FlightModel model = model_from_options(p);
@@ -57,7 +60,8 @@ int run(int argc, char** argv) {
   const std::string method = p.get("method"), ground = p.get("ground");
   if (method != "adams" && method != "bdf" && method != "dopri5")
     throw UsageError("--method = " + method + ", need adams, bdf or dopri5");
-  if (ground != "com" && ground != "tip") throw UsageError("--ground = " + ground + ", need com or tip");
+  if (ground != "com" && ground != "tip")
+    throw UsageError("--ground = " + ground + ", need com or tip");
   o.method = method_from_name(method);
   o.ground = ground == "tip" ? GroundContact::kTip : GroundContact::kCentreOfMass;
 

@@ -41,7 +41,8 @@ void range(const ArgParser& p, const std::string& name, double& lo, double& hi) 
 }
 
 std::vector<Release> read_releases(const std::string& path) {
-  const CsvTable t = read_csv(path, {"V0_mps", "theta0_deg", "alpha0_deg", "phidot0_rad_s", "y0_m"});
+  const CsvTable t =
+      read_csv(path, {"V0_mps", "theta0_deg", "alpha0_deg", "phidot0_rad_s", "y0_m"});
   std::vector<Release> out;
   for (size_t i = 0; i < t.rows.size(); ++i) {
     const auto& r = t.rows[i];
@@ -65,33 +66,40 @@ int run(int argc_in, char** argv) {
 
   const SynthOptions d;
   auto num = [](double v) { return format_double(v); };
-  ArgParser p("jav_sim synth",
-              "Write a synthetic campaign folder in the format of data/campaign/ (wind_tunnel.csv,\n"
-              "throws.csv, field_conditions.json, tracks/release/, tracks/flight/) from a known\n"
-              "truth: tunnel readings from a coefficient table with balance noise and run offsets,\n"
-              "release conditions drawn uniformly from ranges, flights simulated with the chosen\n"
-              "in-flight effects (none: simulation A), camera and tape noise. The truth goes to\n"
-              "OUT_DIR/truth.json (or --truth FILE); no analysis reads it. Same seed and options:\n"
-              "byte-identical files.");
+  ArgParser p(
+      "jav_sim synth",
+      "Write a synthetic campaign folder in the format of data/campaign/ (wind_tunnel.csv,\n"
+      "throws.csv, field_conditions.json, tracks/release/, tracks/flight/) from a known\n"
+      "truth: tunnel readings from a coefficient table with balance noise and run offsets,\n"
+      "release conditions drawn uniformly from ranges, flights simulated with the chosen\n"
+      "in-flight effects (none: simulation A), camera and tape noise. The truth goes to\n"
+      "OUT_DIR/truth.json (or --truth FILE); no analysis reads it. Same seed and options:\n"
+      "byte-identical files.");
   p.positional("OUT_DIR", "folder to create (must not exist or be empty, unless --force)");
   p.option("throws", "N", "number of throws", std::to_string(d.n_throws))
       .option("seed", "N", "master random seed (whole number >= 0)", "1")
       .option("effect", "NAME=P1[,P2]",
               "in-flight effect, repeatable (e.g. pitch_damping_quadratic=0.9, wind=-2)")
-      .option("releases", "FILE", "explicit releases V0_mps,theta0_deg,alpha0_deg,phidot0_rad_s,y0_m\n"
+      .option("releases", "FILE",
+              "explicit releases V0_mps,theta0_deg,alpha0_deg,phidot0_rad_s,y0_m\n"
               "                            (one throw per row) instead of draws")
-      .option("range-V0-mps", "MIN,MAX", "release speed range", num(d.ranges.V0_mps_min) + "," + num(d.ranges.V0_mps_max))
+      .option("range-V0-mps", "MIN,MAX", "release speed range",
+              num(d.ranges.V0_mps_min) + "," + num(d.ranges.V0_mps_max))
       .option("range-theta0-deg", "MIN,MAX", "flight-path angle range",
               num(d.ranges.theta0_deg_min) + "," + num(d.ranges.theta0_deg_max))
       .option("range-alpha0-deg", "MIN,MAX", "angle-of-attack range",
               num(d.ranges.alpha0_deg_min) + "," + num(d.ranges.alpha0_deg_max))
       .option("range-phidot0-rad-s", "MIN,MAX", "pitch-rate range",
               num(d.ranges.phidot0_rad_s_min) + "," + num(d.ranges.phidot0_rad_s_max))
-      .option("range-y0-m", "MIN,MAX", "release-height range", num(d.ranges.y0_m_min) + "," + num(d.ranges.y0_m_max))
-      .option("noise-release-pos-m", "M", "release camera position noise sd", num(d.release_pos_noise_m))
-      .option("noise-release-phi-deg", "DEG", "release camera attitude noise sd", num(d.release_phi_noise_deg))
+      .option("range-y0-m", "MIN,MAX", "release-height range",
+              num(d.ranges.y0_m_min) + "," + num(d.ranges.y0_m_max))
+      .option("noise-release-pos-m", "M", "release camera position noise sd",
+              num(d.release_pos_noise_m))
+      .option("noise-release-phi-deg", "DEG", "release camera attitude noise sd",
+              num(d.release_phi_noise_deg))
       .option("noise-field-pos-m", "M", "field camera position noise sd", num(d.field_pos_noise_m))
-      .option("noise-field-phi-deg", "DEG", "field camera attitude noise sd", num(d.field_phi_noise_deg))
+      .option("noise-field-phi-deg", "DEG", "field camera attitude noise sd",
+              num(d.field_phi_noise_deg))
       .option("noise-release-pos", "M", "alias of --noise-release-pos-m")
       .option("noise-field-pos", "M", "alias of --noise-field-pos-m")
       .option("tape-noise-m", "M", "tape sd", num(d.tape_noise_m))
@@ -100,36 +108,51 @@ int run(int argc_in, char** argv) {
       .option("release-t0-s", "S", "time of the first release frame, [0, 1/rate)", "0")
       .option("field-rate-hz", "HZ", "field camera frame rate", num(d.field_rate_hz))
       .option("field-t0-s", "S", "time of the first field frame, [0, 1/rate)", "0")
-      .option("aero", "FILE", "coefficient table of the truth (tunnel and flights)", "data/aero_coefficients.csv")
-      .option("truth-aero", "FILE|analytic",
-              "model form of the truth (tunnel and flights): a table FILE (as --aero,\n"
-              "                            e.g. finer than the tunnel's angles) or 'analytic': a\n"
-              "                            slender-body normal + cross-flow model evaluated exactly\n"
-              "                            (no spline), near the bundled table in size", "the --aero table")
+      .option("aero", "FILE", "coefficient table of the truth (tunnel and flights)",
+              "data/aero_coefficients.csv")
+      .option(
+          "truth-aero", "FILE|analytic",
+          "model form of the truth (tunnel and flights): a table FILE (as --aero,\n"
+          "                            e.g. finer than the tunnel's angles) or 'analytic': a\n"
+          "                            slender-body normal + cross-flow model evaluated exactly\n"
+          "                            (no spline), near the bundled table in size",
+          "the --aero table")
       .option("truth-re", "SPEC",
               "Reynolds behaviour of the truth: table (its ln Re slopes), none,\n"
-              "                            power:N[,RE_REF] (every coefficient x (Re/RE_REF)^N, RE_REF\n"
-              "                            8e5), crisis:RE_CRIT,DROP,WIDTH (Cd x (1 - DROP logistic of\n"
-              "                            ln(Re/RE_CRIT)/WIDTH))", "table")
-      .option("truth-method", "NAME", "integrator of the truth flights: adams, bdf, dopri5", "adams")
+              "                            power:N[,RE_REF] (every coefficient x (Re/RE_REF)^N, "
+              "RE_REF\n"
+              "                            8e5), crisis:RE_CRIT,DROP,WIDTH (Cd x (1 - DROP "
+              "logistic of\n"
+              "                            ln(Re/RE_CRIT)/WIDTH))",
+              "table")
+      .option("truth-method", "NAME", "integrator of the truth flights: adams, bdf, dopri5",
+              "adams")
       .option("truth-rtol", "R", "rtol = atol of the truth flights, 1e-13 .. 1e-2", "1e-09")
       .option("field-time-scale", "S",
               "field-camera fault: written times = S x true times (frame rate off), 0.5 .. 2", "1")
       .option("field-pos-scale", "S",
               "field-camera fault: written x, y = S x true, about the release point\n"
-              "                            on the ground (calibration off), 0.5 .. 2", "1")
+              "                            on the ground (calibration off), 0.5 .. 2",
+              "1")
       .option("field-time-offset", "S",
               "field-camera fault: written t = true t + S [s] (synchronisation to the\n"
-              "                            release instant off), |S| < 1", "0")
+              "                            release instant off), |S| < 1",
+              "0")
       .option("javelin", "FILE", "javelin properties JSON", "data/javelin.json (Table 1)")
       .option("temperature", "C", "field air temperature [C]", num(d.temperature_C))
       .option("pressure", "PA", "field air pressure [Pa]", num(d.pressure_Pa))
-      .option("tunnel-noise", "SCALE", "multiplier on every tunnel noise and offset level (0 = exact)", "1")
-      .option("tunnel-rel-noise", "FRAC", "balance noise, fraction of reading", num(d.tunnel_rel_noise))
-      .option("tunnel-force-floor-N", "N", "balance noise floor, forces", num(d.tunnel_force_floor_N))
-      .option("tunnel-moment-floor-Nm", "NM", "balance noise floor, moment", num(d.tunnel_moment_floor_Nm))
-      .option("tunnel-offset-force-N", "N", "sd of a run's force offsets", num(d.tunnel_offset_force_N))
-      .option("tunnel-offset-moment-Nm", "NM", "sd of a run's moment offset", num(d.tunnel_offset_moment_Nm))
+      .option("tunnel-noise", "SCALE",
+              "multiplier on every tunnel noise and offset level (0 = exact)", "1")
+      .option("tunnel-rel-noise", "FRAC", "balance noise, fraction of reading",
+              num(d.tunnel_rel_noise))
+      .option("tunnel-force-floor-N", "N", "balance noise floor, forces",
+              num(d.tunnel_force_floor_N))
+      .option("tunnel-moment-floor-Nm", "NM", "balance noise floor, moment",
+              num(d.tunnel_moment_floor_Nm))
+      .option("tunnel-offset-force-N", "N", "sd of a run's force offsets",
+              num(d.tunnel_offset_force_N))
+      .option("tunnel-offset-moment-Nm", "NM", "sd of a run's moment offset",
+              num(d.tunnel_offset_moment_Nm))
       .option("tunnel-runs", "N", "tunnel runs", std::to_string(d.tunnel_runs))
       .option("tunnel-speeds-mps", "LIST", "tunnel speeds", "12,14,...,24")
       .option("tunnel-alphas-deg", "LIST", "tunnel angles of attack (>= 0)", "0,5,...,50")
@@ -140,22 +163,31 @@ int run(int argc_in, char** argv) {
       .option("truth", "FILE", "write the truth here instead of OUT_DIR/truth.json")
       .flag("force", "replace an existing OUT_DIR")
       .flag("json", "print a summary (folder, truth file, per-throw truth) as JSON on stdout");
-  p.epilog("Effects: " + [] {
-    std::string s;
-    for (const auto& n : effect_names()) s += (s.empty() ? "" : ", ") + n;
-    return s;
-  }() + ".\nTruth-only effects (not among the analysis' candidates): " + [] {
-    std::string s;
-    for (const auto& n : truth_effect_names()) s += (s.empty() ? "" : ", ") + n;
-    return s;
-  }() + "\n  (cm_band=dCm,alpha_peak_deg,half_width_deg: dCm sign(a) cos^2(pi/2 (|a| - peak)/half_width)\n"
-         "   inside the band, likewise cl_band, cd_band (even); wind_profile=wind_ref_mps,y_ref_m,exponent:\n"
-         "   w(y) = wind_ref (y / y_ref)^exponent).\n"
-         "The faults and the model form are recorded in the truth file (keys instrument, truth_aero,\n"
-         "truth_integrator), never in the campaign folder.\n"
-         "Example:\n  jav_sim synth /tmp/syn --throws 35 --seed 7 --effect pitch_damping_quadratic=0.9\n"
-         "  jav_sim synth /tmp/syn2 --truth-aero analytic --tunnel-alphas-deg 0,4,8,12,16,20,24,28,32,36,40,44,48\n"
-         "                --truth-re power:-0.03 --field-time-scale 1.03");
+  p.epilog(
+      "Effects: " +
+      [] {
+        std::string s;
+        for (const auto& n : effect_names()) s += (s.empty() ? "" : ", ") + n;
+        return s;
+      }() +
+      ".\nTruth-only effects (not among the analysis' candidates): " +
+      [] {
+        std::string s;
+        for (const auto& n : truth_effect_names()) s += (s.empty() ? "" : ", ") + n;
+        return s;
+      }() +
+      "\n  (cm_band=dCm,alpha_peak_deg,half_width_deg: dCm sign(a) cos^2(pi/2 (|a| - "
+      "peak)/half_width)\n"
+      "   inside the band, likewise cl_band, cd_band (even); "
+      "wind_profile=wind_ref_mps,y_ref_m,exponent:\n"
+      "   w(y) = wind_ref (y / y_ref)^exponent).\n"
+      "The faults and the model form are recorded in the truth file (keys instrument, truth_aero,\n"
+      "truth_integrator), never in the campaign folder.\n"
+      "Example:\n  jav_sim synth /tmp/syn --throws 35 --seed 7 --effect "
+      "pitch_damping_quadratic=0.9\n"
+      "  jav_sim synth /tmp/syn2 --truth-aero analytic --tunnel-alphas-deg "
+      "0,4,8,12,16,20,24,28,32,36,40,44,48\n"
+      "                --truth-re power:-0.03 --field-time-scale 1.03");
   if (!p.parse(argc, rest.data(), 1)) return 0;
 
   SynthOptions o;
@@ -178,9 +210,11 @@ int run(int argc_in, char** argv) {
   range(p, "range-alpha0-deg", o.ranges.alpha0_deg_min, o.ranges.alpha0_deg_max);
   range(p, "range-phidot0-rad-s", o.ranges.phidot0_rad_s_min, o.ranges.phidot0_rad_s_max);
   range(p, "range-y0-m", o.ranges.y0_m_min, o.ranges.y0_m_max);
-  o.release_pos_noise_m = p.number(p.given("noise-release-pos") ? "noise-release-pos" : "noise-release-pos-m");
+  o.release_pos_noise_m =
+      p.number(p.given("noise-release-pos") ? "noise-release-pos" : "noise-release-pos-m");
   o.release_phi_noise_deg = p.number("noise-release-phi-deg");
-  o.field_pos_noise_m = p.number(p.given("noise-field-pos") ? "noise-field-pos" : "noise-field-pos-m");
+  o.field_pos_noise_m =
+      p.number(p.given("noise-field-pos") ? "noise-field-pos" : "noise-field-pos-m");
   o.field_phi_noise_deg = p.number("noise-field-phi-deg");
   o.tape_noise_m = p.number("tape-noise-m");
   o.release_rate_hz = p.number("release-rate-hz");
@@ -229,7 +263,8 @@ int run(int argc_in, char** argv) {
   o.tunnel_offset_force_N = ts * p.number("tunnel-offset-force-N");
   o.tunnel_offset_moment_Nm = ts * p.number("tunnel-offset-moment-Nm");
   const long runs = p.integer("tunnel-runs");
-  if (runs < 1 || runs > 100) throw UsageError("--tunnel-runs = " + p.get("tunnel-runs") + ", need 1 .. 100");
+  if (runs < 1 || runs > 100)
+    throw UsageError("--tunnel-runs = " + p.get("tunnel-runs") + ", need 1 .. 100");
   o.tunnel_runs = static_cast<int>(runs);
   if (p.given("tunnel-speeds-mps")) o.tunnel_speeds_mps = p.numbers("tunnel-speeds-mps");
   if (p.given("tunnel-alphas-deg")) o.tunnel_alphas_deg = p.numbers("tunnel-alphas-deg");
@@ -259,7 +294,8 @@ int run(int argc_in, char** argv) {
   return 0;
 }
 
-const Register reg("synth", "write a synthetic campaign folder with known truth (tests, planning)", run);
+const Register reg("synth", "write a synthetic campaign folder with known truth (tests, planning)",
+                   run);
 
 }  // namespace
 }  // namespace turbojav::cli

@@ -10,16 +10,21 @@ using namespace turbojav::cli;
 static void print_help() {
   auto cmds = registry();
   std::sort(cmds.begin(), cmds.end(), [](auto& a, auto& b) { return a.name < b.name; });
-  std::cout << "usage: jav_sim COMMAND [options]\n\n"
-               "Flight simulation, wind-tunnel reduction, model fitting and release optimisation\n"
-               "for the turbo-jav. SI units; angles in degrees on the command line, phidot in rad/s.\n\n"
-               "commands:\n";
-  for (auto& c : cmds) std::cout << "  " << c.name << std::string(12 - std::min<size_t>(11, c.name.size()), ' ') << c.summary << "\n";
-  std::cout << "\nglobal options (before the command):\n"
-               "  --fpe       trap floating-point exceptions (debugging)\n"
-               "\n'jav_sim COMMAND --help' explains each command. With --json, stdout holds only the JSON\n"
-               "object; text, progress and warnings go to stderr. Exit codes: 0 ok, 1 runtime error\n"
-               "(bad data, solver failure), 2 usage error, 3 partial result (see the command's help).\n";
+  std::cout
+      << "usage: jav_sim COMMAND [options]\n\n"
+         "Flight simulation, wind-tunnel reduction, model fitting and release optimisation\n"
+         "for the turbo-jav. SI units; angles in degrees on the command line, phidot in rad/s.\n\n"
+         "commands:\n";
+  for (auto& c : cmds)
+    std::cout << "  " << c.name << std::string(12 - std::min<size_t>(11, c.name.size()), ' ')
+              << c.summary << "\n";
+  std::cout
+      << "\nglobal options (before the command):\n"
+         "  --fpe       trap floating-point exceptions (debugging)\n"
+         "\n'jav_sim COMMAND --help' explains each command. With --json, stdout holds only the "
+         "JSON\n"
+         "object; text, progress and warnings go to stderr. Exit codes: 0 ok, 1 runtime error\n"
+         "(bad data, solver failure), 2 usage error, 3 partial result (see the command's help).\n";
 }
 
 int main(int argc, char** argv) {

@@ -21,10 +21,11 @@ inline void add_scatter_options(ArgParser& p) {
       .option("cov", "FILE",
               "full covariance CSV, header V0_mps,theta0_deg,alpha0_deg,phidot0_rad_s,y0_m and\n"
               "                            five rows (replaces the --sd-* values)")
-      .option("scatter-from", "CAMPAIGN",
-              "the covariance of a campaign's estimated releases less each throw's estimation\n"
-              "                            covariance (replaces --sd-*/--cov; its median release is\n"
-              "                            the default aim)")
+      .option(
+          "scatter-from", "CAMPAIGN",
+          "the covariance of a campaign's estimated releases less each throw's estimation\n"
+          "                            covariance (replaces --sd-*/--cov; its median release is\n"
+          "                            the default aim)")
       .option("wind", "M/S", "mean steady wind, + = tail wind [m/s]", "0")
       .option("wind-sd", "M/S", "unknown steady wind, one sigma [m/s]", "0")
       .option("threads", "N", "worker threads (the results do not depend on it)", "2");
@@ -38,11 +39,13 @@ struct ScatterChoice {
 
 inline ScatterChoice scatter_from_options(const ArgParser& p) {
   ScatterChoice c;
-  if (p.given("cov") && p.given("scatter-from")) throw UsageError("--cov and --scatter-from exclude each other");
+  if (p.given("cov") && p.given("scatter-from"))
+    throw UsageError("--cov and --scatter-from exclude each other");
   const char* sd[5] = {"sd-V0", "sd-theta0", "sd-alpha0", "sd-phidot0", "sd-y0"};
   for (int k = 0; k < 5; ++k) {
     c.scatter.sd[k] = p.number(sd[k]);
-    if (!(c.scatter.sd[k] >= 0.0)) throw UsageError(std::string("--") + sd[k] + " = " + p.get(sd[k]) + ", need >= 0");
+    if (!(c.scatter.sd[k] >= 0.0))
+      throw UsageError(std::string("--") + sd[k] + " = " + p.get(sd[k]) + ", need >= 0");
   }
   c.source = "options";
   if (p.given("cov")) {

@@ -1,10 +1,10 @@
 // jav_track: track the turbo-jav in a video of the release or the field camera.
+#include <sys/stat.h>
 #include <cmath>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <sys/stat.h>
 #include <utility>
 #include <vector>
 
@@ -60,8 +60,8 @@ Tracked track_one(const std::string& video, const std::string& calib, const std:
     };
   }
   std::cerr << "calibration " << t.cal.source << ": " << t.cal.points.size()
-            << " markers, reprojection rms " << t.cal.reprojection_rms_px << " px, fps " << t.cal.fps
-            << ", t0_s " << t.cal.t0_s << "\n";
+            << " markers, reprojection rms " << t.cal.reprojection_rms_px << " px, fps "
+            << t.cal.fps << ", t0_s " << t.cal.t0_s << "\n";
   t.res = track_video(video, t.cal, o);
   if (*shown) std::cerr << "\r" << std::string(78, ' ') << "\r";
   std::cerr << video << ": " << t.res.brief_report() << "\n";
@@ -72,11 +72,15 @@ nlohmann::json frames_json(const TrackResult& r) {
   nlohmann::json missing = nlohmann::json::array(), partial = nlohmann::json::array(),
                  inconsistent = nlohmann::json::array();
   for (const auto& f : r.frames) {
-    if (!(f.quality > 0)) missing.push_back(f.frame);
-    else if (f.partial) partial.push_back(f.frame);
+    if (!(f.quality > 0))
+      missing.push_back(f.frame);
+    else if (f.partial)
+      partial.push_back(f.frame);
     if (f.quality > 0 && f.inconsistent) inconsistent.push_back(f.frame);
   }
-  return {{"missing_frames", missing}, {"partial_frames", partial}, {"inconsistent_frames", inconsistent}};
+  return {{"missing_frames", missing},
+          {"partial_frames", partial},
+          {"inconsistent_frames", inconsistent}};
 }
 
 nlohmann::json release_json(const ReleaseEstimate& e) {
@@ -99,31 +103,36 @@ nlohmann::json release_json(const ReleaseEstimate& e) {
 }
 
 int run(int argc, char** argv) {
-  ArgParser p("jav_track",
-              "Track the turbo-jav in a video: per frame the centre of mass (placed by geometry at\n"
-              "com_from_tip_m from the tip along the axis) and the attitude, in the world frame of\n"
-              "the calibration's plane homography.");
+  ArgParser p(
+      "jav_track",
+      "Track the turbo-jav in a video: per frame the centre of mass (placed by geometry at\n"
+      "com_from_tip_m from the tip along the axis) and the attitude, in the world frame of\n"
+      "the calibration's plane homography.");
   p.positional("VIDEO", "release- or field-camera video");
   p.option("calib", "FILE", "calibration JSON (default: <video stem>.calib.json beside the video)")
-      .option("out", "FILE", "write the track CSV frame,t_s,x_m,y_m,phi_deg,u_px,v_px,quality,\n"
-                            "sigma_along_m,sigma_cross_m,sigma_phi_deg")
-      .option("overlay", "FILE", "write a checking video with the axis, centre of mass and tip drawn")
+      .option("out", "FILE",
+              "write the track CSV frame,t_s,x_m,y_m,phi_deg,u_px,v_px,quality,\n"
+              "sigma_along_m,sigma_cross_m,sigma_phi_deg")
+      .option("overlay", "FILE",
+              "write a checking video with the axis, centre of mass and tip drawn")
       .flag("release", "also estimate the release conditions (VIDEO is a release-camera video)")
       .option("field", "VIDEO", "combined form: the field-camera video of the same throw")
       .option("field-calib", "FILE", "calibration of --field (default: beside it)")
       .option("field-out", "FILE", "write the field track CSV")
-      .option("campaign-dir", "DIR", "combined form: write DIR/tracks/release/throw_NN.csv and "
-                                     "DIR/tracks/flight/throw_NN.csv (t_s,x_m,y_m,phi_deg and the "
-                                     "three sigma columns)")
+      .option("campaign-dir", "DIR",
+              "combined form: write DIR/tracks/release/throw_NN.csv and "
+              "DIR/tracks/flight/throw_NN.csv (t_s,x_m,y_m,phi_deg and the "
+              "three sigma columns)")
       .option("throw-id", "N", "throw number NN for --campaign-dir")
       .flag("json", "print one JSON object on stdout (text goes to stderr)");
-  p.epilog("Frames where the javelin is not found have quality 0: they are left out of the CSV's data\n"
-           "rows and listed in place as '# not found: frame,t_s,...' comment lines, never\n"
-           "interpolated. Times are t0_s + frame / fps of the calibration (the capture rate), not\n"
-           "the file's playback rate; a mismatch is reported.\n"
-           "Exit codes: 0 ok, 1 runtime error (unreadable video, bad calibration, javelin never\n"
-           "found), 2 usage, 3 partial result (some frames not found or cut by the image border).\n"
-           "Example:\n  jav_track data/footage/sample_release.mp4 --release --out release.csv");
+  p.epilog(
+      "Frames where the javelin is not found have quality 0: they are left out of the CSV's data\n"
+      "rows and listed in place as '# not found: frame,t_s,...' comment lines, never\n"
+      "interpolated. Times are t0_s + frame / fps of the calibration (the capture rate), not\n"
+      "the file's playback rate; a mismatch is reported.\n"
+      "Exit codes: 0 ok, 1 runtime error (unreadable video, bad calibration, javelin never\n"
+      "found), 2 usage, 3 partial result (some frames not found or cut by the image border).\n"
+      "Example:\n  jav_track data/footage/sample_release.mp4 --release --out release.csv");
   if (!p.parse(argc, argv)) return 0;
   const bool json = p.flag_set("json");
   if (p.given("campaign-dir") && (!p.given("field") || !p.given("throw-id")))
@@ -138,7 +147,8 @@ int run(int argc, char** argv) {
   if (!campaign_dir.empty()) {
     struct stat st;
     if (stat(campaign_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-      throw DataError(campaign_dir, 0, "--campaign-dir: no such folder (create it, with throws.csv, first)");
+      throw DataError(campaign_dir, 0,
+                      "--campaign-dir: no such folder (create it, with throws.csv, first)");
   }
   const Tracked main = track_one(p.arg(0), p.get("calib"), p.get("overlay"), json);
   nlohmann::json out;
@@ -169,8 +179,8 @@ int run(int argc, char** argv) {
     const auto g = fit_gravity(fit_track, 0.1);
     out["timebase_g_mps2"] = g[0];
     out["timebase_g_mps2_std"] = g[1];
-    std::cerr << "timebase check: vertical acceleration over the first 0.1 s = " << -g[0]
-              << " +- " << g[1] << " m/s^2 (expect about -9.8 if fps and t0_s are right)\n";
+    std::cerr << "timebase check: vertical acceleration over the first 0.1 s = " << -g[0] << " +- "
+              << g[1] << " m/s^2 (expect about -9.8 if fps and t0_s are right)\n";
   }
   if (p.flag_set("release") || p.given("campaign-dir")) {
     const ReleaseEstimate est = estimate_release(fit_track);
@@ -205,8 +215,9 @@ int run(int argc, char** argv) {
       const CampaignReadOptions cro;
       auto check = [&](const Track& t, const std::string& video, size_t min_samples) {
         if (t.size() < min_samples)
-          throw DataError(video, 0, std::to_string(t.size()) + " frames tracked, a campaign track needs " +
-                                        std::to_string(min_samples) + "; nothing written");
+          throw DataError(video, 0,
+                          std::to_string(t.size()) + " frames tracked, a campaign track needs " +
+                              std::to_string(min_samples) + "; nothing written");
         for (const auto& g : find_track_gaps(t, cro.max_gap_factor)) {
           std::ostringstream os;
           os << "no javelin from t = " << g.t_before_s << " to " << g.t_after_s << " s (" << g.ratio
@@ -235,13 +246,17 @@ int run(int argc, char** argv) {
   for (const auto& [path, text] : files) write_file_atomic(path, text);
   if (out.contains("campaign_files"))
     std::cerr << "wrote " << out["campaign_files"][0].get<std::string>() << " and "
-              << out["campaign_files"][1].get<std::string>() << " (" << out["campaign_note"].get<std::string>()
-              << " if it is not there)\n";
-  if (json) std::cout << out.dump(2) << "\n";
-  else if (p.given("out")) std::cerr << "track written to " << p.get("out") << "\n";
+              << out["campaign_files"][1].get<std::string>() << " ("
+              << out["campaign_note"].get<std::string>() << " if it is not there)\n";
+  if (json)
+    std::cout << out.dump(2) << "\n";
+  else if (p.given("out"))
+    std::cerr << "track written to " << p.get("out") << "\n";
   return partial ? 3 : 0;
 }
 
 }  // namespace
 
-int main(int argc, char** argv) { return guarded([&] { return run(argc, argv); }); }
+int main(int argc, char** argv) {
+  return guarded([&] { return run(argc, argv); });
+}

@@ -84,8 +84,13 @@ class AeroTable {
     std::vector<std::array<double, 6>> rows;
     auto row = [&](size_t i, double sign) {
       std::array<double, 6> r{data_.cd[i], sign * data_.cl[i], sign * data_.cm[i], 0, 0, 0};
-      if (has_re_) r = {r[0], r[1], r[2], data_.dcd_dlnre[i], sign * data_.dcl_dlnre[i],
-                        sign * data_.dcm_dlnre[i]};
+      if (has_re_)
+        r = {r[0],
+             r[1],
+             r[2],
+             data_.dcd_dlnre[i],
+             sign * data_.dcl_dlnre[i],
+             sign * data_.dcm_dlnre[i]};
       return r;
     };
     for (size_t j = n; j-- > (has_zero ? 1 : 0);) {

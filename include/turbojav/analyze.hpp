@@ -54,11 +54,12 @@ struct AnalyzeOptions {
 /// beyond (the noise and free-fall checks are never worse than "suspect": a noisier camera is
 /// not a fault of the measurement model, and free fall leans on the rough nominal model). Tolerances come from the data's own scatter (see `basis`).
 struct DataCheck {
-  std::string name;      ///< e.g. "free_fall_g_mps2" (unit in the name)
+  std::string name;  ///< e.g. "free_fall_g_mps2" (unit in the name)
   double value = 0.0, expected = 0.0, tolerance = 0.0;
-  std::string verdict;   ///< "ok", "suspect" or "fail"
-  std::string basis;     ///< what was compared and where the tolerance comes from
-  std::vector<std::string> points_to;  ///< instrument terms a failure points to (instrument_names())
+  std::string verdict;  ///< "ok", "suspect" or "fail"
+  std::string basis;    ///< what was compared and where the tolerance comes from
+  std::vector<std::string>
+      points_to;  ///< instrument terms a failure points to (instrument_names())
 };
 
 /// @brief The data checks of analyze, in this order:
@@ -91,13 +92,13 @@ std::vector<DataCheck> run_data_checks(const Study& s, const AnalyzeOptions& opt
 struct CandidateResult {
   std::vector<std::string> effects;
   FitResult fit;
-  double delta_bic = 0.0;          ///< against the model it would extend
-  double rms_reduction = 0.0;      ///< relative fall of the normalised RMS residual
-  double distance_shift_m = 0.0;   ///< median |predicted distance change| against that model
-  double cv_rmse_m = -1.0;         ///< < 0: not computed (failed an earlier test)
-  double cv_tape_rmse_m = -1.0;    ///< held-out RMS landing-distance error against the tape
+  double delta_bic = 0.0;             ///< against the model it would extend
+  double rms_reduction = 0.0;         ///< relative fall of the normalised RMS residual
+  double distance_shift_m = 0.0;      ///< median |predicted distance change| against that model
+  double cv_rmse_m = -1.0;            ///< < 0: not computed (failed an earlier test)
+  double cv_tape_rmse_m = -1.0;       ///< held-out RMS landing-distance error against the tape
   std::vector<double> jackknife_std;  ///< from the CV folds
-  bool plausible = true;           ///< every parameter within its term's plausible range
+  bool plausible = true;              ///< every parameter within its term's plausible range
   bool accepted = false;
   std::string reason;
   /// "physics" or "instrument": the kind of the term this candidate adds (effects.back())
@@ -110,7 +111,7 @@ struct SelectedTerm {
   std::string kind;                      ///< "physics" or "instrument"
   std::vector<std::string> param_names;  ///< e.g. {"k"}
   std::vector<double> params;
-  std::vector<double> params_std;        ///< the larger of Gauss-Newton and the CV jackknife
+  std::vector<double> params_std;  ///< the larger of Gauss-Newton and the CV jackknife
 };
 
 /// Fit statistics of a model (the nominal one or the selected one).
@@ -129,9 +130,12 @@ enum class AnalysisStatus {
 };
 inline const char* to_string(AnalysisStatus s) {
   switch (s) {
-    case AnalysisStatus::kNothingMissing: return "nothing_missing";
-    case AnalysisStatus::kExplained: return "explained";
-    default: return "unexplained";
+    case AnalysisStatus::kNothingMissing:
+      return "nothing_missing";
+    case AnalysisStatus::kExplained:
+      return "explained";
+    default:
+      return "unexplained";
   }
 }
 
@@ -139,17 +143,18 @@ inline const char* to_string(AnalysisStatus s) {
 /// from the same computation; `json` is what `jav_sim analyze --json` prints).
 struct AnalysisResult {
   AnalysisStatus status = AnalysisStatus::kNothingMissing;
-  std::string message;                     ///< one line: status and the selected terms
-  std::vector<DataCheck> data_checks;      ///< before any modelling
-  std::vector<DataCheck> data_checks_corrected;  ///< on the data as the selected instrument terms correct them
-  FieldInstrument instrument_correction;   ///< neutral unless an instrument term is selected
-  std::vector<CandidateResult> candidates; ///< every model tried, in the order tried
+  std::string message;                 ///< one line: status and the selected terms
+  std::vector<DataCheck> data_checks;  ///< before any modelling
+  std::vector<DataCheck>
+      data_checks_corrected;  ///< on the data as the selected instrument terms correct them
+  FieldInstrument instrument_correction;    ///< neutral unless an instrument term is selected
+  std::vector<CandidateResult> candidates;  ///< every model tried, in the order tried
   std::vector<SelectedTerm> selected_terms;
-  Metrics baseline, final_metrics;         ///< predictions from the release-camera estimates
+  Metrics baseline, final_metrics;  ///< predictions from the release-camera estimates
   std::vector<ThrowErrors> baseline_throws, final_throws;  ///< per throw, campaign order
   ModelFitSummary nominal_fit, final_fit;
-  std::string json;            ///< the whole finding as one JSON object (what --json prints)
-  std::string explanation;     ///< a few sentences in words
+  std::string json;                   ///< the whole finding as one JSON object (what --json prints)
+  std::string explanation;            ///< a few sentences in words
   std::vector<std::string> selected;  ///< selected term names, empty = nothing selected
   std::vector<double> selected_params;  ///< every parameter of the selected model, fit order
   /// Status, selected terms with their parameters, normalised residual nominal -> final.

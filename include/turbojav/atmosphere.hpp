@@ -10,10 +10,10 @@ namespace turbojav {
 
 /// Still air state used by the aerodynamics.
 struct Air {
-  double temperature_C = 20.0;  ///< air temperature [C]
+  double temperature_C = 20.0;    ///< air temperature [C]
   double pressure_Pa = 101325.0;  ///< static pressure [Pa]
-  double rho_kgm3 = 0.0;        ///< density [kg/m^3], derived
-  double mu_Pas = 0.0;          ///< dynamic viscosity [Pa s], derived
+  double rho_kgm3 = 0.0;          ///< density [kg/m^3], derived
+  double mu_Pas = 0.0;            ///< dynamic viscosity [Pa s], derived
 };
 
 /// @brief rho = p / (R T), mu = mu0 (T/T0)^{3/2} (T0 + S) / (T + S).

@@ -29,19 +29,19 @@ struct Throw {
 
 struct Campaign {
   std::string dir;
-  std::string wind_tunnel_csv;     ///< path
-  Air field_air;                   ///< air of the throws
-  std::vector<Throw> throws;       ///< sorted by id
+  std::string wind_tunnel_csv;        ///< path
+  Air field_air;                      ///< air of the throws
+  std::vector<Throw> throws;          ///< sorted by id
   std::vector<std::string> warnings;  ///< skipped throws and why
 };
 
 /// Options of read_campaign (the two-argument form uses the defaults).
 struct CampaignReadOptions {
-  bool skip_bad = false;             ///< skip unusable throws with a warning instead of throwing
-  size_t min_release_samples = 10;   ///< fewer samples in a release track: bad throw
-  size_t min_flight_samples = 5;     ///< fewer samples in a flight track: bad throw
-  double max_gap_factor = 5.0;       ///< a step > this x median step (>= 4 frames lost): bad throw
-  double report_gap_factor = 1.5;    ///< a step > this x median step: kept, listed in warnings
+  bool skip_bad = false;            ///< skip unusable throws with a warning instead of throwing
+  size_t min_release_samples = 10;  ///< fewer samples in a release track: bad throw
+  size_t min_flight_samples = 5;    ///< fewer samples in a flight track: bad throw
+  double max_gap_factor = 5.0;      ///< a step > this x median step (>= 4 frames lost): bad throw
+  double report_gap_factor = 1.5;   ///< a step > this x median step: kept, listed in warnings
   void validate() const;
 };
 

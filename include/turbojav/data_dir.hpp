@@ -30,9 +30,9 @@ void set_data_dir(const std::string& folder);
 
 /// One place of the search, for diagnostics (`jav_sim --version`-style listings, tests).
 struct DataDirCandidate {
-  std::string source;  ///< "set_data_dir", "TURBOJAV_DATA_DIR", "install (next to the program)",
-                       ///< "install prefix", "source tree"
-  std::string path;    ///< the folder ("" when that step has no value)
+  std::string source;   ///< "set_data_dir", "TURBOJAV_DATA_DIR", "install (next to the program)",
+                        ///< "install prefix", "source tree"
+  std::string path;     ///< the folder ("" when that step has no value)
   bool usable = false;  ///< the step would be chosen if the ones before it had no value
 };
 

@@ -58,17 +58,17 @@ struct DiscrepancyOptions {
   /// Relative penalty weights rho (lambda = rho tr(S_cc) / P_c), increasing, > 0: a log grid
   /// from nearly free knots to nearly the parametric limit.
   std::vector<double> rho = {1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0, 1e3};
-  int max_rounds = 2;        ///< full fits at most (each a new linearisation point)
-  int cv_folds = 5;          ///< leave-throws-out folds (>= 2), as analyze
-  double cv_tie = 0.002;     ///< the smoothest rho within this fraction of the lowest CV RMSE
-  double cv_margin = 0.002;  ///< the correction wins if its CV RMSE < library's (1 - margin)
+  int max_rounds = 2;          ///< full fits at most (each a new linearisation point)
+  int cv_folds = 5;            ///< leave-throws-out folds (>= 2), as analyze
+  double cv_tie = 0.002;       ///< the smoothest rho within this fraction of the lowest CV RMSE
+  double cv_margin = 0.002;    ///< the correction wins if its CV RMSE < library's (1 - margin)
   double tape_sigma_m = 0.05;  ///< tape uncertainty, as the fit's
-  double rtol = 1e-8;        ///< simulation tolerance of the fits and predictions
+  double rtol = 1e-8;          ///< simulation tolerance of the fits and predictions
   /// Band's bias term: its pilot fit has a penalty this many times lighter (1 = the estimate
   /// itself, 0 = no bias term: the Gauss-Newton covariance alone).
   double bias_pilot = 100.0;
-  int threads = 0;           ///< 0 = all cores
-  bool verbose = false;      ///< progress on stderr
+  int threads = 0;             ///< 0 = all cores
+  bool verbose = false;        ///< progress on stderr
   std::vector<Release> start;  ///< warm-start releases (e.g. the library fit's); empty = priors
   void validate() const;
 };
@@ -86,26 +86,26 @@ struct DiscrepancyResult {
   std::string message;
   /// The correction predicts held-out throws better: CV RMSE < library's (1 - cv_margin)
   bool wins = false;
-  std::string coefficient;           ///< "Cm", "Cl" or "Cd"
-  std::vector<double> alpha_deg;     ///< the knots (the table's alpha rows)
-  std::vector<double> delta;         ///< dC at the knots (0 at 0 for Cl, Cm)
-  std::vector<double> delta_std;     ///< its +-1 sigma band (variance and smoothing bias)
-  std::vector<double> delta_bias;    ///< the plug-in smoothing bias in it (see the file comment)
-  std::vector<double> tunnel;        ///< the table's value at the knots (at its reference Re)
-  double alpha_visited_deg = 0.0;    ///< 99 % of the flights' frames have |alpha| below this
+  std::string coefficient;         ///< "Cm", "Cl" or "Cd"
+  std::vector<double> alpha_deg;   ///< the knots (the table's alpha rows)
+  std::vector<double> delta;       ///< dC at the knots (0 at 0 for Cl, Cm)
+  std::vector<double> delta_std;   ///< its +-1 sigma band (variance and smoothing bias)
+  std::vector<double> delta_bias;  ///< the plug-in smoothing bias in it (see the file comment)
+  std::vector<double> tunnel;      ///< the table's value at the knots (at its reference Re)
+  double alpha_visited_deg = 0.0;  ///< 99 % of the flights' frames have |alpha| below this
   /// |alpha| of the largest |dC|, on a 0.1 deg grid from the first knot to alpha_visited_deg
   /// (beyond it the correction is the penalty's extrapolation, not a finding)
   double peak_alpha_deg = 0.0;
   double peak_delta = 0.0, peak_delta_std = 0.0;
-  double peak_tunnel = 0.0;          ///< the table's value there
-  double cv_rmse_m = -1.0;           ///< correction model, at the chosen rho
-  double library_cv_rmse_m = -1.0;   ///< library model, same folds and linearisation
+  double peak_tunnel = 0.0;                   ///< the table's value there
+  double cv_rmse_m = -1.0;                    ///< correction model, at the chosen rho
+  double library_cv_rmse_m = -1.0;            ///< library model, same folds and linearisation
   double rho = 0.0, lambda = 0.0, edf = 0.0;  ///< chosen weight and effective parameters
   std::vector<DiscrepancyCvPoint> cv_curve;   ///< of the last round
-  FitResult fit;                     ///< the final penalised fit (correction first, then library)
-  std::vector<EffectSpec> library;   ///< the library terms at their refitted values
-  FlightModel corrected_model;       ///< corrected table + the library terms (refitted)
-  double seconds = 0.0;              ///< wall time
+  FitResult fit;                    ///< the final penalised fit (correction first, then library)
+  std::vector<EffectSpec> library;  ///< the library terms at their refitted values
+  FlightModel corrected_model;      ///< corrected table + the library terms (refitted)
+  double seconds = 0.0;             ///< wall time
   std::string brief_report() const;
 };
 

@@ -50,7 +50,9 @@ const std::array<const char*, kNumScatterInputs>& scatter_input_names();
 struct ReleaseAim {
   double V0_mps = 16.0, theta0_deg = 42.45, alpha0_deg = -0.48, phidot0_rad_s = -0.458,
          y0_m = 2.0;  ///< default: the nominal optimum at 16 m/s, 2 m (README)
-  std::array<double, 5> as_array() const { return {V0_mps, theta0_deg, alpha0_deg, phidot0_rad_s, y0_m}; }
+  std::array<double, 5> as_array() const {
+    return {V0_mps, theta0_deg, alpha0_deg, phidot0_rad_s, y0_m};
+  }
   void validate() const;  ///< @throws InvalidInput (release domain of optimize.hpp, V0, y0 > 0)
 };
 
@@ -88,15 +90,15 @@ double sorted_quantile(const std::vector<double>& sorted, double q);
 
 /// Options of dispersion().
 struct DispersionOptions {
-  int n_samples = 4096;      ///< N: draws of the distance distribution (rows of A), >= 16
-  bool sobol = true;         ///< also the Sobol indices: N (d + 1) further flights
-  int n_bootstrap = 100;     ///< bootstrap resamples of the confidence intervals (>= 10)
-  double conf_level = 0.95;  ///< confidence level of the intervals, in (0, 1)
-  std::uint64_t seed = 1;    ///< digital shift of the Sobol points and the bootstrap stream
+  int n_samples = 4096;         ///< N: draws of the distance distribution (rows of A), >= 16
+  bool sobol = true;            ///< also the Sobol indices: N (d + 1) further flights
+  int n_bootstrap = 100;        ///< bootstrap resamples of the confidence intervals (>= 10)
+  double conf_level = 0.95;     ///< confidence level of the intervals, in (0, 1)
+  std::uint64_t seed = 1;       ///< digital shift of the Sobol points and the bootstrap stream
   std::vector<double> marks_m;  ///< distances whose probability of being beaten is reported [m]
-  int n_threads = 2;         ///< worker threads (results do not depend on it), >= 1
+  int n_threads = 2;            ///< worker threads (results do not depend on it), >= 1
   SimOptions sim = sweep_sim_defaults();  ///< integration options of every flight
-  void validate() const;     ///< @throws InvalidInput naming the field
+  void validate() const;                  ///< @throws InvalidInput naming the field
 };
 
 /// Distance distribution of a sample (1/(n-1) standard deviation, type-7 percentiles).
@@ -109,9 +111,9 @@ struct DistanceStats {
 struct SobolIndices {
   std::array<double, kNumScatterInputs> first{}, first_conf{}, total{}, total_conf{};
   std::array<bool, kNumScatterInputs> active{};  ///< inputs with scatter (columns of A, B)
-  double variance_m2 = 0;  ///< V of the estimators [m^2]
-  double conf_level = 0.95;  ///< level of the intervals
-  int n_bootstrap = 0;       ///< resamples behind them
+  double variance_m2 = 0;                        ///< V of the estimators [m^2]
+  double conf_level = 0.95;                      ///< level of the intervals
+  int n_bootstrap = 0;                           ///< resamples behind them
 };
 
 /// Result of dispersion(): the statistics and the samples (for CSV, plots, external checks).
@@ -124,7 +126,8 @@ struct DispersionResult {
   std::uint64_t seed = 0;
   DistanceStats distance;
   std::vector<double> marks_m, mark_probability;  ///< P(distance > mark)
-  double fraction_beyond_alpha_range = 0;  ///< share of the N flights that leave the table's alpha range
+  double fraction_beyond_alpha_range =
+      0;  ///< share of the N flights that leave the table's alpha range
   std::optional<SobolIndices> sobol;
   /// The N draws (rows of A): V0 [m/s], theta0 [deg], alpha0 [deg], phidot0 [rad/s], y0 [m],
   /// wind [m/s] per row, and their flights.
@@ -170,19 +173,20 @@ struct RobustOptions {
   /// this many standard errors of the gain (paired bootstrap over the draws): below, the gain is
   /// indistinguishable from the sampling noise the search has fitted.
   double gain_sigmas = 2.0;
-  int n_bootstrap = 200;   ///< resamples of that standard error (>= 10)
+  int n_bootstrap = 200;     ///< resamples of that standard error (>= 10)
   OptimizeOptions optimize;  ///< nominal search, local polish settings and integrator
   void validate() const;     ///< @throws InvalidInput naming the field
 };
 
 /// Result of optimize_robust_release().
 struct RobustResult {
-  std::string status = "ok";  ///< "ok"; "check_failed" if the independent check puts the nominal aim ahead
+  std::string status =
+      "ok";  ///< "ok"; "check_failed" if the independent check puts the nominal aim ahead
   std::string message;
   RobustStat stat = RobustStat::kP10;
   double V0_mps = 0, y0_m = 0;
   double theta0_deg = 0, alpha0_deg = 0, phidot0_rad_s = 0;  ///< the robust aim
-  double stat_distance_m = 0;          ///< its statistic on the common draws
+  double stat_distance_m = 0;                                ///< its statistic on the common draws
   OptimizeResult nominal;              ///< the nominal optimum (optimize_release)
   double nominal_stat_distance_m = 0;  ///< the nominal optimum's statistic on the same draws
   double gain_m = 0;                   ///< stat_distance_m - nominal_stat_distance_m
@@ -190,18 +194,18 @@ struct RobustResult {
   std::array<double, 3> searched{};
   double searched_stat_distance_m = 0;
   double searched_gain_m = 0, searched_gain_se_m = 0;  ///< its gain and the gain's standard error
-  bool significant = false;            ///< searched_gain_m > gain_sigmas x searched_gain_se_m
-  std::array<double, 3> move{};        ///< robust - nominal (deg, deg, rad/s)
-  std::array<std::string, 3> why;      ///< each move in words
+  bool significant = false;        ///< searched_gain_m > gain_sigmas x searched_gain_se_m
+  std::array<double, 3> move{};    ///< robust - nominal (deg, deg, rad/s)
+  std::array<std::string, 3> why;  ///< each move in words
   int n_samples = 0, n_check = 0;
   std::uint64_t seed = 0, check_seed = 0;
   double check_stat_distance_m = 0, check_nominal_stat_distance_m = 0;
-  bool check_holds = true;             ///< robust >= nominal on the independent sample
+  bool check_holds = true;  ///< robust >= nominal on the independent sample
   /// The search's best aim on the independent sample (whether or not it was kept): tells whether
   /// a move the gate rejected would have paid.
   double check_searched_stat_distance_m = 0;
-  int n_evals = 0;                     ///< candidate aims of the robust search
-  long n_flights = 0;                  ///< flights in total (nominal search included)
+  int n_evals = 0;     ///< candidate aims of the robust search
+  long n_flights = 0;  ///< flights in total (nominal search included)
   std::string brief_report() const;
 };
 
@@ -210,7 +214,8 @@ struct RobustResult {
 /// @throws InvalidInput for bad bounds, scatter or options; SolverError if a flight fails
 RobustResult optimize_robust_release(const FlightModel& model, const Environment& env,
                                      double V0_mps, double y0_m, const ReleaseScatter& scatter,
-                                     const ReleaseBounds& bounds = {}, const FixedRelease& fixed = {},
+                                     const ReleaseBounds& bounds = {},
+                                     const FixedRelease& fixed = {},
                                      const RobustOptions& options = {});
 
 /// `jav_sim optimize --robust STAT --json`: theta0_deg, alpha0_deg, phidot0_rad_s, stat,
@@ -220,7 +225,7 @@ std::string robust_result_json(const RobustResult& r, const std::string& model_d
 
 /// Scatter of an athlete from their campaign's release estimates.
 struct CampaignScatter {
-  ReleaseAim median;  ///< per-variable median of the estimated releases
+  ReleaseAim median;       ///< per-variable median of the estimated releases
   ReleaseScatter scatter;  ///< covariance = sample covariance - mean estimation covariance
   Eigen::Matrix<double, 5, 5> sample_covariance, estimation_covariance;
   int n_throws = 0;

@@ -21,7 +21,7 @@ namespace turbojav {
 struct FlightModel {
   JavelinModel javelin;
   AeroTable aero;
-  EffectList effects;  ///< empty: simulation A
+  EffectList effects;     ///< empty: simulation A
   bool aero_off = false;  ///< true: vacuum flight (tests, closed-form checks)
 };
 
@@ -43,7 +43,8 @@ inline FlowState flow_state(const FlightModel& model, const Environment& env, do
   f.V_mps = std::hypot(f.vax_mps, f.vay_mps);
   f.theta_rad = std::atan2(f.vay_mps, f.vax_mps);
   const double a = s[kPhi] - f.theta_rad;
-  f.alpha_rad = (a > -kPi && a <= kPi) ? a : wrap_pi(a);  // wrap_pi(a) == a there; skips remainder()
+  f.alpha_rad =
+      (a > -kPi && a <= kPi) ? a : wrap_pi(a);  // wrap_pi(a) == a there; skips remainder()
   f.phidot_rad_s = s[kPhidot];
   f.rho_kgm3 = env.air.rho_kgm3;
   f.q_Pa = 0.5 * env.air.rho_kgm3 * f.V_mps * f.V_mps;

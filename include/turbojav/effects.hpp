@@ -84,8 +84,8 @@ class EffectN : public Effect {
  public:
   explicit EffectN(std::array<double, N> p) : p_(p) {
     for (int i = 0; i < N; ++i)
-      require(std::isfinite(p_[i]), Derived::kName + std::string(".") + Derived::names()[i],
-              p_[i], "a finite number");
+      require(std::isfinite(p_[i]), Derived::kName + std::string(".") + Derived::names()[i], p_[i],
+              "a finite number");
   }
   std::string name() const override { return Derived::kName; }
   /// The library's terms read the velocity and the flow state only.
@@ -134,7 +134,8 @@ class PitchDampingLinear : public detail::EffectN<PitchDampingLinear, 1> {
   using EffectN::EffectN;
   void add_loads(const FlowState& f, const JavelinModel& j, ExtraLoads& l) const override {
     if (f.V_mps <= 1e-9) return;  // q S l / V -> 0 as V -> 0
-    l.m_Nm += f.q_Pa * j.area_m2 * j.length_m * p_[0] * (f.phidot_rad_s * j.length_m / (2.0 * f.V_mps));
+    l.m_Nm +=
+        f.q_Pa * j.area_m2 * j.length_m * p_[0] * (f.phidot_rad_s * j.length_m / (2.0 * f.V_mps));
   }
 };
 
@@ -289,7 +290,9 @@ class CoefficientCorrection : public Effect {
     return n;
   }
   std::vector<double> params() const override { return values_; }
-  std::vector<double> neutral_params() const override { return std::vector<double>(n_params(), 0.0); }
+  std::vector<double> neutral_params() const override {
+    return std::vector<double>(n_params(), 0.0);
+  }
   std::shared_ptr<const Effect> with_params(const std::vector<double>& p) const override {
     return std::make_shared<CoefficientCorrection>(which_, knots_deg_, p);
   }
@@ -384,7 +387,8 @@ class WindProfile : public detail::EffectN<WindProfile, 3> {
   static std::array<double, 3> neutral() { return {0.0, 2.0, 0.2}; }
   explicit WindProfile(std::array<double, 3> p) : EffectN(p) {
     detail::require(p[1] > 0.0, "wind_profile.y_ref_m", p[1], "> 0");
-    detail::require(p[2] >= 0.0 && p[2] <= 1.0, "wind_profile.exponent", p[2], "0 <= exponent <= 1");
+    detail::require(p[2] >= 0.0 && p[2] <= 1.0, "wind_profile.exponent", p[2],
+                    "0 <= exponent <= 1");
   }
   bool depends_on_position() const override { return true; }
   /// w(y) [m/s].
@@ -392,7 +396,9 @@ class WindProfile : public detail::EffectN<WindProfile, 3> {
     if (p_[2] == 0.0) return p_[0];
     return y_m > 0.0 ? p_[0] * std::pow(y_m / p_[1], p_[2]) : 0.0;
   }
-  void add_wind(double, const State& s, double& wx, double&) const override { wx += wind_at(s[kY]); }
+  void add_wind(double, const State& s, double& wx, double&) const override {
+    wx += wind_at(s[kY]);
+  }
 };
 
 /// Canonical names of the truth-only terms (make_effect() knows them; effect_names() does not).
@@ -403,9 +409,9 @@ inline std::vector<std::string> truth_effect_names() {
 /// Canonical names of every library term (the analysis' default candidates).
 inline std::vector<std::string> effect_names() {
   return {PitchDampingQuadratic::kName, PitchDampingLinear::kName, Wind::kName,
-          WindVertical::kName, DragScale::kName, LiftScale::kName, MomentScale::kName,
-          DragOffset::kName, LiftOffset::kName, MomentOffset::kName, AeroScale::kName,
-          DragIncidence::kName};
+          WindVertical::kName,          DragScale::kName,          LiftScale::kName,
+          MomentScale::kName,           DragOffset::kName,         LiftOffset::kName,
+          MomentOffset::kName,          AeroScale::kName,          DragIncidence::kName};
 }
 
 /// @brief Build a term by canonical name; params empty gives its neutral parameters.
@@ -482,7 +488,8 @@ inline EffectSpec parse_effect_spec(const std::string& text) {
       char* end = nullptr;
       const double v = std::strtod(item.c_str(), &end);
       if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v))
-        throw InvalidInput("effect '" + text + "': parameter '" + item + "' is not a finite number");
+        throw InvalidInput("effect '" + text + "': parameter '" + item +
+                           "' is not a finite number");
       s.initial.push_back(v);
     }
     if (s.initial.empty()) throw InvalidInput("effect '" + text + "': no parameter after '='");

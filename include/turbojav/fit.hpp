@@ -28,10 +28,10 @@ namespace turbojav {
 /// One throw as the fit sees it.
 struct FitThrow {
   int id = 0;
-  Release prior;                          ///< release-camera estimate
-  std::array<double, 5> prior_std{};      ///< sigma of V0, theta0, phi0, phidot0, y0 (SI, rad)
-  Track flight;                           ///< field-camera track
-  double tape_m = 0.0;                    ///< tape distance
+  Release prior;                      ///< release-camera estimate
+  std::array<double, 5> prior_std{};  ///< sigma of V0, theta0, phi0, phidot0, y0 (SI, rad)
+  Track flight;                       ///< field-camera track
+  double tape_m = 0.0;                ///< tape distance
 };
 
 /// Build a FitThrow from a release estimate.
@@ -82,25 +82,27 @@ std::string instrument_param_name(const std::string& name);
 double instrument_neutral(const std::string& name);
 /// The instrument of the given terms at the given parameters (one each, in order).
 /// @throws InvalidInput on an unknown name, a non-positive scale or a size mismatch
-FieldInstrument field_instrument(const std::vector<std::string>& names, const std::vector<double>& params);
+FieldInstrument field_instrument(const std::vector<std::string>& names,
+                                 const std::vector<double>& params);
 
 /// @brief The field track as the true instrument would have recorded it: t_true, positions
 /// divided by pos_scale, phi unchanged; samples before the release instant (t_true < 0) dropped.
 Track corrected_track(const Track& file_track, const FieldInstrument& instrument);
 
 struct FitProblem {
-  FlightModel base_model;        ///< nominal model (its effects are kept fixed)
+  FlightModel base_model;  ///< nominal model (its effects are kept fixed)
   Environment env;
   std::vector<FitThrow> throws;
   std::vector<EffectSpec> effects;  ///< fitted terms, appended to base_model.effects
   /// Fitted field-camera terms (instrument_names(), `initial` = one value or empty for the
   /// neutral one); their parameters follow the effects' in FitResult::params.
   std::vector<EffectSpec> instruments;
-  TrackNoise noise;              ///< sigma of the flight-track samples
-  double tape_sigma_m = 0.05;    ///< sigma of a tape distance
-  bool refine_release = true;    ///< false: releases held at their priors
-  std::vector<Release> start;    ///< starting releases (warm start); empty = the priors
-  std::vector<FitPenalty> penalties;  ///< quadratic penalties on the effect parameters (none: plain LSQ)
+  TrackNoise noise;            ///< sigma of the flight-track samples
+  double tape_sigma_m = 0.05;  ///< sigma of a tape distance
+  bool refine_release = true;  ///< false: releases held at their priors
+  std::vector<Release> start;  ///< starting releases (warm start); empty = the priors
+  std::vector<FitPenalty>
+      penalties;  ///< quadratic penalties on the effect parameters (none: plain LSQ)
   void validate() const;
 };
 
@@ -122,11 +124,11 @@ inline FitJacobian fit_jacobian_from_name(const std::string& s) {
 }
 
 struct FitOptions {
-  int max_iterations = 40;    ///< Levenberg-Marquardt iterations
-  double rtol = 1e-9;         ///< simulation tolerance used inside the fit
-  double ftol = 1e-7;         ///< stop when chi^2 falls by less than this fraction
-  int threads = 0;            ///< 0 = all cores
-  bool verbose = false;       ///< progress on stderr
+  int max_iterations = 40;  ///< Levenberg-Marquardt iterations
+  double rtol = 1e-9;       ///< simulation tolerance used inside the fit
+  double ftol = 1e-7;       ///< stop when chi^2 falls by less than this fraction
+  int threads = 0;          ///< 0 = all cores
+  bool verbose = false;     ///< progress on stderr
   /// Jacobian method. Variational: ~7x cheaper than forward differences and ~700x more
   /// accurate (benchmarks/jacobian_results.md); a throw whose variational run fails falls back
   /// to forward differences.
@@ -137,23 +139,23 @@ struct FitOptions {
 struct FitResult {
   bool converged = false;
   std::string message;
-  std::vector<std::string> param_names;  ///< "<effect>.<param>", e.g. "pitch_damping_quadratic.k"
+  std::vector<std::string> param_names;    ///< "<effect>.<param>", e.g. "pitch_damping_quadratic.k"
   std::vector<double> params, params_std;  ///< std: Gauss-Newton, scaled by the reduced chi^2
   Eigen::MatrixXd covariance;
-  std::vector<Release> releases;         ///< refined, in throw order
-  std::vector<double> chi2_per_throw;    ///< flight + tape part of chi^2 per throw
-  double chi2 = 0.0;                     ///< total, priors (and penalties) included
-  double chi2_penalty = 0.0;             ///< the penalties' part of chi2 (0 without FitProblem::penalties)
-  double chi2_tracks = 0.0;              ///< flight-track part only
-  long n_track_residuals = 0;            ///< number of flight-track residuals
-  long n_residuals = 0;                  ///< all residuals, priors included
+  std::vector<Release> releases;       ///< refined, in throw order
+  std::vector<double> chi2_per_throw;  ///< flight + tape part of chi^2 per throw
+  double chi2 = 0.0;                   ///< total, priors (and penalties) included
+  double chi2_penalty = 0.0;   ///< the penalties' part of chi2 (0 without FitProblem::penalties)
+  double chi2_tracks = 0.0;    ///< flight-track part only
+  long n_track_residuals = 0;  ///< number of flight-track residuals
+  long n_residuals = 0;        ///< all residuals, priors included
   double reduced_chi2 = 0.0;
-  double bic = 0.0;                      ///< chi2 + P ln(n_residuals) (nuisance count is common)
-  double rms_normalised = 0.0;           ///< sqrt(chi2_tracks / n_track_residuals): 1 = noise level
+  double bic = 0.0;             ///< chi2 + P ln(n_residuals) (nuisance count is common)
+  double rms_normalised = 0.0;  ///< sqrt(chi2_tracks / n_track_residuals): 1 = noise level
   int iterations = 0;
-  long n_simulations = 0;                ///< CVODE simulations (residuals, forward differences)
-  long n_variational_runs = 0;           ///< variational Dopri5 runs (one per throw Jacobian)
-  long n_jacobian_fallbacks = 0;         ///< throw Jacobians that fell back to forward differences
+  long n_simulations = 0;         ///< CVODE simulations (residuals, forward differences)
+  long n_variational_runs = 0;    ///< variational Dopri5 runs (one per throw Jacobian)
+  long n_jacobian_fallbacks = 0;  ///< throw Jacobians that fell back to forward differences
   std::string brief_report() const;
 };
 
@@ -181,8 +183,8 @@ struct ThrowJacobian {
 /// @param fitted_effects indices into model.effects whose parameters are columns
 /// @param rtol           rtol = atol of the integration
 /// @throws InvalidInput on bad input, SolverError if the run fails or does not land
-ThrowJacobian throw_jacobian(const FlightModel& model, const Environment& env, const Release& release,
-                             const std::vector<double>& sample_times_s,
+ThrowJacobian throw_jacobian(const FlightModel& model, const Environment& env,
+                             const Release& release, const std::vector<double>& sample_times_s,
                              const std::vector<int>& fitted_effects, double rtol = 1e-9);
 
 // model_with_effects(): effects.hpp.

@@ -9,8 +9,8 @@ namespace turbojav {
 
 struct FitCampaignOptions {
   std::string effect = "pitch_damping_quadratic";  ///< the term whose parameter is fitted
-  int fig3_throw = 0;             ///< > 0: also return Fig. 3 data of this throw id
-  double fig3_k = -1.0;           ///< k of simulation B in Fig. 3; < 0 = the fitted k
+  int fig3_throw = 0;    ///< > 0: also return Fig. 3 data of this throw id
+  double fig3_k = -1.0;  ///< k of simulation B in Fig. 3; < 0 = the fitted k
   double tape_sigma_m = 0.05;
   int threads = 0;
   bool verbose = false;
@@ -18,9 +18,9 @@ struct FitCampaignOptions {
 };
 
 struct FitCampaignResult {
-  std::string json;       ///< {k, k_std, baseline, final, throws, ...}
-  std::string table;      ///< readable before/after table and summary
-  std::string fig3_csv;   ///< measured, simulation A and B of fig3_throw (empty if none)
+  std::string json;      ///< {k, k_std, baseline, final, throws, ...}
+  std::string table;     ///< readable before/after table and summary
+  std::string fig3_csv;  ///< measured, simulation A and B of fig3_throw (empty if none)
 };
 
 FitCampaignResult fit_campaign(const std::string& dir, const FitCampaignOptions& options = {});

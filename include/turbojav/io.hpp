@@ -41,9 +41,9 @@ JavelinModel read_javelin_json(const std::string& path);
 
 /// Table 1 of a campaign README, read with its units (read_javelin_readme()).
 struct JavelinReadme {
-  JavelinModel javelin;     ///< in SI (converted from the table's units)
-  std::string path;         ///< the README
-  long first_line = 0;      ///< 1-based lines of the first and last row read
+  JavelinModel javelin;  ///< in SI (converted from the table's units)
+  std::string path;      ///< the README
+  long first_line = 0;   ///< 1-based lines of the first and last row read
   long last_line = 0;
   /// "javelin from <path>:<first>-<last> (Table 1 of the README): a campaign's javelin.json
   /// is preferred ..." (callers print it: the table is read as a fallback).

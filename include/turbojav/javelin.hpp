@@ -10,12 +10,12 @@ namespace turbojav {
 
 /// Mass and geometry of a turbo-jav. Defaults are Table 1 of the paper.
 struct JavelinModel {
-  double length_m = 0.696;          ///< overall length l, also the reference length [m]
-  double mass_kg = 0.307;           ///< mass m [kg]
-  double diameter_m = 0.0372;       ///< body diameter d [m]
-  double area_m2 = 1.09e-3;         ///< reference cross-section S [m^2]
-  double com_from_tip_m = 0.376;    ///< centre of mass measured from the tip along the axis [m]
-  double inertia_kgm2 = 1.34e-2;    ///< pitch moment of inertia about the centre of mass [kg m^2]
+  double length_m = 0.696;        ///< overall length l, also the reference length [m]
+  double mass_kg = 0.307;         ///< mass m [kg]
+  double diameter_m = 0.0372;     ///< body diameter d [m]
+  double area_m2 = 1.09e-3;       ///< reference cross-section S [m^2]
+  double com_from_tip_m = 0.376;  ///< centre of mass measured from the tip along the axis [m]
+  double inertia_kgm2 = 1.34e-2;  ///< pitch moment of inertia about the centre of mass [kg m^2]
 
   /// Lateral reference area of the damping term, S' = d l [m^2] (paper eq. 6).
   double side_area_m2() const { return diameter_m * length_m; }
@@ -30,9 +30,9 @@ struct JavelinModel {
     pos(diameter_m, "diameter_m");
     pos(area_m2, "area_m2");
     pos(inertia_kgm2, "inertia_kgm2");
-    detail::require(std::isfinite(com_from_tip_m) && com_from_tip_m > 0.0 &&
-                        com_from_tip_m < length_m,
-                    "JavelinModel::com_from_tip_m", com_from_tip_m, "0 < com_from_tip_m < length_m");
+    detail::require(
+        std::isfinite(com_from_tip_m) && com_from_tip_m > 0.0 && com_from_tip_m < length_m,
+        "JavelinModel::com_from_tip_m", com_from_tip_m, "0 < com_from_tip_m < length_m");
   }
 };
 

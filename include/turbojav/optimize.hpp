@@ -27,8 +27,8 @@ enum ReleaseVariable : int { kVarTheta0 = 0, kVarAlpha0 = 1, kVarPhidot0 = 2 };
 
 /// Search box (issue defaults). Degrees and rad/s: these are the user's units.
 struct ReleaseBounds {
-  double theta0_min_deg = 10.0, theta0_max_deg = 70.0;    ///< flight-path angle [deg]
-  double alpha0_min_deg = -20.0, alpha0_max_deg = 20.0;   ///< angle of attack [deg]
+  double theta0_min_deg = 10.0, theta0_max_deg = 70.0;         ///< flight-path angle [deg]
+  double alpha0_min_deg = -20.0, alpha0_max_deg = 20.0;        ///< angle of attack [deg]
   double phidot0_min_rad_s = -10.0, phidot0_max_rad_s = 10.0;  ///< pitch rate [rad/s]
 
   double lower(int v) const;
@@ -57,28 +57,29 @@ LocalAlgorithm local_algorithm_from_name(const std::string& name);
 struct OptimizeOptions {
   GlobalAlgorithm global = GlobalAlgorithm::kDirectL;  ///< first global stage
   LocalAlgorithm local = LocalAlgorithm::kBobyqa;      ///< polish after every global stage
-  int global_max_evals = 600;   ///< flights per global stage (per free variable count 3)
-  int local_max_evals = 400;    ///< flights per local polish
-  double xtol_scaled = 1e-7;    ///< local stop: step below this fraction of each bound width
-  int n_starts = 3;             ///< extra CRS2 searches (seeds seed, seed+1, ...) for agreement
-  unsigned seed = 1;            ///< first seed of the extra searches
-  double agree_tol_m = 0.01;    ///< starts agree if every final distance is within this of the best [m]
+  int global_max_evals = 600;  ///< flights per global stage (per free variable count 3)
+  int local_max_evals = 400;   ///< flights per local polish
+  double xtol_scaled = 1e-7;   ///< local stop: step below this fraction of each bound width
+  int n_starts = 3;            ///< extra CRS2 searches (seeds seed, seed+1, ...) for agreement
+  unsigned seed = 1;           ///< first seed of the extra searches
+  double agree_tol_m =
+      0.01;  ///< starts agree if every final distance is within this of the best [m]
   SimOptions sim = sweep_sim_defaults();  ///< integration options of every flight
-  void validate() const;        ///< @throws InvalidInput naming the field
+  void validate() const;                  ///< @throws InvalidInput naming the field
 };
 
 /// One global + local search.
 struct OptimizeStart {
-  std::string method;           ///< e.g. "DIRECT-L+BOBYQA", "CRS2(seed 2)+BOBYQA"
-  std::array<double, 3> x{};    ///< theta0 [deg], alpha0 [deg], phidot0 [rad/s]
+  std::string method;         ///< e.g. "DIRECT-L+BOBYQA", "CRS2(seed 2)+BOBYQA"
+  std::array<double, 3> x{};  ///< theta0 [deg], alpha0 [deg], phidot0 [rad/s]
   double distance_m = 0.0;
   int n_evals = 0;
 };
 
 /// Distance lost around the optimum (positive = worse), two-sided mean and each side.
 struct ReleaseCurvature {
-  std::array<double, 3> step{1.0, 1.0, 0.1};  ///< 1 deg, 1 deg, 0.1 rad/s
-  std::array<double, 3> loss_m{};            ///< D* - (D(+h) + D(-h)) / 2
+  std::array<double, 3> step{1.0, 1.0, 0.1};            ///< 1 deg, 1 deg, 0.1 rad/s
+  std::array<double, 3> loss_m{};                       ///< D* - (D(+h) + D(-h)) / 2
   std::array<double, 3> loss_minus_m{}, loss_plus_m{};  ///< D* - D(x -+ h)
   /// Second derivative d2D/dx2 from the same points [m/deg^2, m/deg^2, m/(rad/s)^2].
   std::array<double, 3> d2_distance{};
@@ -86,7 +87,7 @@ struct ReleaseCurvature {
 
 /// Result of optimize_release().
 struct OptimizeResult {
-  std::string status = "ok";     ///< "ok"; "starts_disagree" if the extra starts found other optima
+  std::string status = "ok";  ///< "ok"; "starts_disagree" if the extra starts found other optima
   std::string message;
   double V0_mps = 0.0, y0_m = 0.0;
   double theta0_deg = 0.0, alpha0_deg = 0.0, phidot0_rad_s = 0.0;
@@ -98,8 +99,8 @@ struct OptimizeResult {
   double spread_distance_m = 0.0;
   std::array<double, 3> spread_x{};
   bool starts_agree = true;
-  int n_evals = 0;               ///< flights simulated in total
-  SimResult flight;              ///< the optimal flight (no samples)
+  int n_evals = 0;   ///< flights simulated in total
+  SimResult flight;  ///< the optimal flight (no samples)
 
   std::string brief_report() const;
 };
@@ -131,8 +132,8 @@ double release_distance(Simulator& sim, const FlightModel& model, const Environm
 struct MapOptions {
   double alpha0_min_deg = -20.0, alpha0_max_deg = 20.0;
   double phidot0_min_rad_s = -10.0, phidot0_max_rad_s = 10.0;
-  int grid = 81;          ///< points per axis, >= 2
-  int n_threads = 2;      ///< worker threads, each with its own Simulator (>= 1)
+  int grid = 81;                          ///< points per axis, >= 2
+  int n_threads = 2;                      ///< worker threads, each with its own Simulator (>= 1)
   SimOptions sim = sweep_sim_defaults();  ///< integration options of every flight
   void validate() const;
 };

@@ -69,7 +69,7 @@ struct ReleaseOptions {
   double sigma_phi_rad = 0.0;  ///< attitude noise [rad]; 0 = estimate from the fit residuals
   double g_mps2 = kStandardGravity_mps2;  ///< gravity of the fit (overrides Environment::g_mps2)
   ReleaseMethod method = ReleaseMethod::kEngine;  ///< engine fit or model-free polynomials
-  bool fit_x_offset = true;    ///< fit a nuisance offset of the x origin (release keeps x0 = 0)
+  bool fit_x_offset = true;        ///< fit a nuisance offset of the x origin (release keeps x0 = 0)
   bool select_corrections = true;  ///< false: no correction terms beyond the ones always fitted
   /// ax, ay always in the model (default). Aerodynamic errors of the nominal model (wind,
   /// scaled or offset coefficients) change the acceleration over the window by ~0.5 m/s^2,
@@ -82,7 +82,7 @@ struct ReleaseOptions {
   /// for BIC to detect would still bias phidot0 by ~1 sigma(c2) T with an unduly small
   /// reported std (post-selection bias; measured rms error/std of phidot0 was 4.3 with 0).
   int min_pitch_terms = 1;
-  int max_iterations = 40;     ///< Levenberg-Marquardt iterations per candidate model
+  int max_iterations = 40;  ///< Levenberg-Marquardt iterations per candidate model
   /// Samples farther than this x the robust sd (1.4826 MAD) from a flexible polynomial
   /// (order 3 in x, y; 4 in phi) are glitches and ignored, if they are at most 5 % + 1 of the
   /// track (more are reported, not removed); 0 = keep every sample.
@@ -99,25 +99,25 @@ struct ReleaseEstimate {
   double V0_mps_std = 0, theta0_rad_std = 0, phi0_rad_std = 0, alpha0_rad_std = 0,
          phidot0_rad_s_std = 0, y0_m_std = 0;
   double rms_pos_m = 0, rms_phi_rad = 0;  ///< fit residuals
-  int n_samples = 0;  ///< samples used (t >= 0, outliers removed)
+  int n_samples = 0;                      ///< samples used (t >= 0, outliers removed)
   std::string message;
   std::string brief_report() const;
 
   // --- additions (fit details) ---
-  std::string method;                 ///< "engine" or "polynomial"
-  std::string terms;                  ///< model terms chosen, e.g. "dx + c2"
+  std::string method;  ///< "engine" or "polynomial"
+  std::string terms;   ///< model terms chosen, e.g. "dx + c2"
   /// Covariance of (V0 [m/s], theta0 [rad], phi0 [rad], phidot0 [rad/s], y0 [m]).
   Eigen::Matrix<double, 5, 5> covariance = Eigen::Matrix<double, 5, 5>::Zero();
   double sigma_pos_m = 0, sigma_phi_rad = 0;  ///< noise used for the weights
-  bool noise_estimated = false;        ///< true if those came from the residuals
-  double chi2_reduced = 0;             ///< chi^2 / dof of the chosen fit with those weights
+  bool noise_estimated = false;               ///< true if those came from the residuals
+  double chi2_reduced = 0;                    ///< chi^2 / dof of the chosen fit with those weights
   double x_offset_m = 0, x_offset_m_std = 0;  ///< nuisance x origin offset (0 if not fitted)
   /// Correction terms (0 when not selected): extra pitch acceleration at t = 0 [rad/s^2]
   /// and extra accelerations [m/s^2] relative to the model.
   double pitch_accel_correction_rad_s2 = 0, pitch_accel_correction_rad_s2_std = 0;
   double accel_correction_x_mps2 = 0, accel_correction_y_mps2 = 0;
-  int iterations = 0;                  ///< LM iterations of the chosen fit
-  int n_outliers = 0;                  ///< glitches ignored (see ReleaseOptions::outlier_threshold)
+  int iterations = 0;  ///< LM iterations of the chosen fit
+  int n_outliers = 0;  ///< glitches ignored (see ReleaseOptions::outlier_threshold)
 };
 
 /// @brief Estimate with the default nominal model: default_javelin(), default_aero_table(),

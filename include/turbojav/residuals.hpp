@@ -53,10 +53,10 @@ struct ThrowErrors {
   double distance_sim_m = 0, distance_tape_m = 0, distance_track_m = 0;
   double distance_error_pct = 0;  ///< 100 (sim - tape) / tape, signed
   double apex_sim_m = 0, apex_meas_m = 0;
-  double rmse_pos_m = 0;          ///< sqrt(mean(dx^2 + dy^2)) over the flight track
+  double rmse_pos_m = 0;  ///< sqrt(mean(dx^2 + dy^2)) over the flight track
   double rmse_phi_rad = 0;
-  double rmse_alpha_rad = 0;      ///< alpha of the track from its smoothed velocity
-  double alpha_amp_ratio = 0;     ///< simulated / measured RMS alpha oscillation amplitude
+  double rmse_alpha_rad = 0;   ///< alpha of the track from its smoothed velocity
+  double alpha_amp_ratio = 0;  ///< simulated / measured RMS alpha oscillation amplitude
 };
 
 /// Errors of a simulated flight against one throw's measurements.
@@ -67,7 +67,7 @@ struct Metrics {
   double median_abs_distance_error_pct = 0, max_abs_distance_error_pct = 0;
   double within_5pct_fraction = 0;
   double trajectory_rmse_m = 0, phi_rmse_deg = 0;
-  double apex_error_m = 0;         ///< median |apex_sim - apex_meas|
+  double apex_error_m = 0;              ///< median |apex_sim - apex_meas|
   double median_distance_bias_pct = 0;  ///< median signed distance error
 };
 

@@ -78,14 +78,16 @@ enum class GroundContact { kCentreOfMass, kTip };
 
 /// Integration and output options.
 struct SimOptions {
-  double rtol = 1e-9;           ///< CVODE relative tolerance (1e-9: distance within 1e-5 m of a 1e-12 run)
-  double atol = 1e-9;           ///< CVODE absolute tolerance on every state component (SI)
-  Method method = Method::kAdams;  ///< CVODE Adams + fixed-point iteration suits this non-stiff system
-  long max_steps = 200000;      ///< CVODE step budget for the whole flight
-  double t_max_s = 60.0;        ///< give up (status kTimeLimit) if still airborne then [s]
-  double rate_hz = 0.0;         ///< > 0: samples every 1/rate_hz from t = 0 [Hz]
-  std::vector<double> sample_times_s;  ///< explicit sample times (increasing, >= 0); wins over rate_hz
-  bool continue_past_ground = false;   ///< keep integrating below ground to reach every sample time
+  double rtol = 1e-9;  ///< CVODE relative tolerance (1e-9: distance within 1e-5 m of a 1e-12 run)
+  double atol = 1e-9;  ///< CVODE absolute tolerance on every state component (SI)
+  Method method =
+      Method::kAdams;       ///< CVODE Adams + fixed-point iteration suits this non-stiff system
+  long max_steps = 200000;  ///< CVODE step budget for the whole flight
+  double t_max_s = 60.0;    ///< give up (status kTimeLimit) if still airborne then [s]
+  double rate_hz = 0.0;     ///< > 0: samples every 1/rate_hz from t = 0 [Hz]
+  std::vector<double>
+      sample_times_s;  ///< explicit sample times (increasing, >= 0); wins over rate_hz
+  bool continue_past_ground = false;  ///< keep integrating below ground to reach every sample time
   GroundContact ground = GroundContact::kCentreOfMass;  ///< what touching y = 0 ends the flight
   bool include_landing_sample = true;  ///< append the landing state as the last sample
 
@@ -95,8 +97,8 @@ struct SimOptions {
     detail::require(std::isfinite(atol) && atol > 0.0, "SimOptions::atol", atol, "atol > 0");
     detail::require(max_steps > 0, "SimOptions::max_steps", static_cast<double>(max_steps), "> 0");
     detail::require(std::isfinite(t_max_s) && t_max_s > 0.0, "SimOptions::t_max_s", t_max_s, "> 0");
-    detail::require(std::isfinite(rate_hz) && rate_hz >= 0.0 && rate_hz <= 1e6, "SimOptions::rate_hz",
-                    rate_hz, "0 <= rate_hz <= 1e6");
+    detail::require(std::isfinite(rate_hz) && rate_hz >= 0.0 && rate_hz <= 1e6,
+                    "SimOptions::rate_hz", rate_hz, "0 <= rate_hz <= 1e6");
     for (size_t i = 0; i < sample_times_s.size(); ++i) {
       detail::require(std::isfinite(sample_times_s[i]) && sample_times_s[i] >= 0.0,
                       "SimOptions::sample_times_s[" + std::to_string(i) + "]", sample_times_s[i],
@@ -124,7 +126,17 @@ inline SimOptions sweep_sim_defaults() {
 using SimStatus = Status;
 
 /// Column order of SimResult::samples.
-enum SampleColumn : int { kColT = 0, kColX, kColY, kColVx, kColVy, kColPhi, kColPhidot, kColAlpha, kNumCols };
+enum SampleColumn : int {
+  kColT = 0,
+  kColX,
+  kColY,
+  kColVx,
+  kColVy,
+  kColPhi,
+  kColPhidot,
+  kColAlpha,
+  kNumCols
+};
 /// Column names with units, for CSV headers and Python.
 inline std::vector<std::string> sample_column_names() {
   return {"t_s", "x_m", "y_m", "vx_mps", "vy_mps", "phi_deg", "phidot_rad_s", "alpha_deg"};
@@ -135,10 +147,10 @@ struct SimResult {
   SimStatus status = SimStatus::kLanded;
   std::string message;
   Eigen::Matrix<double, Eigen::Dynamic, kNumCols, Eigen::RowMajor> samples;  ///< N x 8, SI + rad
-  double distance_m = 0.0;       ///< x at ground contact minus x0
-  double flight_time_s = 0.0;    ///< time of ground contact
-  double apex_m = 0.0;           ///< highest CoM height
-  double alpha_min_rad = 0.0, alpha_max_rad = 0.0;      ///< over integrator steps
+  double distance_m = 0.0;                          ///< x at ground contact minus x0
+  double flight_time_s = 0.0;                       ///< time of ground contact
+  double apex_m = 0.0;                              ///< highest CoM height
+  double alpha_min_rad = 0.0, alpha_max_rad = 0.0;  ///< over integrator steps
   double phidot_min_rad_s = 0.0, phidot_max_rad_s = 0.0;
   double time_beyond_table_s = 0.0;  ///< time with |alpha| beyond the measured table range
   State landing_state = State::Zero();

@@ -35,7 +35,8 @@ class NaturalSpline {
     // Thomas algorithm on the interior equations
     // h_{i-1} M_{i-1} + 2(h_{i-1}+h_i) M_i + h_i M_{i+1} = 6 (dy_i/h_i - dy_{i-1}/h_{i-1}).
     std::vector<double> c(n, 0.0);
-    Eigen::Matrix<double, Eigen::Dynamic, K> d = Eigen::Matrix<double, Eigen::Dynamic, K>::Zero(n, K);
+    Eigen::Matrix<double, Eigen::Dynamic, K> d =
+        Eigen::Matrix<double, Eigen::Dynamic, K>::Zero(n, K);
     for (int i = 1; i < n - 1; ++i) {
       const double h0 = x_[i] - x_[i - 1], h1 = x_[i + 1] - x_[i];
       const double a = h0, b = 2.0 * (h0 + h1), cc = h1;
@@ -89,8 +90,10 @@ class NaturalSpline {
     int i;
     if (uniform_ && x >= x_.front() && x < x_.back()) {
       i = std::clamp(static_cast<int>((x - x_.front()) * inv_h_), 0, n - 2);
-      if (x < x_[i]) --i;
-      else if (x >= x_[i + 1]) ++i;
+      if (x < x_[i])
+        --i;
+      else if (x >= x_[i + 1])
+        ++i;
     } else {
       i = static_cast<int>(std::upper_bound(x_.begin(), x_.end(), x) - x_.begin()) - 1;
     }

@@ -33,16 +33,26 @@ enum class Status {
 /// @brief The status as its stable snake_case name ("ok", "landed", "time_limit", ...).
 inline const char* to_string(Status s) {
   switch (s) {
-    case Status::kOk: return "ok";
-    case Status::kLanded: return "landed";
-    case Status::kTimeLimit: return "time_limit";
-    case Status::kConverged: return "converged";
-    case Status::kNotConverged: return "not_converged";
-    case Status::kWarnings: return "warnings";
-    case Status::kPartial: return "partial";
-    case Status::kNotFound: return "not_found";
-    case Status::kStartsDisagree: return "starts_disagree";
-    case Status::kFailed: return "failed";
+    case Status::kOk:
+      return "ok";
+    case Status::kLanded:
+      return "landed";
+    case Status::kTimeLimit:
+      return "time_limit";
+    case Status::kConverged:
+      return "converged";
+    case Status::kNotConverged:
+      return "not_converged";
+    case Status::kWarnings:
+      return "warnings";
+    case Status::kPartial:
+      return "partial";
+    case Status::kNotFound:
+      return "not_found";
+    case Status::kStartsDisagree:
+      return "starts_disagree";
+    case Status::kFailed:
+      return "failed";
   }
   return "unknown";
 }

@@ -15,12 +15,12 @@ namespace turbojav {
 struct Study {
   Campaign campaign;
   AeroReduction reduction;
-  std::string javelin_source;           ///< where the javelin's properties came from
-  FlightModel nominal;                  ///< simulation A: tunnel table, no extra term
-  Environment env;                      ///< the campaign's field air
+  std::string javelin_source;             ///< where the javelin's properties came from
+  FlightModel nominal;                    ///< simulation A: tunnel table, no extra term
+  Environment env;                        ///< the campaign's field air
   std::vector<ReleaseEstimate> releases;  ///< per throw (campaign.throws order)
   std::vector<FitThrow> fit_throws;       ///< per throw
-  TrackNoise noise;                     ///< pooled flight-track noise
+  TrackNoise noise;                       ///< pooled flight-track noise
   std::vector<std::string> warnings;
 };
 

@@ -107,11 +107,11 @@ struct AnalyticAero {
 struct TruthReynolds {
   enum class Kind { kTable, kNone, kPower, kCrisis };
   Kind kind = Kind::kTable;
-  double exponent = 0.0;   ///< kPower
-  double re_ref = 8.0e5;   ///< kPower reference Reynolds number
-  double re_crit = 0.0;    ///< kCrisis centre
-  double drop = 0.0;       ///< kCrisis fractional drag drop, in [0, 1)
-  double width = 0.0;      ///< kCrisis width in ln(Re), > 0
+  double exponent = 0.0;  ///< kPower
+  double re_ref = 8.0e5;  ///< kPower reference Reynolds number
+  double re_crit = 0.0;   ///< kCrisis centre
+  double drop = 0.0;      ///< kCrisis fractional drag drop, in [0, 1)
+  double width = 0.0;     ///< kCrisis width in ln(Re), > 0
   void validate() const;
   /// Factors on (Cd, Cl, Cm) at Reynolds number re (> 0); kTable and kNone give 1.
   AeroCoefficients factors(double re) const;
@@ -137,59 +137,60 @@ struct TruthAero {
 // `initial`, the parameter values of the truth (empty = the term's neutral parameters).
 
 struct SynthOptions {
-  int n_throws = 35;                 ///< throws to generate (1..999); ignored if releases given
-  std::uint64_t seed = 1;            ///< master seed
-  std::vector<EffectSpec> effects;   ///< in-flight terms of the truth: {name, params} (none = sim. A)
-  ReleaseRanges ranges;              ///< release draws
-  std::vector<Release> releases;     ///< explicit releases instead of draws (x0 must be 0)
+  int n_throws = 35;       ///< throws to generate (1..999); ignored if releases given
+  std::uint64_t seed = 1;  ///< master seed
+  std::vector<EffectSpec>
+      effects;                    ///< in-flight terms of the truth: {name, params} (none = sim. A)
+  ReleaseRanges ranges;           ///< release draws
+  std::vector<Release> releases;  ///< explicit releases instead of draws (x0 must be 0)
   // Cameras and tape.
-  double release_pos_noise_m = 0.002;     ///< release camera position noise sd [m]
-  double release_phi_noise_deg = 0.3;     ///< release camera attitude noise sd [deg]
-  double field_pos_noise_m = 0.02;        ///< field camera position noise sd [m]
-  double field_phi_noise_deg = 1.0;       ///< field camera attitude noise sd [deg]
-  double release_rate_hz = 1000.0;        ///< release camera frame rate [Hz]
-  double release_duration_s = 0.1;        ///< release track covers t0 .. this [s]
-  double release_t0_s = 0.0;              ///< time of the first release frame, in [0, 1/rate) [s]
-  double field_rate_hz = 60.0;            ///< field camera frame rate [Hz]
-  double field_t0_s = 0.0;                ///< time of the first field frame, in [0, 1/rate) [s]
-  double tape_noise_m = 0.05;             ///< tape sd [m]
+  double release_pos_noise_m = 0.002;  ///< release camera position noise sd [m]
+  double release_phi_noise_deg = 0.3;  ///< release camera attitude noise sd [deg]
+  double field_pos_noise_m = 0.02;     ///< field camera position noise sd [m]
+  double field_phi_noise_deg = 1.0;    ///< field camera attitude noise sd [deg]
+  double release_rate_hz = 1000.0;     ///< release camera frame rate [Hz]
+  double release_duration_s = 0.1;     ///< release track covers t0 .. this [s]
+  double release_t0_s = 0.0;           ///< time of the first release frame, in [0, 1/rate) [s]
+  double field_rate_hz = 60.0;         ///< field camera frame rate [Hz]
+  double field_t0_s = 0.0;             ///< time of the first field frame, in [0, 1/rate) [s]
+  double tape_noise_m = 0.05;          ///< tape sd [m]
   // Air and model.
-  double temperature_C = 19.5;            ///< field air temperature [C]
-  double pressure_Pa = 101150.0;          ///< field air pressure [Pa]
+  double temperature_C = 19.5;    ///< field air temperature [C]
+  double pressure_Pa = 101150.0;  ///< field air pressure [Pa]
   double g_mps2 = kStandardGravity_mps2;
-  std::optional<AeroTable> aero;          ///< coefficient table; unset: default_aero_table()
-  std::string aero_source;                ///< where the table came from (recorded in the truth)
+  std::optional<AeroTable> aero;  ///< coefficient table; unset: default_aero_table()
+  std::string aero_source;        ///< where the table came from (recorded in the truth)
   // Model form of the truth (blind trials that are not the model against itself).
-  TruthAero truth_aero;                   ///< coefficients of tunnel and flights (default: `aero`)
-  Method truth_method = Method::kAdams;   ///< integrator of the truth flights (SimOptions::method)
-  double truth_rtol = 1e-9;               ///< its rtol = atol (the analysis simulates at 1e-9)
+  TruthAero truth_aero;                  ///< coefficients of tunnel and flights (default: `aero`)
+  Method truth_method = Method::kAdams;  ///< integrator of the truth flights (SimOptions::method)
+  double truth_rtol = 1e-9;              ///< its rtol = atol (the analysis simulates at 1e-9)
   // Field-camera faults (the tape and the release camera are unaffected).
   double field_time_scale = 1.0;     ///< written t = scale x true t (a frame rate off: 0.5 .. 2)
   double field_pos_scale = 1.0;      ///< written x, y = scale x measured, about (0, 0) (0.5 .. 2)
   double field_time_offset_s = 0.0;  ///< written t += offset: synchronisation error (|.| < 1 s)
-  std::optional<JavelinModel> javelin;    ///< unset: default_javelin()
+  std::optional<JavelinModel> javelin;  ///< unset: default_javelin()
   // Wind tunnel.
   int tunnel_runs = 4;
   std::vector<double> tunnel_speeds_mps = {12, 14, 16, 18, 20, 22, 24};
   std::vector<double> tunnel_alphas_deg = {0, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50};
-  double tunnel_rel_noise = 0.005;        ///< balance noise, fraction of reading
-  double tunnel_force_floor_N = 1e-3;     ///< balance noise floor, forces [N]
-  double tunnel_moment_floor_Nm = 1e-4;   ///< balance noise floor, moment [N m]
-  double tunnel_offset_force_N = 1e-3;    ///< sd of a run's balance offset, forces [N]
-  double tunnel_offset_moment_Nm = 1e-4;  ///< sd of a run's balance offset, moment [N m]
+  double tunnel_rel_noise = 0.005;           ///< balance noise, fraction of reading
+  double tunnel_force_floor_N = 1e-3;        ///< balance noise floor, forces [N]
+  double tunnel_moment_floor_Nm = 1e-4;      ///< balance noise floor, moment [N m]
+  double tunnel_offset_force_N = 1e-3;       ///< sd of a run's balance offset, forces [N]
+  double tunnel_offset_moment_Nm = 1e-4;     ///< sd of a run's balance offset, moment [N m]
   double tunnel_temperature_spread_C = 4.0;  ///< run air T = field T + U(-spread, spread) [C]
   double tunnel_pressure_spread_Pa = 500.0;  ///< run air p = field p + U(-spread, spread) [Pa]
   // Output.
-  std::string truth_path;                 ///< empty: OUT_DIR/truth.json
-  int max_redraws = 100;                  ///< redraws per throw of a release that does not land
+  std::string truth_path;  ///< empty: OUT_DIR/truth.json
+  int max_redraws = 100;   ///< redraws per throw of a release that does not land
   void validate() const;
 };
 
 struct SynthThrowTruth {
   int id = 0;
   Release release;
-  double distance_m = 0.0;       ///< simulated (CoM at y = 0)
-  double tape_m = 0.0;           ///< written to throws.csv
+  double distance_m = 0.0;  ///< simulated (CoM at y = 0)
+  double tape_m = 0.0;      ///< written to throws.csv
   double flight_time_s = 0.0, apex_m = 0.0;
   int n_release_samples = 0, n_flight_samples = 0;
   int redraws = 0;
@@ -206,7 +207,7 @@ struct SynthCampaign {
   std::map<std::string, std::string> files;  ///< path relative to the folder -> content
   std::vector<SynthThrowTruth> throws;
   std::vector<SynthTunnelRun> tunnel_runs;
-  std::string truth_json;                    ///< the truth file's content
+  std::string truth_json;  ///< the truth file's content
 };
 
 /// @brief Generate everything in memory. @throws InvalidInput for bad options or effects,

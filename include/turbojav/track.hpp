@@ -12,7 +12,8 @@ namespace turbojav {
 struct Track {
   std::string source;  ///< file it came from (for messages)
   std::vector<double> t_s, x_m, y_m, phi_rad;
-  std::vector<double> sigma_along_m, sigma_cross_m, sigma_phi_rad;  ///< optional 1-sigma per sample (empty = not given)
+  std::vector<double> sigma_along_m, sigma_cross_m,
+      sigma_phi_rad;  ///< optional 1-sigma per sample (empty = not given)
   size_t size() const { return t_s.size(); }
 };
 

@@ -55,9 +55,9 @@ class Homography {
 /// y'' = y' (1 + k1 r^2 + k2 r^4 + k3 r^6) + p1 (r^2 + 2 y'^2) + 2 p2 x' y',
 /// u = fx x'' + cx, v = fy y'' + cy (pixels as everywhere: integer = pixel centre).
 struct LensDistortion {
-  bool enabled = false;                        ///< false: pixels are used as recorded
+  bool enabled = false;  ///< false: pixels are used as recorded
   std::array<double, 9> camera_matrix{1, 0, 0, 0, 1, 0, 0, 0, 1};  ///< K row-major [px]
-  std::array<double, 5> dist_coeffs{0, 0, 0, 0, 0};                 ///< k1, k2, p1, p2, k3
+  std::array<double, 5> dist_coeffs{0, 0, 0, 0, 0};                ///< k1, k2, p1, p2, k3
   /// Ideal (undistorted) pixel -> recorded pixel (the model above).
   std::array<double, 2> distort(double u_px, double v_px) const;
   /// Recorded pixel -> ideal pixel (cv::undistortPoints with P = K).
@@ -66,14 +66,14 @@ struct LensDistortion {
 
 /// A camera calibration file (see data/footage/README.md).
 struct Calibration {
-  std::string source;          ///< file it came from
-  std::string camera;          ///< "release", "field" or other text
-  double fps = 0;              ///< capture rate [frames per second]
-  double t0_s = 0;             ///< time since release of the middle of frame 0's exposure
+  std::string source;               ///< file it came from
+  std::string camera;               ///< "release", "field" or other text
+  double fps = 0;                   ///< capture rate [frames per second]
+  double t0_s = 0;                  ///< time since release of the middle of frame 0's exposure
   int width_px = 0, height_px = 0;  ///< image_size (0 = not given)
   std::vector<CalibPoint> points;   ///< markers as recorded (distorted pixels)
-  LensDistortion lens;         ///< camera_matrix + dist_coeffs when given
-  Homography H;                ///< world -> ideal (undistorted) pixel, fitted from the points
+  LensDistortion lens;              ///< camera_matrix + dist_coeffs when given
+  Homography H;                     ///< world -> ideal (undistorted) pixel, fitted from the points
   double reprojection_rms_px = 0;   ///< rms of the markers' image residuals under H (+ lens)
   /// Time of frame n [s]: t0_s + n / fps.
   double frame_time_s(long n) const { return t0_s + static_cast<double>(n) / fps; }
@@ -99,19 +99,19 @@ std::string default_calibration_path(const std::string& video_path);
 
 /// Options of track_video().
 struct TrackOptions {
-  JavelinModel javelin;            ///< length_m and com_from_tip_m are used
-  double threshold_sigma = 5.0;    ///< detection threshold on the background difference, in
-                                   ///< robust noise standard deviations
-  double end_fraction = 0.3;       ///< an end of the silhouette is where the along-axis profile
-                                   ///< falls to this fraction of the body's level
-  int background_samples = 41;     ///< frames sampled for the per-pixel median background
-  int background_rounds = 2;       ///< detect, then re-estimate the background leaving out the
-                                   ///< javelin found in each sample; this many times in all
-  double max_speed_mps = 60.0;     ///< gate for frame-to-frame motion of the centre of mass
+  JavelinModel javelin;               ///< length_m and com_from_tip_m are used
+  double threshold_sigma = 5.0;       ///< detection threshold on the background difference, in
+                                      ///< robust noise standard deviations
+  double end_fraction = 0.3;          ///< an end of the silhouette is where the along-axis profile
+                                      ///< falls to this fraction of the body's level
+  int background_samples = 41;        ///< frames sampled for the per-pixel median background
+  int background_rounds = 2;          ///< detect, then re-estimate the background leaving out the
+                                      ///< javelin found in each sample; this many times in all
+  double max_speed_mps = 60.0;        ///< gate for frame-to-frame motion of the centre of mass
   double min_length_fraction = 0.45;  ///< a candidate's silhouette must be at least this
                                       ///< fraction of length_m in the world ...
   double max_length_fraction = 2.5;   ///< ... and at most this (motion blur lengthens it)
-  std::string overlay_path;        ///< non-empty: write a checking video here
+  std::string overlay_path;           ///< non-empty: write a checking video here
   /// Progress callback (frames done, frames expected or -1); called every few frames.
   std::function<void(long, long)> progress;
   /// @throws InvalidInput naming the field
@@ -123,16 +123,16 @@ struct TrackOptions {
 struct TrackedFrame {
   long frame = 0;
   double t_s = 0;
-  double x_m = 0, y_m = 0, phi_rad = 0;   ///< centre of mass and attitude
-  double u_px = 0, v_px = 0;              ///< centre of mass in the image
-  double tip_u_px = 0, tip_v_px = 0;      ///< tip at mid-exposure in the image
-  double length_m = 0;                    ///< measured silhouette length (blur included)
+  double x_m = 0, y_m = 0, phi_rad = 0;  ///< centre of mass and attitude
+  double u_px = 0, v_px = 0;             ///< centre of mass in the image
+  double tip_u_px = 0, tip_v_px = 0;     ///< tip at mid-exposure in the image
+  double length_m = 0;                   ///< measured silhouette length (blur included)
   double quality = 0;
   /// 1-sigma uncertainty of the centre of mass along the body axis and across it [m], and of
   /// phi [rad] (NaN when not found): the frame's scatter about the clip's own smooth motion plus
   /// a systematic part per pixel of the end measurement (see README, tracker section).
   double sigma_along_m = 0, sigma_cross_m = 0, sigma_phi_rad = 0;
-  bool partial = false;                   ///< one end outside the image: placed from the other
+  bool partial = false;  ///< one end outside the image: placed from the other
   /// Length or position disagrees with the track's own smooth motion (one end mis-measured, a
   /// distractor touching): placed from the end that agrees with a local quadratic through the
   /// neighbouring frames, or kept as measured if neither does; quality x 0.3 either way.
@@ -144,12 +144,12 @@ enum class TrackStatus { kOk, kPartial, kNotFound };
 struct TrackResult {
   TrackStatus status = TrackStatus::kNotFound;
   std::string message;
-  std::vector<std::string> warnings;   ///< e.g. container rate != capture rate
-  std::vector<TrackedFrame> frames;    ///< one per decoded frame
+  std::vector<std::string> warnings;  ///< e.g. container rate != capture rate
+  std::vector<TrackedFrame> frames;   ///< one per decoded frame
   long n_found = 0;
-  double container_fps = 0;            ///< playback rate stored in the video file
+  double container_fps = 0;  ///< playback rate stored in the video file
   int width_px = 0, height_px = 0;
-  double noise_sigma = 0;              ///< robust noise level of the background difference
+  double noise_sigma = 0;  ///< robust noise level of the background difference
   /// Found frames as a Track (phi unwrapped to be continuous, with the per-frame sigmas);
   /// complete_only leaves out the partial frames (one end outside the image) and the
   /// inconsistent ones.

@@ -31,7 +31,7 @@ namespace turbojav {
 
 /// One balance reading.
 struct WindTunnelSample {
-  int run = 0;                ///< tunnel run id (>= 0)
+  int run = 0;                 ///< tunnel run id (>= 0)
   double temperature_C = 0.0;  ///< tunnel air temperature of the run [C]
   double pressure_Pa = 0.0;    ///< tunnel air pressure of the run [Pa]
   double U_mps = 0.0;          ///< free-stream speed [m/s], > 0
@@ -78,8 +78,8 @@ AeroCoefficients tunnel_coefficients(const TunnelLoads& loads, const Air& air, d
 
 /// Options of the reduction (defaults: the campaign README's nominal balance uncertainty).
 struct ReductionOptions {
-  double confidence = 0.95;       ///< two-sided level of the slope intervals, in (0, 1)
-  bool run_offsets = true;        ///< estimate a balance offset per run and channel
+  double confidence = 0.95;        ///< two-sided level of the slope intervals, in (0, 1)
+  bool run_offsets = true;         ///< estimate a balance offset per run and channel
   double rel_uncertainty = 0.005;  ///< balance uncertainty, fraction of reading (weights only)
   double force_floor_N = 1e-3;     ///< force uncertainty floor [N] (weights only)
   double moment_floor_Nm = 1e-4;   ///< moment uncertainty floor [N m] (weights only)
@@ -88,40 +88,40 @@ struct ReductionOptions {
   double relevance_fraction = 0.01;
   /// Slopes whose interval contains 0 are written as 0 (true) or as estimated (false).
   bool zero_insignificant_slopes = true;
-  double peak_window_deg = 5.0;   ///< |peak alpha - 40| within this counts as "near 40 deg"
+  double peak_window_deg = 5.0;  ///< |peak alpha - 40| within this counts as "near 40 deg"
   void validate() const;
 };
 
 /// Per-alpha statistics; arrays indexed 0 Cd, 1 Cl, 2 Cm.
 struct AlphaStats {
   double alpha_deg = 0.0;
-  int n = 0;                       ///< samples at this alpha
-  int n_runs = 0;                  ///< distinct runs
-  int n_speeds = 0;                ///< distinct speeds
+  int n = 0;         ///< samples at this alpha
+  int n_runs = 0;    ///< distinct runs
+  int n_speeds = 0;  ///< distinct speeds
   double re_min = 0.0, re_max = 0.0;
   std::array<double, 3> mean{}, std{};  ///< plain mean and sample std (n - 1; 0 if n = 1)
-  bool slope_testable = false;     ///< >= 2 distinct Re and enough degrees of freedom
+  bool slope_testable = false;          ///< >= 2 distinct Re and enough degrees of freedom
   std::array<double, 3> intercept{}, intercept_se{};  ///< c_a at Re_ref, offsets removed
   std::array<double, 3> slope{}, slope_se{}, slope_lo{}, slope_hi{};  ///< dc/dlnRe and CI
-  std::array<bool, 3> significant{};  ///< CI excludes 0
-  std::array<bool, 3> relevant{};     ///< significant and practically relevant
+  std::array<bool, 3> significant{};                                  ///< CI excludes 0
+  std::array<bool, 3> relevant{};  ///< significant and practically relevant
 };
 
 /// Balance offset of one run, per channel (0 if run_offsets is off).
 struct RunOffset {
   int run = 0;
   double temperature_C = 0.0, pressure_Pa = 0.0;
-  std::array<double, 3> offset{};     ///< drag [N], lift [N], moment [N m]
+  std::array<double, 3> offset{};  ///< drag [N], lift [N], moment [N m]
   std::array<double, 3> offset_se{};
 };
 
 /// The data-quality checks of the issue (reported, never fatal).
 struct ReductionChecks {
-  bool cd_monotone = false;            ///< mean Cd strictly rising over the measured alphas
-  double cl_peak_alpha_deg = 0.0;      ///< alpha of max |mean Cl|
-  double cm_peak_alpha_deg = 0.0;      ///< alpha of max |mean Cm|
+  bool cd_monotone = false;        ///< mean Cd strictly rising over the measured alphas
+  double cl_peak_alpha_deg = 0.0;  ///< alpha of max |mean Cl|
+  double cm_peak_alpha_deg = 0.0;  ///< alpha of max |mean Cm|
   bool cl_peak_near_40 = false, cm_peak_near_40 = false;
-  bool cm_negative = false;            ///< mean Cm < 0 at every alpha > 0
+  bool cm_negative = false;  ///< mean Cm < 0 at every alpha > 0
 };
 
 /// Result of reduce_wind_tunnel().
@@ -129,20 +129,20 @@ struct AeroReduction {
   /// Status::kOk, or Status::kWarnings when a data-quality check failed (ReductionChecks; the
   /// table is still written: the checks are reported, never fatal).
   Status status = Status::kOk;
-  std::string message;                 ///< "" or "N check(s) failed: ..." (the failed checks)
-  std::vector<AlphaStats> alphas;      ///< sorted by alpha
-  std::vector<RunOffset> runs;         ///< sorted by run id
-  double re_min = 0.0, re_max = 0.0;   ///< over all samples
-  double re_ref = 0.0;                 ///< exp(mean ln Re): the slopes' reference
-  double noise_scale = 0.0;            ///< sqrt(chi^2/dof) per channel, averaged (1 = nominal)
+  std::string message;                ///< "" or "N check(s) failed: ..." (the failed checks)
+  std::vector<AlphaStats> alphas;     ///< sorted by alpha
+  std::vector<RunOffset> runs;        ///< sorted by run id
+  double re_min = 0.0, re_max = 0.0;  ///< over all samples
+  double re_ref = 0.0;                ///< exp(mean ln Re): the slopes' reference
+  double noise_scale = 0.0;           ///< sqrt(chi^2/dof) per channel, averaged (1 = nominal)
   std::array<double, 3> channel_noise_scale{};  ///< sqrt(chi^2/dof) of drag, lift, moment
-  double dof = 0.0;                    ///< residual degrees of freedom of each channel's fit
-  double t_quantile = 0.0;             ///< Student t used for the intervals
-  bool slopes_in_table = false;        ///< table carries dCd_dlnRe,... and Re_ref
-  std::string slope_rule;              ///< the rule applied, in words
+  double dof = 0.0;              ///< residual degrees of freedom of each channel's fit
+  double t_quantile = 0.0;       ///< Student t used for the intervals
+  bool slopes_in_table = false;  ///< table carries dCd_dlnRe,... and Re_ref
+  std::string slope_rule;        ///< the rule applied, in words
   ReductionChecks checks;
-  std::vector<std::string> warnings;   ///< failed checks, untestable slopes, ...
-  AeroTableData table;                 ///< plain means (+ slopes when slopes_in_table)
+  std::vector<std::string> warnings;  ///< failed checks, untestable slopes, ...
+  AeroTableData table;                ///< plain means (+ slopes when slopes_in_table)
 
   /// Readable summary: Re range, per-alpha table, Re dependence, checks.
   std::string brief_report() const;

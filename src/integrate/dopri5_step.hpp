@@ -75,14 +75,13 @@ bool stages(int n_components, double t0, double h, double tn, const StepArrays& 
 
 /// Embedded error estimate of component i (5th minus 4th order): h sum_j e_j k_j.
 inline double error_estimate(const StepArrays& a, double h, int i) {
-  return h * (e1 * a.k1[i] + e3 * a.k3[i] + e4 * a.k4[i] + e5 * a.k5[i] + e6 * a.k6[i] +
-              e7 * a.k7[i]);
+  return h *
+         (e1 * a.k1[i] + e3 * a.k3[i] + e4 * a.k4[i] + e5 * a.k5[i] + e6 * a.k6[i] + e7 * a.k7[i]);
 }
 
 /// Coefficients of the dense output of an accepted step: cont[j * stride + i], j = 0 .. 4.
 template <int N>
-void dense_coefficients(int n_components, double h, const StepArrays& a, double* cont,
-                        int stride) {
+void dense_coefficients(int n_components, double h, const StepArrays& a, double* cont, int stride) {
   const int n = size_of<N>(n_components);
   for (int i = 0; i < n; ++i) {
     const double dy = a.y1[i] - a.y0[i], bspl = h * a.k1[i] - dy;
@@ -101,9 +100,9 @@ void dense_eval(int n_components, double th, const double* cont, int stride, dou
   const int n = size_of<N>(n_components);
   const double th1 = 1.0 - th;
   for (int i = 0; i < n; ++i)
-    z[i] = cont[i] +
-           th * (cont[stride + i] +
-                 th1 * (cont[2 * stride + i] + th * (cont[3 * stride + i] + th1 * cont[4 * stride + i])));
+    z[i] = cont[i] + th * (cont[stride + i] +
+                           th1 * (cont[2 * stride + i] +
+                                  th * (cont[3 * stride + i] + th1 * cont[4 * stride + i])));
 }
 
 /// PI step-size control of DOPRI5 (safety kSafe, factor limits, beta kBeta).

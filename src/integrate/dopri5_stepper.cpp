@@ -60,8 +60,9 @@ void Dopri5Stepper::init(const FlightModel& model, const Environment& env, Groun
 
 // Hairer's starting step (dopri5_step.hpp).
 void Dopri5Stepper::initial_step() {
-  h_ = dopri5::initial_step<6>(y0_.data(), k1_.data(), rtol_, atol_, t_max_,
-                               [this](double t, const double* y, double* f) { return rhs(t, y, f); });
+  h_ = dopri5::initial_step<6>(
+      y0_.data(), k1_.data(), rtol_, atol_, t_max_,
+      [this](double t, const double* y, double* f) { return rhs(t, y, f); });
 }
 
 void Dopri5Stepper::dense(double ts, Vec6& y) const {
@@ -97,9 +98,10 @@ Dopri5Stepper::Flag Dopri5Stepper::step(double& t, Vec6& y) {
       }
       const double tn = (h == t_max_ - t0_) ? t_max_ : t0_ + h;
       const dopri5::StepArrays a{y0_.data(), k1_.data(), k2.data(), k3.data(), k4.data(),
-                                 k5.data(), k6.data(), k7.data(), yt.data(), y5.data()};
+                                 k5.data(),  k6.data(),  k7.data(), yt.data(), y5.data()};
       const bool ok = dopri5::stages<6>(
-          6, t0_, h, tn, a, [this](double ts, const double* z, double* k) { return rhs(ts, z, k); });
+          6, t0_, h, tn, a,
+          [this](double ts, const double* z, double* k) { return rhs(ts, z, k); });
       if (!ok) {
         // Recoverable like CVODE's RHS return 1: retry with a smaller step.
         if (++bad > kMaxNonFinite) {
@@ -134,7 +136,10 @@ Dopri5Stepper::Flag Dopri5Stepper::step(double& t, Vec6& y) {
 
   // Roots in (t_cur_, t1_] on the interpolant, earliest first.
   Vec6 yc;
-  if (t_cur_ == t0_) yc = y0_; else dense(t_cur_, yc);
+  if (t_cur_ == t0_)
+    yc = y0_;
+  else
+    dense(t_cur_, yc);
   const double ttol = 100.0 * kEps * (std::fabs(t1_) + std::fabs(t1_ - t0_));
   double t_root = std::numeric_limits<double>::infinity();
   int f[2] = {0, 0};

@@ -26,7 +26,10 @@ class Dopri5Stepper {
   /// @throws SolverError (step budget, step size underflow, persistent non-finite derivative)
   Flag step(double& t, Vec6& y);
   /// Roots found at the last kRoot return (landing, apex).
-  void root_info(int found[2]) const { found[0] = found_[0]; found[1] = found_[1]; }
+  void root_info(int found[2]) const {
+    found[0] = found_[0];
+    found[1] = found_[1];
+  }
   /// Interpolated state at ts inside the current step [t0, t1].
   void dense(double ts, Vec6& y) const;
   void set_landed(bool landed) { landed_ = landed; }
@@ -46,10 +49,10 @@ class Dopri5Stepper {
   bool landed_ = false;
 
   double t0_ = 0.0, t1_ = 0.0, h_ = 0.0, t_cur_ = 0.0;
-  dopri5::StepControl control_;               // PI step-size control
+  dopri5::StepControl control_;  // PI step-size control
   bool have_step_ = false, reached_tmax_ = false;
-  Vec6 y0_{}, y1_{}, k1_{}, k7_{};            // step ends; derivative at t0 and at t1 (FSAL)
-  std::array<double, 5 * 6> cont_{};          // dense output coefficients: cont_[6 j + i]
+  Vec6 y0_{}, y1_{}, k1_{}, k7_{};    // step ends; derivative at t0 and at t1 (FSAL)
+  std::array<double, 5 * 6> cont_{};  // dense output coefficients: cont_[6 j + i]
   int found_[2] = {0, 0};
   long n_steps_ = 0, n_rhs_ = 0;
 };

@@ -15,7 +15,12 @@ inline sunindextype length(N_Vector v) { return NV_LENGTH_S(v); }
 template <class F>
 inline void each(sunindextype n, F f) {
   if (n == 6) {
-    f(0); f(1); f(2); f(3); f(4); f(5);
+    f(0);
+    f(1);
+    f(2);
+    f(3);
+    f(4);
+    f(5);
   } else {
     for (sunindextype i = 0; i < n; ++i) f(i);
   }

@@ -41,7 +41,12 @@ struct Simulator::Impl {
     detail::use_fast_serial_ops(y);  // CVODE's vectors are clones of y
     detail::use_fast_serial_ops(dky);
   }
-  ~Impl() { release_mem(); N_VDestroy(y); N_VDestroy(dky); SUNContext_Free(&ctx); }
+  ~Impl() {
+    release_mem();
+    N_VDestroy(y);
+    N_VDestroy(dky);
+    SUNContext_Free(&ctx);
+  }
   void release_mem() {
     if (mem) CVodeFree(&mem);
     if (nls) SUNNonlinSolFree(nls);
@@ -133,7 +138,9 @@ class CvodeStepper {
       std::ostringstream os;
       os << "CVODE failed: " << CVodeGetReturnFlagName(flag) << " at t = " << t << " s"
          << (flag == CV_TOO_MUCH_WORK ? " (max_steps reached; loosen rtol or raise max_steps)" : "")
-         << (flag == CV_REPTD_RHSFUNC_ERR || flag == CV_RHSFUNC_FAIL ? " (non-finite state derivative)" : "");
+         << (flag == CV_REPTD_RHSFUNC_ERR || flag == CV_RHSFUNC_FAIL
+                 ? " (non-finite state derivative)"
+                 : "");
       throw SolverError(os.str(), flag, t);
     }
     // CVODE's own mxstep counts the steps of one CVode call, always 1 in CV_ONE_STEP mode:
@@ -183,7 +190,10 @@ struct Dopri5Adaptor {
   static constexpr Flag kTstop = detail::Dopri5Stepper::kTstop;
   Flag step(double& t, detail::Dopri5Stepper::Vec6& y) { return s.step(t, y); }
   void root_info(int found[2]) const { s.root_info(found); }
-  bool dense(double ts, detail::Dopri5Stepper::Vec6& y) const { s.dense(ts, y); return true; }
+  bool dense(double ts, detail::Dopri5Stepper::Vec6& y) const {
+    s.dense(ts, y);
+    return true;
+  }
   void set_landed(bool landed) { s.set_landed(landed); }
   long n_steps() const { return s.n_steps(); }
   long n_rhs() const { return s.n_rhs(); }
@@ -226,7 +236,10 @@ SimResult run_flight(Stepper& st, const FlightModel& model, const Environment& e
   bool landed = false;
 
   // Samples at t = 0 exactly come from the initial state.
-  while (next_sample() <= 0.0) { push(0.0, s0); ++next_k; }
+  while (next_sample() <= 0.0) {
+    push(0.0, s0);
+    ++next_k;
+  }
 
   typename Stepper::Vec6 yv;
   bool done = false;
@@ -243,7 +256,8 @@ SimResult run_flight(Stepper& st, const FlightModel& model, const Environment& e
       ++next_k;
     }
     for (int i = 0; i < 6; ++i) s[i] = yv[i];
-    if (!s.allFinite()) throw SolverError("non-finite state at t = " + std::to_string(t) + " s", 0, t);
+    if (!s.allFinite())
+      throw SolverError("non-finite state at t = " + std::to_string(t) + " s", 0, t);
     if (!landed) {
       const double a = alpha_of(t, s);
       r.alpha_min_rad = std::min(r.alpha_min_rad, a);
@@ -251,7 +265,8 @@ SimResult run_flight(Stepper& st, const FlightModel& model, const Environment& e
       r.phidot_min_rad_s = std::min(r.phidot_min_rad_s, s[kPhidot]);
       r.phidot_max_rad_s = std::max(r.phidot_max_rad_s, s[kPhidot]);
       const bool beyond = table && std::fabs(a) > edge;
-      if (beyond || beyond_prev) r.time_beyond_table_s += (t - t_prev) * (beyond && beyond_prev ? 1.0 : 0.5);
+      if (beyond || beyond_prev)
+        r.time_beyond_table_s += (t - t_prev) * (beyond && beyond_prev ? 1.0 : 0.5);
       beyond_prev = beyond;
     }
     t_prev = t;
@@ -266,7 +281,8 @@ SimResult run_flight(Stepper& st, const FlightModel& model, const Environment& e
         r.distance_m = s[kX] - release.x0_m;
         r.flight_time_s = t;
         r.landing_state = s;
-        if (!(o.continue_past_ground && explicit_times && next_sample() <= last_wanted)) done = true;
+        if (!(o.continue_past_ground && explicit_times && next_sample() <= last_wanted))
+          done = true;
       }
     }
     if (landed && o.continue_past_ground && next_sample() > last_wanted) done = true;
@@ -329,10 +345,10 @@ SimResult simulate(const FlightModel& model, const Environment& env, const Relea
 std::string SimResult::brief_report() const {
   std::ostringstream os;
   os.precision(6);
-  os << (status == SimStatus::kLanded ? "landed" : "NOT LANDED (" + message + ")")
-     << ": distance " << distance_m << " m, flight time " << flight_time_s << " s, apex "
-     << apex_m << " m, alpha " << rad_to_deg(alpha_min_rad) << " .. " << rad_to_deg(alpha_max_rad)
-     << " deg, phidot " << phidot_min_rad_s << " .. " << phidot_max_rad_s << " rad/s";
+  os << (status == SimStatus::kLanded ? "landed" : "NOT LANDED (" + message + ")") << ": distance "
+     << distance_m << " m, flight time " << flight_time_s << " s, apex " << apex_m << " m, alpha "
+     << rad_to_deg(alpha_min_rad) << " .. " << rad_to_deg(alpha_max_rad) << " deg, phidot "
+     << phidot_min_rad_s << " .. " << phidot_max_rad_s << " rad/s";
   if (time_beyond_table_s > 0.0)
     os << ", " << time_beyond_table_s << " s beyond the measured alpha range";
   os << " [" << n_steps << " steps, " << n_rhs << " RHS evaluations]";

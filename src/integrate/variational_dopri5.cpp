@@ -90,11 +90,11 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
   require(o.ground == GroundContact::kCentreOfMass, "VariationalDopri5 ground contact", 1.0,
           "the centre of mass (the fit's landing; tip contact is not implemented)");
   for (size_t i = 0; i < times.size(); ++i) {
-    require(std::isfinite(times[i]) && times[i] >= 0.0, "VariationalDopri5 times[" + std::to_string(i) + "]",
-            times[i], ">= 0");
+    require(std::isfinite(times[i]) && times[i] >= 0.0,
+            "VariationalDopri5 times[" + std::to_string(i) + "]", times[i], ">= 0");
     if (i > 0)
-      require(times[i] > times[i - 1], "VariationalDopri5 times[" + std::to_string(i) + "]", times[i],
-              "> previous sample time (strictly increasing)");
+      require(times[i] > times[i - 1], "VariationalDopri5 times[" + std::to_string(i) + "]",
+              times[i], "> previous sample time (strictly increasing)");
   }
   model_ = &model;
   env_ = &env;
@@ -105,7 +105,8 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
   perturbed_.clear();
   dp_.clear();
   for (int e : params.effects) {
-    require(e >= 0 && e < static_cast<int>(model.effects.size()), "VariationalParams::effects index", e,
+    require(e >= 0 && e < static_cast<int>(model.effects.size()),
+            "VariationalParams::effects index", e,
             "0 <= index < " + std::to_string(model.effects.size()));
     const std::vector<double> p = model.effects[e]->params();
     for (size_t q = 0; q < p.size(); ++q) {
@@ -170,7 +171,8 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
   F(0.0, y0, k1);
   for (int i = 0; i < 6; ++i)
     if (!std::isfinite(k1[i]))
-      throw SolverError("variational Dopri5: non-finite state derivative at the release (t = 0 s)", -1, 0.0);
+      throw SolverError("variational Dopri5: non-finite state derivative at the release (t = 0 s)",
+                        -1, 0.0);
 
   const double rtol = o.rtol, atol = o.atol, t_max = o.t_max_s;
   const double sens_tol = params.sens_tol_factor * rtol;
@@ -201,24 +203,27 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
     for (;;) {
       if (r.n_steps >= o.max_steps) {
         std::ostringstream os;
-        os << "variational Dopri5 failed: max_steps = " << o.max_steps << " reached at t = " << t0 << " s";
+        os << "variational Dopri5 failed: max_steps = " << o.max_steps << " reached at t = " << t0
+           << " s";
         throw SolverError(os.str(), -1, t0);
       }
       const double h = std::min(h_next, t_max - t0);
       if (h <= 16.0 * kEps * std::max(1.0, std::fabs(t0))) {
         std::ostringstream os;
-        os << "variational Dopri5 failed: step size underflow (h = " << h << " s) at t = " << t0 << " s";
+        os << "variational Dopri5 failed: step size underflow (h = " << h << " s) at t = " << t0
+           << " s";
         throw SolverError(os.str(), -1, t0);
       }
       // Stages; after a non-finite state derivative the rest is skipped (retry, as Dopri5Stepper).
       const double tn = (h == t_max - t0) ? t_max : t0 + h;
-      const bool ok = dopri5::stages<dopri5::kDynamic>(
-          N, t0, h, tn, arrays, [&](double ts, const double* z, double* k) {
-            F(ts, z, k);
-            bool finite = true;
-            for (int i = 0; i < 6; ++i) finite = finite && std::isfinite(k[i]);
-            return finite;
-          });
+      const bool ok = dopri5::stages<dopri5::kDynamic>(N, t0, h, tn, arrays,
+                                                       [&](double ts, const double* z, double* k) {
+                                                         F(ts, z, k);
+                                                         bool finite = true;
+                                                         for (int i = 0; i < 6; ++i)
+                                                           finite = finite && std::isfinite(k[i]);
+                                                         return finite;
+                                                       });
       if (!ok) {
         if (++bad > kMaxNonFinite) {
           std::ostringstream os;
@@ -268,7 +273,10 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
       landed = true;
       r.landed = true;
       r.flight_time_s = b;
-      if (b >= t1) std::copy(y1, y1 + N, zs.begin()); else dense(b, zs.data(), N);
+      if (b >= t1)
+        std::copy(y1, y1 + N, zs.begin());
+      else
+        dense(b, zs.data(), N);
       const double* z = zs.data();
       r.distance_m = z[kX] - release.x0_m;
       // y(t_L) = 0 defines t_L(p): dt_L/dp = -S_y / vy, dx_L/dp = S_x + vx dt_L/dp.

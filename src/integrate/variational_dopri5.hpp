@@ -42,7 +42,7 @@ struct VariationalParams {
 
 struct VariationalResult {
   bool landed = false;
-  double distance_m = 0.0;     ///< landing x minus x0 (NaN if not landed by t_max_s)
+  double distance_m = 0.0;  ///< landing x minus x0 (NaN if not landed by t_max_s)
   double flight_time_s = 0.0;
   /// state at sample k: row k (n x 6); its sensitivities: rows 6k .. 6k+5 of sens (6n x np)
   Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor> states;

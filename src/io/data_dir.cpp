@@ -5,9 +5,9 @@
 
 #include <unistd.h>
 
+#include <sys/stat.h>
 #include <cstdlib>
 #include <mutex>
-#include <sys/stat.h>
 
 #include "turbojav/errors.hpp"
 

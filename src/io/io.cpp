@@ -1,18 +1,18 @@
 // CSV, JSON and atomic-output helpers at the edge of the engine.
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
 #include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <csignal>
-#include <mutex>
 #include <fstream>
+#include <mutex>
 #include <sstream>
-#include <unistd.h>
 
 #include "common/json_file.hpp"
 #include "csv_cells.hpp"
@@ -72,15 +72,16 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
     if (tl.empty() || tl[0] == '#') continue;
     auto cells = split_csv_line(tl);
     if (cells.size() != t.header.size())
-      throw DataError(path, ln, "expected " + std::to_string(t.header.size()) + " fields, found " +
-                                    std::to_string(cells.size()));
+      throw DataError(path, ln,
+                      "expected " + std::to_string(t.header.size()) + " fields, found " +
+                          std::to_string(cells.size()));
     std::vector<double> row(cells.size());
     for (size_t i = 0; i < cells.size(); ++i) {
       const std::string& c = cells[i];
       double v = 0.0;
       if (!detail::parse_finite_double(c, v))
-        throw DataError(path, ln, "field '" + t.header[i] + "' = '" + c +
-                                      "' is not a finite number");
+        throw DataError(path, ln,
+                        "field '" + t.header[i] + "' = '" + c + "' is not a finite number");
       row[i] = v;
     }
     t.rows.push_back(std::move(row));
@@ -99,11 +100,13 @@ AeroTable read_aero_csv(const std::string& path) {
   d.cm = t.col("Cm");
   for (size_t i = 0; i < d.alpha_deg.size(); ++i) {
     if (d.alpha_deg[i] < 0.0)
-      throw DataError(path, t.lines[i], "alpha_deg = " + format_double(d.alpha_deg[i]) +
-                                            ", need alpha_deg >= 0 (negative angles come from symmetry)");
+      throw DataError(path, t.lines[i],
+                      "alpha_deg = " + format_double(d.alpha_deg[i]) +
+                          ", need alpha_deg >= 0 (negative angles come from symmetry)");
     if (i > 0 && d.alpha_deg[i] <= d.alpha_deg[i - 1])
-      throw DataError(path, t.lines[i], "alpha_deg = " + format_double(d.alpha_deg[i]) +
-                                            " is not greater than the previous row's (need sorted, no duplicates)");
+      throw DataError(path, t.lines[i],
+                      "alpha_deg = " + format_double(d.alpha_deg[i]) +
+                          " is not greater than the previous row's (need sorted, no duplicates)");
   }
   const bool re = t.has_column("dCd_dlnRe") || t.has_column("dCl_dlnRe") ||
                   t.has_column("dCm_dlnRe") || t.has_column("Re_ref");
@@ -170,7 +173,9 @@ Air read_air_json(const std::string& path) {
 
 std::string default_data_dir() { return data_dir(); }
 
-AeroTable default_aero_table() { return read_aero_csv(default_data_dir() + "/aero_coefficients.csv"); }
+AeroTable default_aero_table() {
+  return read_aero_csv(default_data_dir() + "/aero_coefficients.csv");
+}
 
 JavelinModel default_javelin() {
   const std::string p = default_data_dir() + "/javelin.json";

@@ -19,9 +19,12 @@ using detail::trim;
 
 enum Quantity { kLength, kMass, kDiameter, kArea, kCom, kInertia, kNumQuantities };
 
-constexpr const char* kQuantityName[kNumQuantities] = {
-    "length", "mass", "diameter", "reference cross-section", "centre of mass from the tip",
-    "pitch moment of inertia"};
+constexpr const char* kQuantityName[kNumQuantities] = {"length",
+                                                       "mass",
+                                                       "diameter",
+                                                       "reference cross-section",
+                                                       "centre of mass from the tip",
+                                                       "pitch moment of inertia"};
 // Dimension of each quantity: exponents of mass and length.
 constexpr int kMassExp[kNumQuantities] = {0, 1, 0, 0, 0, 1};
 constexpr int kLengthExp[kNumQuantities] = {1, 0, 1, 2, 1, 2};
@@ -58,10 +61,10 @@ void replace_all(std::string& s, const std::string& from, const std::string& to)
 // SI factor and dimension of a unit such as "kg m^2", "g cm²", "kg·m2", "mm". false if any part
 // is not one of kg, g, m, cm, mm with an optional integer exponent.
 bool parse_unit(std::string u, double& factor, int& mass_exp, int& length_exp) {
-  replace_all(u, "\xC2\xB2", "^2");      // superscript two
-  replace_all(u, "\xC2\xB3", "^3");      // superscript three
-  replace_all(u, "\xC2\xB7", " ");       // middle dot
-  replace_all(u, "\xE2\x8B\x85", " ");   // dot operator
+  replace_all(u, "\xC2\xB2", "^2");     // superscript two
+  replace_all(u, "\xC2\xB3", "^3");     // superscript three
+  replace_all(u, "\xC2\xB7", " ");      // middle dot
+  replace_all(u, "\xE2\x8B\x85", " ");  // dot operator
   replace_all(u, "*", " ");
   factor = 1.0;
   mass_exp = length_exp = 0;
@@ -76,9 +79,11 @@ bool parse_unit(std::string u, double& factor, int& mass_exp, int& length_exp) {
         double si;
         bool is_mass;
       };
-      static constexpr Symbol kSymbols[] = {
-          {"kg", 1.0, true}, {"mm", 1e-3, false}, {"cm", 1e-2, false}, {"g", 1e-3, true},
-          {"m", 1.0, false}};
+      static constexpr Symbol kSymbols[] = {{"kg", 1.0, true},
+                                            {"mm", 1e-3, false},
+                                            {"cm", 1e-2, false},
+                                            {"g", 1e-3, true},
+                                            {"m", 1.0, false}};
       const Symbol* hit = nullptr;
       for (const auto& s : kSymbols)
         if (tok.compare(i, std::char_traits<char>::length(s.name), s.name) == 0) {
@@ -88,8 +93,8 @@ bool parse_unit(std::string u, double& factor, int& mass_exp, int& length_exp) {
       if (!hit) return false;
       i += std::char_traits<char>::length(hit->name);
       int e = 1;
-      if (i < tok.size() && (tok[i] == '^' || std::isdigit(static_cast<unsigned char>(tok[i])) ||
-                             tok[i] == '-')) {
+      if (i < tok.size() &&
+          (tok[i] == '^' || std::isdigit(static_cast<unsigned char>(tok[i])) || tok[i] == '-')) {
         if (tok[i] == '^') ++i;
         const char* b = tok.data() + i;
         const auto r = std::from_chars(b, tok.data() + tok.size(), e);
@@ -132,13 +137,15 @@ double read_value(const std::string& path, long line, Quantity q, const std::str
   double f = 0.0;
   int me = 0, le = 0;
   if (!parse_unit(unit, f, me, le))
-    throw DataError(path, line, what + ": unknown unit '" + unit +
-                                    "' (known: kg, g, m, cm, mm with powers, e.g. kg m^2, g cm^2)");
+    throw DataError(path, line,
+                    what + ": unknown unit '" + unit +
+                        "' (known: kg, g, m, cm, mm with powers, e.g. kg m^2, g cm^2)");
   if (me != kMassExp[q] || le != kLengthExp[q])
-    throw DataError(path, line, what + ": unit '" + unit + "' is not a " +
-                                    (kMassExp[q] ? (kLengthExp[q] ? "moment of inertia" : "mass")
-                                                 : (kLengthExp[q] == 2 ? "area" : "length")) +
-                                    " (need e.g. '" + kSiUnit[q] + "')");
+    throw DataError(path, line,
+                    what + ": unit '" + unit + "' is not a " +
+                        (kMassExp[q] ? (kLengthExp[q] ? "moment of inertia" : "mass")
+                                     : (kLengthExp[q] == 2 ? "area" : "length")) +
+                        " (need e.g. '" + kSiUnit[q] + "')");
   return v * f;
 }
 
@@ -173,8 +180,9 @@ std::optional<JavelinReadme> read_javelin_readme(const std::string& path) {
     if (q < 0) continue;
     in_table = true;
     if (at[q] > 0)
-      throw DataError(path, ln, std::string(kQuantityName[q]) + " given twice (also line " +
-                                    std::to_string(at[q]) + ")");
+      throw DataError(
+          path, ln,
+          std::string(kQuantityName[q]) + " given twice (also line " + std::to_string(at[q]) + ")");
     value[q] = read_value(path, ln, static_cast<Quantity>(q), cells[1]);
     at[q] = ln;
     if (out.first_line == 0) out.first_line = ln;

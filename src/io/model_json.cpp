@@ -21,7 +21,8 @@ FlightModel model_with_effects(const FlightModel& base, const std::vector<Effect
     const size_t np = proto->param_names().size();
     detail::require(k + np <= flat.size(), "model_with_effects parameter count",
                     static_cast<double>(flat.size()), ">= " + std::to_string(k + np));
-    m.effects.push_back(proto->with_params(std::vector<double>(flat.begin() + k, flat.begin() + k + np)));
+    m.effects.push_back(
+        proto->with_params(std::vector<double>(flat.begin() + k, flat.begin() + k + np)));
     k += np;
   }
   return m;
@@ -37,7 +38,8 @@ EffectList read_model_effects_json(const std::string& path) {
     throw DataError(path, 0, std::string("invalid JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("selected") || !j["selected"].is_array())
-    throw DataError(path, 0, "expected an object with a 'selected' list (the JSON of jav_sim analyze)");
+    throw DataError(path, 0,
+                    "expected an object with a 'selected' list (the JSON of jav_sim analyze)");
   EffectList out;
   for (size_t i = 0; i < j["selected"].size(); ++i) {
     const auto& e = j["selected"][i];
@@ -63,7 +65,8 @@ EffectList read_model_effects_json(const std::string& path) {
       }
     } else if (e["params"].is_array()) {
       for (const auto& v : e["params"]) {
-        if (!v.is_number()) throw DataError(path, 0, where + " (" + name + "): params must be numbers");
+        if (!v.is_number())
+          throw DataError(path, 0, where + " (" + name + "): params must be numbers");
         params.push_back(v.get<double>());
       }
     } else {

@@ -47,14 +47,16 @@ Track read_track_csv(const std::string& path, size_t min_samples) {
     for (size_t i = 0; i < n; ++i) {
       const double v = t.rows[i][c];
       if (!(std::isfinite(v) && v > 0.0))
-        throw DataError(path, t.lines[i],
-                        std::string(sc.name) + " = " + format_double(v) + ", need a finite value > 0");
+        throw DataError(
+            path, t.lines[i],
+            std::string(sc.name) + " = " + format_double(v) + ", need a finite value > 0");
       sc.out->push_back(sc.scale * v);
     }
   }
   if (n < min_samples)
-    throw DataError(path, 0, "only " + std::to_string(n) + " samples, need at least " +
-                                 std::to_string(min_samples));
+    throw DataError(
+        path, 0,
+        "only " + std::to_string(n) + " samples, need at least " + std::to_string(min_samples));
   return tr;
 }
 
@@ -64,8 +66,8 @@ std::string track_csv(const Track& track) {
              sp = !track.sigma_phi_rad.empty();
   if ((sa && track.sigma_along_m.size() != n) || (sc && track.sigma_cross_m.size() != n) ||
       (sp && track.sigma_phi_rad.size() != n))
-    throw InvalidInput("track_csv: a sigma column of " + track.source + " has a size other than the " +
-                       std::to_string(n) + " samples");
+    throw InvalidInput("track_csv: a sigma column of " + track.source +
+                       " has a size other than the " + std::to_string(n) + " samples");
   std::ostringstream os;
   os << "t_s,x_m,y_m,phi_deg" << (sa ? ",sigma_along_m" : "") << (sc ? ",sigma_cross_m" : "")
      << (sp ? ",sigma_phi_deg" : "") << '\n';
@@ -84,30 +86,36 @@ void validate_track(const Track& track, size_t min_samples) {
   const std::string src = track.source.empty() ? std::string("<track>") : track.source;
   const size_t n = track.t_s.size();
   if (track.x_m.size() != n || track.y_m.size() != n || track.phi_rad.size() != n)
-    throw DataError(src, 0, "columns of different length (t_s " + std::to_string(n) + ", x_m " +
-                                std::to_string(track.x_m.size()) + ", y_m " +
-                                std::to_string(track.y_m.size()) + ", phi " +
-                                std::to_string(track.phi_rad.size()) + ")");
-  for (const auto& [name, sg] : {std::pair<const char*, const std::vector<double>*>{"sigma_along_m", &track.sigma_along_m},
-                                 {"sigma_cross_m", &track.sigma_cross_m}, {"sigma_phi_rad", &track.sigma_phi_rad}})
+    throw DataError(src, 0,
+                    "columns of different length (t_s " + std::to_string(n) + ", x_m " +
+                        std::to_string(track.x_m.size()) + ", y_m " +
+                        std::to_string(track.y_m.size()) + ", phi " +
+                        std::to_string(track.phi_rad.size()) + ")");
+  for (const auto& [name, sg] :
+       {std::pair<const char*, const std::vector<double>*>{"sigma_along_m", &track.sigma_along_m},
+        {"sigma_cross_m", &track.sigma_cross_m},
+        {"sigma_phi_rad", &track.sigma_phi_rad}})
     if (!sg->empty() && sg->size() != n)
-      throw DataError(src, 0, std::string(name) + " has " + std::to_string(sg->size()) + " values for " +
-                                  std::to_string(n) + " samples (need one per sample or none)");
+      throw DataError(src, 0,
+                      std::string(name) + " has " + std::to_string(sg->size()) + " values for " +
+                          std::to_string(n) + " samples (need one per sample or none)");
   if (n < min_samples)
-    throw DataError(src, 0, "only " + std::to_string(n) + " samples, need at least " +
-                                std::to_string(min_samples));
+    throw DataError(
+        src, 0,
+        "only " + std::to_string(n) + " samples, need at least " + std::to_string(min_samples));
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(track.t_s[i]) || !std::isfinite(track.x_m[i]) ||
         !std::isfinite(track.y_m[i]) || !std::isfinite(track.phi_rad[i]))
       throw DataError(src, 0, "sample " + std::to_string(i + 1) + " is not finite");
     for (const auto* sg : {&track.sigma_along_m, &track.sigma_cross_m, &track.sigma_phi_rad})
       if (!sg->empty() && !(std::isfinite((*sg)[i]) && (*sg)[i] > 0.0))
-        throw DataError(src, 0, "sample " + std::to_string(i + 1) + ": a sigma is not finite and > 0");
+        throw DataError(src, 0,
+                        "sample " + std::to_string(i + 1) + ": a sigma is not finite and > 0");
     if (i > 0 && !(track.t_s[i] > track.t_s[i - 1]))
-      throw DataError(src, 0, "sample " + std::to_string(i + 1) + ": t_s = " +
-                                  format_double(track.t_s[i]) +
-                                  " is not greater than the previous sample's (need strictly "
-                                  "increasing time)");
+      throw DataError(src, 0,
+                      "sample " + std::to_string(i + 1) + ": t_s = " + format_double(track.t_s[i]) +
+                          " is not greater than the previous sample's (need strictly "
+                          "increasing time)");
   }
 }
 

@@ -3,14 +3,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/stat.h>
 #include <algorithm>
-#include <limits>
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <numeric>
 #include <sstream>
-#include <sys/stat.h>
 
 #include "analyze_detail.hpp"
 #include "metrics_json.hpp"
@@ -22,11 +22,13 @@
 namespace turbojav {
 
 void AnalyzeOptions::validate() const {
-  detail::require(max_effects >= 0 && max_effects <= 4, "AnalyzeOptions::max_effects", max_effects, "0..4");
+  detail::require(max_effects >= 0 && max_effects <= 4, "AnalyzeOptions::max_effects", max_effects,
+                  "0..4");
   detail::require(bic_threshold >= 0, "AnalyzeOptions::bic_threshold", bic_threshold, ">= 0");
-  detail::require(min_rms_reduction >= 0 && min_rms_reduction < 1, "AnalyzeOptions::min_rms_reduction",
-                  min_rms_reduction, "0 <= x < 1");
-  detail::require(min_distance_shift_m >= 0, "AnalyzeOptions::min_distance_shift_m", min_distance_shift_m, ">= 0");
+  detail::require(min_rms_reduction >= 0 && min_rms_reduction < 1,
+                  "AnalyzeOptions::min_rms_reduction", min_rms_reduction, "0 <= x < 1");
+  detail::require(min_distance_shift_m >= 0, "AnalyzeOptions::min_distance_shift_m",
+                  min_distance_shift_m, ">= 0");
   detail::require(tape_sigma_m > 0, "AnalyzeOptions::tape_sigma_m", tape_sigma_m, "> 0");
   detail::require(cv_folds >= 2, "AnalyzeOptions::cv_folds", cv_folds, ">= 2");
   for (auto& c : candidates)
@@ -44,7 +46,9 @@ using json = nlohmann::json;
 
 // One implementation each (analyze_detail.hpp), shared with the data checks.
 double median(const std::vector<double>& v) { return detail::median_of(v); }
-std::string join(const std::vector<std::string>& v, const std::string& sep) { return detail::join_names(v, sep); }
+std::string join(const std::vector<std::string>& v, const std::string& sep) {
+  return detail::join_names(v, sep);
+}
 std::string fmt(double v, int prec = 3) { return detail::fmt_g(v, prec); }
 
 std::vector<EffectSpec> specs(const std::vector<std::string>& names) {
@@ -64,7 +68,10 @@ json params_json(const FitResult& f, const std::string& effect, bool std_dev,
     if (pn.rfind(effect + ".", 0) != 0) continue;
     const std::string key = pn.substr(effect.size() + 1);
     double v = f.params[i];
-    if (std_dev) v = override_std && i < override_std->size() ? (*override_std)[i] : (i < f.params_std.size() ? f.params_std[i] : 0.0);
+    if (std_dev)
+      v = override_std && i < override_std->size()
+              ? (*override_std)[i]
+              : (i < f.params_std.size() ? f.params_std[i] : 0.0);
     o[key] = v;
   }
   return o;
@@ -89,7 +96,8 @@ double static_margin_over_length(const AeroTable& t) {
 std::string signature_words(const std::string& e) {
   if (e == "pitch_damping_quadratic") return "proportional to -phidot|phidot|";
   if (e == "pitch_damping_linear") return "proportional to -phidot V";
-  if (e == "wind") return "that of a steady horizontal wind (forces follow the air-relative velocity)";
+  if (e == "wind")
+    return "that of a steady horizontal wind (forces follow the air-relative velocity)";
   if (e == "wind_vertical") return "that of a steady vertical air motion";
   if (e == "drag_scale") return "proportional to the drag itself";
   if (e == "lift_scale") return "proportional to the lift itself";
@@ -97,7 +105,8 @@ std::string signature_words(const std::string& e) {
   if (e == "drag_offset") return "a constant drag coefficient increment";
   if (e == "lift_offset") return "a constant lift coefficient increment";
   if (e == "moment_offset") return "a constant moment coefficient increment (a trim offset)";
-  if (e == "aero_scale") return "proportional to all aerodynamic loads alike (air density or airspeed off by a factor)";
+  if (e == "aero_scale")
+    return "proportional to all aerodynamic loads alike (air density or airspeed off by a factor)";
   if (e == "drag_incidence") return "a drag increment growing as sin^2(alpha)";
   return "matching the term";
 }
@@ -117,14 +126,16 @@ struct ResidualSeries {  // pooled samples for plots and evidence
 };
 
 void accumulate_evidence(const Study& s, const FlightModel& model, const std::vector<Release>& rel,
-                         const std::vector<std::string>& cands, int threads, std::vector<Evidence>& ev,
-                         ResidualSeries& series) {
+                         const std::vector<std::string>& cands, int threads,
+                         std::vector<Evidence>& ev, ResidualSeries& series) {
   const int n = static_cast<int>(s.fit_throws.size());
   const int nc = static_cast<int>(cands.size());
   const int nw = std::min(resolve_threads(threads), n);
   std::vector<Simulator> sims(nw);
   // Per throw: sums for the correlation of residual accel a with signature g (per component).
-  struct Sums { double ag = 0, gg = 0, aa = 0; };
+  struct Sums {
+    double ag = 0, gg = 0, aa = 0;
+  };
   std::vector<std::vector<std::array<Sums, 3>>> sums(n, std::vector<std::array<Sums, 3>>(nc));
   std::vector<ResidualSeries> per(n);
   const double sp = s.noise.pos_m, sf = s.noise.phi_rad;
@@ -191,7 +202,9 @@ void accumulate_evidence(const Study& s, const FlightModel& model, const std::ve
         tot[q].gg += sums[i][c][q].gg;
         tot[q].aa += sums[i][c][q].aa;
       }
-    auto corr = [](double ag, double gg, double aa) { return gg > 0 && aa > 0 ? ag / std::sqrt(gg * aa) : 0.0; };
+    auto corr = [](double ag, double gg, double aa) {
+      return gg > 0 && aa > 0 ? ag / std::sqrt(gg * aa) : 0.0;
+    };
     ev[c].effect = cands[c];
     ev[c].r_moment = corr(tot[2].ag, tot[2].gg, tot[2].aa);
     ev[c].r_force = corr(tot[0].ag + tot[1].ag, tot[0].gg + tot[1].gg, tot[0].aa + tot[1].aa);
@@ -215,7 +228,7 @@ void accumulate_evidence(const Study& s, const FlightModel& model, const std::ve
 
 // ---- Pitch-oscillation signatures of the nominal prediction against the tracks --------------
 struct PitchSignature {
-  double amp_ratio = 0;      ///< simulated / measured alpha amplitude (median)
+  double amp_ratio = 0;                          ///< simulated / measured alpha amplitude (median)
   double decay_meas_1_s = 0, decay_sim_1_s = 0;  ///< envelope decay rates (median)
   double phase_drift_s = 0;  ///< lag of the simulated alpha oscillation late in flight (median)
 };
@@ -258,7 +271,10 @@ PitchSignature pitch_signature(const Study& s, const std::vector<ThrowPrediction
         if (j < 0 || j >= static_cast<long>(n)) continue;
         c += as[j] * am[k];
       }
-      if (c > best) { best = c; best_l = l; }
+      if (c > best) {
+        best = c;
+        best_l = l;
+      }
     }
     const double step = (f.t_s[n - 1] - f.t_s[0]) / (n - 1);
     lag.push_back(best_l * step);
@@ -279,7 +295,9 @@ std::vector<std::string> instruments_of(const std::vector<std::string>& names) {
     if (is_instrument_name(n)) v.push_back(n);
   return v;
 }
-std::string kind_of(const std::string& name) { return is_instrument_name(name) ? "instrument" : "physics"; }
+std::string kind_of(const std::string& name) {
+  return is_instrument_name(name) ? "instrument" : "physics";
+}
 std::vector<std::string> term_param_names(const std::string& name) {
   if (is_instrument_name(name)) return {instrument_param_name(name)};
   return make_effect(name)->param_names();
@@ -320,10 +338,10 @@ struct Range {
   double lo, hi;
   std::string why;
 };
-constexpr double kPaperK = 0.9;          // the paper's quadratic pitch damping k
-constexpr double kPaperCmq = -15.0;      // order of the linear pitch damping of a finned javelin
-constexpr double kFewTimes = 4.0;        // "a few times the size the paper found"
-constexpr double kOffsetOfTable = 0.2;   // |offset| up to 20 % of the table's max |coefficient|
+constexpr double kPaperK = 0.9;         // the paper's quadratic pitch damping k
+constexpr double kPaperCmq = -15.0;     // order of the linear pitch damping of a finned javelin
+constexpr double kFewTimes = 4.0;       // "a few times the size the paper found"
+constexpr double kOffsetOfTable = 0.2;  // |offset| up to 20 % of the table's max |coefficient|
 bool plausible_range(const Study& s, const std::string& term, const std::string& param, Range& r) {
   double max_cd = 0, max_cl = 0, max_cm = 0;
   for (double a_deg = -50.0; a_deg <= 50.0; a_deg += 1.0) {
@@ -333,29 +351,47 @@ bool plausible_range(const Study& s, const std::string& term, const std::string&
     max_cm = std::max(max_cm, std::fabs(c.cm));
   }
   const std::string scale_why = "a factor between 0.7 and 1.4";
-  if (param == "scale") r = {0.7, 1.4, scale_why};
-  else if (term == "pitch_damping_quadratic") r = {0.0, kFewTimes * kPaperK, "damping (k >= 0) up to " + fmt(kFewTimes) + " x the paper's 0.9"};
-  else if (term == "pitch_damping_linear") r = {kFewTimes * kPaperCmq, 0.0, "damping (Cmq <= 0) up to " + fmt(kFewTimes) + " x 15"};
-  else if (term == "wind") r = {-8.0, 8.0, "|wind| <= 8 m/s"};
-  else if (term == "wind_vertical") r = {-8.0, 8.0, "|vertical air motion| <= 8 m/s"};
-  else if (term == "drag_offset") r = {-kOffsetOfTable * max_cd, kOffsetOfTable * max_cd, "20 % of the table's max |Cd| (" + fmt(max_cd) + ")"};
-  else if (term == "lift_offset") r = {-kOffsetOfTable * max_cl, kOffsetOfTable * max_cl, "20 % of the table's max |Cl| (" + fmt(max_cl) + ")"};
-  else if (term == "moment_offset") r = {-kOffsetOfTable * max_cm, kOffsetOfTable * max_cm, "20 % of the table's max |Cm| (" + fmt(max_cm) + ")"};
-  else if (term == "drag_incidence") r = {-kFewTimes * max_cd, kFewTimes * max_cd, fmt(kFewTimes) + " x the table's max |Cd| (" + fmt(max_cd) + ")"};
-  else if (term == "field_time_offset") r = {-0.2, 0.2, "|offset| <= 0.2 s (12 frames at 60 frames/s)"};
-  else return false;
+  if (param == "scale")
+    r = {0.7, 1.4, scale_why};
+  else if (term == "pitch_damping_quadratic")
+    r = {0.0, kFewTimes * kPaperK,
+         "damping (k >= 0) up to " + fmt(kFewTimes) + " x the paper's 0.9"};
+  else if (term == "pitch_damping_linear")
+    r = {kFewTimes * kPaperCmq, 0.0, "damping (Cmq <= 0) up to " + fmt(kFewTimes) + " x 15"};
+  else if (term == "wind")
+    r = {-8.0, 8.0, "|wind| <= 8 m/s"};
+  else if (term == "wind_vertical")
+    r = {-8.0, 8.0, "|vertical air motion| <= 8 m/s"};
+  else if (term == "drag_offset")
+    r = {-kOffsetOfTable * max_cd, kOffsetOfTable * max_cd,
+         "20 % of the table's max |Cd| (" + fmt(max_cd) + ")"};
+  else if (term == "lift_offset")
+    r = {-kOffsetOfTable * max_cl, kOffsetOfTable * max_cl,
+         "20 % of the table's max |Cl| (" + fmt(max_cl) + ")"};
+  else if (term == "moment_offset")
+    r = {-kOffsetOfTable * max_cm, kOffsetOfTable * max_cm,
+         "20 % of the table's max |Cm| (" + fmt(max_cm) + ")"};
+  else if (term == "drag_incidence")
+    r = {-kFewTimes * max_cd, kFewTimes * max_cd,
+         fmt(kFewTimes) + " x the table's max |Cd| (" + fmt(max_cd) + ")"};
+  else if (term == "field_time_offset")
+    r = {-0.2, 0.2, "|offset| <= 0.2 s (12 frames at 60 frames/s)"};
+  else
+    return false;
   return true;
 }
 // Empty if every parameter of every term of the fit is plausible; else why not.
-std::string implausibility(const Study& s, const std::vector<std::string>& terms, const FitResult& f) {
+std::string implausibility(const Study& s, const std::vector<std::string>& terms,
+                           const FitResult& f) {
   for (auto& t : terms)
     for (auto& pn : term_param_names(t)) {
       double v = 0;
       Range r;
       if (!param_value(f, t + "." + pn, v) || !plausible_range(s, t, pn, r)) continue;
       if (v < r.lo || v > r.hi)
-        return "implausible as " + t + ": " + pn + " = " + fmt(v, 4) + " outside [" + fmt(r.lo, 3) + ", " +
-               fmt(r.hi, 3) + "] (" + r.why + "): probably an instrument fault or an effect outside the library";
+        return "implausible as " + t + ": " + pn + " = " + fmt(v, 4) + " outside [" + fmt(r.lo, 3) +
+               ", " + fmt(r.hi, 3) + "] (" + r.why +
+               "): probably an instrument fault or an effect outside the library";
     }
   return "";
 }
@@ -407,8 +443,8 @@ struct Runner {
   // estimates; pooled RMS position error over all held-out samples (through the fold's
   // measurement model, in the track's units). Also the jackknife std and the held-out RMS
   // error of the landing distance against the tape.
-  double cv(const std::vector<std::string>& effects, const FitResult* from, std::vector<double>* jack,
-            double* tape_rmse_m = nullptr) const {
+  double cv(const std::vector<std::string>& effects, const FitResult* from,
+            std::vector<double>* jack, double* tape_rmse_m = nullptr) const {
     const int n = static_cast<int>(s.fit_throws.size());
     const int K = std::min(o.cv_folds, n);
     double se = 0, se_tape = 0;
@@ -479,10 +515,12 @@ struct Runner {
   }
 };
 
-double median_distance_shift(const Study& s, const FlightModel& a, const FlightModel& b, int threads) {
+double median_distance_shift(const Study& s, const FlightModel& a, const FlightModel& b,
+                             int threads) {
   const auto ea = predict_study(s, a, threads), eb = predict_study(s, b, threads);
   std::vector<double> d;
-  for (size_t i = 0; i < ea.size(); ++i) d.push_back(std::fabs(ea[i].distance_sim_m - eb[i].distance_sim_m));
+  for (size_t i = 0; i < ea.size(); ++i)
+    d.push_back(std::fabs(ea[i].distance_sim_m - eb[i].distance_sim_m));
   return median(d);
 }
 
@@ -490,7 +528,8 @@ void ensure_dir(const std::string& d) {
   if (d.empty()) return;
   ::mkdir(d.c_str(), 0755);
   struct stat st;
-  if (::stat(d.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) throw DataError(d, 0, "cannot create report folder");
+  if (::stat(d.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    throw DataError(d, 0, "cannot create report folder");
 }
 
 }  // namespace
@@ -502,7 +541,8 @@ std::string AnalysisResult::brief_report() const {
     for (size_t i = 0; i < t.params.size(); ++i)
       os << "; " << t.name << " (" << t.kind << ") " << t.param_names[i] << " = "
          << detail::fmt_pm(t.params[i], t.params_std[i]);
-  os << "; normalised RMS " << fmt(nominal_fit.rms_normalised, 4) << " -> " << fmt(final_fit.rms_normalised, 4);
+  os << "; normalised RMS " << fmt(nominal_fit.rms_normalised, 4) << " -> "
+     << fmt(final_fit.rms_normalised, 4);
   int bad = 0;
   for (auto& c : data_checks) bad += c.verdict == "fail";
   if (bad) os << "; " << bad << " data check(s) failed";
@@ -515,7 +555,9 @@ std::string CandidateResult::kind() const {
 
 AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o) {
   o.validate();
-  auto say = [&](const std::string& m) { if (o.verbose) std::cerr << "analyze: " << m << "\n"; };
+  auto say = [&](const std::string& m) {
+    if (o.verbose) std::cerr << "analyze: " << m << "\n";
+  };
   const Study s = load_study(dir, o.javelin_path, o.verbose, o.threads);
   std::vector<std::string> cands = o.candidates;
   if (cands.empty()) {
@@ -532,15 +574,16 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   std::vector<ThrowPrediction> base_pred;
   const std::vector<ThrowErrors> base_err = predict_study(s, s.nominal, o.threads, &base_pred);
   const Metrics base_m = pool_metrics(base_err);
-  say("baseline (simulation A): median |distance error| " + fmt(base_m.median_abs_distance_error_pct) +
-      " %, trajectory RMSE " + fmt(base_m.trajectory_rmse_m) + " m");
+  say("baseline (simulation A): median |distance error| " +
+      fmt(base_m.median_abs_distance_error_pct) + " %, trajectory RMSE " +
+      fmt(base_m.trajectory_rmse_m) + " m");
 
   // 1b. Data checks (no model, or only its rough size).
   const std::vector<DataCheck> checks = run_data_checks(s, o, &base_pred);
   for (auto& c : checks)
     if (c.verdict != "ok")
-      say("data check " + c.name + " " + c.verdict + ": " + fmt(c.value, 6) + " (expected " + fmt(c.expected, 6) +
-          " +- " + fmt(c.tolerance, 3) + ")");
+      say("data check " + c.name + " " + c.verdict + ": " + fmt(c.value, 6) + " (expected " +
+          fmt(c.expected, 6) + " +- " + fmt(c.tolerance, 3) + ")");
   // A failed check steers the selection: while one fails (and no selected instrument term
   // explains it), only instrument terms can be accepted, those it points to tried first.
   auto failing = [](const std::vector<DataCheck>& cs) {
@@ -601,7 +644,8 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
       CandidateResult r;
       r.effects = cur.effects;
       r.effects.push_back(pool[c]);
-      say("fitting " + join(r.effects, " + ") + " (" + std::to_string(c + 1) + "/" + std::to_string(pool.size()) + ")");
+      say("fitting " + join(r.effects, " + ") + " (" + std::to_string(c + 1) + "/" +
+          std::to_string(pool.size()) + ")");
       const auto t_start = std::chrono::steady_clock::now();
       try {
         r.fit = run.run(r.effects, &cur.fit);
@@ -614,17 +658,21 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
       }
       r.delta_bic = r.fit.bic - cur.fit.bic;
       r.rms_reduction = (cur.fit.rms_normalised - r.fit.rms_normalised) / cur.fit.rms_normalised;
-      r.distance_shift_m = median_distance_shift(s, cur_model, model_of(s, r.effects, r.fit), o.threads);
+      r.distance_shift_m =
+          median_distance_shift(s, cur_model, model_of(s, r.effects, r.fit), o.threads);
       const bool strong = r.delta_bic < -o.bic_threshold;
-      const bool practical = r.rms_reduction > o.min_rms_reduction || r.distance_shift_m > o.min_distance_shift_m;
+      const bool practical =
+          r.rms_reduction > o.min_rms_reduction || r.distance_shift_m > o.min_distance_shift_m;
       const std::string implausible = implausibility(s, r.effects, r.fit);
       r.plausible = implausible.empty();
       if (!strong)
-        r.reason = "not supported: delta BIC " + fmt(r.delta_bic, 4) + " (need < -" + fmt(o.bic_threshold) + ")";
+        r.reason = "not supported: delta BIC " + fmt(r.delta_bic, 4) + " (need < -" +
+                   fmt(o.bic_threshold) + ")";
       else if (!practical)
-        r.reason = "too small to matter: RMS residual -" + fmt(100 * r.rms_reduction, 2) + " % (need > " +
-                   fmt(100 * o.min_rms_reduction, 2) + " %), distances move " + fmt(100 * r.distance_shift_m, 2) +
-                   " cm (need > " + fmt(100 * o.min_distance_shift_m, 2) + " cm)";
+        r.reason = "too small to matter: RMS residual -" + fmt(100 * r.rms_reduction, 2) +
+                   " % (need > " + fmt(100 * o.min_rms_reduction, 2) + " %), distances move " +
+                   fmt(100 * r.distance_shift_m, 2) + " cm (need > " +
+                   fmt(100 * o.min_distance_shift_m, 2) + " cm)";
       else if (!r.plausible)
         r.reason = implausible;
       else if (!blocking.empty() && r.kind() == "physics") {
@@ -634,28 +682,34 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
         if (still.empty())
           r.accepted = true;
         else
-          r.reason = "not accepted while the data check" + std::string(still.size() > 1 ? "s " : " ") +
-                     join(still, ", ") + (still.size() > 1 ? " fail" : " fails") +
+          r.reason = "not accepted while the data check" +
+                     std::string(still.size() > 1 ? "s " : " ") + join(still, ", ") +
+                     (still.size() > 1 ? " fail" : " fails") +
                      " (an instrument fault explains the same residual first)";
       } else {
         r.accepted = true;  // eligible for this step
       }
       if (o.verbose)
-        std::cerr << "    delta BIC " << fmt(r.delta_bic, 5) << ", RMS " << fmt(r.fit.rms_normalised, 4) << ", "
-                  << r.fit.iterations << " iterations, " << r.fit.n_simulations << " simulations, "
-                  << fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(), 3)
+        std::cerr << "    delta BIC " << fmt(r.delta_bic, 5) << ", RMS "
+                  << fmt(r.fit.rms_normalised, 4) << ", " << r.fit.iterations << " iterations, "
+                  << r.fit.n_simulations << " simulations, "
+                  << fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start)
+                             .count(),
+                         3)
                   << " s\n";
       tried.push_back(r);
     }
     int best = -1;
     for (size_t i = 0; i < tried.size(); ++i)
-      if (tried[i].accepted && (best < 0 || tried[i].fit.bic < tried[best].fit.bic)) best = static_cast<int>(i);
+      if (tried[i].accepted && (best < 0 || tried[i].fit.bic < tried[best].fit.bic))
+        best = static_cast<int>(i);
     std::vector<std::string> keep;
     for (size_t i = 0; i < tried.size(); ++i) {
       if (tried[i].accepted && static_cast<int>(i) != best) {
         tried[i].accepted = false;
-        tried[i].reason = "supported, but " + join(tried[best].effects, " + ") + " explains the data better (BIC " +
-                          fmt(tried[best].fit.bic, 7) + " vs " + fmt(tried[i].fit.bic, 7) + ")";
+        tried[i].reason = "supported, but " + join(tried[best].effects, " + ") +
+                          " explains the data better (BIC " + fmt(tried[best].fit.bic, 7) + " vs " +
+                          fmt(tried[i].fit.bic, 7) + ")";
       }
       // Only terms strongly supported at this step are worth trying at the next.
       if (static_cast<int>(i) != best && tried[i].delta_bic < -o.bic_threshold)
@@ -663,9 +717,11 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
     }
     for (auto& t : tried) all.push_back(t);
     if (best < 0) break;
-    path.push_back({tried[best].effects, tried[best].fit, 0, 0, {}, all.size() - tried.size() + best});
+    path.push_back(
+        {tried[best].effects, tried[best].fit, 0, 0, {}, all.size() - tried.size() + best});
     if (!blocking.empty())  // re-check the data as the step's instrument terms correct it
-      blocking = failing(run_data_checks(corrected_study(s, instrument_of(tried[best].effects, tried[best].fit)), o));
+      blocking = failing(run_data_checks(
+          corrected_study(s, instrument_of(tried[best].effects, tried[best].fit)), o));
     pool = keep;
   }
   // Cross-validate the nested path; the simplest model within 0.2 % of the best CV RMSE wins,
@@ -676,7 +732,8 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   constexpr double kTapeWorse = 0.10;  // held-out tape RMS error more than 10 % above the nominal's
   std::vector<char> tape_conflict(path.size(), 0);
   for (size_t k = 1; k < path.size(); ++k) {
-    say("cross-validating " + join(path[k].effects, " + ") + " (" + std::to_string(o.cv_folds) + " folds)");
+    say("cross-validating " + join(path[k].effects, " + ") + " (" + std::to_string(o.cv_folds) +
+        " folds)");
     run.warm = path[k].fit.releases;
     path[k].cv = run.cv(path[k].effects, &path[k].fit, &path[k].jack, &path[k].cv_tape);
     all[path[k].cand].cv_rmse_m = path[k].cv;
@@ -688,7 +745,8 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   for (size_t k = 0; k < path.size(); ++k)
     if (!tape_conflict[k]) cv_min = std::min(cv_min, path[k].cv);
   size_t chosen = 0;
-  while (chosen < path.size() && (tape_conflict[chosen] || path[chosen].cv > cv_min * (1 + kCvTie))) ++chosen;
+  while (chosen < path.size() && (tape_conflict[chosen] || path[chosen].cv > cv_min * (1 + kCvTie)))
+    ++chosen;
   std::string tape_conflict_words;
   for (size_t k = 1; k < path.size(); ++k) {
     CandidateResult& c = all[path[k].cand];
@@ -698,13 +756,16 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
     } else {
       c.accepted = false;
       if (tape_conflict[k]) {
-        c.reason = "the tracks and the tape disagree: held-out landing distances miss the tape by " +
-                   fmt(path[k].cv_tape, 4) + " m RMS against the nominal model's " + fmt(cv_tape_nom, 4) + " m";
+        c.reason =
+            "the tracks and the tape disagree: held-out landing distances miss the tape by " +
+            fmt(path[k].cv_tape, 4) + " m RMS against the nominal model's " + fmt(cv_tape_nom, 4) +
+            " m";
         if (tape_conflict_words.empty())
-          tape_conflict_words = join(path[k].effects, " + ") + " matches the field tracks better (CV RMSE " +
-                                fmt(path[k].cv, 4) + " m vs " + fmt(path[0].cv, 4) + " m) but predicts the tape " +
-                                "worse (held-out landing-distance RMS error " + fmt(path[k].cv_tape, 4) + " m vs " +
-                                fmt(cv_tape_nom, 4) + " m for the nominal model)";
+          tape_conflict_words =
+              join(path[k].effects, " + ") + " matches the field tracks better (CV RMSE " +
+              fmt(path[k].cv, 4) + " m vs " + fmt(path[0].cv, 4) + " m) but predicts the tape " +
+              "worse (held-out landing-distance RMS error " + fmt(path[k].cv_tape, 4) + " m vs " +
+              fmt(cv_tape_nom, 4) + " m for the nominal model)";
       } else {
         c.reason = "on the selection path, but held-out throws are not predicted better: CV RMSE " +
                    fmt(path[k].cv, 4) + " m vs " + fmt(path[chosen].cv, 4) + " m";
@@ -740,29 +801,44 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   j["n_throws"] = s.fit_throws.size();
   j["javelin_source"] = s.javelin_source;
   j["warnings"] = s.warnings;
-  j["nominal_model"] = {{"description", "simulation A: reduced tunnel table, field air, no extra term"},
-                        {"reynolds_dependence", s.reduction.slopes_in_table},
-                        {"air_temperature_C", s.env.air.temperature_C},
-                        {"air_pressure_Pa", s.env.air.pressure_Pa},
-                        {"air_density_kgm3", s.env.air.rho_kgm3}};
-  j["noise"] = {{"flight_pos_m", s.noise.pos_m}, {"flight_phi_deg", rad_to_deg(s.noise.phi_rad)},
+  j["nominal_model"] = {
+      {"description", "simulation A: reduced tunnel table, field air, no extra term"},
+      {"reynolds_dependence", s.reduction.slopes_in_table},
+      {"air_temperature_C", s.env.air.temperature_C},
+      {"air_pressure_Pa", s.env.air.pressure_Pa},
+      {"air_density_kgm3", s.env.air.rho_kgm3}};
+  j["noise"] = {{"flight_pos_m", s.noise.pos_m},
+                {"flight_phi_deg", rad_to_deg(s.noise.phi_rad)},
                 {"tape_m", o.tape_sigma_m}};
   j["baseline"] = metrics_json(base_m_r);
   j["final"] = metrics_json(fin_m);
-  j["nominal_fit"] = {{"rms_normalised", nom.rms_normalised}, {"bic", nom.bic}, {"cv_rmse_m", cv_nom},
-                      {"chi2", nom.chi2}, {"n_residuals", nom.n_residuals}, {"cv_tape_rmse_m", cv_tape_nom}};
+  j["nominal_fit"] = {{"rms_normalised", nom.rms_normalised},
+                      {"bic", nom.bic},
+                      {"cv_rmse_m", cv_nom},
+                      {"chi2", nom.chi2},
+                      {"n_residuals", nom.n_residuals},
+                      {"cv_tape_rmse_m", cv_tape_nom}};
   json dcj = json::array();
   for (auto& c : checks)
-    dcj.push_back({{"name", c.name}, {"value", c.value}, {"expected", c.expected}, {"tolerance", c.tolerance},
-                   {"verdict", c.verdict}, {"basis", c.basis}, {"points_to", c.points_to}});
+    dcj.push_back({{"name", c.name},
+                   {"value", c.value},
+                   {"expected", c.expected},
+                   {"tolerance", c.tolerance},
+                   {"verdict", c.verdict},
+                   {"basis", c.basis},
+                   {"points_to", c.points_to}});
   j["data_checks"] = dcj;
   if (!cur_ins.neutral()) {
     json dca = json::array();
     for (auto& c : checks_after)
-      dca.push_back({{"name", c.name}, {"value", c.value}, {"expected", c.expected}, {"tolerance", c.tolerance},
+      dca.push_back({{"name", c.name},
+                     {"value", c.value},
+                     {"expected", c.expected},
+                     {"tolerance", c.tolerance},
                      {"verdict", c.verdict}});
     j["data_checks_corrected"] = dca;
-    j["instrument_correction"] = {{"field_time_scale", cur_ins.time_scale}, {"field_pos_scale", cur_ins.pos_scale},
+    j["instrument_correction"] = {{"field_time_scale", cur_ins.time_scale},
+                                  {"field_pos_scale", cur_ins.pos_scale},
                                   {"field_time_offset_s", cur_ins.time_offset_s}};
   }
   j["signatures"] = {{"distance_bias_pct", base_m_r.median_distance_bias_pct},
@@ -774,8 +850,11 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
                      {"along_track_residual_accel_mps2", median(series.a_t)}};
   json evj = json::array();
   for (auto& e : ev)
-    evj.push_back({{"effect", e.effect}, {"r_moment", e.r_moment}, {"r_force", e.r_force},
-                   {"r_total", e.r_total}, {"implied_param_change", e.implied}});
+    evj.push_back({{"effect", e.effect},
+                   {"r_moment", e.r_moment},
+                   {"r_force", e.r_force},
+                   {"r_total", e.r_total},
+                   {"implied_param_change", e.implied}});
   j["evidence"] = evj;
   json cj = json::array();
   for (auto& c : all) {
@@ -784,30 +863,36 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
       p[c.fit.param_names[i]] = c.fit.params[i];
       ps2[c.fit.param_names[i]] = i < c.fit.params_std.size() ? c.fit.params_std[i] : 0.0;
     }
-    cj.push_back({{"effect", join(c.effects, "+")},
-                  {"params", p},
-                  {"params_std", ps2},
-                  {"bic", c.fit.bic},
-                  {"delta_bic", c.delta_bic},
-                  {"rms_normalised", c.fit.rms_normalised},
-                  {"rms_reduction_pct", 100 * c.rms_reduction},
-                  {"distance_shift_m", c.distance_shift_m},
-                  {"cv_rmse_m", c.cv_rmse_m >= 0 ? json(c.cv_rmse_m) : json(nullptr)},
-                  {"cv_tape_rmse_m", c.cv_tape_rmse_m >= 0 ? json(c.cv_tape_rmse_m) : json(nullptr)},
-                  {"kind", c.kind()},
-                  {"plausible", c.plausible},
-                  {"accepted", c.accepted},
-                  {"reason", c.reason}});
+    cj.push_back(
+        {{"effect", join(c.effects, "+")},
+         {"params", p},
+         {"params_std", ps2},
+         {"bic", c.fit.bic},
+         {"delta_bic", c.delta_bic},
+         {"rms_normalised", c.fit.rms_normalised},
+         {"rms_reduction_pct", 100 * c.rms_reduction},
+         {"distance_shift_m", c.distance_shift_m},
+         {"cv_rmse_m", c.cv_rmse_m >= 0 ? json(c.cv_rmse_m) : json(nullptr)},
+         {"cv_tape_rmse_m", c.cv_tape_rmse_m >= 0 ? json(c.cv_tape_rmse_m) : json(nullptr)},
+         {"kind", c.kind()},
+         {"plausible", c.plausible},
+         {"accepted", c.accepted},
+         {"reason", c.reason}});
   }
-  std::stable_sort(cj.begin(), cj.end(), [](const json& a, const json& b) { return a["bic"].get<double>() < b["bic"].get<double>(); });
+  std::stable_sort(cj.begin(), cj.end(), [](const json& a, const json& b) {
+    return a["bic"].get<double>() < b["bic"].get<double>();
+  });
   j["candidates"] = cj;
   json sj = json::array();
   AnalysisResult out;
   // Uncertainty: the larger of Gauss-Newton and the CV jackknife (model-form errors make GN optimistic).
   std::vector<double> std_final = cur_fit.params_std;
-  for (size_t i = 0; i < std_final.size() && i < cur_jack.size(); ++i) std_final[i] = std::max(std_final[i], cur_jack[i]);
+  for (size_t i = 0; i < std_final.size() && i < cur_jack.size(); ++i)
+    std_final[i] = std::max(std_final[i], cur_jack[i]);
   for (auto& e : current) {
-    sj.push_back({{"effect", e}, {"kind", kind_of(e)}, {"params", params_json(cur_fit, e, false)},
+    sj.push_back({{"effect", e},
+                  {"kind", kind_of(e)},
+                  {"params", params_json(cur_fit, e, false)},
                   {"params_std", params_json(cur_fit, e, true, &std_final)}});
     out.selected.push_back(e);
     SelectedTerm st;
@@ -834,25 +919,32 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   out.nominal_fit = {nom.rms_normalised, nom.bic, cv_nom, cv_tape_nom};
   out.final_fit = {cur_fit.rms_normalised, cur_fit.bic, cur_cv, path[chosen].cv_tape};
   j["selected"] = sj;
-  j["final_fit"] = {{"rms_normalised", cur_fit.rms_normalised}, {"bic", cur_fit.bic}, {"cv_rmse_m", cur_cv}};
+  j["final_fit"] = {
+      {"rms_normalised", cur_fit.rms_normalised}, {"bic", cur_fit.bic}, {"cv_rmse_m", cur_cv}};
 
   // 7. Explanation.
   std::ostringstream ex;
   ex.precision(3);
   const double bias = base_m_r.median_distance_bias_pct;
-  ex << "With the release conditions measured by the release camera, the nominal model (simulation A) "
+  ex << "With the release conditions measured by the release camera, the nominal model (simulation "
+        "A) "
      << (bias < 0 ? "under" : "over") << "-predicts the flight distance by " << std::fabs(bias)
-     << " % (median signed error; median |error| " << base_m_r.median_abs_distance_error_pct << " %, "
-     << 100 * base_m_r.within_5pct_fraction << " % of throws within 5 %), with an RMS position error of "
-     << base_m_r.trajectory_rmse_m << " m";
+     << " % (median signed error; median |error| " << base_m_r.median_abs_distance_error_pct
+     << " %, " << 100 * base_m_r.within_5pct_fraction
+     << " % of throws within 5 %), with an RMS position error of " << base_m_r.trajectory_rmse_m
+     << " m";
   if (ps.decay_sim_1_s > 0 && ps.decay_meas_1_s > 0) {
     const double ratio = ps.decay_meas_1_s / ps.decay_sim_1_s;
-    if (ratio > 1.5) ex << "; its pitch oscillation decays " << ratio << " times slower than measured";
-    else if (ratio < 1.0 / 1.5) ex << "; its pitch oscillation decays " << 1.0 / ratio << " times faster than measured";
+    if (ratio > 1.5)
+      ex << "; its pitch oscillation decays " << ratio << " times slower than measured";
+    else if (ratio < 1.0 / 1.5)
+      ex << "; its pitch oscillation decays " << 1.0 / ratio << " times faster than measured";
   } else if (ps.decay_meas_1_s > 0 && ps.decay_sim_1_s <= 0) {
-    ex << "; the measured pitch oscillation decays (" << ps.decay_meas_1_s << " 1/s) while the simulated one does not";
+    ex << "; the measured pitch oscillation decays (" << ps.decay_meas_1_s
+       << " 1/s) while the simulated one does not";
   }
-  ex << ". Refining each throw's release within its camera uncertainty leaves a normalised RMS residual of "
+  ex << ". Refining each throw's release within its camera uncertainty leaves a normalised RMS "
+        "residual of "
      << nom.rms_normalised << " (1 = camera noise). ";
   // Data checks that failed before any modelling.
   std::vector<const DataCheck*> failed;
@@ -867,7 +959,8 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   }
   constexpr double kUnexplained = 1.10;  // normalised RMS above which we say something remains
   const std::string tests_words =
-      "(strong BIC support, a practically significant improvement, a plausible size, better prediction of held-out "
+      "(strong BIC support, a practically significant improvement, a plausible size, better "
+      "prediction of held-out "
       "throws)";
   const double field_rate_hz = [&] {
     std::vector<double> r;
@@ -886,12 +979,15 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   if (current.empty()) {
     const bool at_noise = nom.rms_normalised <= kUnexplained && failed.empty();
     if (at_noise)
-      ex << "That is within what the measurement noise and the tunnel table's own uncertainty explain: no candidate "
-            "term passed the tests " << tests_words;
+      ex << "That is within what the measurement noise and the tunnel table's own uncertainty "
+            "explain: no candidate "
+            "term passed the tests "
+         << tests_words;
     else
       ex << "No candidate term passed the tests " << tests_words;
     if (!all.empty()) {
-      const auto bestc = std::min_element(all.begin(), all.end(), [](auto& a, auto& b) { return a.fit.bic < b.fit.bic; });
+      const auto bestc = std::min_element(all.begin(), all.end(),
+                                          [](auto& a, auto& b) { return a.fit.bic < b.fit.bic; });
       ex << "; the best, " << join(bestc->effects, " + ") << ", was rejected as " << bestc->reason;
     }
     if (at_noise)
@@ -909,13 +1005,16 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
         const std::string vs = value_pm(e, pn, v, sd);
         ex << (q == 0 ? "The field " : "In addition, the field ");
         if (e == "field_time_scale") {
-          ex << "track's times run " << fmt(100 * std::fabs(v - 1), 3) << " % " << (v > 1 ? "long" : "short")
-             << " against the release camera and the tape (field_time_scale scale = " << vs << "): the field camera ran at "
-             << fmt(field_rate_hz * v, 4) << " frames/s, not the " << fmt(field_rate_hz, 4)
-             << " its file assumes; apparent g on its track is " << fmt(s.env.g_mps2 / (v * v), 4)
+          ex << "track's times run " << fmt(100 * std::fabs(v - 1), 3) << " % "
+             << (v > 1 ? "long" : "short")
+             << " against the release camera and the tape (field_time_scale scale = " << vs
+             << "): the field camera ran at " << fmt(field_rate_hz * v, 4) << " frames/s, not the "
+             << fmt(field_rate_hz, 4) << " its file assumes; apparent g on its track is "
+             << fmt(s.env.g_mps2 / (v * v), 4)
              << " m/s^2. Check the field camera's capture rate against its file rate. ";
         } else if (e == "field_pos_scale") {
-          ex << "camera's scale is " << fmt(100 * std::fabs(v - 1), 3) << " % " << (v > 1 ? "large" : "small")
+          ex << "camera's scale is " << fmt(100 * std::fabs(v - 1), 3) << " % "
+             << (v > 1 ? "large" : "small")
              << " against the release camera's and the tape's (field_pos_scale scale = " << vs
              << "; apparent g on its track " << fmt(s.env.g_mps2 * v, 4)
              << " m/s^2): re-measure the field camera's markers. ";
@@ -925,28 +1024,32 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
              << " against the release instant (field_time_offset offset_s = " << vs
              << "): re-synchronise the field camera. ";
         }
-        ex << "This is an instrument term: it corrects the comparison with the field track, not the flight; the "
+        ex << "This is an instrument term: it corrects the comparison with the field track, not "
+              "the flight; the "
               "errors below are against the corrected track. ";
         continue;
       }
       const Evidence* evi = nullptr;
-      for (auto& x : ev) if (x.effect == e) evi = &x;
+      for (auto& x : ev)
+        if (x.effect == e) evi = &x;
       ex << (q == 0 ? "The residual " : "In addition, the residual ");
       constexpr double kEvidenceR = 0.1;  // below this the pooled correlation is too weak to quote
       const bool moment = evi && std::fabs(evi->r_moment) >= std::fabs(evi->r_force);
       const double r_best = evi ? (moment ? evi->r_moment : evi->r_force) : 0.0;
       const bool decisive = cr.rms_reduction > o.min_rms_reduction;  // the trajectories show it
       if (evi && std::fabs(r_best) >= kEvidenceR)
-        ex << (moment ? "moment" : "force") << " is " << signature_words(e) << " (r = " << r_best << ")";
+        ex << (moment ? "moment" : "force") << " is " << signature_words(e) << " (r = " << r_best
+           << ")";
       else if (decisive)
         ex << "trajectories carry the signature of " << e << " (" << signature_words(e)
            << "; too weak in the differentiated residual force to quote, r = " << r_best
-           << ", but decisive in trajectory matching: RMS residual -" << fmt(100 * cr.rms_reduction, 3) << " %)";
+           << ", but decisive in trajectory matching: RMS residual -"
+           << fmt(100 * cr.rms_reduction, 3) << " %)";
       else
         ex << "trajectories support " << e << " (" << signature_words(e) << "; r = " << r_best
-           << " in the differentiated residual force; delta BIC " << fmt(cr.delta_bic, 4) << ", RMS residual -"
-           << fmt(100 * cr.rms_reduction, 3) << " %, landing distances move " << fmt(100 * cr.distance_shift_m, 3)
-           << " cm)";
+           << " in the differentiated residual force; delta BIC " << fmt(cr.delta_bic, 4)
+           << ", RMS residual -" << fmt(100 * cr.rms_reduction, 3) << " %, landing distances move "
+           << fmt(100 * cr.distance_shift_m, 3) << " cm)";
       ex << "; adding " << e << " with ";
       const auto pj = params_json(cur_fit, e, false);
       bool first = true;
@@ -959,35 +1062,42 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
         const double m = static_margin_over_length(s.nominal.aero);
         if (m > 0.05) {
           const double dx_m = (1.0 - pj["scale"].get<double>()) * m * s.nominal.javelin.length_m;
-          ex << " (the table's Cm is " << -m << " Cn, a static margin of " << m * s.nominal.javelin.length_m
-             << " m: for the moment, as if the centre of mass sat " << std::fabs(dx_m) * 100.0 << " cm "
-             << (dx_m < 0 ? "further forward" : "further aft") << " than declared)";
+          ex << " (the table's Cm is " << -m << " Cn, a static margin of "
+             << m * s.nominal.javelin.length_m
+             << " m: for the moment, as if the centre of mass sat " << std::fabs(dx_m) * 100.0
+             << " cm " << (dx_m < 0 ? "further forward" : "further aft") << " than declared)";
         }
       }
       if (e == AeroScale::kName && pj.contains("scale"))  // the same loads as a different air
         ex << " (the loads of air at " << pj["scale"].get<double>() * s.env.air.rho_kgm3
            << " kg/m^3 instead of the field conditions' " << s.env.air.rho_kgm3
-           << " kg/m^3, or of airspeeds off by a factor " << std::sqrt(pj["scale"].get<double>()) << ")";
+           << " kg/m^3, or of airspeeds off by a factor " << std::sqrt(pj["scale"].get<double>())
+           << ")";
       ex << ". ";
     }
     if (physics_of(current).empty())
-      ex << "With the track corrected, the nominal model's predictions from the release camera miss it by "
+      ex << "With the track corrected, the nominal model's predictions from the release camera "
+            "miss it by "
          << fin_m.trajectory_rmse_m << " m RMS (" << base_m.trajectory_rmse_m
          << " m against the uncorrected track); the median distance error against the tape stays "
-         << fin_m.median_abs_distance_error_pct << " % (the tape and the release camera are separate instruments)";
+         << fin_m.median_abs_distance_error_pct
+         << " % (the tape and the release camera are separate instruments)";
     else
-      ex << "The " << (current.size() > 1 ? "terms cut" : "term cuts") << " the median distance error from "
-         << base_m_r.median_abs_distance_error_pct << " % to " << fin_m.median_abs_distance_error_pct
-         << " % and the RMS position error from " << base_m_r.trajectory_rmse_m << " m to " << fin_m.trajectory_rmse_m
-         << " m" << (cur_ins.neutral() ? "" : " against the corrected track");
+      ex << "The " << (current.size() > 1 ? "terms cut" : "term cuts")
+         << " the median distance error from " << base_m_r.median_abs_distance_error_pct << " % to "
+         << fin_m.median_abs_distance_error_pct << " % and the RMS position error from "
+         << base_m_r.trajectory_rmse_m << " m to " << fin_m.trajectory_rmse_m << " m"
+         << (cur_ins.neutral() ? "" : " against the corrected track");
     ex << " (normalised residual " << nom.rms_normalised << " -> " << cur_fit.rms_normalised
-       << ", delta BIC " << cur_fit.bic - nom.bic << ", cross-validated RMS " << cv_nom << " m -> " << cur_cv << " m).";
+       << ", delta BIC " << cur_fit.bic - nom.bic << ", cross-validated RMS " << cv_nom << " m -> "
+       << cur_cv << " m).";
   }
   // Fits that were better than what was selected but implausible as the physics they name.
   {
     const CandidateResult* imp = nullptr;
     for (auto& c : all)
-      if (!c.plausible && c.delta_bic < -o.bic_threshold && c.fit.bic < cur_fit.bic && (!imp || c.fit.bic < imp->fit.bic))
+      if (!c.plausible && c.delta_bic < -o.bic_threshold && c.fit.bic < cur_fit.bic &&
+          (!imp || c.fit.bic < imp->fit.bic))
         imp = &c;
     if (imp) ex << " The best fit, " << join(imp->effects, " + ") << ", is " << imp->reason << ".";
   }
@@ -997,8 +1107,10 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   if (!blocking.empty())
     ex << " The data check" << (blocking.size() > 1 ? "s " : " ") << join(blocking, ", ")
        << (blocking.size() > 1 ? " still fail" : " still fails")
-       << " and no instrument term of the library explains " << (blocking.size() > 1 ? "them" : "it")
-       << ": check the field camera (frame rate, calibration, synchronisation) before reading any physics into the "
+       << " and no instrument term of the library explains "
+       << (blocking.size() > 1 ? "them" : "it")
+       << ": check the field camera (frame rate, calibration, synchronisation) before reading any "
+          "physics into the "
           "residual.";
   // What is left: a residual well above the noise after selection points outside the library.
   // Then the nonparametric dCm(alpha) correction (discrepancy.hpp) on the data as corrected by
@@ -1023,13 +1135,18 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
     ex << " A residual remains (normalised RMS " << cur_fit.rms_normalised << " > " << kUnexplained
        << "): an effect outside the candidate library may be present.";
     if (disc_wins)
-      ex << " A smooth correction of the moment coefficient over alpha, fitted by the same trajectory matching, "
+      ex << " A smooth correction of the moment coefficient over alpha, fitted by the same "
+            "trajectory matching, "
             "predicts held-out throws better (cross-validated RMS "
-         << fmt(disc.library_cv_rmse_m, 4) << " m -> " << fmt(disc.cv_rmse_m, 4) << " m): "
-         << discrepancy_words(disc) << (o.report_dir.empty() ? "." : "; the corrected table is corrected_aero.csv.");
+         << fmt(disc.library_cv_rmse_m, 4) << " m -> " << fmt(disc.cv_rmse_m, 4)
+         << " m): " << discrepancy_words(disc)
+         << (o.report_dir.empty() ? "." : "; the corrected table is corrected_aero.csv.");
     else
-      ex << (o.discrepancy ? " The nonparametric dCm(alpha) correction does not predict held-out throws better." : "")
-         << " See the residual figures and the evidence table (correlation of the residual force and moment with "
+      ex << (o.discrepancy ? " The nonparametric dCm(alpha) correction does not predict held-out "
+                             "throws better."
+                           : "")
+         << " See the residual figures and the evidence table (correlation of the residual force "
+            "and moment with "
             "each term's signature).";
   }
   out.explanation = ex.str();
@@ -1038,8 +1155,9 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
                    : (!current.empty() && cur_fit.rms_normalised <= kUnexplained && blocking.empty()
                           ? AnalysisStatus::kExplained
                           : AnalysisStatus::kUnexplained);
-  out.message = std::string(to_string(out.status)) + ": " +
-                (current.empty() ? std::string("nothing selected") : "selected " + join(current, " + "));
+  out.message =
+      std::string(to_string(out.status)) + ": " +
+      (current.empty() ? std::string("nothing selected") : "selected " + join(current, " + "));
   j["status"] = to_string(out.status);
   j["explanation"] = out.explanation;
 
@@ -1067,22 +1185,27 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
       write_file_atomic(o.report_dir + "/corrected_aero.csv",
                         corrected_aero_csv(corrected_table(cur_model.aero, disc), disc));
     std::ostringstream per;
-    per << "throw_id,tape_m,baseline_distance_m,final_distance_m,baseline_error_pct,final_error_pct,"
+    per << "throw_id,tape_m,baseline_distance_m,final_distance_m,baseline_error_pct,final_error_"
+           "pct,"
            "baseline_rmse_m,final_rmse_m,baseline_phi_rmse_deg,final_phi_rmse_deg\n";
     for (auto& r : pt)
-      per << r["throw_id"].get<int>() << "," << format_double(r["tape_m"]) << "," << format_double(r["baseline_distance_m"])
-          << "," << format_double(r["final_distance_m"]) << "," << format_double(r["baseline_error_pct"]) << ","
-          << format_double(r["final_error_pct"]) << "," << format_double(r["baseline_rmse_m"]) << ","
-          << format_double(r["final_rmse_m"]) << "," << format_double(r["baseline_phi_rmse_deg"]) << ","
+      per << r["throw_id"].get<int>() << "," << format_double(r["tape_m"]) << ","
+          << format_double(r["baseline_distance_m"]) << "," << format_double(r["final_distance_m"])
+          << "," << format_double(r["baseline_error_pct"]) << ","
+          << format_double(r["final_error_pct"]) << "," << format_double(r["baseline_rmse_m"])
+          << "," << format_double(r["final_rmse_m"]) << ","
+          << format_double(r["baseline_phi_rmse_deg"]) << ","
           << format_double(r["final_phi_rmse_deg"]) << "\n";
     write_file_atomic(o.report_dir + "/throws_before_after.csv", per.str());
     std::ostringstream rs;
-    rs << "throw_id,t_s,dx_m,dy_m,dphi_deg,alpha_deg,phidot_rad_s,V_mps,residual_moment_Nm,residual_along_track_accel_mps2\n";
+    rs << "throw_id,t_s,dx_m,dy_m,dphi_deg,alpha_deg,phidot_rad_s,V_mps,residual_moment_Nm,"
+          "residual_along_track_accel_mps2\n";
     for (size_t k = 0; k < series.t.size(); ++k)
-      rs << series.id[k] << "," << format_double(series.t[k]) << "," << format_double(series.dx[k]) << ","
-         << format_double(series.dy[k]) << "," << format_double(rad_to_deg(series.dphi[k])) << ","
-         << format_double(rad_to_deg(series.alpha[k])) << "," << format_double(series.phidot[k]) << ","
-         << format_double(series.V[k]) << "," << format_double(series.m_res[k]) << "," << format_double(series.a_t[k]) << "\n";
+      rs << series.id[k] << "," << format_double(series.t[k]) << "," << format_double(series.dx[k])
+         << "," << format_double(series.dy[k]) << "," << format_double(rad_to_deg(series.dphi[k]))
+         << "," << format_double(rad_to_deg(series.alpha[k])) << ","
+         << format_double(series.phidot[k]) << "," << format_double(series.V[k]) << ","
+         << format_double(series.m_res[k]) << "," << format_double(series.a_t[k]) << "\n";
     write_file_atomic(o.report_dir + "/residuals_nominal.csv", rs.str());
     // Fig. 3 overlay of the throw closest to the median baseline error.
     size_t rep = 0;
@@ -1090,60 +1213,82 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
       std::vector<double> e;
       for (auto& b : base_err_r) e.push_back(std::fabs(b.distance_error_pct));
       const double med = median(e);
-      for (size_t i = 0; i < e.size(); ++i) if (std::fabs(e[i] - med) < std::fabs(e[rep] - med)) rep = i;
+      for (size_t i = 0; i < e.size(); ++i)
+        if (std::fabs(e[i] - med) < std::fabs(e[rep] - med)) rep = i;
     }
     const FitThrow& t = sf.fit_throws[rep];
     const auto am = track_alpha_rad(t.flight);
     std::ostringstream f3;
-    f3 << "throw_id,t_s,x_meas_m,y_meas_m,phi_meas_deg,alpha_meas_deg,x_nominal_m,y_nominal_m,alpha_nominal_deg,"
+    f3 << "throw_id,t_s,x_meas_m,y_meas_m,phi_meas_deg,alpha_meas_deg,x_nominal_m,y_nominal_m,"
+          "alpha_nominal_deg,"
           "x_final_m,y_final_m,alpha_final_deg\n";
     for (size_t k = 0; k < t.flight.size(); ++k) {
       const auto& A = base_pred_r[rep].sim.samples;
       const auto& B = fin_pred[rep].sim.samples;
-      f3 << t.id << "," << format_double(t.flight.t_s[k]) << "," << format_double(t.flight.x_m[k]) << ","
-         << format_double(t.flight.y_m[k]) << "," << format_double(rad_to_deg(t.flight.phi_rad[k])) << ","
-         << format_double(rad_to_deg(am[k])) << "," << format_double(A(k, kColX)) << "," << format_double(A(k, kColY))
-         << "," << format_double(rad_to_deg(A(k, kColAlpha))) << "," << format_double(B(k, kColX)) << ","
-         << format_double(B(k, kColY)) << "," << format_double(rad_to_deg(B(k, kColAlpha))) << "\n";
+      f3 << t.id << "," << format_double(t.flight.t_s[k]) << "," << format_double(t.flight.x_m[k])
+         << "," << format_double(t.flight.y_m[k]) << ","
+         << format_double(rad_to_deg(t.flight.phi_rad[k])) << ","
+         << format_double(rad_to_deg(am[k])) << "," << format_double(A(k, kColX)) << ","
+         << format_double(A(k, kColY)) << "," << format_double(rad_to_deg(A(k, kColAlpha))) << ","
+         << format_double(B(k, kColX)) << "," << format_double(B(k, kColY)) << ","
+         << format_double(rad_to_deg(B(k, kColAlpha))) << "\n";
     }
     write_file_atomic(o.report_dir + "/fig3_overlay.csv", f3.str());
     std::ostringstream md;
     md.precision(4);
-    md << "# Closed-loop analysis of `" << dir << "`\n\n## Finding\n\n" << out.explanation << "\n\n"
+    md << "# Closed-loop analysis of `" << dir << "`\n\n## Finding\n\n"
+       << out.explanation << "\n\n"
        << "Selected: " << (current.empty() ? std::string("nothing") : join(current, " + "))
-       << "\n\n## Data checks (before any modelling)\n\n| check | value | expected | tolerance | verdict |\n|---|---|---|---|---|\n";
+       << "\n\n## Data checks (before any modelling)\n\n| check | value | expected | tolerance | "
+          "verdict |\n|---|---|---|---|---|\n";
     for (auto& c : checks)
-      md << "| " << c.name << " | " << fmt(c.value, 6) << " | " << fmt(c.expected, 6) << " | " << fmt(c.tolerance, 3)
-         << " | " << c.verdict << " |\n";
+      md << "| " << c.name << " | " << fmt(c.value, 6) << " | " << fmt(c.expected, 6) << " | "
+         << fmt(c.tolerance, 3) << " | " << c.verdict << " |\n";
     md << "\n## Before and after (predictions from the release-camera estimates)\n\n"
        << "| metric | baseline (simulation A) | final |\n|---|---|---|\n"
-       << "| median distance error [%] | " << base_m_r.median_abs_distance_error_pct << " | " << fin_m.median_abs_distance_error_pct << " |\n"
-       << "| max distance error [%] | " << base_m_r.max_abs_distance_error_pct << " | " << fin_m.max_abs_distance_error_pct << " |\n"
-       << "| throws within 5 % | " << base_m_r.within_5pct_fraction << " | " << fin_m.within_5pct_fraction << " |\n"
-       << "| trajectory RMSE [m] | " << base_m_r.trajectory_rmse_m << " | " << fin_m.trajectory_rmse_m << " |\n"
+       << "| median distance error [%] | " << base_m_r.median_abs_distance_error_pct << " | "
+       << fin_m.median_abs_distance_error_pct << " |\n"
+       << "| max distance error [%] | " << base_m_r.max_abs_distance_error_pct << " | "
+       << fin_m.max_abs_distance_error_pct << " |\n"
+       << "| throws within 5 % | " << base_m_r.within_5pct_fraction << " | "
+       << fin_m.within_5pct_fraction << " |\n"
+       << "| trajectory RMSE [m] | " << base_m_r.trajectory_rmse_m << " | "
+       << fin_m.trajectory_rmse_m << " |\n"
        << "| phi RMSE [deg] | " << base_m_r.phi_rmse_deg << " | " << fin_m.phi_rmse_deg << " |\n"
        << "| apex error [m] | " << base_m_r.apex_error_m << " | " << fin_m.apex_error_m << " |\n\n"
-       << "## Candidate ranking\n\n| model | kind | params | delta BIC | RMS change [%] | distance shift [cm] | CV RMSE [m] | verdict |\n|---|---|---|---|---|---|---|---|\n";
+       << "## Candidate ranking\n\n| model | kind | params | delta BIC | RMS change [%] | distance "
+          "shift [cm] | CV RMSE [m] | verdict |\n|---|---|---|---|---|---|---|---|\n";
     for (auto& c : cj) {
       std::string p;
       for (auto it = c["params"].begin(); it != c["params"].end(); ++it)
         p += (p.empty() ? "" : ", ") + it.key() + " = " + fmt(it.value().get<double>(), 4);
-      md << "| " << c["effect"].get<std::string>() << " | " << c["kind"].get<std::string>() << " | " << p << " | " << fmt(c["delta_bic"].get<double>(), 5)
-         << " | " << fmt(-c["rms_reduction_pct"].get<double>(), 3) << " | " << fmt(100 * c["distance_shift_m"].get<double>(), 3)
-         << " | " << (c["cv_rmse_m"].is_null() ? std::string("-") : fmt(c["cv_rmse_m"].get<double>(), 4)) << " | "
-         << (c["accepted"].get<bool>() ? std::string("**selected**") : c["reason"].get<std::string>()) << " |\n";
+      md << "| " << c["effect"].get<std::string>() << " | " << c["kind"].get<std::string>() << " | "
+         << p << " | " << fmt(c["delta_bic"].get<double>(), 5) << " | "
+         << fmt(-c["rms_reduction_pct"].get<double>(), 3) << " | "
+         << fmt(100 * c["distance_shift_m"].get<double>(), 3) << " | "
+         << (c["cv_rmse_m"].is_null() ? std::string("-") : fmt(c["cv_rmse_m"].get<double>(), 4))
+         << " | "
+         << (c["accepted"].get<bool>() ? std::string("**selected**")
+                                       : c["reason"].get<std::string>())
+         << " |\n";
     }
-    md << "\nNominal cross-validated RMSE: " << cv_nom << " m. Noise: flight camera " << s.noise.pos_m * 1000 << " mm, "
-       << rad_to_deg(s.noise.phi_rad) << " deg (estimated from the tracks).\n\n## Per throw\n\n"
-       << "| throw | tape [m] | sim A [m] | final [m] | error A [%] | error final [%] | RMSE A [m] | RMSE final [m] |\n|---|---|---|---|---|---|---|---|\n";
+    md << "\nNominal cross-validated RMSE: " << cv_nom << " m. Noise: flight camera "
+       << s.noise.pos_m * 1000 << " mm, " << rad_to_deg(s.noise.phi_rad)
+       << " deg (estimated from the tracks).\n\n## Per throw\n\n"
+       << "| throw | tape [m] | sim A [m] | final [m] | error A [%] | error final [%] | RMSE A [m] "
+          "| RMSE final [m] |\n|---|---|---|---|---|---|---|---|\n";
     for (auto& r : pt)
-      md << "| " << r["throw_id"].get<int>() << " | " << r["tape_m"].get<double>() << " | " << r["baseline_distance_m"].get<double>()
-         << " | " << r["final_distance_m"].get<double>() << " | " << r["baseline_error_pct"].get<double>() << " | "
-         << r["final_error_pct"].get<double>() << " | " << r["baseline_rmse_m"].get<double>() << " | "
-         << r["final_rmse_m"].get<double>() << " |\n";
+      md << "| " << r["throw_id"].get<int>() << " | " << r["tape_m"].get<double>() << " | "
+         << r["baseline_distance_m"].get<double>() << " | " << r["final_distance_m"].get<double>()
+         << " | " << r["baseline_error_pct"].get<double>() << " | "
+         << r["final_error_pct"].get<double>() << " | " << r["baseline_rmse_m"].get<double>()
+         << " | " << r["final_rmse_m"].get<double>() << " |\n";
     md << "\n## Figures\n\nDrawn by the Python plotting layer from the CSVs in this folder "
-          "(`python -m turbojav.plotting analysis " << o.report_dir << "`):\n\n"
-          "![residuals vs time](residuals_vs_time.png)\n\n![residual moment](residual_moment.png)\n\n"
+          "(`python -m turbojav.plotting analysis "
+       << o.report_dir
+       << "`):\n\n"
+          "![residuals vs time](residuals_vs_time.png)\n\n![residual "
+          "moment](residual_moment.png)\n\n"
           "![Fig. 3 overlay](fig3_overlay.png)\n";
     write_file_atomic(o.report_dir + "/report.md", md.str());
   }

@@ -23,8 +23,8 @@ constexpr double kMaxExtrapolation_s = 0.2;
 
 // Least-squares polynomial of degree `deg` in (t - t_ref) over samples [a, b); coefficients low
 // to high. Returns false if too few samples.
-bool polyfit(const std::vector<double>& t, const std::vector<double>& z, size_t a, size_t b, int deg,
-             double t_ref, Eigen::VectorXd& c) {
+bool polyfit(const std::vector<double>& t, const std::vector<double>& z, size_t a, size_t b,
+             int deg, double t_ref, Eigen::VectorXd& c) {
   if (b <= a || b - a < static_cast<size_t>(deg + 2)) return false;
   Eigen::MatrixXd X(b - a, deg + 1);
   Eigen::VectorXd y(b - a);
@@ -49,8 +49,9 @@ void interp(const Track& r, double t, double& x, double& y) {
   y = r.y_m[j - 1] + w * (r.y_m[j] - r.y_m[j - 1]);
 }
 
-DataCheck make_check(const std::string& name, double value, double expected, double tol, const std::string& basis,
-                     std::vector<std::string> points_to, bool can_fail = true) {
+DataCheck make_check(const std::string& name, double value, double expected, double tol,
+                     const std::string& basis, std::vector<std::string> points_to,
+                     bool can_fail = true) {
   DataCheck c;
   c.name = name;
   c.value = value;
@@ -88,30 +89,36 @@ std::vector<DataCheck> run_data_checks(const Study& s, const AnalyzeOptions& o,
       for (size_t k = 0; k < f.size(); ++k) ys[k] = S(k, kColY);
       const double tm = 0.5 * (f.t_s.front() + f.t_s.back());
       Eigen::VectorXd cm, cs;
-      if (!polyfit(f.t_s, f.y_m, 0, f.size(), 2, tm, cm) || !polyfit(f.t_s, ys, 0, f.size(), 2, tm, cs)) continue;
+      if (!polyfit(f.t_s, f.y_m, 0, f.size(), 2, tm, cm) ||
+          !polyfit(f.t_s, ys, 0, f.size(), 2, tm, cs))
+        continue;
       if (!(std::fabs(cs[2]) > 0)) continue;
       ratio.push_back(cm[2] / cs[2]);
       share.push_back(std::fabs(2 * cs[2] + g) / g);
     }
-    const double sd = ratio.size() > 1 ? 1.2533 * robust_std(ratio) / std::sqrt(static_cast<double>(ratio.size())) : 1.0;
+    const double sd =
+        ratio.size() > 1 ? 1.2533 * robust_std(ratio) / std::sqrt(static_cast<double>(ratio.size()))
+                         : 1.0;
     const double slack = kAeroShareSlack * median_of(share);
     std::ostringstream b;
-    b << "g x median over " << ratio.size() << " throws of the field track's mean vertical acceleration over the "
-      << "nominal model's at the same frames (quadratic fits); tolerance 3 sigma of the median (" << fmt_g(g * sd, 3)
-      << " m/s^2 each) + " << 100 * kAeroShareSlack << " % of the model's aerodynamic share ("
-      << fmt_g(100 * median_of(share), 3) << " % of g)";
+    b << "g x median over " << ratio.size()
+      << " throws of the field track's mean vertical acceleration over the "
+      << "nominal model's at the same frames (quadratic fits); tolerance 3 sigma of the median ("
+      << fmt_g(g * sd, 3) << " m/s^2 each) + " << 100 * kAeroShareSlack
+      << " % of the model's aerodynamic share (" << fmt_g(100 * median_of(share), 3) << " % of g)";
     // Never "fail": it leans on the nominal model's aerodynamics, which may be off by more than
     // the check resolves (an undeclared Cmq = -15 moves it by 2.3 %); the camera and tape checks
     // below need no model and are the ones that steer.
-    out.push_back(make_check("free_fall_g_mps2", g * median_of(ratio), g, g * (kSigmas * sd + slack), b.str(),
+    out.push_back(make_check("free_fall_g_mps2", g * median_of(ratio), g,
+                             g * (kSigmas * sd + slack), b.str(),
                              {"field_time_scale", "field_pos_scale"}, false));
   }
 
   // The two cameras over their common time.
   {
-    double pfr = 0, prr = 0;          // position ratio sums
+    double pfr = 0, prr = 0;            // position ratio sums
     double vfr = 0, vrr = 0, vvar = 0;  // velocity ratio sums
-    double sh = 0, shw = 0;           // along-path shift: sum of shift * |v|^2, sum of |v|^2
+    double sh = 0, shw = 0;             // along-path shift: sum of shift * |v|^2, sum of |v|^2
     long nf = 0;
     int nthrows = 0;
     for (size_t i = 0; i < n && i < s.campaign.throws.size(); ++i) {
@@ -133,7 +140,9 @@ std::vector<DataCheck> run_data_checks(const Study& s, const AnalyzeOptions& o,
         while (a < r.size() && r.t_s[a] < f.t_s[k] - 0.01) ++a;
         while (e > a && r.t_s[e - 1] > f.t_s[k] + 0.01) --e;
         Eigen::VectorXd cx, cy;
-        if (!polyfit(r.t_s, r.x_m, a, e, 1, f.t_s[k], cx) || !polyfit(r.t_s, r.y_m, a, e, 1, f.t_s[k], cy)) continue;
+        if (!polyfit(r.t_s, r.x_m, a, e, 1, f.t_s[k], cx) ||
+            !polyfit(r.t_s, r.y_m, a, e, 1, f.t_s[k], cy))
+          continue;
         const double vv = cx[1] * cx[1] + cy[1] * cy[1];
         // p_f = p_r(t - dt) ~ p_r(t) - v dt  =>  dt = (p_r - p_f) . v / |v|^2 (weighted by |v|^2)
         sh += (xr - f.x_m[k]) * cx[1] + (yr - f.y_m[k]) * cy[1];
@@ -162,8 +171,10 @@ std::vector<DataCheck> run_data_checks(const Study& s, const AnalyzeOptions& o,
     if (prr > 0) {
       const double sd = sf / std::sqrt(prr);
       std::ostringstream b;
-      b << "least squares of field over release camera positions (about the ground point below the release) at the "
-        << nf << " field frames of " << nthrows << " throws within the release track's span; tolerance 3 sigma from "
+      b << "least squares of field over release camera positions (about the ground point below the "
+           "release) at the "
+        << nf << " field frames of " << nthrows
+        << " throws within the release track's span; tolerance 3 sigma from "
         << "the field noise (" << fmt_g(sd, 3) << ")";
       out.push_back(make_check("cameras_position_ratio", pfr / prr, 1.0, kSigmas * sd, b.str(),
                                {"field_pos_scale", "field_time_offset"}));
@@ -171,16 +182,21 @@ std::vector<DataCheck> run_data_checks(const Study& s, const AnalyzeOptions& o,
     if (vrr > 0) {
       const double sd = std::sqrt(vvar) / vrr;
       std::ostringstream b;
-      b << "field over release camera velocity, line fits over the same common window of each throw; tolerance 3 "
+      b << "field over release camera velocity, line fits over the same common window of each "
+           "throw; tolerance 3 "
         << "sigma from the field noise (" << fmt_g(sd, 3) << ")";
-      out.push_back(make_check("cameras_velocity_ratio", vfr / vrr, 1.0, kSigmas * sd, b.str(), both));
+      out.push_back(
+          make_check("cameras_velocity_ratio", vfr / vrr, 1.0, kSigmas * sd, b.str(), both));
     }
     if (shw > 0) {
       const double sd = sf / std::sqrt(shw);  // var of sum(dp . v) / sum|v|^2 = sf^2 / sum|v|^2
       std::ostringstream b;
-      b << "shift of the field track along the release track's path over their common time (positive: the field "
-        << "track's times are late); tolerance 3 sigma from the field noise (" << fmt_g(sd, 3) << " s)";
-      out.push_back(make_check("cameras_time_shift_s", sh / shw, 0.0, kSigmas * sd, b.str(), {"field_time_offset"}));
+      b << "shift of the field track along the release track's path over their common time "
+           "(positive: the field "
+        << "track's times are late); tolerance 3 sigma from the field noise (" << fmt_g(sd, 3)
+        << " s)";
+      out.push_back(make_check("cameras_time_shift_s", sh / shw, 0.0, kSigmas * sd, b.str(),
+                               {"field_time_offset"}));
     }
   }
 
@@ -193,7 +209,8 @@ std::vector<DataCheck> run_data_checks(const Study& s, const AnalyzeOptions& o,
       const size_t a = f.size() - kLandingFrames, e = f.size();
       const double tl = f.t_s[e - 1];
       Eigen::VectorXd cx, cy;
-      if (!polyfit(f.t_s, f.x_m, a, e, 2, tl, cx) || !polyfit(f.t_s, f.y_m, a, e, 2, tl, cy)) continue;
+      if (!polyfit(f.t_s, f.x_m, a, e, 2, tl, cx) || !polyfit(f.t_s, f.y_m, a, e, 2, tl, cy))
+        continue;
       // y(tau) = c0 + c1 tau + c2 tau^2 = 0, the first root tau >= 0 (tau = t - t_last).
       double tau = -1;
       if (std::fabs(cy[2]) < 1e-12) {
@@ -201,7 +218,8 @@ std::vector<DataCheck> run_data_checks(const Study& s, const AnalyzeOptions& o,
       } else {
         const double disc = cy[1] * cy[1] - 4 * cy[2] * cy[0];
         if (disc >= 0) {
-          const double r1 = (-cy[1] - std::sqrt(disc)) / (2 * cy[2]), r2 = (-cy[1] + std::sqrt(disc)) / (2 * cy[2]);
+          const double r1 = (-cy[1] - std::sqrt(disc)) / (2 * cy[2]),
+                       r2 = (-cy[1] + std::sqrt(disc)) / (2 * cy[2]);
           const double lo = std::min(r1, r2), hi = std::max(r1, r2);
           tau = lo >= -0.5 * (f.t_s[e - 1] - f.t_s[e - 2]) ? lo : hi;
         }
@@ -209,12 +227,16 @@ std::vector<DataCheck> run_data_checks(const Study& s, const AnalyzeOptions& o,
       if (!(tau >= -0.05 && tau <= kMaxExtrapolation_s)) continue;
       ratio.push_back((cx[0] + cx[1] * tau + cx[2] * tau * tau) / s.fit_throws[i].tape_m);
     }
-    const double sd = ratio.size() > 1 ? 1.2533 * robust_std(ratio) / std::sqrt(static_cast<double>(ratio.size())) : 1.0;
+    const double sd =
+        ratio.size() > 1 ? 1.2533 * robust_std(ratio) / std::sqrt(static_cast<double>(ratio.size()))
+                         : 1.0;
     std::ostringstream b;
-    b << "median over " << ratio.size() << " throws of the landing point extrapolated from the field track's last "
-      << kLandingFrames << " frames (quadratic in time to y = 0) over the tape; tolerance 3 sigma of the median ("
+    b << "median over " << ratio.size()
+      << " throws of the landing point extrapolated from the field track's last " << kLandingFrames
+      << " frames (quadratic in time to y = 0) over the tape; tolerance 3 sigma of the median ("
       << fmt_g(sd, 3) << ")";
-    out.push_back(make_check("tape_vs_track_ratio", median_of(ratio), 1.0, kSigmas * sd, b.str(), {"field_pos_scale"}));
+    out.push_back(make_check("tape_vs_track_ratio", median_of(ratio), 1.0, kSigmas * sd, b.str(),
+                             {"field_pos_scale"}));
   }
 
   // Noise estimated from the tracks against the stated noise.
@@ -222,16 +244,19 @@ std::vector<DataCheck> run_data_checks(const Study& s, const AnalyzeOptions& o,
     std::vector<const Track*> rel;
     for (auto& t : s.campaign.throws) rel.push_back(&t.release_track);
     const TrackNoise nr = pooled_track_noise(rel);
-    const std::string b = "estimated from the tracks (third differences, median over throws) against the stated "
-                          "noise; tolerance 100 % (the stated value is approximate)";
+    const std::string b =
+        "estimated from the tracks (third differences, median over throws) against the stated "
+        "noise; tolerance 100 % (the stated value is approximate)";
     out.push_back(make_check("field_pos_noise_m", s.noise.pos_m, o.stated_field_pos_noise_m,
                              o.stated_field_pos_noise_m, b, {}, false));
-    out.push_back(make_check("field_phi_noise_deg", rad_to_deg(s.noise.phi_rad), o.stated_field_phi_noise_deg,
-                             o.stated_field_phi_noise_deg, b, {}, false));
+    out.push_back(make_check("field_phi_noise_deg", rad_to_deg(s.noise.phi_rad),
+                             o.stated_field_phi_noise_deg, o.stated_field_phi_noise_deg, b, {},
+                             false));
     out.push_back(make_check("release_pos_noise_m", nr.pos_m, o.stated_release_pos_noise_m,
                              o.stated_release_pos_noise_m, b, {}, false));
-    out.push_back(make_check("release_phi_noise_deg", rad_to_deg(nr.phi_rad), o.stated_release_phi_noise_deg,
-                             o.stated_release_phi_noise_deg, b, {}, false));
+    out.push_back(make_check("release_phi_noise_deg", rad_to_deg(nr.phi_rad),
+                             o.stated_release_phi_noise_deg, o.stated_release_phi_noise_deg, b, {},
+                             false));
   }
   return out;
 }

@@ -40,7 +40,8 @@ inline std::string fmt_g(double v, int prec = 3) {
 /// 0.89957 +- 0.0047 -> "0.8996 +- 0.0047".
 inline std::string fmt_pm(double v, double sd) {
   int dec = 4;
-  if (std::isfinite(sd) && sd > 0) dec = std::max(0, std::min(12, 1 - static_cast<int>(std::floor(std::log10(sd)))));
+  if (std::isfinite(sd) && sd > 0)
+    dec = std::max(0, std::min(12, 1 - static_cast<int>(std::floor(std::log10(sd)))));
   std::ostringstream os;
   os.setf(std::ios::fixed);
   os.precision(dec);

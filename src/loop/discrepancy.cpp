@@ -34,18 +34,19 @@ void DiscrepancyOptions::validate() const {
   (void)coefficient_index(coefficient);
   detail::require(!rho.empty(), "DiscrepancyOptions::rho size", 0, ">= 1");
   for (size_t i = 0; i < rho.size(); ++i) {
-    detail::require(std::isfinite(rho[i]) && rho[i] > 0, "DiscrepancyOptions::rho[" + std::to_string(i) + "]",
-                    rho[i], "> 0");
+    detail::require(std::isfinite(rho[i]) && rho[i] > 0,
+                    "DiscrepancyOptions::rho[" + std::to_string(i) + "]", rho[i], "> 0");
     if (i > 0)
-      detail::require(rho[i] > rho[i - 1], "DiscrepancyOptions::rho[" + std::to_string(i) + "]", rho[i],
-                      "> previous (increasing)");
+      detail::require(rho[i] > rho[i - 1], "DiscrepancyOptions::rho[" + std::to_string(i) + "]",
+                      rho[i], "> previous (increasing)");
   }
   detail::require(max_rounds >= 1, "DiscrepancyOptions::max_rounds", max_rounds, ">= 1");
   detail::require(cv_folds >= 2, "DiscrepancyOptions::cv_folds", cv_folds, ">= 2");
   detail::require(cv_tie >= 0 && cv_tie < 1, "DiscrepancyOptions::cv_tie", cv_tie, "0 <= x < 1");
-  detail::require(cv_margin >= 0 && cv_margin < 1, "DiscrepancyOptions::cv_margin", cv_margin, "0 <= x < 1");
-  detail::require(std::isfinite(tape_sigma_m) && tape_sigma_m > 0, "DiscrepancyOptions::tape_sigma_m",
-                  tape_sigma_m, "> 0");
+  detail::require(cv_margin >= 0 && cv_margin < 1, "DiscrepancyOptions::cv_margin", cv_margin,
+                  "0 <= x < 1");
+  detail::require(std::isfinite(tape_sigma_m) && tape_sigma_m > 0,
+                  "DiscrepancyOptions::tape_sigma_m", tape_sigma_m, "> 0");
   detail::require(rtol > 0 && rtol < 1e-3, "DiscrepancyOptions::rtol", rtol, "0 < rtol < 1e-3");
 }
 
@@ -68,7 +69,8 @@ std::string fmt(double v, int prec = 3) {
 // of the mirrored sequence with alpha >= 0 (rows identically zero by symmetry dropped).
 Mat roughness_rows(const CoefficientCorrection& c) {
   const std::vector<double>& k = c.knots_deg();
-  const int n = static_cast<int>(k.size()), np = static_cast<int>(c.n_params()), sk = static_cast<int>(c.skip());
+  const int n = static_cast<int>(k.size()), np = static_cast<int>(c.n_params()),
+            sk = static_cast<int>(c.skip());
   const bool odd = c.which() != 0, zero = k.front() == 0.0;
   std::vector<double> x;
   std::vector<Vec> v;
@@ -98,7 +100,8 @@ Mat roughness_rows(const CoefficientCorrection& c) {
     if (r.norm() > 1e-12) rows.push_back(r);
   }
   Mat R(static_cast<Eigen::Index>(rows.size()), np);
-  for (size_t i = 0; i < rows.size(); ++i) R.row(static_cast<Eigen::Index>(i)) = rows[i].transpose();
+  for (size_t i = 0; i < rows.size(); ++i)
+    R.row(static_cast<Eigen::Index>(i)) = rows[i].transpose();
   return R;
 }
 
@@ -110,8 +113,8 @@ struct Linearisation {
   bool ok = false;
 };
 
-Linearisation linearise(const FitProblem& pb, const std::vector<double>& g, const std::vector<Release>& rel,
-                        double rtol, int threads) {
+Linearisation linearise(const FitProblem& pb, const std::vector<double>& g,
+                        const std::vector<Release>& rel, double rtol, int threads) {
   const int nt = static_cast<int>(pb.throws.size());
   const FlightModel m = model_with_effects(pb.base_model, pb.effects, g);
   std::vector<int> fitted(pb.effects.size());
@@ -164,8 +167,9 @@ Linearisation linearise(const FitProblem& pb, const std::vector<double>& g, cons
 
 // Linearised K-fold CV at the point g: per lambda the fold's Gauss-Newton step, then the held-out
 // throws simulated from their release-camera estimates. lambdas empty = no penalty (one point).
-std::vector<DiscrepancyCvPoint> linear_cv(const FitProblem& pb, const Linearisation& L, const std::vector<double>& g0,
-                                          const Mat& Q, const std::vector<double>& lambdas, int K, double rtol,
+std::vector<DiscrepancyCvPoint> linear_cv(const FitProblem& pb, const Linearisation& L,
+                                          const std::vector<double>& g0, const Mat& Q,
+                                          const std::vector<double>& lambdas, int K, double rtol,
                                           int threads) {
   const int nt = static_cast<int>(pb.throws.size());
   K = std::min(K, nt);
@@ -257,13 +261,15 @@ Vec basis_at(const CoefficientCorrection& c, double a_deg) {
   return w;
 }
 
-double column(const AeroCoefficients& a, int which) { return which == 0 ? a.cd : (which == 1 ? a.cl : a.cm); }
+double column(const AeroCoefficients& a, int which) {
+  return which == 0 ? a.cd : (which == 1 ? a.cl : a.cm);
+}
 
 // The |alpha| the flights reach: kVisitedQuantile of |alpha| over every throw's frames above
 // the ground, simulated from the fitted releases with the fitted model.
 constexpr double kVisitedQuantile = 0.99;
-double visited_alpha_deg(const FitProblem& pb, const std::vector<double>& g, const std::vector<Release>& rel,
-                         double rtol, int threads) {
+double visited_alpha_deg(const FitProblem& pb, const std::vector<double>& g,
+                         const std::vector<Release>& rel, double rtol, int threads) {
   const int nt = static_cast<int>(pb.throws.size());
   const FlightModel m = model_with_effects(pb.base_model, pb.effects, g);
   std::vector<std::vector<double>> a(nt);
@@ -271,9 +277,11 @@ double visited_alpha_deg(const FitProblem& pb, const std::vector<double>& g, con
   std::vector<Simulator> sims(nw);
   parallel_for(nt, nw, [&](int w, int i) {
     try {
-      const ThrowPrediction p = predict_throw(sims[w], m, pb.env, rel[i], pb.throws[i].flight, rtol);
+      const ThrowPrediction p =
+          predict_throw(sims[w], m, pb.env, rel[i], pb.throws[i].flight, rtol);
       for (Eigen::Index k = 0; k < p.sim.samples.rows(); ++k)
-        if (p.sim.samples(k, kColY) >= 0.0) a[i].push_back(std::fabs(rad_to_deg(p.sim.samples(k, kColAlpha))));
+        if (p.sim.samples(k, kColY) >= 0.0)
+          a[i].push_back(std::fabs(rad_to_deg(p.sim.samples(k, kColAlpha))));
     } catch (const std::exception&) {
     }
   });
@@ -287,7 +295,8 @@ double visited_alpha_deg(const FitProblem& pb, const std::vector<double>& g, con
 
 }  // namespace
 
-DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_model, const DiscrepancyOptions& o) {
+DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_model,
+                                  const DiscrepancyOptions& o) {
   o.validate();
   const auto t0 = std::chrono::steady_clock::now();
   auto say = [&](const std::string& m) {
@@ -301,14 +310,17 @@ DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_mod
   detail::require(!s.fit_throws.empty(), "fit_discrepancy study throws", 0, ">= 1");
 
   // Library terms; the coefficient's own scale is absorbed into the correction's start.
-  const char* own_scale = which == 0 ? DragScale::kName : (which == 1 ? LiftScale::kName : MomentScale::kName);
-  const std::vector<double>& col = which == 0 ? table.data().cd : (which == 1 ? table.data().cl : table.data().cm);
+  const char* own_scale =
+      which == 0 ? DragScale::kName : (which == 1 ? LiftScale::kName : MomentScale::kName);
+  const std::vector<double>& col =
+      which == 0 ? table.data().cd : (which == 1 ? table.data().cl : table.data().cm);
   CoefficientCorrection proto(which, knots);
   std::vector<double> c0(proto.n_params(), 0.0);
   std::vector<EffectSpec> lib;
   for (const EffectPtr& e : library_model.effects) {
     if (e->name() == own_scale) {
-      for (size_t j = 0; j < c0.size(); ++j) c0[j] += (e->params()[0] - 1.0) * col[j + proto.skip()];
+      for (size_t j = 0; j < c0.size(); ++j)
+        c0[j] += (e->params()[0] - 1.0) * col[j + proto.skip()];
       continue;
     }
     lib.push_back({e->name(), e->params(), nullptr});
@@ -334,17 +346,22 @@ DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_mod
     pl.effects = lib;
     const FitResult lib_fit = fit(pl, fo);
     const Linearisation Ll = linearise(pl, lib_fit.params, lib_fit.releases, o.rtol, o.threads);
-    if (!Ll.ok) throw SolverError("fit_discrepancy: a variational run failed at the library fit", -1, 0);
+    if (!Ll.ok)
+      throw SolverError("fit_discrepancy: a variational run failed at the library fit", -1, 0);
     const int Pl = static_cast<int>(lib_fit.params.size());
-    res.library_cv_rmse_m = linear_cv(pl, Ll, lib_fit.params, Mat::Zero(Pl, Pl), {}, o.cv_folds, o.rtol, o.threads)[0].cv_rmse_m;
+    res.library_cv_rmse_m =
+        linear_cv(pl, Ll, lib_fit.params, Mat::Zero(Pl, Pl), {}, o.cv_folds, o.rtol, o.threads)[0]
+            .cv_rmse_m;
     say("library model (" + std::to_string(lib.size()) + " refitted terms): normalised RMS " +
-        fmt(lib_fit.rms_normalised, 4) + ", linearised CV RMSE " + fmt(res.library_cv_rmse_m, 4) + " m");
+        fmt(lib_fit.rms_normalised, 4) + ", linearised CV RMSE " + fmt(res.library_cv_rmse_m, 4) +
+        " m");
 
     // 2. The correction problem, correction first so that it acts on the table's coefficients.
     pb.effects.push_back({proto.name(), c0, std::make_shared<CoefficientCorrection>(proto)});
     for (size_t k = 0, at = 0; k < lib.size(); ++k) {  // each library term at its fitted values
       const size_t np = make_effect(lib[k])->params().size();
-      pb.effects.push_back({lib[k].name, {lib_fit.params.begin() + at, lib_fit.params.begin() + at + np}, nullptr});
+      pb.effects.push_back(
+          {lib[k].name, {lib_fit.params.begin() + at, lib_fit.params.begin() + at + np}, nullptr});
       at += np;
     }
     pb.start = lib_fit.releases;
@@ -373,8 +390,9 @@ DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_mod
       res.cv_curve = linear_cv(pb, L, g, Q, lambdas, o.cv_folds, o.rtol, o.threads);
       for (size_t q = 0; q < res.cv_curve.size(); ++q) res.cv_curve[q].rho = o.rho[q];
       const size_t k = choose(res.cv_curve, o.cv_tie);
-      say("round " + std::to_string(round + 1) + ": CV RMSE min " + fmt(res.cv_curve[k].cv_rmse_m, 4) + " m at rho " +
-          fmt(o.rho[k]) + " (edf " + fmt(res.cv_curve[k].edf) + ")");
+      say("round " + std::to_string(round + 1) + ": CV RMSE min " +
+          fmt(res.cv_curve[k].cv_rmse_m, 4) + " m at rho " + fmt(o.rho[k]) + " (edf " +
+          fmt(res.cv_curve[k].edf) + ")");
       if (lambdas[k] == fitted_lambda || round >= o.max_rounds) break;
       pb.penalties[0].lambda = lambdas[k];
       pb.start = rel;
@@ -389,10 +407,11 @@ DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_mod
       res.lambda = lambdas[k];
       g = cur.params;
       rel = cur.releases;
-      say("  full fit at rho " + fmt(o.rho[k]) + ": normalised RMS " + fmt(cur.rms_normalised, 4) + ", " +
-          std::to_string(cur.iterations) + " iterations");
+      say("  full fit at rho " + fmt(o.rho[k]) + ": normalised RMS " + fmt(cur.rms_normalised, 4) +
+          ", " + std::to_string(cur.iterations) + " iterations");
       L = linearise(pb, g, rel, o.rtol, o.threads);
-      if (!L.ok) throw SolverError("fit_discrepancy: a variational run failed at the penalised fit", -1, 0);
+      if (!L.ok)
+        throw SolverError("fit_discrepancy: a variational run failed at the penalised fit", -1, 0);
     }
     res.fit = cur;
     for (auto& p : res.cv_curve)
@@ -426,8 +445,10 @@ DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_mod
       res.delta_bias[j + proto.skip()] = bias[j];
       res.delta_std[j + proto.skip()] = std::sqrt(std::max(0.0, C(j, j)) + bias[j] * bias[j]);
     }
-    for (size_t i = 0; i < knots.size(); ++i) res.tunnel.push_back(column(table.eval(deg_to_rad(knots[i])), which));
-    const CoefficientCorrection fitted(which, knots, std::vector<double>(g.begin(), g.begin() + Pc));
+    for (size_t i = 0; i < knots.size(); ++i)
+      res.tunnel.push_back(column(table.eval(deg_to_rad(knots[i])), which));
+    const CoefficientCorrection fitted(which, knots,
+                                       std::vector<double>(g.begin(), g.begin() + Pc));
     res.alpha_visited_deg = visited_alpha_deg(pb, g, rel, o.rtol, o.threads);
     const double a_hi = std::min(knots.back(), std::max(knots.front(), res.alpha_visited_deg));
     double best = -1.0;
@@ -441,23 +462,27 @@ DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_mod
     }
     const Vec w = basis_at(fitted, res.peak_alpha_deg);
     const double wb = w.dot(bias.head(Pc));
-    res.peak_delta_std = std::sqrt(std::max(0.0, double(w.dot(C.topLeftCorner(Pc, Pc) * w))) + wb * wb);
+    res.peak_delta_std =
+        std::sqrt(std::max(0.0, double(w.dot(C.topLeftCorner(Pc, Pc) * w))) + wb * wb);
     res.peak_tunnel = column(table.eval(deg_to_rad(res.peak_alpha_deg)), which);
     for (size_t e = 1, at = Pc; e < pb.effects.size(); ++e) {
       const size_t np = make_effect(pb.effects[e])->params().size();
-      res.library.push_back({pb.effects[e].name, std::vector<double>(g.begin() + at, g.begin() + at + np), nullptr});
+      res.library.push_back(
+          {pb.effects[e].name, std::vector<double>(g.begin() + at, g.begin() + at + np), nullptr});
       at += np;
     }
     res.corrected_model = library_model;
     res.corrected_model.aero = corrected_table(table, res);
     res.corrected_model.effects.clear();
-    for (size_t e = 0; e < lib.size(); ++e) res.corrected_model.effects.push_back(make_effect(res.library[e]));
+    for (size_t e = 0; e < lib.size(); ++e)
+      res.corrected_model.effects.push_back(make_effect(res.library[e]));
     const bool wins = res.cv_rmse_m < res.library_cv_rmse_m * (1.0 - o.cv_margin);
     res.wins = wins;
     res.status = cur.converged ? Status::kConverged : Status::kNotConverged;
-    res.message = std::string(wins ? "the correction predicts held-out throws better" :
-                                     "held-out throws are not predicted better than by the library model") +
-                  ": CV RMSE " + fmt(res.cv_rmse_m, 4) + " m vs " + fmt(res.library_cv_rmse_m, 4) + " m";
+    res.message =
+        std::string(wins ? "the correction predicts held-out throws better"
+                         : "held-out throws are not predicted better than by the library model") +
+        ": CV RMSE " + fmt(res.cv_rmse_m, 4) + " m vs " + fmt(res.library_cv_rmse_m, 4) + " m";
   } catch (const SolverError& e) {
     res.status = Status::kFailed;
     res.message = e.what();
@@ -471,7 +496,8 @@ EffectPtr discrepancy_effect(const DiscrepancyResult& r) {
   const int which = coefficient_index(r.coefficient);
   const CoefficientCorrection proto(which, r.alpha_deg);
   return std::make_shared<CoefficientCorrection>(
-      which, r.alpha_deg, std::vector<double>(r.delta.begin() + static_cast<long>(proto.skip()), r.delta.end()));
+      which, r.alpha_deg,
+      std::vector<double>(r.delta.begin() + static_cast<long>(proto.skip()), r.delta.end()));
 }
 
 AeroTable corrected_table(const AeroTable& table, const DiscrepancyResult& r) {
@@ -495,8 +521,8 @@ std::string corrected_aero_csv(const AeroTable& t, const DiscrepancyResult& r) {
   if (cols) os << ",d" << r.coefficient << "_correction,d" << r.coefficient << "_correction_std";
   os << "\n";
   for (size_t i = 0; i < d.alpha_deg.size(); ++i) {
-    os << format_double(d.alpha_deg[i]) << "," << format_double(d.cd[i]) << "," << format_double(d.cl[i]) << ","
-       << format_double(d.cm[i]);
+    os << format_double(d.alpha_deg[i]) << "," << format_double(d.cd[i]) << ","
+       << format_double(d.cl[i]) << "," << format_double(d.cm[i]);
     if (re)
       os << "," << format_double(d.dcd_dlnre[i]) << "," << format_double(d.dcl_dlnre[i]) << ","
          << format_double(d.dcm_dlnre[i]) << "," << format_double(d.re_ref);
@@ -530,8 +556,10 @@ std::string discrepancy_json(const DiscrepancyResult& r) {
   j["rms_normalised"] = r.fit.rms_normalised;
   json cv = json::array();
   for (auto& p : r.cv_curve)
-    cv.push_back({{"rho", p.rho}, {"lambda", p.lambda},
-                  {"cv_rmse_m", std::isfinite(p.cv_rmse_m) ? json(p.cv_rmse_m) : json(nullptr)}, {"edf", p.edf}});
+    cv.push_back({{"rho", p.rho},
+                  {"lambda", p.lambda},
+                  {"cv_rmse_m", std::isfinite(p.cv_rmse_m) ? json(p.cv_rmse_m) : json(nullptr)},
+                  {"edf", p.edf}});
   j["cv_curve"] = cv;
   json lib = json::array();
   for (auto& e : r.library) lib.push_back({{"effect", e.name}, {"params", e.initial}});
@@ -541,29 +569,39 @@ std::string discrepancy_json(const DiscrepancyResult& r) {
 }
 
 std::string discrepancy_words(const DiscrepancyResult& r) {
-  if (r.status == Status::kFailed) return "the " + r.coefficient + " correction failed: " + r.message;
+  if (r.status == Status::kFailed)
+    return "the " + r.coefficient + " correction failed: " + r.message;
   const int which = coefficient_index(r.coefficient);
   const double d = r.peak_delta, t = r.peak_tunnel;
   // Where |dC| >= half its peak (same sign), around the peak.
-  const CoefficientCorrection c = *std::static_pointer_cast<const CoefficientCorrection>(discrepancy_effect(r));
+  const CoefficientCorrection c =
+      *std::static_pointer_cast<const CoefficientCorrection>(discrepancy_effect(r));
   auto at = [&](double a) { return column(c.eval(deg_to_rad(a)), which); };
   double lo = r.peak_alpha_deg, hi = r.peak_alpha_deg;
   const double a0 = r.alpha_deg.front(), a1 = r.alpha_deg.back();
-  while (lo - 0.1 >= a0 - 1e-9 && at(lo - 0.1) * d > 0 && std::fabs(at(lo - 0.1)) >= 0.5 * std::fabs(d)) lo -= 0.1;
+  while (lo - 0.1 >= a0 - 1e-9 && at(lo - 0.1) * d > 0 &&
+         std::fabs(at(lo - 0.1)) >= 0.5 * std::fabs(d))
+    lo -= 0.1;
   const double a_hi = std::min(a1, std::max(a0, r.alpha_visited_deg));
-  while (hi + 0.1 <= a_hi + 1e-9 && at(hi + 0.1) * d > 0 && std::fabs(at(hi + 0.1)) >= 0.5 * std::fabs(d)) hi += 0.1;
+  while (hi + 0.1 <= a_hi + 1e-9 && at(hi + 0.1) * d > 0 &&
+         std::fabs(at(hi + 0.1)) >= 0.5 * std::fabs(d))
+    hi += 0.1;
   std::string rel;
-  if (t < 0) rel = d > 0 ? "less negative" : "more negative";
-  else rel = d > 0 ? "larger" : "smaller";
+  if (t < 0)
+    rel = d > 0 ? "less negative" : "more negative";
+  else
+    rel = d > 0 ? "larger" : "smaller";
   std::ostringstream os;
   os.precision(3);
-  os << "the in-flight " << r.coefficient << " is " << std::fabs(d) << " " << rel << " than the tunnel's between "
-     << std::round(lo * 10) / 10 << " and " << std::round(hi * 10) / 10 << " deg (peak " << std::showpos << d
-     << std::noshowpos << " +- " << r.peak_delta_std << " at " << std::round(r.peak_alpha_deg * 10) / 10 << " deg";
+  os << "the in-flight " << r.coefficient << " is " << std::fabs(d) << " " << rel
+     << " than the tunnel's between " << std::round(lo * 10) / 10 << " and "
+     << std::round(hi * 10) / 10 << " deg (peak " << std::showpos << d << std::noshowpos << " +- "
+     << r.peak_delta_std << " at " << std::round(r.peak_alpha_deg * 10) / 10 << " deg";
   if (t != 0.0) os << ", " << std::fabs(100.0 * d / t) << " % of the tunnel's " << t << " there";
   os << ")";
   constexpr double kSignificant = 2.0;  // peak in sigmas below which the shape is not resolved
-  if (std::fabs(d) < kSignificant * r.peak_delta_std) os << "; not significant (peak below " << kSignificant << " sigma)";
+  if (std::fabs(d) < kSignificant * r.peak_delta_std)
+    os << "; not significant (peak below " << kSignificant << " sigma)";
   os << "; cross-validated RMS position error " << r.cv_rmse_m << " m against the library model's "
      << r.library_cv_rmse_m << " m (" << (r.wins ? "the correction wins" : "no better") << ")";
   return os.str();
@@ -572,11 +610,12 @@ std::string discrepancy_words(const DiscrepancyResult& r) {
 std::string DiscrepancyResult::brief_report() const {
   std::ostringstream os;
   os.precision(4);
-  os << coefficient << " correction: " << to_string(status) << (wins ? ", wins" : "") << "; " << message;
+  os << coefficient << " correction: " << to_string(status) << (wins ? ", wins" : "") << "; "
+     << message;
   if (status != Status::kFailed)
-    os << "; peak " << peak_delta << " +- " << peak_delta_std << " at " << peak_alpha_deg << " deg (tunnel "
-       << peak_tunnel << "), rho " << rho << " (edf " << edf << "), normalised RMS " << fit.rms_normalised << ", "
-       << seconds << " s";
+    os << "; peak " << peak_delta << " +- " << peak_delta_std << " at " << peak_alpha_deg
+       << " deg (tunnel " << peak_tunnel << "), rho " << rho << " (edf " << edf
+       << "), normalised RMS " << fit.rms_normalised << ", " << seconds << " s";
   return os.str();
 }
 

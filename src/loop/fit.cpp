@@ -9,8 +9,8 @@
 #include <numeric>
 #include <sstream>
 
-#include "turbojav/parallel.hpp"
 #include "integrate/variational_dopri5.hpp"
+#include "turbojav/parallel.hpp"
 
 namespace turbojav {
 namespace {
@@ -86,21 +86,30 @@ std::string instrument_param_name(const std::string& name) {
                      "' is unknown, need field_time_scale, field_pos_scale or field_time_offset");
 }
 
-double instrument_neutral(const std::string& name) { return instrument_param_name(name) == "scale" ? 1.0 : 0.0; }
+double instrument_neutral(const std::string& name) {
+  return instrument_param_name(name) == "scale" ? 1.0 : 0.0;
+}
 
-FieldInstrument field_instrument(const std::vector<std::string>& names, const std::vector<double>& params) {
+FieldInstrument field_instrument(const std::vector<std::string>& names,
+                                 const std::vector<double>& params) {
   detail::require(names.size() == params.size(), "field_instrument parameter count",
                   static_cast<double>(params.size()), "== " + std::to_string(names.size()));
   FieldInstrument f;
   for (size_t i = 0; i < names.size(); ++i) {
     (void)instrument_param_name(names[i]);
-    if (names[i] == "field_time_scale") f.time_scale = params[i];
-    else if (names[i] == "field_pos_scale") f.pos_scale = params[i];
-    else f.time_offset_s = params[i];
+    if (names[i] == "field_time_scale")
+      f.time_scale = params[i];
+    else if (names[i] == "field_pos_scale")
+      f.pos_scale = params[i];
+    else
+      f.time_offset_s = params[i];
   }
-  detail::require(std::isfinite(f.time_scale) && f.time_scale > 0, "field_time_scale.scale", f.time_scale, "> 0");
-  detail::require(std::isfinite(f.pos_scale) && f.pos_scale > 0, "field_pos_scale.scale", f.pos_scale, "> 0");
-  detail::require(std::isfinite(f.time_offset_s), "field_time_offset.offset_s", f.time_offset_s, "finite");
+  detail::require(std::isfinite(f.time_scale) && f.time_scale > 0, "field_time_scale.scale",
+                  f.time_scale, "> 0");
+  detail::require(std::isfinite(f.pos_scale) && f.pos_scale > 0, "field_pos_scale.scale",
+                  f.pos_scale, "> 0");
+  detail::require(std::isfinite(f.time_offset_s), "field_time_offset.offset_s", f.time_offset_s,
+                  "finite");
   return f;
 }
 
@@ -120,17 +129,19 @@ Track corrected_track(const Track& in, const FieldInstrument& ins) {
 
 void FitProblem::validate() const {
   detail::require(!throws.empty(), "FitProblem::throws size", 0, ">= 1");
-  detail::require(std::isfinite(noise.pos_m) && noise.pos_m > 0, "FitProblem::noise.pos_m", noise.pos_m, "> 0");
+  detail::require(std::isfinite(noise.pos_m) && noise.pos_m > 0, "FitProblem::noise.pos_m",
+                  noise.pos_m, "> 0");
   detail::require(std::isfinite(noise.phi_rad) && noise.phi_rad > 0, "FitProblem::noise.phi_rad",
                   noise.phi_rad, "> 0");
   detail::require(std::isfinite(tape_sigma_m) && tape_sigma_m > 0, "FitProblem::tape_sigma_m",
                   tape_sigma_m, "> 0");
   for (auto& t : throws) {
-    detail::require(t.flight.size() >= 3, "FitProblem throw " + std::to_string(t.id) + " flight samples",
+    detail::require(t.flight.size() >= 3,
+                    "FitProblem throw " + std::to_string(t.id) + " flight samples",
                     static_cast<double>(t.flight.size()), ">= 3");
     for (double s : t.prior_std)
-      detail::require(std::isfinite(s) && s > 0, "FitProblem throw " + std::to_string(t.id) + " prior_std",
-                      s, "> 0");
+      detail::require(std::isfinite(s) && s > 0,
+                      "FitProblem throw " + std::to_string(t.id) + " prior_std", s, "> 0");
   }
   size_t n_params = 0;
   for (auto& e : effects) n_params += make_effect(e)->params().size();
@@ -145,7 +156,8 @@ void FitProblem::validate() const {
   }
   for (size_t i = 0; i < instruments.size(); ++i) {
     (void)instrument_param_name(instruments[i].name);
-    detail::require(instruments[i].initial.size() <= 1, "FitProblem::instruments[" + std::to_string(i) + "] initial size",
+    detail::require(instruments[i].initial.size() <= 1,
+                    "FitProblem::instruments[" + std::to_string(i) + "] initial size",
                     static_cast<double>(instruments[i].initial.size()), "0 or 1");
     for (size_t j = 0; j < i; ++j)
       if (instruments[j].name == instruments[i].name)
@@ -161,10 +173,11 @@ void FitOptions::validate() const {
   detail::require(ftol > 0, "FitOptions::ftol", ftol, "> 0");
 }
 
-ThrowJacobian throw_jacobian(const FlightModel& model, const Environment& env, const Release& release,
-                             const std::vector<double>& sample_times_s,
+ThrowJacobian throw_jacobian(const FlightModel& model, const Environment& env,
+                             const Release& release, const std::vector<double>& sample_times_s,
                              const std::vector<int>& fitted_effects, double rtol) {
-  detail::require(std::isfinite(rtol) && rtol > 0 && rtol < 1e-3, "throw_jacobian rtol", rtol, "0 < rtol < 1e-3");
+  detail::require(std::isfinite(rtol) && rtol > 0 && rtol < 1e-3, "throw_jacobian rtol", rtol,
+                  "0 < rtol < 1e-3");
   SimOptions so;
   so.rtol = so.atol = rtol;
   detail::VariationalParams vp;
@@ -173,8 +186,9 @@ ThrowJacobian throw_jacobian(const FlightModel& model, const Environment& env, c
   const detail::VariationalResult& v = var.run(model, env, release, sample_times_s, vp, so);
   ThrowJacobian tj;
   if (!outputs_of(v, static_cast<int>(sample_times_s.size()), &tj.outputs, tj.jacobian))
-    throw SolverError("throw_jacobian: the flight did not land before t_max_s or the last sample time",
-                      -1, v.flight_time_s);
+    throw SolverError(
+        "throw_jacobian: the flight did not land before t_max_s or the last sample time", -1,
+        v.flight_time_s);
   tj.n_steps = v.n_steps;
   tj.n_rhs = v.n_rhs;
   return tj;
@@ -244,7 +258,8 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
   // Residual of throw i (flight samples then tape), normalised by the noise.
   auto residual = [&](int w, int i, const Vec& gp, const Nuis& ni, Vec& r) -> bool {
     const FitThrow& t = pb.throws[i];
-    const FlightModel m = model_with_effects(pb.base_model, pb.effects, std::vector<double>(gp.data(), gp.data() + gp.size()));
+    const FlightModel m = model_with_effects(pb.base_model, pb.effects,
+                                             std::vector<double>(gp.data(), gp.data() + gp.size()));
     const Release rel = to_release(ni);
     try {
       rel.validate();
@@ -313,7 +328,8 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     try {
       ++nvar;
       if (Pi == 0) {
-        if (!outputs_of(ws[w].var.run(m, pb.env, to_release(n[i]), t.flight.t_s, vp, so), ns, nullptr, J))
+        if (!outputs_of(ws[w].var.run(m, pb.env, to_release(n[i]), t.flight.t_s, vp, so), ns,
+                        nullptr, J))
           return false;
       } else {
         // Chain rule through the measurement model: d(ps z(t_true))/dp = ps dz/dp for the
@@ -339,9 +355,12 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
             const std::string& nm = ins_names[c];
             for (int a = 0; a < 3; ++a) {
               double d = 0.0;
-              if (nm == "field_time_scale") d = dz[a] * (-tt[q] / ins.time_scale);
-              else if (nm == "field_time_offset") d = dz[a] * (-1.0 / ins.time_scale);
-              else if (a < 2) d = v.states(q, a == 0 ? kX : kY);
+              if (nm == "field_time_scale")
+                d = dz[a] * (-tt[q] / ins.time_scale);
+              else if (nm == "field_time_offset")
+                d = dz[a] * (-1.0 / ins.time_scale);
+              else if (a < 2)
+                d = v.states(q, a == 0 ? kX : kY);
               Jins(3 * k + a, c) = d;
             }
           }
@@ -394,9 +413,11 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
   for (; it < opt.max_iterations; ++it) {
     // Jacobians, throws in parallel: variational, or forward differences (the option, or a
     // throw whose variational run failed).
-    const bool use_variational = opt.jacobian == FitJacobian::kVariational && (pb.refine_release || P > 0);
+    const bool use_variational =
+        opt.jacobian == FitJacobian::kVariational && (pb.refine_release || P > 0);
     const FlightModel jac_model =  // the model at the current parameters, built once per iteration
-        use_variational ? model_with_effects(pb.base_model, pb.effects, std::vector<double>(g.data(), g.data() + g.size()))
+        use_variational ? model_with_effects(pb.base_model, pb.effects,
+                                             std::vector<double>(g.data(), g.data() + g.size()))
                         : FlightModel{};
     parallel_for(nt, threads, [&](int w, int i) {
       if (use_variational) {
@@ -488,7 +509,8 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
         lambda = std::max(1e-9, lambda / 3.0);
         improved = true;
         if (opt.verbose)
-          std::cerr << "  fit iteration " << it + 1 << ": chi2 " << chi2 << " (lambda " << lambda << ")\n";
+          std::cerr << "  fit iteration " << it + 1 << ": chi2 " << chi2 << " (lambda " << lambda
+                    << ")\n";
         if (drop < opt.ftol) converged = true;
       } else {
         // A rejected step whose linearised model promises less than ftol cannot pass the
@@ -549,7 +571,8 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
       }
     }
     res.covariance = S.inverse() * std::max(1.0, res.reduced_chi2);
-    for (int j = 0; j < P; ++j) res.params_std.push_back(std::sqrt(std::max(0.0, res.covariance(j, j))));
+    for (int j = 0; j < P; ++j)
+      res.params_std.push_back(std::sqrt(std::max(0.0, res.covariance(j, j))));
   }
   res.n_simulations = nsim;
   res.n_variational_runs = nvar;
@@ -559,7 +582,8 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
      << " iterations, " << res.n_simulations << " simulations";
   if (res.n_variational_runs > 0) {
     os << ", " << res.n_variational_runs << " variational Jacobian runs";
-    if (res.n_jacobian_fallbacks > 0) os << " (" << res.n_jacobian_fallbacks << " fell back to forward differences)";
+    if (res.n_jacobian_fallbacks > 0)
+      os << " (" << res.n_jacobian_fallbacks << " fell back to forward differences)";
   }
   res.message = os.str();
   return res;
@@ -571,7 +595,8 @@ std::string FitResult::brief_report() const {
   os << message << "; chi2 " << chi2 << " (" << n_residuals << " residuals), normalised RMS "
      << rms_normalised << ", BIC " << bic;
   for (size_t i = 0; i < params.size(); ++i)
-    os << "; " << param_names[i] << " = " << params[i] << " +- " << (i < params_std.size() ? params_std[i] : 0.0);
+    os << "; " << param_names[i] << " = " << params[i] << " +- "
+       << (i < params_std.size() ? params_std[i] : 0.0);
   return os.str();
 }
 

@@ -10,7 +10,8 @@
 
 namespace turbojav {
 
-Study load_study(const std::string& dir, const std::string& javelin_path, bool verbose, int threads) {
+Study load_study(const std::string& dir, const std::string& javelin_path, bool verbose,
+                 int threads) {
   Study s;
   CampaignReadOptions ro;
   ro.skip_bad = true;
@@ -33,14 +34,15 @@ Study load_study(const std::string& dir, const std::string& javelin_path, bool v
     s.javelin_source = "bundled data/javelin.json (Table 1 of the paper)";
   }
 
-  s.reduction = reduce_wind_tunnel(read_wind_tunnel_csv(s.campaign.wind_tunnel_csv), s.nominal.javelin);
+  s.reduction =
+      reduce_wind_tunnel(read_wind_tunnel_csv(s.campaign.wind_tunnel_csv), s.nominal.javelin);
   for (auto& w : s.reduction.warnings) s.warnings.push_back("wind tunnel: " + w);
   s.nominal.aero = AeroTable(s.reduction.table);
   s.env.air = s.campaign.field_air;
   if (verbose)
-    std::cerr << "study: " << s.campaign.throws.size() << " throws, javelin from " << s.javelin_source
-              << ", tunnel table " << (s.reduction.slopes_in_table ? "with" : "without")
-              << " Reynolds slopes\n";
+    std::cerr << "study: " << s.campaign.throws.size() << " throws, javelin from "
+              << s.javelin_source << ", tunnel table "
+              << (s.reduction.slopes_in_table ? "with" : "without") << " Reynolds slopes\n";
 
   // Isolated tracking glitches would dominate a least-squares fit: drop them, say so.
   for (auto& t : s.campaign.throws) {
@@ -49,7 +51,8 @@ Study load_study(const std::string& dir, const std::string& javelin_path, bool v
       // More than 5 % flagged is not a few glitches: keep the track as it is.
       if (bad.empty() || bad.size() > tr->size() / 20 + 1) continue;
       std::ostringstream w;
-      w << "throw " << t.id << ": " << bad.size() << " outlier sample(s) removed from " << tr->source << " (t_s =";
+      w << "throw " << t.id << ": " << bad.size() << " outlier sample(s) removed from "
+        << tr->source << " (t_s =";
       for (size_t b : bad) w << " " << tr->t_s[b];
       w << ")";
       s.warnings.push_back(w.str());
@@ -73,7 +76,8 @@ Study load_study(const std::string& dir, const std::string& javelin_path, bool v
   for (int i = 0; i < n; ++i) {
     const Throw& t = s.campaign.throws[i];
     if (!err[i].empty()) {
-      s.warnings.push_back("throw " + std::to_string(t.id) + " skipped: release estimate failed: " + err[i]);
+      s.warnings.push_back("throw " + std::to_string(t.id) +
+                           " skipped: release estimate failed: " + err[i]);
       continue;
     }
     kept.throws.push_back(t);

@@ -1,13 +1,13 @@
 // Synthetic campaigns: tunnel data, release draws, simulated flights with effects, noise.
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <sstream>
-#include <unistd.h>
 
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
@@ -59,7 +59,8 @@ void ReleaseRanges::validate() const {
   detail::require(theta0_deg_min > -89.9 && theta0_deg_max < 89.9, "ReleaseRanges::theta0_deg_max",
                   theta0_deg_max, "within (-89.9, 89.9) with its min");
   detail::require(alpha0_deg_min >= -180.0 && alpha0_deg_max <= 180.0,
-                  "ReleaseRanges::alpha0_deg_max", alpha0_deg_max, "within [-180, 180] with its min");
+                  "ReleaseRanges::alpha0_deg_max", alpha0_deg_max,
+                  "within [-180, 180] with its min");
   detail::require(std::fabs(phidot0_rad_s_min) <= 100.0 && std::fabs(phidot0_rad_s_max) <= 100.0,
                   "ReleaseRanges::phidot0_rad_s_max", phidot0_rad_s_max, "|phidot0| <= 100");
   detail::require(y0_m_min > 0.0 && y0_m_max <= 100.0, "ReleaseRanges::y0_m_min", y0_m_min,
@@ -79,7 +80,8 @@ void AnalyticAero::validate() const {
   const double v[] = {cn_linear, cn_crossflow, ca0, ca2, x_linear, x_crossflow};
   const char* n[] = {"cn_linear", "cn_crossflow", "ca0", "ca2", "x_linear", "x_crossflow"};
   for (int i = 0; i < 6; ++i)
-    detail::require(std::isfinite(v[i]), std::string("AnalyticAero::") + n[i], v[i], "a finite number");
+    detail::require(std::isfinite(v[i]), std::string("AnalyticAero::") + n[i], v[i],
+                    "a finite number");
   detail::require(cn_linear > 0.0, "AnalyticAero::cn_linear", cn_linear, "> 0");
   detail::require(cn_crossflow >= 0.0, "AnalyticAero::cn_crossflow", cn_crossflow, ">= 0");
   detail::require(ca0 > 0.0, "AnalyticAero::ca0", ca0, "> 0");
@@ -139,7 +141,8 @@ std::string TruthReynolds::to_string() const {
     case Kind::kPower:
       return "power:" + format_double(exponent) + "," + format_double(re_ref);
     case Kind::kCrisis:
-      return "crisis:" + format_double(re_crit) + "," + format_double(drop) + "," + format_double(width);
+      return "crisis:" + format_double(re_crit) + "," + format_double(drop) + "," +
+             format_double(width);
   }
   return "table";
 }
@@ -158,8 +161,8 @@ TruthReynolds parse_truth_reynolds(const std::string& text) {
       char* end = nullptr;
       const double x = std::strtod(item.c_str(), &end);
       if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(x))
-        throw InvalidInput("truth Reynolds '" + text + "': '" + item + "' is not a finite number; " +
-                           accepted);
+        throw InvalidInput("truth Reynolds '" + text + "': '" + item +
+                           "' is not a finite number; " + accepted);
       v.push_back(x);
     }
   }
@@ -203,8 +206,8 @@ void SynthOptions::validate() const {
   if (releases.empty())
     require(n_throws >= 1 && n_throws <= 999, "SynthOptions::n_throws", n_throws, "1 .. 999");
   else
-    require(releases.size() <= 999, "SynthOptions::releases size", static_cast<double>(releases.size()),
-            "<= 999");
+    require(releases.size() <= 999, "SynthOptions::releases size",
+            static_cast<double>(releases.size()), "<= 999");
   ranges.validate();
   for (size_t i = 0; i < releases.size(); ++i) {
     releases[i].validate();
@@ -227,24 +230,28 @@ void SynthOptions::validate() const {
   pos(field_rate_hz, "field_rate_hz");
   require(release_rate_hz <= 1e5, "SynthOptions::release_rate_hz", release_rate_hz, "<= 100000");
   require(field_rate_hz <= 1e4, "SynthOptions::field_rate_hz", field_rate_hz, "<= 10000");
-  require(std::isfinite(release_t0_s) && release_t0_s >= 0.0 && release_t0_s < 1.0 / release_rate_hz,
-          "SynthOptions::release_t0_s", release_t0_s, "0 <= t0 < 1 / release_rate_hz");
+  require(
+      std::isfinite(release_t0_s) && release_t0_s >= 0.0 && release_t0_s < 1.0 / release_rate_hz,
+      "SynthOptions::release_t0_s", release_t0_s, "0 <= t0 < 1 / release_rate_hz");
   require(std::isfinite(field_t0_s) && field_t0_s >= 0.0 && field_t0_s < 1.0 / field_rate_hz,
           "SynthOptions::field_t0_s", field_t0_s, "0 <= t0 < 1 / field_rate_hz");
   require(release_duration_s * release_rate_hz >= 7.0, "SynthOptions::release_duration_s",
           release_duration_s, ">= 7 frames of the release camera");
   (void)make_air(temperature_C, pressure_Pa);
   pos(g_mps2, "g_mps2");
-  require(tunnel_runs >= 1 && tunnel_runs <= 100, "SynthOptions::tunnel_runs", tunnel_runs, "1 .. 100");
+  require(tunnel_runs >= 1 && tunnel_runs <= 100, "SynthOptions::tunnel_runs", tunnel_runs,
+          "1 .. 100");
   require(!tunnel_speeds_mps.empty(), "SynthOptions::tunnel_speeds_mps size", 0, ">= 1");
   require(tunnel_alphas_deg.size() >= 2, "SynthOptions::tunnel_alphas_deg size",
           static_cast<double>(tunnel_alphas_deg.size()), ">= 2");
   for (size_t i = 0; i < tunnel_speeds_mps.size(); ++i)
     require(std::isfinite(tunnel_speeds_mps[i]) && tunnel_speeds_mps[i] > 0.0,
-            "SynthOptions::tunnel_speeds_mps[" + std::to_string(i) + "]", tunnel_speeds_mps[i], "> 0");
+            "SynthOptions::tunnel_speeds_mps[" + std::to_string(i) + "]", tunnel_speeds_mps[i],
+            "> 0");
   for (size_t i = 0; i < tunnel_alphas_deg.size(); ++i)
     require(std::isfinite(tunnel_alphas_deg[i]) && tunnel_alphas_deg[i] >= 0.0 &&
-                tunnel_alphas_deg[i] < 89.0 && (i == 0 || tunnel_alphas_deg[i] > tunnel_alphas_deg[i - 1]),
+                tunnel_alphas_deg[i] < 89.0 &&
+                (i == 0 || tunnel_alphas_deg[i] > tunnel_alphas_deg[i - 1]),
             "SynthOptions::tunnel_alphas_deg[" + std::to_string(i) + "]", tunnel_alphas_deg[i],
             "0 <= alpha < 89, increasing");
   nonneg(tunnel_rel_noise, "tunnel_rel_noise");
@@ -254,8 +261,10 @@ void SynthOptions::validate() const {
   nonneg(tunnel_offset_moment_Nm, "tunnel_offset_moment_Nm");
   nonneg(tunnel_temperature_spread_C, "tunnel_temperature_spread_C");
   nonneg(tunnel_pressure_spread_Pa, "tunnel_pressure_spread_Pa");
-  (void)make_air(temperature_C - tunnel_temperature_spread_C, pressure_Pa - tunnel_pressure_spread_Pa);
-  (void)make_air(temperature_C + tunnel_temperature_spread_C, pressure_Pa + tunnel_pressure_spread_Pa);
+  (void)make_air(temperature_C - tunnel_temperature_spread_C,
+                 pressure_Pa - tunnel_pressure_spread_Pa);
+  (void)make_air(temperature_C + tunnel_temperature_spread_C,
+                 pressure_Pa + tunnel_pressure_spread_Pa);
   require(max_redraws >= 0, "SynthOptions::max_redraws", max_redraws, ">= 0");
   if (truth_aero.analytic) truth_aero.analytic->validate();
   truth_aero.reynolds.validate();
@@ -273,7 +282,8 @@ void SynthOptions::validate() const {
 Track synthetic_track(const FlightModel& model, const Environment& env, const Release& release,
                       double rate_hz, double t0_s, double t_end_s, double pos_sd_m,
                       double phi_sd_rad, SynthRng& rng, SimResult* result, const SimOptions& sim) {
-  detail::require(std::isfinite(rate_hz) && rate_hz > 0.0, "synthetic_track rate_hz", rate_hz, "> 0");
+  detail::require(std::isfinite(rate_hz) && rate_hz > 0.0, "synthetic_track rate_hz", rate_hz,
+                  "> 0");
   detail::require(std::isfinite(t0_s) && t0_s >= 0.0, "synthetic_track t0_s", t0_s, ">= 0");
   detail::require(std::isfinite(t_end_s) && t_end_s >= t0_s, "synthetic_track t_end_s", t_end_s,
                   ">= t0_s");
@@ -316,7 +326,8 @@ namespace {
 /// the in-flight effects modify the truth's coefficients, as they modify the table's).
 class TruthAeroTerm final : public Effect {
  public:
-  TruthAeroTerm(TruthAero truth, AeroTable table) : truth_(std::move(truth)), table_(std::move(table)) {}
+  TruthAeroTerm(TruthAero truth, AeroTable table)
+      : truth_(std::move(truth)), table_(std::move(table)) {}
   std::string name() const override { return "truth_aero"; }
   std::vector<std::string> param_names() const override { return {}; }
   std::vector<double> params() const override { return {}; }
@@ -361,8 +372,8 @@ std::string wind_tunnel_text(const SynthOptions& o, const AeroTable& aero, const
   for (int r = 1; r <= o.tunnel_runs; ++r) {
     SynthTunnelRun run;
     run.run = r;
-    run.temperature_C =
-        o.temperature_C + rng.uniform(-o.tunnel_temperature_spread_C, o.tunnel_temperature_spread_C);
+    run.temperature_C = o.temperature_C +
+                        rng.uniform(-o.tunnel_temperature_spread_C, o.tunnel_temperature_spread_C);
     run.pressure_Pa =
         o.pressure_Pa + rng.uniform(-o.tunnel_pressure_spread_Pa, o.tunnel_pressure_spread_Pa);
     run.offset_drag_N = o.tunnel_offset_force_N * rng.normal();
@@ -372,7 +383,8 @@ std::string wind_tunnel_text(const SynthOptions& o, const AeroTable& aero, const
     for (double U : o.tunnel_speeds_mps)
       for (double a : o.tunnel_alphas_deg) {
         const double q = 0.5 * air.rho_kgm3 * U * U;
-        const AeroCoefficients c = o.truth_aero.eval(aero, deg_to_rad(a), reynolds(air, U, jav.length_m));
+        const AeroCoefficients c =
+            o.truth_aero.eval(aero, deg_to_rad(a), reynolds(air, U, jav.length_m));
         // Eq. (1) forwards, plus the run's offset and the balance noise.
         const double D = q * jav.area_m2 * c.cd + run.offset_drag_N;
         const double L = q * jav.area_m2 * c.cl + run.offset_lift_N;
@@ -380,7 +392,8 @@ std::string wind_tunnel_text(const SynthOptions& o, const AeroTable& aero, const
         const double eD = std::max(o.tunnel_rel_noise * std::fabs(D), o.tunnel_force_floor_N);
         const double eL = std::max(o.tunnel_rel_noise * std::fabs(L), o.tunnel_force_floor_N);
         const double eM = std::max(o.tunnel_rel_noise * std::fabs(M), o.tunnel_moment_floor_Nm);
-        const double Dm = D + eD * rng.normal(), Lm = L + eL * rng.normal(), Mm = M + eM * rng.normal();
+        const double Dm = D + eD * rng.normal(), Lm = L + eL * rng.normal(),
+                     Mm = M + eM * rng.normal();
         os << r << ',' << format_double(run.temperature_C) << ',' << format_double(run.pressure_Pa)
            << ',' << format_double(U) << ',' << format_double(a) << ',' << format_double(Dm) << ','
            << format_double(Lm) << ',' << format_double(Mm) << '\n';
@@ -427,7 +440,8 @@ SynthCampaign generate_synthetic_campaign(const SynthOptions& o) {
   SynthRng draws(derive_seed(o.seed, kStreamReleases));
   std::ostringstream throws_csv;
   throws_csv << "throw_id,landing_distance_m\n";
-  const double sphi_rel = deg_to_rad(o.release_phi_noise_deg), sphi_fld = deg_to_rad(o.field_phi_noise_deg);
+  const double sphi_rel = deg_to_rad(o.release_phi_noise_deg),
+               sphi_fld = deg_to_rad(o.field_phi_noise_deg);
   for (int id = 1; id <= n; ++id) {
     SynthThrowTruth tt;
     tt.id = id;
@@ -477,11 +491,14 @@ SynthCampaign generate_synthetic_campaign(const SynthOptions& o) {
   }
   out.files["README.md"] =
       "# Synthetic turbo-jav campaign\n\n"
-      "Generated by `jav_sim synth` (turbojav, seed " + std::to_string(o.seed) + ", " +
-      std::to_string(n) + " throws). Same folder format as `data/campaign/` (see its README):\n"
+      "Generated by `jav_sim synth` (turbojav, seed " +
+      std::to_string(o.seed) + ", " + std::to_string(n) +
+      " throws). Same folder format as `data/campaign/` (see its README):\n"
       "`wind_tunnel.csv`, `throws.csv`, `field_conditions.json`, `tracks/release/throw_NN.csv`\n"
-      "(" + format_double(o.release_rate_hz) + " frames/s), `tracks/flight/throw_NN.csv` (" +
-      format_double(o.field_rate_hz) + " frames/s).\n\n"
+      "(" +
+      format_double(o.release_rate_hz) + " frames/s), `tracks/flight/throw_NN.csv` (" +
+      format_double(o.field_rate_hz) +
+      " frames/s).\n\n"
       "The generating truth is in a separate file (`truth.json` unless moved with `--truth`);\n"
       "no analysis reads it.\n";
 
@@ -512,8 +529,10 @@ SynthCampaign generate_synthetic_campaign(const SynthOptions& o) {
                 {"tunnel_moment_floor_Nm", o.tunnel_moment_floor_Nm},
                 {"tunnel_offset_force_N", o.tunnel_offset_force_N},
                 {"tunnel_offset_moment_Nm", o.tunnel_offset_moment_Nm}};
-  t["cameras"] = {{"release_rate_hz", o.release_rate_hz}, {"release_t0_s", o.release_t0_s},
-                  {"release_duration_s", o.release_duration_s}, {"field_rate_hz", o.field_rate_hz},
+  t["cameras"] = {{"release_rate_hz", o.release_rate_hz},
+                  {"release_t0_s", o.release_t0_s},
+                  {"release_duration_s", o.release_duration_s},
+                  {"field_rate_hz", o.field_rate_hz},
                   {"field_t0_s", o.field_t0_s}};
   // Written only when used, so a campaign without them has the same truth file as before.
   if (o.field_time_scale != 1.0 || o.field_pos_scale != 1.0 || o.field_time_offset_s != 0.0)
@@ -540,14 +559,16 @@ SynthCampaign generate_synthetic_campaign(const SynthOptions& o) {
   if (o.truth_method != Method::kAdams || o.truth_rtol != 1e-9)
     t["truth_integrator"] = {{"method", method_name(o.truth_method)}, {"rtol", o.truth_rtol}};
   if (o.releases.empty())
-    t["release_ranges"] = {{"V0_mps", {o.ranges.V0_mps_min, o.ranges.V0_mps_max}},
-                           {"theta0_deg", {o.ranges.theta0_deg_min, o.ranges.theta0_deg_max}},
-                           {"alpha0_deg", {o.ranges.alpha0_deg_min, o.ranges.alpha0_deg_max}},
-                           {"phidot0_rad_s", {o.ranges.phidot0_rad_s_min, o.ranges.phidot0_rad_s_max}},
-                           {"y0_m", {o.ranges.y0_m_min, o.ranges.y0_m_max}}};
+    t["release_ranges"] = {
+        {"V0_mps", {o.ranges.V0_mps_min, o.ranges.V0_mps_max}},
+        {"theta0_deg", {o.ranges.theta0_deg_min, o.ranges.theta0_deg_max}},
+        {"alpha0_deg", {o.ranges.alpha0_deg_min, o.ranges.alpha0_deg_max}},
+        {"phidot0_rad_s", {o.ranges.phidot0_rad_s_min, o.ranges.phidot0_rad_s_max}},
+        {"y0_m", {o.ranges.y0_m_min, o.ranges.y0_m_max}}};
   const AeroTableData& ad = model.aero.data();
   nlohmann::json ja;
-  ja["source"] = o.aero_source.empty() ? (o.aero ? "in memory" : "default_aero_table()") : o.aero_source;
+  ja["source"] =
+      o.aero_source.empty() ? (o.aero ? "in memory" : "default_aero_table()") : o.aero_source;
   ja["alpha_deg"] = ad.alpha_deg;
   ja["Cd"] = ad.cd;
   ja["Cl"] = ad.cl;
@@ -560,13 +581,18 @@ SynthCampaign generate_synthetic_campaign(const SynthOptions& o) {
   }
   t["aero_table"] = ja;
   const JavelinModel& jv = model.javelin;
-  t["javelin"] = {{"length_m", jv.length_m},   {"mass_kg", jv.mass_kg},
-                  {"diameter_m", jv.diameter_m}, {"area_m2", jv.area_m2},
-                  {"com_from_tip_m", jv.com_from_tip_m}, {"inertia_kgm2", jv.inertia_kgm2}};
+  t["javelin"] = {{"length_m", jv.length_m},
+                  {"mass_kg", jv.mass_kg},
+                  {"diameter_m", jv.diameter_m},
+                  {"area_m2", jv.area_m2},
+                  {"com_from_tip_m", jv.com_from_tip_m},
+                  {"inertia_kgm2", jv.inertia_kgm2}};
   t["tunnel_runs"] = nlohmann::json::array();
   for (const auto& r : out.tunnel_runs)
-    t["tunnel_runs"].push_back({{"run", r.run}, {"temperature_C", r.temperature_C},
-                                {"pressure_Pa", r.pressure_Pa}, {"offset_drag_N", r.offset_drag_N},
+    t["tunnel_runs"].push_back({{"run", r.run},
+                                {"temperature_C", r.temperature_C},
+                                {"pressure_Pa", r.pressure_Pa},
+                                {"offset_drag_N", r.offset_drag_N},
                                 {"offset_lift_N", r.offset_lift_N},
                                 {"offset_moment_Nm", r.offset_moment_Nm}});
   t["throws"] = nlohmann::json::array();
@@ -594,9 +620,11 @@ SynthCampaign make_synthetic_campaign(const SynthOptions& o, const std::string& 
   const fs::path dir = fs::path(out_dir).lexically_normal();
   const fs::path target = dir.filename().empty() ? dir.parent_path() : dir;
   if (fs::exists(target, ec)) {
-    if (!fs::is_directory(target, ec)) throw DataError(target.string(), 0, "exists and is not a folder");
+    if (!fs::is_directory(target, ec))
+      throw DataError(target.string(), 0, "exists and is not a folder");
     if (!fs::is_empty(target, ec) && !overwrite)
-      throw DataError(target.string(), 0, "folder exists and is not empty (use --force to replace it)");
+      throw DataError(target.string(), 0,
+                      "folder exists and is not empty (use --force to replace it)");
   }
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
@@ -618,7 +646,8 @@ SynthCampaign make_synthetic_campaign(const SynthOptions& o, const std::string& 
     }
   } catch (const fs::filesystem_error& e) {
     fs::remove_all(tmp, ec);
-    throw DataError(target.string(), 0, std::string("cannot write the campaign folder: ") + e.what());
+    throw DataError(target.string(), 0,
+                    std::string("cannot write the campaign folder: ") + e.what());
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;

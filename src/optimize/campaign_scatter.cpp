@@ -27,7 +27,8 @@ CampaignScatter scatter_from_estimates(const std::vector<ReleaseEstimate>& est) 
   Eigen::Matrix<double, 5, 5> E = Eigen::Matrix<double, 5, 5>::Zero();
   for (int i = 0; i < n; ++i) {
     const Release& r = est[static_cast<size_t>(i)].release;
-    X.row(i) << r.V0_mps, rad_to_deg(r.theta0_rad), rad_to_deg(r.alpha0_rad()), r.phidot0_rad_s, r.y0_m;
+    X.row(i) << r.V0_mps, rad_to_deg(r.theta0_rad), rad_to_deg(r.alpha0_rad()), r.phidot0_rad_s,
+        r.y0_m;
     E += J * est[static_cast<size_t>(i)].covariance * J.transpose();
   }
   E /= static_cast<double>(n);
@@ -59,12 +60,13 @@ CampaignScatter scatter_from_estimates(const std::vector<ReleaseEstimate>& est) 
     int dom = 0;
     es.eigenvectors().col(k).cwiseAbs().maxCoeff(&dom);
     std::ostringstream os;
-    os << "the estimation uncertainty explains all the spread along a direction dominated by " << name[dom]
-       << " (eigenvalue " << format_double(lam(k)) << " set to 0)";
+    os << "the estimation uncertainty explains all the spread along a direction dominated by "
+       << name[dom] << " (eigenvalue " << format_double(lam(k)) << " set to 0)";
     out.notes.push_back(os.str());
     lam(k) = 0.0;
   }
-  Eigen::Matrix<double, 5, 5> C = es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose();
+  Eigen::Matrix<double, 5, 5> C =
+      es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose();
   C = 0.5 * (C + C.transpose());
   out.scatter.covariance = C;
   for (int k = 0; k < 5; ++k) out.scatter.sd[k] = std::sqrt(std::max(0.0, C(k, k)));

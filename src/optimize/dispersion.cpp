@@ -31,14 +31,14 @@ constexpr std::uint64_t kStreamBootstrap = 0xb0075;
 }  // namespace
 
 const std::array<const char*, kNumScatterInputs>& scatter_input_names() {
-  static const std::array<const char*, kNumScatterInputs> names{"V0", "theta0", "alpha0",
-                                                                "phidot0", "y0", "wind"};
+  static const std::array<const char*, kNumScatterInputs> names{"V0",      "theta0", "alpha0",
+                                                                "phidot0", "y0",     "wind"};
   return names;
 }
 
 void ReleaseAim::validate() const {
-  detail::require(std::isfinite(V0_mps) && V0_mps > 0.0 && V0_mps <= 60.0, "ReleaseAim::V0_mps", V0_mps,
-                  "0 < V0 <= 60");
+  detail::require(std::isfinite(V0_mps) && V0_mps > 0.0 && V0_mps <= 60.0, "ReleaseAim::V0_mps",
+                  V0_mps, "0 < V0 <= 60");
   detail::require(std::isfinite(y0_m) && y0_m > 0.0 && y0_m <= 100.0, "ReleaseAim::y0_m", y0_m,
                   "0 < y0 <= 100");
   FixedRelease f;  // the release domain of optimize.hpp
@@ -57,10 +57,10 @@ Eigen::Matrix<double, 5, 5> ReleaseScatter::release_covariance() const {
 
 void ReleaseScatter::validate(const ReleaseAim& aim) const {
   for (int k = 0; k < 5; ++k)
-    detail::require(std::isfinite(sd[k]) && sd[k] >= 0.0, std::string("ReleaseScatter::sd_") + kReleaseField[k],
-                    sd[k], ">= 0");
-  detail::require(std::isfinite(wind_mps) && std::fabs(wind_mps) <= 30.0, "ReleaseScatter::wind_mps", wind_mps,
-                  "|wind| <= 30");
+    detail::require(std::isfinite(sd[k]) && sd[k] >= 0.0,
+                    std::string("ReleaseScatter::sd_") + kReleaseField[k], sd[k], ">= 0");
+  detail::require(std::isfinite(wind_mps) && std::fabs(wind_mps) <= 30.0,
+                  "ReleaseScatter::wind_mps", wind_mps, "|wind| <= 30");
   detail::require(std::isfinite(wind_sd_mps) && wind_sd_mps >= 0.0 && wind_sd_mps <= 10.0,
                   "ReleaseScatter::wind_sd_mps", wind_sd_mps, "0 <= wind_sd <= 10");
   if (covariance) {
@@ -71,8 +71,9 @@ void ReleaseScatter::validate(const ReleaseAim& aim) const {
                               kReleaseField[j] + ")";
         detail::require(std::isfinite(c(i, j)), f, c(i, j), "finite");
         const double tol = 1e-9 * std::sqrt(std::fabs(c(i, i) * c(j, j))) + 1e-300;
-        detail::require(std::fabs(c(i, j) - c(j, i)) <= tol, f, c(i, j),
-                        "a symmetric matrix (its transpose element is " + format_double(c(j, i)) + ")");
+        detail::require(
+            std::fabs(c(i, j) - c(j, i)) <= tol, f, c(i, j),
+            "a symmetric matrix (its transpose element is " + format_double(c(j, i)) + ")");
       }
     semidefinite_cholesky(c);  // throws if indefinite
   }
@@ -95,12 +96,14 @@ Eigen::Matrix<double, 5, 5> semidefinite_cholesky(const Eigen::Matrix<double, 5,
       for (int i = j + 1; i < 5; ++i) {
         double r = C(i, j);
         for (int k = 0; k < j; ++k) r -= L(i, k) * L(j, k);
-        detail::require(std::fabs(r) <= 1e-6 * std::sqrt(scale * std::max(C(i, i), 0.0)) + 1e-300,
-                        std::string("covariance(") + kReleaseField[i] + ", " + kReleaseField[j] + ")",
-                        C(i, j), "a positive semidefinite covariance (this entry makes it indefinite)");
+        detail::require(
+            std::fabs(r) <= 1e-6 * std::sqrt(scale * std::max(C(i, i), 0.0)) + 1e-300,
+            std::string("covariance(") + kReleaseField[i] + ", " + kReleaseField[j] + ")", C(i, j),
+            "a positive semidefinite covariance (this entry makes it indefinite)");
       }
-      detail::require(d >= -1e-9 * scale, std::string("covariance(") + kReleaseField[j] + ", " +
-                                                 kReleaseField[j] + ") after elimination",
+      detail::require(d >= -1e-9 * scale,
+                      std::string("covariance(") + kReleaseField[j] + ", " + kReleaseField[j] +
+                          ") after elimination",
                       d, ">= 0 (a positive semidefinite covariance)");
       continue;
     }
@@ -117,12 +120,14 @@ Eigen::Matrix<double, 5, 5> semidefinite_cholesky(const Eigen::Matrix<double, 5,
 double normal_quantile(double p) {
   detail::require(p > 0.0 && p < 1.0, "normal_quantile p", p, "0 < p < 1");
   // P. J. Acklam's rational approximation (relative error 1.15e-9), then one Halley step.
-  static const double a[6] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
-                              1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double a[6] = {-3.969683028665376e+01, 2.209460984245205e+02,
+                              -2.759285104469687e+02, 1.383577518672690e+02,
+                              -3.066479806614716e+01, 2.506628277459239e+00};
   static const double b[5] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
                               6.680131188771972e+01, -1.328068155288572e+01};
-  static const double c[6] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
-                              -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  static const double c[6] = {-7.784894002430293e-03, -3.223964580411365e-01,
+                              -2.400758277161838e+00, -2.549732539343734e+00,
+                              4.374664141464968e+00,  2.938163982698783e+00};
   static const double d[4] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
                               3.754408661907416e+00};
   constexpr double p_low = 0.02425;
@@ -157,7 +162,8 @@ double sorted_quantile(const std::vector<double>& s, double q) {
 }
 
 DistanceStats DistanceStats::of(std::vector<double> d) {
-  detail::require(d.size() >= 2, "DistanceStats sample size", static_cast<double>(d.size()), ">= 2");
+  detail::require(d.size() >= 2, "DistanceStats sample size", static_cast<double>(d.size()),
+                  ">= 2");
   std::sort(d.begin(), d.end());
   DistanceStats s;
   const double n = static_cast<double>(d.size());
@@ -174,8 +180,8 @@ DistanceStats DistanceStats::of(std::vector<double> d) {
 }
 
 void DispersionOptions::validate() const {
-  detail::require(n_samples >= 16 && n_samples <= (1 << 24), "DispersionOptions::n_samples", n_samples,
-                  "16 <= n_samples <= 2^24");
+  detail::require(n_samples >= 16 && n_samples <= (1 << 24), "DispersionOptions::n_samples",
+                  n_samples, "16 <= n_samples <= 2^24");
   detail::require(n_bootstrap >= 10 && n_bootstrap <= 100000, "DispersionOptions::n_bootstrap",
                   n_bootstrap, "10 <= n_bootstrap <= 100000");
   detail::require(conf_level > 0.0 && conf_level < 1.0, "DispersionOptions::conf_level", conf_level,
@@ -183,8 +189,8 @@ void DispersionOptions::validate() const {
   detail::require(n_threads >= 1 && n_threads <= 256, "DispersionOptions::n_threads", n_threads,
                   "1 <= n_threads <= 256");
   for (size_t i = 0; i < marks_m.size(); ++i)
-    detail::require(std::isfinite(marks_m[i]), "DispersionOptions::marks_m[" + std::to_string(i) + "]",
-                    marks_m[i], "finite");
+    detail::require(std::isfinite(marks_m[i]),
+                    "DispersionOptions::marks_m[" + std::to_string(i) + "]", marks_m[i], "finite");
   sim.validate();
 }
 
@@ -200,7 +206,10 @@ struct ScatterFlights::Worker {
 
 ScatterFlights::ScatterFlights(const FlightModel& model, const Environment& env,
                                const ReleaseScatter& scatter, const SimOptions& sim, int n_threads)
-    : env_(env), scatter_(scatter), L_(semidefinite_cholesky(scatter.release_covariance())), sim_(sim) {
+    : env_(env),
+      scatter_(scatter),
+      L_(semidefinite_cholesky(scatter.release_covariance())),
+      sim_(sim) {
   require(n_threads >= 1 && n_threads <= 256, "n_threads", n_threads, "1 <= n_threads <= 256");
   sim_.validate();
   sim_.rate_hz = 0.0;
@@ -334,7 +343,8 @@ DispersionResult dispersion(const FlightModel& model, const Environment& env, co
   r.time_beyond_table_s.assign(beyond.begin(), beyond.begin() + static_cast<long>(N));
   r.distance = DistanceStats::of(r.distance_m);
   for (double m : o.marks_m) {
-    const auto beat = std::count_if(r.distance_m.begin(), r.distance_m.end(), [&](double x) { return x > m; });
+    const auto beat =
+        std::count_if(r.distance_m.begin(), r.distance_m.end(), [&](double x) { return x > m; });
     r.marks_m.push_back(m);
     r.mark_probability.push_back(static_cast<double>(beat) / static_cast<double>(N));
   }
@@ -377,7 +387,9 @@ DispersionResult dispersion(const FlightModel& model, const Environment& env, co
       }
     }
     const double nb = static_cast<double>(o.n_bootstrap);
-    auto sd_of = [&](double sum, double sq) { return std::sqrt(std::max(0.0, (sq - sum * sum / nb) / (nb - 1.0))); };
+    auto sd_of = [&](double sum, double sq) {
+      return std::sqrt(std::max(0.0, (sq - sum * sum / nb) / (nb - 1.0)));
+    };
     for (int c = 0; c < d; ++c) {
       const int k = act[c];
       const SobolPair e = sobol_estimates(cA, cB, cAB[c], nullptr);
@@ -391,7 +403,8 @@ DispersionResult dispersion(const FlightModel& model, const Environment& env, co
     s.n_bootstrap = o.n_bootstrap;
     std::vector<double> all(r.distance_m);
     all.insert(all.end(), r.f_B.begin(), r.f_B.end());
-    const double mean = std::accumulate(all.begin(), all.end(), 0.0) / static_cast<double>(all.size());
+    const double mean =
+        std::accumulate(all.begin(), all.end(), 0.0) / static_cast<double>(all.size());
     double var = 0.0;
     for (double x : all) var += (x - mean) * (x - mean);
     s.variance_m2 = var / static_cast<double>(all.size());
@@ -399,8 +412,8 @@ DispersionResult dispersion(const FlightModel& model, const Environment& env, co
   }
   r.n_flights = flights.n_flights();
   std::ostringstream msg;
-  msg << r.n_flights << " flights (" << N << " draws" << (sobol ? ", Sobol indices of " + std::to_string(d) + " inputs" : "")
-      << ")";
+  msg << r.n_flights << " flights (" << N << " draws"
+      << (sobol ? ", Sobol indices of " + std::to_string(d) + " inputs" : "") << ")";
   r.message = msg.str();
   return r;
 }
@@ -408,19 +421,22 @@ DispersionResult dispersion(const FlightModel& model, const Environment& env, co
 std::string DispersionResult::brief_report() const {
   std::ostringstream os;
   os << std::fixed << std::setprecision(3);
-  os << "aim V0 " << aim.V0_mps << " m/s, theta0 " << aim.theta0_deg << " deg, alpha0 " << aim.alpha0_deg
-     << " deg, phidot0 " << aim.phidot0_rad_s << " rad/s, y0 " << aim.y0_m << " m\n";
+  os << "aim V0 " << aim.V0_mps << " m/s, theta0 " << aim.theta0_deg << " deg, alpha0 "
+     << aim.alpha0_deg << " deg, phidot0 " << aim.phidot0_rad_s << " rad/s, y0 " << aim.y0_m
+     << " m\n";
   const auto C = scatter.release_covariance();
-  os << "scatter (sd): V0 " << std::sqrt(C(0, 0)) << " m/s, theta0 " << std::sqrt(C(1, 1)) << " deg, alpha0 "
-     << std::sqrt(C(2, 2)) << " deg, phidot0 " << std::sqrt(C(3, 3)) << " rad/s, y0 " << std::sqrt(C(4, 4))
-     << " m" << (scatter.covariance ? " (full covariance)" : "") << ", wind " << scatter.wind_mps << " +- "
+  os << "scatter (sd): V0 " << std::sqrt(C(0, 0)) << " m/s, theta0 " << std::sqrt(C(1, 1))
+     << " deg, alpha0 " << std::sqrt(C(2, 2)) << " deg, phidot0 " << std::sqrt(C(3, 3))
+     << " rad/s, y0 " << std::sqrt(C(4, 4)) << " m"
+     << (scatter.covariance ? " (full covariance)" : "") << ", wind " << scatter.wind_mps << " +- "
      << scatter.wind_sd_mps << " m/s\n";
-  os << "distance over " << n_samples << " draws: mean " << distance.mean_m << " m, sd " << distance.std_m
-     << " m; p05 " << distance.p05_m << ", p10 " << distance.p10_m << ", p50 " << distance.p50_m << ", p90 "
-     << distance.p90_m << ", p95 " << distance.p95_m << " m\n";
+  os << "distance over " << n_samples << " draws: mean " << distance.mean_m << " m, sd "
+     << distance.std_m << " m; p05 " << distance.p05_m << ", p10 " << distance.p10_m << ", p50 "
+     << distance.p50_m << ", p90 " << distance.p90_m << ", p95 " << distance.p95_m << " m\n";
   for (size_t i = 0; i < marks_m.size(); ++i)
     os << "P(distance > " << marks_m[i] << " m) = " << mark_probability[i] << "\n";
-  os << "flights leaving the measured alpha range: " << 100.0 * fraction_beyond_alpha_range << " %\n";
+  os << "flights leaving the measured alpha range: " << 100.0 * fraction_beyond_alpha_range
+     << " %\n";
   if (sobol) {
     os << "Sobol indices (first order, total; +- half-width of the interval):\n";
     int best = -1;
@@ -428,12 +444,12 @@ std::string DispersionResult::brief_report() const {
       if (!sobol->active[k]) continue;
       if (best < 0 || sobol->total[k] > sobol->total[best]) best = k;
       os << "  " << std::left << std::setw(8) << scatter_input_names()[k] << std::right << " S "
-         << std::setw(7) << sobol->first[k] << " +- " << sobol->first_conf[k] << "   ST " << std::setw(7)
-         << sobol->total[k] << " +- " << sobol->total_conf[k] << "\n";
+         << std::setw(7) << sobol->first[k] << " +- " << sobol->first_conf[k] << "   ST "
+         << std::setw(7) << sobol->total[k] << " +- " << sobol->total_conf[k] << "\n";
     }
     if (best >= 0)
-      os << "the release variable that matters most: " << scatter_input_names()[best] << " (total index "
-         << sobol->total[best] << ")\n";
+      os << "the release variable that matters most: " << scatter_input_names()[best]
+         << " (total index " << sobol->total[best] << ")\n";
   }
   os << message;
   return os.str();

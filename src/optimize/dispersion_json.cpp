@@ -13,7 +13,8 @@
 namespace turbojav {
 namespace {
 
-constexpr const char* kReleaseKey[5] = {"V0_mps", "theta0_deg", "alpha0_deg", "phidot0_rad_s", "y0_m"};
+constexpr const char* kReleaseKey[5] = {"V0_mps", "theta0_deg", "alpha0_deg", "phidot0_rad_s",
+                                        "y0_m"};
 
 nlohmann::json aim_json(const ReleaseAim& a) {
   const auto v = a.as_array();
@@ -44,7 +45,8 @@ nlohmann::json scatter_json(const ReleaseScatter& s) {
 
 }  // namespace
 
-std::string dispersion_result_json(const DispersionResult& r, const std::string& model_description) {
+std::string dispersion_result_json(const DispersionResult& r,
+                                   const std::string& model_description) {
   nlohmann::json j;
   j["status"] = r.status;
   j["message"] = r.message;
@@ -104,20 +106,18 @@ std::string robust_result_json(const RobustResult& r, const std::string& model_d
   j["stat"] = robust_stat_name(r.stat);
   j["stat_distance_m"] = r.stat_distance_m;
   j["gain_m"] = r.gain_m;
-  j["nominal"] = {{"theta0_deg", r.nominal.theta0_deg},
-                  {"alpha0_deg", r.nominal.alpha0_deg},
-                  {"phidot0_rad_s", r.nominal.phidot0_rad_s},
-                  {"distance_m", r.nominal.distance_m},
-                  {"stat_distance_m", r.nominal_stat_distance_m},
-                  {"starts_agree", r.nominal.starts_agree}};
-  j["searched"] = {{"theta0_deg", r.searched[0]},
-                   {"alpha0_deg", r.searched[1]},
-                   {"phidot0_rad_s", r.searched[2]},
-                   {"stat_distance_m", r.searched_stat_distance_m},
-                   {"gain_m", r.searched_gain_m},
-                   {"gain_se_m", r.searched_gain_se_m},
-                   {"significant", r.significant}};
-  j["moves"] = {{"theta0_deg", r.move[0]}, {"alpha0_deg", r.move[1]}, {"phidot0_rad_s", r.move[2]},
+  j["nominal"] = {
+      {"theta0_deg", r.nominal.theta0_deg},           {"alpha0_deg", r.nominal.alpha0_deg},
+      {"phidot0_rad_s", r.nominal.phidot0_rad_s},     {"distance_m", r.nominal.distance_m},
+      {"stat_distance_m", r.nominal_stat_distance_m}, {"starts_agree", r.nominal.starts_agree}};
+  j["searched"] = {
+      {"theta0_deg", r.searched[0]},    {"alpha0_deg", r.searched[1]},
+      {"phidot0_rad_s", r.searched[2]}, {"stat_distance_m", r.searched_stat_distance_m},
+      {"gain_m", r.searched_gain_m},    {"gain_se_m", r.searched_gain_se_m},
+      {"significant", r.significant}};
+  j["moves"] = {{"theta0_deg", r.move[0]},
+                {"alpha0_deg", r.move[1]},
+                {"phidot0_rad_s", r.move[2]},
                 {"why", {{"theta0", r.why[0]}, {"alpha0", r.why[1]}, {"phidot0", r.why[2]}}}};
   j["check"] = {{"n_samples", r.n_check},
                 {"seed", r.check_seed},
@@ -155,15 +155,19 @@ Eigen::Matrix<double, 5, 5> read_covariance_csv(const std::string& path) {
     }
     if (row >= 5) throw DataError(path, ln, "more than five rows (the matrix is 5 x 5)");
     if (cells.size() != 5)
-      throw DataError(path, ln, "row " + std::string(kReleaseKey[row]) + " has " +
-                                    std::to_string(cells.size()) + " cells, need 5");
+      throw DataError(path, ln,
+                      "row " + std::string(kReleaseKey[row]) + " has " +
+                          std::to_string(cells.size()) + " cells, need 5");
     for (int k = 0; k < 5; ++k)
       if (!detail::parse_finite_double(cells[static_cast<size_t>(k)], C(row, k)))
-        throw DataError(path, ln, std::string("row ") + kReleaseKey[row] + ", column " + kReleaseKey[k] +
-                                      ": '" + cells[static_cast<size_t>(k)] + "' is not a finite number");
+        throw DataError(path, ln,
+                        std::string("row ") + kReleaseKey[row] + ", column " + kReleaseKey[k] +
+                            ": '" + cells[static_cast<size_t>(k)] + "' is not a finite number");
     ++row;
   }
-  if (row < 5) throw DataError(path, ln, "need a header and five rows, found " + std::to_string(std::max(row, 0)));
+  if (row < 5)
+    throw DataError(path, ln,
+                    "need a header and five rows, found " + std::to_string(std::max(row, 0)));
   return C;
 }
 

@@ -10,10 +10,10 @@
 #include <sstream>
 #include <thread>
 
+#include "optimize/release_search.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/optimize.hpp"
-#include "optimize/release_search.hpp"
 #include "turbojav/parallel.hpp"
 
 namespace turbojav {
@@ -27,10 +27,9 @@ constexpr double kAtBoundFraction = 1e-6;
 
 void check_domain(double v, int k, const std::string& field) {
   const bool open = k == kVarTheta0;  // |theta0| < 89.9, the others <= their limit
-  detail::require(std::isfinite(v) && (open ? std::fabs(v) < kDomain[k] : std::fabs(v) <= kDomain[k]),
-                  field, v,
-                  std::string("|") + kVarName[k] + "| " + (open ? "< " : "<= ") +
-                      format_double(kDomain[k]));
+  detail::require(
+      std::isfinite(v) && (open ? std::fabs(v) < kDomain[k] : std::fabs(v) <= kDomain[k]), field, v,
+      std::string("|") + kVarName[k] + "| " + (open ? "< " : "<= ") + format_double(kDomain[k]));
 }
 
 }  // namespace
@@ -64,8 +63,10 @@ void FixedRelease::validate() const {
 }
 
 void OptimizeOptions::validate() const {
-  detail::require(global_max_evals >= 10, "OptimizeOptions::global_max_evals", global_max_evals, ">= 10");
-  detail::require(local_max_evals >= 10, "OptimizeOptions::local_max_evals", local_max_evals, ">= 10");
+  detail::require(global_max_evals >= 10, "OptimizeOptions::global_max_evals", global_max_evals,
+                  ">= 10");
+  detail::require(local_max_evals >= 10, "OptimizeOptions::local_max_evals", local_max_evals,
+                  ">= 10");
   detail::require(std::isfinite(xtol_scaled) && xtol_scaled > 0.0 && xtol_scaled < 0.1,
                   "OptimizeOptions::xtol_scaled", xtol_scaled, "0 < xtol_scaled < 0.1");
   detail::require(n_starts >= 0 && n_starts <= 100, "OptimizeOptions::n_starts", n_starts,
@@ -118,12 +119,12 @@ struct Problem {
   const FlightModel* model = nullptr;
   const Environment* env = nullptr;
   double V0 = 0.0, y0 = 0.0;
-  std::vector<int> free;            // variable index of each free coordinate
-  std::array<double, 3> base{};     // fixed values (and placeholders for free ones)
+  std::vector<int> free;         // variable index of each free coordinate
+  std::array<double, 3> base{};  // fixed values (and placeholders for free ones)
   std::array<double, 3> lo{}, hi{};
   SimOptions sim_options;
   Simulator sim;
-  detail::ReleaseObjective fn;      // set: maximise fn(x) instead of the distance
+  detail::ReleaseObjective fn;  // set: maximise fn(x) instead of the distance
   std::exception_ptr error;
   nlopt_opt running = nullptr;
   int evals = 0;
@@ -198,16 +199,22 @@ double run_nlopt(Problem& p, nlopt_algorithm alg, std::vector<double>& u, int ma
 
 nlopt_algorithm global_alg(GlobalAlgorithm g) {
   switch (g) {
-    case GlobalAlgorithm::kCrs2: return NLOPT_GN_CRS2_LM;
-    case GlobalAlgorithm::kMlsl: return NLOPT_G_MLSL_LDS;
-    default: return NLOPT_GN_DIRECT_L;
+    case GlobalAlgorithm::kCrs2:
+      return NLOPT_GN_CRS2_LM;
+    case GlobalAlgorithm::kMlsl:
+      return NLOPT_G_MLSL_LDS;
+    default:
+      return NLOPT_GN_DIRECT_L;
   }
 }
 const char* global_name(GlobalAlgorithm g) {
   switch (g) {
-    case GlobalAlgorithm::kCrs2: return "CRS2";
-    case GlobalAlgorithm::kMlsl: return "MLSL";
-    default: return "DIRECT-L";
+    case GlobalAlgorithm::kCrs2:
+      return "CRS2";
+    case GlobalAlgorithm::kMlsl:
+      return "MLSL";
+    default:
+      return "DIRECT-L";
   }
 }
 
@@ -273,7 +280,8 @@ OptimizeResult optimize_release(const FlightModel& model, const Environment& env
                                 const OptimizeOptions& opt) {
   detail::require(std::isfinite(V0_mps) && V0_mps > 0.0 && V0_mps <= 60.0, "V0_mps", V0_mps,
                   "0 < V0 <= 60");
-  detail::require(std::isfinite(y0_m) && y0_m > 0.0 && y0_m <= 100.0, "y0_m", y0_m, "0 < y0 <= 100");
+  detail::require(std::isfinite(y0_m) && y0_m > 0.0 && y0_m <= 100.0, "y0_m", y0_m,
+                  "0 < y0 <= 100");
   fixed.validate();
   opt.validate();
   Problem p;
@@ -291,8 +299,8 @@ OptimizeResult optimize_release(const FlightModel& model, const Environment& env
   r.y0_m = y0_m;
   for (int k = 0; k < 3; ++k) r.fixed[k] = fixed.get(k).has_value();
   const size_t n = p.free.size();
-  const nlopt_algorithm local = opt.local == LocalAlgorithm::kSbplx || n == 1 ? NLOPT_LN_SBPLX
-                                                                             : NLOPT_LN_BOBYQA;
+  const nlopt_algorithm local =
+      opt.local == LocalAlgorithm::kSbplx || n == 1 ? NLOPT_LN_SBPLX : NLOPT_LN_BOBYQA;
   const std::string local_name = local == NLOPT_LN_SBPLX ? "SBPLX" : "BOBYQA";
 
   std::array<double, 3> best_x = p.base;
@@ -307,10 +315,12 @@ OptimizeResult optimize_release(const FlightModel& model, const Environment& env
       std::vector<double> u(n, 0.5);
       const int budget = std::max(10, static_cast<int>(opt.global_max_evals * n / 3.0));
       run_nlopt(p, global_alg(g), u, budget, 0.0, global_name(g));
-      const double f = run_nlopt(p, local, u, opt.local_max_evals, opt.xtol_scaled, local_name.c_str());
+      const double f =
+          run_nlopt(p, local, u, opt.local_max_evals, opt.xtol_scaled, local_name.c_str());
       OptimizeStart s;
       s.method = std::string(global_name(g)) +
-                 (seeded ? "(seed " + std::to_string(seed) + ")" : std::string()) + "+" + local_name;
+                 (seeded ? "(seed " + std::to_string(seed) + ")" : std::string()) + "+" +
+                 local_name;
       s.x = p.physical(u.data());
       s.distance_m = f;
       s.n_evals = p.evals - before;
@@ -374,7 +384,8 @@ OptimizeResult optimize_release(const FlightModel& model, const Environment& env
     c.d2_distance[k] = (dp - 2.0 * best_d + dm) / (c.step[k] * c.step[k]);
   }
   SimOptions so = p.sim_options;
-  r.flight = p.sim.run(model, env, Release::from_degrees(V0_mps, best_x[0], best_x[1], best_x[2], y0_m), so);
+  r.flight = p.sim.run(model, env,
+                       Release::from_degrees(V0_mps, best_x[0], best_x[1], best_x[2], y0_m), so);
   ++p.evals;
   r.n_evals = p.evals;
   return r;
@@ -387,16 +398,17 @@ std::string OptimizeResult::brief_report() const {
      << " deg" << (fixed[0] ? " (fixed)" : "") << (at_lower[0] || at_upper[0] ? " (on bound)" : "")
      << ", alpha0 " << alpha0_deg << " deg" << (fixed[1] ? " (fixed)" : "")
      << (at_lower[1] || at_upper[1] ? " (on bound)" : "") << ", phidot0 " << phidot0_rad_s
-     << " rad/s" << (fixed[2] ? " (fixed)" : "") << (at_lower[2] || at_upper[2] ? " (on bound)" : "")
-     << "\ndistance " << distance_m << " m, flight time " << flight.flight_time_s << " s, apex "
-     << flight.apex_m << " m, alpha " << rad_to_deg(flight.alpha_min_rad) << " .. "
-     << rad_to_deg(flight.alpha_max_rad) << " deg\n";
+     << " rad/s" << (fixed[2] ? " (fixed)" : "")
+     << (at_lower[2] || at_upper[2] ? " (on bound)" : "") << "\ndistance " << distance_m
+     << " m, flight time " << flight.flight_time_s << " s, apex " << flight.apex_m << " m, alpha "
+     << rad_to_deg(flight.alpha_min_rad) << " .. " << rad_to_deg(flight.alpha_max_rad) << " deg\n";
   os << std::setprecision(4);
-  os << "distance lost (two-sided mean [minus side, plus side]): per 1 deg theta0 " << curvature.loss_m[0]
-     << " m [" << curvature.loss_minus_m[0] << ", " << curvature.loss_plus_m[0]
-     << "], per 1 deg alpha0 " << curvature.loss_m[1] << " m [" << curvature.loss_minus_m[1] << ", "
-     << curvature.loss_plus_m[1] << "], per 0.1 rad/s phidot0 " << curvature.loss_m[2] << " m ["
-     << curvature.loss_minus_m[2] << ", " << curvature.loss_plus_m[2] << "]\n";
+  os << "distance lost (two-sided mean [minus side, plus side]): per 1 deg theta0 "
+     << curvature.loss_m[0] << " m [" << curvature.loss_minus_m[0] << ", "
+     << curvature.loss_plus_m[0] << "], per 1 deg alpha0 " << curvature.loss_m[1] << " m ["
+     << curvature.loss_minus_m[1] << ", " << curvature.loss_plus_m[1] << "], per 0.1 rad/s phidot0 "
+     << curvature.loss_m[2] << " m [" << curvature.loss_minus_m[2] << ", "
+     << curvature.loss_plus_m[2] << "]\n";
   os << "searches:\n";
   os << std::setprecision(7);
   for (const auto& s : starts)
@@ -414,7 +426,8 @@ DistanceMap distance_map(const FlightModel& model, const Environment& env, doubl
   o.validate();
   detail::require(std::isfinite(V0_mps) && V0_mps > 0.0 && V0_mps <= 60.0, "V0_mps", V0_mps,
                   "0 < V0 <= 60");
-  detail::require(std::isfinite(y0_m) && y0_m > 0.0 && y0_m <= 100.0, "y0_m", y0_m, "0 < y0 <= 100");
+  detail::require(std::isfinite(y0_m) && y0_m > 0.0 && y0_m <= 100.0, "y0_m", y0_m,
+                  "0 < y0 <= 100");
   detail::require(!theta0_deg.empty(), "theta0 list size", 0, ">= 1");
   for (size_t i = 0; i < theta0_deg.size(); ++i)
     check_domain(theta0_deg[i], kVarTheta0, "theta0_deg[" + std::to_string(i) + "]");
@@ -425,8 +438,9 @@ DistanceMap distance_map(const FlightModel& model, const Environment& env, doubl
   const int g = o.grid;
   for (int i = 0; i < g; ++i) {
     const double f = static_cast<double>(i) / (g - 1);
-    m.alpha0_deg.push_back(i == g - 1 ? o.alpha0_max_deg
-                                      : o.alpha0_min_deg + f * (o.alpha0_max_deg - o.alpha0_min_deg));
+    m.alpha0_deg.push_back(i == g - 1
+                               ? o.alpha0_max_deg
+                               : o.alpha0_min_deg + f * (o.alpha0_max_deg - o.alpha0_min_deg));
     m.phidot0_rad_s.push_back(i == g - 1 ? o.phidot0_max_rad_s
                                          : o.phidot0_min_rad_s +
                                                f * (o.phidot0_max_rad_s - o.phidot0_min_rad_s));

@@ -44,8 +44,10 @@ std::string optimize_result_json(const OptimizeResult& r, const std::string& mod
   j["loss_per_1deg_alpha0_m"] = c.loss_m[1];
   j["loss_per_0.1rad_s_phidot0_m"] = c.loss_m[2];
   auto curve = [&](int k, const char* step_key, const char* d2_key) {
-    return nlohmann::json{{step_key, c.step[k]}, {"loss_m", c.loss_m[k]},
-                          {"loss_minus_m", c.loss_minus_m[k]}, {"loss_plus_m", c.loss_plus_m[k]},
+    return nlohmann::json{{step_key, c.step[k]},
+                          {"loss_m", c.loss_m[k]},
+                          {"loss_minus_m", c.loss_minus_m[k]},
+                          {"loss_plus_m", c.loss_plus_m[k]},
                           {d2_key, c.d2_distance[k]}};
   };
   j["curvature"] = {{"theta0", curve(0, "step_deg", "d2_distance_m_per_deg2")},
@@ -53,8 +55,12 @@ std::string optimize_result_json(const OptimizeResult& r, const std::string& mod
                     {"phidot0", curve(2, "step_rad_s", "d2_distance_m_per_rad_s2")}};
   nlohmann::json starts = nlohmann::json::array();
   for (const auto& s : r.starts)
-    starts.push_back({{"method", s.method}, {"theta0_deg", s.x[0]}, {"alpha0_deg", s.x[1]},
-                      {"phidot0_rad_s", s.x[2]}, {"distance_m", s.distance_m}, {"n_evals", s.n_evals}});
+    starts.push_back({{"method", s.method},
+                      {"theta0_deg", s.x[0]},
+                      {"alpha0_deg", s.x[1]},
+                      {"phidot0_rad_s", s.x[2]},
+                      {"distance_m", s.distance_m},
+                      {"n_evals", s.n_evals}});
   j["starts"] = starts;
   j["starts_agree"] = r.starts_agree;
   j["spread_distance_m"] = r.spread_distance_m;

@@ -42,7 +42,8 @@ std::string explain_move(int k, double move, double tol, const ReleaseCurvature&
     return os.str();
   }
   const bool up = move > 0.0;
-  os << "aim " << name[k] << " " << std::fabs(move) << " " << unit[k] << (up ? " higher" : " lower");
+  os << "aim " << name[k] << " " << std::fabs(move) << " " << unit[k]
+     << (up ? " higher" : " lower");
   // Moving up pays when falling below costs more than going above (and vice versa).
   const bool one_dim = up ? below > above : above > below;
   if (one_dim)
@@ -65,9 +66,12 @@ RobustStat robust_stat_from_name(const std::string& name) {
 
 const char* robust_stat_name(RobustStat s) {
   switch (s) {
-    case RobustStat::kMean: return "mean";
-    case RobustStat::kP50: return "p50";
-    default: return "p10";
+    case RobustStat::kMean:
+      return "mean";
+    case RobustStat::kP50:
+      return "p50";
+    default:
+      return "p10";
   }
 }
 
@@ -91,8 +95,8 @@ void RobustOptions::validate() const {
                   "1 <= n_threads <= 256");
   detail::require(std::isfinite(gain_sigmas) && gain_sigmas >= 0.0, "RobustOptions::gain_sigmas",
                   gain_sigmas, ">= 0");
-  detail::require(n_bootstrap >= 10 && n_bootstrap <= 100000, "RobustOptions::n_bootstrap", n_bootstrap,
-                  "10 <= n_bootstrap <= 100000");
+  detail::require(n_bootstrap >= 10 && n_bootstrap <= 100000, "RobustOptions::n_bootstrap",
+                  n_bootstrap, "10 <= n_bootstrap <= 100000");
   for (int k = 0; k < 3; ++k)
     detail::require(std::isfinite(move_tol[k]) && move_tol[k] > 0.0,
                     "RobustOptions::move_tol[" + std::to_string(k) + "]", move_tol[k], "> 0");
@@ -137,14 +141,17 @@ RobustResult optimize_robust_release(const FlightModel& model, const Environment
                      const std::vector<std::array<double, kNumScatterInputs>>& zs) {
     return robust_statistic(distances_at(x, zs), o.stat);
   };
-  const std::array<double, 3> x_nom{r.nominal.theta0_deg, r.nominal.alpha0_deg, r.nominal.phidot0_rad_s};
+  const std::array<double, 3> x_nom{r.nominal.theta0_deg, r.nominal.alpha0_deg,
+                                    r.nominal.phidot0_rad_s};
   const std::vector<double> d_nom = distances_at(x_nom, z);
   r.nominal_stat_distance_m = robust_statistic(d_nom, o.stat);
-  const detail::PolishResult pol = detail::polish_release(
-      [&](const std::array<double, 3>& x) { return stat_at(x, z); }, x_nom, bounds, fixed, o.optimize);
+  const detail::PolishResult pol =
+      detail::polish_release([&](const std::array<double, 3>& x) { return stat_at(x, z); }, x_nom,
+                             bounds, fixed, o.optimize);
   r.searched = pol.x;
   r.searched_stat_distance_m = pol.value;
-  if (pol.value < r.nominal_stat_distance_m) {  // the polish returns its best; keep the start if better
+  if (pol.value <
+      r.nominal_stat_distance_m) {  // the polish returns its best; keep the start if better
     r.searched = x_nom;
     r.searched_stat_distance_m = r.nominal_stat_distance_m;
   }
@@ -169,7 +176,8 @@ RobustResult optimize_robust_release(const FlightModel& model, const Environment
     const double nb = static_cast<double>(o.n_bootstrap);
     r.searched_gain_se_m = std::sqrt(std::max(0.0, (s2 - s1 * s1 / nb) / (nb - 1.0)));
   }
-  r.significant = r.searched_gain_m > o.gain_sigmas * r.searched_gain_se_m && r.searched_gain_m > 0.0;
+  r.significant =
+      r.searched_gain_m > o.gain_sigmas * r.searched_gain_se_m && r.searched_gain_m > 0.0;
   const std::array<double, 3> x_rob = r.significant ? r.searched : x_nom;
   r.stat_distance_m = r.significant ? r.searched_stat_distance_m : r.nominal_stat_distance_m;
   r.theta0_deg = x_rob[0];
@@ -182,16 +190,19 @@ RobustResult optimize_robust_release(const FlightModel& model, const Environment
     r.why[k] = explain_move(k, r.move[k], o.move_tol[k], r.nominal.curvature, r.nominal.fixed[k]);
     if (!r.significant && !r.nominal.fixed[k]) {
       static const char* name[3] = {"theta0", "alpha0", "phidot0"};
-      const double below = r.nominal.curvature.loss_minus_m[k], above = r.nominal.curvature.loss_plus_m[k];
+      const double below = r.nominal.curvature.loss_minus_m[k],
+                   above = r.nominal.curvature.loss_plus_m[k];
       std::ostringstream os;
-      os << std::setprecision(3) << name[k] << " kept at the nominal optimum: the search's best aim moved it by "
-         << r.searched[k] - x_nom[k] << (k == 2 ? " rad/s" : " deg") << " for a gain of " << r.searched_gain_m
-         << " m, within " << o.gain_sigmas << " standard errors (" << r.searched_gain_se_m
-         << " m) of the sampling noise; the distance falls off "
-         << (std::fabs(below - above) <= 0.1 * std::max(below, above) ? "about equally on both sides"
-                                                                       : (below > above ? "faster below" : "faster above"))
-         << " (loss per " << (k == 2 ? "0.1 rad/s" : "1 deg") << ": " << below << " m below, " << above
-         << " m above)";
+      os << std::setprecision(3) << name[k]
+         << " kept at the nominal optimum: the search's best aim moved it by "
+         << r.searched[k] - x_nom[k] << (k == 2 ? " rad/s" : " deg") << " for a gain of "
+         << r.searched_gain_m << " m, within " << o.gain_sigmas << " standard errors ("
+         << r.searched_gain_se_m << " m) of the sampling noise; the distance falls off "
+         << (std::fabs(below - above) <= 0.1 * std::max(below, above)
+                 ? "about equally on both sides"
+                 : (below > above ? "faster below" : "faster above"))
+         << " (loss per " << (k == 2 ? "0.1 rad/s" : "1 deg") << ": " << below << " m below, "
+         << above << " m above)";
       r.why[k] = os.str();
     }
   }
@@ -207,21 +218,22 @@ RobustResult optimize_robust_release(const FlightModel& model, const Environment
     for (auto& v : zi) v = rng.normal();
   r.check_stat_distance_m = stat_at(x_rob, zc);
   r.check_nominal_stat_distance_m = stat_at(x_nom, zc);
-  r.check_searched_stat_distance_m = r.significant ? r.check_stat_distance_m : stat_at(r.searched, zc);
+  r.check_searched_stat_distance_m =
+      r.significant ? r.check_stat_distance_m : stat_at(r.searched, zc);
   r.check_holds = r.check_stat_distance_m >= r.check_nominal_stat_distance_m - kCheckRounding_m;
   r.n_flights = flights.n_flights() + r.nominal.n_evals;
   std::ostringstream msg;
   msg << std::setprecision(4);
   if (r.significant)
-    msg << "robust " << robust_stat_name(o.stat) << " gains " << r.gain_m << " m (+- " << r.searched_gain_se_m
-        << " m) over the nominal optimum on " << o.n_samples << " common draws";
-  else
-    msg << "the nominal optimum is robust: the search's best gain " << r.searched_gain_m << " m is within "
-        << o.gain_sigmas << " standard errors (" << r.searched_gain_se_m << " m) on " << o.n_samples
+    msg << "robust " << robust_stat_name(o.stat) << " gains " << r.gain_m << " m (+- "
+        << r.searched_gain_se_m << " m) over the nominal optimum on " << o.n_samples
         << " common draws";
-  msg << "; on " << o.n_check
-      << " independent draws " << r.check_stat_distance_m << " m vs " << r.check_nominal_stat_distance_m
-      << " m";
+  else
+    msg << "the nominal optimum is robust: the search's best gain " << r.searched_gain_m
+        << " m is within " << o.gain_sigmas << " standard errors (" << r.searched_gain_se_m
+        << " m) on " << o.n_samples << " common draws";
+  msg << "; on " << o.n_check << " independent draws " << r.check_stat_distance_m << " m vs "
+      << r.check_nominal_stat_distance_m << " m";
   if (!r.check_holds) {
     r.status = "check_failed";
     msg << ": the nominal aim does better on the new sample (more --robust-samples?)";
@@ -233,21 +245,25 @@ RobustResult optimize_robust_release(const FlightModel& model, const Environment
 std::string RobustResult::brief_report() const {
   std::ostringstream os;
   os << std::fixed << std::setprecision(3);
-  os << "robust aim (" << robust_stat_name(stat) << " of the distance) at V0 " << V0_mps << " m/s, y0 "
-     << y0_m << " m: theta0 " << theta0_deg << " deg, alpha0 " << alpha0_deg << " deg, phidot0 "
-     << phidot0_rad_s << " rad/s -> " << robust_stat_name(stat) << " " << stat_distance_m << " m\n";
+  os << "robust aim (" << robust_stat_name(stat) << " of the distance) at V0 " << V0_mps
+     << " m/s, y0 " << y0_m << " m: theta0 " << theta0_deg << " deg, alpha0 " << alpha0_deg
+     << " deg, phidot0 " << phidot0_rad_s << " rad/s -> " << robust_stat_name(stat) << " "
+     << stat_distance_m << " m\n";
   os << "nominal optimum: theta0 " << nominal.theta0_deg << " deg, alpha0 " << nominal.alpha0_deg
-     << " deg, phidot0 " << nominal.phidot0_rad_s << " rad/s, distance " << nominal.distance_m << " m -> "
-     << robust_stat_name(stat) << " " << nominal_stat_distance_m << " m under the same scatter\n";
+     << " deg, phidot0 " << nominal.phidot0_rad_s << " rad/s, distance " << nominal.distance_m
+     << " m -> " << robust_stat_name(stat) << " " << nominal_stat_distance_m
+     << " m under the same scatter\n";
   os << "gain " << std::setprecision(4) << gain_m << " m (search's best aim: theta0 " << searched[0]
-     << " deg, alpha0 " << searched[1] << " deg, phidot0 " << searched[2] << " rad/s, gain " << searched_gain_m
-     << " +- " << searched_gain_se_m << " m: " << (significant ? "significant" : "not significant, nominal kept")
-     << ")\n";
+     << " deg, alpha0 " << searched[1] << " deg, phidot0 " << searched[2] << " rad/s, gain "
+     << searched_gain_m << " +- " << searched_gain_se_m
+     << " m: " << (significant ? "significant" : "not significant, nominal kept") << ")\n";
   for (int k = 0; k < 3; ++k) os << "  " << why[k] << "\n";
-  os << "check on " << n_check << " independent draws: robust " << check_stat_distance_m << " m, nominal "
-     << check_nominal_stat_distance_m << " m (" << (check_holds ? "holds" : "FAILS") << "); the search's best aim "
+  os << "check on " << n_check << " independent draws: robust " << check_stat_distance_m
+     << " m, nominal " << check_nominal_stat_distance_m << " m ("
+     << (check_holds ? "holds" : "FAILS") << "); the search's best aim "
      << check_searched_stat_distance_m << " m\n";
-  os << n_evals << " candidate aims x " << n_samples << " draws; " << n_flights << " flights in total";
+  os << n_evals << " candidate aims x " << n_samples << " draws; " << n_flights
+     << " flights in total";
   return os.str();
 }
 

@@ -21,7 +21,8 @@ class ScatterFlights {
   ScatterFlights(const ScatterFlights&) = delete;
   ScatterFlights& operator=(const ScatterFlights&) = delete;
   /// The draw of the standard normal z about aim: release = aim + L z[0..4], wind = mean + sd z[5].
-  ScatterDraw draw(const std::array<double, 5>& aim, const std::array<double, kNumScatterInputs>& z) const;
+  ScatterDraw draw(const std::array<double, 5>& aim,
+                   const std::array<double, kNumScatterInputs>& z) const;
   /// Whether input k moves with its z (a non-zero column of L, or wind_sd > 0).
   bool active(int k) const;
   /// Fly every draw (results by index: independent of the thread count). beyond_s may be null.

@@ -62,8 +62,9 @@ std::map<int, std::string> list_tracks(const fs::path& folder) {
     if (id < 0) continue;  // README, plots, ... : not a track
     auto [it, fresh] = out.emplace(id, p.string());
     if (!fresh)
-      throw DataError(p.string(), 0, "throw id " + std::to_string(id) +
-                                         " has two track files here (also " + it->second + ")");
+      throw DataError(
+          p.string(), 0,
+          "throw id " + std::to_string(id) + " has two track files here (also " + it->second + ")");
   }
   return out;
 }
@@ -71,23 +72,24 @@ std::map<int, std::string> list_tracks(const fs::path& folder) {
 std::string fmt(double v) { return format_double(v); }
 
 /// Read one track and apply the campaign's checks; returns the warning text of small holes.
-Track read_checked_track(const std::string& path, size_t min_samples,
-                         const CampaignReadOptions& o, std::vector<std::string>& notes) {
+Track read_checked_track(const std::string& path, size_t min_samples, const CampaignReadOptions& o,
+                         std::vector<std::string>& notes) {
   Track t = read_track_csv(path, min_samples);
   const auto big = find_track_gaps(t, o.max_gap_factor);
   if (!big.empty()) {
     const TrackGap& g = big.front();
     std::ostringstream os;
     os << "gap in the time stamps: step from t_s = " << fmt(g.t_before_s) << " to "
-       << fmt(g.t_after_s) << " is " << fmt(std::round(g.ratio * 10) / 10)
-       << " x the median step " << fmt(median_time_step(t)) << " s (limit "
-       << fmt(o.max_gap_factor) << " x; " << big.size() << " such gap(s))";
+       << fmt(g.t_after_s) << " is " << fmt(std::round(g.ratio * 10) / 10) << " x the median step "
+       << fmt(median_time_step(t)) << " s (limit " << fmt(o.max_gap_factor) << " x; " << big.size()
+       << " such gap(s))";
     throw DataError(path, 0, os.str());
   }
   for (const auto& g : find_track_gaps(t, o.report_gap_factor)) {
     std::ostringstream os;
-    os << path << ": about " << std::lround(g.ratio - 1.0) << " frame(s) missing between t_s = "
-       << fmt(g.t_before_s) << " and " << fmt(g.t_after_s) << " (kept)";
+    os << path << ": about " << std::lround(g.ratio - 1.0)
+       << " frame(s) missing between t_s = " << fmt(g.t_before_s) << " and " << fmt(g.t_after_s)
+       << " (kept)";
     notes.push_back(os.str());
   }
   return t;
@@ -104,7 +106,8 @@ Campaign read_campaign(const std::string& dir, bool skip_bad) {
 Campaign read_campaign(const std::string& dir, const CampaignReadOptions& o) {
   o.validate();
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw DataError(dir, 0, "not a campaign folder (no such directory)");
+  if (!fs::is_directory(dir, ec))
+    throw DataError(dir, 0, "not a campaign folder (no such directory)");
   Campaign c;
   c.dir = dir;
   const fs::path root(dir);
@@ -129,9 +132,9 @@ Campaign read_campaign(const std::string& dir, const CampaignReadOptions& o) {
       throw DataError(throws_path, t.lines[i],
                       "landing_distance_m = " + fmt(d) + ", need a positive distance");
     if (tape.count(id))
-      throw DataError(throws_path, t.lines[i],
-                      "throw_id " + std::to_string(id) + " repeats line " +
-                          std::to_string(tape[id].second));
+      throw DataError(
+          throws_path, t.lines[i],
+          "throw_id " + std::to_string(id) + " repeats line " + std::to_string(tape[id].second));
     tape[id] = {d, t.lines[i]};
   }
 
@@ -147,7 +150,8 @@ Campaign read_campaign(const std::string& dir, const CampaignReadOptions& o) {
   for (const auto* m : {&rel, &fli})
     for (const auto& [id, path] : *m)
       if (!tape.count(id))
-        bad(path, 0, "track of throw id " + std::to_string(id) + ", which is not in " + throws_path);
+        bad(path, 0,
+            "track of throw id " + std::to_string(id) + ", which is not in " + throws_path);
 
   for (const auto& [id, dl] : tape) {
     const auto ri = rel.find(id), fi = fli.find(id);
@@ -175,8 +179,9 @@ Campaign read_campaign(const std::string& dir, const CampaignReadOptions& o) {
     c.throws.push_back(std::move(th));
   }
   if (c.throws.empty())
-    throw DataError(throws_path, 0, "no usable throw in the campaign" +
-                                        std::string(c.warnings.empty() ? "" : " (" + c.warnings.front() + ")"));
+    throw DataError(throws_path, 0,
+                    "no usable throw in the campaign" +
+                        std::string(c.warnings.empty() ? "" : " (" + c.warnings.front() + ")"));
   return c;
 }
 

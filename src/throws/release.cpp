@@ -36,13 +36,13 @@ std::string ReleaseEstimate::brief_report() const {
   os << "V0 " << release.V0_mps << " +- " << V0_mps_std << " m/s, theta0 "
      << rad_to_deg(release.theta0_rad) << " +- " << rad_to_deg(theta0_rad_std) << " deg, phi0 "
      << rad_to_deg(release.phi0_rad) << " +- " << rad_to_deg(phi0_rad_std) << " deg, alpha0 "
-     << rad_to_deg(release.alpha0_rad()) << " +- " << rad_to_deg(alpha0_rad_std)
-     << " deg, phidot0 " << release.phidot0_rad_s << " +- " << phidot0_rad_s_std
-     << " rad/s, y0 " << release.y0_m << " +- " << y0_m_std << " m";
+     << rad_to_deg(release.alpha0_rad()) << " +- " << rad_to_deg(alpha0_rad_std) << " deg, phidot0 "
+     << release.phidot0_rad_s << " +- " << phidot0_rad_s_std << " rad/s, y0 " << release.y0_m
+     << " +- " << y0_m_std << " m";
   os.precision(2);
   os << " [" << method << " fit (" << terms << "), " << n_samples << " samples, rms "
-     << rms_pos_m * 1e3 << " mm / " << rad_to_deg(rms_phi_rad) << " deg, chi2/dof "
-     << chi2_reduced << "]";
+     << rms_pos_m * 1e3 << " mm / " << rad_to_deg(rms_phi_rad) << " deg, chi2/dof " << chi2_reduced
+     << "]";
   if (!message.empty()) os << "; " << message;
   return os.str();
 }
@@ -102,7 +102,7 @@ struct Samples {
 
 /// Weighted-free least squares of v(t) = sum_{j=first}^{order} c_j t^j.
 struct PolyFit {
-  Eigen::VectorXd c;        // coefficients of t^first .. t^order (physical units)
+  Eigen::VectorXd c;         // coefficients of t^first .. t^order (physical units)
   Eigen::MatrixXd cov_unit;  // (A^T A)^-1 in physical units: multiply by sigma^2
   double rss = 0.0;
   int k = 0;  // number of coefficients
@@ -120,7 +120,8 @@ PolyFit polyfit(const Samples& s, const std::vector<double>& v, int first, int o
   Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
   const Eigen::VectorXd cs = qr.solve(b);
   const Eigen::MatrixXd R = qr.matrixQR().topRows(k).triangularView<Eigen::Upper>();
-  const Eigen::MatrixXd Rinv = R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(k, k));
+  const Eigen::MatrixXd Rinv =
+      R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(k, k));
   const Eigen::MatrixXd cs_cov = Rinv * Rinv.transpose();
   PolyFit f;
   f.k = k;
@@ -168,7 +169,12 @@ PolyEstimate polynomial_estimate(const Samples& s, const ReleaseOptions& o) {
     PolyFit ax = polyfit(s, s.x, xfirst, m), ay = polyfit(s, s.y, 0, m);
     const double rss = std::max(ax.rss + ay.rss, 1e-300), np = 2.0 * n, k = ax.k + ay.k;
     const double bic = np * std::log(rss / np) + k * std::log(np);
-    if (bic < best) { best = bic; fx = ax; fy = ay; e.order_pos = m; }
+    if (bic < best) {
+      best = bic;
+      fx = ax;
+      fy = ay;
+      e.order_pos = m;
+    }
   }
   best = std::numeric_limits<double>::infinity();
   for (int m = 2 + o.min_pitch_terms; m <= 4; ++m) {
@@ -176,7 +182,11 @@ PolyEstimate polynomial_estimate(const Samples& s, const ReleaseOptions& o) {
     PolyFit ap = polyfit(s, s.phi, 0, m);
     const double rss = std::max(ap.rss, 1e-300);
     const double bic = n * std::log(rss / n) + ap.k * std::log(static_cast<double>(n));
-    if (bic < best) { best = bic; fphi = ap; e.order_phi = m; }
+    if (bic < best) {
+      best = bic;
+      fphi = ap;
+      e.order_phi = m;
+    }
   }
   e.rss_pos = fx.rss + fy.rss;
   e.rss_phi = fphi.rss;
@@ -392,8 +402,9 @@ Samples prepare(const Track& track, std::string& note) {
   if (dropped) note += std::to_string(dropped) + " sample(s) before t = 0 ignored; ";
   const std::string src = track.source.empty() ? std::string("<release track>") : track.source;
   if (s.n() < 8)
-    throw DataError(src, 0, "only " + std::to_string(s.n()) +
-                                " samples at t >= 0, need at least 8 for a release estimate");
+    throw DataError(src, 0,
+                    "only " + std::to_string(s.n()) +
+                        " samples at t >= 0, need at least 8 for a release estimate");
   s.T = s.t.back();
   if (!(s.T > 0.0)) throw DataError(src, 0, "the track has no duration after t = 0");
   const double med = median_time_step(track);
@@ -489,8 +500,8 @@ ReleaseEstimate polynomial_result(const PolyEstimate& pe, const ReleaseOptions& 
   e.release = pe.rel;
   fill_from_cov(e, pe.cov);
   e.method = "polynomial";
-  e.terms = "x, y order " + std::to_string(pe.order_pos) + ", phi order " +
-            std::to_string(pe.order_phi);
+  e.terms =
+      "x, y order " + std::to_string(pe.order_pos) + ", phi order " + std::to_string(pe.order_phi);
   e.rms_pos_m = std::sqrt(pe.rss_pos / (2.0 * n));
   e.rms_phi_rad = std::sqrt(pe.rss_phi / n);
   e.sigma_pos_m = pe.sigma_pos;
@@ -508,10 +519,11 @@ ReleaseEstimate polynomial_result(const PolyEstimate& pe, const ReleaseOptions& 
 std::vector<EngineFit::Layout> candidate_layouts(const ReleaseOptions& o, int n) {
   using Layout = EngineFit::Layout;
   std::vector<Layout> cands;
-  const int axy_lo = o.always_fit_accel ? 1 : 0, axy_hi = std::max(axy_lo, o.select_corrections ? 1 : 0);
+  const int axy_lo = o.always_fit_accel ? 1 : 0,
+            axy_hi = std::max(axy_lo, o.select_corrections ? 1 : 0);
   for (int axy = axy_lo; axy <= axy_hi; ++axy)
-    for (int nphi = o.min_pitch_terms; nphi <= std::max(o.min_pitch_terms, o.select_corrections ? 2 : 0);
-         ++nphi) {
+    for (int nphi = o.min_pitch_terms;
+         nphi <= std::max(o.min_pitch_terms, o.select_corrections ? 2 : 0); ++nphi) {
       Layout L;
       L.dx = o.fit_x_offset;
       L.axy = axy == 1;
@@ -660,7 +672,8 @@ ReleaseEstimate estimate_release(const Track& track, const FlightModel& model,
   fit.sphi = pe.sigma_phi;
   const std::vector<EngineFit::Layout> cands = candidate_layouts(o, n);
   if (cands.empty())
-    throw DataError(track.source, 0, "too few samples (" + std::to_string(n) + ") for the engine fit");
+    throw DataError(track.source, 0,
+                    "too few samples (" + std::to_string(n) + ") for the engine fit");
   const Eigen::VectorXd p_rich = noise_from_richest(fit, cands.back(), pe, o, n);
   const EngineChoice best = select_by_bic(fit, cands, p_rich, pe, o, n);
   double chi2_red = 0.0;
@@ -676,7 +689,8 @@ ReleaseEstimate estimate_release(const Track& track, const FlightModel& model,
   try {
     e.release.validate();
   } catch (const InvalidInput& err) {
-    throw DataError(track.source, 0, std::string("release fit left the valid domain: ") + err.what());
+    throw DataError(track.source, 0,
+                    std::string("release fit left the valid domain: ") + err.what());
   }
   return e;
 }

@@ -28,16 +28,18 @@ double third_difference_sigma(const std::vector<double>& t, const std::vector<do
 }
 
 // Local polynomial of degree deg over [i-h, i+h]: derivative `order` at t_i.
-std::vector<double> local_poly_derivative(const std::vector<double>& t, const std::vector<double>& z,
-                                          int h, int deg, int order) {
+std::vector<double> local_poly_derivative(const std::vector<double>& t,
+                                          const std::vector<double>& z, int h, int deg, int order) {
   const int n = static_cast<int>(z.size());
   std::vector<double> out(n, 0.0);
   for (int i = 0; i < n; ++i) {
     int a = std::max(0, i - h), b = std::min(n - 1, i + h);
     // keep the window size at the edges
     if (b - a < 2 * h) {
-      if (a == 0) b = std::min(n - 1, 2 * h);
-      else a = std::max(0, n - 1 - 2 * h);
+      if (a == 0)
+        b = std::min(n - 1, 2 * h);
+      else
+        a = std::max(0, n - 1 - 2 * h);
     }
     const int m = b - a + 1;
     const int p = std::min(deg, m - 1);
@@ -63,7 +65,8 @@ std::vector<double> local_poly_derivative(const std::vector<double>& t, const st
 
 TrackNoise estimate_track_noise(const Track& tr) {
   TrackNoise n;
-  const double sx = third_difference_sigma(tr.t_s, tr.x_m), sy = third_difference_sigma(tr.t_s, tr.y_m);
+  const double sx = third_difference_sigma(tr.t_s, tr.x_m),
+               sy = third_difference_sigma(tr.t_s, tr.y_m);
   n.pos_m = std::max(1e-4, std::sqrt(0.5 * (sx * sx + sy * sy)));
   n.phi_rad = std::max(deg_to_rad(1e-3), third_difference_sigma(tr.t_s, tr.phi_rad));
   return n;
@@ -78,8 +81,10 @@ std::vector<double> loo_misses(const std::vector<double>& t, const std::vector<d
   for (int i = 0; i < n; ++i) {
     int a = std::max(0, i - h), b = std::min(n - 1, i + h);
     if (b - a < 2 * h) {
-      if (a == 0) b = std::min(n - 1, 2 * h);
-      else a = std::max(0, n - 1 - 2 * h);
+      if (a == 0)
+        b = std::min(n - 1, 2 * h);
+      else
+        a = std::max(0, n - 1 - 2 * h);
     }
     Eigen::MatrixXd A(b - a, 3);
     Eigen::VectorXd y(b - a);
@@ -115,7 +120,10 @@ std::vector<size_t> track_outliers(const Track& tr, double threshold) {
     for (const auto* z : {&cur.x_m, &cur.y_m, &cur.phi_rad}) {
       const auto m = loo_misses(cur.t_s, *z);
       for (size_t i = 0; i < m.size(); ++i)
-        if (m[i] > worst) { worst = m[i]; wi = i; }
+        if (m[i] > worst) {
+          worst = m[i];
+          wi = i;
+        }
     }
     if (worst <= threshold) break;
     out.push_back(orig[wi]);
@@ -181,8 +189,9 @@ double track_apex_m(const Track& tr) {
   return c[0] + c[1] * tv + c[2] * tv * tv;
 }
 
-ThrowPrediction predict_throw(Simulator& simulator, const FlightModel& model, const Environment& env,
-                              const Release& release, const Track& flight, double rtol) {
+ThrowPrediction predict_throw(Simulator& simulator, const FlightModel& model,
+                              const Environment& env, const Release& release, const Track& flight,
+                              double rtol) {
   SimOptions o;
   o.rtol = rtol;
   o.atol = rtol;
@@ -204,8 +213,8 @@ std::vector<double> track_alpha_rad(const Track& f, int hw) {
   return a;
 }
 
-std::vector<double> smoothed_second_derivative(const std::vector<double>& t, const std::vector<double>& z,
-                                               int hw) {
+std::vector<double> smoothed_second_derivative(const std::vector<double>& t,
+                                               const std::vector<double>& z, int hw) {
   return local_poly_derivative(t, z, hw, 3, 2);
 }
 

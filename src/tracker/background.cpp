@@ -142,7 +142,8 @@ cv::Mat luma_distance(const cv::Mat& frame, const cv::Mat& bg, cv::Rect rect) {
     const uchar* b = bg.ptr<uchar>(rect.y + r) + 3 * rect.x;
     float* o = out.ptr<float>(r);
     for (int c = 0; c < rect.width; ++c, f += 3, b += 3)
-      o[c] = std::fabs(0.114f * static_cast<float>(f[0] - b[0]) + 0.587f * static_cast<float>(f[1] - b[1]) +
+      o[c] = std::fabs(0.114f * static_cast<float>(f[0] - b[0]) +
+                       0.587f * static_cast<float>(f[1] - b[1]) +
                        0.299f * static_cast<float>(f[2] - b[2]));
   }
   return out;
@@ -151,8 +152,10 @@ cv::Mat luma_distance(const cv::Mat& frame, const cv::Mat& bg, cv::Rect rect) {
 cv::Mat to_bgr(const cv::Mat& f) {
   if (f.channels() == 3) return f;
   cv::Mat out;
-  if (f.channels() == 1) cv::cvtColor(f, out, cv::COLOR_GRAY2BGR);
-  else cv::cvtColor(f, out, cv::COLOR_BGRA2BGR);
+  if (f.channels() == 1)
+    cv::cvtColor(f, out, cv::COLOR_GRAY2BGR);
+  else
+    cv::cvtColor(f, out, cv::COLOR_BGRA2BGR);
   return out;
 }
 
@@ -164,7 +167,8 @@ BackgroundSamples read_background_samples(const std::string& video_path, const C
   auto& sample_frame = bs.sample_frame;
   long& nframes = bs.nframes;
   cv::VideoCapture cap(video_path, cv::CAP_FFMPEG);
-  if (!cap.isOpened()) throw DataError(video_path, 0, "cannot open as a video (unreadable or not a video file)");
+  if (!cap.isOpened())
+    throw DataError(video_path, 0, "cannot open as a video (unreadable or not a video file)");
   res.container_fps = cap.get(cv::CAP_PROP_FPS);
   const double count_hint = cap.get(cv::CAP_PROP_FRAME_COUNT);
   // Samples stay in memory for the second background: at most about 160 MB of them.
@@ -172,7 +176,8 @@ BackgroundSamples read_background_samples(const std::string& video_path, const C
                              std::max(1.0, cap.get(cv::CAP_PROP_FRAME_HEIGHT));
   const size_t want = static_cast<size_t>(std::clamp<double>(
       std::min<double>(o.background_samples, 160e6 / frame_bytes), 5.0, o.background_samples));
-  long stride = count_hint > 0 ? std::max(1L, static_cast<long>(count_hint / static_cast<double>(want))) : 1;
+  long stride =
+      count_hint > 0 ? std::max(1L, static_cast<long>(count_hint / static_cast<double>(want))) : 1;
   cv::Mat frame;
   while (cap.read(frame)) {
     if (frame.empty()) break;
@@ -199,10 +204,12 @@ BackgroundSamples read_background_samples(const std::string& video_path, const C
       }
     }
     ++nframes;
-    if (o.progress && nframes % 50 == 0) o.progress(nframes, count_hint > 0 ? static_cast<long>(count_hint) : -1);
+    if (o.progress && nframes % 50 == 0)
+      o.progress(nframes, count_hint > 0 ? static_cast<long>(count_hint) : -1);
   }
   cap.release();
-  if (nframes == 0) throw DataError(video_path, 0, "the video has no frames (or cannot be decoded)");
+  if (nframes == 0)
+    throw DataError(video_path, 0, "the video has no frames (or cannot be decoded)");
   if (cal.width_px > 0 && (cal.width_px != res.width_px || cal.height_px != res.height_px)) {
     std::ostringstream os;
     os << "the video is " << res.width_px << " x " << res.height_px << " px but the calibration "
@@ -216,8 +223,9 @@ BackgroundSamples read_background_samples(const std::string& video_path, const C
     res.warnings.push_back(os.str());
   }
   if (samples.size() < 3)
-    res.warnings.push_back("only " + std::to_string(samples.size()) +
-                           " frames for the background: a javelin that does not move cannot be told from it");
+    res.warnings.push_back(
+        "only " + std::to_string(samples.size()) +
+        " frames for the background: a javelin that does not move cannot be told from it");
   return bs;
 }
 
@@ -231,7 +239,8 @@ int refine_background(const BackgroundSamples& bs, const std::vector<FrameData>&
   for (size_t j = 0; j < samples.size(); ++j) {
     const long f = sample_frame[j];
     if (f >= nframes || pick[static_cast<size_t>(f)] < 0) continue;
-    const Candidate& cd = fr[static_cast<size_t>(f)].cands[static_cast<size_t>(pick[static_cast<size_t>(f)])];
+    const Candidate& cd =
+        fr[static_cast<size_t>(f)].cands[static_cast<size_t>(pick[static_cast<size_t>(f)])];
     const double L_px = cd.length_px(L);
     const double m = 0.1 * L_px + 4.0, hw = 0.15 * L_px + 4.0;
     const Vec2 nrm{-cd.d_px.y, cd.d_px.x};

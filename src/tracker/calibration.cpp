@@ -3,11 +3,11 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include <sys/stat.h>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <sys/stat.h>
 
 #include "turbojav/errors.hpp"
 #include "turbojav/tracker.hpp"
@@ -78,11 +78,13 @@ Homography Homography::fit(const std::vector<CalibPoint>& points) {
   // 1e-3: a spread ratio below 1 in 1000 leaves the homography's off-line scale unmeasured.
   constexpr double kMinSpreadRatio = 1e-3;
   if (collinearity(w) < kMinSpreadRatio)
-    throw InvalidInput("calibration points: the world points are collinear, need at least 4 "
-                       "markers not all on one line");
+    throw InvalidInput(
+        "calibration points: the world points are collinear, need at least 4 "
+        "markers not all on one line");
   if (collinearity(im) < kMinSpreadRatio)
-    throw InvalidInput("calibration points: the pixel points are collinear, need at least 4 "
-                       "markers not all on one line");
+    throw InvalidInput(
+        "calibration points: the pixel points are collinear, need at least 4 "
+        "markers not all on one line");
   const Mat3 Tw = normaliser(w), Ti = normaliser(im);
   Eigen::MatrixXd A(2 * n, 9);
   for (size_t i = 0; i < n; ++i) {
@@ -96,8 +98,9 @@ Homography Homography::fit(const std::vector<CalibPoint>& points) {
   // The null space must be one-dimensional: the second-smallest singular value well above 0.
   constexpr double kDegenerate = 1e-7;
   if (sv(7) < kDegenerate * sv(0))
-    throw InvalidInput("calibration points: degenerate configuration (three or more of only "
-                       "four points on one line?), need 4 markers in general position");
+    throw InvalidInput(
+        "calibration points: degenerate configuration (three or more of only "
+        "four points on one line?), need 4 markers in general position");
   const Eigen::VectorXd h = svd.matrixV().col(8);
   Mat3 Hn;
   Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
@@ -172,8 +175,9 @@ std::array<double, 2> LensDistortion::undistort(double u_px, double v_px) const 
   std::vector<cv::Point2d> src{{u_px, v_px}}, dst;
   // OpenCV's default is 5 fixed-point iterations, too few at a wide-angle lens's edge: iterate to
   // 1e-12 in the normalised coordinates (about 1e-9 px).
-  cv::undistortPoints(src, dst, K, D, cv::noArray(), K,
-                      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
+  cv::undistortPoints(
+      src, dst, K, D, cv::noArray(), K,
+      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
   return {dst[0].x, dst[0].y};
 }
 
@@ -206,7 +210,8 @@ Calibration read_calibration_json(const std::string& path) {
     return d;
   };
   if (j.contains("camera") && j["camera"].is_string()) c.camera = j["camera"].get<std::string>();
-  if (!j.contains("fps")) throw DataError(path, 0, "missing \"fps\" (capture rate, frames per second)");
+  if (!j.contains("fps"))
+    throw DataError(path, 0, "missing \"fps\" (capture rate, frames per second)");
   c.fps = num(j["fps"], "\"fps\"");
   if (!(c.fps > 0)) throw DataError(path, 0, "\"fps\" = " + j["fps"].dump() + ", need fps > 0");
   if (j.contains("t0_s")) c.t0_s = num(j["t0_s"], "\"t0_s\"");
@@ -215,13 +220,15 @@ Calibration read_calibration_json(const std::string& path) {
     if (!s.is_array() || s.size() != 2)
       throw DataError(path, 0, "\"image_size\": need [width, height]");
     const double wv = num(s[0], "\"image_size\"[0]"), hv = num(s[1], "\"image_size\"[1]");
-    if (!(wv >= 1 && hv >= 1 && wv <= 1e5 && hv <= 1e5 && wv == std::floor(wv) && hv == std::floor(hv)))
+    if (!(wv >= 1 && hv >= 1 && wv <= 1e5 && hv <= 1e5 && wv == std::floor(wv) &&
+          hv == std::floor(hv)))
       throw DataError(path, 0, "\"image_size\": need whole numbers of pixels, 1 .. 100000");
     c.width_px = static_cast<int>(wv);
     c.height_px = static_cast<int>(hv);
   }
   if (!j.contains("points") || !j["points"].is_array())
-    throw DataError(path, 0, "missing \"points\": need a list of {\"pixel\": [u, v], \"world\": [x_m, y_m]}");
+    throw DataError(
+        path, 0, "missing \"points\": need a list of {\"pixel\": [u, v], \"world\": [x_m, y_m]}");
   const auto& pts = j["points"];
   for (size_t i = 0; i < pts.size(); ++i) {
     const std::string where = "\"points\"[" + std::to_string(i) + "]";
@@ -230,7 +237,8 @@ Calibration read_calibration_json(const std::string& path) {
       throw DataError(path, 0, where + ": need {\"pixel\": [u, v], \"world\": [x_m, y_m]}");
     const auto &px = p["pixel"], &wd = p["world"];
     if (!px.is_array() || px.size() != 2) throw DataError(path, 0, where + ".pixel: need [u, v]");
-    if (!wd.is_array() || wd.size() != 2) throw DataError(path, 0, where + ".world: need [x_m, y_m]");
+    if (!wd.is_array() || wd.size() != 2)
+      throw DataError(path, 0, where + ".world: need [x_m, y_m]");
     CalibPoint cp;
     cp.u_px = num(px[0], where + ".pixel[0]");
     cp.v_px = num(px[1], where + ".pixel[1]");
@@ -241,13 +249,15 @@ Calibration read_calibration_json(const std::string& path) {
   // Lens distortion (optional): OpenCV's camera_matrix and dist_coeffs, both or neither.
   const bool has_k = j.contains("camera_matrix"), has_d = j.contains("dist_coeffs");
   if (has_k != has_d)
-    throw DataError(path, 0, std::string(has_k ? "\"camera_matrix\" given without \"dist_coeffs\"" :
-                                                 "\"dist_coeffs\" given without \"camera_matrix\"") +
-                                 ": the lens model needs both (OpenCV's calibrateCamera output)");
+    throw DataError(path, 0,
+                    std::string(has_k ? "\"camera_matrix\" given without \"dist_coeffs\""
+                                      : "\"dist_coeffs\" given without \"camera_matrix\"") +
+                        ": the lens model needs both (OpenCV's calibrateCamera output)");
   if (has_k) {
     const auto& K = j["camera_matrix"];
     if (!K.is_array() || K.size() != 3)
-      throw DataError(path, 0, "\"camera_matrix\": need 3 rows [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]");
+      throw DataError(path, 0,
+                      "\"camera_matrix\": need 3 rows [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]");
     for (size_t r = 0; r < 3; ++r) {
       if (!K[r].is_array() || K[r].size() != 3)
         throw DataError(path, 0, "\"camera_matrix\"[" + std::to_string(r) + "]: need 3 numbers");
@@ -259,10 +269,12 @@ Calibration read_calibration_json(const std::string& path) {
     if (!(m[0] > 0 && m[4] > 0))
       throw DataError(path, 0, "\"camera_matrix\": need fx = [0][0] > 0 and fy = [1][1] > 0");
     if (m[3] != 0 || m[6] != 0 || m[7] != 0 || m[8] != 1)
-      throw DataError(path, 0, "\"camera_matrix\": need the form [[fx, s, cx], [0, fy, cy], [0, 0, 1]]");
+      throw DataError(path, 0,
+                      "\"camera_matrix\": need the form [[fx, s, cx], [0, fy, cy], [0, 0, 1]]");
     const auto& D = j["dist_coeffs"];
     if (!D.is_array() || (D.size() != 4 && D.size() != 5))
-      throw DataError(path, 0, "\"dist_coeffs\": need [k1, k2, p1, p2, k3] (5 numbers; 4 = k3 of 0)");
+      throw DataError(path, 0,
+                      "\"dist_coeffs\": need [k1, k2, p1, p2, k3] (5 numbers; 4 = k3 of 0)");
     for (size_t q = 0; q < D.size(); ++q)
       c.lens.dist_coeffs[q] = num(D[q], "\"dist_coeffs\"[" + std::to_string(q) + "]");
     c.lens.enabled = true;
@@ -271,7 +283,8 @@ Calibration read_calibration_json(const std::string& path) {
   for (auto& p : ideal) {
     const auto q = c.lens.undistort(p.u_px, p.v_px);
     if (!std::isfinite(q[0]) || !std::isfinite(q[1]))
-      throw DataError(path, 0, "\"dist_coeffs\": a marker pixel cannot be undistorted (lens model diverges)");
+      throw DataError(
+          path, 0, "\"dist_coeffs\": a marker pixel cannot be undistorted (lens model diverges)");
     p.u_px = q[0];
     p.v_px = q[1];
   }
@@ -293,7 +306,8 @@ std::string default_calibration_path(const std::string& video_path) {
   std::string base = video_path;
   const auto slash = base.find_last_of('/');
   const auto dot = base.find_last_of('.');
-  if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) base = base.substr(0, dot);
+  if (dot != std::string::npos && (slash == std::string::npos || dot > slash))
+    base = base.substr(0, dot);
   const std::string p = base + ".calib.json";
   struct stat st;
   return stat(p.c_str(), &st) == 0 ? p : std::string();

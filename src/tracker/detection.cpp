@@ -61,8 +61,9 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
     if (m <= 2) return;  // nothing to split
     for (int j = 1; j < m; ++j) {
       if (ss.at<int>(j, cv::CC_STAT_AREA) < 4) continue;
-      const cv::Rect b(box.x + ss.at<int>(j, cv::CC_STAT_LEFT), box.y + ss.at<int>(j, cv::CC_STAT_TOP),
-                       ss.at<int>(j, cv::CC_STAT_WIDTH), ss.at<int>(j, cv::CC_STAT_HEIGHT));
+      const cv::Rect b(box.x + ss.at<int>(j, cv::CC_STAT_LEFT),
+                       box.y + ss.at<int>(j, cv::CC_STAT_TOP), ss.at<int>(j, cv::CC_STAT_WIDTH),
+                       ss.at<int>(j, cv::CC_STAT_HEIGHT));
       consider(sl, box.tl(), j, b, false);
     }
   };
@@ -150,7 +151,8 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
     const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
                        stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
     // A region larger than the image's half diagonal is background change, not a javelin.
-    if (std::hypot(box.width, box.height) > 0.5 * std::hypot(frame_size.width, frame_size.height)) continue;
+    if (std::hypot(box.width, box.height) > 0.5 * std::hypot(frame_size.width, frame_size.height))
+      continue;
     consider(labels, cv::Point(0, 0), i, box, true);
   }
   std::sort(fd.cands.begin(), fd.cands.end(),
@@ -162,8 +164,9 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
 
 // Extend a chain from one seed candidate forwards and backwards: constant-velocity prediction
 // in the world and a gate. Returns the pick per frame (-1 none) and the chain's total score.
-std::pair<std::vector<int>, double> chain_from(const std::vector<FrameData>& fr, const Calibration& cal,
-                                               const TrackOptions& o, long seed, int seed_idx) {
+std::pair<std::vector<int>, double> chain_from(const std::vector<FrameData>& fr,
+                                               const Calibration& cal, const TrackOptions& o,
+                                               long seed, int seed_idx) {
   const long n = static_cast<long>(fr.size());
   std::vector<int> pick(static_cast<size_t>(n), -1);
   const double dt = 1.0 / cal.fps, L = o.javelin.length_m;
@@ -237,12 +240,14 @@ std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
       seeds.push_back({sc, k, static_cast<int>(i)});
     }
   }
-  std::sort(seeds.begin(), seeds.end(), [](const Seed& a, const Seed& b) { return a.support > b.support; });
+  std::sort(seeds.begin(), seeds.end(),
+            [](const Seed& a, const Seed& b) { return a.support > b.support; });
   std::vector<int> best(static_cast<size_t>(n), -1);
   double best_total = -1;
   constexpr size_t kSeeds = 12;
   for (size_t s = 0; s < std::min(kSeeds, seeds.size()); ++s) {
-    if (best[static_cast<size_t>(seeds[s].frame)] == seeds[s].idx) continue;  // already in the best chain
+    if (best[static_cast<size_t>(seeds[s].frame)] == seeds[s].idx)
+      continue;  // already in the best chain
     auto [pick, total] = chain_from(fr, cal, o, seeds[s].frame, seeds[s].idx);
     if (total > best_total) {
       best_total = total;
@@ -254,7 +259,8 @@ std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
 
 std::vector<FrameData> detect_all(const std::string& video_path, long nframes, const cv::Mat& bg,
                                   const std::vector<cv::Rect>& roi, std::vector<DiffStats>& dstats,
-                                  const Calibration& cal, const TrackOptions& o, double* noise_sigma) {
+                                  const Calibration& cal, const TrackOptions& o,
+                                  double* noise_sigma) {
   std::vector<FrameData> fr(static_cast<size_t>(nframes));
   cv::VideoCapture cap(video_path, cv::CAP_FFMPEG);
   if (!cap.isOpened()) throw DataError(video_path, 0, "cannot re-open the video");
@@ -263,7 +269,8 @@ std::vector<FrameData> detect_all(const std::string& video_path, long nframes, c
   cv::Mat frame, D;
   while (k < nframes && cap.read(frame)) {
     frame = to_bgr(frame);
-    const cv::Rect r = roi.empty() ? cv::Rect(0, 0, frame.cols, frame.rows) : roi[static_cast<size_t>(k)];
+    const cv::Rect r =
+        roi.empty() ? cv::Rect(0, 0, frame.cols, frame.rows) : roi[static_cast<size_t>(k)];
     colour_distance(frame, bg, r, D);
     // A frame searched whole for the first time gets its own thresholds.
     DiffStats& st = dstats[static_cast<size_t>(k)];
@@ -286,7 +293,8 @@ std::vector<cv::Rect> search_regions(const std::vector<FrameData>& fr, const std
     if (p < 0) continue;
     const Candidate& cd = fr[i].cands[static_cast<size_t>(p)];
     const int grow = static_cast<int>(std::ceil(0.65 * cd.length_px(L) + 16));
-    cv::Rect r(cd.origin.x - grow, cd.origin.y - grow, cd.crop.cols + 2 * grow, cd.crop.rows + 2 * grow);
+    cv::Rect r(cd.origin.x - grow, cd.origin.y - grow, cd.crop.cols + 2 * grow,
+               cd.crop.rows + 2 * grow);
     roi[i] = r & whole;
   }
   return roi;

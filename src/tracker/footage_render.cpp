@@ -58,7 +58,7 @@ struct Outline {
 };
 Outline outline(const JavelinModel& jm, double fin_span_m) {
   const double L = jm.length_m, R = 0.5 * jm.diameter_m * 0.8;
-  const double c = 0.1 * L;                      // tip length
+  const double c = 0.1 * L;  // tip length
   const double fin_root = 0.78 * L, fin_half = std::max(R, 0.5 * fin_span_m);
   Outline o;
   constexpr int kN = 12;
@@ -175,11 +175,13 @@ Look Look::named(const std::string& name) {
   size_t start = 0;
   while (true) {
     const size_t plus = name.find('+', start);
-    const std::string part = name.substr(start, plus == std::string::npos ? std::string::npos : plus - start);
+    const std::string part =
+        name.substr(start, plus == std::string::npos ? std::string::npos : plus - start);
     if (!apply_look(part, l))
-      throw InvalidInput("look = '" + name + "': '" + part +
-                         "' is not one of clean, textured, lowcontrast, distractors, harsh, dusk, bayer, "
-                         "treeline, bright, glare, barrel (combine with '+')");
+      throw InvalidInput(
+          "look = '" + name + "': '" + part +
+          "' is not one of clean, textured, lowcontrast, distractors, harsh, dusk, bayer, "
+          "treeline, bright, glare, barrel (combine with '+')");
     if (plus == std::string::npos) break;
     start = plus + 1;
   }
@@ -189,7 +191,8 @@ Look Look::named(const std::string& name) {
 LensDistortion lens_for(const Camera& cam, const Look& look) {
   LensDistortion d;
   if (!(look.barrel > 0)) return d;
-  const double f = cam.px_per_m * cam.distance_m, cx = 0.5 * (cam.width_px - 1), cy = 0.5 * (cam.height_px - 1);
+  const double f = cam.px_per_m * cam.distance_m, cx = 0.5 * (cam.width_px - 1),
+               cy = 0.5 * (cam.height_px - 1);
   d.enabled = true;
   d.camera_matrix = {f, 0, cx, 0, f, cy, 0, 0, 1};
   const double r_edge = cx / f;  // normalised radius at the half-width
@@ -200,7 +203,8 @@ LensDistortion lens_for(const Camera& cam, const Look& look) {
 }
 
 Camera preset_camera(const std::string& name, double scale) {
-  detail::require(std::isfinite(scale) && scale > 0.05 && scale <= 4, "scale", scale, "0.05 < scale <= 4");
+  detail::require(std::isfinite(scale) && scale > 0.05 && scale <= 4, "scale", scale,
+                  "0.05 < scale <= 4");
   Camera c;
   c.name = name;
   if (name == "release") {
@@ -278,13 +282,14 @@ namespace {
 // Static background: sky gradient with clouds, ground below the world's y = 0, fine clutter,
 // an optional tree line. The draws from rng are those of the original looks (same seed, same
 // image); the tree line has a generator of its own.
-cv::Mat static_background(const Camera& cam, const Look& look, const Homography& H, std::mt19937_64& rng,
-                          uint64_t seed) {
+cv::Mat static_background(const Camera& cam, const Look& look, const Homography& H,
+                          std::mt19937_64& rng, uint64_t seed) {
   const int W = cam.width_px, Hh = cam.height_px;
   cv::Mat bg(Hh, W, CV_32FC3);
   const cv::Mat clouds = smooth_noise({W, Hh}, std::max(8.0, W / 6.0), rng) * 0.7 +
                          smooth_noise({W, Hh}, std::max(4.0, W / 24.0), rng) * 0.3;
-  const cv::Mat clutter = smooth_noise({W, Hh}, 3.0, rng) * 0.6 + smooth_noise({W, Hh}, 12.0, rng) * 0.4;
+  const cv::Mat clutter =
+      smooth_noise({W, Hh}, 3.0, rng) * 0.6 + smooth_noise({W, Hh}, 12.0, rng) * 0.4;
   for (int r = 0; r < Hh; ++r) {
     for (int c = 0; c < W; ++c) {
       const auto w = H.to_world(c, r);
@@ -292,9 +297,11 @@ cv::Mat static_background(const Camera& cam, const Look& look, const Homography&
       cv::Vec3f px;
       const bool ground = w[1] < 0;
       for (int k = 0; k < 3; ++k) {
-        const double base = ground ? look.ground[k] : (1 - f) * look.sky_top[k] + f * look.sky_bottom[k];
-        px[k] = static_cast<float>(base + look.cloud_amp * clouds.at<float>(r, c) +
-                                   (f > 0.5 || ground ? look.clutter_amp * clutter.at<float>(r, c) : 0.0));
+        const double base =
+            ground ? look.ground[k] : (1 - f) * look.sky_top[k] + f * look.sky_bottom[k];
+        px[k] = static_cast<float>(
+            base + look.cloud_amp * clouds.at<float>(r, c) +
+            (f > 0.5 || ground ? look.clutter_amp * clutter.at<float>(r, c) : 0.0));
       }
       bg.at<cv::Vec3f>(r, c) = px;
     }
@@ -304,27 +311,31 @@ cv::Mat static_background(const Camera& cam, const Look& look, const Homography&
     // Canopy top: an irregular edge (crowns of a few scales), foliage texture below it.
     const cv::Mat crowns = smooth_noise({W, 1}, std::max(4.0, W / 40.0), trng) * 0.6 +
                            smooth_noise({W, 1}, std::max(8.0, W / 8.0), trng) * 0.4;
-    const cv::Mat leaves = smooth_noise({W, Hh}, 2.5, trng) * 0.6 + smooth_noise({W, Hh}, 9.0, trng) * 0.4;
+    const cv::Mat leaves =
+        smooth_noise({W, Hh}, 2.5, trng) * 0.6 + smooth_noise({W, Hh}, 9.0, trng) * 0.4;
     for (int c = 0; c < W; ++c) {
       const double top = (look.treeline_v + 0.08 * crowns.at<float>(0, c)) * Hh;
       for (int r = std::max(0, static_cast<int>(std::floor(top))); r < Hh; ++r) {
         const double a = std::clamp(r + 1.0 - top, 0.0, 1.0);  // anti-aliased top edge
         cv::Vec3f& px = bg.at<cv::Vec3f>(r, c);
         for (int k = 0; k < 3; ++k)
-          px[k] = static_cast<float>((1 - a) * px[k] +
-                                     a * (look.treeline[k] + look.treeline_amp * leaves.at<float>(r, c)));
+          px[k] = static_cast<float>(
+              (1 - a) * px[k] +
+              a * (look.treeline[k] + look.treeline_amp * leaves.at<float>(r, c)));
       }
     }
   }
   if (look.glare_amp > 0) {
-    const double gu = look.glare_u * (W - 1), gv = look.glare_v * (Hh - 1), rad = look.glare_radius * W;
+    const double gu = look.glare_u * (W - 1), gv = look.glare_v * (Hh - 1),
+                 rad = look.glare_radius * W;
     for (int r = 0; r < Hh; ++r)
       for (int c = 0; c < W; ++c) {
         const double d2 = ((c - gu) * (c - gu) + (r - gv) * (r - gv)) / (rad * rad);
         // Halo plus a faint horizontal streak (flare) through the sun.
-        const double g = look.glare_amp * (std::exp(-0.5 * d2) + 0.3 * std::exp(-0.5 * (r - gv) * (r - gv) /
-                                                                                    (0.01 * rad * rad)) *
-                                                                     std::exp(-std::fabs(c - gu) / (2 * rad)));
+        const double g =
+            look.glare_amp *
+            (std::exp(-0.5 * d2) + 0.3 * std::exp(-0.5 * (r - gv) * (r - gv) / (0.01 * rad * rad)) *
+                                       std::exp(-std::fabs(c - gu) / (2 * rad)));
         cv::Vec3f& px = bg.at<cv::Vec3f>(r, c);
         for (int k = 0; k < 3; ++k) px[k] = static_cast<float>(px[k] + g);
       }
@@ -334,7 +345,8 @@ cv::Mat static_background(const Camera& cam, const Look& look, const Homography&
 
 // Calibration markers: a 3 x 2 grid inside the view (rounded world positions); pixels as
 // recorded through the lens.
-std::vector<CalibPoint> place_markers(const Camera& cam, const Homography& H, const LensDistortion& lens) {
+std::vector<CalibPoint> place_markers(const Camera& cam, const Homography& H,
+                                      const LensDistortion& lens) {
   const int W = cam.width_px, Hh = cam.height_px;
   std::vector<CalibPoint> markers;
   for (double fy : {0.82, 0.2})
@@ -353,7 +365,8 @@ std::vector<CalibPoint> place_markers(const Camera& cam, const Homography& H, co
 }
 
 // Poles with black-and-white quadrant targets, drawn in the ideal image (at the ideal pixels).
-void draw_markers(cv::Mat& bg, const Camera& cam, const Homography& H, const std::vector<CalibPoint>& markers) {
+void draw_markers(cv::Mat& bg, const Camera& cam, const Homography& H,
+                  const std::vector<CalibPoint>& markers) {
   const double half = std::max(2.0, 0.06 * cam.px_per_m);
   for (const auto& m : markers) {
     const auto c = H.to_pixel(m.x_m, m.y_m);
@@ -361,7 +374,8 @@ void draw_markers(cv::Mat& bg, const Camera& cam, const Homography& H, const std
     const double u = c[0], v = c[1];
     cv::line(bg, cv::Point2d(u, v), cv::Point2d(foot[0], foot[1]), {230, 230, 230},
              std::max(1, static_cast<int>(0.03 * cam.px_per_m)), cv::LINE_AA);
-    cv::rectangle(bg, cv::Point2d(u - half, v - half), cv::Point2d(u + half, v + half), {255, 255, 255}, cv::FILLED);
+    cv::rectangle(bg, cv::Point2d(u - half, v - half), cv::Point2d(u + half, v + half),
+                  {255, 255, 255}, cv::FILLED);
     cv::rectangle(bg, cv::Point2d(u - half, v - half), cv::Point2d(u, v), {0, 0, 0}, cv::FILLED);
     cv::rectangle(bg, cv::Point2d(u, v), cv::Point2d(u + half, v + half), {0, 0, 0}, cv::FILLED);
   }
@@ -372,7 +386,8 @@ struct Distractor {
   double u, v, du, dv, size, phase;
   cv::Scalar colour;
 };
-std::vector<Distractor> make_distractors(const Camera& cam, const Look& look, std::mt19937_64& rng) {
+std::vector<Distractor> make_distractors(const Camera& cam, const Look& look,
+                                         std::mt19937_64& rng) {
   const int W = cam.width_px, Hh = cam.height_px;
   std::vector<Distractor> ds;
   std::uniform_real_distribution<double> U(0, 1);
@@ -394,15 +409,15 @@ void draw_distractors(cv::Mat& img, const std::vector<Distractor>& ds, long n) {
   for (auto& d : ds) {
     const double u = d.u + d.du * n, v = d.v + d.dv * n;
     const double s = d.size * (0.7 + 0.3 * std::sin(d.phase + 0.9 * n));
-    cv::ellipse(img, cv::Point2d(u, v), cv::Size2d(s * 1.8, s * 0.6), 20.0 * std::sin(0.5 * n + d.phase), 0, 360,
-                d.colour, cv::FILLED, cv::LINE_AA);
+    cv::ellipse(img, cv::Point2d(u, v), cv::Size2d(s * 1.8, s * 0.6),
+                20.0 * std::sin(0.5 * n + d.phase), 0, 360, d.colour, cv::FILLED, cv::LINE_AA);
   }
 }
 
 // The javelin over the exposure: each sub-exposure pose's tip and body+fins polygons rasterised
 // 4x4 supersampled into coverage maps, averaged, and composited over img.
-void draw_javelin(cv::Mat& img, const std::vector<Pose>& poses, const Homography& H, const Outline& ol,
-                  const Look& look, const JavelinModel& jm) {
+void draw_javelin(cv::Mat& img, const std::vector<Pose>& poses, const Homography& H,
+                  const Outline& ol, const Look& look, const JavelinModel& jm) {
   constexpr int kSS = 4;  // supersampling per axis (anti-aliasing)
   const int W = img.cols, Hh = img.rows;
   const double L = jm.length_m, a0 = jm.com_from_tip_m;
@@ -422,18 +437,21 @@ void draw_javelin(cv::Mat& img, const std::vector<Pose>& poses, const Homography
                static_cast<int>(u1 - u0) + 8, static_cast<int>(v1 - v0) + 8);
   roi &= cv::Rect(0, 0, W, Hh);
   if (roi.width <= 0 || roi.height <= 0) return;
-  cv::Mat cov_body = cv::Mat::zeros(roi.height * kSS, roi.width * kSS, CV_32F), cov_tip = cov_body.clone();
+  cv::Mat cov_body = cv::Mat::zeros(roi.height * kSS, roi.width * kSS, CV_32F),
+          cov_tip = cov_body.clone();
   cv::Mat mask(cov_body.size(), CV_8U);
   for (const auto& p : poses) {
     const double ex = std::cos(p.phi_rad), ey = std::sin(p.phi_rad);
     auto poly = [&](const std::vector<std::array<double, 2>>& pts) {
       std::vector<cv::Point> out;
       for (const auto& ar : pts) {
-        const double x = p.x_m + (a0 - ar[0]) * ex - ar[1] * ey, y = p.y_m + (a0 - ar[0]) * ey + ar[1] * ex;
+        const double x = p.x_m + (a0 - ar[0]) * ex - ar[1] * ey,
+                     y = p.y_m + (a0 - ar[0]) * ey + ar[1] * ex;
         const auto q = H.to_pixel(x, y);
         // pixel u -> supersampled (u - x0 + 0.5) * kSS - 0.5, 8 fractional bits
         const double su = (q[0] - roi.x + 0.5) * kSS - 0.5, sv = (q[1] - roi.y + 0.5) * kSS - 0.5;
-        out.emplace_back(static_cast<int>(std::lround(su * 256)), static_cast<int>(std::lround(sv * 256)));
+        out.emplace_back(static_cast<int>(std::lround(su * 256)),
+                         static_cast<int>(std::lround(sv * 256)));
       }
       return out;
     };
@@ -460,7 +478,8 @@ void draw_javelin(cv::Mat& img, const std::vector<Pose>& poses, const Homography
       }
       cv::Vec3f& px = sub.at<cv::Vec3f>(r, c);
       for (int k = 0; k < 3; ++k)
-        px[k] = (1.f - b - tt) * px[k] + b * static_cast<float>(look.body[k]) + tt * static_cast<float>(look.tip[k]);
+        px[k] = (1.f - b - tt) * px[k] + b * static_cast<float>(look.body[k]) +
+                tt * static_cast<float>(look.tip[k]);
     }
 }
 
@@ -470,14 +489,15 @@ struct TruthRow {
   double t_s, x_m, y_m, phi_rad, u_px, v_px, in_view;
   long frame;
 };
-TruthRow truth_at(const Pose& p, double t, long n, const Homography& H, const LensDistortion& lens, int W, int Hh,
-                  const JavelinModel& jm) {
+TruthRow truth_at(const Pose& p, double t, long n, const Homography& H, const LensDistortion& lens,
+                  int W, int Hh, const JavelinModel& jm) {
   const auto q = lens.distort(H.to_pixel(p.x_m, p.y_m)[0], H.to_pixel(p.x_m, p.y_m)[1]);
   int inside = 0;
   constexpr int kAxis = 101;
   for (int i = 0; i < kAxis; ++i) {
     const double a = jm.length_m * i / (kAxis - 1), a0 = jm.com_from_tip_m;
-    const auto zi = H.to_pixel(p.x_m + (a0 - a) * std::cos(p.phi_rad), p.y_m + (a0 - a) * std::sin(p.phi_rad));
+    const auto zi =
+        H.to_pixel(p.x_m + (a0 - a) * std::cos(p.phi_rad), p.y_m + (a0 - a) * std::sin(p.phi_rad));
     const auto z = lens.distort(zi[0], zi[1]);
     if (z[0] >= -0.5 && z[0] <= W - 0.5 && z[1] >= -0.5 && z[1] <= Hh - 0.5) ++inside;
   }
@@ -496,8 +516,10 @@ std::string truth_line(const TruthRow& r) {
 cv::Mat sensor(const cv::Mat& ideal, const Look& look, const cv::Mat& map_u, const cv::Mat& map_v,
                std::mt19937_64& rng, std::normal_distribution<float>& noise) {
   cv::Mat img;
-  if (!map_u.empty()) cv::remap(ideal, img, map_u, map_v, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  else img = ideal;
+  if (!map_u.empty())
+    cv::remap(ideal, img, map_u, map_v, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  else
+    img = ideal;
   cv::Mat out8;
   if (look.bayer) {
     // BGGR mosaic: B at (even, even), R at (odd, odd), G elsewhere.
@@ -505,7 +527,8 @@ cv::Mat sensor(const cv::Mat& ideal, const Look& look, const cv::Mat& map_u, con
     for (int r = 0; r < img.rows; ++r)
       for (int c = 0; c < img.cols; ++c) {
         const int ch = (r % 2 == 0 && c % 2 == 0) ? 0 : (r % 2 == 1 && c % 2 == 1) ? 2 : 1;
-        raw.at<float>(r, c) = img.at<cv::Vec3f>(r, c)[ch] + static_cast<float>(look.noise_sigma) * noise(rng);
+        raw.at<float>(r, c) =
+            img.at<cv::Vec3f>(r, c)[ch] + static_cast<float>(look.noise_sigma) * noise(rng);
       }
     cv::Mat raw8;
     raw.convertTo(raw8, CV_8U);
@@ -516,7 +539,8 @@ cv::Mat sensor(const cv::Mat& ideal, const Look& look, const cv::Mat& map_u, con
     if (look.noise_sigma > 0) {
       cv::Mat nz(img.size(), CV_32FC3);
       float* pn = nz.ptr<float>(0);
-      for (size_t i = 0; i < nz.total() * 3; ++i) pn[i] = static_cast<float>(look.noise_sigma) * noise(rng);
+      for (size_t i = 0; i < nz.total() * 3; ++i)
+        pn[i] = static_cast<float>(look.noise_sigma) * noise(rng);
       noisy += nz;
     }
     noisy.convertTo(out8, CV_8UC3);
@@ -530,23 +554,30 @@ cv::Mat sensor(const cv::Mat& ideal, const Look& look, const cv::Mat& map_u, con
 }
 
 std::string calibration_json(const Camera& cam, const Look& look, const RenderOptions& opt,
-                             const std::vector<CalibPoint>& markers, const LensDistortion& lens, double exposure_s) {
+                             const std::vector<CalibPoint>& markers, const LensDistortion& lens,
+                             double exposure_s) {
   nlohmann::json j;
   j["camera"] = cam.name;
   j["fps"] = cam.fps;
   j["t0_s"] = cam.t0_s;
   j["image_size"] = {cam.width_px, cam.height_px};
   j["pixel_origin"] = "center_of_top_left_pixel";
-  for (const auto& m : markers) j["points"].push_back({{"pixel", {m.u_px, m.v_px}}, {"world", {m.x_m, m.y_m}}});
+  for (const auto& m : markers)
+    j["points"].push_back({{"pixel", {m.u_px, m.v_px}}, {"world", {m.x_m, m.y_m}}});
   if (lens.enabled) {
     const auto& K = lens.camera_matrix;
     j["camera_matrix"] = {{K[0], K[1], K[2]}, {K[3], K[4], K[5]}, {K[6], K[7], K[8]}};
     j["dist_coeffs"] = lens.dist_coeffs;
   }
-  j["rendered"] = {{"look", look.name}, {"seed", opt.seed}, {"exposure_s", exposure_s},
-                   {"noise_sigma", look.noise_sigma}, {"jpeg_quality", look.jpeg_quality},
-                   {"distractors", look.distractors}, {"roll_deg", cam.roll_deg},
-                   {"pitch_deg", cam.pitch_deg}, {"yaw_deg", cam.yaw_deg}};
+  j["rendered"] = {{"look", look.name},
+                   {"seed", opt.seed},
+                   {"exposure_s", exposure_s},
+                   {"noise_sigma", look.noise_sigma},
+                   {"jpeg_quality", look.jpeg_quality},
+                   {"distractors", look.distractors},
+                   {"roll_deg", cam.roll_deg},
+                   {"pitch_deg", cam.pitch_deg},
+                   {"yaw_deg", cam.yaw_deg}};
   return j.dump(1) + "\n";
 }
 
@@ -556,11 +587,13 @@ void render_footage(const Camera& cam, const Look& look, const PoseAt& pose,
                     const RenderOptions& opt, const std::string& video_path,
                     const std::string& calib_path, const std::string& truth_path) {
   opt.javelin.validate();
-  detail::require(opt.n_frames >= 0, "RenderOptions::n_frames", static_cast<double>(opt.n_frames), ">= 0");
+  detail::require(opt.n_frames >= 0, "RenderOptions::n_frames", static_cast<double>(opt.n_frames),
+                  ">= 0");
   const Homography H = cam.homography();
   const LensDistortion lens = lens_for(cam, look);
   const int W = cam.width_px, Hh = cam.height_px;
-  const double exposure_s = look.exposure_frames > 0 ? look.exposure_frames / cam.fps : look.exposure_s;
+  const double exposure_s =
+      look.exposure_frames > 0 ? look.exposure_frames / cam.fps : look.exposure_s;
   std::mt19937_64 rng(opt.seed);
   cv::Mat bg = static_background(cam, look, H, rng, opt.seed);
   const std::vector<CalibPoint> markers = place_markers(cam, H, lens);
@@ -571,13 +604,15 @@ void render_footage(const Camera& cam, const Look& look, const PoseAt& pose,
   if (lens.enabled) {
     const cv::Matx33d K(lens.camera_matrix.data());
     const cv::Matx<double, 1, 5> D(lens.dist_coeffs.data());
-    cv::initInverseRectificationMap(K, D, cv::noArray(), K, cv::Size(W, Hh), CV_32FC1, map_u, map_v);
+    cv::initInverseRectificationMap(K, D, cv::noArray(), K, cv::Size(W, Hh), CV_32FC1, map_u,
+                                    map_v);
   }
   const Outline ol = outline(opt.javelin, look.fin_span_m);
   const int n_sub = exposure_s > 0 ? 8 : 1;  // sub-exposures (motion blur)
   const double cfps = opt.container_fps > 0 ? opt.container_fps : cam.fps;
   const std::string tmp_video = video_path + ".tmp.mp4";
-  cv::VideoWriter wr(tmp_video, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfps, cv::Size(W, Hh));
+  cv::VideoWriter wr(tmp_video, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), cfps,
+                     cv::Size(W, Hh));
   if (!wr.isOpened()) throw DataError(video_path, 0, "cannot open the video writer (mp4v)");
   std::ostringstream truth;
   truth << "t_s,x_m,y_m,phi_deg,u_px,v_px,frame,in_view\n";

@@ -39,7 +39,7 @@ struct Camera {
 struct Look {
   std::string name = "clean";
   double sky_top[3] = {215, 180, 150}, sky_bottom[3] = {235, 215, 195};  ///< BGR
-  double ground[3] = {60, 130, 70};          ///< BGR below y = 0 (world)
+  double ground[3] = {60, 130, 70};                       ///< BGR below y = 0 (world)
   double body[3] = {45, 30, 30}, tip[3] = {40, 40, 210};  ///< BGR of body/fins and tip
   double cloud_amp = 6;        ///< smooth sky texture amplitude [grey levels]
   double clutter_amp = 0;      ///< fine texture (foliage) amplitude, lower half [grey levels]
@@ -58,7 +58,7 @@ struct Look {
   /// Sun glare: a bright halo (peak added level, radius as a fraction of the image width) at
   /// (glare_u, glare_v) (fractions of width and height); the sensor clips at 255.
   double glare_amp = 0, glare_radius = 0.25, glare_u = 0.55, glare_v = 0.3;
-  bool bayer = false;          ///< Bayer (BGGR) sensor: noise per photosite, bilinear demosaicing
+  bool bayer = false;  ///< Bayer (BGGR) sensor: noise per photosite, bilinear demosaicing
   /// Barrel distortion: the radial shrink at the half-width of the image (0.03 = 3 %):
   /// k1 = -barrel / r_edge^2 plus a little tangential p1, p2 (see lens_for()); written to the
   /// calibration JSON as camera_matrix and dist_coeffs.
@@ -73,8 +73,8 @@ struct RenderOptions {
   JavelinModel javelin;
   long n_frames = 60;
   uint64_t seed = 1;
-  double container_fps = 0;    ///< playback rate stored in the file; 0 = camera fps
-  bool with_javelin = true;    ///< false: background and distractors only (bad-input tests)
+  double container_fps = 0;  ///< playback rate stored in the file; 0 = camera fps
+  bool with_javelin = true;  ///< false: background and distractors only (bad-input tests)
 };
 
 /// Camera presets "release" (640 x 512, 500 fps) and "field" (1920 x 1080, 60 fps), scaled

@@ -25,7 +25,8 @@ double bilinear(const cv::Mat& m, double x, double y, bool& inside) {
   const double fx = x - x0, fy = y - y0;
   const float* r0 = m.ptr<float>(y0);
   const float* r1 = m.ptr<float>(y0 + 1);
-  return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
+  return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) +
+         fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
 }
 
 // The end along the profile from index `from` (inside the body) walking with step `dir`.
@@ -48,8 +49,10 @@ End find_end(const std::vector<double>& P, const std::vector<char>& valid, long 
       e.cut = true;
       return e;
     }
-    if (at(k) >= 0.25 * body_level) last_high = k;
-    else if (std::labs(k - last_high) > 3) break;
+    if (at(k) >= 0.25 * body_level)
+      last_high = k;
+    else if (std::labs(k - last_high) > 3)
+      break;
   }
   if (k < 0 || k >= n) {
     e.cut = true;
@@ -69,7 +72,8 @@ End find_end(const std::vector<double>& P, const std::vector<char>& valid, long 
   {
     const double foot = std::max(2.0 * noise, 0.05 * lev_window);
     long kf = last_high;
-    while (at(kf) >= foot && kf + dir >= 0 && kf + dir < n && valid[static_cast<size_t>(kf + dir)]) kf += dir;
+    while (at(kf) >= foot && kf + dir >= 0 && kf + dir < n && valid[static_cast<size_t>(kf + dir)])
+      kf += dir;
     auto smooth = [&](long j) {  // [1 2 1] / 4 with the profile's ends repeated
       const long a = std::clamp(j - 1, 0L, n - 1), b = std::clamp(j + 1, 0L, n - 1);
       return 0.25 * at(a) + 0.5 * at(std::clamp(j, 0L, n - 1)) + 0.25 * at(b);
@@ -136,7 +140,8 @@ End find_end(const std::vector<double>& P, const std::vector<char>& valid, long 
       pos = -a / b;
       e.flank = lev / std::fabs(b);
     }
-    const double b1 = static_cast<double>(std::min(khi, klo)), b2 = static_cast<double>(std::max(khi, klo));
+    const double b1 = static_cast<double>(std::min(khi, klo)),
+                 b2 = static_cast<double>(std::max(khi, klo));
     pos = std::clamp(pos, b1, b2);
   }
   if (!(e.flank > 0)) e.flank = static_cast<double>(std::labs(klo - khi)) / 0.45;
@@ -153,9 +158,9 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
   Vec2 c = cd.c_px - Vec2{static_cast<double>(cd.origin.x), static_cast<double>(cd.origin.y)};
   Vec2 d = cd.d_px;
   double s_a = cd.s_min, s_b = cd.s_max;
-  const double hw = 0.15 * L_px + 3.0;      // half-width of the strip [px]
-  const double ext = 0.3 * L_px + 6.0;      // extra length beyond the region's extent [px]
-  constexpr double kStep = 0.5;             // sampling step [px]
+  const double hw = 0.15 * L_px + 3.0;  // half-width of the strip [px]
+  const double ext = 0.3 * L_px + 6.0;  // extra length beyond the region's extent [px]
+  constexpr double kStep = 0.5;         // sampling step [px]
   std::vector<double> P;
   std::vector<char> valid;
   double s0 = 0;
@@ -174,7 +179,8 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
       // A sample is valid when its axis point is inside the image (1 px margin); points of the
       // strip outside the image or the crop contribute nothing.
       const Vec2 pa = c + s * d + org;
-      if (pa.x < 1 || pa.y < 1 || pa.x > frame_w - 2 || pa.y > frame_h - 2) valid[static_cast<size_t>(i)] = 0;
+      if (pa.x < 1 || pa.y < 1 || pa.x > frame_w - 2 || pa.y > frame_h - 2)
+        valid[static_cast<size_t>(i)] = 0;
       for (long j = 0; j < nt; ++j) {
         const double t = -hw + kStep * j;
         const Vec2 p = c + s * d + t * nrm;
@@ -243,9 +249,12 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
   // least one pixel, and move each end inward by (w / 2) (w / flank)^2: w / 2 for a sharp end,
   // next to nothing for a taper much longer than w.
   double w = 1.0 / kStep;
-  if (!m.cut_a && !m.cut_b) w = std::max(w, std::min(ea.flank, eb.flank));
-  else if (!m.cut_a) w = std::max(w, ea.flank);
-  else if (!m.cut_b) w = std::max(w, eb.flank);
+  if (!m.cut_a && !m.cut_b)
+    w = std::max(w, std::min(ea.flank, eb.flank));
+  else if (!m.cut_a)
+    w = std::max(w, ea.flank);
+  else if (!m.cut_b)
+    w = std::max(w, eb.flank);
   auto corr = [&](const End& e) { return 0.5 * w * std::pow(w / std::max(e.flank, w), 2); };
   const double pa = m.cut_a ? last_valid(-1) : ea.pos + corr(ea),
                pb = m.cut_b ? last_valid(+1) : eb.pos - corr(eb);
@@ -287,7 +296,8 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
     } catch (const std::exception&) {
       continue;
     }
-    r.ok = std::isfinite(r.wa.x) && std::isfinite(r.wa.y) && std::isfinite(r.wb.x) && std::isfinite(r.wb.y);
+    r.ok = std::isfinite(r.wa.x) && std::isfinite(r.wa.y) && std::isfinite(r.wb.x) &&
+           std::isfinite(r.wb.y);
     // A silhouette cut by the border must still show half the javelin for a usable axis.
     if (r.ok && (r.m.cut_a || r.m.cut_b) && norm(r.wb - r.wa) < 0.5 * L) r.ok = false;
     raw[static_cast<size_t>(i)] = r;
@@ -332,14 +342,18 @@ void debug_measurements(const std::vector<Raw>& raw, double blur_m) {
   for (size_t i = 0; i < raw.size(); ++i) {
     const Raw& r = raw[i];
     if (!r.ok) continue;
-    std::fprintf(stderr, "meas %zu snr %.2f len_m %.4f blur_m %.4f cut %d %d lev %.1f %.1f end_a %.2f %.2f end_b %.2f %.2f\n",
-                 i, r.m.snr, norm(r.wb - r.wa), blur_m, r.m.cut_a, r.m.cut_b, r.m.level_a, r.m.level_b,
-                 r.m.end_a.x, r.m.end_a.y, r.m.end_b.x, r.m.end_b.y);
+    std::fprintf(stderr,
+                 "meas %zu snr %.2f len_m %.4f blur_m %.4f cut %d %d lev %.1f %.1f end_a %.2f %.2f "
+                 "end_b %.2f %.2f\n",
+                 i, r.m.snr, norm(r.wb - r.wa), blur_m, r.m.cut_a, r.m.cut_b, r.m.level_a,
+                 r.m.level_b, r.m.end_a.x, r.m.end_a.y, r.m.end_b.x, r.m.end_b.y);
   }
 }
 
 void debug_extensions(const EndExtensions& x) {
-  std::fprintf(stderr, "ends: excess %+.4f m, flank tip %.2f px tail %.2f px, tip share %.3f, extension tip %+.4f m tail %+.4f m\n",
+  std::fprintf(stderr,
+               "ends: excess %+.4f m, flank tip %.2f px tail %.2f px, tip share %.3f, extension "
+               "tip %+.4f m tail %+.4f m\n",
                x.excess_m, x.flank_tip_px, x.flank_tail_px, x.tip_share, x.tip_m, x.tail_m);
 }
 

@@ -43,8 +43,9 @@ void set_pixels(TrackedFrame& f, const Calibration& cal, Vec2 com, Vec2 tip) {
 
 }  // namespace
 
-long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir, const EndExtensions& ext,
-                  const Calibration& cal, const TrackOptions& o, TrackResult& res) {
+long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir,
+                  const EndExtensions& ext, const Calibration& cal, const TrackOptions& o,
+                  TrackResult& res) {
   const long nframes = static_cast<long>(raw.size());
   const double L = o.javelin.length_m;
   res.frames.resize(static_cast<size_t>(nframes));
@@ -115,13 +116,15 @@ bool predict_quadratic(const std::vector<TrackedFrame>& frames, const std::vecto
   if (m < 5 || (two_sided && (before < 1 || after < 1))) return false;
   const double A[3][3] = {{S[0], S[1], S[2]}, {S[1], S[2], S[3]}, {S[2], S[3], S[4]}};
   auto det3 = [](const double M[3][3]) {
-    return M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+    return M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
+           M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
            M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
   };
   const double d = det3(A);
   if (!(std::fabs(d) > 0)) return false;
   auto c0 = [&](const double R[3]) {  // constant term, Cramer's rule
-    const double M[3][3] = {{R[0], A[0][1], A[0][2]}, {R[1], A[1][1], A[1][2]}, {R[2], A[2][1], A[2][2]}};
+    const double M[3][3] = {
+        {R[0], A[0][1], A[0][2]}, {R[1], A[1][1], A[1][2]}, {R[2], A[2][1], A[2][2]}};
     return det3(M) / d;
   };
   out = {c0(Rx), c0(Ry)};
@@ -143,9 +146,9 @@ std::string note(const char* fmt, long i, double a, double b, double c) {
 }
 
 // Along-axis residual of each end's estimate about its neighbours' quadratic.
-void along_resid(const std::vector<TrackedFrame>& fr, const std::vector<Ends>& ends, const std::vector<char>& use,
-                 const std::vector<Vec2>& val, const std::vector<char>& from, std::vector<double>& r,
-                 std::vector<char>& ok) {
+void along_resid(const std::vector<TrackedFrame>& fr, const std::vector<Ends>& ends,
+                 const std::vector<char>& use, const std::vector<Vec2>& val,
+                 const std::vector<char>& from, std::vector<double>& r, std::vector<char>& ok) {
   const long n = static_cast<long>(fr.size());
   r.assign(static_cast<size_t>(n), 0.0);
   ok.assign(static_cast<size_t>(n), 0);
@@ -153,12 +156,14 @@ void along_resid(const std::vector<TrackedFrame>& fr, const std::vector<Ends>& e
     if (!use[static_cast<size_t>(i)]) continue;
     Vec2 P;
     if (!predict_quadratic(fr, val, from, i, kHalfWindow, P)) continue;
-    r[static_cast<size_t>(i)] = dot(val[static_cast<size_t>(i)] - P, ends[static_cast<size_t>(i)].e);
+    r[static_cast<size_t>(i)] =
+        dot(val[static_cast<size_t>(i)] - P, ends[static_cast<size_t>(i)].e);
     ok[static_cast<size_t>(i)] = 1;
   }
 }
 
-double robust_sd(const std::vector<double>& r, const std::vector<char>& ok, const std::vector<char>& in, double L) {
+double robust_sd(const std::vector<double>& r, const std::vector<char>& ok,
+                 const std::vector<char>& in, double L) {
   std::vector<double> a;
   for (size_t i = 0; i < r.size(); ++i)
     if (ok[i] && in[i]) a.push_back(std::fabs(r[i]));
@@ -169,9 +174,9 @@ double robust_sd(const std::vector<double>& r, const std::vector<char>& ok, cons
 // Two passes per end: the second predicts from the frames whose end was within kOutlier sds
 // in the first, so that a few wild ends neither spoil their neighbours' predictions nor
 // inflate the end's sd (least squares is not robust on its own).
-double end_scatter(const std::vector<TrackedFrame>& fr, const std::vector<Ends>& ends, const std::vector<char>& use,
-                   double L, const std::vector<Vec2>& val, std::vector<double>& r, std::vector<char>& ok,
-                   std::vector<char>& inlier) {
+double end_scatter(const std::vector<TrackedFrame>& fr, const std::vector<Ends>& ends,
+                   const std::vector<char>& use, double L, const std::vector<Vec2>& val,
+                   std::vector<double>& r, std::vector<char>& ok, std::vector<char>& inlier) {
   along_resid(fr, ends, use, val, use, r, ok);
   const double s1 = robust_sd(r, ok, use, L);
   inlier = use;
@@ -185,8 +190,8 @@ double end_scatter(const std::vector<TrackedFrame>& fr, const std::vector<Ends>&
 // Attitude: the axis of a frame more than kOutlier robust sds from its neighbours' quadratic
 // in time (two passes, as for the ends) is flagged (a bird touching one end tilts it); its
 // value is kept. Returns the flags; *sd_out gets the robust scatter (NaN if too few frames).
-std::vector<char> attitude_outliers(const std::vector<TrackedFrame>& fr, const std::vector<char>& use,
-                                    double* sd_out) {
+std::vector<char> attitude_outliers(const std::vector<TrackedFrame>& fr,
+                                    const std::vector<char>& use, double* sd_out) {
   const long n = static_cast<long>(fr.size());
   std::vector<char> phi_bad(static_cast<size_t>(n), 0);
   *sd_out = kNaN;
@@ -207,7 +212,8 @@ std::vector<char> attitude_outliers(const std::vector<TrackedFrame>& fr, const s
     std::vector<char> ok(static_cast<size_t>(n), 0);
     for (long i = 0; i < n; ++i) {
       Vec2 P;
-      if (!use[static_cast<size_t>(i)] || !predict_quadratic(fr, phi, in, i, kHalfWindow, P)) continue;
+      if (!use[static_cast<size_t>(i)] || !predict_quadratic(fr, phi, in, i, kHalfWindow, P))
+        continue;
       r[static_cast<size_t>(i)] = phi[static_cast<size_t>(i)].x - P.x;
       ok[static_cast<size_t>(i)] = 1;
       if (in[static_cast<size_t>(i)]) a.push_back(std::fabs(r[static_cast<size_t>(i)]));
@@ -217,9 +223,12 @@ std::vector<char> attitude_outliers(const std::vector<TrackedFrame>& fr, const s
     const double sd = std::max(1.4826 * median_of(a), deg_to_rad(0.05));
     *sd_out = sd;
     for (long i = 0; i < n; ++i) {
-      const bool bad = ok[static_cast<size_t>(i)] && std::fabs(r[static_cast<size_t>(i)]) > kOutlier * sd;
-      if (pass == 0) in[static_cast<size_t>(i)] = use[static_cast<size_t>(i)] && !bad;
-      else phi_bad[static_cast<size_t>(i)] = bad;
+      const bool bad =
+          ok[static_cast<size_t>(i)] && std::fabs(r[static_cast<size_t>(i)]) > kOutlier * sd;
+      if (pass == 0)
+        in[static_cast<size_t>(i)] = use[static_cast<size_t>(i)] && !bad;
+      else
+        phi_bad[static_cast<size_t>(i)] = bad;
     }
   }
   return phi_bad;
@@ -242,8 +251,8 @@ std::vector<char> attitude_outliers(const std::vector<TrackedFrame>& fr, const s
 // neighbours is inconsistent (a noise run beyond a faint tip, a bird touching an end): it is
 // placed from the end that agrees with the prediction if one does, else kept as measured; both
 // flagged (`inconsistent`, quality x 0.3), never dropped or smoothed.
-EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, const EndExtensions& ext,
-                         double com_from_tip_m, const Calibration& cal) {
+EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L,
+                         const EndExtensions& ext, double com_from_tip_m, const Calibration& cal) {
   EndsSummary sum;
   auto& fr = res.frames;
   const long n = static_cast<long>(fr.size());
@@ -264,11 +273,13 @@ EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double
   const double s_tip = end_scatter(fr, ends, use, L, c_tip, r_tip, ok_tip, in_tip),
                s_tail = end_scatter(fr, ends, use, L, c_tail, r_tail, ok_tail, in_tail);
   if (!std::isfinite(s_tip) || !std::isfinite(s_tail)) return sum;
-  const double w_tip = std::clamp(s_tail * s_tail / (s_tip * s_tip + s_tail * s_tail), kMinWeight, 1 - kMinWeight);
+  const double w_tip =
+      std::clamp(s_tail * s_tail / (s_tip * s_tip + s_tail * s_tail), kMinWeight, 1 - kMinWeight);
   std::vector<Vec2> c(static_cast<size_t>(n));
   for (long i = 0; i < n; ++i)
     if (use[static_cast<size_t>(i)])
-      c[static_cast<size_t>(i)] = w_tip * c_tip[static_cast<size_t>(i)] + (1 - w_tip) * c_tail[static_cast<size_t>(i)];
+      c[static_cast<size_t>(i)] =
+          w_tip * c_tip[static_cast<size_t>(i)] + (1 - w_tip) * c_tail[static_cast<size_t>(i)];
   // Outliers: against the prediction of the combined estimates of the frames that are
   // themselves consistent with their ends' scatter (a first pass on each end's residual).
   // A silhouette much longer or shorter than the clip's usual L + b has a bad end even when
@@ -276,18 +287,24 @@ EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double
   // frames): robust spread of the lengths, floor 0.5 % of L.
   std::vector<double> dev;
   for (long i = 0; i < n; ++i)
-    if (use[static_cast<size_t>(i)]) dev.push_back(std::fabs(fr[static_cast<size_t>(i)].length_m - L - ext.tip_m - ext.tail_m));
+    if (use[static_cast<size_t>(i)])
+      dev.push_back(std::fabs(fr[static_cast<size_t>(i)].length_m - L - ext.tip_m - ext.tail_m));
   const double s_len = std::max(1.4826 * median_of(dev), 0.005 * L);
   std::vector<char> len_bad(static_cast<size_t>(n), 0);
   for (long i = 0; i < n; ++i)
     len_bad[static_cast<size_t>(i)] =
-        use[static_cast<size_t>(i)] && std::fabs(fr[static_cast<size_t>(i)].length_m - L - ext.tip_m - ext.tail_m) > kLenOutlier * s_len;
+        use[static_cast<size_t>(i)] && std::fabs(fr[static_cast<size_t>(i)].length_m - L -
+                                                 ext.tip_m - ext.tail_m) > kLenOutlier * s_len;
   std::vector<char> good(static_cast<size_t>(n), 0);
   for (long i = 0; i < n; ++i)
-    good[static_cast<size_t>(i)] = use[static_cast<size_t>(i)] && !len_bad[static_cast<size_t>(i)] &&
-                                   !(ok_tip[static_cast<size_t>(i)] && std::fabs(r_tip[static_cast<size_t>(i)]) > kOutlier * s_tip) &&
-                                   !(ok_tail[static_cast<size_t>(i)] && std::fabs(r_tail[static_cast<size_t>(i)]) > kOutlier * s_tail);
-  const double s_c = std::sqrt(w_tip * w_tip * s_tip * s_tip + (1 - w_tip) * (1 - w_tip) * s_tail * s_tail);
+    good[static_cast<size_t>(i)] = use[static_cast<size_t>(i)] &&
+                                   !len_bad[static_cast<size_t>(i)] &&
+                                   !(ok_tip[static_cast<size_t>(i)] &&
+                                     std::fabs(r_tip[static_cast<size_t>(i)]) > kOutlier * s_tip) &&
+                                   !(ok_tail[static_cast<size_t>(i)] &&
+                                     std::fabs(r_tail[static_cast<size_t>(i)]) > kOutlier * s_tail);
+  const double s_c =
+      std::sqrt(w_tip * w_tip * s_tip * s_tip + (1 - w_tip) * (1 - w_tip) * s_tail * s_tail);
   sum.combined = true;
   sum.s_tip_m = s_tip;
   sum.s_tail_m = s_tail;
@@ -313,8 +330,9 @@ EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double
                      da = std::fabs(dot(c_tail[static_cast<size_t>(i)] - P, e)) / s_tail;
         if (std::min(dt, da) <= kOutlier || kClearlyBetter * std::min(dt, da) <= std::max(dt, da))
           best = dt <= da ? c_tip[static_cast<size_t>(i)] : c_tail[static_cast<size_t>(i)];
-        sum.notes.push_back(note("inconsistent %ld: length %+.4f m off; tip %.1f sd, tail %.1f sd", i,
-                                 fr[static_cast<size_t>(i)].length_m - L - ext.tip_m - ext.tail_m, dt, da));
+        sum.notes.push_back(
+            note("inconsistent %ld: length %+.4f m off; tip %.1f sd, tail %.1f sd", i,
+                 fr[static_cast<size_t>(i)].length_m - L - ext.tip_m - ext.tail_m, dt, da));
       }
     } else if (predict_quadratic(fr, c, good, i, kHalfWindow, P)) {
       const double d = std::fabs(dot(best - P, e));
@@ -322,8 +340,11 @@ EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double
         f.inconsistent = true;
         const double dt = std::fabs(dot(c_tip[static_cast<size_t>(i)] - P, e)) / s_tip,
                      da = std::fabs(dot(c_tail[static_cast<size_t>(i)] - P, e)) / s_tail;
-        if (std::min(dt, da) <= kOutlier) best = dt <= da ? c_tip[static_cast<size_t>(i)] : c_tail[static_cast<size_t>(i)];
-        sum.notes.push_back(note("inconsistent %ld: %.4f m from the prediction; tip %.1f sd, tail %.1f sd", i, d, dt, da));
+        if (std::min(dt, da) <= kOutlier)
+          best = dt <= da ? c_tip[static_cast<size_t>(i)] : c_tail[static_cast<size_t>(i)];
+        sum.notes.push_back(
+            note("inconsistent %ld: %.4f m from the prediction; tip %.1f sd, tail %.1f sd", i, d,
+                 dt, da));
       }
     }
     f.x_m = best.x;
@@ -346,8 +367,9 @@ std::vector<Ends> complete_ends(const std::vector<Raw>& raw, const std::vector<V
 
 void debug_ends(const EndsSummary& s) {
   if (s.combined)
-    std::fprintf(stderr, "ends: sd tip %.4f m, tail %.4f m, weight of the tip %.3f, combined sd %.4f m\n", s.s_tip_m,
-                 s.s_tail_m, s.w_tip, s.s_combined_m);
+    std::fprintf(stderr,
+                 "ends: sd tip %.4f m, tail %.4f m, weight of the tip %.3f, combined sd %.4f m\n",
+                 s.s_tip_m, s.s_tail_m, s.w_tip, s.s_combined_m);
   for (const auto& n : s.notes) std::fprintf(stderr, "%s\n", n.c_str());
 }
 
@@ -356,8 +378,8 @@ namespace {
 // Residuals of val (projected on dir[i]) about the neighbours' quadratic and their robust sd,
 // in two passes as end_scatter (no floor). ok[i]: the residual could be computed.
 double residual_scatter(const std::vector<TrackedFrame>& fr, const std::vector<Vec2>& val,
-                        const std::vector<Vec2>& dir, const std::vector<char>& use, std::vector<double>& r,
-                        std::vector<char>& ok) {
+                        const std::vector<Vec2>& dir, const std::vector<char>& use,
+                        std::vector<double>& r, std::vector<char>& ok) {
   const long n = static_cast<long>(fr.size());
   std::vector<char> in = use;
   double sd = kNaN;
@@ -377,7 +399,8 @@ double residual_scatter(const std::vector<TrackedFrame>& fr, const std::vector<V
     sd = 1.4826 * median_of(a);
     if (pass == 0)
       for (long i = 0; i < n; ++i)
-        if (ok[static_cast<size_t>(i)] && std::fabs(r[static_cast<size_t>(i)]) > kOutlier * sd) in[static_cast<size_t>(i)] = 0;
+        if (ok[static_cast<size_t>(i)] && std::fabs(r[static_cast<size_t>(i)]) > kOutlier * sd)
+          in[static_cast<size_t>(i)] = 0;
   }
   return sd;
 }
@@ -405,8 +428,9 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
   constexpr double kFallbackAlong_px = 1.0, kFallbackCross_px = 0.5, kFallbackPhi_px = 1.0;
   auto& fr = res.frames;
   const long n = static_cast<long>(fr.size());
-  std::vector<Vec2> pos(static_cast<size_t>(n)), e(static_cast<size_t>(n)), nrm(static_cast<size_t>(n)),
-      phi(static_cast<size_t>(n)), ex(static_cast<size_t>(n), Vec2{1.0, 0.0});
+  std::vector<Vec2> pos(static_cast<size_t>(n)), e(static_cast<size_t>(n)),
+      nrm(static_cast<size_t>(n)), phi(static_cast<size_t>(n)),
+      ex(static_cast<size_t>(n), Vec2{1.0, 0.0});
   std::vector<char> use(static_cast<size_t>(n), 0);
   std::vector<double> L_px(static_cast<size_t>(n), kNaN);
   double prev = 0;
@@ -425,7 +449,8 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
     first = false;
     use[k] = !f.partial && !f.inconsistent;
     try {
-      L_px[k] = norm(to_pixel(cal, pos[k] + (0.5 * L) * e[k]) - to_pixel(cal, pos[k] - (0.5 * L) * e[k]));
+      L_px[k] =
+          norm(to_pixel(cal, pos[k] + (0.5 * L) * e[k]) - to_pixel(cal, pos[k] - (0.5 * L) * e[k]));
     } catch (const std::exception&) {
     }
   }
@@ -444,7 +469,8 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
     const double lpx = std::isfinite(L_px[k]) && L_px[k] > 1.0 ? L_px[k] : 1.0;
     const double m_px = L / lpx;  // metres per pixel along the javelin
     auto one = [&](double s, double sys_px, double fallback_px, double scale, double r, bool ok) {
-      double sg = std::isfinite(s) ? std::hypot(s / kLeverage, sys_px * scale) : fallback_px * scale;
+      double sg =
+          std::isfinite(s) ? std::hypot(s / kLeverage, sys_px * scale) : fallback_px * scale;
       if (ok && std::isfinite(s) && std::fabs(r) > kOutlier * s) sg = std::hypot(sg, r);
       if (f.partial) sg *= kPartialFactor;
       return std::max(sg, 1e-6 * scale);
@@ -455,17 +481,19 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
     if (f.inconsistent && std::isfinite(f.length_m))
       f.sigma_along_m = std::hypot(f.sigma_along_m, 0.5 * (f.length_m - L - ext_m));
     // ... and its attitude at least the flagging threshold (kOutlier sds) off.
-    if (f.inconsistent && std::isfinite(s_p)) f.sigma_phi_rad = std::hypot(f.sigma_phi_rad, kOutlier * s_p);
+    if (f.inconsistent && std::isfinite(s_p))
+      f.sigma_phi_rad = std::hypot(f.sigma_phi_rad, kOutlier * s_p);
     f.sigma_cross_m = one(s_c, kSysCross_px, kFallbackCross_px, m_px, r_c[k], ok_c[k]);
     // Through a distorting lens the javelin's image is curved while the strip it is measured on
     // is straight: the image's sagitta (its middle's distance from the chord of its ends,
     // recorded pixels, from the lens model) is a cross-axis offset the scatter does not see.
     if (cal.lens.enabled) {
       try {
-        const Vec2 a = to_pixel(cal, pos[k] - (0.5 * L) * e[k]), b = to_pixel(cal, pos[k] + (0.5 * L) * e[k]),
-                   m = to_pixel(cal, pos[k]);
+        const Vec2 a = to_pixel(cal, pos[k] - (0.5 * L) * e[k]),
+                   b = to_pixel(cal, pos[k] + (0.5 * L) * e[k]), m = to_pixel(cal, pos[k]);
         const Vec2 ab = b - a;
-        const double sag_px = std::fabs(ab.x * (m.y - a.y) - ab.y * (m.x - a.x)) / std::max(norm(ab), 1e-9);
+        const double sag_px =
+            std::fabs(ab.x * (m.y - a.y) - ab.y * (m.x - a.x)) / std::max(norm(ab), 1e-9);
         f.sigma_cross_m = std::hypot(f.sigma_cross_m, sag_px * m_px);
       } catch (const std::exception&) {
       }

@@ -46,8 +46,9 @@ double median_of(std::vector<double> v);
 /// Robust location and scale (median, 1.4826 MAD floored at 1) of a float image.
 std::pair<double, double> robust_stats(const cv::Mat& S);
 /// Per-pixel, per-channel median of the samples (see background.cpp for masks, prev, unknown).
-cv::Mat median_background(const std::vector<cv::Mat>& samples, const std::vector<cv::Mat>& masks = {},
-                          const cv::Mat& prev = cv::Mat(), cv::Mat* unknown = nullptr);
+cv::Mat median_background(const std::vector<cv::Mat>& samples,
+                          const std::vector<cv::Mat>& masks = {}, const cv::Mat& prev = cv::Mat(),
+                          cv::Mat* unknown = nullptr);
 /// Colour distance |frame - bg| in `roi`, into `out` (CV_32F, roi size, buffer reused).
 void colour_distance(const cv::Mat& frame, const cv::Mat& bg, cv::Rect roi, cv::Mat& out);
 /// |Y(frame) - Y(bg)| (Rec. 601 luma) in `rect`.
@@ -69,14 +70,14 @@ BackgroundSamples read_background_samples(const std::string& video_path, const C
 
 /// A candidate silhouette in one frame, with the crop of the difference image around it.
 struct Candidate {
-  Vec2 c_px;        // weighted centroid
-  Vec2 d_px;        // unit principal direction (sign arbitrary)
+  Vec2 c_px;                    // weighted centroid
+  Vec2 d_px;                    // unit principal direction (sign arbitrary)
   double s_min = 0, s_max = 0;  // extent along d from c [px]
-  Vec2 c_w;         // centroid in the world
+  Vec2 c_w;                     // centroid in the world
   double length_m = 0, elongation = 0, mass = 0, score = 0;
-  cv::Mat crop;     // D (float) around the candidate
-  cv::Mat crop_y;   // |luma difference| (float) over the same pixels (see luma_distance)
-  cv::Point origin; // crop offset in the frame
+  cv::Mat crop;      // D (float) around the candidate
+  cv::Mat crop_y;    // |luma difference| (float) over the same pixels (see luma_distance)
+  cv::Point origin;  // crop offset in the frame
   /// The javelin's length in pixels at this candidate (its extent scaled by the world length).
   double length_px(double L) const { return (s_max - s_min) * L / std::max(length_m, 1e-9); }
 };
@@ -96,9 +97,11 @@ struct DiffStats {
 /// frame k (whole frames when roi is empty). Returns the candidates; sets the noise level.
 std::vector<FrameData> detect_all(const std::string& video_path, long nframes, const cv::Mat& bg,
                                   const std::vector<cv::Rect>& roi, std::vector<DiffStats>& dstats,
-                                  const Calibration& cal, const TrackOptions& o, double* noise_sigma);
+                                  const Calibration& cal, const TrackOptions& o,
+                                  double* noise_sigma);
 /// One candidate (or none, -1) per frame: the best-scoring chain linked across frames.
-std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal, const TrackOptions& o);
+std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
+                      const TrackOptions& o);
 /// The search regions of the next round: each picked candidate's crop widened (whole frame
 /// where nothing was picked).
 std::vector<cv::Rect> search_regions(const std::vector<FrameData>& fr, const std::vector<int>& pick,
@@ -116,7 +119,7 @@ int refine_background(const BackgroundSamples& bs, const std::vector<FrameData>&
 /// Result of the sub-pixel measurement of one candidate.
 struct Measure {
   bool ok = false;
-  Vec2 end_a, end_b;          // ends along +d (b) and -d (a), pixels
+  Vec2 end_a, end_b;                  // ends along +d (b) and -d (a), pixels
   bool cut_a = false, cut_b = false;  // end outside the image / crop
   double level_a = 0, level_b = 0;    // the ends' own profile levels
   double snr = 0;
@@ -148,10 +151,10 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
 /// wide flank, the ogive's taper, is the uncertain one; the fins' sharp trailing edge is not).
 /// Fewer than 8 complete silhouettes: half of the excess, floored at 0, to each.
 struct EndExtensions {
-  double tip_m = 0, tail_m = 0;   ///< extension of the tip and tail ends
-  double excess_m = 0;            ///< median measured length - L
+  double tip_m = 0, tail_m = 0;                ///< extension of the tip and tail ends
+  double excess_m = 0;                         ///< median measured length - L
   double flank_tip_px = 0, flank_tail_px = 0;  ///< median flank widths
-  double tip_share = 0.5;         ///< the tip's share of the excess
+  double tip_share = 0.5;                      ///< the tip's share of the excess
 };
 EndExtensions end_extensions(const std::vector<Raw>& raw, double L);
 /// Median excess length (blur) of the complete silhouettes, >= 0.
@@ -183,21 +186,22 @@ bool predict_quadratic(const std::vector<TrackedFrame>& frames, const std::vecto
 
 /// What combine_ends found (for the 1-sigma per frame and the debug printer).
 struct EndsSummary {
-  bool combined = false;      ///< false: too few complete frames, the midpoint is kept
+  bool combined = false;                   ///< false: too few complete frames, the midpoint is kept
   double s_tip_m = kNaN, s_tail_m = kNaN;  ///< robust along-axis scatter of each end's estimate
-  double w_tip = 0.5;         ///< weight of the tip's estimate
-  double s_combined_m = kNaN; ///< along-axis sd of the combined estimate
-  double s_phi_rad = kNaN;    ///< robust scatter of the attitude about its neighbours
-  std::vector<std::string> notes;  ///< one line per flagged frame (debug)
+  double w_tip = 0.5;                      ///< weight of the tip's estimate
+  double s_combined_m = kNaN;              ///< along-axis sd of the combined estimate
+  double s_phi_rad = kNaN;                 ///< robust scatter of the attitude about its neighbours
+  std::vector<std::string> notes;          ///< one line per flagged frame (debug)
 };
 
 /// Place tip and centre of mass of every frame from its ends (b = tip end); returns the number
 /// of partial frames. Sets quality, partial, length_m, positions; n_found.
-long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir, const EndExtensions& ext,
-                  const Calibration& cal, const TrackOptions& o, TrackResult& res);
+long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir,
+                  const EndExtensions& ext, const Calibration& cal, const TrackOptions& o,
+                  TrackResult& res);
 /// Combine the ends by their scatter and flag the inconsistent frames (see placement.cpp).
-EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L, const EndExtensions& ext,
-                         double com_from_tip_m, const Calibration& cal);
+EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L,
+                         const EndExtensions& ext, double com_from_tip_m, const Calibration& cal);
 /// The 1-sigma uncertainty of every found frame (see placement.cpp).
 void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ext_m);
 /// The complete silhouettes' ends (b = tip end) for combine_ends.
@@ -209,7 +213,7 @@ void debug_ends(const EndsSummary& s);
 
 /// Pass 3: the checking video (axis, centre of mass, tip drawn on every frame).
 /// @throws DataError if it cannot be written
-void write_overlay(const std::string& video_path, const TrackResult& res, const std::vector<Raw>& raw,
-                   const TrackOptions& o);
+void write_overlay(const std::string& video_path, const TrackResult& res,
+                   const std::vector<Raw>& raw, const TrackOptions& o);
 
 }  // namespace turbojav::track_detail

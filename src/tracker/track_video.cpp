@@ -35,14 +35,15 @@ namespace turbojav {
 
 void TrackOptions::validate() const {
   javelin.validate();
-  detail::require(std::isfinite(threshold_sigma) && threshold_sigma >= 2.0 && threshold_sigma <= 50.0,
-                  "TrackOptions::threshold_sigma", threshold_sigma, "2 <= threshold_sigma <= 50");
+  detail::require(
+      std::isfinite(threshold_sigma) && threshold_sigma >= 2.0 && threshold_sigma <= 50.0,
+      "TrackOptions::threshold_sigma", threshold_sigma, "2 <= threshold_sigma <= 50");
   detail::require(std::isfinite(end_fraction) && end_fraction > 0.05 && end_fraction < 0.9,
                   "TrackOptions::end_fraction", end_fraction, "0.05 < end_fraction < 0.9");
   detail::require(background_samples >= 5 && background_samples <= 501,
                   "TrackOptions::background_samples", background_samples, "5 ... 501");
-  detail::require(background_rounds >= 1 && background_rounds <= 5, "TrackOptions::background_rounds",
-                  background_rounds, "1 ... 5");
+  detail::require(background_rounds >= 1 && background_rounds <= 5,
+                  "TrackOptions::background_rounds", background_rounds, "1 ... 5");
   detail::require(std::isfinite(max_speed_mps) && max_speed_mps > 0, "TrackOptions::max_speed_mps",
                   max_speed_mps, "> 0");
   detail::require(min_length_fraction > 0 && min_length_fraction < 1,
@@ -93,7 +94,6 @@ void set_status(TrackResult& res, long n_partial) {
     res.status = TrackStatus::kOk;
     res.message = "javelin found in all " + std::to_string(nframes) + " frames";
   }
-
 }
 
 }  // namespace
@@ -101,7 +101,8 @@ void set_status(TrackResult& res, long n_partial) {
 TrackResult track_video(const std::string& video_path, const Calibration& cal,
                         const TrackOptions& o) {
   o.validate();
-  if (!(cal.fps > 0)) throw InvalidInput("Calibration::fps = " + std::to_string(cal.fps) + ", need > 0");
+  if (!(cal.fps > 0))
+    throw InvalidInput("Calibration::fps = " + std::to_string(cal.fps) + ", need > 0");
   TrackResult res;
   const double L = o.javelin.length_m;
   const bool debug = std::getenv("TURBOJAV_TRACK_DEBUG") != nullptr;
@@ -125,7 +126,8 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   std::vector<DiffStats> dstats(static_cast<size_t>(nframes));
   const cv::Size fsize(res.width_px, res.height_px);
   for (int round = 0; round < o.background_rounds; ++round) {
-    const std::vector<cv::Rect> roi = round > 0 ? search_regions(fr, pick, fsize, L) : std::vector<cv::Rect>{};
+    const std::vector<cv::Rect> roi =
+        round > 0 ? search_regions(fr, pick, fsize, L) : std::vector<cv::Rect>{};
     fr = detect_all(video_path, nframes, bg, roi, dstats, cal, o, &res.noise_sigma);
     pick = link(fr, cal, o);
     if (debug) debug_candidates(round, fr, pick);
@@ -133,8 +135,9 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
     const int n_unknown = refine_background(bs, fr, pick, L, bg0, bg);
     if (n_unknown < 0) break;
     if (n_unknown > 0 && round == 0)
-      res.warnings.push_back("the javelin covers " + std::to_string(n_unknown) +
-                             " pixels in every background sample: background filled in from around them");
+      res.warnings.push_back(
+          "the javelin covers " + std::to_string(n_unknown) +
+          " pixels in every background sample: background filled in from around them");
   }
   bs.samples.clear();
 
@@ -148,7 +151,8 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   const EndExtensions ext = end_extensions(raw, L);
   if (debug) debug_extensions(ext);
   const long n_partial = place_frames(raw, dir, ext, cal, o, res);
-  const EndsSummary ends = combine_ends(res, complete_ends(raw, dir), L, ext, o.javelin.com_from_tip_m, cal);
+  const EndsSummary ends =
+      combine_ends(res, complete_ends(raw, dir), L, ext, o.javelin.com_from_tip_m, cal);
   if (debug) debug_ends(ends);
   assign_sigmas(res, cal, L, ext.tip_m + ext.tail_m);
   const double moved = lengths_moved(res, L);
@@ -186,8 +190,9 @@ Track TrackResult::to_track(const std::string& source, bool complete_only) const
     first = false;
   }
   if (t.size() == 0)
-    throw DataError(source, 0, complete_only ? "no frame with the whole javelin in view"
-                                             : "no frame with the javelin found");
+    throw DataError(source, 0,
+                    complete_only ? "no frame with the whole javelin in view"
+                                  : "no frame with the javelin found");
   return t;
 }
 
@@ -198,9 +203,9 @@ std::string TrackResult::csv() const {
     if (f.quality > 0)
       os << f.frame << "," << format_double(f.t_s) << "," << format_double(f.x_m) << ","
          << format_double(f.y_m) << "," << format_double(rad_to_deg(f.phi_rad)) << ","
-         << format_double(f.u_px) << "," << format_double(f.v_px) << ","
-         << format_double(f.quality) << "," << format_double(f.sigma_along_m) << ","
-         << format_double(f.sigma_cross_m) << "," << format_double(rad_to_deg(f.sigma_phi_rad)) << "\n";
+         << format_double(f.u_px) << "," << format_double(f.v_px) << "," << format_double(f.quality)
+         << "," << format_double(f.sigma_along_m) << "," << format_double(f.sigma_cross_m) << ","
+         << format_double(rad_to_deg(f.sigma_phi_rad)) << "\n";
     else  // not found: listed as a comment line that CSV readers skip; never interpolated
       os << "# not found: " << f.frame << "," << format_double(f.t_s) << ",,,,,,0\n";
   }
@@ -209,8 +214,8 @@ std::string TrackResult::csv() const {
 
 std::string TrackResult::brief_report() const {
   std::ostringstream os;
-  os << message << "; " << width_px << " x " << height_px << " px, noise sigma "
-     << noise_sigma << " (colour distance)";
+  os << message << "; " << width_px << " x " << height_px << " px, noise sigma " << noise_sigma
+     << " (colour distance)";
   for (const auto& w : warnings) os << "\nwarning: " << w;
   return os.str();
 }
@@ -223,8 +228,9 @@ std::array<double, 2> fit_gravity(const Track& tr, double max_time_s) {
       y.push_back(tr.y_m[i]);
     }
   if (t.size() < 5)
-    throw DataError(tr.source, 0, "fit_gravity: " + std::to_string(t.size()) +
-                                      " samples within max_time_s, need at least 5");
+    throw DataError(
+        tr.source, 0,
+        "fit_gravity: " + std::to_string(t.size()) + " samples within max_time_s, need at least 5");
   // Least squares y = a + b tau + c tau^2 with tau = t - mean(t) (conditioning); g = -2c.
   const double tm = std::accumulate(t.begin(), t.end(), 0.0) / static_cast<double>(t.size());
   double S[5] = {0, 0, 0, 0, 0}, R[3] = {0, 0, 0};

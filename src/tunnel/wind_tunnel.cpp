@@ -25,8 +25,8 @@ constexpr const char* kCoefName[3] = {"Cd", "Cl", "Cm"};
 // Two speeds (or Re values) closer than this relative amount are the same set point.
 constexpr double kSameValueRel = 1e-9;
 
-using detail::trim;
 using detail::parse_finite_double;
+using detail::trim;
 
 bool same_value(double a, double b) {
   return std::fabs(a - b) <= kSameValueRel * std::max(std::fabs(a), std::fabs(b));
@@ -39,9 +39,9 @@ std::string line_ref(const WindTunnelSample& s) {
 // Per-sample quantities, folded to alpha >= 0 by symmetry: Cd(-a) = Cd(a), Cl and Cm odd.
 struct Derived {
   double re = 0.0, q_Pa = 0.0;
-  double alpha_abs_deg = 0.0;  // |alpha|
-  double sign = 1.0;           // -1 if the sample was taken at alpha < 0
-  std::array<double, 3> c{};   // folded coefficients
+  double alpha_abs_deg = 0.0;    // |alpha|
+  double sign = 1.0;             // -1 if the sample was taken at alpha < 0
+  std::array<double, 3> c{};     // folded coefficients
   std::array<double, 3> load{};  // as measured (for the weights)
 };
 
@@ -137,8 +137,8 @@ WindTunnelData read_wind_tunnel_csv(const std::string& path) {
   }
   if (trim(line).empty()) throw DataError(path, 0, "empty file, expected a CSV header line");
   const std::vector<std::string> header = detail::split_csv_line(trim(line));
-  const std::vector<std::string> need = {"run",    "temperature_C", "pressure_Pa", "U_mps",
-                                         "alpha_deg", "drag_N",    "lift_N",      "moment_Nm"};
+  const std::vector<std::string> need = {"run",       "temperature_C", "pressure_Pa", "U_mps",
+                                         "alpha_deg", "drag_N",        "lift_N",      "moment_Nm"};
   std::array<int, 8> col{};
   for (size_t k = 0; k < need.size(); ++k) {
     auto it = std::find(header.begin(), header.end(), need[k]);
@@ -159,8 +159,9 @@ WindTunnelData read_wind_tunnel_csv(const std::string& path) {
     if (tl.empty() || tl[0] == '#') continue;
     const auto cells = detail::split_csv_line(tl);
     if (cells.size() != header.size())
-      throw DataError(path, ln, "expected " + std::to_string(header.size()) + " fields, found " +
-                                    std::to_string(cells.size()));
+      throw DataError(path, ln,
+                      "expected " + std::to_string(header.size()) + " fields, found " +
+                          std::to_string(cells.size()));
     std::array<double, 8> v{};
     std::array<bool, 2> bl{false, false};
     for (size_t k = 0; k < need.size(); ++k) {
@@ -173,8 +174,8 @@ WindTunnelData read_wind_tunnel_csv(const std::string& path) {
         throw DataError(path, ln, "field '" + need[k] + "' = '" + c + "' is not a finite number");
     }
     if (v[0] != std::floor(v[0]) || v[0] < 0.0 || v[0] > 1e9)
-      throw DataError(path, ln, "field 'run' = '" + cells[col[0]] +
-                                    "', need a non-negative whole number");
+      throw DataError(path, ln,
+                      "field 'run' = '" + cells[col[0]] + "', need a non-negative whole number");
     WindTunnelSample s;
     s.run = static_cast<int>(v[0]);
     s.temperature_C = v[1];
@@ -325,7 +326,8 @@ bool wls(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const Eigen::Vector
   out.dof = static_cast<double>(X.rows() - X.cols());
   const Eigen::VectorXd sv = svd.singularValues();
   const Eigen::MatrixXd V = svd.matrixV();
-  const Eigen::MatrixXd cov = V * sv.array().inverse().square().matrix().asDiagonal() * V.transpose();
+  const Eigen::MatrixXd cov =
+      V * sv.array().inverse().square().matrix().asDiagonal() * V.transpose();
   const double phi = out.dof > 0 ? out.chi2 / out.dof : std::numeric_limits<double>::quiet_NaN();
   out.se = (cov.diagonal() * phi).array().sqrt();
   return true;
@@ -360,8 +362,8 @@ SampleIndex index_samples(const WindTunnelData& data, const std::vector<Derived>
   for (size_t i = 0; i < N; ++i) {
     x.ai[i] = static_cast<int>(
         std::lower_bound(x.alphas.begin(), x.alphas.end(), dv[i].alpha_abs_deg) - x.alphas.begin());
-    x.ri[i] = static_cast<int>(
-        std::lower_bound(x.runs.begin(), x.runs.end(), data.samples[i].run) - x.runs.begin());
+    x.ri[i] = static_cast<int>(std::lower_bound(x.runs.begin(), x.runs.end(), data.samples[i].run) -
+                               x.runs.begin());
   }
   return x;
 }
@@ -458,7 +460,8 @@ void reynolds_test(const WindTunnelData& data, const std::vector<Derived>& dv, c
         if (offsets) X(ii, P_no_offsets + x.ri[i]) = (k == 0 ? 1.0 : dv[i].sign) / scale;
         y(ii) = dv[i].c[k];
         const double floor = k == 2 ? opt.moment_floor_Nm : opt.force_floor_N;
-        const double sigma = std::max(opt.rel_uncertainty * std::fabs(dv[i].load[k]), floor) / scale;
+        const double sigma =
+            std::max(opt.rel_uncertainty * std::fabs(dv[i].load[k]), floor) / scale;
         w(ii) = 1.0 / (sigma * sigma);
       }
       ok = wls(X, y, w, fits[k]);
@@ -473,11 +476,13 @@ void reynolds_test(const WindTunnelData& data, const std::vector<Derived>& dv, c
     }
     throw InvalidInput(
         "wind tunnel data: too few samples or speeds to fit the coefficients and their Re "
-        "slopes (" + std::to_string(N) + " samples)");
+        "slopes (" +
+        std::to_string(N) + " samples)");
   }
   if (x.folded)
-    r.warnings.push_back("samples at alpha < 0 were folded onto |alpha| by symmetry (Cd even, "
-                         "Cl and Cm odd)");
+    r.warnings.push_back(
+        "samples at alpha < 0 were folded onto |alpha| by symmetry (Cd even, "
+        "Cl and Cm odd)");
   r.dof = fits[0].dof;
   r.t_quantile = detail::student_t_quantile(0.5 * (1.0 + opt.confidence), r.dof);
   double ns = 0.0;
@@ -511,8 +516,8 @@ void reynolds_test(const WindTunnelData& data, const std::vector<Derived>& dv, c
       const bool odd_at_zero = k > 0 && st.alpha_deg == 0.0;
       st.significant[k] = !odd_at_zero && (st.slope_lo[k] > 0.0 || st.slope_hi[k] < 0.0);
       const double ref = std::max(std::fabs(st.mean[k]), 0.1 * scale[k]);
-      st.relevant[k] = st.significant[k] &&
-                       std::fabs(st.slope[k]) * dln >= opt.relevance_fraction * ref;
+      st.relevant[k] =
+          st.significant[k] && std::fabs(st.slope[k]) * dln >= opt.relevance_fraction * ref;
     }
   }
 }
@@ -528,7 +533,8 @@ void build_table(const ReductionOptions& opt, AeroReduction& r) {
     r.slopes_in_table = r.slopes_in_table || st.relevant[0] || st.relevant[1] || st.relevant[2];
   }
   std::ostringstream rule;
-  rule << "slope columns are written when at least one slope is significant (" << opt.confidence * 100
+  rule << "slope columns are written when at least one slope is significant ("
+       << opt.confidence * 100
        << " % interval excludes 0) and practically relevant (|slope| ln(Re_max/Re_min) >= "
        << opt.relevance_fraction << " x max(|mean c|, 0.1 max_alpha |mean c|)); then "
        << (opt.zero_insignificant_slopes ? "every significant slope is written as estimated and "
@@ -576,16 +582,18 @@ void quality_checks(const ReductionOptions& opt, AeroReduction& r) {
   std::vector<std::string> failed;
   if (!ch.cd_monotone) failed.push_back("mean Cd does not rise monotonically with alpha");
   if (!ch.cl_peak_near_40)
-    failed.push_back("|Cl| peaks at alpha = " + format_double(alphas[pl]) + " deg, not near 40 deg");
+    failed.push_back("|Cl| peaks at alpha = " + format_double(alphas[pl]) +
+                     " deg, not near 40 deg");
   if (!ch.cm_peak_near_40)
-    failed.push_back("|Cm| peaks at alpha = " + format_double(alphas[pm]) + " deg, not near 40 deg");
+    failed.push_back("|Cm| peaks at alpha = " + format_double(alphas[pm]) +
+                     " deg, not near 40 deg");
   if (!ch.cm_negative)
     failed.push_back("mean Cm is not negative at every alpha > 0 (statically unstable somewhere)");
   for (const auto& f : failed) r.warnings.push_back("check failed: " + f);
   if (!failed.empty()) {
     r.status = Status::kWarnings;
-    r.message = std::to_string(failed.size()) + (failed.size() == 1 ? " check" : " checks") +
-                " failed: ";
+    r.message =
+        std::to_string(failed.size()) + (failed.size() == 1 ? " check" : " checks") + " failed: ";
     for (size_t i = 0; i < failed.size(); ++i) r.message += (i ? "; " : "") + failed[i];
   }
 }
@@ -616,8 +624,9 @@ AeroReduction reduce_wind_tunnel(const WindTunnelData& data, const JavelinModel&
 std::string AeroReduction::brief_report() const {
   std::ostringstream os;
   os << std::setprecision(4);
-  os << "Reynolds number range " << re_min << " .. " << re_max << " (Re_ref = exp(mean ln Re) = "
-     << re_ref << "), " << (runs.size()) << " runs, " << alphas.size() << " angles\n";
+  os << "Reynolds number range " << re_min << " .. " << re_max
+     << " (Re_ref = exp(mean ln Re) = " << re_ref << "), " << (runs.size()) << " runs, "
+     << alphas.size() << " angles\n";
   os << "noise relative to the nominal balance uncertainty (sqrt chi2/dof): drag "
      << channel_noise_scale[0] << ", lift " << channel_noise_scale[1] << ", moment "
      << channel_noise_scale[2] << "; dof " << dof << "\n\n";
@@ -630,7 +639,8 @@ std::string AeroReduction::brief_report() const {
     os << "\n";
   }
   os << std::setprecision(4);
-  os << "\nReynolds dependence, slope dc/dlnRe [" << "interval], * = significant, ! = also "
+  os << "\nReynolds dependence, slope dc/dlnRe ["
+     << "interval], * = significant, ! = also "
         "practically relevant:\n alpha_deg";
   for (int k = 0; k < 3; ++k) os << std::setw(31) << (std::string("d") + kCoefName[k] + "/dlnRe ");
   os << "\n";
@@ -660,8 +670,9 @@ std::string AeroReduction::brief_report() const {
                          : "no significant, relevant Re dependence: plain means only")
      << "\n(rule: " << slope_rule << ")\n";
   os << "\nchecks: Cd monotone " << (checks.cd_monotone ? "yes" : "NO") << "; |Cl| peak at "
-     << checks.cl_peak_alpha_deg << " deg " << (checks.cl_peak_near_40 ? "(near 40)" : "(NOT near 40)")
-     << "; |Cm| peak at " << checks.cm_peak_alpha_deg << " deg "
+     << checks.cl_peak_alpha_deg << " deg "
+     << (checks.cl_peak_near_40 ? "(near 40)" : "(NOT near 40)") << "; |Cm| peak at "
+     << checks.cm_peak_alpha_deg << " deg "
      << (checks.cm_peak_near_40 ? "(near 40)" : "(NOT near 40)") << "; Cm < 0 for alpha > 0 "
      << (checks.cm_negative ? "yes" : "NO") << "\n";
   return os.str();
@@ -736,7 +747,8 @@ std::string coefficients_vs_re_csv(const WindTunnelData& data, const JavelinMode
     }
     std::vector<size_t> order(speeds.size());
     for (size_t g = 0; g < order.size(); ++g) order[g] = g;
-    std::sort(order.begin(), order.end(), [&](size_t x, size_t y) { return speeds[x] < speeds[y]; });
+    std::sort(order.begin(), order.end(),
+              [&](size_t x, size_t y) { return speeds[x] < speeds[y]; });
     for (size_t g : order) {
       std::vector<double> re;
       std::array<std::vector<double>, 3> c;
@@ -745,8 +757,8 @@ std::string coefficients_vs_re_csv(const WindTunnelData& data, const JavelinMode
         re.push_back(d.re);
         for (int k = 0; k < 3; ++k) c[k].push_back(d.c[k]);
       }
-      os << format_double(std::fabs(a)) << "," << format_double(speeds[g]) << "," << format_double(mean_of(re))
-         << "," << re.size();
+      os << format_double(std::fabs(a)) << "," << format_double(speeds[g]) << ","
+         << format_double(mean_of(re)) << "," << re.size();
       for (int k = 0; k < 3; ++k) {
         os << "," << format_double(mean_of(c[k])) << ",";
         if (c[k].size() >= 2) os << format_double(std_of(c[k]));  // empty: one run only

@@ -43,7 +43,9 @@ class Mutator {
  public:
   explicit Mutator(uint64_t seed) : rng_(seed) {}
 
-  size_t below(size_t n) { return n == 0 ? 0 : std::uniform_int_distribution<size_t>(0, n - 1)(rng_); }
+  size_t below(size_t n) {
+    return n == 0 ? 0 : std::uniform_int_distribution<size_t>(0, n - 1)(rng_);
+  }
 
   Bytes mutate(const std::vector<Bytes>& seeds, size_t max_len) {
     Bytes b = seeds[below(seeds.size())];
@@ -55,13 +57,39 @@ class Mutator {
 
  private:
   void one(Bytes& b, const std::vector<Bytes>& seeds) {
-    static const char kBytes[] = {'\0', '\xff', ',', '\n', '\r', '"', '-', '.', 'e', '{', '}',
-                                  '[', ']', ':', ' ', '0', '9', '#', '\t', '\x80'};
-    static const char* kTokens[] = {"nan", "NaN", "inf", "-inf", "1e308", "-1e308", "1e999",
-                                    "4.9e-324", "0", "-0", "", "abc", "99999999999999999999",
-                                    "2147483648", "-2147483649", "1e-300", "0x1p3", " 1", "+5",
-                                    "1,2", "\"x\"", "null", "true", "[]", "{}", "89", "-89",
-                                    "90", "180", "1e6", "-1"};
+    static const char kBytes[] = {'\0', '\xff', ',', '\n', '\r', '"', '-', '.', 'e',  '{',
+                                  '}',  '[',    ']', ':',  ' ',  '0', '9', '#', '\t', '\x80'};
+    static const char* kTokens[] = {"nan",
+                                    "NaN",
+                                    "inf",
+                                    "-inf",
+                                    "1e308",
+                                    "-1e308",
+                                    "1e999",
+                                    "4.9e-324",
+                                    "0",
+                                    "-0",
+                                    "",
+                                    "abc",
+                                    "99999999999999999999",
+                                    "2147483648",
+                                    "-2147483649",
+                                    "1e-300",
+                                    "0x1p3",
+                                    " 1",
+                                    "+5",
+                                    "1,2",
+                                    "\"x\"",
+                                    "null",
+                                    "true",
+                                    "[]",
+                                    "{}",
+                                    "89",
+                                    "-89",
+                                    "90",
+                                    "180",
+                                    "1e6",
+                                    "-1"};
     switch (below(b.empty() ? 2 : 12)) {
       case 0: {  // insert an interesting byte
         b.insert(b.begin() + static_cast<long>(below(b.size() + 1)), kBytes[below(sizeof kBytes)]);
@@ -177,12 +205,18 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--runs") runs = std::stol(value());
-    else if (a == "--seed") seed = std::stoull(value());
-    else if (a == "--max-seconds") max_seconds = std::stod(value());
-    else if (a == "--max-len") max_len = std::stoul(value());
-    else if (a.rfind("--", 0) == 0) return usage();
-    else paths.emplace_back(a);
+    if (a == "--runs")
+      runs = std::stol(value());
+    else if (a == "--seed")
+      seed = std::stoull(value());
+    else if (a == "--max-seconds")
+      max_seconds = std::stod(value());
+    else if (a == "--max-len")
+      max_len = std::stoul(value());
+    else if (a.rfind("--", 0) == 0)
+      return usage();
+    else
+      paths.emplace_back(a);
   }
   std::vector<Bytes> seeds;
   std::vector<std::string> names;
@@ -216,8 +250,7 @@ int main(int argc, char** argv) {
   }
   const std::string last = turbojav::fuzz::scratch_dir() + "/last_input";
   std::cerr << "[fuzz] target " << target->name << ": " << seeds.size() << " seed(s), " << runs
-            << " mutated run(s), seed " << seed << "; a crashing input is kept in " << last
-            << "\n";
+            << " mutated run(s), seed " << seed << "; a crashing input is kept in " << last << "\n";
   auto run_one = [&](const Bytes& b) {
     {
       std::ofstream out(last, std::ios::binary | std::ios::trunc);

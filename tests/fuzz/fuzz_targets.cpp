@@ -69,8 +69,8 @@ void expect_clear_error_or_value(const std::string& target, F&& fn) {
   } catch (const InvalidInput& e) {
     if (std::string(e.what()).empty()) fuzz_fail(target, "InvalidInput with an empty message");
   } catch (const std::exception& e) {
-    fuzz_fail(target, std::string("unexpected exception type (not DataError/InvalidInput): ") +
-                          e.what());
+    fuzz_fail(target,
+              std::string("unexpected exception type (not DataError/InvalidInput): ") + e.what());
   } catch (...) {
     fuzz_fail(target, "unexpected non-std exception");
   }
@@ -94,7 +94,8 @@ void aero_csv(const uint8_t* d, size_t n) {
     if (vmax < 1e100)
       for (double alpha_deg = -180.0; alpha_deg <= 180.0; alpha_deg += 7.3) {
         const auto c = t.eval(deg_to_rad(alpha_deg), a.re_ref > 0 ? a.re_ref * 1.3 : 0.0);
-        require_finite("aero_csv", c.cd + c.cl + c.cm, "eval(alpha) at " + std::to_string(alpha_deg));
+        require_finite("aero_csv", c.cd + c.cl + c.cm,
+                       "eval(alpha) at " + std::to_string(alpha_deg));
       }
   });
 }
@@ -105,8 +106,9 @@ void wind_tunnel_csv(const uint8_t* d, size_t n) {
     const WindTunnelData w = read_wind_tunnel_csv(p);
     if (w.samples.empty()) fuzz_fail("wind_tunnel_csv", "no samples but no error");
     for (const auto& s : w.samples) {
-      require_finite("wind_tunnel_csv", s.U_mps + s.alpha_deg + s.drag_N + s.lift_N + s.moment_Nm +
-                                            s.temperature_C + s.pressure_Pa,
+      require_finite("wind_tunnel_csv",
+                     s.U_mps + s.alpha_deg + s.drag_N + s.lift_N + s.moment_Nm + s.temperature_C +
+                         s.pressure_Pa,
                      "a sample field");
       if (!(s.U_mps > 0) || !(std::fabs(s.alpha_deg) < 89))
         fuzz_fail("wind_tunnel_csv", "sample outside the documented domain accepted");
@@ -138,8 +140,8 @@ void track_csv(const uint8_t* d, size_t n) {
     check_track("track_csv", t, 5);
     // Round trip: the writer's text reads back to the same samples.
     const std::string text = track_csv(t);
-    const std::string p2 = put("track_rt.csv", reinterpret_cast<const uint8_t*>(text.data()),
-                               text.size());
+    const std::string p2 =
+        put("track_rt.csv", reinterpret_cast<const uint8_t*>(text.data()), text.size());
     const Track u = read_track_csv(p2, 5);
     if (u.t_s != t.t_s || u.x_m != t.x_m || u.y_m != t.y_m)
       fuzz_fail("track_csv", "track_csv() text does not read back to the same samples");
@@ -225,8 +227,8 @@ void calibration_json(const uint8_t* d, size_t n) {
 
 void video(const uint8_t* d, size_t n) {
   const std::string p = put("clip.mp4", d, n);
-  static const Calibration calib = read_calibration_json(default_data_dir() +
-                                                         "/footage/sample_release.calib.json");
+  static const Calibration calib =
+      read_calibration_json(default_data_dir() + "/footage/sample_release.calib.json");
   expect_clear_error_or_value("video", [&] {
     const TrackResult r = track_video(p, calib);
     long found = 0;

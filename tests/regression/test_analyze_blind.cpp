@@ -24,9 +24,10 @@ constexpr double kParamRelTol = 0.15;  // recovery target of the issue: 15 %
 constexpr double kErrorDrop = 0.9;
 constexpr double kNoiseLevel = 1.1;
 
-std::string make_campaign(const std::string& name, std::uint64_t seed, const std::vector<EffectSpec>& effects,
-                          int throws = 20) {
-  const std::string dir = (std::filesystem::temp_directory_path() / ("turbojav_blind_" + name)).string();
+std::string make_campaign(const std::string& name, std::uint64_t seed,
+                          const std::vector<EffectSpec>& effects, int throws = 20) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("turbojav_blind_" + name)).string();
   SynthOptions o;
   o.n_throws = throws;
   o.seed = seed;
@@ -38,7 +39,8 @@ std::string make_campaign(const std::string& name, std::uint64_t seed, const std
 
 // A field-camera fault on a campaign's flight tracks, exactly what the faults mean: the file's
 // times are time_scale x the true ones plus offset_s, its x and y pos_scale x the true ones.
-void field_camera_fault(const std::string& dir, double time_scale, double pos_scale, double offset_s) {
+void field_camera_fault(const std::string& dir, double time_scale, double pos_scale,
+                        double offset_s) {
   const Campaign c = read_campaign(dir);
   for (const Throw& t : c.throws) {
     Track f = t.flight_track;
@@ -71,15 +73,16 @@ json analyze_json(const std::string& dir) {
   return json::parse(analyze_campaign(dir, o).json);
 }
 
-void check_selected(const json& j, const std::string& effect, const std::string& param, double truth) {
+void check_selected(const json& j, const std::string& effect, const std::string& param,
+                    double truth) {
   INFO(j["explanation"].get<std::string>());
   REQUIRE(j["selected"].size() >= 1);
   REQUIRE(j["selected"][0]["effect"] == effect);
   const double v = j["selected"][0]["params"][param];
   INFO("recovered " << param << " = " << v << ", truth " << truth);
-  if (std::fabs(truth) > 1e-9)
-    REQUIRE_THAT(v, WithinRel(truth, kParamRelTol));
-  REQUIRE(j["final"]["trajectory_rmse_m"].get<double>() < kErrorDrop * j["baseline"]["trajectory_rmse_m"].get<double>());
+  if (std::fabs(truth) > 1e-9) REQUIRE_THAT(v, WithinRel(truth, kParamRelTol));
+  REQUIRE(j["final"]["trajectory_rmse_m"].get<double>() <
+          kErrorDrop * j["baseline"]["trajectory_rmse_m"].get<double>());
   REQUIRE(j["final_fit"]["rms_normalised"].get<double>() < kNoiseLevel);
 }
 
@@ -96,7 +99,8 @@ TEST_CASE("analyze: a null campaign selects nothing", "[regression]") {
 
 // The issue's first case: the field camera's real frame rate a few percent above the 60 its
 // file assumes (file times run long): an instrument, with its rate, not a lift offset.
-TEST_CASE("analyze: a fast field camera is named as an instrument with its frame rate", "[regression]") {
+TEST_CASE("analyze: a fast field camera is named as an instrument with its frame rate",
+          "[regression]") {
   constexpr double kTimeScale = 1.03;
   const std::string dir = make_campaign("fault_time", 21, {});
   field_camera_fault(dir, kTimeScale, 1.0, 0.0);
@@ -118,7 +122,8 @@ TEST_CASE("analyze: a fast field camera is named as an instrument with its frame
 
 // The issue's second case: a field-camera scale ~1 % large on top of the paper's damping: the
 // scale is named as an instrument and k is not biased by it.
-TEST_CASE("analyze: a field-camera scale error is named as an instrument, k unbiased", "[regression]") {
+TEST_CASE("analyze: a field-camera scale error is named as an instrument, k unbiased",
+          "[regression]") {
   constexpr double kPosScale = 1.012, kTruthK = 0.9;
   const std::string dir = make_campaign("fault_pos", 22, {{"pitch_damping_quadratic", {kTruthK}}});
   field_camera_fault(dir, 1.0, kPosScale, 0.0);
@@ -130,9 +135,11 @@ TEST_CASE("analyze: a field-camera scale error is named as an instrument, k unbi
   REQUIRE(kq != nullptr);
   REQUIRE((*ps)["kind"] == "instrument");
   REQUIRE((*kq)["kind"] == "physics");
-  REQUIRE_THAT((*ps)["params"]["scale"].get<double>() - 1.0, WithinRel(kPosScale - 1.0, kParamRelTol));
+  REQUIRE_THAT((*ps)["params"]["scale"].get<double>() - 1.0,
+               WithinRel(kPosScale - 1.0, kParamRelTol));
   REQUIRE_THAT((*kq)["params"]["k"].get<double>(), WithinRel(kTruthK, kParamRelTol));
-  REQUIRE(j["explanation"].get<std::string>().find("re-measure the field camera's markers") != std::string::npos);
+  REQUIRE(j["explanation"].get<std::string>().find("re-measure the field camera's markers") !=
+          std::string::npos);
 }
 
 // The measured campaign: the same finding as before the instrument terms, and its data are
@@ -145,7 +152,8 @@ TEST_CASE("analyze: the bundled campaign gives k = 0.90 with every data check ok
   REQUIRE(j["selected"][0]["effect"] == "pitch_damping_quadratic");
   REQUIRE_THAT(j["selected"][0]["params"]["k"].get<double>(), WithinAbs(kPaperK, kKTol));
   require_checks_ok(j);
-  REQUIRE(j["explanation"].get<std::string>().find("k = 0.899") != std::string::npos);  // digits, not 0.9
+  REQUIRE(j["explanation"].get<std::string>().find("k = 0.899") !=
+          std::string::npos);  // digits, not 0.9
 }
 
 TEST_CASE("analyze: finds undeclared quadratic pitch damping", "[regression]") {
@@ -154,25 +162,30 @@ TEST_CASE("analyze: finds undeclared quadratic pitch damping", "[regression]") {
 }
 
 TEST_CASE("analyze: finds an undeclared head wind", "[regression]") {
-  check_selected(analyze_json(make_campaign("wind", 13, {{"wind", {-2.5}}})), "wind", "wind_x_mps", -2.5);
+  check_selected(analyze_json(make_campaign("wind", 13, {{"wind", {-2.5}}})), "wind", "wind_x_mps",
+                 -2.5);
 }
 
 TEST_CASE("analyze: every library effect, blind, several sizes and seeds", "[regression][.slow]") {
-  struct Case { std::string effect, param; double value; };
+  struct Case {
+    std::string effect, param;
+    double value;
+  };
   const std::vector<Case> cases = {
       {"pitch_damping_quadratic", "k", 0.9}, {"pitch_damping_quadratic", "k", 0.3},
-      {"pitch_damping_linear", "Cmq", -15}, {"pitch_damping_linear", "Cmq", -5},
-      {"wind", "wind_x_mps", 3.0},          {"wind", "wind_x_mps", -1.5},
-      {"wind_vertical", "wind_y_mps", 1.0}, {"drag_scale", "scale", 1.12},
-      {"lift_scale", "scale", 0.8},        {"moment_scale", "scale", 1.2},
-      {"drag_offset", "dCd", 0.12},         {"lift_offset", "dCl", 0.15},
-      {"moment_offset", "dCm", 0.08},       {"aero_scale", "scale", 0.85},
+      {"pitch_damping_linear", "Cmq", -15},  {"pitch_damping_linear", "Cmq", -5},
+      {"wind", "wind_x_mps", 3.0},           {"wind", "wind_x_mps", -1.5},
+      {"wind_vertical", "wind_y_mps", 1.0},  {"drag_scale", "scale", 1.12},
+      {"lift_scale", "scale", 0.8},          {"moment_scale", "scale", 1.2},
+      {"drag_offset", "dCd", 0.12},          {"lift_offset", "dCl", 0.15},
+      {"moment_offset", "dCm", 0.08},        {"aero_scale", "scale", 0.85},
       {"drag_incidence", "dCd2", 3.0}};  // 1.5 at 30 throws: found, but RMSE only -6 % (< 10 %)
   std::uint64_t seed = 200;
   for (const auto& c : cases) {
     SECTION(c.effect + "=" + std::to_string(c.value)) {
-      check_selected(analyze_json(make_campaign("lib_" + c.effect, ++seed, {{c.effect, {c.value}}}, 30)), c.effect,
-                     c.param, c.value);
+      check_selected(
+          analyze_json(make_campaign("lib_" + c.effect, ++seed, {{c.effect, {c.value}}}, 30)),
+          c.effect, c.param, c.value);
     }
     ++seed;
   }
@@ -187,7 +200,8 @@ TEST_CASE("fit: k recovered within its stated uncertainty, errors fall", "[regre
   INFO("k = " << k << " +- " << s);
   REQUIRE(s > 0.0);
   REQUIRE(std::fabs(k - 0.9) <= kSigmas * s);
-  REQUIRE(j["final"]["trajectory_rmse_m"].get<double>() < j["baseline"]["trajectory_rmse_m"].get<double>());
+  REQUIRE(j["final"]["trajectory_rmse_m"].get<double>() <
+          j["baseline"]["trajectory_rmse_m"].get<double>());
   REQUIRE(j["final"]["distance_error_pct"]["median"].get<double>() <
           j["baseline"]["distance_error_pct"]["median"].get<double>());
 }
@@ -197,7 +211,11 @@ TEST_CASE("fit: k recovered within its stated uncertainty, errors fall", "[regre
 TEST_CASE("analyze: reported uncertainties are honest over 20 seeds", "[regression][.slow]") {
   constexpr int kSeeds = 20;
   constexpr double kPullLo = 0.7, kPullHi = 1.4;
-  struct Case { std::string effect, param; double value; double pos_scale; };
+  struct Case {
+    std::string effect, param;
+    double value;
+    double pos_scale;
+  };
   const std::vector<Case> cases = {{"pitch_damping_quadratic", "k", 0.9, 1.0},
                                    {"wind", "wind_x_mps", -2.0, 1.0},
                                    {"field_pos_scale", "scale", 1.012, 1.012}};
@@ -218,7 +236,8 @@ TEST_CASE("analyze: reported uncertainties are honest over 20 seeds", "[regressi
         REQUIRE(sd > 0);
         sum += (v - c.value) * (v - c.value) / (sd * sd);
         ++n;
-        WARN(c.effect << " seed " << seed << ": " << v << " +- " << sd << ", pull " << (v - c.value) / sd);
+        WARN(c.effect << " seed " << seed << ": " << v << " +- " << sd << ", pull "
+                      << (v - c.value) / sd);
       }
       const double rms = std::sqrt(sum / n);
       WARN(c.effect << ": rms pull over " << n << " seeds = " << rms);

@@ -1,14 +1,14 @@
 // Tracker tests: calibration, rendered footage of several looks (seeded, small), the bundled
 // sample footage, the timebase check, release conditions from a rendered video, bad input, CLI.
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 #include "catch.hpp"
@@ -66,7 +66,8 @@ Errors compare(const TrackResult& r, const std::string& truth_csv, bool complete
     const long f = static_cast<long>(t.rows[i][static_cast<size_t>(t.column("frame"))]);
     REQUIRE(f < static_cast<long>(r.frames.size()));
     const auto& fr = r.frames[static_cast<size_t>(f)];
-    if (complete_only && (t.rows[i][static_cast<size_t>(t.column("in_view"))] < 1.0 || fr.partial)) continue;
+    if (complete_only && (t.rows[i][static_cast<size_t>(t.column("in_view"))] < 1.0 || fr.partial))
+      continue;
     ++e.frames;
     if (!(fr.quality > 0)) continue;
     ++e.found;
@@ -75,7 +76,8 @@ Errors compare(const TrackResult& r, const std::string& truth_csv, bool complete
     REQUIRE(std::isfinite(fr.phi_rad));
     const double ex = fr.x_m - t.rows[i][static_cast<size_t>(t.column("x_m"))],
                  ey = fr.y_m - t.rows[i][static_cast<size_t>(t.column("y_m"))];
-    const double ephi = wrap_pi(fr.phi_rad - deg_to_rad(t.rows[i][static_cast<size_t>(t.column("phi_deg"))]));
+    const double ephi =
+        wrap_pi(fr.phi_rad - deg_to_rad(t.rows[i][static_cast<size_t>(t.column("phi_deg"))]));
     dp.push_back(1000.0 * std::hypot(ex, ey));
     da.push_back(std::fabs(rad_to_deg(ephi)));
     const double along = ex * std::cos(fr.phi_rad) + ey * std::sin(fr.phi_rad),
@@ -97,10 +99,12 @@ Errors compare(const TrackResult& r, const std::string& truth_csv, bool complete
 }
 
 void report(const std::string& what, const Errors& e) {
-  std::printf("%-34s found %ld/%ld  CoM median %.2f mm p95 %.2f mm along mean %+.2f mm  phi median %.3f deg "
-              "p95 %.3f deg  z rms along %.2f cross %.2f phi %.2f\n",
-              what.c_str(), e.found, e.frames, e.com_med_mm, e.com_p95_mm, e.along_mean_mm, e.phi_med_deg,
-              e.phi_p95_deg, rms(e.z_along), rms(e.z_cross), rms(e.z_phi));
+  std::printf(
+      "%-34s found %ld/%ld  CoM median %.2f mm p95 %.2f mm along mean %+.2f mm  phi median %.3f "
+      "deg "
+      "p95 %.3f deg  z rms along %.2f cross %.2f phi %.2f\n",
+      what.c_str(), e.found, e.frames, e.com_med_mm, e.com_p95_mm, e.along_mean_mm, e.phi_med_deg,
+      e.phi_p95_deg, rms(e.z_along), rms(e.z_cross), rms(e.z_phi));
 }
 
 // The issue's targets on the median, per camera.
@@ -217,7 +221,8 @@ TEST_CASE("homography: exact points are reproduced; too few or collinear points 
   REQUIRE_THROWS_AS(Homography::fit(deg), InvalidInput);
 }
 
-TEST_CASE("calibration JSON: the sample files read; bad files name the problem", "[tracker][unit]") {
+TEST_CASE("calibration JSON: the sample files read; bad files name the problem",
+          "[tracker][unit]") {
   const Calibration c = read_calibration_json(sample("sample_release.calib.json"));
   REQUIRE(c.fps == 500.0);
   REQUIRE_THAT(c.t0_s, WithinAbs(0.001276, 1e-12));
@@ -225,12 +230,16 @@ TEST_CASE("calibration JSON: the sample files read; bad files name the problem",
   constexpr double kMarkerRms_px = 0.5;  // markers are measured to a fraction of a pixel
   REQUIRE(c.reprojection_rms_px < kMarkerRms_px);
   REQUIRE_THAT(c.frame_time_s(10), WithinAbs(0.001276 + 10 / 500.0, 1e-15));
-  const std::string pts3 = R"("points": [{"pixel": [0, 0], "world": [0, 0]}, {"pixel": [10, 0], "world": [1, 0]},
+  const std::string pts3 =
+      R"("points": [{"pixel": [0, 0], "world": [0, 0]}, {"pixel": [10, 0], "world": [1, 0]},
       {"pixel": [0, 10], "world": [0, 1]}])";
-  const std::string col = R"("points": [{"pixel": [0, 0], "world": [0, 0]}, {"pixel": [10, 0], "world": [1, 0]},
+  const std::string col =
+      R"("points": [{"pixel": [0, 0], "world": [0, 0]}, {"pixel": [10, 0], "world": [1, 0]},
       {"pixel": [20, 0], "world": [2, 0]}, {"pixel": [30, 0], "world": [3, 0]}])";
-  REQUIRE(msg(write("c3.json", "{\"fps\": 100, " + pts3 + "}")).find("at least 4") != std::string::npos);
-  REQUIRE(msg(write("cc.json", "{\"fps\": 100, " + col + "}")).find("collinear") != std::string::npos);
+  REQUIRE(msg(write("c3.json", "{\"fps\": 100, " + pts3 + "}")).find("at least 4") !=
+          std::string::npos);
+  REQUIRE(msg(write("cc.json", "{\"fps\": 100, " + col + "}")).find("collinear") !=
+          std::string::npos);
   REQUIRE(msg(write("cf.json", "{" + col + "}")).find("fps") != std::string::npos);
   REQUIRE(msg(write("cn.json", "{\"fps\": -5, " + col + "}")).find("fps > 0") != std::string::npos);
   REQUIRE(msg(write("cj.json", "{\"fps\": 100,")).find("JSON") != std::string::npos);
@@ -241,7 +250,8 @@ TEST_CASE("rendered release-camera footage of several looks meets the release ta
           "[tracker][render]") {
   for (const char* name : {"clean", "lowcontrast", "distractors", "harsh"}) {
     const auto look = render::Look::named(name);
-    const Rendered r = render_clip(std::string("rel_") + name, small_release(), look, 60, 11, paper_throw());
+    const Rendered r =
+        render_clip(std::string("rel_") + name, small_release(), look, 60, 11, paper_throw());
     const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
     const Errors e = compare(res, r.truth, true);
     report(std::string("render release ") + name, e);
@@ -254,10 +264,12 @@ TEST_CASE("rendered release-camera footage of several looks meets the release ta
   }
 }
 
-TEST_CASE("rendered field-camera footage (javelin ~31 px) meets the field targets", "[tracker][render]") {
+TEST_CASE("rendered field-camera footage (javelin ~31 px) meets the field targets",
+          "[tracker][render]") {
   for (const char* name : {"clean", "textured", "lowcontrast", "distractors"}) {
     auto look = render::Look::named(name);
-    const Rendered r = render_clip(std::string("fld_") + name, small_field(), look, 30, 5, paper_throw());
+    const Rendered r =
+        render_clip(std::string("fld_") + name, small_field(), look, 30, 5, paper_throw());
     const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
     const Errors e = compare(res, r.truth, true);
     report(std::string("render field ") + name, e);
@@ -270,12 +282,14 @@ TEST_CASE("rendered field-camera footage (javelin ~31 px) meets the field target
   }
 }
 
-TEST_CASE("a javelin flying right to left keeps its tip in front (tip/tail resolved)", "[tracker][render]") {
+TEST_CASE("a javelin flying right to left keeps its tip in front (tip/tail resolved)",
+          "[tracker][render]") {
   // Mirror of a straight ballistic flight: x decreasing, attitude about 140 deg.
   const render::PoseAt pose = [](double t) {
     return render::Pose{2.6 - 11.0 * t, 2.1 + 8.0 * t - 4.9 * t * t, deg_to_rad(140.0 + 20.0 * t)};
   };
-  const Rendered r = render_clip("mirror", small_release(), render::Look::named("clean"), 60, 3, pose);
+  const Rendered r =
+      render_clip("mirror", small_release(), render::Look::named("clean"), 60, 3, pose);
   const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
   const Errors e = compare(res, r.truth, true);
   report("render release mirrored", e);
@@ -292,7 +306,8 @@ TEST_CASE("sample footage: both cameras meet their targets", "[tracker][sample]"
   for (const Case c : {Case{"release", kReleaseComMedian_mm, kReleasePhiMedian_deg},
                        Case{"field", kFieldComMedian_mm, kFieldPhiMedian_deg}}) {
     const std::string base = sample(std::string("sample_") + c.cam);
-    const TrackResult res = track_video(base + ".mp4", read_calibration_json(base + ".calib.json"), opts());
+    const TrackResult res =
+        track_video(base + ".mp4", read_calibration_json(base + ".calib.json"), opts());
     const Errors e = compare(res, base + ".truth.csv");
     report(std::string("sample ") + c.cam, e);
     INFO("camera " << c.cam);
@@ -304,9 +319,11 @@ TEST_CASE("sample footage: both cameras meet their targets", "[tracker][sample]"
   }
 }
 
-TEST_CASE("timebase check: g from the early release frames of the sample footage", "[tracker][sample]") {
+TEST_CASE("timebase check: g from the early release frames of the sample footage",
+          "[tracker][sample]") {
   const std::string base = sample("sample_release");
-  const TrackResult res = track_video(base + ".mp4", read_calibration_json(base + ".calib.json"), opts());
+  const TrackResult res =
+      track_video(base + ".mp4", read_calibration_json(base + ".calib.json"), opts());
   const Track tr = res.to_track(base + ".mp4", true);
   const auto g = fit_gravity(tr, 0.1);
   std::printf("timebase: g = %.3f +- %.3f m/s^2 from %zu samples\n", g[0], g[1], tr.size());
@@ -323,8 +340,8 @@ TEST_CASE("timebase check: g from the early release frames of the sample footage
 
 TEST_CASE("release conditions from a rendered release video", "[tracker][render]") {
   // Release camera (javelin ~150 px), 60 frames at 500 fps, clean look.
-  const Rendered r = render_clip("rel_full", render::preset_camera("release"), render::Look::named("clean"),
-                                 60, 21, paper_throw());
+  const Rendered r = render_clip("rel_full", render::preset_camera("release"),
+                                 render::Look::named("clean"), 60, 21, paper_throw());
   const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
   const ReleaseEstimate est = estimate_release(res.to_track(r.video, true));
   const Release& rel = est.release;
@@ -347,7 +364,8 @@ TEST_CASE("bad input: not a video, no frames, no javelin, size mismatch", "[trac
   REQUIRE_THROWS_AS(track_video(empty, cal, opts()), DataError);
   REQUIRE_THROWS_AS(track_video(tmp_dir() + "/does_not_exist.mp4", cal, opts()), DataError);
   // Zero frames: a clip rendered with n_frames = 0.
-  const Rendered z = render_clip("zero", small_release(), render::Look::named("clean"), 0, 1, paper_throw());
+  const Rendered z =
+      render_clip("zero", small_release(), render::Look::named("clean"), 0, 1, paper_throw());
   REQUIRE_THROWS_AS(track_video(z.video, read_calibration_json(z.calib), opts()), DataError);
   // A javelin that never appears: background and distractors only.
   const Rendered n = render_clip("none", small_release(), render::Look::named("distractors"), 20, 2,
@@ -357,8 +375,9 @@ TEST_CASE("bad input: not a video, no frames, no javelin, size mismatch", "[trac
   REQUIRE(res.n_found == 0);
   for (const auto& f : res.frames) REQUIRE(f.quality == 0.0);
   // Video size different from the calibration's image_size.
-  REQUIRE_THROWS_AS(track_video(n.video, read_calibration_json(sample("sample_field.calib.json")), opts()),
-                    DataError);
+  REQUIRE_THROWS_AS(
+      track_video(n.video, read_calibration_json(sample("sample_field.calib.json")), opts()),
+      DataError);
   // Bad options.
   TrackOptions bad = opts();
   bad.threshold_sigma = -1;
@@ -381,14 +400,16 @@ TEST_CASE("jav_track CLI: exit codes, CSV, container-rate warning", "[tracker][c
   render::render_footage(cam, render::Look::named("clean"), paper_throw(), o, v,
                          tmp_dir() + "/cli_clip.calib.json", tmp_dir() + "/cli_clip.truth.csv");
   const std::string out = tmp_dir() + "/cli_clip.track.csv", js = tmp_dir() + "/cli_clip.json";
-  const std::string cmd = std::string(TURBOJAV_JAV_TRACK) + " " + v + " --out " + out + " --json > " + js + " 2>/dev/null";
+  const std::string cmd = std::string(TURBOJAV_JAV_TRACK) + " " + v + " --out " + out +
+                          " --json > " + js + " 2>/dev/null";
   const int st = std::system(cmd.c_str());
   REQUIRE(WIFEXITED(st));
   REQUIRE((WEXITSTATUS(st) == 0 || WEXITSTATUS(st) == 3));
   std::ifstream jf(js);
   const std::string jtext((std::istreambuf_iterator<char>(jf)), std::istreambuf_iterator<char>());
   REQUIRE(jtext.find("playback rate of 30") != std::string::npos);
-  const CsvTable t = read_csv(out, {"frame", "t_s", "x_m", "y_m", "phi_deg", "u_px", "v_px", "quality"});
+  const CsvTable t =
+      read_csv(out, {"frame", "t_s", "x_m", "y_m", "phi_deg", "u_px", "v_px", "quality"});
   REQUIRE(t.rows.size() >= 18);
   for (size_t i = 0; i < t.rows.size(); ++i) {
     const double frame = t.rows[i][0], ts = t.rows[i][1];
@@ -419,8 +440,8 @@ TEST_CASE("jav_track combined form: release + field video of one throw -> a camp
   // and the small field camera (480 x 300 at 45 px/m, 60 fps, the first 0.5 s).
   const Rendered rel = render_clip("camp_rel", render::preset_camera("release"),
                                    render::Look::named("textured"), 60, 31, paper_throw());
-  const Rendered fld = render_clip("camp_fld", small_field(), render::Look::named("textured"), 30, 32,
-                                   paper_throw());
+  const Rendered fld = render_clip("camp_fld", small_field(), render::Look::named("textured"), 30,
+                                   32, paper_throw());
   // A campaign folder with the files the tracker does not write (tunnel data, air, the tape).
   const std::string dir = tmp_dir() + "/campaign";
   REQUIRE(run_cmd("mkdir -p " + dir) == 0);
@@ -428,8 +449,10 @@ TEST_CASE("jav_track combined form: release + field video of one throw -> a camp
     REQUIRE(run_cmd("cp " + test::data_dir() + "/campaign/" + f + " " + dir + "/") == 0);
   std::ofstream(dir + "/throws.csv") << "throw_id,landing_distance_m\n7,25.0\n";
   const std::string js = tmp_dir() + "/camp.json";
-  const std::string base = std::string(TURBOJAV_JAV_TRACK) + " " + rel.video + " --field " + fld.video;
-  const int rc = run_cmd(base + " --campaign-dir " + dir + " --throw-id 7 --json > " + js + " 2>/dev/null");
+  const std::string base =
+      std::string(TURBOJAV_JAV_TRACK) + " " + rel.video + " --field " + fld.video;
+  const int rc =
+      run_cmd(base + " --campaign-dir " + dir + " --throw-id 7 --json > " + js + " 2>/dev/null");
   REQUIRE((rc == 0 || rc == 3));
   const std::string jtext = slurp(js);
   REQUIRE(jtext.find("campaign_files") != std::string::npos);
@@ -455,15 +478,19 @@ TEST_CASE("jav_track combined form: release + field video of one throw -> a camp
     std::vector<double> err;
     for (size_t i = 0; i < t.size(); ++i)
       for (const auto& row : tr.rows)
-        if (std::fabs(row[static_cast<size_t>(tr.column("t_s"))] - t.t_s[i]) < 1e-6)  // truth: 6 decimals
+        if (std::fabs(row[static_cast<size_t>(tr.column("t_s"))] - t.t_s[i]) <
+            1e-6)  // truth: 6 decimals
           err.push_back(1000.0 * std::hypot(t.x_m[i] - row[static_cast<size_t>(tr.column("x_m"))],
                                             t.y_m[i] - row[static_cast<size_t>(tr.column("y_m"))]));
     REQUIRE(err.size() == t.size());  // every sample is at a frame time of the truth
     return quantile(err, 0.5);
   };
-  const double rel_med = median_com_error_mm(rt, rel.truth), fld_med = median_com_error_mm(ft, fld.truth);
-  std::printf("campaign throw: release track %zu samples (median CoM error %.2f mm), flight track %zu "
-              "samples (%.2f mm)\n", rt.size(), rel_med, ft.size(), fld_med);
+  const double rel_med = median_com_error_mm(rt, rel.truth),
+               fld_med = median_com_error_mm(ft, fld.truth);
+  std::printf(
+      "campaign throw: release track %zu samples (median CoM error %.2f mm), flight track %zu "
+      "samples (%.2f mm)\n",
+      rt.size(), rel_med, ft.size(), fld_med);
   CHECK(rel_med <= kReleaseComMedian_mm);
   CHECK(fld_med <= kFieldComMedian_mm);
   // Release conditions from the campaign's release track, within the throws issue's tolerances.
@@ -476,7 +503,8 @@ TEST_CASE("jav_track combined form: release + field video of one throw -> a camp
   CHECK_THAT(est.release.y0_m, WithinAbs(2.21, 0.005));
   // The campaign tool reads the throw: jav_sim release DIR (tunnel-reduced table, field air).
   const std::string sj = tmp_dir() + "/camp_release.json";
-  REQUIRE(run_cmd(std::string(TURBOJAV_JAV_SIM) + " release " + dir + " --json > " + sj + " 2>/dev/null") == 0);
+  REQUIRE(run_cmd(std::string(TURBOJAV_JAV_SIM) + " release " + dir + " --json > " + sj +
+                  " 2>/dev/null") == 0);
   REQUIRE(slurp(sj).find("\"throw_id\": 7") != std::string::npos);
 
   // Bad use: nothing is written. No --throw-id (usage, 2); a field video that is not a video
@@ -484,15 +512,18 @@ TEST_CASE("jav_track combined form: release + field video of one throw -> a camp
   REQUIRE(run_cmd(base + " --campaign-dir " + dir + " > /dev/null 2>&1") == 2);
   const std::string bad = tmp_dir() + "/camp_bad.mp4";
   std::ofstream(bad) << "not a video\n";
-  REQUIRE(run_cmd(std::string(TURBOJAV_JAV_TRACK) + " " + rel.video + " --field " + bad + " --field-calib " +
-                  fld.calib + " --campaign-dir " + dir + " --throw-id 8 > /dev/null 2>&1") == 1);
+  REQUIRE(run_cmd(std::string(TURBOJAV_JAV_TRACK) + " " + rel.video + " --field " + bad +
+                  " --field-calib " + fld.calib + " --campaign-dir " + dir +
+                  " --throw-id 8 > /dev/null 2>&1") == 1);
   REQUIRE(!std::ifstream(dir + "/tracks/release/throw_08.csv").good());
   REQUIRE(!std::ifstream(dir + "/tracks/flight/throw_08.csv").good());
   // A campaign folder that does not exist: a clear error before any tracking, nothing written.
-  REQUIRE(run_cmd(base + " --campaign-dir " + tmp_dir() + "/no/such/dir --throw-id 9 > /dev/null 2>&1") == 1);
+  REQUIRE(run_cmd(base + " --campaign-dir " + tmp_dir() +
+                  "/no/such/dir --throw-id 9 > /dev/null 2>&1") == 1);
 }
 
-TEST_CASE("a frame inconsistent with the smooth motion is flagged, not smoothed away", "[tracker][render]") {
+TEST_CASE("a frame inconsistent with the smooth motion is flagged, not smoothed away",
+          "[tracker][render]") {
   // The clean release clip with the javelin displaced by 5 cm along x in one frame only (a
   // glitch no flight makes): the tracker must flag that frame, keep its measured position (it
   // is what the camera saw) and leave its neighbours alone.
@@ -536,8 +567,8 @@ TEST_CASE("a short release clip (javelin moves about one length) still meets the
   // every background sample. The tracker fills those from the background around them (and
   // warns) instead of keeping a ghost of the javelin in the median.
   for (const char* name : {"clean", "textured", "harsh"}) {
-    const Rendered r = render_clip(std::string("short_") + name, small_release(), render::Look::named(name), 30,
-                                   17, paper_throw());
+    const Rendered r = render_clip(std::string("short_") + name, small_release(),
+                                   render::Look::named(name), 30, 17, paper_throw());
     const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
     const Errors e = compare(res, r.truth, true);
     report(std::string("render release short ") + name, e);
@@ -556,13 +587,16 @@ TEST_CASE("a short release clip (javelin moves about one length) still meets the
 TEST_CASE("release conditions from the sample release video agree with those of its truth track",
           "[tracker][sample]") {
   const std::string base = sample("sample_release");
-  const TrackResult res = track_video(base + ".mp4", read_calibration_json(base + ".calib.json"), opts());
+  const TrackResult res =
+      track_video(base + ".mp4", read_calibration_json(base + ".calib.json"), opts());
   const Release got = estimate_release(res.to_track(base + ".mp4", true)).release;
   const Release want = estimate_release(read_track_csv(base + ".truth.csv")).release;
-  std::printf("sample release: V0 %.4f (truth track %.4f) m/s, theta0 %.3f (%.3f), alpha0 %.3f (%.3f) deg, "
-              "phidot0 %.3f (%.3f) rad/s, y0 %.4f (%.4f) m\n", got.V0_mps, want.V0_mps, rad_to_deg(got.theta0_rad),
-              rad_to_deg(want.theta0_rad), rad_to_deg(got.alpha0_rad()), rad_to_deg(want.alpha0_rad()),
-              got.phidot0_rad_s, want.phidot0_rad_s, got.y0_m, want.y0_m);
+  std::printf(
+      "sample release: V0 %.4f (truth track %.4f) m/s, theta0 %.3f (%.3f), alpha0 %.3f (%.3f) deg, "
+      "phidot0 %.3f (%.3f) rad/s, y0 %.4f (%.4f) m\n",
+      got.V0_mps, want.V0_mps, rad_to_deg(got.theta0_rad), rad_to_deg(want.theta0_rad),
+      rad_to_deg(got.alpha0_rad()), rad_to_deg(want.alpha0_rad()), got.phidot0_rad_s,
+      want.phidot0_rad_s, got.y0_m, want.y0_m);
   // Tolerances of the throws issue.
   CHECK_THAT(got.V0_mps, WithinRel(want.V0_mps, 0.005));
   CHECK_THAT(rad_to_deg(got.theta0_rad), WithinAbs(rad_to_deg(want.theta0_rad), 0.3));
@@ -571,7 +605,8 @@ TEST_CASE("release conditions from the sample release video agree with those of 
   CHECK_THAT(got.y0_m, WithinAbs(want.y0_m, 0.005));
 }
 
-TEST_CASE("track CSV: optional sigma columns are written, read back and validated", "[tracker][unit]") {
+TEST_CASE("track CSV: optional sigma columns are written, read back and validated",
+          "[tracker][unit]") {
   Track t;
   t.source = "sigmas";
   for (int i = 0; i < 6; ++i) {
@@ -653,33 +688,40 @@ TEST_CASE("calibration JSON with a lens model: undistortion, round trip, errors 
   REQUIRE_THAT(w[0], WithinAbs(1.0, 1e-9));
   REQUIRE_THAT(w[1], WithinAbs(2.5, 1e-9));
   // Bad lens fields: each error names its field.
-  const std::string pts = R"("fps": 100, "points": [{"pixel": [0, 0], "world": [0, 0]}, {"pixel": [100, 0], "world": [1, 0]},
+  const std::string pts =
+      R"("fps": 100, "points": [{"pixel": [0, 0], "world": [0, 0]}, {"pixel": [100, 0], "world": [1, 0]},
       {"pixel": [0, 100], "world": [0, 1]}, {"pixel": [100, 100], "world": [1, 1]}])";
   const std::string K = R"("camera_matrix": [[500, 0, 50], [0, 500, 50], [0, 0, 1]])";
   const std::string D = R"("dist_coeffs": [-0.1, 0.01, 0, 0, 0])";
   REQUIRE(msg(write("l_ok.json", "{" + pts + ", " + K + ", " + D + "}")) == "no error");
-  REQUIRE(msg(write("l_k.json", "{" + pts + ", " + K + "}")).find("dist_coeffs") != std::string::npos);
-  REQUIRE(msg(write("l_d.json", "{" + pts + ", " + D + "}")).find("camera_matrix") != std::string::npos);
+  REQUIRE(msg(write("l_k.json", "{" + pts + ", " + K + "}")).find("dist_coeffs") !=
+          std::string::npos);
+  REQUIRE(msg(write("l_d.json", "{" + pts + ", " + D + "}")).find("camera_matrix") !=
+          std::string::npos);
   REQUIRE(msg(write("l_d3.json", "{" + pts + ", " + K + R"(, "dist_coeffs": [0.1, 0, 0]})"))
               .find("\"dist_coeffs\"") != std::string::npos);
   REQUIRE(msg(write("l_ds.json", "{" + pts + ", " + K + R"(, "dist_coeffs": [0.1, 0, 0, "x", 0]})"))
               .find("\"dist_coeffs\"[3]") != std::string::npos);
-  REQUIRE(msg(write("l_k2.json", "{" + pts + R"(, "camera_matrix": [[500, 0, 50], [0, 500, 50]], )" + D + "}"))
+  REQUIRE(msg(write("l_k2.json",
+                    "{" + pts + R"(, "camera_matrix": [[500, 0, 50], [0, 500, 50]], )" + D + "}"))
               .find("\"camera_matrix\"") != std::string::npos);
-  REQUIRE(msg(write("l_kf.json", "{" + pts + R"(, "camera_matrix": [[-5, 0, 50], [0, 500, 50], [0, 0, 1]], )" + D +
-                                     "}"))
+  REQUIRE(msg(write("l_kf.json",
+                    "{" + pts + R"(, "camera_matrix": [[-5, 0, 50], [0, 500, 50], [0, 0, 1]], )" +
+                        D + "}"))
               .find("fx") != std::string::npos);
-  REQUIRE(msg(write("l_kn.json", "{" + pts + R"(, "camera_matrix": [[500, 0, 1e999], [0, 500, 50], [0, 0, 1]], )" +
-                                     D + "}"))
-              .find("JSON") != std::string::npos);  // 1e999 is not a JSON number nlohmann accepts
+  REQUIRE(
+      msg(write("l_kn.json",
+                "{" + pts + R"(, "camera_matrix": [[500, 0, 1e999], [0, 500, 50], [0, 0, 1]], )" +
+                    D + "}"))
+          .find("JSON") != std::string::npos);  // 1e999 is not a JSON number nlohmann accepts
 }
 
 TEST_CASE("a release clip through a barrel lens meets the release targets with its calibration",
           "[tracker][render]") {
   // 3 % barrel distortion at the half-width (about 10 px at the image edge) with the lens
   // written to the calibration; the same clip tracked with the lens fields removed is worse.
-  const Rendered r = render_clip("rel_barrel", small_release(), render::Look::named("textured+barrel"), 60, 41,
-                                 paper_throw());
+  const Rendered r = render_clip("rel_barrel", small_release(),
+                                 render::Look::named("textured+barrel"), 60, 41, paper_throw());
   const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
   const Errors e = compare(res, r.truth, true);
   report("render release textured+barrel", e);
@@ -695,7 +737,8 @@ TEST_CASE("a release clip through a barrel lens meets the release targets with i
   j.erase("dist_coeffs");
   const std::string plain = tmp_dir() + "/rel_barrel_nolens.calib.json";
   std::ofstream(plain) << j.dump(1);
-  const Errors e0 = compare(track_video(r.video, read_calibration_json(plain), opts()), r.truth, true);
+  const Errors e0 =
+      compare(track_video(r.video, read_calibration_json(plain), opts()), r.truth, true);
   report("  ... without the lens model", e0);
   CHECK(e0.com_med_mm > e.com_med_mm);
 }
@@ -709,10 +752,12 @@ TEST_CASE("new looks (tree line, Bayer sensor) meet the camera targets; sigmas a
     const char* look;
     bool field;
   };
-  for (const Clip c : {Clip{"treeline", false}, Clip{"bayer", false}, Clip{"treeline", true}, Clip{"bayer", true}}) {
+  for (const Clip c : {Clip{"treeline", false}, Clip{"bayer", false}, Clip{"treeline", true},
+                       Clip{"bayer", true}}) {
     const bool treeline_release = !c.field && std::string(c.look) == "treeline";
-    const Rendered r = render_clip(std::string(c.field ? "fld_" : "rel_") + c.look, c.field ? small_field() : small_release(),
-                                   render::Look::named(c.look), c.field ? 30 : 60, 23, paper_throw());
+    const Rendered r = render_clip(
+        std::string(c.field ? "fld_" : "rel_") + c.look, c.field ? small_field() : small_release(),
+        render::Look::named(c.look), c.field ? 30 : 60, 23, paper_throw());
     const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
     const Errors e = compare(res, r.truth, true);
     report(std::string(c.field ? "render field " : "render release ") + c.look, e);
@@ -741,8 +786,9 @@ TEST_CASE("new looks (tree line, Bayer sensor) meet the camera targets; sigmas a
   // clean test looks they are cautious (rms 0.25-0.3: their systematic part is set for harder
   // footage); the issue's band [0.7, 1.5] is measured on held-out looks in the README.
   constexpr double kZRmsMax = 1.5;
-  std::printf("sigma calibration (pooled): rms z along %.2f, cross %.2f, phi %.2f over %zu frames\n", rms(za),
-              rms(zc), rms(zp), za.size());
+  std::printf(
+      "sigma calibration (pooled): rms z along %.2f, cross %.2f, phi %.2f over %zu frames\n",
+      rms(za), rms(zc), rms(zp), za.size());
   REQUIRE(!za.empty());
   CHECK(rms(za) <= kZRmsMax);
   CHECK(rms(zc) <= kZRmsMax);

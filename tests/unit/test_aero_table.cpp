@@ -9,8 +9,8 @@
 using namespace turbojav;
 
 namespace {
-constexpr double kInterpTol = 1e-12;   // spline passes through its knots to round-off
-constexpr double kSymTol = 1e-12;      // mirrored evaluation is exact up to round-off
+constexpr double kInterpTol = 1e-12;  // spline passes through its knots to round-off
+constexpr double kSymTol = 1e-12;     // mirrored evaluation is exact up to round-off
 AeroTable campaign_table() { return read_aero_csv(test::data_dir() + "/aero_coefficients.csv"); }
 }  // namespace
 

@@ -1,9 +1,9 @@
 // Campaign folder reader (campaign.hpp, track.hpp): the bundled campaign and broken copies.
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "catch.hpp"
 #include "turbojav/campaign.hpp"
@@ -65,7 +65,9 @@ std::string error_of(F fn) {
   return "";
 }
 
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool has(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
 
 bool any_warning(const Campaign& c, const std::string& part) {
   for (auto& w : c.warnings)
@@ -188,7 +190,8 @@ TEST_CASE("campaign: malformed files are errors even with skip_bad", "[unit]") {
   SECTION("duplicate throw id") {
     CampaignCopy cc("dupid");
     cc.write("throws.csv", cc.read("throws.csv") + "5,17.0\n");
-    CHECK(has(error_of([&] { read_campaign(cc.dir.string(), true); }), "throw_id 5 repeats line 6"));
+    CHECK(
+        has(error_of([&] { read_campaign(cc.dir.string(), true); }), "throw_id 5 repeats line 6"));
   }
   SECTION("non-positive distance") {
     CampaignCopy cc("dist");
@@ -220,7 +223,8 @@ TEST_CASE("campaign: malformed files are errors even with skip_bad", "[unit]") {
     CHECK(has(error_of([&] { read_campaign(cc.dir.string(), true); }), "no usable throw"));
   }
   SECTION("not a folder") {
-    CHECK(has(error_of([] { read_campaign("/nonexistent/turbojav/campaign"); }), "no such directory"));
+    CHECK(has(error_of([] { read_campaign("/nonexistent/turbojav/campaign"); }),
+              "no such directory"));
   }
 }
 
@@ -249,7 +253,8 @@ TEST_CASE("track: csv round trip and gap finder", "[unit]") {
   CHECK(gaps[0].index == 10);
   CHECK_THAT(gaps[0].ratio, WithinRel(4.0, 1e-9));
   CHECK(find_track_gaps(t, 4.5).empty());
-  const fs::path p = fs::temp_directory_path() / ("turbojav_track_" + std::to_string(::getpid()) + ".csv");
+  const fs::path p =
+      fs::temp_directory_path() / ("turbojav_track_" + std::to_string(::getpid()) + ".csv");
   write_file_atomic(p.string(), track_csv(t));
   const Track r = read_track_csv(p.string());
   fs::remove(p);

@@ -21,13 +21,18 @@ struct DataDirScope {
   std::optional<std::string> saved_env;
   explicit DataDirScope(const std::optional<std::string>& env) {
     if (const char* e = std::getenv("TURBOJAV_DATA_DIR")) saved_env = e;
-    if (env) ::setenv("TURBOJAV_DATA_DIR", env->c_str(), 1); else ::unsetenv("TURBOJAV_DATA_DIR");
+    if (env)
+      ::setenv("TURBOJAV_DATA_DIR", env->c_str(), 1);
+    else
+      ::unsetenv("TURBOJAV_DATA_DIR");
     set_data_dir("");
   }
   ~DataDirScope() {
     set_data_dir("");
-    if (saved_env) ::setenv("TURBOJAV_DATA_DIR", saved_env->c_str(), 1);
-    else ::unsetenv("TURBOJAV_DATA_DIR");
+    if (saved_env)
+      ::setenv("TURBOJAV_DATA_DIR", saved_env->c_str(), 1);
+    else
+      ::unsetenv("TURBOJAV_DATA_DIR");
   }
 };
 

@@ -31,10 +31,13 @@ class CmBand : public Effect {
   std::vector<std::string> param_names() const override { return {"amp", "width_deg"}; }
   std::vector<double> params() const override { return p_; }
   std::vector<double> neutral_params() const override { return {0.0, p_[1]}; }
-  EffectPtr with_params(const std::vector<double>& p) const override { return std::make_shared<CmBand>(p[0], p[1]); }
+  EffectPtr with_params(const std::vector<double>& p) const override {
+    return std::make_shared<CmBand>(p[0], p[1]);
+  }
   bool depends_on_position() const override { return false; }
   double at_deg(double a_deg) const {
-    const double c = std::sin(kPi / 3.0) * (1.0 + std::cos(kPi / 3.0)) / 2.0, x = kPi * a_deg / p_[1];
+    const double c = std::sin(kPi / 3.0) * (1.0 + std::cos(kPi / 3.0)) / 2.0,
+                 x = kPi * a_deg / p_[1];
     return std::fabs(a_deg) < p_[1] ? p_[0] * std::sin(x) * (1.0 + std::cos(x)) / (2.0 * c) : 0.0;
   }
   double peak_deg() const { return p_[1] / 3.0; }
@@ -65,7 +68,8 @@ Study synthetic_study(const EffectList& truth, int n_throws, std::uint64_t seed)
     t.id = i + 1;
     const Release r = ranges.draw(rng);
     SimResult sim;
-    t.flight = synthetic_track(tm, s.env, r, 60.0, 0.0, 100.0, s.noise.pos_m, s.noise.phi_rad, rng, &sim);
+    t.flight =
+        synthetic_track(tm, s.env, r, 60.0, 0.0, 100.0, s.noise.pos_m, s.noise.phi_rad, rng, &sim);
     t.tape_m = sim.distance_m + 0.05 * rng.normal();
     t.prior = r;
     t.prior.V0_mps += prior_std[0] * rng.normal();
@@ -91,7 +95,8 @@ FitProblem problem_of(const Study& s, std::vector<EffectSpec> effects) {
 
 }  // namespace
 
-TEST_CASE("discrepancy: the correction is odd (Cl, Cm) or even (Cd), exact at its knots", "[unit]") {
+TEST_CASE("discrepancy: the correction is odd (Cl, Cm) or even (Cd), exact at its knots",
+          "[unit]") {
   const AeroTable table = test::campaign_model(0.0).aero;
   const auto& knots = table.data().alpha_deg;
   for (int which = 0; which < 3; ++which) {
@@ -128,7 +133,8 @@ TEST_CASE("discrepancy: the correction is odd (Cl, Cm) or even (Cd), exact at it
   REQUIRE_THROWS_AS(CoefficientCorrection(2, {0.0, 10.0, 5.0}), InvalidInput);  // unsorted knots
 }
 
-TEST_CASE("discrepancy: table + correction is the table shifted at its knots, any alpha and Re", "[unit]") {
+TEST_CASE("discrepancy: table + correction is the table shifted at its knots, any alpha and Re",
+          "[unit]") {
   const AeroTable table = test::campaign_model(0.0).aero;  // has Reynolds slopes
   REQUIRE(table.has_reynolds());
   const auto& knots = table.data().alpha_deg;
@@ -162,7 +168,9 @@ TEST_CASE("discrepancy: table + correction is the table shifted at its knots, an
   }
 }
 
-TEST_CASE("discrepancy: penalty rows (lambda 0 = the plain fit; the penalty in chi2 and covariance)", "[unit]") {
+TEST_CASE(
+    "discrepancy: penalty rows (lambda 0 = the plain fit; the penalty in chi2 and covariance)",
+    "[unit]") {
   const Study s = synthetic_study({make_effect("pitch_damping_quadratic", {0.9})}, 4, 5);
   FitOptions fo;
   fo.rtol = 1e-8;
@@ -193,7 +201,9 @@ TEST_CASE("discrepancy: penalty rows (lambda 0 = the plain fit; the penalty in c
   REQUIRE_THROWS_AS(fit(bad, fo), InvalidInput);
 }
 
-TEST_CASE("discrepancy: a huge roughness weight leaves a straight correction (zero second differences)", "[unit]") {
+TEST_CASE(
+    "discrepancy: a huge roughness weight leaves a straight correction (zero second differences)",
+    "[unit]") {
   const Study s = synthetic_study({std::make_shared<CmBand>(0.15, 30.0)}, 4, 6);
   const auto& knots = s.nominal.aero.data().alpha_deg;
   const auto proto = std::make_shared<CoefficientCorrection>(2, knots);
@@ -215,12 +225,14 @@ TEST_CASE("discrepancy: a huge roughness weight leaves a straight correction (ze
   const Eigen::Map<const Eigen::VectorXd> p(f.params.data(), P);
   INFO(f.brief_report());
   REQUIRE(f.param_names[0] == "cm_correction.dCm_at_5_deg");
-  REQUIRE(p.norm() > 1e-3);                      // the data pull the line away from zero...
-  REQUIRE((R * p).norm() < 1e-5 * p.norm());     // ...but it stays a line through 0
+  REQUIRE(p.norm() > 1e-3);                         // the data pull the line away from zero...
+  REQUIRE((R * p).norm() < 1e-5 * p.norm());        // ...but it stays a line through 0
   REQUIRE_THAT(p[1], WithinRel(2.0 * p[0], 1e-4));  // dC(10) = 2 dC(5)
 }
 
-TEST_CASE("discrepancy: a localised dCm band is found where it is, with its size and an honest band", "[unit]") {
+TEST_CASE(
+    "discrepancy: a localised dCm band is found where it is, with its size and an honest band",
+    "[unit]") {
   // Truth: the paper's damping and a band of less restoring moment around 12 deg (the tunnel
   // cannot see it); the library model is the nominal model with the damping (analyze's finding).
   constexpr double kAmp = 0.15, kWidth_deg = 30.0;
@@ -248,8 +260,8 @@ TEST_CASE("discrepancy: a localised dCm band is found where it is, with its size
   int n = 0;
   for (size_t i = 1; i < r.alpha_deg.size() && r.alpha_deg[i] <= r.alpha_visited_deg; ++i) {
     const double z = (r.delta[i] - band->at_deg(r.alpha_deg[i])) / r.delta_std[i];
-    INFO("knot " << r.alpha_deg[i] << " deg: " << r.delta[i] << " +- " << r.delta_std[i] << ", truth "
-                 << band->at_deg(r.alpha_deg[i]));
+    INFO("knot " << r.alpha_deg[i] << " deg: " << r.delta[i] << " +- " << r.delta_std[i]
+                 << ", truth " << band->at_deg(r.alpha_deg[i]));
     REQUIRE(std::fabs(z) < kMaxSigmas);
     z2 += z * z;
     ++n;
@@ -263,12 +275,14 @@ TEST_CASE("discrepancy: a localised dCm band is found where it is, with its size
   REQUIRE(w.find("the in-flight Cm is") != std::string::npos);
   REQUIRE(w.find("less negative") != std::string::npos);
   const json j = json::parse(discrepancy_json(r));
-  for (const char* k : {"coefficient", "alpha_deg", "delta", "delta_std", "peak_alpha_deg", "peak_delta", "cv_rmse_m"})
+  for (const char* k : {"coefficient", "alpha_deg", "delta", "delta_std", "peak_alpha_deg",
+                        "peak_delta", "cv_rmse_m"})
     REQUIRE(j.contains(k));
   REQUIRE(j["alpha_deg"].size() == s.nominal.aero.data().alpha_deg.size());
 }
 
-TEST_CASE("discrepancy: on a null campaign the correction is consistent with zero", "[unit][.slow]") {
+TEST_CASE("discrepancy: on a null campaign the correction is consistent with zero",
+          "[unit][.slow]") {
   const Study s = synthetic_study({make_effect("pitch_damping_quadratic", {0.9})}, 20, 8);
   FlightModel lib = s.nominal;
   lib.effects.push_back(make_effect("pitch_damping_quadratic", {0.9}));
@@ -284,7 +298,8 @@ TEST_CASE("discrepancy: on a null campaign the correction is consistent with zer
   REQUIRE(std::fabs(r.peak_delta) < kZeroSigmas * r.peak_delta_std);
 }
 
-TEST_CASE("discrepancy: the band is honest over seeds, the peak found in every one", "[unit][.slow]") {
+TEST_CASE("discrepancy: the band is honest over seeds, the peak found in every one",
+          "[unit][.slow]") {
   // 8 campaigns of 20 throws (seeds 21-28), the band of the CI case: the rms of
   // (estimate - truth) / sigma over the visited knots of all of them within the issue's
   // [0.7, 1.4] (section 7), the peak within 4 deg and 30 % in each.
@@ -293,7 +308,8 @@ TEST_CASE("discrepancy: the band is honest over seeds, the peak found in every o
   double z2 = 0;
   int n = 0;
   for (std::uint64_t seed = 21; seed < 29; ++seed) {
-    const Study s = synthetic_study({make_effect("pitch_damping_quadratic", {0.9}), band}, 20, seed);
+    const Study s =
+        synthetic_study({make_effect("pitch_damping_quadratic", {0.9}), band}, 20, seed);
     FlightModel lib = s.nominal;
     lib.effects.push_back(make_effect("pitch_damping_quadratic", {0.9}));
     const DiscrepancyResult r = fit_discrepancy(s, lib, {});

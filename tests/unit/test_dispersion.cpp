@@ -20,7 +20,8 @@ namespace {
 
 // Vacuum range from height h at speed V and angle t [rad] (test_optimize.cpp's closed form).
 double vacuum_range(double V, double h, double t, double g) {
-  return V * std::cos(t) / g * (V * std::sin(t) + std::sqrt(V * V * std::sin(t) * std::sin(t) + 2 * g * h));
+  return V * std::cos(t) / g *
+         (V * std::sin(t) + std::sqrt(V * V * std::sin(t) * std::sin(t) + 2 * g * h));
 }
 
 FlightModel vacuum() {
@@ -33,7 +34,8 @@ double Phi(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 
 }  // namespace
 
-TEST_CASE("Sobol points: scipy's unscrambled integers and the (0, m, 1)-net of every dimension", "[unit]") {
+TEST_CASE("Sobol points: scipy's unscrambled integers and the (0, m, 1)-net of every dimension",
+          "[unit]") {
   // scipy.stats.qmc.Sobol(12, scramble=False, bits=32).random(8) * 2^32, rows 2 and 4.
   const SobolSequence s(12, 0);
   const std::uint32_t row2[12] = {3221225472u, 1073741824u, 1073741824u, 1073741824u,
@@ -86,7 +88,8 @@ TEST_CASE("normal quantile inverts erfc to rounding; type-7 quantiles", "[unit]"
   REQUIRE_THAT(sorted_quantile(v, 0.95), WithinAbs(3.85, 1e-15));
 }
 
-TEST_CASE("vacuum, theta0 scatter only: percentiles are the closed-form range at the shifted angle", "[unit]") {
+TEST_CASE("vacuum, theta0 scatter only: percentiles are the closed-form range at the shifted angle",
+          "[unit]") {
   // Below the optimum the range grows with theta0, so its p-quantile is D(theta0 + sd z_p).
   // Tolerance: the range change over +-2 binomial sd of the sample fraction, sqrt(p(1-p)/N)
   // (a plain Monte Carlo bound; the quasi-random sample is closer).
@@ -104,9 +107,13 @@ TEST_CASE("vacuum, theta0 scatter only: percentiles are the closed-form range at
   const DispersionResult r = dispersion(vacuum(), env, aim, sc, o);
   REQUIRE(r.status == "ok");
   REQUIRE(r.distance_m.size() == 2048u);
-  auto D = [&](double z) { return vacuum_range(16.0, 2.0, deg_to_rad(30.0 + 2.0 * z), env.g_mps2); };
-  const std::pair<double, double> ps[] = {{0.05, r.distance.p05_m}, {0.10, r.distance.p10_m},
-                                          {0.50, r.distance.p50_m}, {0.90, r.distance.p90_m},
+  auto D = [&](double z) {
+    return vacuum_range(16.0, 2.0, deg_to_rad(30.0 + 2.0 * z), env.g_mps2);
+  };
+  const std::pair<double, double> ps[] = {{0.05, r.distance.p05_m},
+                                          {0.10, r.distance.p10_m},
+                                          {0.50, r.distance.p50_m},
+                                          {0.90, r.distance.p90_m},
                                           {0.95, r.distance.p95_m}};
   for (auto [p, got] : ps) {
     const double dp = 2.0 * std::sqrt(p * (1 - p) / o.n_samples);
@@ -124,8 +131,9 @@ TEST_CASE("vacuum, theta0 scatter only: percentiles are the closed-form range at
   REQUIRE_THAT(r.sobol->first[kInAlpha0], WithinAbs(0.0, 1e-12));
   // theta0 is then everything, to the estimators' sampling error (f(AB) = f(B) here, but the
   // estimators still average over N rows): within 3 x the 95 % half-width.
-  INFO("theta0: S " << r.sobol->first[kInTheta0] << " +- " << r.sobol->first_conf[kInTheta0] << ", ST "
-                    << r.sobol->total[kInTheta0] << " +- " << r.sobol->total_conf[kInTheta0]);
+  INFO("theta0: S " << r.sobol->first[kInTheta0] << " +- " << r.sobol->first_conf[kInTheta0]
+                    << ", ST " << r.sobol->total[kInTheta0] << " +- "
+                    << r.sobol->total_conf[kInTheta0]);
   REQUIRE_THAT(r.sobol->first[kInTheta0], WithinAbs(1.0, 3 * r.sobol->first_conf[kInTheta0]));
   REQUIRE_THAT(r.sobol->total[kInTheta0], WithinAbs(1.0, 3 * r.sobol->total_conf[kInTheta0]));
 }
@@ -144,7 +152,9 @@ TEST_CASE("vacuum, small scatter: Sobol indices equal the linearised variance sh
   const DispersionResult r = dispersion(vacuum(), env, aim, sc, o);
   REQUIRE(r.sobol);
   const double h = 1e-5;
-  auto D = [&](double V, double t_deg, double y) { return vacuum_range(V, y, deg_to_rad(t_deg), env.g_mps2); };
+  auto D = [&](double V, double t_deg, double y) {
+    return vacuum_range(V, y, deg_to_rad(t_deg), env.g_mps2);
+  };
   const double g[3] = {(D(16 + h, 30, 2) - D(16 - h, 30, 2)) / (2 * h),
                        (D(16, 30 + h, 2) - D(16, 30 - h, 2)) / (2 * h),
                        (D(16, 30, 2 + h) - D(16, 30, 2 - h)) / (2 * h)};
@@ -155,8 +165,8 @@ TEST_CASE("vacuum, small scatter: Sobol indices equal the linearised variance sh
     const int k = idx[i];
     const double share = g[i] * g[i] * sc.sd[k] * sc.sd[k] / tot;
     INFO(scatter_input_names()[k] << ": S " << r.sobol->first[k] << " +- " << r.sobol->first_conf[k]
-                                  << ", ST " << r.sobol->total[k] << " +- " << r.sobol->total_conf[k]
-                                  << ", linear share " << share);
+                                  << ", ST " << r.sobol->total[k] << " +- "
+                                  << r.sobol->total_conf[k] << ", linear share " << share);
     REQUIRE_THAT(r.sobol->first[k], WithinAbs(share, 3 * r.sobol->first_conf[k] + 0.01));
     REQUIRE_THAT(r.sobol->total[k], WithinAbs(share, 3 * r.sobol->total_conf[k] + 0.01));
     REQUIRE(r.sobol->first_conf[k] > 0.0);
@@ -165,7 +175,8 @@ TEST_CASE("vacuum, small scatter: Sobol indices equal the linearised variance sh
   REQUIRE(r.n_flights == 1024 * (3 + 2));
 }
 
-TEST_CASE("dispersion with the aerodynamic model: same result on 1 and 2 threads, seed matters", "[unit]") {
+TEST_CASE("dispersion with the aerodynamic model: same result on 1 and 2 threads, seed matters",
+          "[unit]") {
   FlightModel m;
   m.aero = read_aero_csv(test::data_dir() + "/aero_coefficients.csv");
   m.effects.push_back(make_effect("pitch_damping_quadratic", {0.9}));
@@ -189,10 +200,12 @@ TEST_CASE("dispersion with the aerodynamic model: same result on 1 and 2 threads
   REQUIRE(c.distance_m != a.distance_m);
   // The total index is at least the first-order one (up to the interval) for every input.
   for (int k = 0; k < kNumScatterInputs; ++k)
-    REQUIRE(a.sobol->total[k] + a.sobol->total_conf[k] + a.sobol->first_conf[k] >= a.sobol->first[k]);
+    REQUIRE(a.sobol->total[k] + a.sobol->total_conf[k] + a.sobol->first_conf[k] >=
+            a.sobol->first[k]);
 }
 
-TEST_CASE("zero scatter: every draw is the aim's flight; the robust aim is the nominal optimum", "[unit]") {
+TEST_CASE("zero scatter: every draw is the aim's flight; the robust aim is the nominal optimum",
+          "[unit]") {
   const FlightModel m = vacuum();
   const Environment env;
   ReleaseAim aim;
@@ -219,7 +232,8 @@ TEST_CASE("zero scatter: every draw is the aim's flight; the robust aim is the n
   REQUIRE(rr.why[0].find("unchanged") != std::string::npos);
 }
 
-TEST_CASE("vacuum, theta0 scatter: the mean-robust aim matches quadrature and passes the check", "[unit]") {
+TEST_CASE("vacuum, theta0 scatter: the mean-robust aim matches quadrature and passes the check",
+          "[unit]") {
   // E[D(theta + sd z)] by the trapezoid rule on z in [-8, 8] (2001 points) and a golden-section
   // search: the independent route. The robust search sees 256 quasi-random draws whose only
   // active coordinate is van der Corput (error ~ 1/N in the mean); 0.05 deg covers that.
@@ -244,7 +258,8 @@ TEST_CASE("vacuum, theta0 scatter: the mean-robust aim matches quadrature and pa
   auto mean_at = [&](double t_deg) {
     double s = 0, w = 0;
     for (int i = 0; i <= 2000; ++i) {
-      const double z = -8.0 + 16.0 * i / 2000.0, p = std::exp(-0.5 * z * z) * (i == 0 || i == 2000 ? 0.5 : 1.0);
+      const double z = -8.0 + 16.0 * i / 2000.0,
+                   p = std::exp(-0.5 * z * z) * (i == 0 || i == 2000 ? 0.5 : 1.0);
       s += p * vacuum_range(16.0, 2.0, deg_to_rad(t_deg + 8.0 * z), env.g_mps2);
       w += p;
     }
@@ -257,7 +272,8 @@ TEST_CASE("vacuum, theta0 scatter: the mean-robust aim matches quadrature and pa
     (mean_at(c) > mean_at(d) ? b : a) = (mean_at(c) > mean_at(d) ? d : c);
   }
   const double t_star = 0.5 * (a + b);
-  INFO("robust theta0 " << r.theta0_deg << ", quadrature " << t_star << ", nominal " << r.nominal.theta0_deg);
+  INFO("robust theta0 " << r.theta0_deg << ", quadrature " << t_star << ", nominal "
+                        << r.nominal.theta0_deg);
   REQUIRE_THAT(r.theta0_deg, WithinAbs(t_star, kAimTol_deg));
   // The range falls off faster above the vacuum optimum than below: aim lower, by what the
   // quadrature says (0.23 deg).
@@ -274,18 +290,24 @@ TEST_CASE("vacuum, theta0 scatter: the mean-robust aim matches quadrature and pa
   REQUIRE(robust_result_json(r, "vacuum").find("\"stat\": \"mean\"") != std::string::npos);
 }
 
-TEST_CASE("campaign scatter: sample covariance less the estimation covariance recovers the truth", "[unit]") {
+TEST_CASE("campaign scatter: sample covariance less the estimation covariance recovers the truth",
+          "[unit]") {
   // 4000 synthetic estimates: true release scatter Ct plus estimation noise Ce (each throw
   // reports Ce). The recovered covariance's sd are within 5 % of the truth (sampling sd of a
   // variance estimate from n = 4000 is sqrt(2/n) ~ 2 % of the total, doubled for the difference).
   SynthRng rng(11);
-  const double sd_true[5] = {0.5, 2.0, 3.0, 1.0, 0.05};       // V0, theta0, alpha0, phidot0, y0 (user units)
-  const double sd_est[5] = {0.2, 0.5, 1.0, 0.4, 0.02};        // estimation noise, user units
+  const double sd_true[5] = {0.5, 2.0, 3.0, 1.0,
+                             0.05};  // V0, theta0, alpha0, phidot0, y0 (user units)
+  const double sd_est[5] = {0.2, 0.5, 1.0, 0.4, 0.02};  // estimation noise, user units
   std::vector<ReleaseEstimate> est(4000);
   for (auto& e : est) {
     double u[5];
-    for (int k = 0; k < 5; ++k) u[k] = (k == 0 ? 16.0 : k == 1 ? 40.0 : k == 4 ? 2.0 : 0.0) +
-                                       sd_true[k] * rng.normal() + sd_est[k] * rng.normal();
+    for (int k = 0; k < 5; ++k)
+      u[k] = (k == 0   ? 16.0
+              : k == 1 ? 40.0
+              : k == 4 ? 2.0
+                       : 0.0) +
+             sd_true[k] * rng.normal() + sd_est[k] * rng.normal();
     e.release = Release::from_degrees(u[0], u[1], u[2], u[3], u[4]);
     // Estimation covariance in (V0, theta0, phi0, phidot0, y0) SI: theta0 and alpha0 independent
     // means phi0 = theta0 + alpha0 carries both.
@@ -340,12 +362,14 @@ TEST_CASE("bad scatter input is refused with the field named", "[unit]") {
 
   test::TempDir dir("turbojav_cov");
   {
-    std::ofstream(dir / "bad.csv") << "# comment\nV0_mps,theta0_deg,alpha0_deg,phidot0_rad_s,y0_m\n1,0,0,0,0\n0,x,0,0,0\n";
+    std::ofstream(dir / "bad.csv")
+        << "# comment\nV0_mps,theta0_deg,alpha0_deg,phidot0_rad_s,y0_m\n1,0,0,0,0\n0,x,0,0,0\n";
   }
   REQUIRE_THROWS_WITH(read_covariance_csv(dir / "bad.csv"), Catch::Contains("bad.csv:4"));
   {
-    std::ofstream(dir / "ok.csv") << "V0_mps,theta0_deg,alpha0_deg,phidot0_rad_s,y0_m\n0.25,0.5,0,0,0\n"
-                                     "0.5,4,0,0,0\n0,0,9,0,0\n0,0,0,1,0\n0,0,0,0,0.0025\n";
+    std::ofstream(dir / "ok.csv")
+        << "V0_mps,theta0_deg,alpha0_deg,phidot0_rad_s,y0_m\n0.25,0.5,0,0,0\n"
+           "0.5,4,0,0,0\n0,0,9,0,0\n0,0,0,1,0\n0,0,0,0,0.0025\n";
   }
   const auto Cok = read_covariance_csv(dir / "ok.csv");
   REQUIRE(Cok(1, 1) == 4.0);

@@ -25,7 +25,8 @@ SimOptions cvode(double tol) {
 }
 }  // namespace
 
-TEST_CASE("dopri5, aerodynamics off: distance, flight time and apex equal the vacuum solution", "[unit]") {
+TEST_CASE("dopri5, aerodynamics off: distance, flight time and apex equal the vacuum solution",
+          "[unit]") {
   constexpr double kVacuumTol = 1e-6;  // m and s, as for CVODE
   FlightModel m;
   m.aero_off = true;
@@ -43,8 +44,9 @@ TEST_CASE("dopri5, aerodynamics off: distance, flight time and apex equal the va
   }
 }
 
-TEST_CASE("dopri5 agrees with CVODE: 1e-9 within 1e-5 m and 1e-12 within 1e-8 m of CVODE 1e-12", "[unit]") {
-  constexpr double kDefaultTol_m = 1e-5;  // the accuracy SimOptions' default promises
+TEST_CASE("dopri5 agrees with CVODE: 1e-9 within 1e-5 m and 1e-12 within 1e-8 m of CVODE 1e-12",
+          "[unit]") {
+  constexpr double kDefaultTol_m = 1e-5;    // the accuracy SimOptions' default promises
   constexpr double kTwoRoutesTol_m = 1e-8;  // both at 1e-12: the integrators' own errors ~1e-10 m
   constexpr double kRootTol_m = 1e-9;
   const Environment env;
@@ -63,7 +65,8 @@ TEST_CASE("dopri5 agrees with CVODE: 1e-9 within 1e-5 m and 1e-12 within 1e-8 m 
   }
 }
 
-TEST_CASE("dopri5 samples: on the requested times, equal to CVODE's, landing sample last", "[unit]") {
+TEST_CASE("dopri5 samples: on the requested times, equal to CVODE's, landing sample last",
+          "[unit]") {
   constexpr double kSampleTol = 1e-7;  // dense output at 1e-11 vs CVODE at 1e-12 [m, rad, m/s]
   const FlightModel m = campaign_model(0.9);
   const Environment env;
@@ -72,7 +75,8 @@ TEST_CASE("dopri5 samples: on the requested times, equal to CVODE's, landing sam
   const SimResult a = simulate(m, env, fig3(), o), b = simulate(m, env, fig3(), c);
   REQUIRE(a.samples.rows() == b.samples.rows());
   for (Eigen::Index i = 0; i < a.samples.rows(); ++i)
-    for (int k = 0; k < kNumCols; ++k) REQUIRE_THAT(a.samples(i, k), WithinAbs(b.samples(i, k), kSampleTol));
+    for (int k = 0; k < kNumCols; ++k)
+      REQUIRE_THAT(a.samples(i, k), WithinAbs(b.samples(i, k), kSampleTol));
   REQUIRE_THAT(a.samples(a.samples.rows() - 1, kColT), WithinAbs(a.flight_time_s, 1e-15));
   for (Eigen::Index i = 0; i + 1 < a.samples.rows() - 1; ++i)
     REQUIRE_THAT(a.samples(i, kColT), WithinAbs(static_cast<double>(i) / 100.0, 1e-12));
@@ -100,14 +104,18 @@ TEST_CASE("dopri5 tip contact and time limit", "[unit]") {
   SimOptions tip = dopri(1e-9);
   tip.ground = GroundContact::kTip;
   const SimResult t = simulate(m, env, fig3(), tip);
-  const double tip_y = t.landing_state[kY] + m.javelin.com_from_tip_m * std::sin(t.landing_state[kPhi]);
+  const double tip_y =
+      t.landing_state[kY] + m.javelin.com_from_tip_m * std::sin(t.landing_state[kPhi]);
   REQUIRE_THAT(tip_y, WithinAbs(0.0, kRootTol_m));
   const SimResult com = simulate(m, env, fig3(), dopri(1e-9));
-  REQUIRE_THAT(t.distance_m, WithinAbs(simulate(m, env, fig3(), [] {
-                                         SimOptions c = cvode(1e-12);
-                                         c.ground = GroundContact::kTip;
-                                         return c;
-                                       }()).distance_m, 1e-5));
+  REQUIRE_THAT(t.distance_m, WithinAbs(simulate(m, env, fig3(),
+                                                [] {
+                                                  SimOptions c = cvode(1e-12);
+                                                  c.ground = GroundContact::kTip;
+                                                  return c;
+                                                }())
+                                           .distance_m,
+                                       1e-5));
   REQUIRE(t.flight_time_s < com.flight_time_s);  // the tip (pointing down) lands first
   SimOptions short_run = dopri(1e-9);
   short_run.t_max_s = 0.5;

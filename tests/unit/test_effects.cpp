@@ -55,7 +55,8 @@ TEST_CASE("wind enters through the air-relative velocity", "[unit]") {
   windy.effects.push_back(make_effect("wind", {-3.0}));  // head wind
   const State s = st(14.0, 5.0, 0.6, -1.0);
   const State moved = st(17.0, 5.0, 0.6, -1.0);  // same air-relative velocity in still air
-  const State dw = state_derivative(windy, env, 0.0, s), ds = state_derivative(still, env, 0.0, moved);
+  const State dw = state_derivative(windy, env, 0.0, s),
+              ds = state_derivative(still, env, 0.0, moved);
   for (int i = 2; i < 6; ++i) REQUIRE_THAT(dw[i], WithinAbs(ds[i], 1e-12));
 }
 
@@ -91,7 +92,8 @@ TEST_CASE("drag_incidence adds dCd2 sin^2(alpha): nothing at zero incidence", "[
   // Along the velocity (alpha = 0): unchanged.
   const double th = std::atan2(5.0, 14.0);
   const State s0 = st(14.0, 5.0, th, 0.0);
-  REQUIRE_THAT(aero_loads(m, env, 0.0, s0).coeffs.cd, WithinAbs(aero_loads(plain, env, 0.0, s0).coeffs.cd, 1e-12));
+  REQUIRE_THAT(aero_loads(m, env, 0.0, s0).coeffs.cd,
+               WithinAbs(aero_loads(plain, env, 0.0, s0).coeffs.cd, 1e-12));
   // At alpha = 0.3 rad: Cd + 2 sin^2(0.3); lift and moment untouched.
   const State s1 = st(14.0, 5.0, th + 0.3, 0.0);
   const Loads a = aero_loads(m, env, 0.0, s1), b = aero_loads(plain, env, 0.0, s1);

@@ -8,8 +8,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 #include <string>
 
@@ -65,7 +65,7 @@ TEST_CASE("CVODE giving up is a SolverError with its cause, flag and time", "[un
     CAPTURE(msg);
     CHECK(e.flag() == -1);  // CV_TOO_MUCH_WORK
     CHECK(e.t_s() > 0.0);
-    CHECK(e.t_s() < 1.0);   // far before the ~1.6 s landing
+    CHECK(e.t_s() < 1.0);  // far before the ~1.6 s landing
     CHECK(msg.find("CV_TOO_MUCH_WORK") != std::string::npos);
     CHECK(msg.find("max_steps") != std::string::npos);
   }
@@ -75,8 +75,7 @@ TEST_CASE("CVODE giving up is a SolverError with its cause, flag and time", "[un
   REQUIRE_THROWS_WITH(simulate(m, Environment{}, r, o), Catch::Contains("SimOptions::rtol"));
 }
 
-TEST_CASE("a flight leaving the measured alpha range is counted in time_beyond_table_s",
-          "[unit]") {
+TEST_CASE("a flight leaving the measured alpha range is counted in time_beyond_table_s", "[unit]") {
   const FlightModel m = bundled_model(0.9);
   const double edge = m.aero.alpha_edge_rad();
   REQUIRE(edge > 0.0);
@@ -87,7 +86,8 @@ TEST_CASE("a flight leaving the measured alpha range is counted in time_beyond_t
   REQUIRE(in.brief_report().find("beyond the measured alpha range") == std::string::npos);
   // Released 30 deg beyond the last tabulated alpha: some time is spent there, reported.
   const double alpha0_deg = rad_to_deg(edge) + 30.0;
-  const SimResult out = simulate(m, Environment{}, Release::from_degrees(16, 42, alpha0_deg, 0, 2.0));
+  const SimResult out =
+      simulate(m, Environment{}, Release::from_degrees(16, 42, alpha0_deg, 0, 2.0));
   REQUIRE(out.status == SimStatus::kLanded);
   REQUIRE(out.alpha_max_rad > edge);
   CHECK(out.time_beyond_table_s > 0.0);
@@ -146,7 +146,8 @@ TEST_CASE("a campaign track with a gap: error naming file and gap, or skipped wi
   CHECK(c.throws.size() == 2);
   bool warned = false;
   for (const auto& w : c.warnings)
-    warned = warned || (w.find("throw_03.csv") != std::string::npos && w.find("skipped") != std::string::npos);
+    warned = warned || (w.find("throw_03.csv") != std::string::npos &&
+                        w.find("skipped") != std::string::npos);
   CHECK(warned);
   for (const auto& t : c.throws) CHECK(t.id != 3);
   // The CLI: an error (exit 1) naming the file, or with --skip-bad a partial result (exit 3)
@@ -197,8 +198,9 @@ TEST_CASE("a release track with outlier samples: ignored and counted in the CLI'
   CHECK(j["message"].get<std::string>().find("outlier") != std::string::npos);
   CHECK_THAT(j["V0_mps"].get<double>(), WithinAbs(truth.V0_mps, 0.1));
   // A track with non-increasing time is rejected with file and line.
-  write_file_atomic(d / "bad.csv", "t_s,x_m,y_m,phi_deg\n0,0,2,30\n0.002,0.02,2,30\n0.001,0.04,2,30\n"
-                                   "0.003,0.06,2,30\n0.004,0.08,2,30\n0.005,0.1,2,30\n");
+  write_file_atomic(d / "bad.csv",
+                    "t_s,x_m,y_m,phi_deg\n0,0,2,30\n0.002,0.02,2,30\n0.001,0.04,2,30\n"
+                    "0.003,0.06,2,30\n0.004,0.08,2,30\n0.005,0.1,2,30\n");
   REQUIRE(run(kJavSim + " release " + (d / "bad.csv"), d, &out, &err) == 1);
   CHECK(err.find("bad.csv") != std::string::npos);
   CHECK(err.find("error:") == 0);
@@ -211,11 +213,13 @@ TEST_CASE("a video where the javelin leaves the frame: partial result, exit 3, f
   const std::string clip = d / "leaves.mp4";
   // Release camera, half resolution, 200 frames at 500 fps = 0.4 s: the javelin crosses the
   // 2.7 m wide field of view in about 0.2 s and leaves it.
-  REQUIRE(run(std::string(TURBOJAV_JAV_RENDER) + " " + clip + " --camera release --scale 0.5 --frames 200",
+  REQUIRE(run(std::string(TURBOJAV_JAV_RENDER) + " " + clip +
+                  " --camera release --scale 0.5 --frames 200",
               d) == 0);
   std::string out, err;
-  const int code = run(std::string(TURBOJAV_JAV_TRACK) + " " + clip + " --json --out " + (d / "t.csv"), d,
-                       &out, &err);
+  const int code =
+      run(std::string(TURBOJAV_JAV_TRACK) + " " + clip + " --json --out " + (d / "t.csv"), d, &out,
+          &err);
   CAPTURE(err);
   REQUIRE(code == 3);
   const auto j = nlohmann::json::parse(out);

@@ -28,7 +28,8 @@ FitThrow faulty_throw(const FlightModel& m, const Release& r, const FieldInstrum
   std::vector<double> t_true;
   Track f;
   for (int k = 0;; ++k) {
-    const double tf = ins.time_offset_s + k / kRate_hz;  // the camera's stamps start at its own release
+    const double tf =
+        ins.time_offset_s + k / kRate_hz;  // the camera's stamps start at its own release
     const double tt = ins.true_time_s(tf);
     if (tt > whole.flight_time_s) break;
     if (tt < 0) continue;
@@ -58,14 +59,16 @@ FitProblem problem(const FieldInstrument& truth) {
   p.noise.pos_m = kNoisePos_m;
   p.noise.phi_rad = deg_to_rad(kNoisePhi_deg);
   int id = 0;
-  for (const Release& r : releases()) p.throws.push_back(faulty_throw(p.base_model, r, truth, ++id));
+  for (const Release& r : releases())
+    p.throws.push_back(faulty_throw(p.base_model, r, truth, ++id));
   p.instruments = {{"field_time_scale", {}}, {"field_pos_scale", {}}, {"field_time_offset", {}}};
   return p;
 }
 
 }  // namespace
 
-TEST_CASE("fit: field time scale, position scale and offset recovered with either Jacobian", "[unit]") {
+TEST_CASE("fit: field time scale, position scale and offset recovered with either Jacobian",
+          "[unit]") {
   FieldInstrument truth;
   truth.time_scale = 1.04;
   truth.pos_scale = 0.985;
@@ -78,7 +81,8 @@ TEST_CASE("fit: field time scale, position scale and offset recovered with eithe
     o.threads = 1;
     const FitResult r = fit(p, o);
     INFO(r.brief_report());
-    REQUIRE(r.param_names == std::vector<std::string>{"field_time_scale.scale", "field_pos_scale.scale",
+    REQUIRE(r.param_names == std::vector<std::string>{"field_time_scale.scale",
+                                                      "field_pos_scale.scale",
                                                       "field_time_offset.offset_s"});
     REQUIRE_THAT(r.params[0], WithinAbs(truth.time_scale, kRecoverAbs));
     REQUIRE_THAT(r.params[1], WithinAbs(truth.pos_scale, kRecoverAbs));
@@ -97,7 +101,8 @@ TEST_CASE("fit: instrument terms next to an effect; neutral instrument = no inst
   o.threads = 1;
   const FitResult r = fit(p, o);
   INFO(r.brief_report());
-  REQUIRE(r.param_names == std::vector<std::string>{"pitch_damping_quadratic.k", "field_pos_scale.scale"});
+  REQUIRE(r.param_names ==
+          std::vector<std::string>{"pitch_damping_quadratic.k", "field_pos_scale.scale"});
   REQUIRE_THAT(r.params[0], WithinAbs(0.9, kRecoverAbs));
   REQUIRE_THAT(r.params[1], WithinAbs(1.0, kRecoverAbs));
 }
@@ -112,7 +117,8 @@ TEST_CASE("corrected_track inverts the measurement model", "[unit]") {
   const Track c = corrected_track(t.flight, ins);
   REQUIRE(c.size() == t.flight.size());
   for (size_t k = 0; k < c.size(); ++k) {
-    REQUIRE_THAT(c.t_s[k], WithinAbs((t.flight.t_s[k] - ins.time_offset_s) / ins.time_scale, kExact));
+    REQUIRE_THAT(c.t_s[k],
+                 WithinAbs((t.flight.t_s[k] - ins.time_offset_s) / ins.time_scale, kExact));
     REQUIRE_THAT(c.x_m[k] * ins.pos_scale, WithinAbs(t.flight.x_m[k], kExact));
   }
   // Frames stamped before the release instant are dropped.

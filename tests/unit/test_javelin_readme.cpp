@@ -17,7 +17,8 @@ constexpr double kConversionRel = 1e-12;
 
 std::string write_readme(const test::TempDir& dir, const std::string& rows) {
   const std::string p = dir / "README.md";
-  std::ofstream(p) << "# campaign\n\n## Javelin\n\n| quantity | value |\n| --- | --- |\n" << rows
+  std::ofstream(p) << "# campaign\n\n## Javelin\n\n| quantity | value |\n| --- | --- |\n"
+                   << rows
                    << "\n## Files\n\n| file | content |\n| --- | --- |\n| `throws.csv` | tape |\n";
   return p;
 }
@@ -62,11 +63,12 @@ TEST_CASE("javelin_readme: the bundled campaign README gives Table 1", "[unit]")
 TEST_CASE("javelin_readme: units are converted to SI", "[unit]") {
   test::TempDir d;
   SECTION("g, mm, cm^2, cm, g cm^2") {
-    const auto p = write_readme(d,
-                                "| length l | 696 mm |\n| mass m | 307 g |\n| diameter d | 3.72 cm |\n"
-                                "| reference cross-section S | 10.9 cm^2 |\n"
-                                "| centre of mass from the tip | 37.6 cm |\n"
-                                "| pitch moment of inertia | 134000 g cm^2 |\n");
+    const auto p =
+        write_readme(d,
+                     "| length l | 696 mm |\n| mass m | 307 g |\n| diameter d | 3.72 cm |\n"
+                     "| reference cross-section S | 10.9 cm^2 |\n"
+                     "| centre of mass from the tip | 37.6 cm |\n"
+                     "| pitch moment of inertia | 134000 g cm^2 |\n");
     require_table1(read_javelin_readme(p)->javelin);
   }
   SECTION("superscripts, middle dots, mm^2, kg mm^2, no space") {
@@ -123,7 +125,8 @@ TEST_CASE("javelin_readme: bad tables fail naming file and line", "[unit]") {
   }
   SECTION("a javelin that is not physical") {
     const auto p = with("0.376 m", "0.9 m");  // centre of mass beyond the tail
-    REQUIRE(data_error([&] { read_javelin_readme(p); }).find("com_from_tip_m") != std::string::npos);
+    REQUIRE(data_error([&] { read_javelin_readme(p); }).find("com_from_tip_m") !=
+            std::string::npos);
   }
 }
 
@@ -131,6 +134,7 @@ TEST_CASE("javelin_readme: no file or no javelin table is no table", "[unit]") {
   test::TempDir d;
   REQUIRE_FALSE(read_javelin_readme(d / "missing.md").has_value());
   const std::string p = d / "README.md";
-  std::ofstream(p) << "# Synthetic campaign\n\n| file | content |\n| --- | --- |\n| `a.csv` | x |\n";
+  std::ofstream(p)
+      << "# Synthetic campaign\n\n| file | content |\n| --- | --- |\n| `a.csv` | x |\n";
   REQUIRE_FALSE(read_javelin_readme(p).has_value());
 }

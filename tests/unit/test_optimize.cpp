@@ -17,9 +17,12 @@ namespace {
 // Vacuum range from height h: R = V cos(t) / g (V sin(t) + sqrt(V^2 sin^2(t) + 2 g h)),
 // maximal at tan(t*) = V / sqrt(V^2 + 2 g h).
 double vacuum_range(double V, double h, double t, double g) {
-  return V * std::cos(t) / g * (V * std::sin(t) + std::sqrt(V * V * std::sin(t) * std::sin(t) + 2 * g * h));
+  return V * std::cos(t) / g *
+         (V * std::sin(t) + std::sqrt(V * V * std::sin(t) * std::sin(t) + 2 * g * h));
 }
-double vacuum_optimum_rad(double V, double h, double g) { return std::atan(V / std::sqrt(V * V + 2 * g * h)); }
+double vacuum_optimum_rad(double V, double h, double g) {
+  return std::atan(V / std::sqrt(V * V + 2 * g * h));
+}
 
 // Small budgets keep the tests at about a second each.
 OptimizeOptions quick() {
@@ -39,7 +42,8 @@ FlightModel nominal() {
 
 }  // namespace
 
-TEST_CASE("aerodynamics off: optimum is the closed-form vacuum angle of a raised release", "[unit]") {
+TEST_CASE("aerodynamics off: optimum is the closed-form vacuum angle of a raised release",
+          "[unit]") {
   // The local polish stops at steps of 1e-7 of the 60 deg bound width (6e-6 deg); the distance
   // is smooth in theta0 to far below the 1e-9 m the maximum needs, so 1e-3 deg leaves margin.
   constexpr double kAngleTol_deg = 1e-3;
@@ -48,7 +52,8 @@ TEST_CASE("aerodynamics off: optimum is the closed-form vacuum angle of a raised
   m.aero_off = true;
   const Environment env;
   for (auto [V, h] : {std::pair{16.0, 2.0}, std::pair{10.0, 10.0}}) {
-    const OptimizeResult r = optimize_release(m, env, V, h, ReleaseBounds{}, FixedRelease{}, quick());
+    const OptimizeResult r =
+        optimize_release(m, env, V, h, ReleaseBounds{}, FixedRelease{}, quick());
     const double t_star = vacuum_optimum_rad(V, h, env.g_mps2);
     INFO("V0 " << V << " y0 " << h << ": theta0 " << r.theta0_deg << " vs " << rad_to_deg(t_star));
     REQUIRE_THAT(r.theta0_deg, WithinAbs(rad_to_deg(t_star), kAngleTol_deg));
@@ -67,7 +72,8 @@ TEST_CASE("optimum with aerodynamics is a local maximum on a fine stencil", "[un
   const std::array<double, 3> h = {0.05, 0.05, 0.005};
   const FlightModel m = nominal();
   const Environment env;
-  const OptimizeResult r = optimize_release(m, env, 16.0, 2.0, ReleaseBounds{}, FixedRelease{}, quick());
+  const OptimizeResult r =
+      optimize_release(m, env, 16.0, 2.0, ReleaseBounds{}, FixedRelease{}, quick());
   REQUIRE(r.starts_agree);
   for (int k = 0; k < 3; ++k) {
     REQUIRE_FALSE(r.at_lower[k]);
@@ -78,9 +84,9 @@ TEST_CASE("optimum with aerodynamics is a local maximum on a fine stencil", "[un
     for (int b = -1; b <= 1; ++b)
       for (int c = -1; c <= 1; ++c) {
         if (a == 0 && b == 0 && c == 0) continue;
-        const double d = release_distance(sim, m, env, 16.0, 2.0, r.theta0_deg + a * h[0],
-                                          r.alpha0_deg + b * h[1], r.phidot0_rad_s + c * h[2],
-                                          quick().sim);
+        const double d =
+            release_distance(sim, m, env, 16.0, 2.0, r.theta0_deg + a * h[0],
+                             r.alpha0_deg + b * h[1], r.phidot0_rad_s + c * h[2], quick().sim);
         INFO("neighbour " << a << "," << b << "," << c << ": " << d << " vs " << r.distance_m);
         REQUIRE(d <= r.distance_m + kNoise_m);
       }
@@ -89,8 +95,9 @@ TEST_CASE("optimum with aerodynamics is a local maximum on a fine stencil", "[un
   // Curvature report: losses positive at a maximum; consistent with the second derivative.
   for (int k = 0; k < 3; ++k) {
     REQUIRE(r.curvature.loss_m[k] > 0.0);
-    REQUIRE_THAT(r.curvature.loss_m[k],
-                 WithinRel(-0.5 * r.curvature.d2_distance[k] * r.curvature.step[k] * r.curvature.step[k], 1e-9));
+    REQUIRE_THAT(r.curvature.loss_m[k], WithinRel(-0.5 * r.curvature.d2_distance[k] *
+                                                      r.curvature.step[k] * r.curvature.step[k],
+                                                  1e-9));
   }
 }
 
@@ -101,7 +108,7 @@ TEST_CASE("bounds and fixed variables are honoured", "[unit]") {
   b.theta0_min_deg = 20.0;
   b.theta0_max_deg = 30.0;  // the free optimum (~42 deg) lies above: the result sits on the bound
   b.alpha0_min_deg = 2.0;
-  b.alpha0_max_deg = 8.0;   // above the free optimum (~-0.5 deg)
+  b.alpha0_max_deg = 8.0;  // above the free optimum (~-0.5 deg)
   const OptimizeResult r = optimize_release(m, env, 16.0, 2.0, b, FixedRelease{}, quick());
   REQUIRE(r.theta0_deg >= b.theta0_min_deg);
   REQUIRE(r.theta0_deg <= b.theta0_max_deg);
@@ -125,11 +132,13 @@ TEST_CASE("bounds and fixed variables are honoured", "[unit]") {
   Simulator sim;
   const SimOptions so = quick().sim;
   for (double da : {-0.05, 0.05})
-    REQUIRE(release_distance(sim, m, env, 16.0, 2.0, 35.0, rf.alpha0_deg + da, -1.0, so) <= rf.distance_m + 1e-6);
+    REQUIRE(release_distance(sim, m, env, 16.0, 2.0, 35.0, rf.alpha0_deg + da, -1.0, so) <=
+            rf.distance_m + 1e-6);
   // All fixed: just the flight.
   f.alpha0_deg = 0.0;
   const OptimizeResult ra = optimize_release(m, env, 16.0, 2.0, ReleaseBounds{}, f, quick());
-  REQUIRE_THAT(ra.distance_m, WithinAbs(release_distance(sim, m, env, 16.0, 2.0, 35.0, 0.0, -1.0, so), 1e-12));
+  REQUIRE_THAT(ra.distance_m,
+               WithinAbs(release_distance(sim, m, env, 16.0, 2.0, 35.0, 0.0, -1.0, so), 1e-12));
 }
 
 TEST_CASE("inverted or infeasible bounds and fixed values give a clear error", "[unit]") {
@@ -143,7 +152,8 @@ TEST_CASE("inverted or infeasible bounds and fixed values give a clear error", "
                       Catch::Contains("alpha0_deg lower bound") && Catch::Contains("inverted"));
   ReleaseBounds e;
   e.theta0_min_deg = e.theta0_max_deg = 40.0;
-  REQUIRE_THROWS_WITH(optimize_release(m, env, 16.0, 2.0, e), Catch::Contains("theta0_deg lower bound"));
+  REQUIRE_THROWS_WITH(optimize_release(m, env, 16.0, 2.0, e),
+                      Catch::Contains("theta0_deg lower bound"));
   ReleaseBounds far;
   far.theta0_max_deg = 95.0;
   REQUIRE_THROWS_WITH(optimize_release(m, env, 16.0, 2.0, far), Catch::Contains("89.9"));
@@ -175,13 +185,14 @@ TEST_CASE("distance map: threads agree with one thread and with single flights",
   const DistanceMap one = distance_map(m, env, 16.0, 2.0, {35.0, 45.0}, o);
   REQUIRE(two.n_threads == 2);
   REQUIRE(two.distance_m.size() == 2u * 7u * 7u);
-  for (size_t i = 0; i < two.distance_m.size(); ++i) REQUIRE(two.distance_m[i] == one.distance_m[i]);
+  for (size_t i = 0; i < two.distance_m.size(); ++i)
+    REQUIRE(two.distance_m[i] == one.distance_m[i]);
   REQUIRE(two.alpha0_deg.front() == -20.0);
   REQUIRE(two.alpha0_deg.back() == 20.0);
   REQUIRE(two.phidot0_rad_s.back() == 10.0);
   Simulator sim;
   REQUIRE(two.at(1, 2, 5) == release_distance(sim, m, env, 16.0, 2.0, 45.0, two.alpha0_deg[2],
-                                               two.phidot0_rad_s[5], o.sim));
+                                              two.phidot0_rad_s[5], o.sim));
   const std::string csv = distance_map_csv(two);
   REQUIRE(std::count(csv.begin(), csv.end(), '\n') == 1 + 2 * 49);
   MapOptions bad;
@@ -190,7 +201,8 @@ TEST_CASE("distance map: threads agree with one thread and with single flights",
   REQUIRE_THROWS_AS(distance_map(m, env, 16.0, 2.0, {}, MapOptions{}), InvalidInput);
 }
 
-TEST_CASE("sweep integrator default: map distances within 5e-5 m of a 1e-12 CVODE reference", "[unit]") {
+TEST_CASE("sweep integrator default: map distances within 5e-5 m of a 1e-12 CVODE reference",
+          "[unit]") {
   // The default (Dopri5, 1e-9) was chosen by its measured worst case over the full Fig. 4 maps
   // at V0 12/16/20 m/s: 2.2e-5 m (turbojav_bench_table --map-accuracy). Here a coarse grid over
   // the same range, at the slowest and fastest speed, against CVODE Adams at 1e-12.
@@ -208,8 +220,8 @@ TEST_CASE("sweep integrator default: map distances within 5e-5 m of a 1e-12 CVOD
     for (size_t t = 0; t < 2; ++t)
       for (size_t i = 0; i < dm.alpha0_deg.size(); ++i)
         for (size_t j = 0; j < dm.phidot0_rad_s.size(); ++j) {
-          const double d = release_distance(sim, m, env, V0, 2.0, dm.theta0_deg[t], dm.alpha0_deg[i],
-                                            dm.phidot0_rad_s[j], ref);
+          const double d = release_distance(sim, m, env, V0, 2.0, dm.theta0_deg[t],
+                                            dm.alpha0_deg[i], dm.phidot0_rad_s[j], ref);
           worst = std::max(worst, std::fabs(dm.at(t, i, j) - d));
         }
   }
@@ -222,7 +234,8 @@ TEST_CASE("sweep integrator default: map distances within 5e-5 m of a 1e-12 CVOD
 TEST_CASE("analyze JSON: selected effects are built by name; bad entries name the file", "[unit]") {
   const std::string p = "test_model_effects.json";
   auto write = [&](const std::string& s) { std::ofstream(p) << s; };
-  write(R"({"selected": [{"effect": "pitch_damping_quadratic", "params": {"k": 0.91}, "params_std": {"k": 0.02}},
+  write(
+      R"({"selected": [{"effect": "pitch_damping_quadratic", "params": {"k": 0.91}, "params_std": {"k": 0.02}},
                          {"effect": "wind", "params": {"wind_x_mps": -1.5}}]})");
   const EffectList e = read_model_effects_json(p);
   REQUIRE(e.size() == 2);
@@ -232,7 +245,8 @@ TEST_CASE("analyze JSON: selected effects are built by name; bad entries name th
   write(R"({"selected": []})");
   REQUIRE(read_model_effects_json(p).empty());
   write(R"({"selected": [{"effect": "no_such_term", "params": {}}]})");
-  REQUIRE_THROWS_WITH(read_model_effects_json(p), Catch::Contains(p) && Catch::Contains("unknown effect"));
+  REQUIRE_THROWS_WITH(read_model_effects_json(p),
+                      Catch::Contains(p) && Catch::Contains("unknown effect"));
   write(R"({"selected": [{"effect": "wind", "params": {"speed": 1}}]})");
   REQUIRE_THROWS_WITH(read_model_effects_json(p), Catch::Contains("wind_x_mps"));
   write(R"({"candidates": []})");

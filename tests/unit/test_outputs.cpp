@@ -43,7 +43,8 @@ std::map<std::string, std::string> snapshot(const fs::path& dir) {
 std::vector<std::string> stray_temporaries(const fs::path& dir) {
   std::vector<std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.path().filename().string().find(".tmp.") != std::string::npos) out.push_back(e.path().string());
+    if (e.path().filename().string().find(".tmp.") != std::string::npos)
+      out.push_back(e.path().string());
   return out;
 }
 
@@ -56,7 +57,8 @@ const std::string kJavSim = TURBOJAV_JAV_SIM;
 
 }  // namespace
 
-TEST_CASE("write_file_atomic: content in place, old content replaced, no temporary left", "[unit]") {
+TEST_CASE("write_file_atomic: content in place, old content replaced, no temporary left",
+          "[unit]") {
   TempDir d;
   const std::string p = d / "out.csv";
   write_file_atomic(p, "a,b\n1,2\n");
@@ -133,8 +135,8 @@ TEST_CASE("jav_sim map interrupted by SIGINT: no output file, no temporary", "[u
     const int devnull = ::open("/dev/null", O_WRONLY);
     ::dup2(devnull, 1);
     ::dup2(devnull, 2);
-    ::execl(kJavSim.c_str(), kJavSim.c_str(), "map", "--grid", "301", "--theta0", "30,40,50", "--out",
-            out.c_str(), static_cast<char*>(nullptr));
+    ::execl(kJavSim.c_str(), kJavSim.c_str(), "map", "--grid", "301", "--theta0", "30,40,50",
+            "--out", out.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(400));
@@ -152,7 +154,8 @@ TEST_CASE("re-running synth, aero, map, fit --json and analyze --json gives byte
   TempDir d;
   const std::string camp = d / "camp";
   // synth: the whole folder, twice into the same place.
-  const std::string synth = kJavSim + " synth " + camp + " --throws 4 --seed 7 --force > /dev/null 2>&1";
+  const std::string synth =
+      kJavSim + " synth " + camp + " --throws 4 --seed 7 --force > /dev/null 2>&1";
   REQUIRE(run(synth) == 0);
   const auto s1 = snapshot(camp);
   REQUIRE(s1.size() >= 4 + 4 + 3);

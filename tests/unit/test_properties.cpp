@@ -44,9 +44,10 @@ bool all_finite(const SimResult& r) {
 
 }  // namespace
 
-TEST_CASE("mirror symmetry: (alpha0, phidot0) -> (-alpha0, -phidot0) at theta0 = 0, g = 0 "
-          "mirrors the flight about the release line",
-          "[unit]") {
+TEST_CASE(
+    "mirror symmetry: (alpha0, phidot0) -> (-alpha0, -phidot0) at theta0 = 0, g = 0 "
+    "mirrors the flight about the release line",
+    "[unit]") {
   // With g = 0 and theta0 = 0 the problem is symmetric under y - y0 -> -(y - y0): Cd even,
   // Cl and Cm odd, the quadratic damping odd in phidot. Both flights are integrated with the
   // same tolerances; rounding of y0 +- dy changes the step sequence, so the two differ by the
@@ -101,7 +102,8 @@ TEST_CASE("distance, flight time, apex and extremes do not depend on the output 
   // samples must not move them beyond the integration accuracy (default rtol: 1e-5 m).
   constexpr double kRateTol_m = 1e-6;
   constexpr double kRateTol_rad = 1e-6;
-  const FlightModel m = model_with_k(read_aero_csv(test::data_dir() + "/aero_coefficients.csv"), 0.9);
+  const FlightModel m =
+      model_with_k(read_aero_csv(test::data_dir() + "/aero_coefficients.csv"), 0.9);
   const Environment env;
   for (const Release& r : {Release::from_degrees(14.4, 37.2, 13.8, -5.35, 2.21),
                            Release::from_degrees(20.0, 43.0, -0.4, -0.36, 2.0)}) {
@@ -156,7 +158,8 @@ TEST_CASE("no NaN for any release inside the documented domain (seeded random sw
           "[unit]") {
   // Domain (Release::validate): 0 < V0 <= 60 m/s, |theta0| < 89.9 deg, |alpha0| <= 180 deg,
   // |phidot0| <= 100 rad/s, 0 < y0 <= 100 m. Every flight must land with finite numbers.
-  const FlightModel m = model_with_k(read_aero_csv(test::data_dir() + "/aero_coefficients.csv"), 0.9);
+  const FlightModel m =
+      model_with_k(read_aero_csv(test::data_dir() + "/aero_coefficients.csv"), 0.9);
   const Environment env;
   SimOptions o;
   o.rate_hz = 50.0;
@@ -165,7 +168,8 @@ TEST_CASE("no NaN for any release inside the documented domain (seeded random sw
     for (double th : {-89.8, 0.0, 89.8})
       for (double al : {-180.0, 0.0, 180.0})
         for (double pd : {-100.0, 100.0})
-          for (double y0 : {0.001, 100.0}) releases.push_back(Release::from_degrees(V0, th, al, pd, y0));
+          for (double y0 : {0.001, 100.0})
+            releases.push_back(Release::from_degrees(V0, th, al, pd, y0));
   std::mt19937_64 rng(20261212);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int i = 0; i < 300; ++i)
@@ -174,7 +178,8 @@ TEST_CASE("no NaN for any release inside the documented domain (seeded random sw
                                              1e-3 + 99.999 * u(rng)));
   Simulator sim;
   for (const Release& r : releases) {
-    CAPTURE(r.V0_mps, rad_to_deg(r.theta0_rad), rad_to_deg(r.alpha0_rad()), r.phidot0_rad_s, r.y0_m);
+    CAPTURE(r.V0_mps, rad_to_deg(r.theta0_rad), rad_to_deg(r.alpha0_rad()), r.phidot0_rad_s,
+            r.y0_m);
     REQUIRE_NOTHROW(r.validate());
     const SimResult s = sim.run(m, env, r, o);
     REQUIRE(s.status == SimStatus::kLanded);
@@ -187,7 +192,8 @@ TEST_CASE("no NaN for any release inside the documented domain (seeded random sw
 }
 
 TEST_CASE("a release outside the domain is a clear InvalidInput naming the field", "[unit]") {
-  const FlightModel m = model_with_k(read_aero_csv(test::data_dir() + "/aero_coefficients.csv"), 0.0);
+  const FlightModel m =
+      model_with_k(read_aero_csv(test::data_dir() + "/aero_coefficients.csv"), 0.0);
   const Environment env;
   struct Bad {
     double V0, th, al, pd, y0;

@@ -19,11 +19,11 @@ using namespace turbojav;
 namespace {
 
 // Targets of the throws issue (median absolute errors at the campaign's noise level).
-constexpr double kTargetV0Rel = 0.005;          // 0.5 %
+constexpr double kTargetV0Rel = 0.005;  // 0.5 %
 constexpr double kTargetTheta0Deg = 0.3;
 constexpr double kTargetAlpha0Deg = 0.5;
-constexpr double kTargetPhidot0 = 0.3;          // rad/s
-constexpr double kTargetY0 = 0.005;             // m
+constexpr double kTargetPhidot0 = 0.3;  // rad/s
+constexpr double kTargetY0 = 0.005;     // m
 // Campaign README noise: release camera 2 mm, 0.3 deg.
 constexpr double kPosNoise = 0.002;
 constexpr double kPhiNoiseDeg = 0.3;
@@ -31,7 +31,7 @@ constexpr double kPhiNoiseDeg = 0.3;
 struct Case {
   const char* name;
   double rate_hz, t0_s, duration_s;
-  double k;          // quadratic pitch damping in the truth (the estimator uses k = 0)
+  double k;  // quadratic pitch damping in the truth (the estimator uses k = 0)
   ReleaseMethod method;
   const char* effect = nullptr;  // another in-flight term of the truth, with parameter value
   double value = 0.0;
@@ -98,20 +98,25 @@ Errors run_case(const Case& c, int n_seeds) {
 }
 
 void print_case(const Case& c, const Errors& e) {
-  std::printf("%-34s median |err|: V0 %.3f %%  theta0 %.3f deg  alpha0 %.3f deg  phidot0 %.3f rad/s"
-              "  y0 %.2f mm | rms z: %.2f %.2f %.2f %.2f %.2f\n",
-              c.name, 100 * median(e.V0_rel), median(e.theta0_deg), median(e.alpha0_deg),
-              median(e.phidot0), 1e3 * median(e.y0), rms(e.zV0), rms(e.ztheta0), rms(e.zalpha0),
-              rms(e.zphidot0), rms(e.zy0));
+  std::printf(
+      "%-34s median |err|: V0 %.3f %%  theta0 %.3f deg  alpha0 %.3f deg  phidot0 %.3f rad/s"
+      "  y0 %.2f mm | rms z: %.2f %.2f %.2f %.2f %.2f\n",
+      c.name, 100 * median(e.V0_rel), median(e.theta0_deg), median(e.alpha0_deg), median(e.phidot0),
+      1e3 * median(e.y0), rms(e.zV0), rms(e.ztheta0), rms(e.zalpha0), rms(e.zphidot0), rms(e.zy0));
 }
 
-const Case kCampaignNominal{"1000 fps, 0.1 s, truth k = 0", 1000, 0.0, 0.1, 0.0, ReleaseMethod::kEngine};
-const Case kCampaignDamped{"1000 fps, 0.1 s, truth k = 0.9", 1000, 0.0, 0.1, 0.9, ReleaseMethod::kEngine};
-const Case kFootage{"500 fps, 0.12 s (footage), k = 0.9", 500, 0.001276, 0.12, 0.9, ReleaseMethod::kEngine};
-const Case kPolyDamped{"polynomial, 1000 fps, k = 0.9", 1000, 0.0, 0.1, 0.9, ReleaseMethod::kPolynomial};
+const Case kCampaignNominal{"1000 fps, 0.1 s, truth k = 0", 1000, 0.0, 0.1, 0.0,
+                            ReleaseMethod::kEngine};
+const Case kCampaignDamped{
+    "1000 fps, 0.1 s, truth k = 0.9", 1000, 0.0, 0.1, 0.9, ReleaseMethod::kEngine};
+const Case kFootage{
+    "500 fps, 0.12 s (footage), k = 0.9", 500, 0.001276, 0.12, 0.9, ReleaseMethod::kEngine};
+const Case kPolyDamped{"polynomial, 1000 fps, k = 0.9", 1000, 0.0, 0.1, 0.9,
+                       ReleaseMethod::kPolynomial};
 
 void require_targets(const Errors& e) {
-  INFO("median V0 error " << 100 * median(e.V0_rel) << " % (target " << 100 * kTargetV0Rel << " %)");
+  INFO("median V0 error " << 100 * median(e.V0_rel) << " % (target " << 100 * kTargetV0Rel
+                          << " %)");
   CHECK(median(e.V0_rel) < kTargetV0Rel);
   INFO("median theta0 error " << median(e.theta0_deg) << " deg");
   CHECK(median(e.theta0_deg) < kTargetTheta0Deg);
@@ -139,7 +144,8 @@ constexpr int kSeeds = 40;
 
 }  // namespace
 
-TEST_CASE("release: engine fit meets the targets at the campaign's noise, nominal truth", "[unit]") {
+TEST_CASE("release: engine fit meets the targets at the campaign's noise, nominal truth",
+          "[unit]") {
   const Errors e = run_case(kCampaignNominal, kSeeds);
   require_targets(e);
   require_calibrated(e);
@@ -170,7 +176,8 @@ const std::vector<Case> kOtherEffects = {
     {"wind -4 m/s (head wind)", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "wind", -4.0},
     {"wind +4 m/s", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "wind", 4.0},
     {"wind_vertical +2 m/s", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "wind_vertical", 2.0},
-    {"pitch_damping_linear Cmq -15", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "pitch_damping_linear", -15.0},
+    {"pitch_damping_linear Cmq -15", 1000, 0, 0.1, 0, ReleaseMethod::kEngine,
+     "pitch_damping_linear", -15.0},
     {"drag_scale 1.4", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "drag_scale", 1.4},
     {"lift_scale 0.6", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "lift_scale", 0.6},
     {"moment_scale 1.5", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "moment_scale", 1.5},
@@ -186,9 +193,10 @@ TEST_CASE("report: release accuracy table (prints the measured medians)", "[.rep
   for (const Case& c : kOtherEffects) print_case(c, run_case(c, 100));
   // Beyond the library sizes the issue's tests use: the damping moment drifts within the
   // window more than c2 (+ c3 when BIC takes it) follows.
-  print_case({"pitch_damping_linear Cmq -30", 1000, 0, 0.1, 0, ReleaseMethod::kEngine,
-              "pitch_damping_linear", -30.0},
-             run_case({"", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "pitch_damping_linear", -30.0}, 100));
+  print_case(
+      {"pitch_damping_linear Cmq -30", 1000, 0, 0.1, 0, ReleaseMethod::kEngine,
+       "pitch_damping_linear", -30.0},
+      run_case({"", 1000, 0, 0.1, 0, ReleaseMethod::kEngine, "pitch_damping_linear", -30.0}, 100));
 }
 
 TEST_CASE("release: targets met and uncertainties honest under every other library term",
@@ -258,8 +266,8 @@ TEST_CASE("release: given noise levels are used, estimated ones match the truth"
   const Environment env = field_air();
   const Release truth = Release::from_degrees(16, 35, 5, -2, 2.0);
   SynthRng rng(3);
-  const Track tr = synthetic_track(m, env, truth, 1000, 0.0, 0.1, kPosNoise,
-                                   deg_to_rad(kPhiNoiseDeg), rng);
+  const Track tr =
+      synthetic_track(m, env, truth, 1000, 0.0, 0.1, kPosNoise, deg_to_rad(kPhiNoiseDeg), rng);
   const ReleaseEstimate est = estimate_release(tr, m, env);
   CHECK(est.noise_estimated);
   // 202 position and 101 attitude residuals: the sample sd has a relative sd of ~5 % / 7 %.
@@ -281,7 +289,8 @@ TEST_CASE("release: an x-origin offset is absorbed by the nuisance term", "[unit
   const Environment env = field_air();
   const Release truth = Release::from_degrees(15, 40, 0, 1, 2.1);
   SynthRng rng(4);
-  Track tr = synthetic_track(m, env, truth, 1000, 0.0, 0.1, kPosNoise, deg_to_rad(kPhiNoiseDeg), rng);
+  Track tr =
+      synthetic_track(m, env, truth, 1000, 0.0, 0.1, kPosNoise, deg_to_rad(kPhiNoiseDeg), rng);
   constexpr double kShift = 0.01;  // 1 cm, five times the position noise
   for (auto& x : tr.x_m) x += kShift;
   const ReleaseEstimate r = estimate_release(tr, m, env);
@@ -329,7 +338,8 @@ TEST_CASE("release: isolated tracking glitches are ignored and reported", "[unit
   const Environment env = field_air();
   const Release truth = Release::from_degrees(15, 35, 8, -3, 2.0);
   SynthRng rng(5);
-  Track tr = synthetic_track(m, env, truth, 1000, 0.0, 0.1, kPosNoise, deg_to_rad(kPhiNoiseDeg), rng);
+  Track tr =
+      synthetic_track(m, env, truth, 1000, 0.0, 0.1, kPosNoise, deg_to_rad(kPhiNoiseDeg), rng);
   const ReleaseEstimate clean = estimate_release(tr, m, env);
   CHECK(clean.n_outliers == 0);
   // Two glitches of 5 cm (25 sigma) and one of 10 deg.
@@ -360,7 +370,8 @@ TEST_CASE("release: JSON carries every required key with its _std twin", "[unit]
                                    0.1, kPosNoise, deg_to_rad(kPhiNoiseDeg), rng);
   const ReleaseEstimate e = estimate_release(tr, m, env);
   const auto j = nlohmann::json::parse(release_estimate_json(e));
-  for (const char* k : {"V0_mps", "theta0_deg", "phi0_deg", "alpha0_deg", "phidot0_rad_s", "y0_m"}) {
+  for (const char* k :
+       {"V0_mps", "theta0_deg", "phi0_deg", "alpha0_deg", "phidot0_rad_s", "y0_m"}) {
     INFO(k);
     REQUIRE(j.contains(k));
     REQUIRE(j.contains(std::string(k) + "_std"));

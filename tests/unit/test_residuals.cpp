@@ -19,7 +19,8 @@ Track synthetic(double pos_sd, double phi_sd, unsigned seed) {
     t.t_s.push_back(s);
     t.x_m.push_back(vx * s + pos_sd * n01(rng));
     t.y_m.push_back(2 + vy * s - 0.5 * g * s * s + pos_sd * n01(rng));
-    t.phi_rad.push_back(std::atan2(vy - g * s, vx) + 0.2 * std::exp(-s) * std::sin(7 * s) + phi_sd * n01(rng));
+    t.phi_rad.push_back(std::atan2(vy - g * s, vx) + 0.2 * std::exp(-s) * std::sin(7 * s) +
+                        phi_sd * n01(rng));
   }
   return t;
 }
@@ -42,7 +43,7 @@ TEST_CASE("track noise from third differences recovers the white-noise sigma", "
 TEST_CASE("isolated glitches are found, clean tracks give none", "[unit]") {
   Track t = synthetic(0.02, deg_to_rad(1.0), 7);
   REQUIRE(track_outliers(t).empty());
-  t.y_m[40] += 0.5;          // 25 sigma
+  t.y_m[40] += 0.5;  // 25 sigma
   t.phi_rad[77] += deg_to_rad(20);
   const auto bad = track_outliers(t);
   REQUIRE(bad == std::vector<size_t>{40, 77});

@@ -26,7 +26,10 @@ class Vectors {
     turbojav::detail::use_fast_serial_ops(proto_fast_);
   }
   ~Vectors() {
-    for (auto& p : made_) { N_VDestroy(p.ref); N_VDestroy(p.fast); }
+    for (auto& p : made_) {
+      N_VDestroy(p.ref);
+      N_VDestroy(p.fast);
+    }
     N_VDestroy(proto_ref_);
     N_VDestroy(proto_fast_);
     SUNContext_Free(&ctx_);
@@ -112,7 +115,10 @@ TEST_CASE("fast serial vector kernels equal SUNDIALS' serial vector bit for bit"
       std::vector<Pair> X;
       for (int k = 0; k < m; ++k) X.push_back(v.make(rng));
       std::vector<N_Vector> xr, xf;
-      for (auto& p : X) { xr.push_back(p.ref); xf.push_back(p.fast); }
+      for (auto& p : X) {
+        xr.push_back(p.ref);
+        xf.push_back(p.fast);
+      }
       Pair out = v.make(rng);
       REQUIRE(N_VLinearCombination(m, c.data(), xr.data(), out.ref) == 0);
       REQUIRE(N_VLinearCombination(m, c.data(), xf.data(), out.fast) == 0);
@@ -121,10 +127,14 @@ TEST_CASE("fast serial vector kernels equal SUNDIALS' serial vector bit for bit"
       REQUIRE(N_VLinearCombination(m, c.data(), xf.data(), xf[0]) == 0);
       REQUIRE(same_bits(X[0]));
       std::vector<Pair> Y, Z;
-      for (int k = 0; k < m; ++k) { Y.push_back(v.make(rng)); Z.push_back(v.make(rng)); }
+      for (int k = 0; k < m; ++k) {
+        Y.push_back(v.make(rng));
+        Z.push_back(v.make(rng));
+      }
       std::vector<N_Vector> yr, yf, zr, zf;
       for (int k = 0; k < m; ++k) {
-        yr.push_back(Y[k].ref), yf.push_back(Y[k].fast), zr.push_back(Z[k].ref), zf.push_back(Z[k].fast);
+        yr.push_back(Y[k].ref), yf.push_back(Y[k].fast), zr.push_back(Z[k].ref),
+            zf.push_back(Z[k].fast);
       }
       REQUIRE(N_VScaleAddMulti(m, c.data(), out.ref, yr.data(), zr.data()) == 0);
       REQUIRE(N_VScaleAddMulti(m, c.data(), out.fast, yf.data(), zf.data()) == 0);

@@ -34,9 +34,9 @@ TEST_CASE("aerodynamics off: distance and flight time equal the vacuum solution"
 }
 
 TEST_CASE("default tolerances: distance within 1e-5 m of a 1e-12 reference; rtol sweep", "[unit]") {
-  constexpr double kDefaultTol_m = 1e-5;   // promised in SimOptions::rtol's comment
-  constexpr double kSweepTol_m = 1e-3;     // rtol 1e-6 vs 1e-10
-  constexpr double kRootTol_m = 1e-9;      // landing root accuracy
+  constexpr double kDefaultTol_m = 1e-5;  // promised in SimOptions::rtol's comment
+  constexpr double kSweepTol_m = 1e-3;    // rtol 1e-6 vs 1e-10
+  constexpr double kRootTol_m = 1e-9;     // landing root accuracy
   const Environment env;
   for (double k : {0.0, 0.9}) {
     const FlightModel m = campaign_model(k);
@@ -104,7 +104,8 @@ TEST_CASE("pitch damping k > 0 makes the alpha oscillation decay faster", "[unit
     const SimResult s = simulate(campaign_model(k), env, fig3(), o);
     double amp = 0.0;
     for (int i = 0; i < s.samples.rows(); ++i)
-      if (s.samples(i, kColT) > 0.5 * s.flight_time_s) amp = std::max(amp, std::fabs(s.samples(i, kColAlpha)));
+      if (s.samples(i, kColT) > 0.5 * s.flight_time_s)
+        amp = std::max(amp, std::fabs(s.samples(i, kColAlpha)));
     return amp;
   };
   const double a0 = late_amplitude(0.0), a9 = late_amplitude(0.9), a2 = late_amplitude(2.0);
@@ -187,10 +188,12 @@ TEST_CASE("aero CSV errors name file and line", "[unit]") {
 TEST_CASE("jav_sim simulate: bad input exits non-zero and writes nothing", "[unit]") {
   const std::string out = "test_should_not_exist.csv";
   std::remove(out.c_str());
-  const std::string cmd = std::string(TURBOJAV_JAV_SIM) + " simulate --V0 nan --out " + out + " 2>/dev/null";
+  const std::string cmd =
+      std::string(TURBOJAV_JAV_SIM) + " simulate --V0 nan --out " + out + " 2>/dev/null";
   REQUIRE(std::system(cmd.c_str()) != 0);
   REQUIRE_FALSE(std::ifstream(out).good());
-  const std::string cmd2 = std::string(TURBOJAV_JAV_SIM) + " simulate --y0 -2 --out " + out + " 2>/dev/null";
+  const std::string cmd2 =
+      std::string(TURBOJAV_JAV_SIM) + " simulate --y0 -2 --out " + out + " 2>/dev/null";
   REQUIRE(std::system(cmd2.c_str()) != 0);
   REQUIRE_FALSE(std::ifstream(out).good());
   const std::string cmd3 = std::string(TURBOJAV_JAV_SIM) + " simulate --bogus 1 2>/dev/null";

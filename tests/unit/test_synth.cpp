@@ -2,14 +2,14 @@
 // effects in the flights only, tunnel readings from the table.
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "catch.hpp"
 #include "turbojav/campaign.hpp"
@@ -27,7 +27,8 @@ namespace {
 struct TempDir {
   fs::path dir;
   explicit TempDir(const std::string& tag) {
-    dir = fs::temp_directory_path() / ("turbojav_test_synth_" + tag + "_" + std::to_string(::getpid()));
+    dir = fs::temp_directory_path() /
+          ("turbojav_test_synth_" + tag + "_" + std::to_string(::getpid()));
     fs::remove_all(dir);
   }
   ~TempDir() {
@@ -58,7 +59,8 @@ std::string throw_file(int id) {
 
 /// A track from CSV text (through a temporary file and the reader under test).
 Track track_from_csv(const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("turbojav_synth_track_" + std::to_string(::getpid()) + ".csv");
+  const fs::path p =
+      fs::temp_directory_path() / ("turbojav_synth_track_" + std::to_string(::getpid()) + ".csv");
   write_file_atomic(p.string(), text);
   Track t = read_track_csv(p.string());
   fs::remove(p);
@@ -107,8 +109,10 @@ TEST_CASE("synth: same seed gives identical files, another seed different ones",
   for (int i = 1; i <= 4; ++i) {
     char n[32];
     std::snprintf(n, sizeof n, "throw_%02d.csv", i);
-    CHECK(a.files.at(std::string("tracks/release/") + n) == more.files.at(std::string("tracks/release/") + n));
-    CHECK(a.files.at(std::string("tracks/flight/") + n) == more.files.at(std::string("tracks/flight/") + n));
+    CHECK(a.files.at(std::string("tracks/release/") + n) ==
+          more.files.at(std::string("tracks/release/") + n));
+    CHECK(a.files.at(std::string("tracks/flight/") + n) ==
+          more.files.at(std::string("tracks/flight/") + n));
   }
 }
 
@@ -116,7 +120,8 @@ TEST_CASE("synth: the CLI writes byte-identical folders for one seed", "[unit]")
   TempDir t("cli");
   const std::string exe = TURBOJAV_JAV_SIM;
   const std::string a = (t.dir / "a").string(), b = (t.dir / "b").string();
-  const std::string args = " --throws 3 --seed 5 --effect pitch_damping_quadratic=0.9 --effect wind=-1.5";
+  const std::string args =
+      " --throws 3 --seed 5 --effect pitch_damping_quadratic=0.9 --effect wind=-1.5";
   REQUIRE(std::system((exe + " synth " + a + args + " > /dev/null").c_str()) == 0);
   REQUIRE(std::system((exe + " synth " + b + args + " > /dev/null").c_str()) == 0);
   size_t n = 0;
@@ -129,8 +134,9 @@ TEST_CASE("synth: the CLI writes byte-identical folders for one seed", "[unit]")
   CHECK(n == 3 + 3 + 4 + 1);  // 3 + 3 tracks, tunnel/throws/field/README, truth
   // A second write to the same folder needs --force; a bad effect is a usage error (2).
   CHECK(std::system((exe + " synth " + a + " --throws 2 2> /dev/null").c_str()) != 0);
-  CHECK(WEXITSTATUS(std::system((exe + " synth " + (t.dir / "c").string() +
-                                 " --effect no_such_effect=1 2> /dev/null").c_str())) == 2);
+  CHECK(WEXITSTATUS(std::system(
+            (exe + " synth " + (t.dir / "c").string() + " --effect no_such_effect=1 2> /dev/null")
+                .c_str())) == 2);
   CHECK_FALSE(fs::exists(t.dir / "c"));
 }
 
@@ -215,11 +221,12 @@ TEST_CASE("synth: every library effect enters the flights, none enters the tunne
     std::vector<double> p = e->neutral_params();
     SynthOptions o = small(3, 21);
     // A clearly non-neutral value of the single parameter.
-    const double v = p[0] == 1.0 ? 1.2
-                     : name == "pitch_damping_linear" ? -20.0
+    const double v = p[0] == 1.0                                   ? 1.2
+                     : name == "pitch_damping_linear"              ? -20.0
                      : (name == "wind" || name == "wind_vertical") ? 3.0
-                     : name == "pitch_damping_quadratic" ? 0.9
-                     : name == "drag_incidence" ? 2.0 : 0.1;  // sin^2(alpha) is small: a larger dCd2
+                     : name == "pitch_damping_quadratic"           ? 0.9
+                     : name == "drag_incidence"                    ? 2.0
+                                                : 0.1;  // sin^2(alpha) is small: a larger dCd2
     o.effects.push_back({name, {v}});
     const SynthCampaign s = generate_synthetic_campaign(o);
     INFO(name << " = " << v);
@@ -231,7 +238,8 @@ TEST_CASE("synth: every library effect enters the flights, none enters the tunne
       const Track a = track_from_csv(s.files.at("tracks/flight/" + throw_file(i + 1)));
       const Track b = track_from_csv(null.files.at("tracks/flight/" + throw_file(i + 1)));
       for (size_t k = 0; k < std::min(a.size(), b.size()); ++k)
-        max_diff = std::max({max_diff, std::fabs(a.x_m[k] - b.x_m[k]), std::fabs(a.y_m[k] - b.y_m[k])});
+        max_diff =
+            std::max({max_diff, std::fabs(a.x_m[k] - b.x_m[k]), std::fabs(a.y_m[k] - b.y_m[k])});
     }
     CHECK(max_diff > 0.1);  // > 5 sigma of the field camera: the term changes the flights
     // Neutral parameters reproduce the null campaign's flights.
@@ -255,8 +263,10 @@ TEST_CASE("synth: noise-free tunnel readings give back the table's coefficients"
   const JavelinModel jav = default_javelin();
   for (const auto& s : d.samples) {
     const Air air = make_air(s.temperature_C, s.pressure_Pa);
-    const AeroCoefficients c = tunnel_coefficients({s.drag_N, s.lift_N, s.moment_Nm}, air, s.U_mps, jav);
-    const AeroCoefficients e = aero.eval(deg_to_rad(s.alpha_deg), reynolds(air, s.U_mps, jav.length_m));
+    const AeroCoefficients c =
+        tunnel_coefficients({s.drag_N, s.lift_N, s.moment_Nm}, air, s.U_mps, jav);
+    const AeroCoefficients e =
+        aero.eval(deg_to_rad(s.alpha_deg), reynolds(air, s.U_mps, jav.length_m));
     // Exact readings written with round-trip precision: only rounding in eq. (1) remains.
     CHECK_THAT(c.cd, WithinRel(e.cd, 1e-12) || WithinAbs(e.cd, 1e-14));
     CHECK_THAT(c.cl, WithinRel(e.cl, 1e-12) || WithinAbs(e.cl, 1e-14));
@@ -328,7 +338,8 @@ namespace {
 std::vector<Track> camera_tracks(const SynthCampaign& c, const std::string& camera) {
   std::vector<Track> out;
   for (size_t i = 1; i <= c.throws.size(); ++i)
-    out.push_back(track_from_csv(c.files.at("tracks/" + camera + "/" + throw_file(static_cast<int>(i)))));
+    out.push_back(
+        track_from_csv(c.files.at("tracks/" + camera + "/" + throw_file(static_cast<int>(i)))));
   return out;
 }
 
@@ -338,7 +349,8 @@ double max_flight_difference_m(const SynthCampaign& a, const SynthCampaign& b) {
   const auto ta = camera_tracks(a, "flight"), tb = camera_tracks(b, "flight");
   for (size_t i = 0; i < ta.size(); ++i)
     for (size_t k = 0; k < std::min(ta[i].size(), tb[i].size()); ++k)
-      d = std::max({d, std::fabs(ta[i].x_m[k] - tb[i].x_m[k]), std::fabs(ta[i].y_m[k] - tb[i].y_m[k])});
+      d = std::max(
+          {d, std::fabs(ta[i].x_m[k] - tb[i].x_m[k]), std::fabs(ta[i].y_m[k] - tb[i].y_m[k])});
   return d;
 }
 
@@ -369,7 +381,8 @@ TEST_CASE("synth: field-camera faults transform the written field track exactly"
     for (size_t i = 0; i < tr.size(); ++i) {
       REQUIRE(tr[i].size() == ref[i].size());  // the same frames, written at other times
       for (size_t k = 0; k < tr[i].size(); ++k) {
-        CHECK_THAT(tr[i].t_s[k], WithinRel(1.03 * ref[i].t_s[k], kRel) || WithinAbs(1.03 * ref[i].t_s[k], kAbs));
+        CHECK_THAT(tr[i].t_s[k],
+                   WithinRel(1.03 * ref[i].t_s[k], kRel) || WithinAbs(1.03 * ref[i].t_s[k], kAbs));
         CHECK(tr[i].x_m[k] == ref[i].x_m[k]);
         CHECK(tr[i].y_m[k] == ref[i].y_m[k]);
         CHECK(tr[i].phi_rad[k] == ref[i].phi_rad[k]);
@@ -390,8 +403,10 @@ TEST_CASE("synth: field-camera faults transform the written field track exactly"
       REQUIRE(tr[i].size() == ref[i].size());
       for (size_t k = 0; k < tr[i].size(); ++k) {
         CHECK(tr[i].t_s[k] == ref[i].t_s[k]);
-        CHECK_THAT(tr[i].x_m[k], WithinRel(1.012 * ref[i].x_m[k], kRel) || WithinAbs(1.012 * ref[i].x_m[k], kAbs));
-        CHECK_THAT(tr[i].y_m[k], WithinRel(1.012 * ref[i].y_m[k], kRel) || WithinAbs(1.012 * ref[i].y_m[k], kAbs));
+        CHECK_THAT(tr[i].x_m[k], WithinRel(1.012 * ref[i].x_m[k], kRel) ||
+                                     WithinAbs(1.012 * ref[i].x_m[k], kAbs));
+        CHECK_THAT(tr[i].y_m[k], WithinRel(1.012 * ref[i].y_m[k], kRel) ||
+                                     WithinAbs(1.012 * ref[i].y_m[k], kAbs));
         CHECK_THAT(tr[i].phi_rad[k], WithinAbs(ref[i].phi_rad[k], 1e-15));  // angles keep
       }
     }
@@ -412,7 +427,8 @@ TEST_CASE("synth: field-camera faults transform the written field track exactly"
         CHECK_THAT(tr[i].t_s[k] - ref[i].t_s[k], WithinAbs(-0.01, kAbs));
         CHECK(tr[i].x_m[k] == ref[i].x_m[k]);
         CHECK_THAT(all[i].t_s[k], WithinAbs(0.99 * ref[i].t_s[k] + 0.02, kAbs));
-        CHECK_THAT(all[i].y_m[k], WithinRel(1.005 * ref[i].y_m[k], kRel) || WithinAbs(1.005 * ref[i].y_m[k], kAbs));
+        CHECK_THAT(all[i].y_m[k], WithinRel(1.005 * ref[i].y_m[k], kRel) ||
+                                      WithinAbs(1.005 * ref[i].y_m[k], kAbs));
       }
     }
   }
@@ -532,13 +548,14 @@ TEST_CASE("synth: Reynolds forms of the truth parse, print and scale as stated",
   CHECK_THAT(c.factors(7e5).cd, WithinRel(0.85, 1e-14));  // half the drop at the centre
   CHECK(c.factors(7e5).cm == 1.0);
   CHECK(c.factors(7e7).cd < 0.7 + 1e-9);
-  for (const std::string s : {"", "power", "power:", "power:x", "power:2", "crisis:1,2", "crisis:7e5,1.5,0.2",
-                              "table:1", "bogus"})
+  for (const std::string s : {"", "power", "power:", "power:x", "power:2", "crisis:1,2",
+                              "crisis:7e5,1.5,0.2", "table:1", "bogus"})
     CHECK_THROWS_AS(parse_truth_reynolds(s), InvalidInput);
 }
 
-TEST_CASE("synth: model-form options change the flights and the tunnel; tunnel reads back the truth",
-          "[unit]") {
+TEST_CASE(
+    "synth: model-form options change the flights and the tunnel; tunnel reads back the truth",
+    "[unit]") {
   SynthOptions base = small(3, 41);
   const SynthCampaign null = generate_synthetic_campaign(base);
   SynthOptions o = base;
@@ -576,7 +593,8 @@ TEST_CASE("synth: model-form options change the flights and the tunnel; tunnel r
   const AeroTable table = default_aero_table();
   for (const auto& smp : d.samples) {
     const Air air = make_air(smp.temperature_C, smp.pressure_Pa);
-    const AeroCoefficients c = tunnel_coefficients({smp.drag_N, smp.lift_N, smp.moment_Nm}, air, smp.U_mps, jav);
+    const AeroCoefficients c =
+        tunnel_coefficients({smp.drag_N, smp.lift_N, smp.moment_Nm}, air, smp.U_mps, jav);
     const double re = reynolds(air, smp.U_mps, jav.length_m);
     const AeroCoefficients e = AnalyticAero{}.eval(deg_to_rad(smp.alpha_deg));
     const double k = std::pow(re / 8e5, -0.05);
@@ -628,14 +646,15 @@ TEST_CASE("synth: new options are validated and shown in the CLI help", "[unit]"
   REQUIRE(std::system((exe + " synth --help > " + help.string()).c_str()) == 0);
   const std::string h = slurp(help);
   fs::remove(help);
-  for (const char* flag : {"--truth-aero", "--truth-re", "--truth-method", "--truth-rtol", "--field-time-scale",
-                           "--field-pos-scale", "--field-time-offset", "--tunnel-alphas-deg", "cm_band",
-                           "wind_profile"})
+  for (const char* flag : {"--truth-aero", "--truth-re", "--truth-method", "--truth-rtol",
+                           "--field-time-scale", "--field-pos-scale", "--field-time-offset",
+                           "--tunnel-alphas-deg", "cm_band", "wind_profile"})
     CHECK(h.find(flag) != std::string::npos);
   const std::string out = (t.dir / "c").string();
-  for (const std::string bad : {" --field-time-scale 0", " --field-pos-scale abc", " --field-time-offset 5",
-                                " --truth-re power:x", " --truth-method euler", " --truth-aero analytic --aero x.csv",
-                                " --effect cm_band=0.2,5,10", " --truth-rtol 1"}) {
+  for (const std::string bad :
+       {" --field-time-scale 0", " --field-pos-scale abc", " --field-time-offset 5",
+        " --truth-re power:x", " --truth-method euler", " --truth-aero analytic --aero x.csv",
+        " --effect cm_band=0.2,5,10", " --truth-rtol 1"}) {
     INFO(bad);
     CHECK(WEXITSTATUS(std::system((exe + " synth " + out + bad + " 2> /dev/null").c_str())) == 2);
   }

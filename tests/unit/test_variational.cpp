@@ -82,7 +82,8 @@ Eigen::VectorXd cvode_outputs(const FlightModel& m, const Environment& env, cons
 }
 
 // Model with the fitted effects at flat parameters p (after the release's 5).
-FlightModel with_params(const FlightModel& m, const std::vector<int>& fitted, const Eigen::VectorXd& p) {
+FlightModel with_params(const FlightModel& m, const std::vector<int>& fitted,
+                        const Eigen::VectorXd& p) {
   FlightModel q = m;
   int c = 5;
   for (int e : fitted) {
@@ -102,7 +103,8 @@ Eigen::MatrixXd reference_jacobian(const FlightModel& m, const Environment& env,
   std::vector<double> p0 = {r.V0_mps, r.theta0_rad, r.phi0_rad, r.phidot0_rad_s, r.y0_m};
   for (int e : fitted)
     for (double x : m.effects[e]->params()) p0.push_back(x);
-  const Eigen::VectorXd p = Eigen::Map<Eigen::VectorXd>(p0.data(), static_cast<Eigen::Index>(p0.size()));
+  const Eigen::VectorXd p =
+      Eigen::Map<Eigen::VectorXd>(p0.data(), static_cast<Eigen::Index>(p0.size()));
   Eigen::VectorXd h(p.size());
   h.head(5) << 1e-2, 1e-3, 3e-3, 3e-3, 3e-3;
   for (Eigen::Index j = 5; j < p.size(); ++j) h[j] = 3e-3 * std::max(1.0, std::fabs(p[j]));
@@ -128,7 +130,8 @@ Eigen::VectorXd row_weights(int ns) {
 double column_error(const Eigen::MatrixXd& J, const Eigen::MatrixXd& R, const Eigen::VectorXd& w) {
   double e = 0;
   for (Eigen::Index j = 0; j < J.cols(); ++j)
-    e = std::max(e, (w.asDiagonal() * (J.col(j) - R.col(j))).norm() / (w.asDiagonal() * R.col(j)).norm());
+    e = std::max(
+        e, (w.asDiagonal() * (J.col(j) - R.col(j))).norm() / (w.asDiagonal() * R.col(j)).norm());
   return e;
 }
 
@@ -150,7 +153,8 @@ std::vector<Case> cases() {
   c.push_back({"moment_scale 1.15", m, {0}});
   m.effects = {make_effect("pitch_damping_linear", {-5.0}), make_effect("drag_scale", {1.08})};
   c.push_back({"pitch_damping_linear -5 + drag_scale 1.08", m, {0, 1}});
-  m.effects = {make_effect("pitch_damping_quadratic", {0.9}), std::make_shared<WindShear>(std::array<double, 1>{0.3})};
+  m.effects = {make_effect("pitch_damping_quadratic", {0.9}),
+               std::make_shared<WindShear>(std::array<double, 1>{0.3})};
   c.push_back({"wind shear 0.3 /s (position-dependent, not a library term)", m, {0, 1}});
   return c;
 }
@@ -185,9 +189,10 @@ TEST_CASE("variational Jacobian agrees with central differences of CVODE 1e-12",
       const double e9 = column_error(v9.jacobian, R, w), e12 = column_error(v12.jacobian, R, w);
       const Eigen::RowVectorXd dd = R.row(3 * ns), dd9 = v9.jacobian.row(3 * ns);
       const double de9 = (dd9 - dd).cwiseAbs().maxCoeff() / dd.cwiseAbs().maxCoeff();
-      INFO(c.name << ", V0 " << r.V0_mps << (beyond ? " (beyond the table)" : "") << ": column error "
-                  << e9 << " (1e-9), " << e12 << " (1e-12); distance row " << de9 << "; d distance / d p ref "
-                  << dd << ", var " << dd9 << "; " << v9.n_steps << " steps, " << v9.n_rhs << " RHS");
+      INFO(c.name << ", V0 " << r.V0_mps << (beyond ? " (beyond the table)" : "")
+                  << ": column error " << e9 << " (1e-9), " << e12 << " (1e-12); distance row "
+                  << de9 << "; d distance / d p ref " << dd << ", var " << dd9 << "; " << v9.n_steps
+                  << " steps, " << v9.n_rhs << " RHS");
       CHECK(e9 < (beyond ? kColumnTol9BeyondTable : kColumnTol9));
       CHECK(e12 < (beyond ? kColumnTol12BeyondTable : kColumnTol12));
       CHECK(de9 < kDistanceTol9);
@@ -195,7 +200,8 @@ TEST_CASE("variational Jacobian agrees with central differences of CVODE 1e-12",
   }
 }
 
-TEST_CASE("variational Jacobian: the landing-distance row equals the vacuum closed form", "[unit]") {
+TEST_CASE("variational Jacobian: the landing-distance row equals the vacuum closed form",
+          "[unit]") {
   // Aerodynamics off: y = y0 + vy t - g t^2 / 2, x = vx t, phi = phi0 + phidot0 t (exact for
   // Dopri5 up to rounding); d = vx T, T = (vy + D) / g, D = sqrt(vy^2 + 2 g y0).
   constexpr double kClosedFormTol = 1e-9;  // m per unit parameter; measured ~1e-12
@@ -248,8 +254,8 @@ TEST_CASE("variational run: the state agrees with Method::kDopri5", "[unit]") {
         dmax = std::max({dmax, std::fabs(j.outputs[3 * k] - s.samples(k, kColX)),
                          std::fabs(j.outputs[3 * k + 1] - s.samples(k, kColY)),
                          std::fabs(j.outputs[3 * k + 2] - s.samples(k, kColPhi))});
-      INFO(c.name << ", V0 " << r.V0_mps << ": max sample difference " << dmax << ", steps " << j.n_steps
-                  << " vs " << s.n_steps);
+      INFO(c.name << ", V0 " << r.V0_mps << ": max sample difference " << dmax << ", steps "
+                  << j.n_steps << " vs " << s.n_steps);
       CHECK(dmax <= kSameState);
       CHECK_THAT(j.outputs[3 * t.size()], WithinAbs(s.distance_m, kSameState));
     }
@@ -268,7 +274,9 @@ TEST_CASE("throw_jacobian: bad input is an error", "[unit]") {
   REQUIRE_THROWS_AS(fit_jacobian_from_name("exact"), InvalidInput);
 }
 
-TEST_CASE("fit: variational and forward-difference Jacobians reach the same k; residuals are CVODE's", "[unit]") {
+TEST_CASE(
+    "fit: variational and forward-difference Jacobians reach the same k; residuals are CVODE's",
+    "[unit]") {
   // The two Jacobians differ by ~7e-3 (forward differences' error), so the LM paths differ,
   // but both converge to the same minimum: k within a tenth of its uncertainty, chi^2 within
   // 1e-5 relative (LM's ftol 1e-7 per iteration leaves that much).
