@@ -3,12 +3,16 @@
 #  1. install what is missing, build, run every test of the normal build through CTest, then
 #     install the build and build the find_package consumer (tests/consumer/) against it;
 #  2. build the library, apps, tests and fuzz targets again with AddressSanitizer and
-#     UndefinedBehaviorSanitizer (build-asan/, no Python module) and run the same CTest suite
-#     there, minus the few slowest numerical tests named in ASAN_EXCLUDE (never a parser or fuzz
-#     test; they run in step 1): any sanitizer report aborts its test, so a green run means zero
-#     findings.
-# TURBOJAV_SANITIZERS_RUN=0 skips step 2 (quick local runs); TURBOJAV_CTEST_ARGS is passed to both
-# ctest calls, e.g. TURBOJAV_CTEST_ARGS="-R fuzz".
+#     UndefinedBehaviorSanitizer (build-asan/, no Python module) and run tests there: any
+#     sanitizer report aborts its test, so a green run means zero findings.
+#     TURBOJAV_SANITIZERS_RUN selects which:
+#       inputs (default, CI) - the input surface: every fuzz target and every test of a reader,
+#                              a CLI's error path or an interrupted write (ASAN_INPUTS below);
+#       full                 - the whole CTest suite minus the three slowest statistical tests
+#                              (ASAN_EXCLUDE; they run in step 1): 20+ min on 2 cores, so a
+#                              release check rather than every CI run;
+#       0                    - skip step 2 (quick local runs).
+# TURBOJAV_CTEST_ARGS is passed to every ctest call, e.g. TURBOJAV_CTEST_ARGS="-R fuzz".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -21,21 +25,42 @@ ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -LE '^(slow|consumer)$'
 echo "test: installed package ($BUILD/consumer)" >&2
 bash tests/consumer/check.sh "$BUILD" "$BUILD/consumer"
 
-if [ "${TURBOJAV_SANITIZERS_RUN:-1}" != "0" ]; then
-  ASAN_BUILD=${TURBOJAV_ASAN_BUILD_DIR:-build-asan}
-  echo "test: sanitizer build ($ASAN_BUILD, address;undefined)" >&2
+SAN=${TURBOJAV_SANITIZERS_RUN:-inputs}
+case "$SAN" in
+  inputs | full | 0) ;;
+  1) SAN=full ;;  # the former meaning of 1
+  *) echo "test: TURBOJAV_SANITIZERS_RUN=$SAN: expected inputs, full or 0" >&2; exit 2 ;;
+esac
+if [ "$SAN" != "0" ]; then
+  # full: -O1, the sanitizers' recommended level (readable reports, tolerable speed of the
+  # numerical tests). inputs: -O0, which compiles in 0.45x the time (measured on the largest
+  # unity batch: 98 s vs 218 s) and is fast enough for parsers and error paths.
+  if [ "$SAN" = "inputs" ]; then
+    ASAN_BUILD=${TURBOJAV_ASAN_BUILD_DIR:-build-asan-inputs} OPT=-O0
+  else
+    ASAN_BUILD=${TURBOJAV_ASAN_BUILD_DIR:-build-asan} OPT=-O1
+  fi
+  echo "test: sanitizer build ($ASAN_BUILD, address;undefined, $OPT; tests: $SAN)" >&2
   if [ ! -f "$ASAN_BUILD/build.ninja" ]; then
-    # -O1: the sanitizers' recommended level (readable reports, fast to compile).
-    cmake -S . -B "$ASAN_BUILD" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="-O1 -g1" \
-      -DCMAKE_C_FLAGS="-O1 -g1" -DTURBOJAV_SANITIZERS="address;undefined" \
-      -DTURBOJAV_BUILD_PYTHON=OFF -DTURBOJAV_BUILD_BENCHMARKS=OFF >/dev/null
+    cmake -S . -B "$ASAN_BUILD" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="$OPT -g1" \
+      -DCMAKE_C_FLAGS="$OPT -g1" -DTURBOJAV_SANITIZERS="address;undefined" \
+      -DCMAKE_UNITY_BUILD="${TURBOJAV_UNITY:-ON}" -DTURBOJAV_BUILD_PYTHON=OFF \
+      -DTURBOJAV_BUILD_BENCHMARKS=OFF ${TURBOJAV_CMAKE_ARGS:-} >/dev/null
   fi
   cmake --build "$ASAN_BUILD" -j "$JOBS"
   export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-  # The three slowest statistical tests (30 s each in the normal build); their code paths run
-  # under the sanitizers through the other analyze/release tests.
-  ASAN_EXCLUDE=${TURBOJAV_ASAN_EXCLUDE:-'^unit:(analyze: finds |release: targets met and uncertainties honest)'}
-  ctest --test-dir "$ASAN_BUILD" --output-on-failure -j "$JOBS" -LE '^(slow|consumer)$' -E "$ASAN_EXCLUDE" \
-    ${TURBOJAV_CTEST_ARGS:-}
+  if [ "$SAN" = "inputs" ]; then
+    # Every test whose name says it feeds bad, malformed or interrupted input to a reader or a
+    # program, every reader's round trip, and the fuzz targets.
+    ASAN_INPUTS='^(fuzz:|unit:(campaign: |track: |javelin_readme: |data_dir: )|unit:.*(bad |malformed|rejected|refused|errors name|is an error|InvalidInput|exits non-zero|SIGINT|write_file_atomic|gap)|tracker:.*(bad |rejected|calibration JSON|CSV))'
+    ctest --test-dir "$ASAN_BUILD" --output-on-failure -j "$JOBS" -LE '^(slow|consumer)$' -R "$ASAN_INPUTS" \
+      ${TURBOJAV_CTEST_ARGS:-}
+  else
+    # The three slowest statistical tests (30 s each in the normal build); their code paths run
+    # under the sanitizers through the other analyze/release tests.
+    ASAN_EXCLUDE=${TURBOJAV_ASAN_EXCLUDE:-'^unit:(analyze: finds |release: targets met and uncertainties honest)'}
+    ctest --test-dir "$ASAN_BUILD" --output-on-failure -j "$JOBS" -LE '^(slow|consumer)$' -E "$ASAN_EXCLUDE" \
+      ${TURBOJAV_CTEST_ARGS:-}
+  fi
 fi

@@ -3,6 +3,11 @@ include(Catch)
 
 add_library(turbojav_catch_main OBJECT support/catch_main.cpp)
 target_link_libraries(turbojav_catch_main PUBLIC Catch2::Catch2)
+# Catch's own runner is not ours to sanitize, and instrumenting it is the single most expensive
+# object of a sanitizer build (95 s at -O1); the test code itself stays instrumented.
+if(TURBOJAV_SANITIZERS)
+  target_compile_options(turbojav_catch_main PRIVATE -fno-sanitize=all)
+endif()
 
 # The programs' and data folder's absolute paths, in one object (support/test_paths.hpp).
 add_library(turbojav_test_paths OBJECT support/test_paths.cpp)

@@ -9,7 +9,7 @@
 namespace turbojav::cli {
 namespace {
 
-int run(int argc, char** argv) {
+int run_aero(int argc, char** argv) {
   ArgParser p(
       "jav_sim aero",
       "Reduce raw wind-tunnel balance readings to the aerodynamic table (eq. 1): per-alpha\n"
@@ -79,7 +79,7 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-const Register reg("aero", "wind-tunnel reduction to the aero table (Fig. 2 data)", run);
+const Register reg_aero("aero", "wind-tunnel reduction to the aero table (Fig. 2 data)", run_aero);
 
 }  // namespace
 }  // namespace turbojav::cli

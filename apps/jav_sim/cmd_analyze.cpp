@@ -7,7 +7,7 @@
 namespace turbojav::cli {
 namespace {
 
-int run(int argc, char** argv) {
+int run_analyze(int argc, char** argv) {
   ArgParser p(
       "jav_sim analyze",
       "Close the loop on a campaign folder without being told what is in it: reduce the wind "
@@ -80,7 +80,9 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-const Register reg("analyze", "blind closed loop: find, explain and fix what the model lacks", run);
+const Register reg_analyze("analyze",
+                           "blind closed loop: find, explain and fix what the model lacks",
+                           run_analyze);
 
 }  // namespace
 }  // namespace turbojav::cli

@@ -14,7 +14,7 @@ namespace {
 
 using json = nlohmann::json;
 
-int run(int argc, char** argv) {
+int run_discrepancy(int argc, char** argv) {
   ArgParser p(
       "jav_sim discrepancy",
       "Fit a smooth correction dC(alpha) of the aerodynamic coefficients to a campaign's tracks, "
@@ -120,8 +120,9 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-const Register reg("discrepancy",
-                   "fit a smooth dC(alpha) correction where the library model falls short", run);
+const Register reg_discrepancy(
+    "discrepancy", "fit a smooth dC(alpha) correction where the library model falls short",
+    run_discrepancy);
 
 }  // namespace
 }  // namespace turbojav::cli

@@ -9,7 +9,7 @@
 namespace turbojav::cli {
 namespace {
 
-int run(int argc, char** argv) {
+int run_dispersion(int argc, char** argv) {
   ArgParser p(
       "jav_sim dispersion",
       "Distance distribution of an athlete's throws: Gaussian scatter of the release about\n"
@@ -71,8 +71,9 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-const Register reg("dispersion", "distance distribution and Sobol indices of the release scatter",
-                   run);
+const Register reg_dispersion("dispersion",
+                              "distance distribution and Sobol indices of the release scatter",
+                              run_dispersion);
 
 }  // namespace
 }  // namespace turbojav::cli

@@ -8,7 +8,7 @@
 namespace turbojav::cli {
 namespace {
 
-int run(int argc, char** argv) {
+int run_fit(int argc, char** argv) {
   ArgParser p(
       "jav_sim fit",
       "Fit the quadratic pitch-damping parameter k (eq. 6) by least squares over every throw of a\n"
@@ -55,7 +55,8 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-const Register reg("fit", "least-squares pitch damping k over a campaign, A vs B per throw", run);
+const Register reg_fit("fit", "least-squares pitch damping k over a campaign, A vs B per throw",
+                       run_fit);
 
 }  // namespace
 }  // namespace turbojav::cli

@@ -10,7 +10,7 @@
 namespace turbojav::cli {
 namespace {
 
-int run(int argc, char** argv) {
+int run_map(int argc, char** argv) {
   ArgParser p(
       "jav_sim map",
       "Flight distance over a grid of release angle of attack alpha0 x pitch rate phidot0 at\n"
@@ -70,7 +70,8 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-const Register reg("map", "distance map over alpha0 x phidot0 at given theta0 (Fig. 4)", run);
+const Register reg_map("map", "distance map over alpha0 x phidot0 at given theta0 (Fig. 4)",
+                       run_map);
 
 }  // namespace
 }  // namespace turbojav::cli

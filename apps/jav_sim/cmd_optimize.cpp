@@ -10,7 +10,7 @@
 namespace turbojav::cli {
 namespace {
 
-int run(int argc, char** argv) {
+int run_optimize(int argc, char** argv) {
   ArgParser p(
       "jav_sim optimize",
       "Find the release flight-path angle theta0, angle of attack alpha0 and pitch rate\n"
@@ -124,7 +124,8 @@ int run(int argc, char** argv) {
   return r.starts_agree ? 0 : 3;
 }
 
-const Register reg("optimize", "optimal release theta0, alpha0, phidot0 (NLopt)", run);
+const Register reg_optimize("optimize", "optimal release theta0, alpha0, phidot0 (NLopt)",
+                            run_optimize);
 
 }  // namespace
 }  // namespace turbojav::cli

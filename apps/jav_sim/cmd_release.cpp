@@ -17,7 +17,7 @@ nlohmann::json to_json(const ReleaseEstimate& e) {
   return nlohmann::json::parse(release_estimate_json(e));
 }
 
-int run(int argc, char** argv) {
+int run_release(int argc, char** argv) {
   ArgParser p(
       "jav_sim release",
       "Estimate the release conditions V0, theta0, phi0, alpha0 = phi0 - theta0, phidot0 and\n"
@@ -122,8 +122,9 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-const Register reg("release", "release conditions (with uncertainties) from release-camera tracks",
-                   run);
+const Register reg_release("release",
+                           "release conditions (with uncertainties) from release-camera tracks",
+                           run_release);
 
 }  // namespace
 }  // namespace turbojav::cli

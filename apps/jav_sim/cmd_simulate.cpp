@@ -25,7 +25,7 @@ std::string trajectory_csv(const SimResult& r) {
   return os.str();
 }
 
-int run(int argc, char** argv) {
+int run_simulate(int argc, char** argv) {
   ArgParser p("jav_sim simulate",
               "Simulate one flight from release conditions and print its summary. The flight ends\n"
               "when the centre of mass (or, with --ground tip, the tip) reaches y = 0.");
@@ -79,7 +79,8 @@ int run(int argc, char** argv) {
   return r.status == SimStatus::kLanded ? 0 : 3;
 }
 
-const Register reg("simulate", "simulate one flight from release conditions", run);
+const Register reg_simulate("simulate", "simulate one flight from release conditions",
+                            run_simulate);
 
 }  // namespace
 }  // namespace turbojav::cli

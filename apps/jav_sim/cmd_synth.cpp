@@ -59,7 +59,7 @@ std::vector<Release> read_releases(const std::string& path) {
   return out;
 }
 
-int run(int argc_in, char** argv) {
+int run_synth(int argc_in, char** argv) {
   int argc = argc_in;
   std::vector<char*> rest;
   const std::vector<std::string> effects = take_repeated(argc, argv, "effect", rest);
@@ -294,8 +294,9 @@ int run(int argc_in, char** argv) {
   return 0;
 }
 
-const Register reg("synth", "write a synthetic campaign folder with known truth (tests, planning)",
-                   run);
+const Register reg_synth("synth",
+                         "write a synthetic campaign folder with known truth (tests, planning)",
+                         run_synth);
 
 }  // namespace
 }  // namespace turbojav::cli

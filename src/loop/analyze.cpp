@@ -44,12 +44,11 @@ namespace {
 
 using json = nlohmann::json;
 
-// One implementation each (analyze_detail.hpp), shared with the data checks.
-double median(const std::vector<double>& v) { return detail::median_of(v); }
+// One implementation each (common/stats.hpp, analyze_detail.hpp), shared with the data checks.
+using detail::median;
 std::string join(const std::vector<std::string>& v, const std::string& sep) {
   return detail::join_names(v, sep);
 }
-std::string fmt(double v, int prec = 3) { return detail::fmt_g(v, prec); }
 
 std::vector<EffectSpec> specs(const std::vector<std::string>& names) {
   std::vector<EffectSpec> s;
@@ -355,25 +354,26 @@ bool plausible_range(const Study& s, const std::string& term, const std::string&
     r = {0.7, 1.4, scale_why};
   else if (term == "pitch_damping_quadratic")
     r = {0.0, kFewTimes * kPaperK,
-         "damping (k >= 0) up to " + fmt(kFewTimes) + " x the paper's 0.9"};
+         "damping (k >= 0) up to " + detail::fmt_g(kFewTimes) + " x the paper's 0.9"};
   else if (term == "pitch_damping_linear")
-    r = {kFewTimes * kPaperCmq, 0.0, "damping (Cmq <= 0) up to " + fmt(kFewTimes) + " x 15"};
+    r = {kFewTimes * kPaperCmq, 0.0,
+         "damping (Cmq <= 0) up to " + detail::fmt_g(kFewTimes) + " x 15"};
   else if (term == "wind")
     r = {-8.0, 8.0, "|wind| <= 8 m/s"};
   else if (term == "wind_vertical")
     r = {-8.0, 8.0, "|vertical air motion| <= 8 m/s"};
   else if (term == "drag_offset")
     r = {-kOffsetOfTable * max_cd, kOffsetOfTable * max_cd,
-         "20 % of the table's max |Cd| (" + fmt(max_cd) + ")"};
+         "20 % of the table's max |Cd| (" + detail::fmt_g(max_cd) + ")"};
   else if (term == "lift_offset")
     r = {-kOffsetOfTable * max_cl, kOffsetOfTable * max_cl,
-         "20 % of the table's max |Cl| (" + fmt(max_cl) + ")"};
+         "20 % of the table's max |Cl| (" + detail::fmt_g(max_cl) + ")"};
   else if (term == "moment_offset")
     r = {-kOffsetOfTable * max_cm, kOffsetOfTable * max_cm,
-         "20 % of the table's max |Cm| (" + fmt(max_cm) + ")"};
+         "20 % of the table's max |Cm| (" + detail::fmt_g(max_cm) + ")"};
   else if (term == "drag_incidence")
     r = {-kFewTimes * max_cd, kFewTimes * max_cd,
-         fmt(kFewTimes) + " x the table's max |Cd| (" + fmt(max_cd) + ")"};
+         detail::fmt_g(kFewTimes) + " x the table's max |Cd| (" + detail::fmt_g(max_cd) + ")"};
   else if (term == "field_time_offset")
     r = {-0.2, 0.2, "|offset| <= 0.2 s (12 frames at 60 frames/s)"};
   else
@@ -389,8 +389,8 @@ std::string implausibility(const Study& s, const std::vector<std::string>& terms
       Range r;
       if (!param_value(f, t + "." + pn, v) || !plausible_range(s, t, pn, r)) continue;
       if (v < r.lo || v > r.hi)
-        return "implausible as " + t + ": " + pn + " = " + fmt(v, 4) + " outside [" + fmt(r.lo, 3) +
-               ", " + fmt(r.hi, 3) + "] (" + r.why +
+        return "implausible as " + t + ": " + pn + " = " + detail::fmt_g(v, 4) + " outside [" +
+               detail::fmt_g(r.lo, 3) + ", " + detail::fmt_g(r.hi, 3) + "] (" + r.why +
                "): probably an instrument fault or an effect outside the library";
     }
   return "";
@@ -541,8 +541,8 @@ std::string AnalysisResult::brief_report() const {
     for (size_t i = 0; i < t.params.size(); ++i)
       os << "; " << t.name << " (" << t.kind << ") " << t.param_names[i] << " = "
          << detail::fmt_pm(t.params[i], t.params_std[i]);
-  os << "; normalised RMS " << fmt(nominal_fit.rms_normalised, 4) << " -> "
-     << fmt(final_fit.rms_normalised, 4);
+  os << "; normalised RMS " << detail::fmt_g(nominal_fit.rms_normalised, 4) << " -> "
+     << detail::fmt_g(final_fit.rms_normalised, 4);
   int bad = 0;
   for (auto& c : data_checks) bad += c.verdict == "fail";
   if (bad) os << "; " << bad << " data check(s) failed";
@@ -575,15 +575,16 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   const std::vector<ThrowErrors> base_err = predict_study(s, s.nominal, o.threads, &base_pred);
   const Metrics base_m = pool_metrics(base_err);
   say("baseline (simulation A): median |distance error| " +
-      fmt(base_m.median_abs_distance_error_pct) + " %, trajectory RMSE " +
-      fmt(base_m.trajectory_rmse_m) + " m");
+      detail::fmt_g(base_m.median_abs_distance_error_pct) + " %, trajectory RMSE " +
+      detail::fmt_g(base_m.trajectory_rmse_m) + " m");
 
   // 1b. Data checks (no model, or only its rough size).
   const std::vector<DataCheck> checks = run_data_checks(s, o, &base_pred);
   for (auto& c : checks)
     if (c.verdict != "ok")
-      say("data check " + c.name + " " + c.verdict + ": " + fmt(c.value, 6) + " (expected " +
-          fmt(c.expected, 6) + " +- " + fmt(c.tolerance, 3) + ")");
+      say("data check " + c.name + " " + c.verdict + ": " + detail::fmt_g(c.value, 6) +
+          " (expected " + detail::fmt_g(c.expected, 6) + " +- " + detail::fmt_g(c.tolerance, 3) +
+          ")");
   // A failed check steers the selection: while one fails (and no selected instrument term
   // explains it), only instrument terms can be accepted, those it points to tried first.
   auto failing = [](const std::vector<DataCheck>& cs) {
@@ -610,8 +611,9 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   // 2. Nominal fit (releases refined, no extra term).
   const FitResult nom = run.run({});
   run.warm = nom.releases;
-  say("nominal fit: normalised RMS residual " + fmt(nom.rms_normalised) + " (1 = camera noise " +
-      fmt(s.noise.pos_m * 1000, 3) + " mm, " + fmt(rad_to_deg(s.noise.phi_rad), 3) + " deg)");
+  say("nominal fit: normalised RMS residual " + detail::fmt_g(nom.rms_normalised) +
+      " (1 = camera noise " + detail::fmt_g(s.noise.pos_m * 1000, 3) + " mm, " +
+      detail::fmt_g(rad_to_deg(s.noise.phi_rad), 3) + " deg)");
   double cv_tape_nom = 0;
   const double cv_nom = run.cv({}, nullptr, nullptr, &cv_tape_nom);
 
@@ -666,13 +668,13 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
       const std::string implausible = implausibility(s, r.effects, r.fit);
       r.plausible = implausible.empty();
       if (!strong)
-        r.reason = "not supported: delta BIC " + fmt(r.delta_bic, 4) + " (need < -" +
-                   fmt(o.bic_threshold) + ")";
+        r.reason = "not supported: delta BIC " + detail::fmt_g(r.delta_bic, 4) + " (need < -" +
+                   detail::fmt_g(o.bic_threshold) + ")";
       else if (!practical)
-        r.reason = "too small to matter: RMS residual -" + fmt(100 * r.rms_reduction, 2) +
-                   " % (need > " + fmt(100 * o.min_rms_reduction, 2) + " %), distances move " +
-                   fmt(100 * r.distance_shift_m, 2) + " cm (need > " +
-                   fmt(100 * o.min_distance_shift_m, 2) + " cm)";
+        r.reason = "too small to matter: RMS residual -" + detail::fmt_g(100 * r.rms_reduction, 2) +
+                   " % (need > " + detail::fmt_g(100 * o.min_rms_reduction, 2) +
+                   " %), distances move " + detail::fmt_g(100 * r.distance_shift_m, 2) +
+                   " cm (need > " + detail::fmt_g(100 * o.min_distance_shift_m, 2) + " cm)";
       else if (!r.plausible)
         r.reason = implausible;
       else if (!blocking.empty() && r.kind() == "physics") {
@@ -690,10 +692,11 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
         r.accepted = true;  // eligible for this step
       }
       if (o.verbose)
-        std::cerr << "    delta BIC " << fmt(r.delta_bic, 5) << ", RMS "
-                  << fmt(r.fit.rms_normalised, 4) << ", " << r.fit.iterations << " iterations, "
-                  << r.fit.n_simulations << " simulations, "
-                  << fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start)
+        std::cerr << "    delta BIC " << detail::fmt_g(r.delta_bic, 5) << ", RMS "
+                  << detail::fmt_g(r.fit.rms_normalised, 4) << ", " << r.fit.iterations
+                  << " iterations, " << r.fit.n_simulations << " simulations, "
+                  << detail::fmt_g(
+                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start)
                              .count(),
                          3)
                   << " s\n";
@@ -708,8 +711,9 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
       if (tried[i].accepted && static_cast<int>(i) != best) {
         tried[i].accepted = false;
         tried[i].reason = "supported, but " + join(tried[best].effects, " + ") +
-                          " explains the data better (BIC " + fmt(tried[best].fit.bic, 7) + " vs " +
-                          fmt(tried[i].fit.bic, 7) + ")";
+                          " explains the data better (BIC " +
+                          detail::fmt_g(tried[best].fit.bic, 7) + " vs " +
+                          detail::fmt_g(tried[i].fit.bic, 7) + ")";
       }
       // Only terms strongly supported at this step are worth trying at the next.
       if (static_cast<int>(i) != best && tried[i].delta_bic < -o.bic_threshold)
@@ -758,17 +762,19 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
       if (tape_conflict[k]) {
         c.reason =
             "the tracks and the tape disagree: held-out landing distances miss the tape by " +
-            fmt(path[k].cv_tape, 4) + " m RMS against the nominal model's " + fmt(cv_tape_nom, 4) +
-            " m";
+            detail::fmt_g(path[k].cv_tape, 4) + " m RMS against the nominal model's " +
+            detail::fmt_g(cv_tape_nom, 4) + " m";
         if (tape_conflict_words.empty())
           tape_conflict_words =
               join(path[k].effects, " + ") + " matches the field tracks better (CV RMSE " +
-              fmt(path[k].cv, 4) + " m vs " + fmt(path[0].cv, 4) + " m) but predicts the tape " +
-              "worse (held-out landing-distance RMS error " + fmt(path[k].cv_tape, 4) + " m vs " +
-              fmt(cv_tape_nom, 4) + " m for the nominal model)";
+              detail::fmt_g(path[k].cv, 4) + " m vs " + detail::fmt_g(path[0].cv, 4) +
+              " m) but predicts the tape " + "worse (held-out landing-distance RMS error " +
+              detail::fmt_g(path[k].cv_tape, 4) + " m vs " + detail::fmt_g(cv_tape_nom, 4) +
+              " m for the nominal model)";
       } else {
         c.reason = "on the selection path, but held-out throws are not predicted better: CV RMSE " +
-                   fmt(path[k].cv, 4) + " m vs " + fmt(path[chosen].cv, 4) + " m";
+                   detail::fmt_g(path[k].cv, 4) + " m vs " + detail::fmt_g(path[chosen].cv, 4) +
+                   " m";
       }
     }
   }
@@ -953,8 +959,9 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
   if (!failed.empty()) {
     ex << "Before any modelling, the data check" << (failed.size() > 1 ? "s " : " ");
     for (size_t q = 0; q < failed.size(); ++q)
-      ex << (q ? ", " : "") << failed[q]->name << " (" << fmt(failed[q]->value, 5) << ", expected "
-         << fmt(failed[q]->expected, 5) << " within " << fmt(failed[q]->tolerance, 2) << ")";
+      ex << (q ? ", " : "") << failed[q]->name << " (" << detail::fmt_g(failed[q]->value, 5)
+         << ", expected " << detail::fmt_g(failed[q]->expected, 5) << " within "
+         << detail::fmt_g(failed[q]->tolerance, 2) << ")";
     ex << (failed.size() > 1 ? " fail" : " fails") << ": an instrument fault is suspected first. ";
   }
   constexpr double kUnexplained = 1.10;  // normalised RMS above which we say something remains
@@ -1005,22 +1012,24 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
         const std::string vs = value_pm(e, pn, v, sd);
         ex << (q == 0 ? "The field " : "In addition, the field ");
         if (e == "field_time_scale") {
-          ex << "track's times run " << fmt(100 * std::fabs(v - 1), 3) << " % "
+          ex << "track's times run " << detail::fmt_g(100 * std::fabs(v - 1), 3) << " % "
              << (v > 1 ? "long" : "short")
              << " against the release camera and the tape (field_time_scale scale = " << vs
-             << "): the field camera ran at " << fmt(field_rate_hz * v, 4) << " frames/s, not the "
-             << fmt(field_rate_hz, 4) << " its file assumes; apparent g on its track is "
-             << fmt(s.env.g_mps2 / (v * v), 4)
+             << "): the field camera ran at " << detail::fmt_g(field_rate_hz * v, 4)
+             << " frames/s, not the " << detail::fmt_g(field_rate_hz, 4)
+             << " its file assumes; apparent g on its track is "
+             << detail::fmt_g(s.env.g_mps2 / (v * v), 4)
              << " m/s^2. Check the field camera's capture rate against its file rate. ";
         } else if (e == "field_pos_scale") {
-          ex << "camera's scale is " << fmt(100 * std::fabs(v - 1), 3) << " % "
+          ex << "camera's scale is " << detail::fmt_g(100 * std::fabs(v - 1), 3) << " % "
              << (v > 1 ? "large" : "small")
              << " against the release camera's and the tape's (field_pos_scale scale = " << vs
-             << "; apparent g on its track " << fmt(s.env.g_mps2 * v, 4)
+             << "; apparent g on its track " << detail::fmt_g(s.env.g_mps2 * v, 4)
              << " m/s^2): re-measure the field camera's markers. ";
         } else {
-          ex << "camera's time stamps are " << fmt(std::fabs(v), 3) << " s ("
-             << fmt(std::fabs(v) * field_rate_hz, 3) << " frames) " << (v > 0 ? "late" : "early")
+          ex << "camera's time stamps are " << detail::fmt_g(std::fabs(v), 3) << " s ("
+             << detail::fmt_g(std::fabs(v) * field_rate_hz, 3) << " frames) "
+             << (v > 0 ? "late" : "early")
              << " against the release instant (field_time_offset offset_s = " << vs
              << "): re-synchronise the field camera. ";
         }
@@ -1044,12 +1053,13 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
         ex << "trajectories carry the signature of " << e << " (" << signature_words(e)
            << "; too weak in the differentiated residual force to quote, r = " << r_best
            << ", but decisive in trajectory matching: RMS residual -"
-           << fmt(100 * cr.rms_reduction, 3) << " %)";
+           << detail::fmt_g(100 * cr.rms_reduction, 3) << " %)";
       else
         ex << "trajectories support " << e << " (" << signature_words(e) << "; r = " << r_best
-           << " in the differentiated residual force; delta BIC " << fmt(cr.delta_bic, 4)
-           << ", RMS residual -" << fmt(100 * cr.rms_reduction, 3) << " %, landing distances move "
-           << fmt(100 * cr.distance_shift_m, 3) << " cm)";
+           << " in the differentiated residual force; delta BIC " << detail::fmt_g(cr.delta_bic, 4)
+           << ", RMS residual -" << detail::fmt_g(100 * cr.rms_reduction, 3)
+           << " %, landing distances move " << detail::fmt_g(100 * cr.distance_shift_m, 3)
+           << " cm)";
       ex << "; adding " << e << " with ";
       const auto pj = params_json(cur_fit, e, false);
       bool first = true;
@@ -1138,7 +1148,7 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
       ex << " A smooth correction of the moment coefficient over alpha, fitted by the same "
             "trajectory matching, "
             "predicts held-out throws better (cross-validated RMS "
-         << fmt(disc.library_cv_rmse_m, 4) << " m -> " << fmt(disc.cv_rmse_m, 4)
+         << detail::fmt_g(disc.library_cv_rmse_m, 4) << " m -> " << detail::fmt_g(disc.cv_rmse_m, 4)
          << " m): " << discrepancy_words(disc)
          << (o.report_dir.empty() ? "." : "; the corrected table is corrected_aero.csv.");
     else
@@ -1242,8 +1252,9 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
        << "\n\n## Data checks (before any modelling)\n\n| check | value | expected | tolerance | "
           "verdict |\n|---|---|---|---|---|\n";
     for (auto& c : checks)
-      md << "| " << c.name << " | " << fmt(c.value, 6) << " | " << fmt(c.expected, 6) << " | "
-         << fmt(c.tolerance, 3) << " | " << c.verdict << " |\n";
+      md << "| " << c.name << " | " << detail::fmt_g(c.value, 6) << " | "
+         << detail::fmt_g(c.expected, 6) << " | " << detail::fmt_g(c.tolerance, 3) << " | "
+         << c.verdict << " |\n";
     md << "\n## Before and after (predictions from the release-camera estimates)\n\n"
        << "| metric | baseline (simulation A) | final |\n|---|---|---|\n"
        << "| median distance error [%] | " << base_m_r.median_abs_distance_error_pct << " | "
@@ -1261,12 +1272,14 @@ AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o)
     for (auto& c : cj) {
       std::string p;
       for (auto it = c["params"].begin(); it != c["params"].end(); ++it)
-        p += (p.empty() ? "" : ", ") + it.key() + " = " + fmt(it.value().get<double>(), 4);
+        p +=
+            (p.empty() ? "" : ", ") + it.key() + " = " + detail::fmt_g(it.value().get<double>(), 4);
       md << "| " << c["effect"].get<std::string>() << " | " << c["kind"].get<std::string>() << " | "
-         << p << " | " << fmt(c["delta_bic"].get<double>(), 5) << " | "
-         << fmt(-c["rms_reduction_pct"].get<double>(), 3) << " | "
-         << fmt(100 * c["distance_shift_m"].get<double>(), 3) << " | "
-         << (c["cv_rmse_m"].is_null() ? std::string("-") : fmt(c["cv_rmse_m"].get<double>(), 4))
+         << p << " | " << detail::fmt_g(c["delta_bic"].get<double>(), 5) << " | "
+         << detail::fmt_g(-c["rms_reduction_pct"].get<double>(), 3) << " | "
+         << detail::fmt_g(100 * c["distance_shift_m"].get<double>(), 3) << " | "
+         << (c["cv_rmse_m"].is_null() ? std::string("-")
+                                      : detail::fmt_g(c["cv_rmse_m"].get<double>(), 4))
          << " | "
          << (c["accepted"].get<bool>() ? std::string("**selected**")
                                        : c["reason"].get<std::string>())

@@ -13,7 +13,7 @@ namespace turbojav {
 namespace {
 
 using detail::fmt_g;
-using detail::median_of;
+using detail::median;
 using detail::robust_std;
 
 constexpr double kSigmas = 3.0;          // tolerance = 3 sigma of the statistic
@@ -99,19 +99,18 @@ std::vector<DataCheck> run_data_checks(const Study& s, const AnalyzeOptions& o,
     const double sd =
         ratio.size() > 1 ? 1.2533 * robust_std(ratio) / std::sqrt(static_cast<double>(ratio.size()))
                          : 1.0;
-    const double slack = kAeroShareSlack * median_of(share);
+    const double slack = kAeroShareSlack * median(share);
     std::ostringstream b;
     b << "g x median over " << ratio.size()
       << " throws of the field track's mean vertical acceleration over the "
       << "nominal model's at the same frames (quadratic fits); tolerance 3 sigma of the median ("
       << fmt_g(g * sd, 3) << " m/s^2 each) + " << 100 * kAeroShareSlack
-      << " % of the model's aerodynamic share (" << fmt_g(100 * median_of(share), 3) << " % of g)";
+      << " % of the model's aerodynamic share (" << fmt_g(100 * median(share), 3) << " % of g)";
     // Never "fail": it leans on the nominal model's aerodynamics, which may be off by more than
     // the check resolves (an undeclared Cmq = -15 moves it by 2.3 %); the camera and tape checks
     // below need no model and are the ones that steer.
-    out.push_back(make_check("free_fall_g_mps2", g * median_of(ratio), g,
-                             g * (kSigmas * sd + slack), b.str(),
-                             {"field_time_scale", "field_pos_scale"}, false));
+    out.push_back(make_check("free_fall_g_mps2", g * median(ratio), g, g * (kSigmas * sd + slack),
+                             b.str(), {"field_time_scale", "field_pos_scale"}, false));
   }
 
   // The two cameras over their common time.
@@ -235,7 +234,7 @@ std::vector<DataCheck> run_data_checks(const Study& s, const AnalyzeOptions& o,
       << " throws of the landing point extrapolated from the field track's last " << kLandingFrames
       << " frames (quadratic in time to y = 0) over the tape; tolerance 3 sigma of the median ("
       << fmt_g(sd, 3) << ")";
-    out.push_back(make_check("tape_vs_track_ratio", median_of(ratio), 1.0, kSigmas * sd, b.str(),
+    out.push_back(make_check("tape_vs_track_ratio", median(ratio), 1.0, kSigmas * sd, b.str(),
                              {"field_pos_scale"}));
   }
 

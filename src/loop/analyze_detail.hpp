@@ -6,21 +6,16 @@
 #include <string>
 #include <vector>
 
+#include "common/stats.hpp"
+
 namespace turbojav::detail {
 
-inline double median_of(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-/// Robust standard deviation: 1.4826 x the median absolute deviation.
+/// Robust standard deviation: 1.4826 x the median absolute deviation (stats.hpp's median).
 inline double robust_std(const std::vector<double>& v) {
-  const double m = median_of(v);
+  const double m = median(v);
   std::vector<double> d;
   for (double x : v) d.push_back(std::fabs(x - m));
-  return 1.4826 * median_of(d);
+  return kMadToSigma * median(d);
 }
 
 inline std::string join_names(const std::vector<std::string>& v, const std::string& sep) {

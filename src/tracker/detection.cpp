@@ -280,7 +280,7 @@ std::vector<FrameData> detect_all(const std::string& video_path, long nframes, c
     if (o.progress && k % 10 == 0) o.progress(k, nframes);
   }
   cap.release();
-  if (!sigmas.empty() && noise_sigma) *noise_sigma = median_of(sigmas);
+  if (!sigmas.empty() && noise_sigma) *noise_sigma = upper_median(sigmas);
   return fr;
 }
 

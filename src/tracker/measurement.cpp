@@ -317,11 +317,11 @@ EndExtensions end_extensions(const std::vector<Raw>& raw, double L) {
     }
   EndExtensions x;
   if (excess.empty()) return x;
-  x.excess_m = median_of(excess);
+  x.excess_m = upper_median(excess);
   x.tip_m = x.tail_m = 0.5 * std::max(0.0, x.excess_m);
   if (excess.size() < kMinFrames) return x;
-  x.flank_tail_px = median_of(fa);
-  x.flank_tip_px = median_of(fb);
+  x.flank_tail_px = upper_median(fa);
+  x.flank_tip_px = upper_median(fb);
   if (!(x.flank_tail_px > 0 && x.flank_tip_px > 0)) return x;
   // Each end's offset is taken as uncertain in proportion to the width of the flank it was
   // located on: the excess is shared in that proportion.
@@ -335,7 +335,7 @@ double median_excess_length(const std::vector<Raw>& raw, double L) {
   std::vector<double> excess;
   for (auto& r : raw)
     if (r.ok && !r.m.cut_a && !r.m.cut_b) excess.push_back(norm(r.wb - r.wa) - L);
-  return excess.empty() ? 0.0 : std::max(0.0, median_of(excess));
+  return excess.empty() ? 0.0 : std::max(0.0, upper_median(excess));
 }
 
 void debug_measurements(const std::vector<Raw>& raw, double blur_m) {

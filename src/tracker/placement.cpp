@@ -10,7 +10,7 @@
 
 namespace turbojav::track_detail {
 
-double median_of(std::vector<double> v) {
+double upper_median(std::vector<double> v) {
   if (v.empty()) return kNaN;
   const auto mid = v.begin() + static_cast<long>(v.size() / 2);
   std::nth_element(v.begin(), mid, v.end());
@@ -168,7 +168,7 @@ double robust_sd(const std::vector<double>& r, const std::vector<char>& ok,
   for (size_t i = 0; i < r.size(); ++i)
     if (ok[i] && in[i]) a.push_back(std::fabs(r[i]));
   // Floor 0.2 % of L (1.4 mm): sharp, clean ends would otherwise get all the weight.
-  return a.size() < 5 ? kNaN : std::max(1.4826 * median_of(a), 0.002 * L);
+  return a.size() < 5 ? kNaN : std::max(1.4826 * upper_median(a), 0.002 * L);
 }
 
 // Two passes per end: the second predicts from the frames whose end was within kOutlier sds
@@ -220,7 +220,7 @@ std::vector<char> attitude_outliers(const std::vector<TrackedFrame>& fr,
     }
     if (a.size() < 5) break;
     // Floor 0.05 deg: a clean release clip's scatter is far below what matters.
-    const double sd = std::max(1.4826 * median_of(a), deg_to_rad(0.05));
+    const double sd = std::max(1.4826 * upper_median(a), deg_to_rad(0.05));
     *sd_out = sd;
     for (long i = 0; i < n; ++i) {
       const bool bad =
@@ -289,7 +289,7 @@ EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double
   for (long i = 0; i < n; ++i)
     if (use[static_cast<size_t>(i)])
       dev.push_back(std::fabs(fr[static_cast<size_t>(i)].length_m - L - ext.tip_m - ext.tail_m));
-  const double s_len = std::max(1.4826 * median_of(dev), 0.005 * L);
+  const double s_len = std::max(1.4826 * upper_median(dev), 0.005 * L);
   std::vector<char> len_bad(static_cast<size_t>(n), 0);
   for (long i = 0; i < n; ++i)
     len_bad[static_cast<size_t>(i)] =
@@ -396,7 +396,7 @@ double residual_scatter(const std::vector<TrackedFrame>& fr, const std::vector<V
       if (in[static_cast<size_t>(i)]) a.push_back(std::fabs(r[static_cast<size_t>(i)]));
     }
     if (a.size() < 5) return kNaN;
-    sd = 1.4826 * median_of(a);
+    sd = 1.4826 * upper_median(a);
     if (pass == 0)
       for (long i = 0; i < n; ++i)
         if (ok[static_cast<size_t>(i)] && std::fabs(r[static_cast<size_t>(i)]) > kOutlier * sd)

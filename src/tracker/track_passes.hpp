@@ -39,7 +39,9 @@ inline double norm(Vec2 a) { return std::hypot(a.x, a.y); }
 Vec2 to_world(const Calibration& cal, Vec2 p);
 Vec2 to_pixel(const Calibration& cal, Vec2 w);
 
-double median_of(std::vector<double> v);
+/// The upper of the two middle values for an even count (not stats.hpp's mean of the two:
+/// the tracker's thresholds were measured with this one); NaN for an empty set.
+double upper_median(std::vector<double> v);
 
 // ---- background.cpp -------------------------------------------------------------------------
 

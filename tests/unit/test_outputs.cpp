@@ -26,8 +26,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir : test::TempDir {
-  TempDir() : test::TempDir("turbojav_out") {}
+struct OutputsDir : test::TempDir {
+  OutputsDir() : test::TempDir("turbojav_out") {}
 };
 using test::slurp;
 
@@ -53,13 +53,13 @@ int run(const std::string& cmd) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
-const std::string kJavSim = TURBOJAV_JAV_SIM;
+const std::string kJavSimOut = TURBOJAV_JAV_SIM;
 
 }  // namespace
 
 TEST_CASE("write_file_atomic: content in place, old content replaced, no temporary left",
           "[unit]") {
-  TempDir d;
+  OutputsDir d;
   const std::string p = d / "out.csv";
   write_file_atomic(p, "a,b\n1,2\n");
   REQUIRE(slurp(p) == "a,b\n1,2\n");
@@ -87,7 +87,7 @@ TEST_CASE("write_file_atomic: SIGINT in the middle of a write leaves no file and
   const std::string content(64u << 20, 'x');
   int interrupted_mid_write = 0;
   for (int trial = 0; trial < 3; ++trial) {
-    TempDir d;
+    OutputsDir d;
     const std::string p = d / "big.bin";
     const pid_t pid = ::fork();
     REQUIRE(pid >= 0);
@@ -127,7 +127,7 @@ TEST_CASE("write_file_atomic: SIGINT in the middle of a write leaves no file and
 }
 
 TEST_CASE("jav_sim map interrupted by SIGINT: no output file, no temporary", "[unit]") {
-  TempDir d;
+  OutputsDir d;
   const std::string out = d / "map.csv";
   const pid_t pid = ::fork();
   REQUIRE(pid >= 0);
@@ -135,7 +135,7 @@ TEST_CASE("jav_sim map interrupted by SIGINT: no output file, no temporary", "[u
     const int devnull = ::open("/dev/null", O_WRONLY);
     ::dup2(devnull, 1);
     ::dup2(devnull, 2);
-    ::execl(kJavSim.c_str(), kJavSim.c_str(), "map", "--grid", "301", "--theta0", "30,40,50",
+    ::execl(kJavSimOut.c_str(), kJavSimOut.c_str(), "map", "--grid", "301", "--theta0", "30,40,50",
             "--out", out.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -151,11 +151,11 @@ TEST_CASE("jav_sim map interrupted by SIGINT: no output file, no temporary", "[u
 
 TEST_CASE("re-running synth, aero, map, fit --json and analyze --json gives byte-identical output",
           "[unit]") {
-  TempDir d;
+  OutputsDir d;
   const std::string camp = d / "camp";
   // synth: the whole folder, twice into the same place.
   const std::string synth =
-      kJavSim + " synth " + camp + " --throws 4 --seed 7 --force > /dev/null 2>&1";
+      kJavSimOut + " synth " + camp + " --throws 4 --seed 7 --force > /dev/null 2>&1";
   REQUIRE(run(synth) == 0);
   const auto s1 = snapshot(camp);
   REQUIRE(s1.size() >= 4 + 4 + 3);
@@ -164,7 +164,7 @@ TEST_CASE("re-running synth, aero, map, fit --json and analyze --json gives byte
   REQUIRE(stray_temporaries(camp).empty());
 
   // aero: table and reduced folder.
-  const std::string aero = kJavSim + " aero " + camp + "/wind_tunnel.csv -o " + (d / "aero.csv") +
+  const std::string aero = kJavSimOut + " aero " + camp + "/wind_tunnel.csv -o " + (d / "aero.csv") +
                            " --reduced " + (d / "reduced") + " > /dev/null 2>&1";
   REQUIRE(run(aero) == 0);
   const std::string a1 = slurp(d / "aero.csv");
@@ -175,7 +175,7 @@ TEST_CASE("re-running synth, aero, map, fit --json and analyze --json gives byte
   REQUIRE(snapshot(d / "reduced") == r1);
 
   // map: also identical with 1 and 2 threads.
-  const std::string map = kJavSim + " map --grid 9 --theta0 35,45 --out " + (d / "map.csv");
+  const std::string map = kJavSimOut + " map --grid 9 --theta0 35,45 --out " + (d / "map.csv");
   REQUIRE(run(map + " --threads 2 2> /dev/null") == 0);
   const std::string m1 = slurp(d / "map.csv");
   REQUIRE(m1.size() > 100);
@@ -187,8 +187,8 @@ TEST_CASE("re-running synth, aero, map, fit --json and analyze --json gives byte
   // fit --json and analyze --json: stdout only (progress goes to stderr).
   for (const std::string cmd : {" fit " + camp + " --json", " analyze " + camp + " --json"}) {
     CAPTURE(cmd);
-    REQUIRE(run(kJavSim + cmd + " > " + (d / "j1.json") + " 2> /dev/null") == 0);
-    REQUIRE(run(kJavSim + cmd + " > " + (d / "j2.json") + " 2> /dev/null") == 0);
+    REQUIRE(run(kJavSimOut + cmd + " > " + (d / "j1.json") + " 2> /dev/null") == 0);
+    REQUIRE(run(kJavSimOut + cmd + " > " + (d / "j2.json") + " 2> /dev/null") == 0);
     const std::string j1 = slurp(d / "j1.json");
     REQUIRE(j1.size() > 10);
     REQUIRE(j1.front() == '{');

@@ -49,7 +49,7 @@ double rms(const std::vector<double>& v) {
   return std::sqrt(s / v.size());
 }
 
-FlightModel nominal() {
+FlightModel release_nominal() {
   FlightModel m;
   m.javelin = default_javelin();
   m.aero = default_aero_table();
@@ -63,7 +63,7 @@ Environment field_air() {
 }
 
 Errors run_case(const Case& c, int n_seeds) {
-  const FlightModel est_model = nominal();
+  const FlightModel est_model = release_nominal();
   FlightModel truth_model = est_model;
   if (c.k > 0) truth_model.effects.push_back(make_effect("pitch_damping_quadratic", {c.k}));
   if (c.effect) truth_model.effects.push_back(make_effect(c.effect, {c.value}));
@@ -216,7 +216,7 @@ TEST_CASE("release: targets met and uncertainties honest under every other libra
 }
 
 TEST_CASE("release: noise-free track recovers the release to integration accuracy", "[unit]") {
-  const FlightModel m = nominal();
+  const FlightModel m = release_nominal();
   const Environment env = field_air();
   const Release truth = Release::from_degrees(14.4, 37.2, 13.8, -5.35, 2.21);
   SynthRng rng(1);
@@ -241,7 +241,7 @@ TEST_CASE("release: noise-free track recovers the release to integration accurac
 TEST_CASE("release: missing pitch damping shows as a pitch-acceleration correction", "[unit]") {
   // Truth with k = 0.9, phidot0 = -5.35 rad/s: the damping moment 1/2 k rho l^3 d l phidot^2
   // gives + 0.5*0.9*1.2*0.696^3*0.0372*0.696*5.35^2 / 0.0134 ~ 9 rad/s^2 at release.
-  FlightModel truth_m = nominal();
+  FlightModel truth_m = release_nominal();
   truth_m.effects.push_back(make_effect("pitch_damping_quadratic", {0.9}));
   const Environment env = field_air();
   const Release truth = Release::from_degrees(14.4, 37.2, 13.8, -5.35, 2.21);
@@ -251,7 +251,7 @@ TEST_CASE("release: missing pitch damping shows as a pitch-acceleration correcti
   SynthRng rng(2);
   const Track tr = synthetic_track(truth_m, env, truth, 1000, 0.0, 0.1, kPosNoise,
                                    deg_to_rad(kPhiNoiseDeg), rng);
-  const ReleaseEstimate r = estimate_release(tr, nominal(), env);
+  const ReleaseEstimate r = estimate_release(tr, release_nominal(), env);
   INFO(r.brief_report());
   REQUIRE(r.pitch_accel_correction_rad_s2_std > 0);
   // Within 4 of its sigmas plus the drift of the damping over the window (phidot changes by
@@ -262,7 +262,7 @@ TEST_CASE("release: missing pitch damping shows as a pitch-acceleration correcti
 }
 
 TEST_CASE("release: given noise levels are used, estimated ones match the truth", "[unit]") {
-  const FlightModel m = nominal();
+  const FlightModel m = release_nominal();
   const Environment env = field_air();
   const Release truth = Release::from_degrees(16, 35, 5, -2, 2.0);
   SynthRng rng(3);
@@ -285,7 +285,7 @@ TEST_CASE("release: given noise levels are used, estimated ones match the truth"
 }
 
 TEST_CASE("release: an x-origin offset is absorbed by the nuisance term", "[unit]") {
-  const FlightModel m = nominal();
+  const FlightModel m = release_nominal();
   const Environment env = field_air();
   const Release truth = Release::from_degrees(15, 40, 0, 1, 2.1);
   SynthRng rng(4);
@@ -300,7 +300,7 @@ TEST_CASE("release: an x-origin offset is absorbed by the nuisance term", "[unit
 }
 
 TEST_CASE("release: bad input is an error naming the track", "[unit]") {
-  const FlightModel m = nominal();
+  const FlightModel m = release_nominal();
   const Environment env = field_air();
   Track few;
   few.source = "few.csv";
@@ -334,7 +334,7 @@ TEST_CASE("release: bad input is an error naming the track", "[unit]") {
 }
 
 TEST_CASE("release: isolated tracking glitches are ignored and reported", "[unit]") {
-  const FlightModel m = nominal();
+  const FlightModel m = release_nominal();
   const Environment env = field_air();
   const Release truth = Release::from_degrees(15, 35, 8, -3, 2.0);
   SynthRng rng(5);
@@ -363,7 +363,7 @@ TEST_CASE("release: isolated tracking glitches are ignored and reported", "[unit
 }
 
 TEST_CASE("release: JSON carries every required key with its _std twin", "[unit]") {
-  const FlightModel m = nominal();
+  const FlightModel m = release_nominal();
   const Environment env = field_air();
   SynthRng rng(6);
   const Track tr = synthetic_track(m, env, Release::from_degrees(15, 35, 8, -3, 2.0), 1000, 0.0,
