@@ -33,9 +33,10 @@ int run_analyze(int argc, char** argv) {
               "javelin JSON (default: the campaign's, else its README's Table 1)")
       .option("threads", "N", "worker threads (0 = all cores)", "0")
       .flag("quiet", "no progress on stderr")
-      .flag("discrepancy",
-            "experimental: when a residual above the noise remains, fit the nonparametric "
-            "dCm(alpha) correction (jav_sim discrepancy) and report it if it wins in CV")
+      .flag("no-discrepancy",
+            "do not fit the nonparametric dCm(alpha) correction (jav_sim discrepancy) that "
+            "analyze otherwise fits when a residual above the noise remains, and reports when "
+            "it wins in cross-validation")
       .flag("json", "print the finding as one JSON object on stdout");
   p.epilog(
       "Candidate terms, physics: pitch_damping_quadratic (k), pitch_damping_linear (Cmq), wind "
@@ -64,7 +65,7 @@ int run_analyze(int argc, char** argv) {
   o.cv_folds = static_cast<int>(p.integer("cv-folds"));
   o.threads = static_cast<int>(p.integer("threads"));
   o.verbose = !p.flag_set("quiet");
-  o.discrepancy = p.flag_set("discrepancy");
+  o.discrepancy = !p.flag_set("no-discrepancy");
   o.javelin_path = p.get("javelin");
   o.report_dir = p.get("report");
   const AnalysisResult r = analyze_campaign(p.arg(0), o);

@@ -35,10 +35,10 @@ struct AnalyzeOptions {
   std::string javelin_path;             ///< override: javelin JSON; else campaign's, else Table 1
   std::string report_dir;               ///< non-empty: write CSVs + report.md there
   /// When the selected model leaves a normalised RMS above 1.10: fit the nonparametric
-  /// dCm(alpha) correction (discrepancy.hpp) and report it when it wins in cross-validation.
-  /// Off by default: on a campaign whose tunnel table reaches 72 deg (blind row mf-cmband) it
-  /// "won" with its peak at the table's 72 deg edge instead of the true 12 deg (README).
-  bool discrepancy = false;
+  /// dCm(alpha) correction (discrepancy.hpp) on the knots the flights inform (its support rule)
+  /// and report it when it wins in cross-validation. It runs only then, so a campaign the
+  /// library explains costs nothing more.
+  bool discrepancy = true;
   /// Noise the campaign README states (data/campaign/README.md: field camera "about 2 cm and
   /// 1 deg", release camera "about 2 mm ... and 0.3 deg"); the data checks compare the noise
   /// estimated from the tracks with these.

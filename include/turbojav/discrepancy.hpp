@@ -57,7 +57,10 @@ struct DiscrepancyOptions {
   std::string coefficient = "Cm";  ///< "Cm", "Cl" or "Cd"
   /// Relative penalty weights rho (lambda = rho tr(S_cc) / P_c), increasing, > 0: a log grid
   /// from nearly free knots to nearly the parametric limit.
-  std::vector<double> rho = {1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0, 1e3};
+  /// Half-decade steps: the CV curve is flat near its minimum, and the smoothest weight within
+  /// cv_tie should not be a whole decade heavier than the minimum.
+  std::vector<double> rho = {1e-4, 3.16e-4, 1e-3, 3.16e-3, 1e-2, 3.16e-2, 0.1, 0.316,
+                             1.0,  3.16,    10.0, 31.6,    100., 316.,    1e3};
   int max_rounds = 2;          ///< full fits at most (each a new linearisation point)
   int cv_folds = 5;            ///< leave-throws-out folds (>= 2), as analyze
   double cv_tie = 0.002;       ///< the smoothest rho within this fraction of the lowest CV RMSE
@@ -67,6 +70,14 @@ struct DiscrepancyOptions {
   /// Band's bias term: its pilot fit has a penalty this many times lighter (1 = the estimate
   /// itself, 0 = no bias term: the Gauss-Newton covariance alone).
   double bias_pilot = 100.0;
+  /// Support: a knot (a table row) carries a free parameter only if at least
+  /// max(support_min_throws, ceil(support_fraction x throws)) throws have 3 or more frames
+  /// between its neighbouring rows (where its spline weight is largest), and the rows below it do
+  /// too, and it lies at or below alpha_max_deg (the issue's [0, 50] deg); above, dC is held at
+  /// 0 (the tunnel is kept): one tumbling throw cannot carry a finding at the table's edge.
+  double alpha_max_deg = 50.0;
+  int support_min_throws = 3;
+  double support_fraction = 0.1;
   int threads = 0;             ///< 0 = all cores
   bool verbose = false;        ///< progress on stderr
   std::vector<Release> start;  ///< warm-start releases (e.g. the library fit's); empty = priors
@@ -93,8 +104,11 @@ struct DiscrepancyResult {
   std::vector<double> delta_bias;  ///< the plug-in smoothing bias in it (see the file comment)
   std::vector<double> tunnel;      ///< the table's value at the knots (at its reference Re)
   double alpha_visited_deg = 0.0;  ///< 99 % of the flights' frames have |alpha| below this
-  /// |alpha| of the largest |dC|, on a 0.1 deg grid from the first knot to alpha_visited_deg
-  /// (beyond it the correction is the penalty's extrapolation, not a finding)
+  /// The last knot with a free parameter (DiscrepancyOptions' support rule); dC = 0 above the
+  /// next knot, and delta_std = 0 at the held knots
+  double alpha_supported_deg = 0.0;
+  /// |alpha| of the largest |dC|, on a 0.1 deg grid from the first knot to the lower of
+  /// alpha_supported_deg and alpha_visited_deg (beyond, the correction is not a finding)
   double peak_alpha_deg = 0.0;
   double peak_delta = 0.0, peak_delta_std = 0.0;
   double peak_tunnel = 0.0;                   ///< the table's value there

@@ -245,16 +245,26 @@ class DragIncidence : public detail::EffectN<DragIncidence, 1> {
 /// name (it needs its knots): pass it to the fit as EffectSpec::prototype.
 class CoefficientCorrection : public Effect {
  public:
-  /// @param which     0 Cd (even), 1 Cl, 2 Cm (odd)
-  /// @param knots_deg strictly increasing, >= 0, last < 89, at least 2 (3 if odd without a 0 knot)
-  /// @param values    dC at the knots, one per parameter (see n_params()); empty = all zero
+  /// @param which      0 Cd (even), 1 Cl, 2 Cm (odd)
+  /// @param knots_deg  strictly increasing, >= 0, last < 89, at least 2 (3 if odd without a 0
+  ///                   knot)
+  /// @param values     dC at the knots, one per parameter (see n_params()); empty = all zero
+  /// @param fixed_tail the last fixed_tail knots are held at dC = 0 and carry no parameter (where
+  ///                   the flights do not go the tunnel is kept); at least one knot stays free
   /// @throws InvalidInput naming the bad argument
-  CoefficientCorrection(int which, std::vector<double> knots_deg, std::vector<double> values = {})
-      : which_(which), knots_deg_(std::move(knots_deg)), values_(std::move(values)) {
+  CoefficientCorrection(int which, std::vector<double> knots_deg, std::vector<double> values = {},
+                        size_t fixed_tail = 0)
+      : which_(which),
+        knots_deg_(std::move(knots_deg)),
+        values_(std::move(values)),
+        fixed_tail_(fixed_tail) {
     detail::require(which_ >= 0 && which_ <= 2, "CoefficientCorrection coefficient", which_,
                     "0 (Cd), 1 (Cl) or 2 (Cm)");
     detail::require(knots_deg_.size() >= 2, "CoefficientCorrection knot count",
                     static_cast<double>(knots_deg_.size()), ">= 2");
+    detail::require(fixed_tail_ + skip() < knots_deg_.size(), "CoefficientCorrection fixed_tail",
+                    static_cast<double>(fixed_tail_),
+                    "< " + std::to_string(knots_deg_.size() - skip()) + " (one free knot)");
     if (values_.empty()) values_.assign(n_params(), 0.0);
     detail::require(values_.size() == n_params(), name() + " parameter count",
                     static_cast<double>(values_.size()), "== " + std::to_string(n_params()));
@@ -266,7 +276,7 @@ class CoefficientCorrection : public Effect {
     d.cd.assign(knots_deg_.size(), 0.0);
     d.cl = d.cm = d.cd;
     std::vector<double>& col = which_ == 0 ? d.cd : (which_ == 1 ? d.cl : d.cm);
-    for (size_t i = skip(), k = 0; i < knots_deg_.size(); ++i, ++k) col[i] = values_[k];
+    for (size_t i = skip(), k = 0; k < values_.size(); ++i, ++k) col[i] = values_[k];
     spline_ = AeroTable(std::move(d));
     const double ae = spline_.alpha_edge_rad();
     se2_ = std::sin(ae) * std::sin(ae);
@@ -282,7 +292,7 @@ class CoefficientCorrection : public Effect {
   std::vector<std::string> param_names() const override {
     const char* c = which_ == 0 ? "dCd" : (which_ == 1 ? "dCl" : "dCm");
     std::vector<std::string> n;
-    for (size_t i = skip(); i < knots_deg_.size(); ++i) {
+    for (size_t i = skip(); i < skip() + n_params(); ++i) {
       std::ostringstream os;
       os << c << "_at_" << knots_deg_[i] << "_deg";
       n.push_back(os.str());
@@ -294,7 +304,7 @@ class CoefficientCorrection : public Effect {
     return std::vector<double>(n_params(), 0.0);
   }
   std::shared_ptr<const Effect> with_params(const std::vector<double>& p) const override {
-    return std::make_shared<CoefficientCorrection>(which_, knots_deg_, p);
+    return std::make_shared<CoefficientCorrection>(which_, knots_deg_, p, fixed_tail_);
   }
   bool depends_on_position() const override { return false; }
   void modify_coefficients(const FlowState& f, AeroCoefficients& c) const override {
@@ -318,14 +328,18 @@ class CoefficientCorrection : public Effect {
 
   int which() const { return which_; }
   const std::vector<double>& knots_deg() const { return knots_deg_; }
-  /// Parameters: one per knot, less the alpha = 0 knot of an odd coefficient (dC(0) = 0 there).
-  size_t n_params() const { return knots_deg_.size() - skip(); }
+  /// Parameters: one per knot, less the alpha = 0 knot of an odd coefficient (dC(0) = 0 there)
+  /// and the fixed tail.
+  size_t n_params() const { return knots_deg_.size() - skip() - fixed_tail_; }
+  /// Trailing knots held at dC = 0 (no parameter).
+  size_t fixed_tail() const { return fixed_tail_; }
   /// Index of the first knot carrying a parameter (1 for an odd coefficient with a 0 knot).
   size_t skip() const { return which_ != 0 && knots_deg_.front() == 0.0 ? 1 : 0; }
 
  private:
   int which_;
   std::vector<double> knots_deg_, values_;
+  size_t fixed_tail_ = 0;
   AeroTable spline_;  // the correction as a table with one non-zero column (same mirroring)
   double se_ = 0.0, ce_ = 1.0, se2_ = 1.0;
 };

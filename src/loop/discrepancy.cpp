@@ -48,6 +48,12 @@ void DiscrepancyOptions::validate() const {
   detail::require(std::isfinite(tape_sigma_m) && tape_sigma_m > 0,
                   "DiscrepancyOptions::tape_sigma_m", tape_sigma_m, "> 0");
   detail::require(rtol > 0 && rtol < 1e-3, "DiscrepancyOptions::rtol", rtol, "0 < rtol < 1e-3");
+  detail::require(alpha_max_deg > 0 && alpha_max_deg < 89, "DiscrepancyOptions::alpha_max_deg",
+                  alpha_max_deg, "0 < x < 89");
+  detail::require(support_min_throws >= 1, "DiscrepancyOptions::support_min_throws",
+                  support_min_throws, ">= 1");
+  detail::require(support_fraction >= 0 && support_fraction <= 1,
+                  "DiscrepancyOptions::support_fraction", support_fraction, "0 <= x <= 1");
 }
 
 namespace {
@@ -74,9 +80,9 @@ Mat roughness_rows(const CoefficientCorrection& c) {
   const bool odd = c.which() != 0, zero = k.front() == 0.0;
   std::vector<double> x;
   std::vector<Vec> v;
-  auto unit = [&](int j, double sign) {
+  auto unit = [&](int j, double sign) {  // fixed knots (dC(0) of an odd one, the tail) are 0
     Vec e = Vec::Zero(np);
-    if (j >= sk) e[j - sk] = sign;
+    if (j >= sk && j - sk < np) e[j - sk] = sign;
     return e;
   };
   for (int j = n - 1; j >= (zero ? 1 : 0); --j) {
@@ -254,7 +260,7 @@ Vec basis_at(const CoefficientCorrection& c, double a_deg) {
   for (int j = 0; j < np; ++j) {
     std::vector<double> e(np, 0.0);
     e[j] = 1.0;
-    const CoefficientCorrection u(c.which(), c.knots_deg(), e);
+    const CoefficientCorrection u(c.which(), c.knots_deg(), e, c.fixed_tail());
     const AeroCoefficients d = u.eval(deg_to_rad(a_deg));
     w[j] = c.which() == 0 ? d.cd : (c.which() == 1 ? d.cl : d.cm);
   }
@@ -265,11 +271,12 @@ double column(const AeroCoefficients& a, int which) {
   return which == 0 ? a.cd : (which == 1 ? a.cl : a.cm);
 }
 
-// The |alpha| the flights reach: kVisitedQuantile of |alpha| over every throw's frames above
-// the ground, simulated from the fitted releases with the fitted model.
-constexpr double kVisitedQuantile = 0.99;
-double visited_alpha_deg(const FitProblem& pb, const std::vector<double>& g,
-                         const std::vector<Release>& rel, double rtol, int threads) {
+// Every throw's |alpha| [deg] over its frames above the ground, simulated from releases rel with
+// the problem's model at parameters g (a throw whose simulation fails contributes nothing).
+std::vector<std::vector<double>> throw_alphas_deg(const FitProblem& pb,
+                                                  const std::vector<double>& g,
+                                                  const std::vector<Release>& rel, double rtol,
+                                                  int threads) {
   const int nt = static_cast<int>(pb.throws.size());
   const FlightModel m = model_with_effects(pb.base_model, pb.effects, g);
   std::vector<std::vector<double>> a(nt);
@@ -285,6 +292,12 @@ double visited_alpha_deg(const FitProblem& pb, const std::vector<double>& g,
     } catch (const std::exception&) {
     }
   });
+  return a;
+}
+
+// The |alpha| the flights reach: kVisitedQuantile of |alpha| over every throw's frames.
+constexpr double kVisitedQuantile = 0.99;
+double visited_alpha_deg(const std::vector<std::vector<double>>& a) {
   std::vector<double> all;
   for (auto& v : a) all.insert(all.end(), v.begin(), v.end());
   if (all.empty()) return 0.0;
@@ -293,6 +306,28 @@ double visited_alpha_deg(const FitProblem& pb, const std::vector<double>& g,
   return all[q];
 }
 
+// Index of the last knot the flights inform: knots 1..J (J contiguous from the start) each have
+// at least min_throws throws with kSupportFrames frames or more in (k[j-1], k[j+1]), where that
+// knot's spline weight is largest, and lie at or below alpha_max_deg. Knot 0 (alpha = 0, or the
+// first row) always counts; at least the first free knot is returned.
+constexpr int kSupportFrames = 3;
+size_t last_supported_knot(const std::vector<double>& k, const std::vector<std::vector<double>>& a,
+                           int min_throws, double alpha_max_deg, size_t first_free) {
+  size_t J = 0;
+  for (size_t j = 1; j < k.size(); ++j) {
+    if (k[j] > alpha_max_deg + 1e-9) break;
+    const double lo = k[j - 1], hi = j + 1 < k.size() ? k[j + 1] : 90.0;
+    int n = 0;
+    for (auto& v : a) {
+      int f = 0;
+      for (double x : v) f += (x > lo && x < hi) ? 1 : 0;
+      n += f >= kSupportFrames ? 1 : 0;
+    }
+    if (n < min_throws) break;
+    J = j;
+  }
+  return std::max(J, first_free);
+}
 }  // namespace
 
 DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_model,
@@ -314,13 +349,11 @@ DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_mod
       which == 0 ? DragScale::kName : (which == 1 ? LiftScale::kName : MomentScale::kName);
   const std::vector<double>& col =
       which == 0 ? table.data().cd : (which == 1 ? table.data().cl : table.data().cm);
-  CoefficientCorrection proto(which, knots);
-  std::vector<double> c0(proto.n_params(), 0.0);
   std::vector<EffectSpec> lib;
+  double own_scale_value = 1.0;
   for (const EffectPtr& e : library_model.effects) {
     if (e->name() == own_scale) {
-      for (size_t j = 0; j < c0.size(); ++j)
-        c0[j] += (e->params()[0] - 1.0) * col[j + proto.skip()];
+      own_scale_value = e->params()[0];
       continue;
     }
     lib.push_back({e->name(), e->params(), nullptr});
@@ -355,6 +388,23 @@ DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_mod
     say("library model (" + std::to_string(lib.size()) + " refitted terms): normalised RMS " +
         fmt(lib_fit.rms_normalised, 4) + ", linearised CV RMSE " + fmt(res.library_cv_rmse_m, 4) +
         " m");
+
+    // Which knots the flights inform, at the library fit: beyond them the tunnel is kept (the
+    // correction's tail is held at 0), so a sparse edge cannot carry the finding.
+    const int nt = static_cast<int>(pb.throws.size());
+    const int min_throws =
+        std::max(o.support_min_throws, static_cast<int>(std::ceil(o.support_fraction * nt - 1e-9)));
+    const size_t first_free = which != 0 && knots.front() == 0.0 ? 1 : 0;
+    const size_t J = last_supported_knot(
+        knots, throw_alphas_deg(pl, lib_fit.params, lib_fit.releases, o.rtol, o.threads),
+        min_throws, o.alpha_max_deg, first_free);
+    res.alpha_supported_deg = knots[J];
+    CoefficientCorrection proto(which, knots, {}, knots.size() - 1 - J);
+    std::vector<double> c0(proto.n_params(), 0.0);
+    for (size_t j = 0; j < c0.size(); ++j) c0[j] = (own_scale_value - 1.0) * col[j + proto.skip()];
+    say("correction free at the knots up to " + fmt(res.alpha_supported_deg) + " deg (" +
+        std::to_string(proto.n_params()) +
+        " parameters; each knot flown through by >= " + std::to_string(min_throws) + " throws)");
 
     // 2. The correction problem, correction first so that it acts on the table's coefficients.
     pb.effects.push_back({proto.name(), c0, std::make_shared<CoefficientCorrection>(proto)});
@@ -447,10 +497,11 @@ DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_mod
     }
     for (size_t i = 0; i < knots.size(); ++i)
       res.tunnel.push_back(column(table.eval(deg_to_rad(knots[i])), which));
-    const CoefficientCorrection fitted(which, knots,
-                                       std::vector<double>(g.begin(), g.begin() + Pc));
-    res.alpha_visited_deg = visited_alpha_deg(pb, g, rel, o.rtol, o.threads);
-    const double a_hi = std::min(knots.back(), std::max(knots.front(), res.alpha_visited_deg));
+    const CoefficientCorrection fitted(which, knots, std::vector<double>(g.begin(), g.begin() + Pc),
+                                       proto.fixed_tail());
+    res.alpha_visited_deg = visited_alpha_deg(throw_alphas_deg(pb, g, rel, o.rtol, o.threads));
+    const double a_hi =
+        std::min(res.alpha_supported_deg, std::max(knots.front(), res.alpha_visited_deg));
     double best = -1.0;
     for (double a = knots.front(); a <= a_hi + 1e-9; a += 0.1) {
       const double d = column(fitted.eval(deg_to_rad(a)), which);
@@ -548,6 +599,7 @@ std::string discrepancy_json(const DiscrepancyResult& r) {
   j["peak_delta_std"] = r.peak_delta_std;
   j["peak_tunnel"] = r.peak_tunnel;
   j["alpha_visited_deg"] = r.alpha_visited_deg;
+  j["alpha_supported_deg"] = r.alpha_supported_deg;
   j["cv_rmse_m"] = r.cv_rmse_m >= 0 ? json(r.cv_rmse_m) : json(nullptr);
   j["library_cv_rmse_m"] = r.library_cv_rmse_m >= 0 ? json(r.library_cv_rmse_m) : json(nullptr);
   j["rho"] = r.rho;
@@ -582,7 +634,8 @@ std::string discrepancy_words(const DiscrepancyResult& r) {
   while (lo - 0.1 >= a0 - 1e-9 && at(lo - 0.1) * d > 0 &&
          std::fabs(at(lo - 0.1)) >= 0.5 * std::fabs(d))
     lo -= 0.1;
-  const double a_hi = std::min(a1, std::max(a0, r.alpha_visited_deg));
+  const double a_hi = std::min(std::min(a1, r.alpha_supported_deg > 0 ? r.alpha_supported_deg : a1),
+                               std::max(a0, r.alpha_visited_deg));
   while (hi + 0.1 <= a_hi + 1e-9 && at(hi + 0.1) * d > 0 &&
          std::fabs(at(hi + 0.1)) >= 0.5 * std::fabs(d))
     hi += 0.1;
@@ -602,6 +655,9 @@ std::string discrepancy_words(const DiscrepancyResult& r) {
   constexpr double kSignificant = 2.0;  // peak in sigmas below which the shape is not resolved
   if (std::fabs(d) < kSignificant * r.peak_delta_std)
     os << "; not significant (peak below " << kSignificant << " sigma)";
+  if (r.alpha_supported_deg > 0 && r.alpha_supported_deg < a1)
+    os << "; above " << r.alpha_supported_deg
+       << " deg too few throws fly for a finding, and the tunnel's value is kept";
   os << "; cross-validated RMS position error " << r.cv_rmse_m << " m against the library model's "
      << r.library_cv_rmse_m << " m (" << (r.wins ? "the correction wins" : "no better") << ")";
   return os.str();

@@ -133,6 +133,38 @@ TEST_CASE("discrepancy: the correction is odd (Cl, Cm) or even (Cd), exact at it
   REQUIRE_THROWS_AS(CoefficientCorrection(2, {0.0, 10.0, 5.0}), InvalidInput);  // unsorted knots
 }
 
+TEST_CASE("discrepancy: a held tail is zero at and beyond its knots and carries no parameter",
+          "[unit]") {
+  const AeroTable table = test::campaign_model(0.0).aero;
+  const auto& knots = table.data().alpha_deg;
+  constexpr size_t kTail = 3;
+  for (int which = 0; which < 3; ++which) {
+    const CoefficientCorrection full(which, knots);
+    const CoefficientCorrection held(which, knots, {}, kTail);
+    REQUIRE(held.n_params() == full.n_params() - kTail);
+    REQUIRE(held.param_names().size() == held.n_params());
+    std::vector<double> v(held.n_params(), 0.02);
+    const CoefficientCorrection c(which, knots, v, kTail);
+    const auto again = std::static_pointer_cast<const CoefficientCorrection>(c.with_params(v));
+    REQUIRE(again->fixed_tail() == kTail);
+    const double a_free = knots[knots.size() - 1 - kTail];
+    for (size_t i = knots.size() - kTail; i < knots.size(); ++i) {  // the held knots
+      const AeroCoefficients d = c.eval(deg_to_rad(knots[i]));
+      REQUIRE_THAT(which == 0 ? d.cd : (which == 1 ? d.cl : d.cm), WithinAbs(0.0, kExact));
+    }
+    const AeroCoefficients at_free = c.eval(deg_to_rad(a_free));
+    REQUIRE_THAT(which == 0 ? at_free.cd : (which == 1 ? at_free.cl : at_free.cm),
+                 WithinAbs(0.02, kExact));
+    for (double a = knots.back(); a < 180.0; a += 3.7) {  // the continuation of a zero edge
+      const AeroCoefficients d = c.eval(deg_to_rad(a));
+      REQUIRE(std::fabs(d.cd) + std::fabs(d.cl) + std::fabs(d.cm) < kExact);
+    }
+  }
+  // At least one knot stays free.
+  REQUIRE_THROWS_AS(CoefficientCorrection(2, knots, {}, knots.size() - 1), InvalidInput);
+  REQUIRE_THROWS_AS(CoefficientCorrection(0, knots, {}, knots.size()), InvalidInput);
+}
+
 TEST_CASE("discrepancy: table + correction is the table shifted at its knots, any alpha and Re",
           "[unit]") {
   const AeroTable table = test::campaign_model(0.0).aero;  // has Reynolds slopes
@@ -256,9 +288,18 @@ TEST_CASE(
   // seeds 21-28, see the [.slow] case; without the smoothing-bias term 12.6).
   constexpr double kHonestRms = 1.5, kMaxSigmas = 3.0;
   REQUIRE(r.alpha_visited_deg > 15.0);
+  // The band (0 to 30 deg) lies where the correction is free: >= 3 of 20 throws fly each knot.
+  REQUIRE(r.alpha_supported_deg >= kWidth_deg);
+  for (size_t i = 0; i < r.alpha_deg.size(); ++i)
+    if (r.alpha_deg[i] > r.alpha_supported_deg) {  // held: the tunnel's value, no estimate
+      REQUIRE(r.delta[i] == 0.0);
+      REQUIRE(r.delta_std[i] == 0.0);
+    }
   double z2 = 0.0;
   int n = 0;
-  for (size_t i = 1; i < r.alpha_deg.size() && r.alpha_deg[i] <= r.alpha_visited_deg; ++i) {
+  for (size_t i = 1; i < r.alpha_deg.size() && r.alpha_deg[i] <= r.alpha_visited_deg &&
+                     r.alpha_deg[i] <= r.alpha_supported_deg;
+       ++i) {
     const double z = (r.delta[i] - band->at_deg(r.alpha_deg[i])) / r.delta_std[i];
     INFO("knot " << r.alpha_deg[i] << " deg: " << r.delta[i] << " +- " << r.delta_std[i]
                  << ", truth " << band->at_deg(r.alpha_deg[i]));
@@ -293,7 +334,10 @@ TEST_CASE("discrepancy: on a null campaign the correction is consistent with zer
   constexpr double kZeroSigmas = 3.0;
   for (size_t i = 1; i < r.alpha_deg.size(); ++i) {
     INFO("knot " << r.alpha_deg[i] << " deg: " << r.delta[i] << " +- " << r.delta_std[i]);
-    REQUIRE(std::fabs(r.delta[i]) < kZeroSigmas * r.delta_std[i]);
+    if (r.alpha_deg[i] > r.alpha_supported_deg)
+      REQUIRE(r.delta[i] == 0.0);  // held at the tunnel's value
+    else
+      REQUIRE(std::fabs(r.delta[i]) < kZeroSigmas * r.delta_std[i]);
   }
   REQUIRE(std::fabs(r.peak_delta) < kZeroSigmas * r.peak_delta_std);
 }
