@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "turbojav/discrepancy.hpp"
 #include "turbojav/fit.hpp"
 #include "turbojav/residuals.hpp"
 #include "turbojav/study.hpp"
@@ -107,8 +108,9 @@ struct CandidateResult {
 
 /// One term of the selected model.
 struct SelectedTerm {
-  std::string name;                      ///< effect (effects.hpp) or instrument term (fit.hpp)
-  std::string kind;                      ///< "physics" or "instrument"
+  std::string name;    ///< effect (effects.hpp) or instrument term (fit.hpp)
+  int candidate = -1;  ///< index in AnalysisResult::candidates of the step that added it
+  std::string kind;    ///< "physics" or "instrument"
   std::vector<std::string> param_names;  ///< e.g. {"k"}
   std::vector<double> params;
   std::vector<double> params_std;  ///< the larger of Gauss-Newton and the CV jackknife
@@ -120,6 +122,63 @@ struct ModelFitSummary {
   double bic = 0.0;
   double cv_rmse_m = 0.0;       ///< leave-throws-out RMS position error
   double cv_tape_rmse_m = 0.0;  ///< leave-throws-out RMS landing-distance error against the tape
+  double chi2 = 0.0;            ///< total chi^2 of the fit (FitResult::chi2)
+  long n_residuals = 0;         ///< residuals of the fit (FitResult::n_residuals)
+};
+
+/// @brief Residual evidence for one physical candidate: correlations of the nominal model's
+/// residual accelerations (smoothed second differences of track - prediction, noise-normalised)
+/// with the change of the model's accelerations per unit of the candidate's first parameter.
+struct EvidenceScore {
+  std::string effect;
+  double r_moment = 0.0;  ///< correlation with the residual pitch acceleration
+  double r_force = 0.0;   ///< same for the translational accelerations (x and y pooled)
+  double r_total = 0.0;   ///< over all three components
+  double implied = 0.0;   ///< parameter change the projection implies
+};
+
+/// Pitch-oscillation signatures of the nominal prediction against the tracks (medians over
+/// throws) and the median along-track residual acceleration.
+struct PitchSignature {
+  double amp_ratio = 0.0;       ///< simulated / measured alpha amplitude
+  double decay_meas_1_s = 0.0;  ///< envelope decay rate of the measured alpha, 1/s
+  double decay_sim_1_s = 0.0;   ///< same for the simulated alpha
+  double phase_drift_s = 0.0;   ///< lag of the simulated alpha oscillation late in flight
+  double along_track_residual_accel_mps2 = 0.0;  ///< median over the residual samples
+};
+
+/// Pooled residual samples of the nominal fit (track - prediction, above ground), campaign
+/// order: what residuals_nominal.csv holds. All vectors have the same length.
+struct ResidualSeries {
+  std::vector<int> id;                   ///< throw id
+  std::vector<double> t, dx, dy, dphi;   ///< t_s, dx_m, dy_m, dphi_rad
+  std::vector<double> alpha, phidot, V;  ///< alpha_rad, phidot_rad_s, V_mps
+  std::vector<double> m_res;             ///< residual moment I * d2(dphi)/dt2, N m
+  std::vector<double> a_t;               ///< residual along-track acceleration, m/s^2
+};
+
+/// The campaign as the analysis saw it (what the JSON and the words quote).
+struct AnalysisContext {
+  std::string campaign_dir;
+  size_t n_throws = 0;
+  std::string javelin_source;
+  std::vector<std::string> warnings;
+  bool reynolds_dependence = false;  ///< the reduced table carries Re slopes
+  Environment env;                   ///< the field air and g
+  TrackNoise noise;                  ///< pooled flight-track noise
+  double javelin_length_m = 0.0;
+  double field_rate_hz = 0.0;  ///< median frame rate of the field tracks' files
+  /// x_sm / l from Cm ~ -(x_sm / l) Cn of the tunnel table (0 < alpha <= 20 deg), 0 if none.
+  double static_margin_over_length = 0.0;
+};
+
+/// One throw's measured path with the nominal and final predictions (fig3_overlay.csv): the
+/// throw whose baseline |distance error| is closest to the median.
+struct OverlayThrow {
+  int throw_id = 0;
+  Track measured;                      ///< as corrected by the selected instrument terms
+  std::vector<double> alpha_meas_rad;  ///< track_alpha_rad(measured)
+  ThrowPrediction nominal, final;      ///< at the measured frames
 };
 
 /// What the analysis concluded.
@@ -153,6 +212,20 @@ struct AnalysisResult {
   Metrics baseline, final_metrics;  ///< predictions from the release-camera estimates
   std::vector<ThrowErrors> baseline_throws, final_throws;  ///< per throw, campaign order
   ModelFitSummary nominal_fit, final_fit;
+  Metrics baseline_uncorrected;  ///< = baseline, but against the uncorrected field tracks
+  AnalysisContext context;
+  AnalyzeOptions options;               ///< as run
+  std::vector<EvidenceScore> evidence;  ///< per physical candidate, candidate order
+  PitchSignature signatures;
+  ResidualSeries residuals;  ///< of the nominal fit
+  OverlayThrow overlay;
+  /// Index in candidates of the first step on the selection path rejected because its held-out
+  /// landing distances miss the tape by more than the nominal model's; -1 if none.
+  int tape_conflict_candidate = -1;
+  /// The nonparametric dCm(alpha) correction (AnalyzeOptions::discrepancy), when it was fitted.
+  DiscrepancyResult discrepancy;
+  bool discrepancy_wins = false;      ///< it predicts held-out throws better than the library
+  AeroTable corrected_aero;           ///< the final model's table corrected by it (if it wins)
   std::string json;                   ///< the whole finding as one JSON object (what --json prints)
   std::string explanation;            ///< a few sentences in words
   std::vector<std::string> selected;  ///< selected term names, empty = nothing selected
@@ -161,7 +234,18 @@ struct AnalysisResult {
   std::string brief_report() const;
 };
 
-/// Run the loop on a campaign folder. @throws DataError / InvalidInput / SolverError
+/// Run the loop on a campaign folder; fills `explanation` (analysis_words) and `json`
+/// (analysis_json) and, with options.report_dir, writes the report folder
+/// (write_analysis_report). @throws DataError / InvalidInput / SolverError
 AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& options = {});
+
+/// The finding in a few sentences (analyze_words.cpp).
+std::string analysis_words(const AnalysisResult& r);
+/// The whole finding as one JSON object, indented by 2 (analyze_json.cpp): what --json prints.
+std::string analysis_json(const AnalysisResult& r);
+/// The report folder (analyze_report.cpp): analysis.json (r.json), throws_before_after.csv,
+/// residuals_nominal.csv, fig3_overlay.csv, report.md and, when the discrepancy wins,
+/// corrected_aero.csv. Creates `dir`. @throws DataError if it cannot be created or written
+void write_analysis_report(const AnalysisResult& r, const std::string& dir);
 
 }  // namespace turbojav
