@@ -5,7 +5,7 @@ file(GLOB TURBOJAV_TRACK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
 add_library(turbojav_track STATIC ${TURBOJAV_TRACK_SOURCES})
 add_library(turbojav::track ALIAS turbojav_track)
 set_target_properties(turbojav_track PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(turbojav_track PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_include_directories(turbojav_track PRIVATE ${OpenCV_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(turbojav_track
   PUBLIC turbojav::sim
   PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json)

@@ -5,10 +5,9 @@
 
 #include <sys/stat.h>
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
+#include "common/json_file.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/tracker.hpp"
 
@@ -192,15 +191,9 @@ std::array<double, 2> Calibration::to_pixel(double x_m, double y_m) const {
 }
 
 Calibration read_calibration_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw DataError(path, 0, "cannot open the calibration file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {  // parse_error; out_of_range for 1e999
-    throw DataError(path, 0, std::string("not valid JSON: ") + e.what());
-  }
-  if (!j.is_object()) throw DataError(path, 0, "need a JSON object");
+  // The project's one JSON-file reader: "cannot open file for reading", "invalid JSON: ...",
+  // "expected a JSON object", each a DataError naming the file.
+  const nlohmann::json j = detail::read_json_file(path);
   Calibration c;
   c.source = path;
   auto num = [&](const nlohmann::json& v, const std::string& what) {

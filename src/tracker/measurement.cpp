@@ -197,22 +197,51 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
       tc[static_cast<size_t>(i)] = sw > 0 ? st / sw : 0.0;
     }
     if (iter == 2) break;
-    // Weighted line fit t = a + b s over the interior of the silhouette.
+    // Weighted line fit t = a + b s over the interior of the silhouette, made robust by
+    // iteratively reweighted least squares (Tukey's biweight, c = 4.685 robust sds of the
+    // centroids about the line, that sd at least kMinCentroidSd_px): a cross-section pulled
+    // aside by clutter (foliage behind the fins that the background does not fully remove)
+    // would otherwise tilt the axis. kIrls rounds after the plain fit.
+    constexpr int kIrls = 3;
+    constexpr double kTukey = 4.685, kMinCentroidSd_px = 0.25;
     const double len = s_b - s_a;
-    double W = 0, Ss = 0, St = 0, Sss = 0, Sst = 0;
-    for (long i = 0; i < ns; ++i) {
-      const double s = s0 + kStep * i;
-      if (s < s_a + 0.1 * len || s > s_b - 0.1 * len || !valid[static_cast<size_t>(i)]) continue;
-      const double w = wsum[static_cast<size_t>(i)];
-      W += w;
-      Ss += w * s;
-      St += w * tc[static_cast<size_t>(i)];
-      Sss += w * s * s;
-      Sst += w * s * tc[static_cast<size_t>(i)];
+    std::vector<double> rw(static_cast<size_t>(ns), 1.0);
+    double a = 0, b = 0;
+    bool fitted = false;
+    for (int round = 0; round <= kIrls; ++round) {
+      double W = 0, Ss = 0, St = 0, Sss = 0, Sst = 0;
+      for (long i = 0; i < ns; ++i) {
+        const double s = s0 + kStep * i;
+        if (s < s_a + 0.1 * len || s > s_b - 0.1 * len || !valid[static_cast<size_t>(i)]) continue;
+        const double w = wsum[static_cast<size_t>(i)] * rw[static_cast<size_t>(i)];
+        W += w;
+        Ss += w * s;
+        St += w * tc[static_cast<size_t>(i)];
+        Sss += w * s * s;
+        Sst += w * s * tc[static_cast<size_t>(i)];
+      }
+      const double den = W * Sss - Ss * Ss;
+      if (!(W > 0) || std::fabs(den) < 1e-12) break;
+      b = (W * Sst - Ss * St) / den;
+      a = (St - b * Ss) / W;
+      fitted = true;
+      if (round == kIrls) break;
+      std::vector<double> ar;
+      for (long i = 0; i < ns; ++i) {
+        const double s = s0 + kStep * i;
+        if (s < s_a + 0.1 * len || s > s_b - 0.1 * len || !valid[static_cast<size_t>(i)] ||
+            !(wsum[static_cast<size_t>(i)] > 0))
+          continue;
+        ar.push_back(std::fabs(tc[static_cast<size_t>(i)] - a - b * s));
+      }
+      if (ar.size() < 5) break;
+      const double cut = kTukey * std::max(1.4826 * upper_median(ar), kMinCentroidSd_px);
+      for (long i = 0; i < ns; ++i) {
+        const double u = (tc[static_cast<size_t>(i)] - a - b * (s0 + kStep * i)) / cut;
+        rw[static_cast<size_t>(i)] = std::fabs(u) < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
+      }
     }
-    const double den = W * Sss - Ss * Ss;
-    if (!(W > 0) || std::fabs(den) < 1e-12) break;
-    const double b = (W * Sst - Ss * St) / den, a = (St - b * Ss) / W;
+    if (!fitted) break;
     c = c + a * nrm;
     const double ang = std::atan(b);
     d = Vec2{d.x * std::cos(ang) - d.y * std::sin(ang), d.x * std::sin(ang) + d.y * std::cos(ang)};
@@ -243,21 +272,9 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
     while (j + dir >= 0 && j + dir < ns && valid[static_cast<size_t>(j + dir)]) j += dir;
     return static_cast<double>(j);
   };
-  // The zero crossing of a flank is the true end for a tapered end (the tip), but lies half the
-  // blur width w outward for a sharp end (fins' trailing edge), whose flank width is w itself.
-  // w is common to both ends (motion blur, optics, anti-aliasing): take the narrower flank, at
-  // least one pixel, and move each end inward by (w / 2) (w / flank)^2: w / 2 for a sharp end,
-  // next to nothing for a taper much longer than w.
-  double w = 1.0 / kStep;
-  if (!m.cut_a && !m.cut_b)
-    w = std::max(w, std::min(ea.flank, eb.flank));
-  else if (!m.cut_a)
-    w = std::max(w, ea.flank);
-  else if (!m.cut_b)
-    w = std::max(w, eb.flank);
-  auto corr = [&](const End& e) { return 0.5 * w * std::pow(w / std::max(e.flank, w), 2); };
-  const double pa = m.cut_a ? last_valid(-1) : ea.pos + corr(ea),
-               pb = m.cut_b ? last_valid(+1) : eb.pos - corr(eb);
+  // The zero crossings; the blur correction (see apply_blur_correction) is applied once every
+  // frame is measured, with the blur width of the frames around this one.
+  const double pa = m.cut_a ? last_valid(-1) : ea.pos, pb = m.cut_b ? last_valid(+1) : eb.pos;
   m.end_a = org + c + (s0 + kStep * pa) * d;
   m.end_b = org + c + (s0 + kStep * pb) * d;
   m.level_a = ea.level;
@@ -268,6 +285,58 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
   m.d_px = d;
   m.ok = true;
   return m;
+}
+
+// The zero crossing of a flank is the true end for a tapered end (the tip), but lies half the
+// blur width w outward for a sharp end (the fins' trailing edge), whose flank width is w itself.
+// Each end is moved inward by (w / 2) (w / flank)^2: w / 2 for a sharp end, next to nothing for
+// a taper much longer than w. w (motion blur, optics, anti-aliasing) is common to both ends and
+// changes slowly over a clip: the median, over the complete silhouettes within
+// +-kBlurHalfWindow frames, of the narrower of their two flanks (at least one pixel). Before,
+// w was the frame's own narrower flank: a frame whose sharp end was lost in clutter (its flank
+// wide) had its tapered tip taken for the sharp end and moved in by half the taper (4-5 px on
+// the release tree line clip), and a frame with one end cut used its one flank, sharp or not.
+// Only silhouettes of about the clip's usual length count (within kLengthTolerance of L of the
+// median length): one whose end was lost in clutter is short, and its flanks do not measure w.
+void apply_blur_correction(std::vector<Raw>& raw, const Calibration& cal, double L) {
+  constexpr long kBlurHalfWindow = 6;
+  constexpr double kMinBlur_px = 1.0, kLengthTolerance = 0.05;
+  const long n = static_cast<long>(raw.size());
+  std::vector<double> narrow(static_cast<size_t>(n), kNaN), len(static_cast<size_t>(n), kNaN);
+  for (long i = 0; i < n; ++i) {
+    const Raw& r = raw[static_cast<size_t>(i)];
+    if (!r.ok || r.m.cut_a || r.m.cut_b) continue;
+    try {
+      len[static_cast<size_t>(i)] = norm(to_world(cal, r.m.end_b) - to_world(cal, r.m.end_a));
+    } catch (const std::exception&) {
+    }
+  }
+  std::vector<double> lens;
+  for (double l : len)
+    if (std::isfinite(l)) lens.push_back(l);
+  const double len_med = upper_median(lens);
+  for (long i = 0; i < n; ++i) {
+    const Measure& m = raw[static_cast<size_t>(i)].m;
+    if (std::isfinite(len[static_cast<size_t>(i)]) &&
+        std::fabs(len[static_cast<size_t>(i)] - len_med) <= kLengthTolerance * L)
+      narrow[static_cast<size_t>(i)] = std::min(m.flank_a_px, m.flank_b_px);
+  }
+  for (long i = 0; i < n; ++i) {
+    Raw& r = raw[static_cast<size_t>(i)];
+    if (!r.ok) continue;
+    std::vector<double> near;
+    for (long j = std::max(0L, i - kBlurHalfWindow); j <= std::min(n - 1, i + kBlurHalfWindow); ++j)
+      if (std::isfinite(narrow[static_cast<size_t>(j)])) near.push_back(narrow[static_cast<size_t>(j)]);
+    double w = upper_median(near);
+    if (!std::isfinite(w)) {  // no complete silhouette nearby: this frame's own flanks
+      w = r.m.cut_a ? r.m.flank_b_px : r.m.cut_b ? r.m.flank_a_px
+                                                 : std::min(r.m.flank_a_px, r.m.flank_b_px);
+    }
+    w = std::max(w, kMinBlur_px);
+    auto corr = [&](double flank) { return 0.5 * w * std::pow(w / std::max(flank, w), 2); };
+    if (!r.m.cut_a) r.m.end_a = r.m.end_a + corr(r.m.flank_a_px) * r.m.d_px;
+    if (!r.m.cut_b) r.m.end_b = r.m.end_b - corr(r.m.flank_b_px) * r.m.d_px;
+  }
 }
 
 }  // namespace
@@ -290,6 +359,14 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
     const Measure my = measure(cd, cd.crop_y, std::max(L_px, 8.0), width_px, height_px);
     r.m = my.ok && my.snr >= kLumaSnrFraction * mc.snr ? my : mc;
     r.m.snr = mc.snr;  // quality from the detection signal
+    r.ok = true;
+    raw[static_cast<size_t>(i)] = r;
+  }
+  apply_blur_correction(raw, cal, L);
+  for (long i = 0; i < nframes; ++i) {
+    Raw& r = raw[static_cast<size_t>(i)];
+    if (!r.ok) continue;
+    r.ok = false;
     try {
       r.wa = to_world(cal, r.m.end_a);
       r.wb = to_world(cal, r.m.end_b);
@@ -300,7 +377,6 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
            std::isfinite(r.wb.y);
     // A silhouette cut by the border must still show half the javelin for a usable axis.
     if (r.ok && (r.m.cut_a || r.m.cut_b) && norm(r.wb - r.wa) < 0.5 * L) r.ok = false;
-    raw[static_cast<size_t>(i)] = r;
   }
   return raw;
 }

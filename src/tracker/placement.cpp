@@ -424,6 +424,8 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
   // offsets do not cancel), across it and over the length (attitude).
   constexpr double kSysAlong_px = 0.5, kSysCross_px = 0.1, kSysPhi_px = 0.5;
   constexpr double kPartialFactor = 2.0;
+  // sd of a share uniform on [0, 1]: 1 / sqrt(12).
+  const double kShareSd = 1.0 / std::sqrt(12.0);
   // Too few frames for a scatter: this many pixels instead.
   constexpr double kFallbackAlong_px = 1.0, kFallbackCross_px = 0.5, kFallbackPhi_px = 1.0;
   auto& fr = res.frames;
@@ -476,13 +478,15 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
       return std::max(sg, 1e-6 * scale);
     };
     f.sigma_along_m = one(s_a, kSysAlong_px, kFallbackAlong_px, m_px, r_a[k], ok_a[k]);
+    // The known length: the clip's silhouettes differ from L by ext_m (blur, an end found
+    // inside), shared between the ends by their flank widths (end_extensions). Which share is
+    // right is not measured: taking it as uniform on [0, 1], the centre of mass is uncertain by
+    // kShareSd |ext_m| along the axis, common to the clip (so the scatter cannot see it).
+    if (std::isfinite(ext_m)) f.sigma_along_m = std::hypot(f.sigma_along_m, kShareSd * ext_m);
     // An inconsistent frame: one end may be off by as much as the length is, and the frame is
     // placed from one end or the midpoint; half the length's deviation is its scale.
     if (f.inconsistent && std::isfinite(f.length_m))
       f.sigma_along_m = std::hypot(f.sigma_along_m, 0.5 * (f.length_m - L - ext_m));
-    // ... and its attitude at least the flagging threshold (kOutlier sds) off.
-    if (f.inconsistent && std::isfinite(s_p))
-      f.sigma_phi_rad = std::hypot(f.sigma_phi_rad, kOutlier * s_p);
     f.sigma_cross_m = one(s_c, kSysCross_px, kFallbackCross_px, m_px, r_c[k], ok_c[k]);
     // Through a distorting lens the javelin's image is curved while the strip it is measured on
     // is straight: the image's sagitta (its middle's distance from the chord of its ends,
@@ -499,6 +503,10 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
       }
     }
     f.sigma_phi_rad = one(s_p, kSysPhi_px, kFallbackPhi_px, 1.0 / lpx, r_p[k], ok_p[k]);
+    // An inconsistent frame's attitude: at least the flagging threshold (kOutlier sds) off.
+    // (Applied after the scatter's value; before, it was overwritten by it.)
+    if (f.inconsistent && std::isfinite(s_p))
+      f.sigma_phi_rad = std::hypot(f.sigma_phi_rad, kOutlier * s_p);
   }
 }
 
