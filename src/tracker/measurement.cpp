@@ -290,17 +290,22 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
 // The zero crossing of a flank is the true end for a tapered end (the tip), but lies half the
 // blur width w outward for a sharp end (the fins' trailing edge), whose flank width is w itself.
 // Each end is moved inward by (w / 2) (w / flank)^2: w / 2 for a sharp end, next to nothing for
-// a taper much longer than w. w (motion blur, optics, anti-aliasing) is common to both ends and
-// changes slowly over a clip: the median, over the complete silhouettes within
-// +-kBlurHalfWindow frames, of the narrower of their two flanks (at least one pixel). Before,
-// w was the frame's own narrower flank: a frame whose sharp end was lost in clutter (its flank
-// wide) had its tapered tip taken for the sharp end and moved in by half the taper (4-5 px on
-// the release tree line clip), and a frame with one end cut used its one flank, sharp or not.
+// a taper much longer than w. w (motion blur, optics, anti-aliasing) is common to both ends: the
+// frame's narrower flank, but at most kMaxBlurRatio times the median of the narrower flanks of
+// the complete silhouettes within +-kBlurHalfWindow frames (at least one pixel). Before, the
+// frame's own narrower flank was used as it was: a frame whose sharp end was lost in clutter
+// (its flank wide) had its tapered tip taken for the sharp end and moved in by half the taper
+// (4-5 px on the release tree line clip), and a frame with one end cut by the border used its
+// one flank, sharp or not.
 // Only silhouettes of about the clip's usual length count (within kLengthTolerance of L of the
 // median length): one whose end was lost in clutter is short, and its flanks do not measure w.
 void apply_blur_correction(std::vector<Raw>& raw, const Calibration& cal, double L) {
   constexpr long kBlurHalfWindow = 6;
   constexpr double kMinBlur_px = 1.0, kLengthTolerance = 0.05;
+  // The frame's own narrower flank is kept (its sub-pixel sampling phase is the same as its
+  // zero crossings') unless it is wider than kMaxBlurRatio times its neighbours' w: the blur
+  // (fixed exposure, slowly changing speed) does not change by half from one frame to the next.
+  constexpr double kMaxBlurRatio = 1.5;
   const long n = static_cast<long>(raw.size());
   std::vector<double> narrow(static_cast<size_t>(n), kNaN), len(static_cast<size_t>(n), kNaN);
   for (long i = 0; i < n; ++i) {
@@ -327,11 +332,11 @@ void apply_blur_correction(std::vector<Raw>& raw, const Calibration& cal, double
     std::vector<double> near;
     for (long j = std::max(0L, i - kBlurHalfWindow); j <= std::min(n - 1, i + kBlurHalfWindow); ++j)
       if (std::isfinite(narrow[static_cast<size_t>(j)])) near.push_back(narrow[static_cast<size_t>(j)]);
-    double w = upper_median(near);
-    if (!std::isfinite(w)) {  // no complete silhouette nearby: this frame's own flanks
-      w = r.m.cut_a ? r.m.flank_b_px : r.m.cut_b ? r.m.flank_a_px
-                                                 : std::min(r.m.flank_a_px, r.m.flank_b_px);
-    }
+    const double w_near = upper_median(near);
+    double w = r.m.cut_a   ? r.m.flank_b_px
+               : r.m.cut_b ? r.m.flank_a_px
+                           : std::min(r.m.flank_a_px, r.m.flank_b_px);
+    if (std::isfinite(w_near)) w = std::min(w, kMaxBlurRatio * w_near);
     w = std::max(w, kMinBlur_px);
     auto corr = [&](double flank) { return 0.5 * w * std::pow(w / std::max(flank, w), 2); };
     if (!r.m.cut_a) r.m.end_a = r.m.end_a + corr(r.m.flank_a_px) * r.m.d_px;

@@ -422,10 +422,11 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
   constexpr double kLeverage = 1.101;
   // Systematic part in pixels of the javelin's own image scale: along the axis (the two ends'
   // offsets do not cancel), across it and over the length (attitude).
-  constexpr double kSysAlong_px = 0.5, kSysCross_px = 0.1, kSysPhi_px = 0.5;
+  // Set on the held-out seed 9 release clips (pooled rms z along 1.01, across 0.76), checked on
+  // seeds 13 and 31 (README); 0.5 / 0.1 before the blur-width and robust-axis changes of the
+  // measurement, which removed most of the along-axis offset they had to cover.
+  constexpr double kSysAlong_px = 0.3, kSysCross_px = 0.05, kSysPhi_px = 0.5;
   constexpr double kPartialFactor = 2.0;
-  // sd of a share uniform on [0, 1]: 1 / sqrt(12).
-  const double kShareSd = 1.0 / std::sqrt(12.0);
   // Too few frames for a scatter: this many pixels instead.
   constexpr double kFallbackAlong_px = 1.0, kFallbackCross_px = 0.5, kFallbackPhi_px = 1.0;
   auto& fr = res.frames;
@@ -478,11 +479,6 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
       return std::max(sg, 1e-6 * scale);
     };
     f.sigma_along_m = one(s_a, kSysAlong_px, kFallbackAlong_px, m_px, r_a[k], ok_a[k]);
-    // The known length: the clip's silhouettes differ from L by ext_m (blur, an end found
-    // inside), shared between the ends by their flank widths (end_extensions). Which share is
-    // right is not measured: taking it as uniform on [0, 1], the centre of mass is uncertain by
-    // kShareSd |ext_m| along the axis, common to the clip (so the scatter cannot see it).
-    if (std::isfinite(ext_m)) f.sigma_along_m = std::hypot(f.sigma_along_m, kShareSd * ext_m);
     // An inconsistent frame: one end may be off by as much as the length is, and the frame is
     // placed from one end or the midpoint; half the length's deviation is its scale.
     if (f.inconsistent && std::isfinite(f.length_m))
