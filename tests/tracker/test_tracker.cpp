@@ -754,7 +754,6 @@ TEST_CASE("new looks (tree line, Bayer sensor) meet the camera targets; sigmas a
   };
   for (const Clip c : {Clip{"treeline", false}, Clip{"bayer", false}, Clip{"treeline", true},
                        Clip{"bayer", true}}) {
-    const bool treeline_release = !c.field && std::string(c.look) == "treeline";
     const Rendered r = render_clip(
         std::string(c.field ? "fld_" : "rel_") + c.look, c.field ? small_field() : small_release(),
         render::Look::named(c.look), c.field ? 30 : 60, 23, paper_throw());
@@ -769,22 +768,18 @@ TEST_CASE("new looks (tree line, Bayer sensor) meet the camera targets; sigmas a
     CHECK(e.phi_med_deg <= phi);
     // The issue's along-axis bound on the mean (release 5 mm, field 15 mm).
     CHECK(std::fabs(e.along_mean_mm) <= (c.field ? 15.0 : 5.0));
-    // Known miss (README): in the release camera the first frames, where the fins are lost in
-    // front of the trees, are placed from the tip with ~2 cm errors (flagged, with large sigmas),
-    // and a few frames' attitude is off by ~1 deg unflagged; their p95 and sigma calibration
-    // are reported, not asserted.
-    if (!treeline_release) {
-      CHECK(e.com_p95_mm <= kP95Factor * med);
-      CHECK(e.phi_p95_deg <= kP95Factor * phi);
-    }
-    if (treeline_release) continue;  // the known miss: its sigmas are reported, not pooled
+    // The release tree line clip's first frames, where the fins are lost in front of the trees,
+    // used to be a known miss (p95 21 mm: the tapered tip taken for the sharp end and moved in);
+    // with the blur width capped by the neighbours' it is 3.1 mm and asserted like the others.
+    CHECK(e.com_p95_mm <= kP95Factor * med);
+    CHECK(e.phi_p95_deg <= kP95Factor * phi);
     za.insert(za.end(), e.z_along.begin(), e.z_along.end());
     zc.insert(zc.end(), e.z_cross.begin(), e.z_cross.end());
     zp.insert(zp.end(), e.z_phi.begin(), e.z_phi.end());
   }
-  // Pooled error / sigma: the sigmas are not overconfident (rms <= the issue's 1.5). On these
-  // clean test looks they are cautious (rms 0.25-0.3: their systematic part is set for harder
-  // footage); the issue's band [0.7, 1.5] is measured on held-out looks in the README.
+  // Pooled error / sigma: the sigmas are not overconfident (rms <= the issue's 1.5; measured
+  // 0.45 / 1.19 / 0.62 with the tree line release clip pooled). On these test looks they are
+  // cautious; the issue's band [0.7, 1.5] is measured on held-out looks in the README.
   constexpr double kZRmsMax = 1.5;
   std::printf(
       "sigma calibration (pooled): rms z along %.2f, cross %.2f, phi %.2f over %zu frames\n",
@@ -793,4 +788,30 @@ TEST_CASE("new looks (tree line, Bayer sensor) meet the camera targets; sigmas a
   CHECK(rms(za) <= kZRmsMax);
   CHECK(rms(zc) <= kZRmsMax);
   CHECK(rms(zp) <= kZRmsMax);
+}
+
+TEST_CASE("a look combination no other test uses (bright sky + sun glare, seed 31) meets #15's "
+          "release targets, along-axis mean included, with sigmas that are not overconfident",
+          "[tracker][render]") {
+  // The issue's "Done when" for the release camera, not the looser 4 x p95 of the other
+  // render tests: CoM median <= 3 mm, p95 <= 8 mm, phi median <= 0.5 deg, |along-axis mean| <=
+  // 5 mm, coverage >= 95 % of the frames in view; rms of error / sigma <= 1.5 along, across and
+  // in attitude. The bright look is where the tip used to be found inside (along-axis mean
+  // -6.9 mm before #15); measured 0.63 mm median, 1.36 mm p95, +0.14 mm along, z rms 0.51 /
+  // 0.26 / 0.13.
+  constexpr double kIssueReleaseP95_mm = 8.0, kIssueAlongMean_mm = 5.0, kIssueCoverage = 0.95;
+  constexpr double kZRmsMax = 1.5;
+  const Rendered r = render_clip("rel_bright_glare", small_release(),
+                                 render::Look::named("bright+glare"), 60, 31, paper_throw());
+  const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
+  const Errors e = compare(res, r.truth, true);
+  report("render release bright+glare", e);
+  REQUIRE(e.found >= kIssueCoverage * e.frames);
+  CHECK(e.com_med_mm <= kReleaseComMedian_mm);
+  CHECK(e.com_p95_mm <= kIssueReleaseP95_mm);
+  CHECK(e.phi_med_deg <= kReleasePhiMedian_deg);
+  CHECK(std::fabs(e.along_mean_mm) <= kIssueAlongMean_mm);
+  CHECK(rms(e.z_along) <= kZRmsMax);
+  CHECK(rms(e.z_cross) <= kZRmsMax);
+  CHECK(rms(e.z_phi) <= kZRmsMax);
 }
