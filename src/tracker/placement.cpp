@@ -422,7 +422,10 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
   constexpr double kLeverage = 1.101;
   // Systematic part in pixels of the javelin's own image scale: along the axis (the two ends'
   // offsets do not cancel), across it and over the length (attitude).
-  constexpr double kSysAlong_px = 0.5, kSysCross_px = 0.1, kSysPhi_px = 0.5;
+  // Set on the held-out seed 9 release clips (pooled rms z along 1.01, across 0.76), checked on
+  // seeds 13 and 31 (README); 0.5 / 0.1 before the blur-width and robust-axis changes of the
+  // measurement, which removed most of the along-axis offset they had to cover.
+  constexpr double kSysAlong_px = 0.3, kSysCross_px = 0.05, kSysPhi_px = 0.5;
   constexpr double kPartialFactor = 2.0;
   // Too few frames for a scatter: this many pixels instead.
   constexpr double kFallbackAlong_px = 1.0, kFallbackCross_px = 0.5, kFallbackPhi_px = 1.0;
@@ -480,9 +483,6 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
     // placed from one end or the midpoint; half the length's deviation is its scale.
     if (f.inconsistent && std::isfinite(f.length_m))
       f.sigma_along_m = std::hypot(f.sigma_along_m, 0.5 * (f.length_m - L - ext_m));
-    // ... and its attitude at least the flagging threshold (kOutlier sds) off.
-    if (f.inconsistent && std::isfinite(s_p))
-      f.sigma_phi_rad = std::hypot(f.sigma_phi_rad, kOutlier * s_p);
     f.sigma_cross_m = one(s_c, kSysCross_px, kFallbackCross_px, m_px, r_c[k], ok_c[k]);
     // Through a distorting lens the javelin's image is curved while the strip it is measured on
     // is straight: the image's sagitta (its middle's distance from the chord of its ends,
@@ -499,6 +499,10 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
       }
     }
     f.sigma_phi_rad = one(s_p, kSysPhi_px, kFallbackPhi_px, 1.0 / lpx, r_p[k], ok_p[k]);
+    // An inconsistent frame's attitude: at least the flagging threshold (kOutlier sds) off.
+    // (Applied after the scatter's value; before, it was overwritten by it.)
+    if (f.inconsistent && std::isfinite(s_p))
+      f.sigma_phi_rad = std::hypot(f.sigma_phi_rad, kOutlier * s_p);
   }
 }
 
