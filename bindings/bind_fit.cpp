@@ -1,6 +1,8 @@
 // The closed loop on a campaign: fit (fit_campaign.hpp, the paper's section 3.1) and analyze
-// (analyze.hpp, blind search for the missing term). Both return json.loads of the very JSON
-// text the CLI prints, so the dicts equal `jav_sim fit --json` and `jav_sim analyze --json`.
+// (analyze.hpp, blind search for the missing term). fit() and analyze() return json.loads of
+// the very JSON text the CLI prints, so the dicts equal `jav_sim fit --json` and
+// `jav_sim analyze --json`; fit_campaign() and analyze_campaign() return the typed results,
+// whose to_dict() is that dict.
 #include "common.hpp"
 #include "turbojav/analyze.hpp"
 #include "turbojav/fit_campaign.hpp"
@@ -21,9 +23,10 @@ std::string path_arg(const py::object& o, const char* what) {
   return p;
 }
 
-py::object run_fit(const py::object& campaign_dir, const std::string& effect,
-                   const py::object& throw_id, const py::object& fig3_k, const py::object& javelin,
-                   double tape_sigma_m, int threads, bool verbose) {
+FitCampaignResult run_fit_result(const py::object& campaign_dir, const std::string& effect,
+                                 const py::object& throw_id, const py::object& fig3_k,
+                                 const py::object& javelin, double tape_sigma_m, int threads,
+                                 bool verbose) {
   FitCampaignOptions o;
   o.effect = effect;
   o.threads = threads;
@@ -44,31 +47,116 @@ py::object run_fit(const py::object& campaign_dir, const std::string& effect,
     py::gil_scoped_release nogil;
     r = fit_campaign(dir, o);
   }
-  py::object d = json_loads(r.json);
-  if (o.fig3_throw > 0 && !r.fig3_csv.empty()) {
-    // series,t_s,x_m,y_m,phi_deg,alpha_deg -> {series: {column: array}} (what --fig3-out writes).
-    py::dict all = csv_columns(r.fig3_csv);
-    py::list series = all["series"];
-    py::dict out;
-    std::vector<std::string> names;
-    for (auto s : series) {
-      const std::string n = s.cast<std::string>();
-      if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
-    }
-    py::module_ np = py::module_::import("numpy");
-    py::object labels = np.attr("asarray")(series);
-    for (const auto& n : names) {
-      py::object mask = labels.attr("__eq__")(py::str(n));
-      py::dict cols;
-      for (auto item : all) {
-        const std::string c = item.first.cast<std::string>();
-        if (c != "series") cols[py::str(c)] = item.second[mask];
-      }
-      out[py::str(n)] = cols;
-    }
-    d["fig3_series"] = out;
+  return r;
+}
+
+py::dict fit_dict(const FitCampaignResult& r) { return json_loads(fit_campaign_json(r)); }
+
+// Fig. 3 as {series: {column: array}} (what --fig3-out writes, from the typed data).
+py::dict fig3_series(const FitCampaignResult& r) {
+  py::dict out;
+  const Fig3Data& g = r.fig3;
+  if (g.throw_id <= 0) return out;
+  const Track& t = g.measured;
+  std::vector<double> phi_deg, alpha_deg;
+  for (size_t k = 0; k < t.size(); ++k) {
+    phi_deg.push_back(rad_to_deg(t.phi_rad[k]));
+    alpha_deg.push_back(rad_to_deg(g.alpha_meas_rad[k]));
   }
+  py::dict m;
+  m["t_s"] = to_array(t.t_s);
+  m["x_m"] = to_array(t.x_m);
+  m["y_m"] = to_array(t.y_m);
+  m["phi_deg"] = to_array(phi_deg);
+  m["alpha_deg"] = to_array(alpha_deg);
+  out["measured"] = m;
+  for (auto [name, R] : {std::pair<const char*, const SimResult*>{"simulation_A", &g.simulation_A},
+                         {"simulation_B", &g.simulation_B}}) {
+    std::vector<double> c[5];
+    for (int k = 0; k < R->samples.rows(); ++k) {
+      c[0].push_back(R->samples(k, kColT));
+      c[1].push_back(R->samples(k, kColX));
+      c[2].push_back(R->samples(k, kColY));
+      c[3].push_back(rad_to_deg(R->samples(k, kColPhi)));
+      c[4].push_back(rad_to_deg(R->samples(k, kColAlpha)));
+    }
+    py::dict s;
+    s["t_s"] = to_array(c[0]);
+    s["x_m"] = to_array(c[1]);
+    s["y_m"] = to_array(c[2]);
+    s["phi_deg"] = to_array(c[3]);
+    s["alpha_deg"] = to_array(c[4]);
+    out[py::str(name)] = s;
+  }
+  return out;
+}
+
+py::object run_fit(const py::object& campaign_dir, const std::string& effect,
+                   const py::object& throw_id, const py::object& fig3_k, const py::object& javelin,
+                   double tape_sigma_m, int threads, bool verbose) {
+  const FitCampaignResult r = run_fit_result(campaign_dir, effect, throw_id, fig3_k, javelin,
+                                             tape_sigma_m, threads, verbose);
+  py::dict d = fit_dict(r);
+  if (r.fig3.throw_id > 0) d["fig3_series"] = fig3_series(r);
   return d;
+}
+
+void bind_fit_campaign_result(py::module_& m) {
+  using R = FitCampaignResult;
+  py::class_<R> c(m, "FitCampaignResult",
+                  "The finding of fit_campaign as data; to_dict() == `jav_sim fit --json`.");
+  c.def_property_readonly(
+       "status", [](const R& r) { return std::string(to_string(r.status)); },
+       "'converged' or 'not_converged' (the least-squares fit)")
+      .def_readonly("message", &R::message, "the fit's message")
+      .def_readonly("effect", &R::effect, "the fitted term, e.g. 'pitch_damping_quadratic'")
+      .def_readonly("param_name", &R::param_name, "its parameter, e.g. 'k' (JSON keys k, k_std)")
+      .def_readonly("param", &R::param, "fitted parameter value (unit of the term's parameter)")
+      .def_readonly("param_std", &R::param_std,
+                    "Gauss-Newton sigma of param, scaled by the reduced chi^2")
+      .def_readonly("rms_normalised", &R::rms_normalised,
+                    "normalised RMS residual of the fit (1 = camera noise)")
+      .def_property_readonly(
+          "throw_id",
+          [](const R& r) {
+            std::vector<int> v;
+            for (auto& e : r.baseline_throws) v.push_back(e.id);
+            return py::array_t<int>(static_cast<py::ssize_t>(v.size()), v.data());
+          },
+          "throw ids, campaign order (int array)")
+      .def_property_readonly("fig3_series", &fig3_series,
+                             "Fig. 3 as {'measured', 'simulation_A', 'simulation_B'} -> {t_s [s], "
+                             "x_m, y_m [m], phi_deg, alpha_deg [deg]} arrays (empty without "
+                             "throw_id)")
+      .def("brief_report", &R::brief_report,
+           "one line: status, parameter with sigma, median |distance error| A -> B")
+      .def("__repr__", [](const R& r) { return "FitCampaignResult(" + r.brief_report() + ")"; });
+  // Per-throw columns (campaign order) as numpy arrays: the "throws" rows of the JSON.
+  struct Column {
+    const char* name;
+    bool final;  // from final_throws (simulation B), else baseline_throws (simulation A)
+    double ThrowErrors::*field;
+    const char* doc;
+  };
+  for (const Column& col :
+       {Column{"tape_m", false, &ThrowErrors::distance_tape_m, "tape distances [m] per throw"},
+        Column{"baseline_distance_m", false, &ThrowErrors::distance_sim_m,
+               "simulation A distances [m] per throw"},
+        Column{"final_distance_m", true, &ThrowErrors::distance_sim_m,
+               "fitted simulation B distances [m] per throw"},
+        Column{"baseline_error_pct", false, &ThrowErrors::distance_error_pct,
+               "simulation A signed distance errors against the tape [%] per throw"},
+        Column{"final_error_pct", true, &ThrowErrors::distance_error_pct,
+               "simulation B signed distance errors against the tape [%] per throw"}})
+    c.def_property_readonly(
+        col.name,
+        [col](const R& r) {
+          std::vector<double> v;
+          for (auto& e : col.final ? r.final_throws : r.baseline_throws) v.push_back(e.*col.field);
+          return to_array(v);
+        },
+        col.doc);
+  def_dict_view(c, &fit_dict, "The dict of `jav_sim fit --json` (the same JSON text).");
 }
 
 AnalysisResult run_analyze_result(const py::object& campaign_dir, const py::object& candidates,
@@ -166,6 +254,7 @@ void bind_analysis_types(py::module_& m) {
 
 void bind_fit(py::module_& m) {
   bind_analysis_types(m);
+  bind_fit_campaign_result(m);
   m.def("fit", &run_fit, py::arg("campaign_dir"), py::arg("effect") = "pitch_damping_quadratic",
         py::arg("throw_id") = py::none(), py::arg("fig3_k") = py::none(), py::kw_only(),
         py::arg("javelin") = py::none(), py::arg("tape_sigma_m") = 0.05, py::arg("threads") = 0,
@@ -179,6 +268,13 @@ void bind_fit(py::module_& m) {
         "what --fig3-out writes); fig3_k: k of simulation B there (None = fitted); javelin:\n"
         "JSON path (None = the campaign's, else Table 1); tape_sigma_m: tape sigma [m];\n"
         "threads: 0 = all cores; verbose: progress on stderr. Releases the GIL.");
+  m.def("fit_campaign", &run_fit_result, py::arg("campaign_dir"),
+        py::arg("effect") = "pitch_damping_quadratic", py::arg("throw_id") = py::none(),
+        py::arg("fig3_k") = py::none(), py::kw_only(), py::arg("javelin") = py::none(),
+        py::arg("tape_sigma_m") = 0.05, py::arg("threads") = 0, py::arg("verbose") = false,
+        "fit() returning the typed FitCampaignResult (param, param_std, per-throw arrays [m, %],\n"
+        "fig3_series arrays, brief_report(); to_dict() is the dict of `jav_sim fit --json`).\n"
+        "Same arguments as fit(). Releases the GIL.");
   m.def(
       "analyze", &run_analyze, py::arg("campaign_dir"), py::kw_only(),
       py::arg("candidates") = py::none(), py::arg("max_effects") = 2,

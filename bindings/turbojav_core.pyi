@@ -346,6 +346,31 @@ class AnalysisResult:
     def to_dict(self) -> dict:
         """The dict of `jav_sim analyze --json`."""
 
+class FitCampaignResult:
+    status: str  # 'converged' or 'not_converged'
+    message: str
+    effect: str
+    param_name: str  # e.g. 'k'
+    param: float
+    param_std: float
+    rms_normalised: float
+    throw_id: np.ndarray  # int, campaign order
+    tape_m: np.ndarray
+    baseline_distance_m: np.ndarray
+    final_distance_m: np.ndarray
+    baseline_error_pct: np.ndarray
+    final_error_pct: np.ndarray
+    fig3_series: dict  # {'measured', 'simulation_A', 'simulation_B'} -> {column: np.ndarray}
+    def brief_report(self) -> str: ...
+    def to_dict(self) -> dict:
+        """The dict of `jav_sim fit --json`."""
+    def __getitem__(self, key: str) -> object: ...
+
+def fit_campaign(campaign_dir: PathArg, effect: str = "pitch_damping_quadratic", throw_id: Optional[int] = None,
+                 fig3_k: Optional[float] = None, *, javelin: Optional[PathArg] = None,
+                 tape_sigma_m: float = 0.05, threads: int = 0, verbose: bool = False) -> FitCampaignResult:
+    """fit() returning the typed FitCampaignResult (to_dict() == `jav_sim fit --json`)."""
+
 def analyze_campaign(campaign_dir: PathArg, *, candidates: Optional[Sequence[str]] = None, max_effects: int = 3,
                      bic_threshold: float = 10.0, min_rms_reduction: float = 0.02,
                      min_distance_shift_m: float = 0.05, cv_folds: int = 5, javelin: Optional[PathArg] = None,

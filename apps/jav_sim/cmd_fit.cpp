@@ -43,14 +43,14 @@ int run_fit(int argc, char** argv) {
       std::snprintf(buf, sizeof buf, "fig3_throw_%02d.csv", o.fig3_throw);
       out = buf;
     }
-    write_file_atomic(out, r.fig3_csv);
+    write_file_atomic(out, fit_campaign_fig3_csv(r));
     std::cerr << "Fig. 3 data written to " << out << "\n";
   }
   if (p.flag_set("json")) {
-    std::cout << r.json << "\n";
-    std::cerr << r.table;
+    std::cout << fit_campaign_json(r) << "\n";
+    std::cerr << fit_campaign_table(r);
   } else {
-    std::cout << r.table;
+    std::cout << fit_campaign_table(r);
   }
   return 0;
 }

@@ -129,20 +129,8 @@ std::string analysis_json(const AnalysisResult& r) {
   j["status"] = to_string(r.status);
   j["explanation"] = r.explanation;
   json pt = json::array();
-  for (size_t i = 0; i < r.baseline_throws.size(); ++i) {
-    const ThrowErrors& b = r.baseline_throws[i];
-    const ThrowErrors& f = r.final_throws[i];
-    pt.push_back({{"throw_id", b.id},
-                  {"tape_m", b.distance_tape_m},
-                  {"baseline_distance_m", b.distance_sim_m},
-                  {"final_distance_m", f.distance_sim_m},
-                  {"baseline_error_pct", b.distance_error_pct},
-                  {"final_error_pct", f.distance_error_pct},
-                  {"baseline_rmse_m", b.rmse_pos_m},
-                  {"final_rmse_m", f.rmse_pos_m},
-                  {"baseline_phi_rmse_deg", rad_to_deg(b.rmse_phi_rad)},
-                  {"final_phi_rmse_deg", rad_to_deg(f.rmse_phi_rad)}});
-  }
+  for (size_t i = 0; i < r.baseline_throws.size(); ++i)
+    pt.push_back(detail::throw_before_after_json(r.baseline_throws[i], r.final_throws[i]));
   j["throws"] = pt;
   return j.dump(2);
 }

@@ -195,7 +195,7 @@ TEST_CASE("fit: k recovered within its stated uncertainty, errors fall", "[regre
   constexpr double kSigmas = 3.0;  // |k - truth| <= 3 k_std
   const std::string dir = make_campaign("fitk", 14, {{"pitch_damping_quadratic", {0.9}}});
   FitCampaignOptions o;
-  const json j = json::parse(fit_campaign(dir, o).json);
+  const json j = json::parse(fit_campaign_json(fit_campaign(dir, o)));
   const double k = j["k"], s = j["k_std"];
   INFO("k = " << k << " +- " << s);
   REQUIRE(s > 0.0);
