@@ -107,9 +107,7 @@ py::dict run_track(const py::object& video, const py::object& calib, const py::o
     for (int c = 0; c < kCols; ++c) cols[c].mutable_data()[i] = v[c];
   }
   py::dict d;
-  d["status"] = r.status == TrackStatus::kOk
-                    ? "ok"
-                    : (r.status == TrackStatus::kPartial ? "partial" : "not_found");
+  d["status"] = to_string(r.status);
   d["message"] = r.message;
   d["warnings"] = r.warnings;
   d["n_frames"] = n;

@@ -18,6 +18,7 @@
 #include "turbojav/discrepancy.hpp"
 #include "turbojav/fit.hpp"
 #include "turbojav/residuals.hpp"
+#include "turbojav/status.hpp"
 #include "turbojav/study.hpp"
 
 namespace turbojav {
@@ -181,22 +182,11 @@ struct OverlayThrow {
   ThrowPrediction nominal, final;      ///< at the measured frames
 };
 
-/// What the analysis concluded.
-enum class AnalysisStatus {
-  kNothingMissing,  ///< nothing selected and the nominal model is at the noise level
-  kExplained,       ///< terms selected; the final residual is at the noise level, the data pass
-  kUnexplained      ///< a residual above the noise remains, or a data check still fails
-};
-inline const char* to_string(AnalysisStatus s) {
-  switch (s) {
-    case AnalysisStatus::kNothingMissing:
-      return "nothing_missing";
-    case AnalysisStatus::kExplained:
-      return "explained";
-    default:
-      return "unexplained";
-  }
-}
+/// What the analysis concluded, in the one status family (status.hpp):
+///  - kNothingMissing: nothing selected and the nominal model is at the noise level;
+///  - kExplained: terms selected; the final residual is at the noise level, the data pass;
+///  - kUnexplained: a residual above the noise remains, or a data check still fails.
+using AnalysisStatus = Status;
 
 /// The finding of analyze_campaign as data (the JSON, the words and the report are written
 /// from the same computation; `json` is what `jav_sim analyze --json` prints).

@@ -87,7 +87,7 @@ struct ReleaseCurvature {
 
 /// Result of optimize_release().
 struct OptimizeResult {
-  std::string status = "ok";  ///< "ok"; "starts_disagree" if the extra starts found other optima
+  Status status = Status::kOk;  ///< kOk; kStartsDisagree if the extra starts found other optima
   std::string message;
   double V0_mps = 0.0, y0_m = 0.0;
   double theta0_deg = 0.0, alpha0_deg = 0.0, phidot0_rad_s = 0.0;

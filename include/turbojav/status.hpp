@@ -9,7 +9,8 @@
 /// JSON and the Python bindings print (snake_case, stable: scripts compare them).
 ///
 /// Per-area aliases keep the older spellings valid: `using SimStatus = Status;` (simulate.hpp)
-/// makes `SimStatus::kLanded` the same value as `Status::kLanded`.
+/// makes `SimStatus::kLanded` the same value as `Status::kLanded`; likewise `AnalysisStatus`
+/// (analyze.hpp) and `TrackStatus` (tracker.hpp).
 #include <string>
 
 namespace turbojav {
@@ -28,6 +29,9 @@ enum class Status {
   kNotFound,        ///< "not_found": nothing to measure (e.g. no target in any frame)
   kStartsDisagree,  ///< "starts_disagree": independent starts of a search found other optima
   kFailed,          ///< "failed": no usable result (the message says why)
+  kNothingMissing,  ///< "nothing_missing": analyze selected nothing; the nominal model is at the noise
+  kExplained,       ///< "explained": analyze's selected terms bring the residual to the noise
+  kUnexplained,     ///< "unexplained": a residual above the noise remains, or a data check fails
 };
 
 /// @brief The status as its stable snake_case name ("ok", "landed", "time_limit", ...).
@@ -53,23 +57,32 @@ inline const char* to_string(Status s) {
       return "starts_disagree";
     case Status::kFailed:
       return "failed";
+    case Status::kNothingMissing:
+      return "nothing_missing";
+    case Status::kExplained:
+      return "explained";
+    case Status::kUnexplained:
+      return "unexplained";
   }
   return "unknown";
 }
 
 /// @brief True for the statuses whose result can be used as it is (ok, landed, converged,
-/// warnings, partial); false for time_limit, not_converged, not_found, starts_disagree, failed.
+/// warnings, partial, nothing_missing, explained); false for time_limit, not_converged,
+/// not_found, starts_disagree, failed, unexplained.
 inline bool usable(Status s) {
   return s == Status::kOk || s == Status::kLanded || s == Status::kConverged ||
-         s == Status::kWarnings || s == Status::kPartial;
+         s == Status::kWarnings || s == Status::kPartial || s == Status::kNothingMissing ||
+         s == Status::kExplained;
 }
 
 /// @brief The name back to the status (the inverse of to_string).
 /// @return false if the name is none of to_string()'s
 inline bool status_from_string(const std::string& name, Status& out) {
-  for (Status s : {Status::kOk, Status::kLanded, Status::kTimeLimit, Status::kConverged,
-                   Status::kNotConverged, Status::kWarnings, Status::kPartial, Status::kNotFound,
-                   Status::kStartsDisagree, Status::kFailed})
+  for (Status s :
+       {Status::kOk, Status::kLanded, Status::kTimeLimit, Status::kConverged, Status::kNotConverged,
+        Status::kWarnings, Status::kPartial, Status::kNotFound, Status::kStartsDisagree,
+        Status::kFailed, Status::kNothingMissing, Status::kExplained, Status::kUnexplained})
     if (name == to_string(s)) {
       out = s;
       return true;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "turbojav/javelin.hpp"
+#include "turbojav/status.hpp"
 #include "turbojav/track.hpp"
 
 namespace turbojav {
@@ -139,7 +140,9 @@ struct TrackedFrame {
   bool inconsistent = false;
 };
 
-enum class TrackStatus { kOk, kPartial, kNotFound };
+/// How a tracking run ended, in the one status family (status.hpp): kOk, kPartial (some frames
+/// lost or an end placed from the other), kNotFound (no target in any frame).
+using TrackStatus = Status;
 
 struct TrackResult {
   TrackStatus status = TrackStatus::kNotFound;

@@ -358,7 +358,7 @@ OptimizeResult optimize_release(const FlightModel& model, const Environment& env
   for (int k = 0; k < 3; ++k) r.spread_x[k] = xmax[k] - xmin[k];
   r.starts_agree = r.spread_distance_m <= opt.agree_tol_m;
   if (!r.starts_agree) {
-    r.status = "starts_disagree";
+    r.status = Status::kStartsDisagree;
     r.message = "the starts' distances differ by " + format_double(r.spread_distance_m) +
                 " m > agree_tol_m = " + format_double(opt.agree_tol_m) +
                 " m: several local optima; the best is reported";

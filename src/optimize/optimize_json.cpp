@@ -22,7 +22,7 @@ LocalAlgorithm local_algorithm_from_name(const std::string& name) {
 
 std::string optimize_result_json(const OptimizeResult& r, const std::string& model_description) {
   nlohmann::json j;
-  j["status"] = r.status;
+  j["status"] = to_string(r.status);
   j["message"] = r.message;
   j["V0_mps"] = r.V0_mps;
   j["y0_m"] = r.y0_m;
