@@ -2,10 +2,10 @@
 // model of `jav_sim analyze`'s JSON (the `--model` file of simulate, optimize, map).
 #include <nlohmann/json.hpp>
 
-#include <fstream>
 #include <string>
 #include <vector>
 
+#include "common/json_file.hpp"
 #include "turbojav/dynamics.hpp"
 #include "turbojav/effects.hpp"
 #include "turbojav/errors.hpp"
@@ -29,14 +29,7 @@ FlightModel model_with_effects(const FlightModel& base, const std::vector<Effect
 }
 
 EffectList read_model_effects_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw DataError(path, 0, "cannot open file for reading");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {  // parse_error; out_of_range for 1e999
-    throw DataError(path, 0, std::string("invalid JSON: ") + e.what());
-  }
+  const nlohmann::json j = detail::read_json_file(path, false);  // DataError naming path
   if (!j.is_object() || !j.contains("selected") || !j["selected"].is_array())
     throw DataError(path, 0,
                     "expected an object with a 'selected' list (the JSON of jav_sim analyze)");

@@ -11,29 +11,15 @@
 
 #include "integrate/variational_dopri5.hpp"
 #include "turbojav/parallel.hpp"
+#include "turbojav/release.hpp"
 
 namespace turbojav {
 namespace {
 
 using Vec = Eigen::VectorXd;
 using Mat = Eigen::MatrixXd;
-using Nuis = Eigen::Matrix<double, 5, 1>;
+using Nuis = ReleaseVector;  // release.hpp: one packing of the release
 
-Nuis to_vec(const Release& r) {
-  Nuis n;
-  n << r.V0_mps, r.theta0_rad, r.phi0_rad, r.phidot0_rad_s, r.y0_m;
-  return n;
-}
-Release to_release(const Nuis& n) {
-  Release r;
-  r.V0_mps = n[0];
-  r.theta0_rad = n[1];
-  r.phi0_rad = n[2];
-  r.phidot0_rad_s = n[3];
-  r.y0_m = n[4];
-  r.x0_m = 0.0;
-  return r;
-}
 // Forward-difference steps: small against every prior sigma, large against CVODE noise.
 const Nuis kNuisStep = (Nuis() << 1e-4, 1e-5, 1e-5, 1e-4, 1e-5).finished();
 
@@ -241,8 +227,8 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
   };
   std::vector<Nuis> n(nt), mu(nt), sig(nt);
   for (int i = 0; i < nt; ++i) {
-    mu[i] = to_vec(pb.throws[i].prior);
-    n[i] = pb.start.size() == pb.throws.size() ? to_vec(pb.start[i]) : mu[i];
+    mu[i] = release_vector(pb.throws[i].prior);
+    n[i] = pb.start.size() == pb.throws.size() ? release_vector(pb.start[i]) : mu[i];
     for (int j = 0; j < 5; ++j) sig[i][j] = pb.throws[i].prior_std[j];
   }
   std::atomic<long> nsim{0}, nvar{0}, nfallback{0};
@@ -260,7 +246,7 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     const FitThrow& t = pb.throws[i];
     const FlightModel m = model_with_effects(pb.base_model, pb.effects,
                                              std::vector<double>(gp.data(), gp.data() + gp.size()));
-    const Release rel = to_release(ni);
+    const Release rel = release_from_vector(ni);
     try {
       rel.validate();
     } catch (const InvalidInput&) {
@@ -328,8 +314,8 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     try {
       ++nvar;
       if (Pi == 0) {
-        if (!outputs_of(ws[w].var.run(m, pb.env, to_release(n[i]), t.flight.t_s, vp, so), ns,
-                        nullptr, J))
+        if (!outputs_of(ws[w].var.run(m, pb.env, release_from_vector(n[i]), t.flight.t_s, vp, so),
+                        ns, nullptr, J))
           return false;
       } else {
         // Chain rule through the measurement model: d(ps z(t_true))/dp = ps dz/dp for the
@@ -339,7 +325,8 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
         int k0 = 0;
         const std::vector<double> tt = sample_times(t, ins, k0);
         if (tt.empty()) return false;
-        const detail::VariationalResult& v = ws[w].var.run(m, pb.env, to_release(n[i]), tt, vp, so);
+        const detail::VariationalResult& v =
+            ws[w].var.run(m, pb.env, release_from_vector(n[i]), tt, vp, so);
         Mat Js;
         if (!outputs_of(v, ns - k0, nullptr, Js)) return false;
         J = Mat::Zero(3 * ns + 1, Js.cols());
@@ -549,7 +536,7 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     const long ns = static_cast<long>(pb.throws[i].flight.size());
     ntr += 3 * ns;
     ctr += r[i].head(3 * ns).squaredNorm();
-    res.releases.push_back(to_release(n[i]));
+    res.releases.push_back(release_from_vector(n[i]));
   }
   res.chi2_tracks = ctr;
   res.n_track_residuals = ntr;
