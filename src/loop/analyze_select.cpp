@@ -285,6 +285,64 @@ FitOptions candidate_fit_options(const AnalyzeOptions& o) {
   return fo;
 }
 
+// Fit one candidate (r.effects: the current model's terms + the new one) and apply the
+// acceptance tests against the current model; r.reason says why a candidate is not eligible.
+void evaluate_candidate(const Runner& run, const Study& s, const AnalyzeOptions& o,
+                        const FitResult& cur_fit, const FlightModel& cur_model,
+                        const std::vector<std::string>& blocking, CandidateResult& r) {
+  const auto& join = join_names;
+  const auto& failing = failing_checks;
+  const auto t_start = std::chrono::steady_clock::now();
+  try {
+    r.fit = run.run(r.effects, &cur_fit);
+  } catch (const std::exception& e) {
+    r.reason = std::string("fit failed: ") + e.what();
+    r.delta_bic = std::numeric_limits<double>::infinity();
+    r.fit.bic = std::numeric_limits<double>::infinity();
+    return;
+  }
+  r.delta_bic = r.fit.bic - cur_fit.bic;
+  r.rms_reduction = (cur_fit.rms_normalised - r.fit.rms_normalised) / cur_fit.rms_normalised;
+  r.distance_shift_m =
+      median_distance_shift(s, cur_model, model_of(s, r.effects, r.fit), o.threads);
+  const bool strong = r.delta_bic < -o.bic_threshold;
+  const bool practical =
+      r.rms_reduction > o.min_rms_reduction || r.distance_shift_m > o.min_distance_shift_m;
+  const std::string implausible = implausibility(s, r.effects, r.fit);
+  r.plausible = implausible.empty();
+  if (!strong)
+    r.reason = "not supported: delta BIC " + detail::fmt_g(r.delta_bic, 4) + " (need < -" +
+               detail::fmt_g(o.bic_threshold) + ")";
+  else if (!practical)
+    r.reason = "too small to matter: RMS residual -" + detail::fmt_g(100 * r.rms_reduction, 2) +
+               " % (need > " + detail::fmt_g(100 * o.min_rms_reduction, 2) +
+               " %), distances move " + detail::fmt_g(100 * r.distance_shift_m, 2) +
+               " cm (need > " + detail::fmt_g(100 * o.min_distance_shift_m, 2) + " cm)";
+  else if (!r.plausible)
+    r.reason = implausible;
+  else if (!blocking.empty() && r.kind() == "physics") {
+    // A physical term is accepted only with instrument terms that make the data pass.
+    const std::vector<std::string> still =
+        failing(run_data_checks(corrected_study(s, instrument_of(r.effects, r.fit)), o));
+    if (still.empty())
+      r.accepted = true;
+    else
+      r.reason = "not accepted while the data check" + std::string(still.size() > 1 ? "s " : " ") +
+                 join(still, ", ") + (still.size() > 1 ? " fail" : " fails") +
+                 " (an instrument fault explains the same residual first)";
+  } else {
+    r.accepted = true;  // eligible for this step
+  }
+  if (o.verbose)
+    std::cerr
+        << "    delta BIC " << detail::fmt_g(r.delta_bic, 5) << ", RMS "
+        << detail::fmt_g(r.fit.rms_normalised, 4) << ", " << r.fit.iterations << " iterations, "
+        << r.fit.n_simulations << " simulations, "
+        << detail::fmt_g(
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(), 3)
+        << " s\n";
+}
+
 }  // namespace
 
 NominalFitPass nominal_fit_pass(const Study& s, const AnalyzeOptions& o) {
@@ -334,58 +392,7 @@ SelectionPass selection_pass(const Study& s, const AnalyzeOptions& o,
       r.effects.push_back(pool[c]);
       say("fitting " + join(r.effects, " + ") + " (" + std::to_string(c + 1) + "/" +
           std::to_string(pool.size()) + ")");
-      const auto t_start = std::chrono::steady_clock::now();
-      try {
-        r.fit = run.run(r.effects, &cur.fit);
-      } catch (const std::exception& e) {
-        r.reason = std::string("fit failed: ") + e.what();
-        r.delta_bic = std::numeric_limits<double>::infinity();
-        r.fit.bic = std::numeric_limits<double>::infinity();
-        tried.push_back(r);
-        continue;
-      }
-      r.delta_bic = r.fit.bic - cur.fit.bic;
-      r.rms_reduction = (cur.fit.rms_normalised - r.fit.rms_normalised) / cur.fit.rms_normalised;
-      r.distance_shift_m =
-          median_distance_shift(s, cur_model, model_of(s, r.effects, r.fit), o.threads);
-      const bool strong = r.delta_bic < -o.bic_threshold;
-      const bool practical =
-          r.rms_reduction > o.min_rms_reduction || r.distance_shift_m > o.min_distance_shift_m;
-      const std::string implausible = implausibility(s, r.effects, r.fit);
-      r.plausible = implausible.empty();
-      if (!strong)
-        r.reason = "not supported: delta BIC " + detail::fmt_g(r.delta_bic, 4) + " (need < -" +
-                   detail::fmt_g(o.bic_threshold) + ")";
-      else if (!practical)
-        r.reason = "too small to matter: RMS residual -" + detail::fmt_g(100 * r.rms_reduction, 2) +
-                   " % (need > " + detail::fmt_g(100 * o.min_rms_reduction, 2) +
-                   " %), distances move " + detail::fmt_g(100 * r.distance_shift_m, 2) +
-                   " cm (need > " + detail::fmt_g(100 * o.min_distance_shift_m, 2) + " cm)";
-      else if (!r.plausible)
-        r.reason = implausible;
-      else if (!blocking.empty() && r.kind() == "physics") {
-        // A physical term is accepted only with instrument terms that make the data pass.
-        const std::vector<std::string> still =
-            failing(run_data_checks(corrected_study(s, instrument_of(r.effects, r.fit)), o));
-        if (still.empty())
-          r.accepted = true;
-        else
-          r.reason = "not accepted while the data check" +
-                     std::string(still.size() > 1 ? "s " : " ") + join(still, ", ") +
-                     (still.size() > 1 ? " fail" : " fails") +
-                     " (an instrument fault explains the same residual first)";
-      } else {
-        r.accepted = true;  // eligible for this step
-      }
-      if (o.verbose)
-        std::cerr << "    delta BIC " << detail::fmt_g(r.delta_bic, 5) << ", RMS "
-                  << detail::fmt_g(r.fit.rms_normalised, 4) << ", " << r.fit.iterations
-                  << " iterations, " << r.fit.n_simulations << " simulations, "
-                  << detail::fmt_g(
-                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start)
-                             .count(),
-                         3)
-                  << " s\n";
+      evaluate_candidate(run, s, o, cur.fit, cur_model, blocking, r);
       tried.push_back(r);
     }
     int best = -1;
