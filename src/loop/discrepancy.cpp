@@ -13,6 +13,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "loop/sample_weights.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/parallel.hpp"
 
@@ -141,13 +142,11 @@ Linearisation linearise(const FitProblem& pb, const std::vector<double>& g,
     const int ns = static_cast<int>(t.flight.size());
     Vec r(3 * ns + 1);
     Mat J = tj.jacobian;
+    const detail::SampleWeights sw(t.flight, pb.noise);  // as fit()'s rows
     for (int k = 0; k < ns; ++k) {
-      r[3 * k] = (tj.outputs[3 * k] - t.flight.x_m[k]) / pb.noise.pos_m;
-      r[3 * k + 1] = (tj.outputs[3 * k + 1] - t.flight.y_m[k]) / pb.noise.pos_m;
-      r[3 * k + 2] = (tj.outputs[3 * k + 2] - t.flight.phi_rad[k]) / pb.noise.phi_rad;
-      J.row(3 * k) /= pb.noise.pos_m;
-      J.row(3 * k + 1) /= pb.noise.pos_m;
-      J.row(3 * k + 2) /= pb.noise.phi_rad;
+      sw.apply(k, tj.outputs[3 * k] - t.flight.x_m[k], tj.outputs[3 * k + 1] - t.flight.y_m[k],
+               tj.outputs[3 * k + 2] - t.flight.phi_rad[k], r[3 * k], r[3 * k + 1], r[3 * k + 2]);
+      sw.apply_rows(k, J.row(3 * k), J.row(3 * k + 1), J.row(3 * k + 2));
     }
     r[3 * ns] = (tj.outputs[3 * ns] - t.tape_m) / pb.tape_sigma_m;
     J.row(3 * ns) /= pb.tape_sigma_m;

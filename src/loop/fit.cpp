@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "integrate/variational_dopri5.hpp"
+#include "loop/sample_weights.hpp"
 #include "turbojav/parallel.hpp"
 #include "turbojav/release.hpp"
 
@@ -241,7 +242,12 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
   const bool penalised = !pb.penalties.empty();
   auto penalty = [&](const Vec& gp) { return penalised ? gp.dot(Q * gp) : 0.0; };
 
-  // Residual of throw i (flight samples then tape), normalised by the noise.
+  // Per-sample weights (sample_weights.hpp): the tracker's sigmas when the track has them, else
+  // the pooled noise.
+  std::vector<detail::SampleWeights> sw;
+  for (const FitThrow& t : pb.throws) sw.emplace_back(t.flight, pb.noise);
+
+  // Residual of throw i (flight samples then tape), whitened by the sample weights.
   auto residual = [&](int w, int i, const Vec& gp, const Nuis& ni, Vec& r) -> bool {
     const FitThrow& t = pb.throws[i];
     const FlightModel m = model_with_effects(pb.base_model, pb.effects,
@@ -259,11 +265,9 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
       ++nsim;
       const auto& s = p.sim.samples;
       if (s.rows() != ns || !std::isfinite(p.distance_m)) return false;
-      for (int k = 0; k < ns; ++k) {
-        r[3 * k] = (s(k, kColX) - t.flight.x_m[k]) / pb.noise.pos_m;
-        r[3 * k + 1] = (s(k, kColY) - t.flight.y_m[k]) / pb.noise.pos_m;
-        r[3 * k + 2] = (s(k, kColPhi) - t.flight.phi_rad[k]) / pb.noise.phi_rad;
-      }
+      for (int k = 0; k < ns; ++k)
+        sw[i].apply(k, s(k, kColX) - t.flight.x_m[k], s(k, kColY) - t.flight.y_m[k],
+                    s(k, kColPhi) - t.flight.phi_rad[k], r[3 * k], r[3 * k + 1], r[3 * k + 2]);
       r[3 * ns] = (p.distance_m - t.tape_m) / pb.tape_sigma_m;
       return true;
     }
@@ -283,11 +287,10 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     const auto& s = p.sim.samples;
     if (s.rows() != ns - k0 || !std::isfinite(p.distance_m)) return false;
     r.setZero();
-    for (int k = k0; k < ns; ++k) {
-      r[3 * k] = (ins.pos_scale * s(k - k0, kColX) - t.flight.x_m[k]) / pb.noise.pos_m;
-      r[3 * k + 1] = (ins.pos_scale * s(k - k0, kColY) - t.flight.y_m[k]) / pb.noise.pos_m;
-      r[3 * k + 2] = (s(k - k0, kColPhi) - t.flight.phi_rad[k]) / pb.noise.phi_rad;
-    }
+    for (int k = k0; k < ns; ++k)
+      sw[i].apply(k, ins.pos_scale * s(k - k0, kColX) - t.flight.x_m[k],
+                  ins.pos_scale * s(k - k0, kColY) - t.flight.y_m[k],
+                  s(k - k0, kColPhi) - t.flight.phi_rad[k], r[3 * k], r[3 * k + 1], r[3 * k + 2]);
     r[3 * ns] = (p.distance_m - t.tape_m) / pb.tape_sigma_m;
     return true;
   };
@@ -363,11 +366,8 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
       J.conservativeResize(Eigen::NoChange, J.cols() + Pi);
       J.rightCols(Pi) = Jins;
     }
-    for (int k = 0; k < ns; ++k) {
-      J.row(3 * k) /= pb.noise.pos_m;
-      J.row(3 * k + 1) /= pb.noise.pos_m;
-      J.row(3 * k + 2) /= pb.noise.phi_rad;
-    }
+    for (int k = 0; k < ns; ++k)
+      sw[i].apply_rows(k, J.row(3 * k), J.row(3 * k + 1), J.row(3 * k + 2));
     J.row(3 * ns) /= pb.tape_sigma_m;
     const int nc = pb.refine_release ? 5 : 0;
     if (pb.refine_release) Ai = J.leftCols(5);
