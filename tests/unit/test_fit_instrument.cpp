@@ -44,13 +44,7 @@ FitThrow faulty_throw(const FlightModel& m, const Release& r, const FieldInstrum
     f.y_m.push_back(ins.pos_scale * s.samples(k, kColY));
     f.phi_rad.push_back(s.samples(k, kColPhi));
   }
-  FitThrow t;
-  t.id = id;
-  t.prior = r;
-  t.prior_std = {0.05, 0.005, 0.005, 0.05, 0.005};
-  t.flight = f;
-  t.tape_m = whole.distance_m;
-  return t;
+  return test::fit_throw(id, r, f, whole.distance_m);
 }
 
 FitProblem problem(const FieldInstrument& truth) {

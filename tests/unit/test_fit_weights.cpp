@@ -31,13 +31,7 @@ FitThrow throw_of(const FlightModel& m, const Release& r, int id) {
     f.y_m.push_back(s.samples(k, kColY) + 0.01 * std::cos(0.7 * k + id));
     f.phi_rad.push_back(s.samples(k, kColPhi) + deg_to_rad(0.5) * std::sin(0.9 * k));
   }
-  FitThrow t;
-  t.id = id;
-  t.prior = r;
-  t.prior_std = {0.05, 0.005, 0.005, 0.05, 0.005};
-  t.flight = f;
-  t.tape_m = whole.distance_m;
-  return t;
+  return test::fit_throw(id, r, f, whole.distance_m);
 }
 
 FitProblem problem() {
@@ -109,7 +103,7 @@ TEST_CASE("fit weights: a huge along-axis sigma removes an along-axis glitch; Ja
   const FitResult c = run(clean), g = run(glitch), v = run(weighted);
   INFO(c.brief_report() << "\n" << g.brief_report() << "\n" << v.brief_report());
   const double shift = std::fabs(g.params[0] - c.params[0]);
-  REQUIRE(shift > 2.0 * c.params_std[0]);               // the glitch matters unweighted
+  REQUIRE(shift > 2.0 * c.params_std[0]);                        // the glitch matters unweighted
   REQUIRE(std::fabs(v.params[0] - c.params[0]) < 0.05 * shift);  // and not weighted
   // The variational Jacobian's rows are whitened like the residuals: finite differences agree.
   const FitResult vf = run(weighted, FitJacobian::kForwardDifference);
