@@ -10,6 +10,14 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# Release builds at -O2 rather than CMake's -O3 (this flag comes after it on the command line):
+# 22 % less compile CPU on the largest unity batch (94.7 s -> 73.9 s), the same results bit for
+# bit (no -ffast-math; no FMA on baseline x86-64). Empty keeps CMake's flags.
+set(TURBOJAV_RELEASE_OPT "-O2" CACHE STRING "Optimisation flag of Release builds (empty: CMake's)")
+if(TURBOJAV_RELEASE_OPT)
+  add_compile_options("$<$<CONFIG:Release>:${TURBOJAV_RELEASE_OPT}>")
+endif()
+
 option(TURBOJAV_BUILD_TESTS "Build the Catch2 tests" ON)
 option(TURBOJAV_BUILD_PYTHON "Build the turbojav_core Python module" ON)
 option(TURBOJAV_BUILD_BENCHMARKS "Build the benchmarks" ON)
@@ -53,5 +61,7 @@ if(TURBOJAV_BUILD_PYTHON AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bindings/CMakeLi
   add_subdirectory(bindings)
 endif()
 if(TURBOJAV_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt)
-  add_subdirectory(benchmarks)
+  # Not part of `all`: benchmarks/run.sh builds the targets it runs, so the main job and the test
+  # suite do not compile them (a fifth of a clean build's compile time).
+  add_subdirectory(benchmarks EXCLUDE_FROM_ALL)
 endif()

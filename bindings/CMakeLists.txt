@@ -31,6 +31,9 @@ set(TURBOJAV_PY_SOURCES
   bind_release.cpp
   bind_optimize.cpp
   bind_fit.cpp)
+# No link-time optimisation of the module (pybind11's default in Release): the bindings are glue,
+# the numerics live in turbojav::sim, and LTO put a 47 s single-threaded link at the build's end.
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 pybind11_add_module(turbojav_py MODULE ${TURBOJAV_PY_SOURCES})
 set_target_properties(turbojav_py PROPERTIES OUTPUT_NAME turbojav_core)
 target_link_libraries(turbojav_py PRIVATE turbojav::sim)

@@ -15,15 +15,24 @@
 # TURBOJAV_CTEST_ARGS is passed to every ctest call, e.g. TURBOJAV_CTEST_ARGS="-R fuzz".
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Wall time of each step on stderr, so that a slow CI run says where its time went.
+T0=$SECONDS T_STEP=$SECONDS
+took() {
+  echo "test: $1 took $((SECONDS - T_STEP)) s (total $((SECONDS - T0)) s)" >&2
+  T_STEP=$SECONDS
+}
 bash scripts/setup.sh
+took "set-up and normal build"
 BUILD=${TURBOJAV_BUILD_DIR:-build}
 JOBS=$(nproc)
 echo "test: normal build ($BUILD)" >&2
 ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -LE '^(slow|consumer)$' ${TURBOJAV_CTEST_ARGS:-}
+took "normal test suite"
 # The C++ package: install the build into a fresh prefix and build + run tests/consumer against it
 # (find_package(turbojav), the Fig. 3 throw); also CTest's `consumer` test, run here once.
 echo "test: installed package ($BUILD/consumer)" >&2
 bash tests/consumer/check.sh "$BUILD" "$BUILD/consumer"
+took "installed package"
 
 SAN=${TURBOJAV_SANITIZERS_RUN:-inputs}
 case "$SAN" in
@@ -48,6 +57,7 @@ if [ "$SAN" != "0" ]; then
       -DTURBOJAV_BUILD_BENCHMARKS=OFF ${TURBOJAV_CMAKE_ARGS:-} >/dev/null
   fi
   cmake --build "$ASAN_BUILD" -j "$JOBS"
+  took "sanitizer build"
   export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
   if [ "$SAN" = "inputs" ]; then
@@ -63,4 +73,5 @@ if [ "$SAN" != "0" ]; then
     ctest --test-dir "$ASAN_BUILD" --output-on-failure -j "$JOBS" -LE '^(slow|consumer)$' -E "$ASAN_EXCLUDE" \
       ${TURBOJAV_CTEST_ARGS:-}
   fi
+  took "sanitizer tests"
 fi
