@@ -39,6 +39,12 @@
 /// information at the fit): the covariance alone is the noise's share and misses how much the
 /// penalty flattens a peak or a kink (measured: 3.5 sigma short at a kink without b). Both are
 /// propagated through the spline (it is linear in the knot values) to any alpha.
+///
+/// Outliers (DiscrepancyOptions::exclude_outliers): throws whose residual the corrected model
+/// still leaves far above the others' (a tumble past the tunnel's range, a tracking failure) are
+/// left out and the whole fit and CV repeated once without them; a least-squares correction
+/// would otherwise be pulled toward what it cannot explain (measured on blind row mf-cmband:
+/// peak +0.091 with its 3 worst throws in, +0.143 without, for a truth of +0.15).
 #include <string>
 #include <vector>
 
@@ -78,6 +84,11 @@ struct DiscrepancyOptions {
   double alpha_max_deg = 50.0;
   int support_min_throws = 3;
   double support_fraction = 0.1;
+  /// Refit once without the throws the corrected model leaves far above the others: mean
+  /// squared normalised residual > 4 x the median throw's, together > 50 % of the total
+  /// (src/loop/residual_concentration.hpp), when at least max(10, 2 cv_folds) throws remain.
+  /// Their ids are in DiscrepancyResult::excluded_throws.
+  bool exclude_outliers = true;
   int threads = 0;             ///< 0 = all cores
   bool verbose = false;        ///< progress on stderr
   std::vector<Release> start;  ///< warm-start releases (e.g. the library fit's); empty = priors
@@ -119,6 +130,9 @@ struct DiscrepancyResult {
   FitResult fit;                    ///< the final penalised fit (correction first, then library)
   std::vector<EffectSpec> library;  ///< the library terms at their refitted values
   FlightModel corrected_model;      ///< corrected table + the library terms (refitted)
+  /// Ids of throws left out of the fit and its cross-validation (analyze leaves out throws the
+  /// correction cannot explain either: residual_concentration.hpp); empty = every throw
+  std::vector<int> excluded_throws;
   double seconds = 0.0;             ///< wall time
   std::string brief_report() const;
 };

@@ -8,6 +8,7 @@
 
 #include "analyze_detail.hpp"
 #include "analyze_passes.hpp"
+#include "residual_concentration.hpp"
 #include "turbojav/analyze.hpp"
 #include "turbojav/discrepancy.hpp"
 
@@ -46,37 +47,21 @@ std::map<std::string, std::pair<double, double>> term_params(const SelectedTerm&
 
 namespace {
 
-// Where a remaining residual lives, when a few throws carry most of it: throws whose mean
-// squared normalised residual (x, y, phi per frame, at the pooled noise) exceeds kOutlierFactor
-// times the median throw's, if together they carry more than kConcentrated of the total.
-// Empty when the residual is spread over the campaign.
+// Where a remaining residual lives, when a few throws carry most of it
+// (residual_concentration.hpp); empty when the residual is spread over the campaign.
 std::string residual_concentration_words(const std::vector<ThrowErrors>& t,
                                          const TrackNoise& noise) {
-  constexpr double kOutlierFactor = 4.0, kConcentrated = 0.5;
-  if (t.size() < 5 || !(noise.pos_m > 0) || !(noise.phi_rad > 0)) return "";
-  std::vector<double> q;
-  for (auto& e : t) {
-    const double p = e.rmse_pos_m / noise.pos_m, f = e.rmse_phi_rad / noise.phi_rad;
-    q.push_back((p * p + f * f) / 3.0);  // dx^2 + dy^2 in rmse_pos: two of three components
-  }
-  const double med = detail::median(q);
-  double total = 0.0, out = 0.0;
-  std::vector<size_t> ids;
-  for (size_t i = 0; i < q.size(); ++i) {
-    total += q[i];
-    if (q[i] > kOutlierFactor * med) {
-      out += q[i];
-      ids.push_back(i);
-    }
-  }
-  if (ids.empty() || !(total > 0) || out < kConcentrated * total) return "";
+  constexpr double kOutlierFactor = detail::ResidualConcentration::kOutlierFactor;
+  const detail::ResidualConcentration c = detail::concentrated_throws(t, noise);
+  const std::vector<size_t>& ids = c.throws;
+  if (ids.empty()) return "";
   std::vector<double> phi;
   for (auto& e : t) phi.push_back(rad_to_deg(e.rmse_phi_rad));
   std::ostringstream os;
   os << " The residual is concentrated: throw" << (ids.size() > 1 ? "s " : " ");
   for (size_t k = 0; k < ids.size(); ++k)
     os << (k ? (k + 1 == ids.size() ? " and " : ", ") : "") << t[ids[k]].id;
-  os << " carry " << detail::fmt_g(100.0 * out / total, 2) << " % of it (more than "
+  os << " carry " << detail::fmt_g(100.0 * c.share, 2) << " % of it (more than "
      << kOutlierFactor << " x the median throw's; attitude RMSE ";
   for (size_t k = 0; k < ids.size(); ++k)
     os << (k ? ", " : "") << detail::fmt_g(rad_to_deg(t[ids[k]].rmse_phi_rad), 2);

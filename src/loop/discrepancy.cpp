@@ -13,6 +13,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "loop/residual_concentration.hpp"
 #include "loop/sample_weights.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/parallel.hpp"
@@ -329,9 +330,58 @@ size_t last_supported_knot(const std::vector<double>& k, const std::vector<std::
 }
 }  // namespace
 
+namespace {
+
+// The study without some throws (indices into its throws).
+Study without_throws(const Study& s, const std::vector<size_t>& drop) {
+  Study k = s;
+  k.campaign.throws.clear();
+  k.releases.clear();
+  k.fit_throws.clear();
+  for (size_t i = 0; i < s.fit_throws.size(); ++i) {
+    if (std::find(drop.begin(), drop.end(), i) != drop.end()) continue;
+    if (i < s.campaign.throws.size()) k.campaign.throws.push_back(s.campaign.throws[i]);
+    if (i < s.releases.size()) k.releases.push_back(s.releases[i]);
+    k.fit_throws.push_back(s.fit_throws[i]);
+  }
+  return k;
+}
+
+DiscrepancyResult fit_discrepancy_once(const Study& s, const FlightModel& library_model,
+                                       const DiscrepancyOptions& o);
+
+}  // namespace
+
 DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_model,
                                   const DiscrepancyOptions& o) {
   o.validate();
+  DiscrepancyResult first = fit_discrepancy_once(s, library_model, o);
+  if (!o.exclude_outliers || first.status == Status::kFailed) return first;
+  // Throws that even the corrected model leaves far above the others (a tumble past the
+  // tunnel's range, a tracking failure; residual_concentration.hpp, the rule of analyze's
+  // words) pull the least-squares correction toward what it cannot explain and weigh on its
+  // cross-validation: refit once without them, if enough throws remain for the folds.
+  const detail::ResidualConcentration c =
+      detail::concentrated_throws(predict_study(s, first.corrected_model, o.threads), s.noise);
+  const size_t min_kept = std::max<size_t>(10, 2 * static_cast<size_t>(o.cv_folds));
+  if (c.throws.empty() || s.fit_throws.size() - c.throws.size() < min_kept) return first;
+  DiscrepancyOptions o2 = o;
+  o2.start.clear();
+  for (size_t i = 0; i < o.start.size(); ++i)
+    if (std::find(c.throws.begin(), c.throws.end(), i) == c.throws.end())
+      o2.start.push_back(o.start[i]);
+  if (o.verbose) std::cerr << "discrepancy: refit without " << c.throws.size() << " throws\n";
+  DiscrepancyResult r = fit_discrepancy_once(without_throws(s, c.throws), library_model, o2);
+  if (r.status == Status::kFailed) return first;
+  for (size_t i : c.throws) r.excluded_throws.push_back(s.fit_throws[i].id);
+  r.seconds += first.seconds;
+  return r;
+}
+
+namespace {
+
+DiscrepancyResult fit_discrepancy_once(const Study& s, const FlightModel& library_model,
+                                       const DiscrepancyOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   auto say = [&](const std::string& m) {
     if (o.verbose) std::cerr << "discrepancy: " << m << "\n";
@@ -542,6 +592,8 @@ DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_mod
   return res;
 }
 
+}  // namespace
+
 EffectPtr discrepancy_effect(const DiscrepancyResult& r) {
   const int which = coefficient_index(r.coefficient);
   const CoefficientCorrection proto(which, r.alpha_deg);
@@ -615,6 +667,7 @@ std::string discrepancy_json(const DiscrepancyResult& r) {
   json lib = json::array();
   for (auto& e : r.library) lib.push_back({{"effect", e.name}, {"params", e.initial}});
   j["library"] = lib;
+  j["excluded_throws"] = r.excluded_throws;
   j["seconds"] = r.seconds;
   return j.dump(2);
 }
@@ -659,6 +712,12 @@ std::string discrepancy_words(const DiscrepancyResult& r) {
        << " deg too few throws fly for a finding, and the tunnel's value is kept";
   os << "; cross-validated RMS position error " << r.cv_rmse_m << " m against the library model's "
      << r.library_cv_rmse_m << " m (" << (r.wins ? "the correction wins" : "no better") << ")";
+  if (!r.excluded_throws.empty()) {
+    os << "; fitted without throw" << (r.excluded_throws.size() > 1 ? "s " : " ");
+    for (size_t k = 0; k < r.excluded_throws.size(); ++k)
+      os << (k ? (k + 1 == r.excluded_throws.size() ? " and " : ", ") : "") << r.excluded_throws[k];
+    os << ", whose residual the correction leaves far above the other throws'";
+  }
   return os.str();
 }
 

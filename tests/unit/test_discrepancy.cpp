@@ -372,3 +372,43 @@ TEST_CASE("discrepancy: the band is honest over seeds, the peak found in every o
   REQUIRE(rms >= 0.7);
   REQUIRE(rms <= 1.4);
 }
+
+TEST_CASE(
+    "discrepancy: throws the correction cannot explain are left out, the band found without them",
+    "[unit]") {
+  // 18 throws with the damping and the band; 3 of them (ids 3, 9, 14) also fly with a trim
+  // offset dCm = kTrim, which an odd correction cannot express: a few throws far off the rest,
+  // as a tumble past the tunnel's range or a tracking failure would be.
+  constexpr double kAmp = 0.15, kWidth_deg = 30.0, kTrim = 0.4;
+  const auto band = std::make_shared<CmBand>(kAmp, kWidth_deg);
+  const EffectList truth = {make_effect("pitch_damping_quadratic", {0.9}), band};
+  Study s = synthetic_study(truth, 18, 31);
+  EffectList odd = truth;
+  odd.push_back(make_effect("moment_offset", {kTrim}));
+  const Study other = synthetic_study(odd, 18, 32);
+  const std::vector<int> bad_ids = {3, 9, 14};
+  for (int id : bad_ids) {
+    s.fit_throws[id - 1] = other.fit_throws[id - 1];
+    s.fit_throws[id - 1].id = id;
+  }
+  FlightModel lib = s.nominal;
+  lib.effects.push_back(make_effect("pitch_damping_quadratic", {0.9}));
+  DiscrepancyOptions o;
+  o.rtol = 1e-8;
+  const DiscrepancyResult r = fit_discrepancy(s, lib, o);
+  INFO(r.brief_report());
+  REQUIRE(r.status != Status::kFailed);
+  REQUIRE(r.excluded_throws == bad_ids);
+  REQUIRE(r.fit.releases.size() == 18 - bad_ids.size());
+  REQUIRE(r.wins);
+  REQUIRE_THAT(r.peak_alpha_deg, WithinAbs(band->peak_deg(), 4.0));  // the issue's done-when
+  REQUIRE_THAT(r.peak_delta, WithinRel(kAmp, 0.30));
+  REQUIRE(discrepancy_words(r).find("fitted without throws 3, 9 and 14") != std::string::npos);
+  REQUIRE(json::parse(discrepancy_json(r))["excluded_throws"] == json(bad_ids));
+  // Off, every throw is fitted.
+  o.exclude_outliers = false;
+  const DiscrepancyResult all = fit_discrepancy(s, lib, o);
+  INFO("with every throw: " << all.brief_report());
+  REQUIRE(all.excluded_throws.empty());
+  REQUIRE(all.fit.releases.size() == 18);
+}
