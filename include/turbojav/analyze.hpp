@@ -168,7 +168,8 @@ struct AnalysisContext {
   Environment env;                   ///< the field air and g
   TrackNoise noise;                  ///< pooled flight-track noise
   double javelin_length_m = 0.0;
-  double field_rate_hz = 0.0;  ///< median frame rate of the field tracks' files
+  double field_rate_hz = 0.0;    ///< median frame rate of the field tracks' files
+  double release_rate_hz = 0.0;  ///< median frame rate of the release tracks' files
   /// x_sm / l from Cm ~ -(x_sm / l) Cn of the tunnel table (0 < alpha <= 20 deg), 0 if none.
   double static_margin_over_length = 0.0;
 };
@@ -197,6 +198,10 @@ struct AnalysisResult {
   std::vector<DataCheck>
       data_checks_corrected;  ///< on the data as the selected instrument terms correct them
   FieldInstrument instrument_correction;    ///< neutral unless an instrument term is selected
+  /// A camera comparison failed while the field track's free fall and the tape agree with the
+  /// field camera: the release camera is the likely culprit, and its V0, phidot0 and y0 were
+  /// given 100 x their stated uncertainty in every fit (the field track decides them)
+  bool release_camera_suspect = false;
   std::vector<CandidateResult> candidates;  ///< every model tried, in the order tried
   std::vector<SelectedTerm> selected_terms;
   Metrics baseline, final_metrics;  ///< predictions from the release-camera estimates

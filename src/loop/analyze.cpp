@@ -105,6 +105,12 @@ AnalysisContext campaign_context(const std::string& dir, const Study& s) {
     if (dt > 0) r.push_back(1.0 / dt);
   }
   c.field_rate_hz = detail::median(r);
+  r.clear();
+  for (auto& t : s.campaign.throws) {
+    const double dt = median_time_step(t.release_track);
+    if (dt > 0) r.push_back(1.0 / dt);
+  }
+  c.release_rate_hz = r.empty() ? 0.0 : detail::median(r);
   c.static_margin_over_length = static_margin_over_length(s.nominal.aero);
   return c;
 }
@@ -174,11 +180,77 @@ void discrepancy_pass(const Study& sf, const FlightModel& cur_model, const FitRe
   if (disc_wins) out.corrected_aero = corrected_table(cur_model.aero, disc);
 }
 
+// ---- 2-5. The modelling passes -----------------------------------------------------------------
+struct ModellingPasses {
+  Study sf;           ///< the study as the selected instrument terms correct it
+  FlightModel model;  ///< the nominal model plus the selected physical terms
+  FitResult fit;      ///< the selected model's fit
+};
+
+// Nominal fit, evidence, selection and the final model's errors, into `out`.
+// release_loosened: `s` carries loosened release priors (the release camera is suspect).
+ModellingPasses modelling_passes(const Study& s, const AnalyzeOptions& o,
+                                 const std::vector<std::string>& cands, const Baseline& base,
+                                 bool release_loosened, AnalysisResult& out) {
+  // 2. Nominal fit (releases refined, no extra term).
+  const detail::NominalFitPass nom = detail::nominal_fit_pass(s, o, release_loosened);
+
+  // 3. Evidence from residual accelerations (physical terms: instrument terms have no force).
+  out.evidence.clear();
+  out.residuals = {};
+  detail::accumulate_evidence(s, s.nominal, nom.fit.releases, detail::physics_of(cands), o.threads,
+                              out.evidence, out.residuals);
+  out.signatures = detail::pitch_signature(s, base.pred);
+  out.signatures.along_track_residual_accel_mps2 = detail::median(out.residuals.a_t);
+
+  // 4. Forward selection by BIC, cross-validation along the path.
+  const detail::SelectionPass sel =
+      detail::selection_pass(s, o, cands, out.data_checks, nom, release_loosened);
+  out.candidates = sel.candidates;
+  out.selected = sel.selected;
+  out.selected_params = sel.fit.params;
+  out.selected_terms = selected_terms(sel);
+  out.tape_conflict_candidate = sel.tape_conflict_candidate;
+  out.nominal_fit = {nom.fit.rms_normalised, nom.fit.bic,  nom.cv_rmse_m,
+                     nom.cv_tape_rmse_m,     nom.fit.chi2, nom.fit.n_residuals};
+  out.final_fit = {sel.fit.rms_normalised, sel.fit.bic,  sel.cv_rmse_m,
+                   sel.cv_tape_rmse_m,     sel.fit.chi2, sel.fit.n_residuals};
+
+  // 5. Final model and its errors from the release-camera estimates. With an instrument term
+  // the data are corrected by it: before/after errors are those of the corrected tracks (the
+  // tape is unchanged).
+  ModellingPasses m;
+  m.model = detail::model_of(s, sel.selected, sel.fit);
+  m.fit = sel.fit;
+  const FieldInstrument cur_ins = detail::instrument_of(sel.selected, sel.fit);
+  out.instrument_correction = cur_ins;
+  m.sf = cur_ins.neutral() ? s : detail::corrected_study(s, cur_ins);
+  const Study& sf = m.sf;
+  // The checks on the data as the selected instrument terms correct them.
+  out.data_checks_corrected = cur_ins.neutral() ? out.data_checks : run_data_checks(sf, o);
+  const Baseline base_r = cur_ins.neutral() ? base : predict_pass(sf, o, s.nominal);
+  const Baseline fin = predict_pass(sf, o, m.model);
+  out.baseline_uncorrected = base.metrics;
+  out.baseline = base_r.metrics;
+  out.final_metrics = fin.metrics;
+  out.baseline_throws = base_r.err;
+  out.final_throws = fin.err;
+  if (!base_r.err.empty()) {
+    const size_t rep = representative_throw(base_r.err);
+    out.overlay.throw_id = sf.fit_throws[rep].id;
+    out.overlay.measured = sf.fit_throws[rep].flight;
+    out.overlay.alpha_meas_rad = track_alpha_rad(out.overlay.measured);
+    out.overlay.nominal = base_r.pred[rep];
+    out.overlay.final = fin.pred[rep];
+  }
+  return m;
+}
+
 // ---- 7. Conclusion ----------------------------------------------------------------------------
 void conclude(AnalysisResult& out) {
   constexpr double kUnexplained = detail::kUnexplainedRms;
   const bool failed = !detail::failing_checks(out.data_checks).empty();
-  const bool blocking = !detail::failing_checks(out.data_checks_corrected).empty();
+  const bool blocking = !detail::blocking_checks(out.data_checks_corrected, out.release_camera_suspect).empty();
   const bool none = out.selected.empty();
   out.status = none && out.nominal_fit.rms_normalised <= kUnexplained && !failed
                    ? AnalysisStatus::kNothingMissing
@@ -214,75 +286,42 @@ std::string CandidateResult::kind() const {
 AnalysisResult analyze_campaign(const std::string& dir, const AnalyzeOptions& o) {
   o.validate();
   auto say = [&](const std::string& m) { detail::analyze_say(o, m); };
-  const Study s = load_study(dir, o.javelin_path, o.verbose, o.threads);
+  const Study s_read = load_study(dir, o.javelin_path, o.verbose, o.threads);
   AnalysisResult out;
   out.options = o;
-  out.context = campaign_context(dir, s);
+  out.context = campaign_context(dir, s_read);
 
   // 1. Baseline: simulation A from the release-camera estimates.
-  const Baseline base = predict_pass(s, o, s.nominal);
+  const Baseline base = predict_pass(s_read, o, s_read.nominal);
   say("baseline (simulation A): median |distance error| " +
       detail::fmt_g(base.metrics.median_abs_distance_error_pct) + " %, trajectory RMSE " +
       detail::fmt_g(base.metrics.trajectory_rmse_m) + " m");
 
   // 1b. Data checks (no model, or only its rough size).
-  out.data_checks = run_data_checks(s, o, &base.pred);
+  out.data_checks = run_data_checks(s_read, o, &base.pred);
   for (auto& c : out.data_checks)
     if (c.verdict != "ok")
       say("data check " + c.name + " " + c.verdict + ": " + detail::fmt_g(c.value, 6) +
           " (expected " + detail::fmt_g(c.expected, 6) + " +- " + detail::fmt_g(c.tolerance, 3) +
           ")");
   const std::vector<std::string> cands = steered_candidates(o, out.data_checks);
-
-  // 2. Nominal fit (releases refined, no extra term).
-  const detail::NominalFitPass nom = detail::nominal_fit_pass(s, o);
-
-  // 3. Evidence from residual accelerations (physical terms: instrument terms have no force).
-  detail::accumulate_evidence(s, s.nominal, nom.fit.releases, detail::physics_of(cands), o.threads,
-                              out.evidence, out.residuals);
-  out.signatures = detail::pitch_signature(s, base.pred);
-  out.signatures.along_track_residual_accel_mps2 = detail::median(out.residuals.a_t);
-
-  // 4. Forward selection by BIC, cross-validation along the path.
-  const detail::SelectionPass sel = detail::selection_pass(s, o, cands, out.data_checks, nom);
-  out.candidates = sel.candidates;
-  out.selected = sel.selected;
-  out.selected_params = sel.fit.params;
-  out.selected_terms = selected_terms(sel);
-  out.tape_conflict_candidate = sel.tape_conflict_candidate;
-  out.nominal_fit = {nom.fit.rms_normalised, nom.fit.bic,  nom.cv_rmse_m,
-                     nom.cv_tape_rmse_m,     nom.fit.chi2, nom.fit.n_residuals};
-  out.final_fit = {sel.fit.rms_normalised, sel.fit.bic,  sel.cv_rmse_m,
-                   sel.cv_tape_rmse_m,     sel.fit.chi2, sel.fit.n_residuals};
-
-  // 5. Final model and its errors from the release-camera estimates. With an instrument term
-  // the data are corrected by it: before/after errors are those of the corrected tracks (the
-  // tape is unchanged).
-  const FlightModel cur_model = detail::model_of(s, sel.selected, sel.fit);
-  const FieldInstrument cur_ins = detail::instrument_of(sel.selected, sel.fit);
-  out.instrument_correction = cur_ins;
-  const Study s_corr = cur_ins.neutral() ? Study{} : detail::corrected_study(s, cur_ins);
-  const Study& sf = cur_ins.neutral() ? s : s_corr;
-  // The checks on the data as the selected instrument terms correct them.
-  out.data_checks_corrected = cur_ins.neutral() ? out.data_checks : run_data_checks(sf, o);
-  const Baseline base_r = cur_ins.neutral() ? base : predict_pass(sf, o, s.nominal);
-  const Baseline fin = predict_pass(sf, o, cur_model);
-  out.baseline_uncorrected = base.metrics;
-  out.baseline = base_r.metrics;
-  out.final_metrics = fin.metrics;
-  out.baseline_throws = base_r.err;
-  out.final_throws = fin.err;
-  if (!base_r.err.empty()) {
-    const size_t rep = representative_throw(base_r.err);
-    out.overlay.throw_id = sf.fit_throws[rep].id;
-    out.overlay.measured = sf.fit_throws[rep].flight;
-    out.overlay.alpha_meas_rad = track_alpha_rad(out.overlay.measured);
-    out.overlay.nominal = base_r.pred[rep];
-    out.overlay.final = fin.pred[rep];
+  ModellingPasses m = modelling_passes(s_read, o, cands, base, false, out);
+  // 1c. Before any modelling a camera comparison failed while the field track's free fall and
+  // the tape agreed with the field camera, and the field-camera terms could not make the data
+  // pass: the release camera is the likely culprit. Once more with its rate- and scale-sensitive
+  // estimates (V0, phidot0, y0) loosened, so that the field track decides them, and the camera
+  // comparisons no longer holding back physical terms (detail::blocking_checks). Runs only where
+  // the first pass left a data check failing, so every campaign it explains is unchanged.
+  if (detail::release_camera_suspect(out.data_checks) &&
+      !detail::blocking_checks(out.data_checks_corrected, false).empty()) {
+    say("the release camera is suspect: again with its V0, phidot0 and y0 priors loosened " +
+        detail::fmt_g(detail::kReleasedPriorFactor) + " x");
+    out.release_camera_suspect = true;
+    m = modelling_passes(detail::with_release_priors_loosened(s_read), o, cands, base, true, out);
   }
 
   // 6. What is left (the nonparametric correction, when asked for).
-  discrepancy_pass(sf, cur_model, sel.fit, o, out);
+  discrepancy_pass(m.sf, m.model, m.fit, o, out);
 
   // 7. Conclusion, then the writers.
   conclude(out);

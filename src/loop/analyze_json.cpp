@@ -89,6 +89,7 @@ std::string analysis_json(const AnalysisResult& r) {
   json dcj = json::array();
   for (auto& dc : r.data_checks) dcj.push_back(check_json(dc, true));
   j["data_checks"] = dcj;
+  j["release_camera_suspect"] = r.release_camera_suspect;
   if (!r.instrument_correction.neutral()) {
     json dca = json::array();
     for (auto& dc : r.data_checks_corrected) dca.push_back(check_json(dc, false));

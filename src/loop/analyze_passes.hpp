@@ -35,6 +35,17 @@ FieldInstrument instrument_of(const std::vector<std::string>& names, const FitRe
 Study corrected_study(const Study& s, const FieldInstrument& ins);
 /// Names of the checks whose verdict is "fail".
 std::vector<std::string> failing_checks(const std::vector<DataCheck>& cs);
+/// The release camera is the likely culprit: a check comparing the two cameras fails (on the
+/// data as the selected field-camera terms correct them) while the field track's own free fall
+/// and the tape both agree with the field camera (verdict "ok").
+bool release_camera_suspect(const std::vector<DataCheck>& cs);
+/// The failing checks that hold back physical terms: failing_checks(), less the camera
+/// comparisons when the release camera's estimates are loosened (with_release_priors_loosened).
+std::vector<std::string> blocking_checks(const std::vector<DataCheck>& cs, bool release_loosened);
+/// The study with the release priors a release-camera rate or scale error moves (V0, phidot0,
+/// y0) kReleasedPriorFactor times less certain, so that the field track decides them.
+constexpr double kReleasedPriorFactor = 100.0;
+Study with_release_priors_loosened(const Study& s);
 
 // ---- Evidence (analyze_evidence.cpp) --------------------------------------------------------
 /// Residual accelerations of `model` (releases `rel`) against each candidate's signature, and
@@ -52,7 +63,10 @@ struct NominalFitPass {
   FitResult fit;
   double cv_rmse_m = 0.0, cv_tape_rmse_m = 0.0;
 };
-NominalFitPass nominal_fit_pass(const Study& s, const AnalyzeOptions& o);
+/// @param releases_from_field the release camera is suspect: held-out throws are predicted from
+///        releases fitted to their own field tracks (Runner::held_out_release)
+NominalFitPass nominal_fit_pass(const Study& s, const AnalyzeOptions& o,
+                                bool releases_from_field = false);
 
 /// Forward selection by BIC, then cross-validation along the nested path.
 struct SelectionPass {
@@ -66,8 +80,12 @@ struct SelectionPass {
 };
 /// @param cands  the candidate terms, in the order to try them
 /// @param checks the data checks before any modelling (a failure admits instrument terms only)
+/// @param release_loosened the study's release priors are loosened (the release camera is
+///        suspect): camera comparisons do not hold back physical terms, and held-out throws are
+///        predicted from releases fitted to their own field tracks
 SelectionPass selection_pass(const Study& s, const AnalyzeOptions& o,
                              const std::vector<std::string>& cands,
-                             const std::vector<DataCheck>& checks, const NominalFitPass& nominal);
+                             const std::vector<DataCheck>& checks, const NominalFitPass& nominal,
+                             bool release_loosened = false);
 
 }  // namespace turbojav::detail

@@ -82,6 +82,35 @@ std::vector<std::string> failing_checks(const std::vector<DataCheck>& cs) {
 }
 
 namespace {
+bool is_camera_comparison(const std::string& name) { return name.rfind("cameras_", 0) == 0; }
+}  // namespace
+
+bool release_camera_suspect(const std::vector<DataCheck>& cs) {
+  bool cameras_fail = false, free_fall_ok = false, tape_ok = false;
+  for (auto& c : cs) {
+    if (is_camera_comparison(c.name) && c.verdict == "fail") cameras_fail = true;
+    if (c.name == "free_fall_g_mps2") free_fall_ok = c.verdict == "ok";
+    if (c.name == "tape_vs_track_ratio") tape_ok = c.verdict == "ok";
+  }
+  return cameras_fail && free_fall_ok && tape_ok;
+}
+
+std::vector<std::string> blocking_checks(const std::vector<DataCheck>& cs, bool release_loosened) {
+  std::vector<std::string> f;
+  for (auto& n : failing_checks(cs))
+    if (!(release_loosened && is_camera_comparison(n))) f.push_back(n);
+  return f;
+}
+
+Study with_release_priors_loosened(const Study& s) {
+  Study k = s;
+  for (auto& t : k.fit_throws)
+    for (int c : {0, 3, 4})  // V0, phidot0, y0 (theta0 and phi0 are angles: no rate or scale)
+      t.prior_std[c] *= kReleasedPriorFactor;
+  return k;
+}
+
+namespace {
 
 // ---- Plausibility: the range each term's parameters may take as the physics (or instrument) it
 // names, relative to what the campaign measured (the tunnel table) and the paper's sizes.
@@ -155,6 +184,33 @@ struct Runner {
   FitOptions fo;
 
   std::vector<Release> warm;  // releases of the latest accepted fit: warm start for the next
+  // The release camera is suspect (release_camera_suspect()): a held-out throw is predicted from
+  // a release fitted to its own field track under the fold's model (the tape left out of that
+  // fit), not from the release camera's estimate. The CV then still scores the global terms,
+  // with each throw's release as a nuisance refitted on held-out data.
+  bool releases_from_field = false;
+
+  Release held_out_release(const FlightModel& m, const FieldInstrument& ins,
+                           const FitThrow& t) const {
+    if (!releases_from_field) return t.prior;
+    FitProblem p;
+    p.base_model = m;
+    p.env = s.env;
+    p.noise = s.noise;
+    p.tape_sigma_m = kTapeLeftOut_m;
+    p.throws = {t};
+    if (!ins.neutral()) p.throws[0].flight = corrected_track(t.flight, ins);
+    p.start = {t.prior};
+    FitOptions fo2 = fo;
+    fo2.verbose = false;
+    fo2.threads = 1;
+    try {
+      return fit(p, fo2).releases.at(0);
+    } catch (const std::exception&) {
+      return t.prior;  // a failed refit: the camera's estimate, as without the suspicion
+    }
+  }
+  static constexpr double kTapeLeftOut_m = 1e3;  // a tape sigma that gives the tape no weight
 
   // Terms with their starting values from `from` (the model being extended), neutral otherwise.
   FitProblem problem(const std::vector<std::string>& effects, const std::vector<int>& idx,
@@ -219,7 +275,8 @@ struct Runner {
       for (int i : test) {
         const FitThrow& t = s.fit_throws[i];
         if (ins.neutral()) {
-          const ThrowPrediction pr = predict_throw(sim, m, s.env, t.prior, t.flight, fo.rtol);
+          const ThrowPrediction pr =
+              predict_throw(sim, m, s.env, held_out_release(m, ins, t), t.flight, fo.rtol);
           for (size_t k = 0; k < t.flight.size(); ++k) {
             const double dx = pr.sim.samples(k, kColX) - t.flight.x_m[k];
             const double dy = pr.sim.samples(k, kColY) - t.flight.y_m[k];
@@ -237,7 +294,8 @@ struct Runner {
             ks.push_back(k);
           }
           if (at.t_s.empty()) continue;
-          const ThrowPrediction pr = predict_throw(sim, m, s.env, t.prior, at, fo.rtol);
+          const ThrowPrediction pr =
+              predict_throw(sim, m, s.env, held_out_release(m, ins, t), at, fo.rtol);
           for (size_t q = 0; q < ks.size(); ++q) {
             const double dx = ins.pos_scale * pr.sim.samples(q, kColX) - t.flight.x_m[ks[q]];
             const double dy = ins.pos_scale * pr.sim.samples(q, kColY) - t.flight.y_m[ks[q]];
@@ -323,7 +381,8 @@ void evaluate_candidate(const Runner& run, const Study& s, const AnalyzeOptions&
   else if (!blocking.empty() && r.kind() == "physics") {
     // A physical term is accepted only with instrument terms that make the data pass.
     const std::vector<std::string> still =
-        failing(run_data_checks(corrected_study(s, instrument_of(r.effects, r.fit)), o));
+        blocking_checks(run_data_checks(corrected_study(s, instrument_of(r.effects, r.fit)), o),
+                        run.releases_from_field);
     if (still.empty())
       r.accepted = true;
     else
@@ -345,8 +404,9 @@ void evaluate_candidate(const Runner& run, const Study& s, const AnalyzeOptions&
 
 }  // namespace
 
-NominalFitPass nominal_fit_pass(const Study& s, const AnalyzeOptions& o) {
+NominalFitPass nominal_fit_pass(const Study& s, const AnalyzeOptions& o, bool releases_from_field) {
   Runner run{s, o, candidate_fit_options(o), {}};
+  run.releases_from_field = releases_from_field;
   NominalFitPass nom;
   nom.fit = run.run({});
   run.warm = nom.fit.releases;
@@ -359,12 +419,14 @@ NominalFitPass nominal_fit_pass(const Study& s, const AnalyzeOptions& o) {
 
 SelectionPass selection_pass(const Study& s, const AnalyzeOptions& o,
                              const std::vector<std::string>& cands,
-                             const std::vector<DataCheck>& checks, const NominalFitPass& nominal) {
+                             const std::vector<DataCheck>& checks, const NominalFitPass& nominal,
+                             bool release_loosened) {
   Runner run{s, o, candidate_fit_options(o), nominal.fit.releases};
+  run.releases_from_field = release_loosened;
   auto say = [&](const std::string& m) { analyze_say(o, m); };
   const auto& join = join_names;
   const auto& failing = failing_checks;
-  std::vector<std::string> blocking = failing(checks);
+  std::vector<std::string> blocking = blocking_checks(checks, release_loosened);
   const FitResult& nom = nominal.fit;
   const double cv_nom = nominal.cv_rmse_m, cv_tape_nom = nominal.cv_tape_rmse_m;
   // 4. Forward selection by BIC: each step adds the strongly supported, practically
@@ -417,8 +479,9 @@ SelectionPass selection_pass(const Study& s, const AnalyzeOptions& o,
     path.push_back(
         {tried[best].effects, tried[best].fit, 0, 0, {}, all.size() - tried.size() + best});
     if (!blocking.empty())  // re-check the data as the step's instrument terms correct it
-      blocking = failing(run_data_checks(
-          corrected_study(s, instrument_of(tried[best].effects, tried[best].fit)), o));
+      blocking = blocking_checks(
+          run_data_checks(corrected_study(s, instrument_of(tried[best].effects, tried[best].fit)), o),
+          release_loosened);
     pool = keep;
   }
   // Cross-validate the nested path; the simplest model within 0.2 % of the best CV RMSE wins,

@@ -114,6 +114,27 @@ std::string analysis_words(const AnalysisResult& r) {
          << detail::fmt_g(failed[q]->tolerance, 2) << ")";
     ex << (failed.size() > 1 ? " fail" : " fails") << ": an instrument fault is suspected first. ";
   }
+  if (r.release_camera_suspect) {
+    double pos = 1.0, vel = 1.0;  // field over release camera
+    for (auto& c : r.data_checks) {
+      if (c.name == "cameras_position_ratio") pos = c.value;
+      if (c.name == "cameras_velocity_ratio") vel = c.value;
+    }
+    ex << "The two cameras disagree (field over release camera: positions x "
+       << detail::fmt_g(pos, 4) << ", velocities x " << detail::fmt_g(vel, 4)
+       << ") while the field track's free fall and the tape agree with the field camera: the "
+          "release camera is the likely culprit";
+    if (std::fabs(vel - 1.0) > 2.0 * std::fabs(pos - 1.0) && ctx.release_rate_hz > 0)
+      ex << " (a frame-rate error: it would have run at "
+         << detail::fmt_g(ctx.release_rate_hz * vel, 4) << " frames/s, not the "
+         << detail::fmt_g(ctx.release_rate_hz, 4) << " its files assume)";
+    else
+      ex << " (re-measure its calibration markers: its scale is about "
+         << detail::fmt_g(100.0 * (1.0 / pos - 1.0), 2) << " % off)";
+    ex << ". Its release speeds, pitch rates and heights are used with "
+       << detail::fmt_g(detail::kReleasedPriorFactor)
+       << " x their stated uncertainty in every fit below, so that the field track decides them. ";
+  }
   constexpr double kUnexplained = detail::kUnexplainedRms;
   const std::string tests_words =
       "(strong BIC support, a practically significant improvement, a plausible size, better "
@@ -267,7 +288,7 @@ std::string analysis_words(const AnalysisResult& r) {
               detail::fmt_g(r.nominal_fit.cv_tape_rmse_m, 4) + " m for the nominal model)"
        << "; the tape is a separate instrument, so that model is not accepted.";
   }
-  const std::vector<std::string> blocking = detail::failing_checks(r.data_checks_corrected);
+  const std::vector<std::string> blocking = detail::blocking_checks(r.data_checks_corrected, r.release_camera_suspect);
   if (!blocking.empty())
     ex << " The data check" << (blocking.size() > 1 ? "s " : " ") << join(blocking, ", ")
        << (blocking.size() > 1 ? " still fail" : " still fails")

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <tuple>
 
 #include "catch.hpp"
 #include "turbojav/analyze.hpp"
@@ -50,6 +51,21 @@ void field_camera_fault(const std::string& dir, double time_scale, double pos_sc
       f.y_m[k] *= pos_scale;
     }
     write_file_atomic(campaign_track_path(dir, "flight", t.id), track_csv(f));
+  }
+}
+
+// A release-camera fault on a campaign's release tracks: the file's times time_scale x the true
+// ones, its x and y pos_scale x the true ones (about the track's origin below the release).
+void release_camera_fault(const std::string& dir, double time_scale, double pos_scale) {
+  const Campaign c = read_campaign(dir);
+  for (const Throw& t : c.throws) {
+    Track r = t.release_track;
+    for (size_t k = 0; k < r.size(); ++k) {
+      r.t_s[k] *= time_scale;
+      r.x_m[k] *= pos_scale;
+      r.y_m[k] *= pos_scale;
+    }
+    write_file_atomic(campaign_track_path(dir, "release", t.id), track_csv(r));
   }
 }
 
@@ -140,6 +156,31 @@ TEST_CASE("analyze: a field-camera scale error is named as an instrument, k unbi
   REQUIRE_THAT((*kq)["params"]["k"].get<double>(), WithinRel(kTruthK, kParamRelTol));
   REQUIRE(j["explanation"].get<std::string>().find("re-measure the field camera's markers") !=
           std::string::npos);
+}
+
+// A fault of the *release* camera (no field-camera term can fix it): the cameras disagree while
+// the field track's free fall and the tape agree with the field camera. The release camera is
+// named, its rate- and scale-sensitive estimates loosened, and the paper's damping still found.
+TEST_CASE("analyze: a release-camera fault is named as the release camera's, k still found",
+          "[regression]") {
+  constexpr double kTruthK = 0.9;
+  for (auto [name, ts, ps, words] :
+       {std::tuple{"rel_time", 1.03, 1.0, "a frame-rate error"},
+        std::tuple{"rel_pos", 1.0, 1.02, "re-measure its calibration markers"}}) {
+    const std::string dir = make_campaign(name, 23, {{"pitch_damping_quadratic", {kTruthK}}});
+    release_camera_fault(dir, ts, ps);
+    const json j = analyze_json(dir);
+    const std::string ex = j["explanation"];
+    INFO(name << ": " << ex);
+    REQUIRE(j["release_camera_suspect"] == true);
+    REQUIRE(ex.find("the release camera is the likely culprit") != std::string::npos);
+    REQUIRE(ex.find(words) != std::string::npos);
+    const json* kq = selected_term(j, "pitch_damping_quadratic");
+    REQUIRE(kq != nullptr);
+    for (auto& e : j["selected"]) REQUIRE(e["kind"] == "physics");  // no field-camera term
+    REQUIRE_THAT((*kq)["params"]["k"].get<double>(), WithinRel(kTruthK, kParamRelTol));
+    REQUIRE(j["final_fit"]["rms_normalised"].get<double>() < kNoiseLevel);
+  }
 }
 
 // The measured campaign: the same finding as before the instrument terms, and its data are
