@@ -12,16 +12,13 @@
 #include "turbojav/campaign.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/release.hpp"
+#include "turbojav/status.hpp"
 #include "turbojav/tracker.hpp"
 
 using namespace turbojav;
 using namespace turbojav::cli;
 
 namespace {
-
-const char* status_name(TrackStatus s) {
-  return s == TrackStatus::kOk ? "ok" : s == TrackStatus::kPartial ? "partial" : "not_found";
-}
 
 Calibration load_calibration(const std::string& video, const std::string& given) {
   std::string path = given;
@@ -154,7 +151,7 @@ int run(int argc, char** argv) {
   nlohmann::json out;
   out["video"] = p.arg(0);
   out["calibration"] = main.cal.source;
-  out["status"] = status_name(main.res.status);
+  out["status"] = to_string(main.res.status);
   out["message"] = main.res.message;
   out["warnings"] = main.res.warnings;
   out["n_frames"] = main.res.frames.size();
@@ -194,7 +191,7 @@ int run(int argc, char** argv) {
     const Tracked field = track_one(p.get("field"), p.get("field-calib"), "", json);
     out["field"] = {{"video", p.get("field")},
                     {"calibration", field.cal.source},
-                    {"status", status_name(field.res.status)},
+                    {"status", to_string(field.res.status)},
                     {"message", field.res.message},
                     {"warnings", field.res.warnings},
                     {"n_frames", field.res.frames.size()},
