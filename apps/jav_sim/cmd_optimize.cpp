@@ -10,6 +10,79 @@
 namespace turbojav::cli {
 namespace {
 
+ReleaseBounds bounds_from_options(const ArgParser& p) {
+  ReleaseBounds b;
+  b.theta0_min_deg = p.number("theta0-min");
+  b.theta0_max_deg = p.number("theta0-max");
+  b.alpha0_min_deg = p.number("alpha0-min");
+  b.alpha0_max_deg = p.number("alpha0-max");
+  b.phidot0_min_rad_s = p.number("phidot0-min");
+  b.phidot0_max_rad_s = p.number("phidot0-max");
+  return b;
+}
+
+FixedRelease fixed_from_options(const ArgParser& p) {
+  FixedRelease f;
+  if (p.given("theta0")) f.theta0_deg = p.number("theta0");
+  if (p.given("alpha0")) f.alpha0_deg = p.number("alpha0");
+  if (p.given("phidot0")) f.phidot0_rad_s = p.number("phidot0");
+  return f;
+}
+
+OptimizeOptions optimize_options_from(const ArgParser& p) {
+  OptimizeOptions o;
+  try {
+    o.global = global_algorithm_from_name(p.get("global"));
+  } catch (const InvalidInput& e) {
+    throw UsageError(std::string("--global: ") + e.what());
+  }
+  try {
+    o.local = local_algorithm_from_name(p.get("local"));
+  } catch (const InvalidInput& e) {
+    throw UsageError(std::string("--local: ") + e.what());
+  }
+  o.global_max_evals = static_cast<int>(p.integer("global-evals"));
+  o.local_max_evals = static_cast<int>(p.integer("local-evals"));
+  o.n_starts = static_cast<int>(p.integer("starts"));
+  const long seed = p.integer("seed");
+  if (seed < 0) throw UsageError("--seed = " + p.get("seed") + ", need >= 0");
+  o.seed = static_cast<unsigned>(seed);
+  o.agree_tol_m = p.number("agree-tol");
+  o.sim = sim_options_from(p);
+  return o;
+}
+
+// --robust STAT: the aim maximising that statistic under the scatter (exit 3 if the nominal
+// searches disagree or the independent check puts the nominal aim ahead).
+int run_robust(const ArgParser& p, const FlightModel& model, const Environment& env,
+               const ReleaseBounds& b, const FixedRelease& f, const OptimizeOptions& o,
+               std::string desc) {
+  RobustOptions ro;
+  try {
+    ro.stat = robust_stat_from_name(p.get("robust"));
+  } catch (const InvalidInput& e) {
+    throw UsageError(std::string("--robust: ") + e.what());
+  }
+  ro.n_samples = static_cast<int>(p.integer("robust-samples"));
+  ro.n_check = static_cast<int>(p.integer("check-samples"));
+  const long rseed = p.integer("robust-seed");
+  if (rseed < 1) throw UsageError("--robust-seed = " + p.get("robust-seed") + ", need >= 1");
+  ro.seed = static_cast<std::uint64_t>(rseed);
+  ro.n_threads = threads_from_options(p);
+  ro.optimize = o;
+  const ScatterChoice sc = scatter_from_options(p);
+  desc += "; scatter from " + sc.source;
+  const RobustResult rr =
+      optimize_robust_release(model, env, p.number("V0"), p.number("y0"), sc.scatter, b, f, ro);
+  if (p.flag_set("json"))
+    std::cout << robust_result_json(rr, desc) << "\n";
+  else
+    std::cout << desc << "\n" << rr.brief_report() << "\n";
+  if (!rr.nominal.starts_agree) std::cerr << "warning: " << rr.nominal.message << "\n";
+  if (!rr.check_holds) std::cerr << "warning: " << rr.message << "\n";
+  return rr.nominal.starts_agree && rr.check_holds ? 0 : 3;
+}
+
 int run_optimize(int argc, char** argv) {
   ArgParser p(
       "jav_sim optimize",
@@ -57,63 +130,10 @@ int run_optimize(int argc, char** argv) {
   std::string desc;
   const FlightModel model = release_model_from_options(p, &desc);
   const Environment env = env_from_options(p);
-  ReleaseBounds b;
-  b.theta0_min_deg = p.number("theta0-min");
-  b.theta0_max_deg = p.number("theta0-max");
-  b.alpha0_min_deg = p.number("alpha0-min");
-  b.alpha0_max_deg = p.number("alpha0-max");
-  b.phidot0_min_rad_s = p.number("phidot0-min");
-  b.phidot0_max_rad_s = p.number("phidot0-max");
-  FixedRelease f;
-  if (p.given("theta0")) f.theta0_deg = p.number("theta0");
-  if (p.given("alpha0")) f.alpha0_deg = p.number("alpha0");
-  if (p.given("phidot0")) f.phidot0_rad_s = p.number("phidot0");
-  OptimizeOptions o;
-  try {
-    o.global = global_algorithm_from_name(p.get("global"));
-  } catch (const InvalidInput& e) {
-    throw UsageError(std::string("--global: ") + e.what());
-  }
-  try {
-    o.local = local_algorithm_from_name(p.get("local"));
-  } catch (const InvalidInput& e) {
-    throw UsageError(std::string("--local: ") + e.what());
-  }
-  o.global_max_evals = static_cast<int>(p.integer("global-evals"));
-  o.local_max_evals = static_cast<int>(p.integer("local-evals"));
-  o.n_starts = static_cast<int>(p.integer("starts"));
-  const long seed = p.integer("seed");
-  if (seed < 0) throw UsageError("--seed = " + p.get("seed") + ", need >= 0");
-  o.seed = static_cast<unsigned>(seed);
-  o.agree_tol_m = p.number("agree-tol");
-  o.sim = sim_options_from(p);
-
-  if (p.given("robust")) {
-    RobustOptions ro;
-    try {
-      ro.stat = robust_stat_from_name(p.get("robust"));
-    } catch (const InvalidInput& e) {
-      throw UsageError(std::string("--robust: ") + e.what());
-    }
-    ro.n_samples = static_cast<int>(p.integer("robust-samples"));
-    ro.n_check = static_cast<int>(p.integer("check-samples"));
-    const long rseed = p.integer("robust-seed");
-    if (rseed < 1) throw UsageError("--robust-seed = " + p.get("robust-seed") + ", need >= 1");
-    ro.seed = static_cast<std::uint64_t>(rseed);
-    ro.n_threads = threads_from_options(p);
-    ro.optimize = o;
-    const ScatterChoice sc = scatter_from_options(p);
-    desc += "; scatter from " + sc.source;
-    const RobustResult rr =
-        optimize_robust_release(model, env, p.number("V0"), p.number("y0"), sc.scatter, b, f, ro);
-    if (p.flag_set("json"))
-      std::cout << robust_result_json(rr, desc) << "\n";
-    else
-      std::cout << desc << "\n" << rr.brief_report() << "\n";
-    if (!rr.nominal.starts_agree) std::cerr << "warning: " << rr.nominal.message << "\n";
-    if (!rr.check_holds) std::cerr << "warning: " << rr.message << "\n";
-    return rr.nominal.starts_agree && rr.check_holds ? 0 : 3;
-  }
+  const ReleaseBounds b = bounds_from_options(p);
+  const FixedRelease f = fixed_from_options(p);
+  const OptimizeOptions o = optimize_options_from(p);
+  if (p.given("robust")) return run_robust(p, model, env, b, f, o, desc);
   const OptimizeResult r = optimize_release(model, env, p.number("V0"), p.number("y0"), b, f, o);
   if (p.flag_set("json")) {
     std::cout << optimize_result_json(r, desc) << "\n";

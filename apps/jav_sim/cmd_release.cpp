@@ -1,21 +1,14 @@
 // jav_sim release: release conditions from a release-camera track (or every throw of a campaign).
 #include <filesystem>
-#include <iomanip>
 #include <iostream>
-#include <nlohmann/json.hpp>
 
 #include "cli.hpp"
 #include "model_options.hpp"
 #include "turbojav/campaign.hpp"
 #include "turbojav/release.hpp"
-#include "turbojav/wind_tunnel.hpp"
 
 namespace turbojav::cli {
 namespace {
-
-nlohmann::json to_json(const ReleaseEstimate& e) {
-  return nlohmann::json::parse(release_estimate_json(e));
-}
 
 int run_release(int argc, char** argv) {
   ArgParser p(
@@ -76,7 +69,7 @@ int run_release(int argc, char** argv) {
     const Track track = read_track_csv(path, 2);
     const ReleaseEstimate e = estimate_release(track, model, env, o);
     if (json)
-      std::cout << to_json(e).dump(2) << "\n";
+      std::cout << release_estimate_json(e, 2) << "\n";
     else
       std::cout << path << ": " << e.brief_report() << "\n";
     return 0;
@@ -85,41 +78,22 @@ int run_release(int argc, char** argv) {
   // A campaign: its air and tunnel table unless overridden.
   const Campaign c = read_campaign(path, p.flag_set("skip-bad"));
   for (const auto& w : c.warnings) std::cerr << "warning: " << w << "\n";
-  FlightModel model;
-  model.javelin = p.given("javelin") ? read_javelin_json(p.get("javelin")) : default_javelin();
-  std::string aero_source;
+  CampaignReleaseOptions co;
+  co.release = o;
+  co.model.javelin = p.given("javelin") ? read_javelin_json(p.get("javelin")) : default_javelin();
   if (p.given("aero")) {
-    model.aero = read_aero_csv(p.get("aero"));
-    aero_source = p.get("aero");
-  } else {
-    const AeroReduction red =
-        reduce_wind_tunnel(read_wind_tunnel_csv(c.wind_tunnel_csv), model.javelin);
-    model.aero = AeroTable(red.table);
-    aero_source = c.wind_tunnel_csv + " (reduced)";
+    co.model.aero = read_aero_csv(p.get("aero"));
+    co.aero_given = true;
+    co.aero_source = p.get("aero");
   }
-  Environment env;
-  env.air = c.field_air;
-  if (p.given("temperature") || p.given("pressure")) env = env_from_options(p);
-  nlohmann::json all;
-  all["campaign"] = path;
-  all["aero"] = aero_source;
-  all["warnings"] = c.warnings;
-  all["throws"] = nlohmann::json::array();
-  for (const Throw& t : c.throws) {
-    const ReleaseEstimate e = estimate_release(t.release_track, model, env, o);
-    if (json) {
-      nlohmann::json j = to_json(e);
-      j["throw_id"] = t.id;
-      all["throws"].push_back(j);
-    } else {
-      std::cout << "throw " << std::setw(2) << t.id << ": " << e.brief_report() << "\n";
-    }
-  }
-  if (json) std::cout << all.dump(2) << "\n";
+  if (p.given("temperature") || p.given("pressure")) co.env = env_from_options(p);
+  const CampaignReleases r = estimate_campaign_releases(c, co);
+  if (json)
+    std::cout << campaign_releases_json(r) << "\n";
+  else if (!r.estimates.empty())
+    std::cout << r.brief_report() << "\n";
   // --skip-bad: a campaign with skipped throws is a partial result (exit 3).
-  for (const auto& w : c.warnings)
-    if (w.size() >= 7 && w.compare(w.size() - 7, 7, "skipped") == 0) return 3;
-  return 0;
+  return r.status == Status::kPartial ? 3 : 0;
 }
 
 const Register reg_release("release",

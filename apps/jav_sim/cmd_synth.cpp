@@ -59,22 +59,9 @@ std::vector<Release> read_releases(const std::string& path) {
   return out;
 }
 
-int run_synth(int argc_in, char** argv) {
-  int argc = argc_in;
-  std::vector<char*> rest;
-  const std::vector<std::string> effects = take_repeated(argc, argv, "effect", rest);
-
-  const SynthOptions d;
+// OUT_DIR, throws, seed, effects, releases and the cameras' and tape's noise.
+void declare_throw_options(ArgParser& p, const SynthOptions& d) {
   auto num = [](double v) { return format_double(v); };
-  ArgParser p(
-      "jav_sim synth",
-      "Write a synthetic campaign folder in the format of data/campaign/ (wind_tunnel.csv,\n"
-      "throws.csv, field_conditions.json, tracks/release/, tracks/flight/) from a known\n"
-      "truth: tunnel readings from a coefficient table with balance noise and run offsets,\n"
-      "release conditions drawn uniformly from ranges, flights simulated with the chosen\n"
-      "in-flight effects (none: simulation A), camera and tape noise. The truth goes to\n"
-      "OUT_DIR/truth.json (or --truth FILE); no analysis reads it. Same seed and options:\n"
-      "byte-identical files.");
   p.positional("OUT_DIR", "folder to create (must not exist or be empty, unless --force)");
   p.option("throws", "N", "number of throws", std::to_string(d.n_throws))
       .option("seed", "N", "master random seed (whole number >= 0)", "1")
@@ -107,9 +94,13 @@ int run_synth(int argc_in, char** argv) {
       .option("release-duration-s", "S", "release track length", num(d.release_duration_s))
       .option("release-t0-s", "S", "time of the first release frame, [0, 1/rate)", "0")
       .option("field-rate-hz", "HZ", "field camera frame rate", num(d.field_rate_hz))
-      .option("field-t0-s", "S", "time of the first field frame, [0, 1/rate)", "0")
-      .option("aero", "FILE", "coefficient table of the truth (tunnel and flights)",
-              "data/aero_coefficients.csv")
+      .option("field-t0-s", "S", "time of the first field frame, [0, 1/rate)", "0");
+}
+
+// The truth's model form and integrator, and the field camera's faults.
+void declare_truth_options(ArgParser& p) {
+  p.option("aero", "FILE", "coefficient table of the truth (tunnel and flights)",
+           "data/aero_coefficients.csv")
       .option(
           "truth-aero", "FILE|analytic",
           "model form of the truth (tunnel and flights): a table FILE (as --aero,\n"
@@ -137,8 +128,13 @@ int run_synth(int argc_in, char** argv) {
       .option("field-time-offset", "S",
               "field-camera fault: written t = true t + S [s] (synchronisation to the\n"
               "                            release instant off), |S| < 1",
-              "0")
-      .option("javelin", "FILE", "javelin properties JSON", "data/javelin.json (Table 1)")
+              "0");
+}
+
+// The javelin, the field air and the wind tunnel; --truth, --force, --json.
+void declare_tunnel_options(ArgParser& p, const SynthOptions& d) {
+  auto num = [](double v) { return format_double(v); };
+  p.option("javelin", "FILE", "javelin properties JSON", "data/javelin.json (Table 1)")
       .option("temperature", "C", "field air temperature [C]", num(d.temperature_C))
       .option("pressure", "PA", "field air pressure [Pa]", num(d.pressure_Pa))
       .option("tunnel-noise", "SCALE",
@@ -163,33 +159,38 @@ int run_synth(int argc_in, char** argv) {
       .option("truth", "FILE", "write the truth here instead of OUT_DIR/truth.json")
       .flag("force", "replace an existing OUT_DIR")
       .flag("json", "print a summary (folder, truth file, per-throw truth) as JSON on stdout");
-  p.epilog(
-      "Effects: " +
-      [] {
-        std::string s;
-        for (const auto& n : effect_names()) s += (s.empty() ? "" : ", ") + n;
-        return s;
-      }() +
-      ".\nTruth-only effects (not among the analysis' candidates): " +
-      [] {
-        std::string s;
-        for (const auto& n : truth_effect_names()) s += (s.empty() ? "" : ", ") + n;
-        return s;
-      }() +
-      "\n  (cm_band=dCm,alpha_peak_deg,half_width_deg: dCm sign(a) cos^2(pi/2 (|a| - "
-      "peak)/half_width)\n"
-      "   inside the band, likewise cl_band, cd_band (even); "
-      "wind_profile=wind_ref_mps,y_ref_m,exponent:\n"
-      "   w(y) = wind_ref (y / y_ref)^exponent).\n"
-      "The faults and the model form are recorded in the truth file (keys instrument, truth_aero,\n"
-      "truth_integrator), never in the campaign folder.\n"
-      "Example:\n  jav_sim synth /tmp/syn --throws 35 --seed 7 --effect "
-      "pitch_damping_quadratic=0.9\n"
-      "  jav_sim synth /tmp/syn2 --truth-aero analytic --tunnel-alphas-deg "
-      "0,4,8,12,16,20,24,28,32,36,40,44,48\n"
-      "                --truth-re power:-0.03 --field-time-scale 1.03");
-  if (!p.parse(argc, rest.data(), 1)) return 0;
+}
 
+std::string synth_epilog() {
+  return "Effects: " +
+         [] {
+           std::string s;
+           for (const auto& n : effect_names()) s += (s.empty() ? "" : ", ") + n;
+           return s;
+         }() +
+         ".\nTruth-only effects (not among the analysis' candidates): " +
+         [] {
+           std::string s;
+           for (const auto& n : truth_effect_names()) s += (s.empty() ? "" : ", ") + n;
+           return s;
+         }() +
+         "\n  (cm_band=dCm,alpha_peak_deg,half_width_deg: dCm sign(a) cos^2(pi/2 (|a| - "
+         "peak)/half_width)\n"
+         "   inside the band, likewise cl_band, cd_band (even); "
+         "wind_profile=wind_ref_mps,y_ref_m,exponent:\n"
+         "   w(y) = wind_ref (y / y_ref)^exponent).\n"
+         "The faults and the model form are recorded in the truth file (keys instrument, "
+         "truth_aero,\n"
+         "truth_integrator), never in the campaign folder.\n"
+         "Example:\n  jav_sim synth /tmp/syn --throws 35 --seed 7 --effect "
+         "pitch_damping_quadratic=0.9\n"
+         "  jav_sim synth /tmp/syn2 --truth-aero analytic --tunnel-alphas-deg "
+         "0,4,8,12,16,20,24,28,32,36,40,44,48\n"
+         "                --truth-re power:-0.03 --field-time-scale 1.03";
+}
+
+// The SynthOptions of the parsed command line (repeated --effect taken out before).
+SynthOptions synth_options(const ArgParser& p, const std::vector<std::string>& effects) {
   SynthOptions o;
   const long n = p.integer("throws");
   if (n < 1 || n > 999) throw UsageError("--throws = " + p.get("throws") + ", need 1 .. 999");
@@ -276,6 +277,30 @@ int run_synth(int argc_in, char** argv) {
   } catch (const InvalidInput& e) {
     throw UsageError(e.what());
   }
+
+  return o;
+}
+
+int run_synth(int argc_in, char** argv) {
+  int argc = argc_in;
+  std::vector<char*> rest;
+  const std::vector<std::string> effects = take_repeated(argc, argv, "effect", rest);
+  const SynthOptions d;
+  ArgParser p(
+      "jav_sim synth",
+      "Write a synthetic campaign folder in the format of data/campaign/ (wind_tunnel.csv,\n"
+      "throws.csv, field_conditions.json, tracks/release/, tracks/flight/) from a known\n"
+      "truth: tunnel readings from a coefficient table with balance noise and run offsets,\n"
+      "release conditions drawn uniformly from ranges, flights simulated with the chosen\n"
+      "in-flight effects (none: simulation A), camera and tape noise. The truth goes to\n"
+      "OUT_DIR/truth.json (or --truth FILE); no analysis reads it. Same seed and options:\n"
+      "byte-identical files.");
+  declare_throw_options(p, d);
+  declare_truth_options(p);
+  declare_tunnel_options(p, d);
+  p.epilog(synth_epilog());
+  if (!p.parse(argc, rest.data(), 1)) return 0;
+  const SynthOptions o = synth_options(p, effects);
 
   const std::string out = p.arg(0);
   const SynthCampaign c = make_synthetic_campaign(o, out, p.flag_set("force"));

@@ -32,29 +32,10 @@ inline FlightModel release_model_from_options(const ArgParser& p, std::string* d
   std::string desc = "aero " + (p.given("aero") ? p.get("aero") : std::string("default table"));
   const double k = p.number("k");
   if (k < 0.0) throw UsageError("--k = " + p.get("k") + ", need k >= 0");
-  if (p.given("model")) {
-    m.effects = read_model_effects_json(p.get("model"));
-    desc += ", effects of " + p.get("model");
-    if (p.given("k")) {
-      EffectList kept;
-      for (auto& e : m.effects)
-        if (e->name() != PitchDampingQuadratic::kName) kept.push_back(e);
-      m.effects = kept;
-      if (k != 0.0) m.effects.push_back(make_effect(PitchDampingQuadratic::kName, {k}));
-    }
-  } else if (k != 0.0) {
-    m.effects.push_back(make_effect(PitchDampingQuadratic::kName, {k}));
-  }
-  desc += ", effects:";
-  if (m.effects.empty()) desc += " none (simulation A)";
-  for (auto& e : m.effects) {
-    desc += " " + e->name() + "(";
-    auto names = e->param_names();
-    auto vals = e->params();
-    for (size_t i = 0; i < names.size(); ++i)
-      desc += (i ? ", " : "") + names[i] + " = " + format_double(vals[i]);
-    desc += ")";
-  }
+  const std::string model_json = p.given("model") ? p.get("model") : std::string();
+  m.effects = release_model_effects(model_json, k, p.given("k"));
+  if (!model_json.empty()) desc += ", effects of " + model_json;
+  desc += ", effects:" + effects_description(m.effects);
   if (description) *description = desc;
   return m;
 }

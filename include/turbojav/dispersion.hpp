@@ -37,6 +37,7 @@
 
 #include "turbojav/optimize.hpp"
 #include "turbojav/release.hpp"
+#include "turbojav/status.hpp"
 
 namespace turbojav {
 
@@ -118,7 +119,7 @@ struct SobolIndices {
 
 /// Result of dispersion(): the statistics and the samples (for CSV, plots, external checks).
 struct DispersionResult {
-  std::string status = "ok";  ///< "ok"
+  Status status = Status::kOk;  ///< kOk (a flight that fails to land throws)
   std::string message;
   ReleaseAim aim;
   ReleaseScatter scatter;
@@ -180,8 +181,8 @@ struct RobustOptions {
 
 /// Result of optimize_robust_release().
 struct RobustResult {
-  std::string status =
-      "ok";  ///< "ok"; "check_failed" if the independent check puts the nominal aim ahead
+  /// kOk; kCheckFailed ("check_failed") if the independent check puts the nominal aim ahead
+  Status status = Status::kOk;
   std::string message;
   RobustStat stat = RobustStat::kP10;
   double V0_mps = 0, y0_m = 0;

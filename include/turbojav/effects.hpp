@@ -10,8 +10,8 @@
 ///
 /// All effect plumbing lives here: the terms, make_effect(), EffectSpec (a term by name with
 /// optional parameters), make_effects(), parse_effect_spec() ("NAME=P1[,P2]"),
-/// model_with_effects() and read_model_effects_json() (the last two compiled, in
-/// src/io/model_json.cpp). Include order stays acyclic: dynamics.hpp includes this header and
+/// model_with_effects(), read_model_effects_json(), release_model_effects() and
+/// effects_description() (the last four compiled, in src/io/model_json.cpp). Include order stays acyclic: dynamics.hpp includes this header and
 /// defines FlightModel after it, so FlightModel is only forward-declared here (at the
 /// "Effect specs" section at the end) and model_with_effects() is declared, not defined inline.
 #include <array>
@@ -525,5 +525,18 @@ FlightModel model_with_effects(const FlightModel& base, const std::vector<Effect
 /// Defined in src/io/model_json.cpp.
 /// @throws DataError naming the file and the entry (unknown effect, missing parameter, ...)
 EffectList read_model_effects_json(const std::string& path);
+
+/// @brief The effects of the release commands (`jav_sim optimize`, `jav_sim map`; Python
+/// optimize(), distance_map(), dispersion()): with model_json_path, the selected effects of that
+/// analyze JSON (read_model_effects_json), whose pitch_damping_quadratic an explicit k (k_given)
+/// replaces (k = 0 removes it); without, pitch_damping_quadratic(k) unless k = 0.
+/// Defined in src/io/model_json.cpp. @param k >= 0 (callers check it, with their own words)
+/// @throws DataError from read_model_effects_json
+EffectList release_model_effects(const std::string& model_json_path, double k, bool k_given);
+
+/// @brief The effects in words, as the "model" text of the CLI's and Python's JSON:
+/// " none (simulation A)" or " name(p = v, ...)" per term (each with a leading space).
+/// Defined in src/io/model_json.cpp.
+std::string effects_description(const EffectList& effects);
 
 }  // namespace turbojav

@@ -113,8 +113,8 @@ OptimizeResult optimize_release(const FlightModel& model, const Environment& env
                                 const FixedRelease& fixed = {},
                                 const OptimizeOptions& options = {});
 
-/// The result as the JSON object `jav_sim optimize --json` prints (Python returns the same
-/// dict); model_description names the flight model in the "model" field.
+/// The result as the JSON object `jav_sim optimize --json` prints (Python's
+/// OptimizeResult.to_dict()); model_description names the flight model in the "model" field.
 std::string optimize_result_json(const OptimizeResult& r, const std::string& model_description);
 
 /// One flight of a release (degrees, rad/s) with a reusable workspace, which must land.
@@ -140,6 +140,8 @@ struct MapOptions {
 
 /// Distances on theta0 x alpha0 x phidot0; distance_m[(t * n_alpha + i) * n_phidot + j].
 struct DistanceMap {
+  Status status = Status::kOk;  ///< kOk (a flight that fails to land throws)
+  std::string message;          ///< empty
   double V0_mps = 0.0, y0_m = 0.0;
   std::vector<double> theta0_deg, alpha0_deg, phidot0_rad_s;
   std::vector<double> distance_m;
@@ -147,6 +149,8 @@ struct DistanceMap {
   double at(size_t t, size_t i, size_t j) const {
     return distance_m[(t * alpha0_deg.size() + i) * phidot0_rad_s.size() + j];
   }
+  /// One line per theta0: its longest flight and where on the grid.
+  std::string brief_report() const;
 };
 
 /// @brief Evaluate the map on options.n_threads threads.

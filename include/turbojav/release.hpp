@@ -28,8 +28,11 @@
 /// propagation of the least-squares covariance scaled by the residual variance. Kept as the
 /// model-free comparison and as the start of the engine fit.
 #include <Eigen/Core>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "turbojav/campaign.hpp"
 #include "turbojav/simulate.hpp"
 #include "turbojav/status.hpp"
 #include "turbojav/track.hpp"
@@ -138,5 +141,39 @@ ReleaseEstimate estimate_release(const Track& release_track, const FlightModel& 
 /// accel_correction_x_mps2, accel_correction_y_mps2, covariance_V0_theta0_phi0_phidot0_y0_SI,
 /// message). Full precision. @param indent as nlohmann::json::dump (-1 = one line)
 std::string release_estimate_json(const ReleaseEstimate& estimate, int indent = -1);
+
+/// What estimate_campaign_releases() needs besides the campaign (`jav_sim release DIR`).
+struct CampaignReleaseOptions {
+  ReleaseOptions release;  ///< per-throw estimation options
+  /// Nominal model: its javelin reduces the tunnel and flies; its aero table is used only when
+  /// aero_given (else the campaign's wind_tunnel.csv, reduced); its effects are ignored.
+  FlightModel model;
+  bool aero_given = false;
+  std::string aero_source;         ///< the given table's name in the result (aero_given)
+  std::optional<Environment> env;  ///< surroundings; unset: the campaign's field air
+};
+
+/// The release estimates of every throw of a campaign, in campaign (throw id) order.
+struct CampaignReleases {
+  Status status = Status::kOk;  ///< kOk; kPartial when read_campaign skipped throws (skip_bad)
+  std::string message;          ///< "" or "N throw(s) skipped"
+  std::string campaign;         ///< the folder (Campaign::dir)
+  std::string aero_source;      ///< the table used: a path, or "<wind_tunnel.csv> (reduced)"
+  std::vector<std::string> warnings;  ///< read_campaign's (skipped throws, small track gaps)
+  std::vector<int> throw_id;          ///< one per estimate
+  std::vector<ReleaseEstimate> estimates;
+  /// One line per throw: "throw NN: " + ReleaseEstimate::brief_report().
+  std::string brief_report() const;
+};
+
+/// @brief Estimate every throw's release with the campaign's reduced tunnel table (unless
+/// options.aero_given) and field air (unless options.env).
+/// @throws as estimate_release() and reduce_wind_tunnel(), naming the file
+CampaignReleases estimate_campaign_releases(const Campaign& campaign,
+                                            const CampaignReleaseOptions& options = {});
+
+/// The JSON object `jav_sim release DIR --json` prints (Python's to_dict()): campaign, aero,
+/// warnings, throws [release_estimate_json() + throw_id]. @param indent as nlohmann dump
+std::string campaign_releases_json(const CampaignReleases& r, int indent = 2);
 
 }  // namespace turbojav

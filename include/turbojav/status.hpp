@@ -1,7 +1,8 @@
 #pragma once
 /// @file status.hpp
 /// @brief The one status family of every result struct (SimResult, ReleaseEstimate,
-/// AeroReduction, TrackResult, OptimizeResult, fit and analysis results), with one to_string.
+/// AeroReduction, TrackResult, OptimizeResult, DispersionResult, RobustResult, fit and analysis
+/// results), with one to_string.
 ///
 /// Every result carries `Status status`, `std::string message` and `brief_report()` (the Ceres
 /// Summary pattern). A status says how the computation ended, never why an input was refused:
@@ -32,6 +33,7 @@ enum class Status {
   kNothingMissing,  ///< "nothing_missing": analyze selected nothing; the nominal model is at the noise
   kExplained,       ///< "explained": analyze's selected terms bring the residual to the noise
   kUnexplained,     ///< "unexplained": a residual above the noise remains, or a data check fails
+  kCheckFailed,     ///< "check_failed": an independent check contradicts the result (robust aim)
 };
 
 /// @brief The status as its stable snake_case name ("ok", "landed", "time_limit", ...).
@@ -63,13 +65,15 @@ inline const char* to_string(Status s) {
       return "explained";
     case Status::kUnexplained:
       return "unexplained";
+    case Status::kCheckFailed:
+      return "check_failed";
   }
   return "unknown";
 }
 
 /// @brief True for the statuses whose result can be used as it is (ok, landed, converged,
 /// warnings, partial, nothing_missing, explained); false for time_limit, not_converged,
-/// not_found, starts_disagree, failed, unexplained.
+/// not_found, starts_disagree, failed, unexplained, check_failed.
 inline bool usable(Status s) {
   return s == Status::kOk || s == Status::kLanded || s == Status::kConverged ||
          s == Status::kWarnings || s == Status::kPartial || s == Status::kNothingMissing ||
@@ -79,10 +83,10 @@ inline bool usable(Status s) {
 /// @brief The name back to the status (the inverse of to_string).
 /// @return false if the name is none of to_string()'s
 inline bool status_from_string(const std::string& name, Status& out) {
-  for (Status s :
-       {Status::kOk, Status::kLanded, Status::kTimeLimit, Status::kConverged, Status::kNotConverged,
-        Status::kWarnings, Status::kPartial, Status::kNotFound, Status::kStartsDisagree,
-        Status::kFailed, Status::kNothingMissing, Status::kExplained, Status::kUnexplained})
+  for (Status s : {Status::kOk, Status::kLanded, Status::kTimeLimit, Status::kConverged,
+                   Status::kNotConverged, Status::kWarnings, Status::kPartial, Status::kNotFound,
+                   Status::kStartsDisagree, Status::kFailed, Status::kNothingMissing,
+                   Status::kExplained, Status::kUnexplained, Status::kCheckFailed})
     if (name == to_string(s)) {
       out = s;
       return true;

@@ -79,11 +79,9 @@ void VariationalDopri5::F(double t, const double* z, double* dz) {
   }
 }
 
-const VariationalResult& VariationalDopri5::run(const FlightModel& model, const Environment& env,
-                                                const Release& release,
-                                                const std::vector<double>& times,
-                                                const VariationalParams& params,
-                                                const SimOptions& o) {
+namespace {
+void check_inputs(const FlightModel& model, const Release& release,
+                  const std::vector<double>& times, const SimOptions& o) {
   release.validate();
   o.validate();
   model.javelin.validate();
@@ -96,11 +94,11 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
       require(times[i] > times[i - 1], "VariationalDopri5 times[" + std::to_string(i) + "]",
               times[i], "> previous sample time (strictly increasing)");
   }
-  model_ = &model;
-  env_ = &env;
-  position_free_ = effects_position_free(model);
+}
+}  // namespace
 
-  // Parameter columns and the perturbed models of the effect parameters.
+// Parameter columns and the perturbed models of the effect parameters.
+void VariationalDopri5::set_columns(const FlightModel& model, const VariationalParams& params) {
   first_effect_col_ = params.release ? 5 : 0;
   perturbed_.clear();
   dp_.clear();
@@ -121,6 +119,129 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
   }
   np_ = first_effect_col_ + static_cast<int>(dp_.size());
   n_ = 6 + 6 * np_;
+}
+
+// Initial state and d y0 / d p (Release::initial_state(): Vx = V0 cos theta0, Vy = V0 sin theta0).
+void VariationalDopri5::initial_state(const Release& release, bool release_columns, double* y0) {
+  const State s0 = release.initial_state();
+  for (int i = 0; i < 6; ++i) y0[i] = s0[i];
+  if (release_columns) {
+    const double ct = std::cos(release.theta0_rad), st = std::sin(release.theta0_rad);
+    double* S = y0 + 6;
+    S[6 * 0 + kVx] = ct;
+    S[6 * 0 + kVy] = st;
+    S[6 * 1 + kVx] = -release.V0_mps * st;
+    S[6 * 1 + kVy] = release.V0_mps * ct;
+    S[6 * 2 + kPhi] = 1.0;
+    S[6 * 3 + kPhidot] = 1.0;
+    S[6 * 4 + kY] = 1.0;
+  }
+}
+
+// The state's error norm alone (the steps of Method::kDopri5) and, with sens_tol > 0, the
+// sensitivities' in a norm of their own: a smooth flight keeps the state's steps while a kink of
+// df/dy (the table's C0 continuation beyond its edge) is stepped over finely: without it the
+// Jacobian loses ~5e-4 there (README, test_variational.cpp).
+double VariationalDopri5::error_norm(const dopri5::StepArrays& a, double h, double rtol,
+                                     double atol, double sens_tol) const {
+  const int N = n_;
+  const double* y0 = a.y0;
+  const double* y1 = a.y1;
+  double err = 0.0;
+  for (int i = 0; i < 6; ++i) {
+    const double e = dopri5::error_estimate(a, h, i);
+    const double sk = atol + rtol * std::max(std::fabs(y0[i]), std::fabs(y1[i]));
+    err += (e / sk) * (e / sk);
+  }
+  err = std::sqrt(err / 6.0);
+  if (sens_tol > 0.0) {
+    double es = 0.0;
+    for (int i = 6; i < N; ++i) {
+      const double e = dopri5::error_estimate(a, h, i);
+      const double sk = sens_tol * (1.0 + std::max(std::fabs(y0[i]), std::fabs(y1[i])));
+      es += (e / sk) * (e / sk);
+    }
+    err = std::max(err, std::sqrt(es / (N - 6)));
+  }
+  return err;
+}
+
+// One accepted step from t0 (retrying smaller steps after a rejection or a non-finite state
+// derivative): fills a.y1 and the dense coefficients, updates h_next, returns the step's end.
+double VariationalDopri5::accepted_step(double t0, double& h_next, const SimOptions& o,
+                                        double sens_tol, const dopri5::StepArrays& a,
+                                        dopri5::StepControl& control, double* cont) {
+  const int N = n_;
+  const double t_max = o.t_max_s;
+  int bad = 0;
+  for (;;) {
+    if (res_.n_steps >= o.max_steps) {
+      std::ostringstream os;
+      os << "variational Dopri5 failed: max_steps = " << o.max_steps << " reached at t = " << t0
+         << " s";
+      throw SolverError(os.str(), -1, t0);
+    }
+    const double h = std::min(h_next, t_max - t0);
+    if (h <= 16.0 * kEps * std::max(1.0, std::fabs(t0))) {
+      std::ostringstream os;
+      os << "variational Dopri5 failed: step size underflow (h = " << h << " s) at t = " << t0
+         << " s";
+      throw SolverError(os.str(), -1, t0);
+    }
+    // Stages; after a non-finite state derivative the rest is skipped (retry, as Dopri5Stepper).
+    const double tn = (h == t_max - t0) ? t_max : t0 + h;
+    const bool ok = dopri5::stages<dopri5::kDynamic>(N, t0, h, tn, a,
+                                                     [&](double ts, const double* z, double* k) {
+                                                       F(ts, z, k);
+                                                       bool finite = true;
+                                                       for (int i = 0; i < 6; ++i)
+                                                         finite = finite && std::isfinite(k[i]);
+                                                       return finite;
+                                                     });
+    if (!ok) {
+      if (++bad > kMaxNonFinite) {
+        std::ostringstream os;
+        os << "variational Dopri5 failed: non-finite state derivative at t = " << t0 << " s";
+        throw SolverError(os.str(), -1, t0);
+      }
+      h_next = 0.25 * h;
+      continue;
+    }
+    const double err = error_norm(a, h, o.rtol, o.atol, sens_tol);
+    if (err <= 1.0) {
+      h_next = control.next_after_accept(h, err);
+      dopri5::dense_coefficients<dopri5::kDynamic>(N, h, a, cont, N);
+      ++res_.n_steps;
+      return tn;
+    }
+    h_next = dopri5::StepControl::retry_after_reject(h, err);
+  }
+}
+
+// The landing at z = the state and sensitivities at t_L: y(t_L) = 0 defines t_L(p), so
+// dt_L/dp = -S_y / vy and dx_L/dp = S_x + vx dt_L/dp.
+void VariationalDopri5::record_landing(double t_land_s, const double* z, double x0_m) {
+  VariationalResult& r = res_;
+  r.landed = true;
+  r.flight_time_s = t_land_s;
+  r.distance_m = z[kX] - x0_m;
+  for (int j = 0; j < np_; ++j) {
+    const double* S = z + 6 + 6 * j;
+    const double dt = -S[kY] / z[kVy];
+    r.ddistance_dp[j] = S[kX] + z[kVx] * dt;
+  }
+}
+
+const VariationalResult& VariationalDopri5::run(const FlightModel& model, const Environment& env,
+                                                const Release& release,
+                                                const std::vector<double>& times,
+                                                const VariationalParams& params,
+                                                const SimOptions& o) {
+  check_inputs(model, release, times, o);
+  model_ = &model;
+  env_ = &env;
+  position_free_ = effects_position_free(model);
+  set_columns(model, params);
   const int N = n_;
 
   VariationalResult& r = res_;
@@ -145,20 +266,7 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
   double* yt = k7 + N;
   double* cont = yt + N;  // 5 x N
 
-  // Initial state and d y0 / d p (Release::initial_state(): Vx = V0 cos theta0, Vy = V0 sin theta0).
-  const State s0 = release.initial_state();
-  for (int i = 0; i < 6; ++i) y0[i] = s0[i];
-  if (params.release) {
-    const double ct = std::cos(release.theta0_rad), st = std::sin(release.theta0_rad);
-    double* S = y0 + 6;
-    S[6 * 0 + kVx] = ct;
-    S[6 * 0 + kVy] = st;
-    S[6 * 1 + kVx] = -release.V0_mps * st;
-    S[6 * 1 + kVy] = release.V0_mps * ct;
-    S[6 * 2 + kPhi] = 1.0;
-    S[6 * 3 + kPhidot] = 1.0;
-    S[6 * 4 + kY] = 1.0;
-  }
+  initial_state(release, params.release, y0);
   int next = 0;
   auto emit = [&](const double* z) {
     for (int i = 0; i < 6; ++i) r.states(next, i) = z[i];
@@ -199,68 +307,7 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
   for (;;) {
     if (landed && next >= ns) break;
     if (t0 >= t_max) break;  // still airborne (or samples past t_max): the caller sees it
-    int bad = 0;
-    for (;;) {
-      if (r.n_steps >= o.max_steps) {
-        std::ostringstream os;
-        os << "variational Dopri5 failed: max_steps = " << o.max_steps << " reached at t = " << t0
-           << " s";
-        throw SolverError(os.str(), -1, t0);
-      }
-      const double h = std::min(h_next, t_max - t0);
-      if (h <= 16.0 * kEps * std::max(1.0, std::fabs(t0))) {
-        std::ostringstream os;
-        os << "variational Dopri5 failed: step size underflow (h = " << h << " s) at t = " << t0
-           << " s";
-        throw SolverError(os.str(), -1, t0);
-      }
-      // Stages; after a non-finite state derivative the rest is skipped (retry, as Dopri5Stepper).
-      const double tn = (h == t_max - t0) ? t_max : t0 + h;
-      const bool ok = dopri5::stages<dopri5::kDynamic>(N, t0, h, tn, arrays,
-                                                       [&](double ts, const double* z, double* k) {
-                                                         F(ts, z, k);
-                                                         bool finite = true;
-                                                         for (int i = 0; i < 6; ++i)
-                                                           finite = finite && std::isfinite(k[i]);
-                                                         return finite;
-                                                       });
-      if (!ok) {
-        if (++bad > kMaxNonFinite) {
-          std::ostringstream os;
-          os << "variational Dopri5 failed: non-finite state derivative at t = " << t0 << " s";
-          throw SolverError(os.str(), -1, t0);
-        }
-        h_next = 0.25 * h;
-        continue;
-      }
-      double err = 0.0;  // the state: alone, the steps of Method::kDopri5
-      for (int i = 0; i < 6; ++i) {
-        const double e = dopri5::error_estimate(arrays, h, i);
-        const double sk = atol + rtol * std::max(std::fabs(y0[i]), std::fabs(y1[i]));
-        err += (e / sk) * (e / sk);
-      }
-      err = std::sqrt(err / 6.0);
-      // The sensitivities, in their own norm, so that a smooth flight keeps the state's steps
-      // while a kink of df/dy (the table's C0 continuation beyond its edge) is stepped over
-      // finely: without it the Jacobian loses ~5e-4 there (README, test_variational.cpp).
-      if (sens_tol > 0.0) {
-        double es = 0.0;
-        for (int i = 6; i < N; ++i) {
-          const double e = dopri5::error_estimate(arrays, h, i);
-          const double sk = sens_tol * (1.0 + std::max(std::fabs(y0[i]), std::fabs(y1[i])));
-          es += (e / sk) * (e / sk);
-        }
-        err = std::max(err, std::sqrt(es / (N - 6)));
-      }
-      if (err <= 1.0) {
-        h_next = control.next_after_accept(h, err);
-        dopri5::dense_coefficients<dopri5::kDynamic>(N, h, arrays, cont, N);
-        t1 = tn;
-        ++r.n_steps;
-        break;
-      }
-      h_next = dopri5::StepControl::retry_after_reject(h, err);
-    }
+    t1 = accepted_step(t0, h_next, o, sens_tol, arrays, control, cont);
 
     // Landing root on the state's interpolant: Illinois regula falsi, g(a) > 0 >= g(b).
     if (!landed && g(y0) > 0.0 && g(y1) <= 0.0) {
@@ -271,20 +318,11 @@ const VariationalResult& VariationalDopri5::run(const FlightModel& model, const 
         return g(ym);
       });
       landed = true;
-      r.landed = true;
-      r.flight_time_s = b;
       if (b >= t1)
         std::copy(y1, y1 + N, zs.begin());
       else
         dense(b, zs.data(), N);
-      const double* z = zs.data();
-      r.distance_m = z[kX] - release.x0_m;
-      // y(t_L) = 0 defines t_L(p): dt_L/dp = -S_y / vy, dx_L/dp = S_x + vx dt_L/dp.
-      for (int j = 0; j < np_; ++j) {
-        const double* S = z + 6 + 6 * j;
-        const double dt = -S[kY] / z[kVy];
-        r.ddistance_dp[j] = S[kX] + z[kVx] * dt;
-      }
+      record_landing(b, zs.data(), release.x0_m);
     }
     // Samples in (t0, t1], below the ground too (continue_past_ground).
     for (; next < ns && times[next] <= t1;) {

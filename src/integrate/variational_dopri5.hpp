@@ -25,6 +25,7 @@
 
 #include <Eigen/Core>
 
+#include "integrate/dopri5_step.hpp"
 #include "turbojav/dynamics.hpp"
 #include "turbojav/simulate.hpp"
 
@@ -67,6 +68,14 @@ class VariationalDopri5 {
  private:
   void F(double t, const double* z, double* dz);  // state + variational RHS
   State f(double t, const State& s, const FlightModel& m);
+  // The passes of run(), in order.
+  void set_columns(const FlightModel& model, const VariationalParams& params);
+  void initial_state(const Release& release, bool release_columns, double* y0);
+  double accepted_step(double t0, double& h_next, const SimOptions& o, double sens_tol,
+                       const dopri5::StepArrays& a, dopri5::StepControl& control, double* cont);
+  double error_norm(const dopri5::StepArrays& a, double h, double rtol, double atol,
+                    double sens_tol) const;
+  void record_landing(double t_land_s, const double* z, double x0_m);
 
   const FlightModel* model_ = nullptr;
   const Environment* env_ = nullptr;

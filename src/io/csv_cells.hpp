@@ -1,12 +1,15 @@
 #pragma once
 // CSV cell helpers shared by the readers of src/ (private to turbojav_sim): whitespace trim,
-// comma split keeping empty cells, strict finite-number parse.
+// comma split keeping empty cells, strict finite-number parse, the header line.
 #include <charconv>
 #include <cmath>
+#include <istream>
 #include <sstream>
 #include <string>
 #include <system_error>
 #include <vector>
+
+#include "turbojav/errors.hpp"
 
 namespace turbojav::detail {
 
@@ -32,6 +35,19 @@ inline bool parse_finite_double(const std::string& c, double& v) {
   if (!c.empty() && *b == '+') ++b;
   auto res = std::from_chars(b, e, v);
   return !c.empty() && res.ec == std::errc() && res.ptr == e && std::isfinite(v);
+}
+
+/// The cells of the first non-blank line (the header); ln counts the lines read.
+/// @throws DataError(path, 0, "empty file, expected a CSV header line") if there is none
+inline std::vector<std::string> read_csv_header(std::istream& in, const std::string& path,
+                                                long& ln) {
+  std::string line;
+  while (std::getline(in, line)) {
+    ++ln;
+    if (!trim(line).empty()) break;
+  }
+  if (trim(line).empty()) throw DataError(path, 0, "empty file, expected a CSV header line");
+  return split_csv_line(trim(line));
 }
 
 }  // namespace turbojav::detail

@@ -51,14 +51,9 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
   if (!in) throw DataError(path, 0, "cannot open file for reading");
   CsvTable t;
   t.path = path;
-  std::string line;
   long ln = 0;
-  while (std::getline(in, line)) {
-    ++ln;
-    if (!trim(line).empty()) break;
-  }
-  if (trim(line).empty()) throw DataError(path, 0, "empty file, expected a CSV header line");
-  t.header = split_csv_line(trim(line));
+  t.header = detail::read_csv_header(in, path, ln);
+  std::string line;
   for (size_t i = 0; i < t.header.size(); ++i) {
     if (t.header[i].empty()) throw DataError(path, ln, "empty column name in header");
     for (size_t j = 0; j < i; ++j)

@@ -9,6 +9,7 @@
 #include "turbojav/dynamics.hpp"
 #include "turbojav/effects.hpp"
 #include "turbojav/errors.hpp"
+#include "turbojav/io.hpp"
 
 namespace turbojav {
 
@@ -72,6 +73,37 @@ EffectList read_model_effects_json(const std::string& path) {
     }
   }
   return out;
+}
+
+EffectList release_model_effects(const std::string& model_json_path, double k, bool k_given) {
+  EffectList effects;
+  if (!model_json_path.empty()) {
+    effects = read_model_effects_json(model_json_path);
+    if (k_given) {
+      EffectList kept;
+      for (auto& e : effects)
+        if (e->name() != PitchDampingQuadratic::kName) kept.push_back(e);
+      effects = kept;
+      if (k != 0.0) effects.push_back(make_effect(PitchDampingQuadratic::kName, {k}));
+    }
+  } else if (k != 0.0) {
+    effects.push_back(make_effect(PitchDampingQuadratic::kName, {k}));
+  }
+  return effects;
+}
+
+std::string effects_description(const EffectList& effects) {
+  std::string desc;
+  if (effects.empty()) desc += " none (simulation A)";
+  for (auto& e : effects) {
+    desc += " " + e->name() + "(";
+    auto names = e->param_names();
+    auto vals = e->params();
+    for (size_t i = 0; i < names.size(); ++i)
+      desc += (i ? ", " : "") + names[i] + " = " + format_double(vals[i]);
+    desc += ")";
+  }
+  return desc;
 }
 
 }  // namespace turbojav

@@ -422,87 +422,71 @@ nlohmann::json release_json(const Release& r) {
 
 }  // namespace
 
-SynthCampaign generate_synthetic_campaign(const SynthOptions& o) {
-  o.validate();
-  const FlightModel model = synth_truth_model(o);
-  const EffectList truth_effects = make_effects(o.effects);
-  SimOptions sim;
-  sim.method = o.truth_method;
-  sim.rtol = sim.atol = o.truth_rtol;
-  Environment env;
-  env.air = make_air(o.temperature_C, o.pressure_Pa);
-  env.g_mps2 = o.g_mps2;
+namespace {
 
-  SynthCampaign out;
-  out.files["wind_tunnel.csv"] = wind_tunnel_text(o, model.aero, model.javelin, out.tunnel_runs);
-
-  const int n = o.releases.empty() ? o.n_throws : static_cast<int>(o.releases.size());
-  SynthRng draws(derive_seed(o.seed, kStreamReleases));
-  std::ostringstream throws_csv;
-  throws_csv << "throw_id,landing_distance_m\n";
+// One throw of the synthetic campaign: a release (drawn, redrawn until the flight is usable, or
+// given), its noisy release and field tracks, and its truth. draws: the campaign's release stream.
+SynthThrowTruth fly_synthetic_throw(int id, const SynthOptions& o, const FlightModel& model,
+                                    const Environment& env, const SimOptions& sim, SynthRng& draws,
+                                    Track& rel_track, Track& fld_track) {
   const double sphi_rel = deg_to_rad(o.release_phi_noise_deg),
                sphi_fld = deg_to_rad(o.field_phi_noise_deg);
-  for (int id = 1; id <= n; ++id) {
-    SynthThrowTruth tt;
-    tt.id = id;
-    SimResult flight;
-    Track rel_track, fld_track;
-    for (int attempt = 0;; ++attempt) {
-      const Release rel = o.releases.empty() ? o.ranges.draw(draws) : o.releases[id - 1];
-      SynthRng noise(derive_seed(o.seed, kStreamThrowBase + static_cast<std::uint64_t>(id)));
-      fld_track = synthetic_track(model, env, rel, o.field_rate_hz, o.field_t0_s, kFlightHorizon_s,
-                                  o.field_pos_noise_m, sphi_fld, noise, &flight, sim);
-      const bool ok = flight.status == SimStatus::kLanded &&
-                      flight.flight_time_s > o.release_duration_s && fld_track.size() >= 5;
-      if (ok) {
-        rel_track = synthetic_track(model, env, rel, o.release_rate_hz, o.release_t0_s,
-                                    o.release_duration_s, o.release_pos_noise_m, sphi_rel, noise,
-                                    nullptr, sim);
-        apply_field_faults(o, fld_track);
-        tt.release = rel;
-        tt.tape_m = flight.distance_m + o.tape_noise_m * noise.normal();
-        tt.redraws = attempt;
-        break;
-      }
-      if (!o.releases.empty() || attempt >= o.max_redraws)
-        throw DataError("synthetic throw " + std::to_string(id), 0,
-                        "the release does not give a usable flight (" + flight.brief_report() +
-                            "); need a landing after the release window and >= 5 field frames");
+  SynthThrowTruth tt;
+  tt.id = id;
+  SimResult flight;
+  for (int attempt = 0;; ++attempt) {
+    const Release rel = o.releases.empty() ? o.ranges.draw(draws) : o.releases[id - 1];
+    SynthRng noise(derive_seed(o.seed, kStreamThrowBase + static_cast<std::uint64_t>(id)));
+    fld_track = synthetic_track(model, env, rel, o.field_rate_hz, o.field_t0_s, kFlightHorizon_s,
+                                o.field_pos_noise_m, sphi_fld, noise, &flight, sim);
+    const bool ok = flight.status == SimStatus::kLanded &&
+                    flight.flight_time_s > o.release_duration_s && fld_track.size() >= 5;
+    if (ok) {
+      rel_track =
+          synthetic_track(model, env, rel, o.release_rate_hz, o.release_t0_s, o.release_duration_s,
+                          o.release_pos_noise_m, sphi_rel, noise, nullptr, sim);
+      apply_field_faults(o, fld_track);
+      tt.release = rel;
+      tt.tape_m = flight.distance_m + o.tape_noise_m * noise.normal();
+      tt.redraws = attempt;
+      break;
     }
-    if (!(tt.tape_m > 0.0))
+    if (!o.releases.empty() || attempt >= o.max_redraws)
       throw DataError("synthetic throw " + std::to_string(id), 0,
-                      "tape distance " + format_double(tt.tape_m) + " m is not positive");
-    tt.distance_m = flight.distance_m;
-    tt.flight_time_s = flight.flight_time_s;
-    tt.apex_m = flight.apex_m;
-    tt.n_release_samples = static_cast<int>(rel_track.size());
-    tt.n_flight_samples = static_cast<int>(fld_track.size());
-    out.files["tracks/release/" + throw_name(id)] = track_csv(rel_track);
-    out.files["tracks/flight/" + throw_name(id)] = track_csv(fld_track);
-    throws_csv << id << ',' << format_double(tt.tape_m) << '\n';
-    out.throws.push_back(tt);
+                      "the release does not give a usable flight (" + flight.brief_report() +
+                          "); need a landing after the release window and >= 5 field frames");
   }
-  out.files["throws.csv"] = throws_csv.str();
-  {
-    nlohmann::json fc;
-    fc["temperature_C"] = o.temperature_C;
-    fc["pressure_Pa"] = o.pressure_Pa;
-    out.files["field_conditions.json"] = fc.dump(1) + "\n";
-  }
-  out.files["README.md"] =
-      "# Synthetic turbo-jav campaign\n\n"
-      "Generated by `jav_sim synth` (turbojav, seed " +
-      std::to_string(o.seed) + ", " + std::to_string(n) +
-      " throws). Same folder format as `data/campaign/` (see its README):\n"
-      "`wind_tunnel.csv`, `throws.csv`, `field_conditions.json`, `tracks/release/throw_NN.csv`\n"
-      "(" +
-      format_double(o.release_rate_hz) + " frames/s), `tracks/flight/throw_NN.csv` (" +
-      format_double(o.field_rate_hz) +
-      " frames/s).\n\n"
-      "The generating truth is in a separate file (`truth.json` unless moved with `--truth`);\n"
-      "no analysis reads it.\n";
+  if (!(tt.tape_m > 0.0))
+    throw DataError("synthetic throw " + std::to_string(id), 0,
+                    "tape distance " + format_double(tt.tape_m) + " m is not positive");
+  tt.distance_m = flight.distance_m;
+  tt.flight_time_s = flight.flight_time_s;
+  tt.apex_m = flight.apex_m;
+  tt.n_release_samples = static_cast<int>(rel_track.size());
+  tt.n_flight_samples = static_cast<int>(fld_track.size());
+  return tt;
+}
 
-  // Truth.
+// README.md of the generated folder.
+std::string synth_readme(const SynthOptions& o, int n) {
+  return "# Synthetic turbo-jav campaign\n\n"
+         "Generated by `jav_sim synth` (turbojav, seed " +
+         std::to_string(o.seed) + ", " + std::to_string(n) +
+         " throws). Same folder format as `data/campaign/` (see its README):\n"
+         "`wind_tunnel.csv`, `throws.csv`, `field_conditions.json`, `tracks/release/throw_NN.csv`\n"
+         "(" +
+         format_double(o.release_rate_hz) + " frames/s), `tracks/flight/throw_NN.csv` (" +
+         format_double(o.field_rate_hz) +
+         " frames/s).\n\n"
+         "The generating truth is in a separate file (`truth.json` unless moved with `--truth`);\n"
+         "no analysis reads it.\n";
+}
+
+// truth.json: the generating options, model, tunnel runs and per-throw truth (no analysis
+// reads it).
+nlohmann::json synth_truth_json(const SynthOptions& o, const FlightModel& model,
+                                const SynthCampaign& out, int n) {
+  const EffectList truth_effects = make_effects(o.effects);
   nlohmann::json t;
   t["generator"] = "jav_sim synth (turbojav)";
   t["seed"] = o.seed;
@@ -608,7 +592,46 @@ SynthCampaign generate_synthetic_campaign(const SynthOptions& o) {
     j["redraws"] = tt.redraws;
     t["throws"].push_back(j);
   }
-  out.truth_json = t.dump(1) + "\n";
+  return t;
+}
+
+}  // namespace
+
+SynthCampaign generate_synthetic_campaign(const SynthOptions& o) {
+  o.validate();
+  const FlightModel model = synth_truth_model(o);
+  SimOptions sim;
+  sim.method = o.truth_method;
+  sim.rtol = sim.atol = o.truth_rtol;
+  Environment env;
+  env.air = make_air(o.temperature_C, o.pressure_Pa);
+  env.g_mps2 = o.g_mps2;
+
+  SynthCampaign out;
+  out.files["wind_tunnel.csv"] = wind_tunnel_text(o, model.aero, model.javelin, out.tunnel_runs);
+
+  const int n = o.releases.empty() ? o.n_throws : static_cast<int>(o.releases.size());
+  SynthRng draws(derive_seed(o.seed, kStreamReleases));
+  std::ostringstream throws_csv;
+  throws_csv << "throw_id,landing_distance_m\n";
+  for (int id = 1; id <= n; ++id) {
+    Track rel_track, fld_track;
+    const SynthThrowTruth tt =
+        fly_synthetic_throw(id, o, model, env, sim, draws, rel_track, fld_track);
+    out.files["tracks/release/" + throw_name(id)] = track_csv(rel_track);
+    out.files["tracks/flight/" + throw_name(id)] = track_csv(fld_track);
+    throws_csv << id << ',' << format_double(tt.tape_m) << '\n';
+    out.throws.push_back(tt);
+  }
+  out.files["throws.csv"] = throws_csv.str();
+  {
+    nlohmann::json fc;
+    fc["temperature_C"] = o.temperature_C;
+    fc["pressure_Pa"] = o.pressure_Pa;
+    out.files["field_conditions.json"] = fc.dump(1) + "\n";
+  }
+  out.files["README.md"] = synth_readme(o, n);
+  out.truth_json = synth_truth_json(o, model, out, n).dump(1) + "\n";
   return out;
 }
 

@@ -48,7 +48,7 @@ nlohmann::json scatter_json(const ReleaseScatter& s) {
 std::string dispersion_result_json(const DispersionResult& r,
                                    const std::string& model_description) {
   nlohmann::json j;
-  j["status"] = r.status;
+  j["status"] = to_string(r.status);
   j["message"] = r.message;
   j["aim"] = aim_json(r.aim);
   j["scatter"] = scatter_json(r.scatter);
@@ -96,7 +96,7 @@ std::string dispersion_samples_csv(const DispersionResult& r) {
 
 std::string robust_result_json(const RobustResult& r, const std::string& model_description) {
   nlohmann::json j;
-  j["status"] = r.status;
+  j["status"] = to_string(r.status);
   j["message"] = r.message;
   j["V0_mps"] = r.V0_mps;
   j["y0_m"] = r.y0_m;

@@ -465,6 +465,26 @@ DistanceMap distance_map(const FlightModel& model, const Environment& env, doubl
   return m;
 }
 
+std::string DistanceMap::brief_report() const {
+  std::ostringstream os;
+  os << std::setprecision(6) << "distance map at V0 " << V0_mps << " m/s, y0 " << y0_m
+     << " m: " << theta0_deg.size() << " x " << alpha0_deg.size() << " x " << phidot0_rad_s.size()
+     << " flights on " << n_threads << " threads";
+  for (size_t t = 0; t < theta0_deg.size(); ++t) {
+    size_t bi = 0, bj = 0;
+    for (size_t i = 0; i < alpha0_deg.size(); ++i)
+      for (size_t j = 0; j < phidot0_rad_s.size(); ++j)
+        if (at(t, i, j) > at(t, bi, bj)) {
+          bi = i;
+          bj = j;
+        }
+    if (alpha0_deg.empty() || phidot0_rad_s.empty()) continue;
+    os << "\ntheta0 " << theta0_deg[t] << " deg: longest " << at(t, bi, bj) << " m at alpha0 "
+       << alpha0_deg[bi] << " deg, phidot0 " << phidot0_rad_s[bj] << " rad/s";
+  }
+  return os.str();
+}
+
 std::string distance_map_csv(const DistanceMap& m) {
   std::ostringstream os;
   os << "theta0_deg,alpha0_deg,phidot0_rad_s,distance_m\n";

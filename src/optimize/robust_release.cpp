@@ -55,6 +55,45 @@ std::string explain_move(int k, double move, double tol, const ReleaseCurvature&
   return os.str();
 }
 
+// A variable the significance gate kept at the nominal optimum, in words (k: 0 theta0,
+// 1 alpha0, 2 phidot0; searched_move: where the search's best aim had moved it).
+std::string explain_kept(int k, double searched_move, const RobustResult& r, double gain_sigmas) {
+  static const char* name[3] = {"theta0", "alpha0", "phidot0"};
+  const double below = r.nominal.curvature.loss_minus_m[k],
+               above = r.nominal.curvature.loss_plus_m[k];
+  std::ostringstream os;
+  os << std::setprecision(3) << name[k]
+     << " kept at the nominal optimum: the search's best aim moved it by " << searched_move
+     << (k == 2 ? " rad/s" : " deg") << " for a gain of " << r.searched_gain_m << " m, within "
+     << gain_sigmas << " standard errors (" << r.searched_gain_se_m
+     << " m) of the sampling noise; the distance falls off "
+     << (std::fabs(below - above) <= 0.1 * std::max(below, above)
+             ? "about equally on both sides"
+             : (below > above ? "faster below" : "faster above"))
+     << " (loss per " << (k == 2 ? "0.1 rad/s" : "1 deg") << ": " << below << " m below, " << above
+     << " m above)";
+  return os.str();
+}
+
+// RobustResult::message: the gain (or why the nominal optimum is kept) and the check.
+std::string robust_message(const RobustResult& r, double gain_sigmas) {
+  std::ostringstream msg;
+  msg << std::setprecision(4);
+  if (r.significant)
+    msg << "robust " << robust_stat_name(r.stat) << " gains " << r.gain_m << " m (+- "
+        << r.searched_gain_se_m << " m) over the nominal optimum on " << r.n_samples
+        << " common draws";
+  else
+    msg << "the nominal optimum is robust: the search's best gain " << r.searched_gain_m
+        << " m is within " << gain_sigmas << " standard errors (" << r.searched_gain_se_m
+        << " m) on " << r.n_samples << " common draws";
+  msg << "; on " << r.n_check << " independent draws " << r.check_stat_distance_m << " m vs "
+      << r.check_nominal_stat_distance_m << " m";
+  if (!r.check_holds)
+    msg << ": the nominal aim does better on the new sample (more --robust-samples?)";
+  return msg.str();
+}
+
 }  // namespace
 
 RobustStat robust_stat_from_name(const std::string& name) {
@@ -85,6 +124,30 @@ double robust_statistic(std::vector<double> d, RobustStat s) {
   std::sort(d.begin(), d.end());
   return sorted_quantile(d, s == RobustStat::kP10 ? 0.10 : 0.50);
 }
+
+namespace {
+// Standard error of the gain stat(d_rob) - stat(d_nom): paired bootstrap over the common draws
+// (the same rows for both aims).
+double gain_standard_error(const std::vector<double>& d_rob, const std::vector<double>& d_nom,
+                           const RobustOptions& o) {
+  SynthRng rng(derive_seed(o.seed, kStreamGain));
+  const size_t M = d_nom.size();
+  std::vector<double> a(M), b(M);
+  double s1 = 0.0, s2 = 0.0;
+  for (int rep = 0; rep < o.n_bootstrap; ++rep) {
+    for (size_t i = 0; i < M; ++i) {
+      const size_t j = static_cast<size_t>(rng.next() % M);
+      a[i] = d_rob[j];
+      b[i] = d_nom[j];
+    }
+    const double g = robust_statistic(a, o.stat) - robust_statistic(b, o.stat);
+    s1 += g;
+    s2 += g * g;
+  }
+  const double nb = static_cast<double>(o.n_bootstrap);
+  return std::sqrt(std::max(0.0, (s2 - s1 * s1 / nb) / (nb - 1.0)));
+}
+}  // namespace
 
 void RobustOptions::validate() const {
   detail::require(n_samples >= 16 && n_samples <= (1 << 20), "RobustOptions::n_samples", n_samples,
@@ -156,26 +219,7 @@ RobustResult optimize_robust_release(const FlightModel& model, const Environment
     r.searched_stat_distance_m = r.nominal_stat_distance_m;
   }
   r.searched_gain_m = r.searched_stat_distance_m - r.nominal_stat_distance_m;
-  // Standard error of the gain: paired bootstrap over the common draws (same rows for both aims).
-  {
-    const std::vector<double> d_rob = distances_at(r.searched, z);
-    SynthRng rng(derive_seed(o.seed, kStreamGain));
-    const size_t M = z.size();
-    std::vector<double> a(M), b(M);
-    double s1 = 0.0, s2 = 0.0;
-    for (int rep = 0; rep < o.n_bootstrap; ++rep) {
-      for (size_t i = 0; i < M; ++i) {
-        const size_t j = static_cast<size_t>(rng.next() % M);
-        a[i] = d_rob[j];
-        b[i] = d_nom[j];
-      }
-      const double g = robust_statistic(a, o.stat) - robust_statistic(b, o.stat);
-      s1 += g;
-      s2 += g * g;
-    }
-    const double nb = static_cast<double>(o.n_bootstrap);
-    r.searched_gain_se_m = std::sqrt(std::max(0.0, (s2 - s1 * s1 / nb) / (nb - 1.0)));
-  }
+  r.searched_gain_se_m = gain_standard_error(distances_at(r.searched, z), d_nom, o);
   r.significant =
       r.searched_gain_m > o.gain_sigmas * r.searched_gain_se_m && r.searched_gain_m > 0.0;
   const std::array<double, 3> x_rob = r.significant ? r.searched : x_nom;
@@ -187,24 +231,10 @@ RobustResult optimize_robust_release(const FlightModel& model, const Environment
   r.n_evals = pol.n_evals;
   for (int k = 0; k < 3; ++k) {
     r.move[k] = x_rob[k] - x_nom[k];
-    r.why[k] = explain_move(k, r.move[k], o.move_tol[k], r.nominal.curvature, r.nominal.fixed[k]);
-    if (!r.significant && !r.nominal.fixed[k]) {
-      static const char* name[3] = {"theta0", "alpha0", "phidot0"};
-      const double below = r.nominal.curvature.loss_minus_m[k],
-                   above = r.nominal.curvature.loss_plus_m[k];
-      std::ostringstream os;
-      os << std::setprecision(3) << name[k]
-         << " kept at the nominal optimum: the search's best aim moved it by "
-         << r.searched[k] - x_nom[k] << (k == 2 ? " rad/s" : " deg") << " for a gain of "
-         << r.searched_gain_m << " m, within " << o.gain_sigmas << " standard errors ("
-         << r.searched_gain_se_m << " m) of the sampling noise; the distance falls off "
-         << (std::fabs(below - above) <= 0.1 * std::max(below, above)
-                 ? "about equally on both sides"
-                 : (below > above ? "faster below" : "faster above"))
-         << " (loss per " << (k == 2 ? "0.1 rad/s" : "1 deg") << ": " << below << " m below, "
-         << above << " m above)";
-      r.why[k] = os.str();
-    }
+    r.why[k] =
+        r.significant || r.nominal.fixed[k]
+            ? explain_move(k, r.move[k], o.move_tol[k], r.nominal.curvature, r.nominal.fixed[k])
+            : explain_kept(k, r.searched[k] - x_nom[k], r, o.gain_sigmas);
   }
 
   // Independent check: pseudo-random normals from another stream, the same for both aims.
@@ -222,23 +252,8 @@ RobustResult optimize_robust_release(const FlightModel& model, const Environment
       r.significant ? r.check_stat_distance_m : stat_at(r.searched, zc);
   r.check_holds = r.check_stat_distance_m >= r.check_nominal_stat_distance_m - kCheckRounding_m;
   r.n_flights = flights.n_flights() + r.nominal.n_evals;
-  std::ostringstream msg;
-  msg << std::setprecision(4);
-  if (r.significant)
-    msg << "robust " << robust_stat_name(o.stat) << " gains " << r.gain_m << " m (+- "
-        << r.searched_gain_se_m << " m) over the nominal optimum on " << o.n_samples
-        << " common draws";
-  else
-    msg << "the nominal optimum is robust: the search's best gain " << r.searched_gain_m
-        << " m is within " << o.gain_sigmas << " standard errors (" << r.searched_gain_se_m
-        << " m) on " << o.n_samples << " common draws";
-  msg << "; on " << o.n_check << " independent draws " << r.check_stat_distance_m << " m vs "
-      << r.check_nominal_stat_distance_m << " m";
-  if (!r.check_holds) {
-    r.status = "check_failed";
-    msg << ": the nominal aim does better on the new sample (more --robust-samples?)";
-  }
-  r.message = msg.str();
+  if (!r.check_holds) r.status = Status::kCheckFailed;
+  r.message = robust_message(r, o.gain_sigmas);
   return r;
 }
 

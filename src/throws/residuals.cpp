@@ -27,20 +27,27 @@ double third_difference_sigma(const std::vector<double>& t, const std::vector<do
   return 1.4826 * median(d3) / std::sqrt(20.0);
 }
 
+// Window [a, b] of 2h + 1 samples around i, shifted inwards at the ends so that its size is
+// kept (as long as there are 2h + 1 samples).
+void centred_window(int i, int n, int h, int& a, int& b) {
+  a = std::max(0, i - h);
+  b = std::min(n - 1, i + h);
+  if (b - a < 2 * h) {
+    if (a == 0)
+      b = std::min(n - 1, 2 * h);
+    else
+      a = std::max(0, n - 1 - 2 * h);
+  }
+}
+
 // Local polynomial of degree deg over [i-h, i+h]: derivative `order` at t_i.
 std::vector<double> local_poly_derivative(const std::vector<double>& t,
                                           const std::vector<double>& z, int h, int deg, int order) {
   const int n = static_cast<int>(z.size());
   std::vector<double> out(n, 0.0);
   for (int i = 0; i < n; ++i) {
-    int a = std::max(0, i - h), b = std::min(n - 1, i + h);
-    // keep the window size at the edges
-    if (b - a < 2 * h) {
-      if (a == 0)
-        b = std::min(n - 1, 2 * h);
-      else
-        a = std::max(0, n - 1 - 2 * h);
-    }
+    int a, b;
+    centred_window(i, n, h, a, b);
     const int m = b - a + 1;
     const int p = std::min(deg, m - 1);
     Eigen::MatrixXd A(m, p + 1);
@@ -79,13 +86,8 @@ std::vector<double> loo_misses(const std::vector<double>& t, const std::vector<d
   constexpr int h = 4;
   std::vector<double> miss(n, 0.0);
   for (int i = 0; i < n; ++i) {
-    int a = std::max(0, i - h), b = std::min(n - 1, i + h);
-    if (b - a < 2 * h) {
-      if (a == 0)
-        b = std::min(n - 1, 2 * h);
-      else
-        a = std::max(0, n - 1 - 2 * h);
-    }
+    int a, b;
+    centred_window(i, n, h, a, b);
     Eigen::MatrixXd A(b - a, 3);
     Eigen::VectorXd y(b - a);
     int r = 0;

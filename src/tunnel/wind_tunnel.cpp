@@ -129,14 +129,9 @@ double student_t_quantile(double p, double dof) {
 WindTunnelData read_wind_tunnel_csv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw DataError(path, 0, "cannot open file for reading");
-  std::string line;
   long ln = 0;
-  while (std::getline(in, line)) {
-    ++ln;
-    if (!trim(line).empty()) break;
-  }
-  if (trim(line).empty()) throw DataError(path, 0, "empty file, expected a CSV header line");
-  const std::vector<std::string> header = detail::split_csv_line(trim(line));
+  const std::vector<std::string> header = detail::read_csv_header(in, path, ln);
+  std::string line;
   const std::vector<std::string> need = {"run",       "temperature_C", "pressure_Pa", "U_mps",
                                          "alpha_deg", "drag_N",        "lift_N",      "moment_Nm"};
   std::array<int, 8> col{};

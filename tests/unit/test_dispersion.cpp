@@ -105,7 +105,7 @@ TEST_CASE("vacuum, theta0 scatter only: percentiles are the closed-form range at
   o.n_samples = 2048;
   o.marks_m = {vacuum_range(16.0, 2.0, deg_to_rad(30.0), env.g_mps2)};
   const DispersionResult r = dispersion(vacuum(), env, aim, sc, o);
-  REQUIRE(r.status == "ok");
+  REQUIRE(r.status == Status::kOk);
   REQUIRE(r.distance_m.size() == 2048u);
   auto D = [&](double z) {
     return vacuum_range(16.0, 2.0, deg_to_rad(30.0 + 2.0 * z), env.g_mps2);
@@ -286,7 +286,7 @@ TEST_CASE("vacuum, theta0 scatter: the mean-robust aim matches quadrature and pa
   INFO("gain " << r.gain_m << " +- " << r.searched_gain_se_m << " m");
   REQUIRE(r.check_holds);
   REQUIRE(r.check_stat_distance_m > r.check_nominal_stat_distance_m);
-  REQUIRE(r.status == "ok");
+  REQUIRE(r.status == Status::kOk);
   REQUIRE(robust_result_json(r, "vacuum").find("\"stat\": \"mean\"") != std::string::npos);
 }
 
