@@ -162,15 +162,7 @@ void bind_aero_reduction(py::module_& m) {
       .def(
           "to_dataframe",
           [](const R& r) {
-            py::module_ pd;
-            try {
-              pd = py::module_::import("pandas");
-            } catch (const py::error_already_set&) {
-              throw py::import_error(
-                  "AeroReduction.to_dataframe() needs pandas (optional: pip install "
-                  "pandas); table() gives the same columns as numpy arrays");
-            }
-            return pd.attr("DataFrame")(alpha_columns(r));
+            return to_dataframe(alpha_columns(r), "AeroReduction.to_dataframe()", "table()");
           },
           "table() as a pandas.DataFrame (pandas is optional; ImportError naming it if missing).")
       .def_property_readonly(

@@ -87,6 +87,18 @@ py::array_t<double> to_array(const std::vector<double>& v) {
   return a;
 }
 
+py::object to_dataframe(const py::dict& columns, const std::string& owner,
+                        const std::string& numpy_alternative) {
+  py::module_ pd;
+  try {
+    pd = py::module_::import("pandas");
+  } catch (const py::error_already_set&) {
+    throw py::import_error(owner + " needs pandas (optional: pip install pandas); " +
+                           numpy_alternative + " gives the same columns as numpy arrays");
+  }
+  return pd.attr("DataFrame")(columns);
+}
+
 namespace {
 
 std::vector<double> opt_vec(const py::object& o) {

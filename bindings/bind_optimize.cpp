@@ -1,6 +1,7 @@
-// Optimal release and distance map (optimize.hpp): the dict of `jav_sim optimize --json` and the
-// grid of `jav_sim map` as numpy arrays; the release scatter (dispersion.hpp): typed
-// DispersionResult / RobustOptimizeResult whose to_dict() is the CLI's JSON. All run without the GIL.
+// Optimal release and distance map (optimize.hpp): OptimizeResult (to_dict() = `jav_sim optimize
+// --json`) and DistanceMap (numpy grid, table() = `jav_sim map`); the release scatter
+// (dispersion.hpp): DispersionResult, RobustResult and CampaignScatter. Every result is bound
+// under its C++ name with typed fields; the computations run without the GIL.
 #include <pybind11/eigen.h>
 
 #include "common.hpp"
@@ -23,39 +24,18 @@ FlightModel release_model(const py::object& k, const py::object& model_json, con
   if (!aero.is_none()) aero_name = as_path(aero, path) ? path : std::string("<AeroTable>");
   std::string desc = "aero " + aero_name;
   const EffectList extra = m.effects;
-  m.effects.clear();
-  if (!model_json.is_none()) {
-    std::string mp;
-    if (!as_path(model_json, mp))
-      throw InvalidInput("model = " + py::repr(model_json).cast<std::string>() +
-                         ", need a path to the JSON of jav_sim analyze");
-    m.effects = read_model_effects_json(mp);
-    desc += ", effects of " + mp;
-    if (!k.is_none()) {
-      const double kk = k.cast<double>();
-      detail::require(std::isfinite(kk) && kk >= 0.0, "k", kk, "k >= 0");
-      EffectList kept;
-      for (auto& e : m.effects)
-        if (e->name() != PitchDampingQuadratic::kName) kept.push_back(e);
-      m.effects = kept;
-      if (kk != 0.0) m.effects.push_back(make_effect(PitchDampingQuadratic::kName, {kk}));
-    }
-  } else {
-    const double kk = k.is_none() ? 0.9 : k.cast<double>();
-    detail::require(std::isfinite(kk) && kk >= 0.0, "k", kk, "k >= 0 (0 = simulation A)");
-    if (kk != 0.0) m.effects.push_back(make_effect(PitchDampingQuadratic::kName, {kk}));
-  }
+  std::string mp;
+  if (!model_json.is_none() && !as_path(model_json, mp))
+    throw InvalidInput("model = " + py::repr(model_json).cast<std::string>() +
+                       ", need a path to the JSON of jav_sim analyze");
+  double kk = 0.9;
+  if (!k.is_none()) kk = k.cast<double>();
+  detail::require(std::isfinite(kk) && kk >= 0.0, "k", kk,
+                  mp.empty() ? "k >= 0 (0 = simulation A)" : "k >= 0");
+  m.effects = release_model_effects(mp, kk, !k.is_none());
+  if (!mp.empty()) desc += ", effects of " + mp;
   for (auto& e : extra) m.effects.push_back(e);
-  desc += ", effects:";
-  if (m.effects.empty()) desc += " none (simulation A)";
-  for (auto& e : m.effects) {
-    desc += " " + e->name() + "(";
-    auto names = e->param_names();
-    auto vals = e->params();
-    for (size_t i = 0; i < names.size(); ++i)
-      desc += (i ? ", " : "") + names[i] + " = " + format_double(vals[i]);
-    desc += ")";
-  }
+  desc += ", effects:" + effects_description(m.effects);
   if (description) *description = desc;
   return m;
 }
@@ -98,6 +78,10 @@ ScatterArgs scatter_args(double sd_V0_mps, double sd_theta0_deg, double sd_alpha
 }
 
 /// A result with the model text its JSON carries.
+struct PyOptimize {
+  OptimizeResult r;
+  std::string model;
+};
 struct PyDispersion {
   DispersionResult r;
   std::string model;
@@ -106,15 +90,21 @@ struct PyRobust {
   RobustResult r;
   std::string model;
 };
+struct PyDistanceMap {
+  DistanceMap r;
+  std::string model;
+};
+
+constexpr const char* kReleaseKey[5] = {"V0_mps", "theta0_deg", "alpha0_deg", "phidot0_rad_s",
+                                        "y0_m"};
 
 py::dict campaign_scatter_dict(const CampaignScatter& c) {
   py::dict d;
   const auto a = c.median.as_array();
-  const char* key[5] = {"V0_mps", "theta0_deg", "alpha0_deg", "phidot0_rad_s", "y0_m"};
   py::dict med, sd;
   for (int k = 0; k < 5; ++k) {
-    med[key[k]] = a[k];
-    sd[key[k]] = c.scatter.sd[k];
+    med[kReleaseKey[k]] = a[k];
+    sd[kReleaseKey[k]] = c.scatter.sd[k];
   }
   d["median"] = med;
   d["sd"] = sd;
@@ -124,6 +114,113 @@ py::dict campaign_scatter_dict(const CampaignScatter& c) {
   d["n_throws"] = c.n_throws;
   d["notes"] = c.notes;
   return d;
+}
+
+py::dict optimize_dict(const PyOptimize& o) {
+  return json_loads(optimize_result_json(o.r, o.model));
+}
+py::dict dispersion_dict(const PyDispersion& d) {
+  return json_loads(dispersion_result_json(d.r, d.model));
+}
+py::dict robust_dict(const PyRobust& d) { return json_loads(robust_result_json(d.r, d.model)); }
+
+/// The map as the dict distance_map() has always returned (distance_m an (nT, nA, nP) array).
+py::dict distance_map_dict(const PyDistanceMap& w) {
+  const DistanceMap& dm = w.r;
+  const auto nt = static_cast<py::ssize_t>(dm.theta0_deg.size());
+  const auto na = static_cast<py::ssize_t>(dm.alpha0_deg.size());
+  const auto np_ = static_cast<py::ssize_t>(dm.phidot0_rad_s.size());
+  py::array_t<double> d({nt, na, np_});
+  std::copy(dm.distance_m.begin(), dm.distance_m.end(), d.mutable_data());
+  py::dict out;
+  out["V0_mps"] = dm.V0_mps;
+  out["y0_m"] = dm.y0_m;
+  out["theta0_deg"] = to_array(dm.theta0_deg);
+  out["alpha0_deg"] = to_array(dm.alpha0_deg);
+  out["phidot0_rad_s"] = to_array(dm.phidot0_rad_s);
+  out["distance_m"] = d;
+  out["n_threads"] = dm.n_threads;
+  out["model"] = w.model;
+  return out;
+}
+
+/// The long-form columns of `jav_sim map` (distance_map_csv): theta0 slowest, phidot0 fastest.
+py::dict distance_map_table(const DistanceMap& dm) {
+  std::vector<double> th, al, ph;
+  for (double t : dm.theta0_deg)
+    for (double a : dm.alpha0_deg)
+      for (double p : dm.phidot0_rad_s) {
+        th.push_back(t);
+        al.push_back(a);
+        ph.push_back(p);
+      }
+  py::dict d;
+  d["theta0_deg"] = to_array(th);
+  d["alpha0_deg"] = to_array(al);
+  d["phidot0_rad_s"] = to_array(ph);
+  d["distance_m"] = to_array(dm.distance_m);
+  return d;
+}
+
+/// The columns of dispersion_samples_csv (`jav_sim dispersion --out`).
+py::dict dispersion_samples(const DispersionResult& r) {
+  static const char* kCol[kNumScatterInputs] = {"V0_mps",        "theta0_deg", "alpha0_deg",
+                                                "phidot0_rad_s", "y0_m",       "wind_mps"};
+  py::dict d;
+  for (int k = 0; k < kNumScatterInputs; ++k) {
+    std::vector<double> c;
+    c.reserve(r.inputs.size());
+    for (const auto& row : r.inputs) c.push_back(row[static_cast<size_t>(k)]);
+    d[kCol[k]] = to_array(c);
+  }
+  d["distance_m"] = to_array(r.distance_m);
+  d["time_beyond_table_s"] = to_array(r.time_beyond_table_s);
+  return d;
+}
+
+/// The starts of the search as columns (to_dict()["starts"] as arrays).
+py::dict optimize_starts(const OptimizeResult& r) {
+  std::vector<std::string> method;
+  std::vector<double> th, al, ph, dist, ev;
+  for (const auto& st : r.starts) {
+    method.push_back(st.method);
+    th.push_back(st.x[0]);
+    al.push_back(st.x[1]);
+    ph.push_back(st.x[2]);
+    dist.push_back(st.distance_m);
+    ev.push_back(st.n_evals);
+  }
+  py::dict d;
+  d["method"] = method;
+  d["theta0_deg"] = to_array(th);
+  d["alpha0_deg"] = to_array(al);
+  d["phidot0_rad_s"] = to_array(ph);
+  d["distance_m"] = to_array(dist);
+  d["n_evals"] = py::array_t<double>(to_array(ev)).attr("astype")("int64");
+  return d;
+}
+
+/// d[key] as an owned object (an accessor of a temporary dict would outlive it).
+py::object dict_item(const py::dict& d, const char* key) { return d[key]; }
+
+/// One read-only property per field of the wrapped result W::r (w.r.*member).
+template <class W, class R, class T>
+void def_field(py::class_<W>& c, const char* name, T R::*member, const char* doc) {
+  c.def_property_readonly(
+      name, [member](const W& w) { return w.r.*member; }, doc);
+}
+
+/// status (its stable name), message, brief_report() and the model text of a wrapped result.
+template <class W>
+void def_result_basics(py::class_<W>& c, const char* status_doc) {
+  c.def_property_readonly(
+       "status", [](const W& w) { return std::string(to_string(w.r.status)); }, status_doc)
+      .def_property_readonly(
+          "message", [](const W& w) { return w.r.message; }, "the result's message")
+      .def_readonly("model", &W::model, "the flight model in words (the JSON's 'model')")
+      .def(
+          "brief_report", [](const W& w) { return w.r.brief_report(); },
+          "readable summary of the result");
 }
 
 py::object run_optimize(
@@ -189,12 +286,13 @@ py::object run_optimize(
     }
     return py::cast(std::move(out));
   }
-  OptimizeResult r;
+  PyOptimize out;
+  out.model = desc;
   {
     py::gil_scoped_release nogil;
-    r = optimize_release(model, env, V0, y0, b, f, o);
+    out.r = optimize_release(model, env, V0, y0, b, f, o);
   }
-  return json_loads(optimize_result_json(r, desc));
+  return py::cast(std::move(out));
 }
 
 PyDispersion run_dispersion(double V0, double theta0_deg, double alpha0_deg, double phidot0_rad_s,
@@ -234,13 +332,14 @@ PyDispersion run_dispersion(double V0, double theta0_deg, double alpha0_deg, dou
   return out;
 }
 
-py::dict run_map(double V0, double y0, const std::vector<double>& theta0_deg, const py::object& k,
-                 const py::object& aero, const py::object& model_json, const py::object& effects,
-                 const py::object& javelin, double temperature_C, double pressure_Pa, int grid,
-                 double alpha0_min_deg, double alpha0_max_deg, double phidot0_min_rad_s,
-                 double phidot0_max_rad_s, int threads, const std::string& method, double rtol) {
-  std::string desc;
-  const FlightModel model = release_model(k, model_json, aero, javelin, effects, &desc);
+PyDistanceMap run_map(double V0, double y0, const std::vector<double>& theta0_deg,
+                      const py::object& k, const py::object& aero, const py::object& model_json,
+                      const py::object& effects, const py::object& javelin, double temperature_C,
+                      double pressure_Pa, int grid, double alpha0_min_deg, double alpha0_max_deg,
+                      double phidot0_min_rad_s, double phidot0_max_rad_s, int threads,
+                      const std::string& method, double rtol) {
+  PyDistanceMap out;
+  const FlightModel model = release_model(k, model_json, aero, javelin, effects, &out.model);
   const Environment env = make_env(temperature_C, pressure_Pa);
   MapOptions o;
   o.grid = grid;
@@ -251,108 +350,304 @@ py::dict run_map(double V0, double y0, const std::vector<double>& theta0_deg, co
   o.n_threads = threads;
   o.sim.method = parse_method(method);
   o.sim.rtol = o.sim.atol = rtol;
-  DistanceMap dm;
   {
     py::gil_scoped_release nogil;
-    dm = distance_map(model, env, V0, y0, theta0_deg, o);
+    out.r = distance_map(model, env, V0, y0, theta0_deg, o);
   }
-  const auto nt = static_cast<py::ssize_t>(dm.theta0_deg.size());
-  const auto na = static_cast<py::ssize_t>(dm.alpha0_deg.size());
-  const auto np_ = static_cast<py::ssize_t>(dm.phidot0_rad_s.size());
-  py::array_t<double> d({nt, na, np_});
-  std::copy(dm.distance_m.begin(), dm.distance_m.end(), d.mutable_data());
-  py::dict out;
-  out["V0_mps"] = dm.V0_mps;
-  out["y0_m"] = dm.y0_m;
-  out["theta0_deg"] = to_array(dm.theta0_deg);
-  out["alpha0_deg"] = to_array(dm.alpha0_deg);
-  out["phidot0_rad_s"] = to_array(dm.phidot0_rad_s);
-  out["distance_m"] = d;
-  out["n_threads"] = dm.n_threads;
-  out["model"] = desc;
   return out;
 }
 
-}  // namespace
-
-void bind_optimize(py::module_& m) {
-  py::class_<PyDispersion>(m, "DispersionResult",
-                           "Distance distribution and Sobol indices of a release scatter "
-                           "(jav_sim dispersion). to_dict() is the CLI's JSON.")
-      .def(
-          "to_dict",
-          [](const PyDispersion& d) { return json_loads(dispersion_result_json(d.r, d.model)); },
-          "The dict of `jav_sim dispersion --json`.")
+void bind_optimize_result(py::module_& m) {
+  using W = PyOptimize;
+  using R = OptimizeResult;
+  py::class_<W> c(m, "OptimizeResult",
+                  "The optimal release (optimize.hpp): typed fields, starts() as columns, and\n"
+                  "to_dict() equal to `jav_sim optimize --json` (also readable as that dict).");
+  def_result_basics(c, "'ok', or 'starts_disagree' when the extra starts found other optima");
+  def_field(c, "V0_mps", &R::V0_mps, "release speed [m/s] (given)");
+  def_field(c, "y0_m", &R::y0_m, "release height [m] (given)");
+  def_field(c, "theta0_deg", &R::theta0_deg, "optimal flight-path angle [deg]");
+  def_field(c, "alpha0_deg", &R::alpha0_deg, "optimal angle of attack [deg]");
+  def_field(c, "phidot0_rad_s", &R::phidot0_rad_s, "optimal pitch rate [rad/s]");
+  def_field(c, "distance_m", &R::distance_m, "distance of the optimal release [m]");
+  def_field(c, "starts_agree", &R::starts_agree, "the extra starts found the same optimum");
+  def_field(c, "spread_distance_m", &R::spread_distance_m,
+            "max - min distance over the starts [m]");
+  def_field(c, "n_evals", &R::n_evals, "flights simulated in total");
+  c.def_property_readonly(
+       "flight_time_s", [](const W& w) { return w.r.flight.flight_time_s; },
+       "flight time of the optimal release [s]")
       .def_property_readonly(
-          "distance_m", [](const PyDispersion& d) { return to_array(d.r.distance_m); },
+          "apex_m", [](const W& w) { return w.r.flight.apex_m; }, "apex of that flight [m]")
+      .def_property_readonly(
+          "fixed", [](const W& w) { return dict_item(optimize_dict(w), "fixed"); },
+          "{theta0, alpha0, phidot0: bool}: the variables held fixed")
+      .def_property_readonly(
+          "at_bound", [](const W& w) { return dict_item(optimize_dict(w), "at_bound"); },
+          "{theta0, alpha0, phidot0: 'lower'|'upper'|'none'}")
+      .def_property_readonly(
+          "curvature", [](const W& w) { return dict_item(optimize_dict(w), "curvature"); },
+          "distance lost around the optimum per variable (dict, as in to_dict())")
+      .def(
+          "starts", [](const W& w) { return optimize_starts(w.r); },
+          "The searches as columns {method: list, theta0_deg, alpha0_deg [deg], phidot0_rad_s "
+          "[rad/s], distance_m [m], n_evals: arrays}; the first is the main search.")
+      .def(
+          "to_dataframe",
+          [](const W& w) {
+            return to_dataframe(optimize_starts(w.r), "OptimizeResult.to_dataframe()", "starts()");
+          },
+          "starts() as a pandas.DataFrame (pandas is optional; ImportError naming it if missing).")
+      .def("__repr__", [](const W& w) {
+        return "<OptimizeResult " + std::string(to_string(w.r.status)) + " theta0 " +
+               format_double(w.r.theta0_deg) + " deg, distance " + format_double(w.r.distance_m) +
+               " m>";
+      });
+  def_dict_view(c, &optimize_dict, "The dict of `jav_sim optimize --json`.");
+}
+
+void bind_distance_map_result(py::module_& m) {
+  using W = PyDistanceMap;
+  py::class_<W> c(m, "DistanceMap",
+                  "Landing distance on theta0 x alpha0 x phidot0 (optimize.hpp, Fig. 4): numpy\n"
+                  "axes and an (nT, nA, nP) distance array; table() is `jav_sim map`'s CSV.");
+  def_result_basics(c, "'ok' (a flight that fails to land raises)");
+  c.def_property_readonly(
+       "V0_mps", [](const W& w) { return w.r.V0_mps; }, "release speed [m/s]")
+      .def_property_readonly(
+          "y0_m", [](const W& w) { return w.r.y0_m; }, "release height [m]")
+      .def_property_readonly(
+          "theta0_deg", [](const W& w) { return to_array(w.r.theta0_deg); },
+          "(nT,) flight-path angles [deg]")
+      .def_property_readonly(
+          "alpha0_deg", [](const W& w) { return to_array(w.r.alpha0_deg); },
+          "(nA,) angles of attack [deg]")
+      .def_property_readonly(
+          "phidot0_rad_s", [](const W& w) { return to_array(w.r.phidot0_rad_s); },
+          "(nP,) pitch rates [rad/s]")
+      .def_property_readonly(
+          "distance_m", [](const W& w) { return dict_item(distance_map_dict(w), "distance_m"); },
+          "(nT, nA, nP) landing distances [m]")
+      .def_property_readonly(
+          "n_threads", [](const W& w) { return w.r.n_threads; }, "worker threads used")
+      .def(
+          "table", [](const W& w) { return distance_map_table(w.r); },
+          "Long-form columns {theta0_deg, alpha0_deg, phidot0_rad_s, distance_m: arrays}, the\n"
+          "rows of `jav_sim map --out` (theta0 slowest, phidot0 fastest).")
+      .def(
+          "to_dataframe",
+          [](const W& w) {
+            return to_dataframe(distance_map_table(w.r), "DistanceMap.to_dataframe()", "table()");
+          },
+          "table() as a pandas.DataFrame (pandas is optional; ImportError naming it if missing).")
+      .def("__repr__", [](const W& w) {
+        return "<DistanceMap " + std::to_string(w.r.theta0_deg.size()) + " x " +
+               std::to_string(w.r.alpha0_deg.size()) + " x " +
+               std::to_string(w.r.phidot0_rad_s.size()) + ">";
+      });
+  // The dict holds numpy arrays: no == on it (elementwise); compare table() or the arrays.
+  def_dict_view(c, &distance_map_dict,
+                "The dict distance_map() returned before: V0_mps, y0_m, the axes, distance_m "
+                "(nT, nA, nP), n_threads, model.",
+                /*with_eq=*/false);
+}
+
+void bind_dispersion_result(py::module_& m) {
+  using W = PyDispersion;
+  using R = DispersionResult;
+  py::class_<W> c(m, "DispersionResult",
+                  "Distance distribution and Sobol indices of a release scatter (jav_sim\n"
+                  "dispersion): typed fields, numpy samples, to_dict() equal to its JSON.");
+  def_result_basics(c, "'ok' (a flight that fails to land raises)");
+  def_field(c, "n_samples", &R::n_samples, "draws N of the distribution");
+  def_field(c, "seed", &R::seed, "seed of the Sobol shift and the bootstrap");
+  def_field(c, "n_flights", &R::n_flights, "number of flights simulated");
+  def_field(c, "fraction_beyond_alpha_range", &R::fraction_beyond_alpha_range,
+            "share of the N flights that leave the table's alpha range");
+  c.def_property_readonly(
+       "aim", [](const W& w) { return dict_item(dispersion_dict(w), "aim"); },
+       "the aimed release {V0_mps, theta0_deg, alpha0_deg, phidot0_rad_s, y0_m}")
+      .def_property_readonly(
+          "scatter", [](const W& w) { return dict_item(dispersion_dict(w), "scatter"); },
+          "the scatter {sd, covariance, wind_mps, wind_sd_mps} (dict, as in to_dict())")
+      .def_property_readonly(
+          "distance", [](const W& w) { return dict_item(dispersion_dict(w), "distance_m"); },
+          "statistics of the distance [m]: {mean, std, p05, p10, p50, p90, p95}")
+      .def_property_readonly(
+          "marks_m", [](const W& w) { return to_array(w.r.marks_m); }, "(M,) marks [m]")
+      .def_property_readonly(
+          "mark_probability", [](const W& w) { return to_array(w.r.mark_probability); },
+          "(M,) P(distance > mark)")
+      .def_property_readonly(
+          "sobol", [](const W& w) { return dict_item(dispersion_dict(w), "sobol"); },
+          "Sobol indices {first, total, first_conf, total_conf, active} keyed by input, or None")
+      .def_property_readonly(
+          "distance_m", [](const W& w) { return to_array(w.r.distance_m); },
           "(N,) distance of each draw [m] (f(A) of the Saltelli design)")
       .def_property_readonly(
-          "time_beyond_table_s",
-          [](const PyDispersion& d) { return to_array(d.r.time_beyond_table_s); },
+          "time_beyond_table_s", [](const W& w) { return to_array(w.r.time_beyond_table_s); },
           "(N,) time with |alpha| beyond the measured table [s]")
       .def_property_readonly(
           "inputs",
-          [](const PyDispersion& d) {
-            py::array_t<double> a({static_cast<py::ssize_t>(d.r.inputs.size()),
+          [](const W& w) {
+            py::array_t<double> a({static_cast<py::ssize_t>(w.r.inputs.size()),
                                    static_cast<py::ssize_t>(kNumScatterInputs)});
             auto v = a.mutable_unchecked<2>();
-            for (size_t i = 0; i < d.r.inputs.size(); ++i)
+            for (size_t i = 0; i < w.r.inputs.size(); ++i)
               for (int k = 0; k < kNumScatterInputs; ++k)
-                v(static_cast<py::ssize_t>(i), k) = d.r.inputs[i][k];
+                v(static_cast<py::ssize_t>(i), k) = w.r.inputs[i][k];
             return a;
           },
           "(N, 6) draws: V0 [m/s], theta0 [deg], alpha0 [deg], phidot0 [rad/s], y0 [m], wind [m/s]")
       .def_property_readonly(
           "input_names",
-          [](const PyDispersion&) {
+          [](const W&) {
             std::vector<std::string> n(scatter_input_names().begin(), scatter_input_names().end());
             return n;
           },
           "names of the six inputs (the keys of the Sobol dicts)")
       .def_property_readonly(
           "active_inputs",
-          [](const PyDispersion& d) {
+          [](const W& w) {
             std::vector<std::string> n;
             for (int k = 0; k < kNumScatterInputs; ++k)
-              if (d.r.sobol && d.r.sobol->active[k]) n.push_back(scatter_input_names()[k]);
+              if (w.r.sobol && w.r.sobol->active[k]) n.push_back(scatter_input_names()[k]);
             return n;
           },
           "inputs with scatter, the columns of f_AB")
       .def_property_readonly(
-          "f_B", [](const PyDispersion& d) { return to_array(d.r.f_B); },
+          "f_B", [](const W& w) { return to_array(w.r.f_B); },
           "(N,) distances of the B block [m] (empty without Sobol)")
       .def_property_readonly(
           "f_AB",
-          [](const PyDispersion& d) {
-            const auto n = static_cast<py::ssize_t>(d.r.f_B.size());
-            const auto c = static_cast<py::ssize_t>(d.r.f_AB.size());
-            py::array_t<double> a({n, c});
+          [](const W& w) {
+            const auto n = static_cast<py::ssize_t>(w.r.f_B.size());
+            const auto cols = static_cast<py::ssize_t>(w.r.f_AB.size());
+            py::array_t<double> a({n, cols});
             auto v = a.mutable_unchecked<2>();
-            for (py::ssize_t j = 0; j < c; ++j)
+            for (py::ssize_t j = 0; j < cols; ++j)
               for (py::ssize_t i = 0; i < n; ++i)
-                v(i, j) = d.r.f_AB[static_cast<size_t>(j)][static_cast<size_t>(i)];
+                v(i, j) = w.r.f_AB[static_cast<size_t>(j)][static_cast<size_t>(i)];
             return a;
           },
           "(N, d) distances of the AB_i blocks [m], one column per active input")
-      .def_property_readonly(
-          "n_flights", [](const PyDispersion& d) { return d.r.n_flights; },
-          "number of flights simulated")
-      .def("brief_report", [](const PyDispersion& d) { return d.r.brief_report(); })
-      .def("__repr__", [](const PyDispersion& d) {
-        return "<DispersionResult p50 " + format_double(d.r.distance.p50_m) + " m, " +
-               std::to_string(d.r.n_samples) + " draws>";
-      });
-  py::class_<PyRobust>(
-      m, "RobustOptimizeResult",
-      "Robust aim of `jav_sim optimize --robust STAT`. to_dict() is the CLI's JSON.")
       .def(
-          "to_dict", [](const PyRobust& d) { return json_loads(robust_result_json(d.r, d.model)); },
-          "The dict of `jav_sim optimize --robust STAT --json`.")
-      .def("brief_report", [](const PyRobust& d) { return d.r.brief_report(); })
-      .def("__repr__", [](const PyRobust& d) {
-        return std::string("<RobustOptimizeResult ") + robust_stat_name(d.r.stat) + " " +
-               format_double(d.r.stat_distance_m) + " m, gain " + format_double(d.r.gain_m) + " m>";
+          "samples", [](const W& w) { return dispersion_samples(w.r); },
+          "The N draws and their flights as columns {V0_mps, theta0_deg, alpha0_deg,\n"
+          "phidot0_rad_s, y0_m, wind_mps, distance_m, time_beyond_table_s: arrays}, the CSV of\n"
+          "`jav_sim dispersion --out`.")
+      .def(
+          "to_dataframe",
+          [](const W& w) {
+            return to_dataframe(dispersion_samples(w.r), "DispersionResult.to_dataframe()",
+                                "samples()");
+          },
+          "samples() as a pandas.DataFrame (pandas is optional; ImportError naming it if "
+          "missing).")
+      .def("__repr__", [](const W& w) {
+        return "<DispersionResult p50 " + format_double(w.r.distance.p50_m) + " m, " +
+               std::to_string(w.r.n_samples) + " draws>";
       });
+  def_dict_view(c, &dispersion_dict, "The dict of `jav_sim dispersion --json`.");
+}
+
+void bind_robust_result(py::module_& m) {
+  using W = PyRobust;
+  using R = RobustResult;
+  py::class_<W> c(m, "RobustResult",
+                  "Robust aim of `jav_sim optimize --robust STAT` (dispersion.hpp): typed fields\n"
+                  "and to_dict() equal to its JSON. RobustOptimizeResult is the same class.");
+  def_result_basics(c,
+                    "'ok', or 'check_failed' when the independent check puts the nominal "
+                    "aim ahead");
+  c.def_property_readonly(
+      "stat", [](const W& w) { return std::string(robust_stat_name(w.r.stat)); },
+      "the statistic maximised: 'mean', 'p10' or 'p50'");
+  def_field(c, "V0_mps", &R::V0_mps, "release speed [m/s] (given, scattered about)");
+  def_field(c, "y0_m", &R::y0_m, "release height [m] (given, scattered about)");
+  def_field(c, "theta0_deg", &R::theta0_deg, "robust flight-path angle [deg]");
+  def_field(c, "alpha0_deg", &R::alpha0_deg, "robust angle of attack [deg]");
+  def_field(c, "phidot0_rad_s", &R::phidot0_rad_s, "robust pitch rate [rad/s]");
+  def_field(c, "stat_distance_m", &R::stat_distance_m, "its statistic on the common draws [m]");
+  def_field(c, "nominal_stat_distance_m", &R::nominal_stat_distance_m,
+            "the nominal optimum's statistic on the same draws [m]");
+  def_field(c, "gain_m", &R::gain_m, "stat_distance_m - nominal_stat_distance_m [m]");
+  def_field(c, "searched", &R::searched,
+            "the search's best aim [theta0 deg, alpha0 deg, phidot0 rad/s]");
+  def_field(c, "searched_stat_distance_m", &R::searched_stat_distance_m,
+            "its statistic on the common draws [m]");
+  def_field(c, "searched_gain_m", &R::searched_gain_m, "its gain over the nominal [m]");
+  def_field(c, "searched_gain_se_m", &R::searched_gain_se_m,
+            "standard error of that gain (paired bootstrap) [m]");
+  def_field(c, "significant", &R::significant, "the searched aim was kept (gain > gain_sigmas SE)");
+  def_field(c, "move", &R::move, "robust - nominal [theta0 deg, alpha0 deg, phidot0 rad/s]");
+  def_field(c, "why", &R::why, "each move in words [theta0, alpha0, phidot0]");
+  def_field(c, "n_samples", &R::n_samples, "common draws per candidate aim");
+  def_field(c, "n_check", &R::n_check, "independent draws of the check");
+  def_field(c, "seed", &R::seed, "Sobol shift of the common draws");
+  def_field(c, "check_seed", &R::check_seed, "seed of the check's draws");
+  def_field(c, "check_stat_distance_m", &R::check_stat_distance_m,
+            "the robust aim's statistic on the check [m]");
+  def_field(c, "check_nominal_stat_distance_m", &R::check_nominal_stat_distance_m,
+            "the nominal aim's statistic on the check [m]");
+  def_field(c, "check_searched_stat_distance_m", &R::check_searched_stat_distance_m,
+            "the searched aim's statistic on the check [m]");
+  def_field(c, "check_holds", &R::check_holds, "robust >= nominal on the independent sample");
+  def_field(c, "n_evals", &R::n_evals, "candidate aims of the robust search");
+  def_field(c, "n_flights", &R::n_flights, "flights in total (nominal search included)");
+  c.def_property_readonly(
+       "nominal",
+       [](const W& w) {
+         return PyOptimize{w.r.nominal, w.model};
+       },
+       "the nominal optimum (an OptimizeResult)")
+      .def("__repr__", [](const W& w) {
+        return std::string("<RobustResult ") + robust_stat_name(w.r.stat) + " " +
+               format_double(w.r.stat_distance_m) + " m, gain " + format_double(w.r.gain_m) + " m>";
+      });
+  def_dict_view(c, &robust_dict, "The dict of `jav_sim optimize --robust STAT --json`.");
+  m.attr("RobustOptimizeResult") = c;  // the name before the class was bound under its C++ name
+}
+
+void bind_campaign_scatter(py::module_& m) {
+  using R = CampaignScatter;
+  py::class_<R> c(m, "CampaignScatter",
+                  "An athlete's release scatter from their campaign (dispersion.hpp): median\n"
+                  "release, covariances (5, 5) in V0_mps, theta0_deg, alpha0_deg, phidot0_rad_s,\n"
+                  "y0_m units; to_dict() the dict campaign_scatter() returned before.");
+  c.def_property_readonly(
+       "median", [](const R& r) { return dict_item(campaign_scatter_dict(r), "median"); },
+       "{V0_mps, theta0_deg, alpha0_deg, phidot0_rad_s, y0_m}: per-variable median release")
+      .def_property_readonly(
+          "sd", [](const R& r) { return dict_item(campaign_scatter_dict(r), "sd"); },
+          "one-sigma per variable (same keys and units)")
+      .def_property_readonly(
+          "covariance",
+          [](const R& r) { return Eigen::Matrix<double, 5, 5>(*r.scatter.covariance); },
+          "(5, 5) scatter = sample - estimation covariance, made positive semidefinite")
+      .def_readonly("sample_covariance", &R::sample_covariance,
+                    "(5, 5) sample covariance of the estimated releases")
+      .def_readonly("estimation_covariance", &R::estimation_covariance,
+                    "(5, 5) mean estimation covariance of one release")
+      .def_readonly("n_throws", &R::n_throws, "throws behind the estimate")
+      .def_readonly("notes", &R::notes, "e.g. directions the estimation noise fully explains")
+      .def("__repr__", [](const R& r) {
+        return "<CampaignScatter " + std::to_string(r.n_throws) + " throws>";
+      });
+  def_dict_view(c, &campaign_scatter_dict,
+                "{median, sd, covariance, sample_covariance, estimation_covariance, n_throws, "
+                "notes}",
+                /*with_eq=*/false);
+}
+
+}  // namespace
+
+void bind_optimize(py::module_& m) {
+  bind_optimize_result(m);
+  bind_distance_map_result(m);
+  bind_dispersion_result(m);
+  bind_robust_result(m);
+  bind_campaign_scatter(m);
   m.def(
       "campaign_scatter",
       [](const std::string& campaign) {
@@ -361,13 +656,13 @@ void bind_optimize(py::module_& m) {
           py::gil_scoped_release nogil;
           c = scatter_from_estimates(load_study(campaign).releases);
         }
-        return campaign_scatter_dict(c);
+        return c;
       },
       py::arg("campaign"),
       "Release scatter of a campaign (its estimated releases' covariance less the mean estimation\n"
-      "covariance, as --scatter-from): dict with median {V0_mps, theta0_deg, alpha0_deg,\n"
-      "phidot0_rad_s, y0_m}, sd (same keys), covariance / sample_covariance /\n"
-      "estimation_covariance (5, 5) in those units, n_throws, notes.");
+      "covariance, as --scatter-from): a CampaignScatter with median {V0_mps, theta0_deg,\n"
+      "alpha0_deg, phidot0_rad_s, y0_m}, sd (same keys), covariance / sample_covariance /\n"
+      "estimation_covariance (5, 5) in those units, n_throws, notes (to_dict(): the same).");
   m.def(
       "dispersion",
       [](double V0, double theta0_deg, double alpha0_deg, double phidot0_rad_s, double y0,
@@ -430,7 +725,8 @@ void bind_optimize(py::module_& m) {
       py::arg("robust_samples") = 256, py::arg("check_samples") = 4096, py::arg("robust_seed") = 1,
       py::arg("threads") = 2,
       "Optimal release theta0 [deg], alpha0 [deg], phidot0 [rad/s] maximising the distance [m] at\n"
-      "release speed V0 [m/s] and height y0 [m] -- the dict of `jav_sim optimize --json`.\n\n"
+      "release speed V0 [m/s] and height y0 [m]: an OptimizeResult whose to_dict() is\n"
+      "`jav_sim optimize --json` (typed fields, starts() columns, readable as that dict).\n\n"
       "k: quadratic pitch damping [-] (None = 0.9, or the model's own with model=); aero: None,\n"
       "AeroTable or CSV path; model: path to the JSON of `jav_sim analyze` (its selected "
       "effects);\n"
@@ -445,7 +741,7 @@ void bind_optimize(py::module_& m) {
       "scatter_from, wind_* as dispersion()) with robust_samples common draws, checked on\n"
       "check_samples independent ones (robust_seed, threads): returns a RobustOptimizeResult "
       "whose\n"
-      "to_dict() is `jav_sim optimize --robust STAT --json`; without robust, the dict as before.");
+      "to_dict() is `jav_sim optimize --robust STAT --json` (RobustResult).");
   m.def("distance_map", &run_map, py::arg("V0") = 16.0, py::arg("y0") = 2.0,
         py::arg("theta0_deg") = std::vector<double>{30.0, 40.0, 50.0}, py::arg("k") = py::none(),
         py::arg("aero") = py::none(), py::kw_only(), py::arg("model") = py::none(),
@@ -456,8 +752,9 @@ void bind_optimize(py::module_& m) {
         py::arg("threads") = 2, py::arg("method") = method_name(sweep_sim_defaults().method),
         py::arg("rtol") = sweep_sim_defaults().rtol,
         "Landing distance over a grid of alpha0 [deg] x phidot0 [rad/s] at each theta0_deg [deg]\n"
-        "(Fig. 4), as `jav_sim map`: dict with V0_mps, y0_m, theta0_deg (nT,), alpha0_deg (nA,),\n"
-        "phidot0_rad_s (nP,), distance_m (nT, nA, nP) [m], n_threads, model. grid: points per\n"
+        "(Fig. 4), as `jav_sim map`: a DistanceMap with V0_mps, y0_m, theta0_deg (nT,),\n"
+        "alpha0_deg (nA,), phidot0_rad_s (nP,), distance_m (nT, nA, nP) [m], n_threads, model,\n"
+        "table() = the rows of `jav_sim map` (also readable as the dict it was). grid: points per\n"
         "axis; threads: worker threads; method, rtol: the integrator, defaults as jav_sim map;\n"
         "other arguments as optimize().");
 }

@@ -1,6 +1,6 @@
 // Release estimation (release.hpp): a ReleaseEstimate (typed fields, to_dict() = `jav_sim
 // release --json`) for one track (a CSV path or arrays), or for every throw of a campaign folder
-// the CLI's campaign object.
+// a CampaignReleases (to_dict() = `jav_sim release DIR --json`).
 #include <sys/stat.h>
 
 #include "common.hpp"
@@ -86,44 +86,47 @@ py::object run_estimate(const py::object& track, const std::string& method,
     return py::cast(std::move(e));
   }
   // A campaign: its field air and its reduced tunnel table unless overridden (as the CLI).
-  FlightModel model;
-  model.javelin = javelin_from_arg(javelin);
-  const bool aero_given = !aero.is_none();
-  if (aero_given) model.aero = aero_from_arg(aero);
-  std::string aero_source;
-  if (aero_given) {
+  CampaignReleaseOptions co;
+  co.release = o;
+  co.model.javelin = javelin_from_arg(javelin);
+  if (!aero.is_none()) {
+    co.model.aero = aero_from_arg(aero);
+    co.aero_given = true;
     std::string ap;
-    aero_source = as_path(aero, ap) ? ap : std::string("<AeroTable>");
+    co.aero_source = as_path(aero, ap) ? ap : std::string("<AeroTable>");
   }
-  py::list throws;
-  py::dict all;
-  std::vector<std::pair<int, ReleaseEstimate>> out;
-  Campaign c;
+  if (air_given) co.env = make_env(T, P);
+  CampaignReleases r;
   {
     py::gil_scoped_release nogil;
-    c = read_campaign(path, skip_bad);
-    if (!aero_given) {
-      const AeroReduction red =
-          reduce_wind_tunnel(read_wind_tunnel_csv(c.wind_tunnel_csv), model.javelin);
-      model.aero = AeroTable(red.table);
-      aero_source = c.wind_tunnel_csv + " (reduced)";
-    }
-    Environment env;
-    env.air = c.field_air;
-    if (air_given) env = make_env(T, P);
-    for (const Throw& t : c.throws)
-      out.emplace_back(t.id, estimate_release(t.release_track, model, env, o));
+    r = estimate_campaign_releases(read_campaign(path, skip_bad), co);
   }
-  all["campaign"] = path;
-  all["aero"] = aero_source;
-  all["warnings"] = c.warnings;
-  for (auto& [id, e] : out) {
-    py::dict j = release_dict(e);
-    j["throw_id"] = id;
-    throws.append(j);
+  return py::cast(std::move(r));
+}
+
+py::dict campaign_releases_dict(const CampaignReleases& r) {
+  return json_loads(campaign_releases_json(r, -1));
+}
+
+/// The estimates as columns: throw_id and the release with its one-sigmas (the JSON's units).
+py::dict campaign_release_table(const CampaignReleases& r) {
+  static const char* kKeys[] = {
+      "V0_mps",       "V0_mps_std", "theta0_deg",     "theta0_deg_std", "phi0_deg",
+      "phi0_deg_std", "alpha0_deg", "alpha0_deg_std", "phidot0_rad_s",  "phidot0_rad_s_std",
+      "y0_m",         "y0_m_std",   "chi2_reduced",   "rms_pos_m",      "rms_phi_deg"};
+  py::dict d;
+  d["throw_id"] = py::array_t<int>(static_cast<py::ssize_t>(r.throw_id.size()), r.throw_id.data());
+  std::vector<py::dict> rows;
+  for (const auto& e : r.estimates) rows.push_back(release_dict(e));
+  for (const char* k : kKeys) {
+    std::vector<double> c;
+    for (const auto& row : rows) c.push_back(row[k].cast<double>());
+    d[k] = to_array(c);
   }
-  all["throws"] = throws;
-  return all;
+  std::vector<std::string> terms;
+  for (const auto& e : r.estimates) terms.push_back(e.terms);
+  d["terms"] = terms;
+  return d;
 }
 
 }  // namespace
@@ -198,6 +201,45 @@ void bind_release(py::module_& m) {
       .def("__repr__", [](const E& e) { return "ReleaseEstimate(" + e.brief_report() + ")"; });
   def_dict_view(c, &release_dict, "The dict of `jav_sim release --json` (full precision).");
 
+  using C = CampaignReleases;
+  py::class_<C> cr(m, "CampaignReleases",
+                   "The release estimate of every throw of a campaign (release.hpp): typed\n"
+                   "estimates, table() columns, and to_dict() equal to `jav_sim release DIR "
+                   "--json`\n(also readable as that dict: r['throws']).");
+  cr.def_property_readonly(
+        "status", [](const C& r) { return std::string(to_string(r.status)); },
+        "'ok', or 'partial' when skip_bad skipped throws (see warnings)")
+      .def_readonly("message", &C::message, "'' or 'N throw(s) skipped'")
+      .def("brief_report", &C::brief_report, "One line per throw.")
+      .def_readonly("campaign", &C::campaign, "The campaign folder.")
+      .def_readonly("aero_source", &C::aero_source,
+                    "The aero table used (the JSON's 'aero'): a path, or the reduced tunnel CSV.")
+      .def_readonly("warnings", &C::warnings, "Skipped throws, small track gaps, ...")
+      .def_property_readonly(
+          "throw_id",
+          [](const C& r) {
+            return py::array_t<int>(static_cast<py::ssize_t>(r.throw_id.size()), r.throw_id.data());
+          },
+          "(N,) throw ids, campaign order")
+      .def_readonly("estimates", &C::estimates, "The N ReleaseEstimate objects, campaign order.")
+      .def(
+          "table", [](const C& r) { return campaign_release_table(r); },
+          "Columns {throw_id, V0_mps, V0_mps_std, theta0_deg, ..., y0_m_std, chi2_reduced,\n"
+          "rms_pos_m, rms_phi_deg: arrays; terms: list}, units as the JSON keys.")
+      .def(
+          "to_dataframe",
+          [](const C& r) {
+            return to_dataframe(campaign_release_table(r), "CampaignReleases.to_dataframe()",
+                                "table()");
+          },
+          "table() as a pandas.DataFrame (pandas is optional; ImportError naming it if missing).")
+      .def("__repr__", [](const C& r) {
+        return "<CampaignReleases " + std::to_string(r.estimates.size()) + " throws of " +
+               r.campaign + ">";
+      });
+  def_dict_view(cr, &campaign_releases_dict,
+                "The dict of `jav_sim release DIR --json` (full precision).");
+
   m.def("estimate_release", &run_estimate, py::arg("track"), py::arg("method") = "engine",
         py::arg("sigma_pos_m") = py::none(), py::arg("sigma_phi_deg") = py::none(),
         py::arg("corrections") = true, py::arg("x_offset") = true, py::arg("aero") = py::none(),
@@ -207,7 +249,7 @@ void bind_release(py::module_& m) {
         "to_dict() is `jav_sim release --json`: V0_mps [m/s], theta0_deg, phi0_deg, alpha0_deg\n"
         "[deg], phidot0_rad_s [rad/s], y0_m [m], each with a _std twin, plus fit details.\n\n"
         "track: a release-camera CSV t_s,x_m,y_m,phi_deg, a dict of those arrays [s, m, m, deg],\n"
-        "or a campaign folder (then {'campaign', 'aero', 'warnings', 'throws': [... 'throw_id']},\n"
+        "or a campaign folder (then a CampaignReleases, to_dict() = `jav_sim release DIR --json`,\n"
         "with the campaign's field air and reduced tunnel table unless aero/air are given);\n"
         "method 'engine' (fit of the engine's flight) or 'poly' (model-free polynomials);\n"
         "sigma_pos_m [m], sigma_phi_deg [deg] camera noise (None = estimated from residuals);\n"

@@ -50,12 +50,19 @@ py::object json_loads(const std::string& text);
 /// 1-D float64 numpy array copied from a vector.
 py::array_t<double> to_array(const std::vector<double>& v);
 
+/// @brief pandas.DataFrame(columns) for a result's to_dataframe(); pandas is optional: without
+/// it an ImportError that names pandas, the method (`owner`, e.g. "DistanceMap.to_dataframe()")
+/// and `numpy_alternative` (the method giving the same columns as numpy arrays).
+py::object to_dataframe(const py::dict& columns, const std::string& owner,
+                        const std::string& numpy_alternative);
+
 /// @brief A bound result struct as data: to_dict() (equal to the CLI's JSON object), and the
 /// read-only mapping protocol of that dict -- r["key"], "key" in r, r.keys(), len(r), iter(r),
 /// dict(r) -- with r == d comparing to_dict() to a dict d, so code written when the functions
-/// returned dicts keeps working. The typed fields are bound by the caller.
+/// returned dicts keeps working (with_eq = false: no ==, for a dict holding numpy arrays, whose
+/// == is elementwise). The typed fields are bound by the caller.
 template <class T, class ToDict>
-void def_dict_view(py::class_<T>& c, ToDict to_dict, const char* doc) {
+void def_dict_view(py::class_<T>& c, ToDict to_dict, const char* doc, bool with_eq = true) {
   c.def("to_dict", to_dict, doc)
       .def("__getitem__",
            [to_dict](const T& r, const std::string& key) -> py::object {
@@ -75,13 +82,14 @@ void def_dict_view(py::class_<T>& c, ToDict to_dict, const char* doc) {
           },
           py::arg("key"), py::arg("default") = py::none(), "to_dict().get(key, default).")
       .def("__len__", [to_dict](const T& r) { return py::len(to_dict(r)); })
-      .def("__iter__", [to_dict](const T& r) { return py::iter(to_dict(r).attr("keys")()); })
-      .def("__eq__", [to_dict](const T& r, const py::object& other) -> py::object {
-        if (py::isinstance<py::dict>(other)) return py::bool_(to_dict(r).equal(other));
-        if (py::isinstance<T>(other))
-          return py::bool_(to_dict(r).equal(to_dict(other.cast<const T&>())));
-        return py::reinterpret_borrow<py::object>(Py_NotImplemented);
-      });
+      .def("__iter__", [to_dict](const T& r) { return py::iter(to_dict(r).attr("keys")()); });
+  if (!with_eq) return;
+  c.def("__eq__", [to_dict](const T& r, const py::object& other) -> py::object {
+    if (py::isinstance<py::dict>(other)) return py::bool_(to_dict(r).equal(other));
+    if (py::isinstance<T>(other))
+      return py::bool_(to_dict(r).equal(to_dict(other.cast<const T&>())));
+    return py::reinterpret_borrow<py::object>(Py_NotImplemented);
+  });
   c.attr("__hash__") = py::none();
 }
 

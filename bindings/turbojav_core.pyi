@@ -238,9 +238,67 @@ def estimate_release(track: TrackArg, method: str = "engine", sigma_pos_m: Optio
                      sigma_phi_deg: Optional[float] = None, corrections: bool = True,
                      x_offset: bool = True, aero: AeroArg = None, javelin: JavelinArg = None,
                      temperature_C: Optional[float] = None, pressure_Pa: Optional[float] = None,
-                     skip_bad: bool = False) -> Union[ReleaseEstimate, dict]:
+                     skip_bad: bool = False) -> Union[ReleaseEstimate, "CampaignReleases"]:
     """A ReleaseEstimate for a track (to_dict() = `jav_sim release --json`); for a campaign folder
-    the CLI's dict {campaign, aero, warnings, throws: [dict with throw_id]}."""
+    a CampaignReleases (to_dict() = `jav_sim release DIR --json`)."""
+
+class CampaignReleases(_DictView):
+    """Every throw's release estimate; to_dict() = `jav_sim release DIR --json`."""
+    status: str  # 'ok' or 'partial' (skip_bad skipped throws)
+    message: str
+    campaign: str
+    aero_source: str
+    warnings: list
+    throw_id: np.ndarray  # int
+    estimates: List[ReleaseEstimate]
+    def brief_report(self) -> str: ...
+    def table(self) -> dict:
+        """{throw_id, V0_mps, V0_mps_std, ..., y0_m_std, chi2_reduced, rms_pos_m, rms_phi_deg: arrays; terms: list}."""
+    def to_dataframe(self) -> Any: ...
+
+class OptimizeResult(_DictView):
+    """The optimal release; to_dict() = `jav_sim optimize --json`."""
+    status: str  # 'ok' or 'starts_disagree'
+    message: str
+    model: str
+    V0_mps: float
+    y0_m: float
+    theta0_deg: float
+    alpha0_deg: float
+    phidot0_rad_s: float
+    distance_m: float
+    flight_time_s: float
+    apex_m: float
+    fixed: dict
+    at_bound: dict
+    curvature: dict
+    starts_agree: bool
+    spread_distance_m: float
+    n_evals: int
+    def brief_report(self) -> str: ...
+    def starts(self) -> dict:
+        """{method: list, theta0_deg, alpha0_deg, phidot0_rad_s, distance_m, n_evals: arrays}."""
+    def to_dataframe(self) -> Any: ...
+
+class DistanceMap:
+    """Distances on theta0 x alpha0 x phidot0; readable as its dict (no ==)."""
+    status: str
+    message: str
+    model: str
+    V0_mps: float
+    y0_m: float
+    theta0_deg: ArrayF
+    alpha0_deg: ArrayF
+    phidot0_rad_s: ArrayF
+    distance_m: ArrayF  # (nT, nA, nP) [m]
+    n_threads: int
+    def to_dict(self) -> dict: ...
+    def __getitem__(self, key: str) -> Any: ...
+    def keys(self) -> Any: ...
+    def brief_report(self) -> str: ...
+    def table(self) -> dict:
+        """{theta0_deg, alpha0_deg, phidot0_rad_s, distance_m}: the rows of `jav_sim map`."""
+    def to_dataframe(self) -> Any: ...
 
 def optimize(V0: float = 16.0, y0: float = 2.0, k: Optional[float] = None, aero: AeroArg = None, *,
              model: Optional[PathArg] = None, effects: Effects = None, javelin: JavelinArg = None,
@@ -257,13 +315,26 @@ def optimize(V0: float = 16.0, y0: float = 2.0, k: Optional[float] = None, aero:
              sd_y0_m: float = 0.05, cov: Union[npt.ArrayLike, PathArg, None] = None,
              scatter_from: Optional[PathArg] = None, wind_mps: float = 0.0, wind_sd_mps: float = 0.0,
              robust_samples: int = 256, check_samples: int = 4096, robust_seed: int = 1,
-             threads: int = 2) -> Union[dict, "RobustOptimizeResult"]:
-    """The dict of `jav_sim optimize --json`: optimal theta0_deg, alpha0_deg, phidot0_rad_s, distance_m.
-    With robust='mean'|'p10'|'p50': a RobustOptimizeResult (to_dict() = `--robust STAT --json`)."""
+             threads: int = 2) -> Union[OptimizeResult, "RobustResult"]:
+    """An OptimizeResult (to_dict() = `jav_sim optimize --json`): optimal theta0_deg, alpha0_deg,
+    phidot0_rad_s, distance_m. With robust='mean'|'p10'|'p50': a RobustResult (to_dict() =
+    `--robust STAT --json`)."""
 
 # --- release scatter (dispersion.hpp) ---
-class DispersionResult:
+class DispersionResult(_DictView):
     """`jav_sim dispersion`: to_dict() is its JSON; the samples are numpy arrays."""
+    status: str
+    message: str
+    model: str
+    n_samples: int
+    seed: int
+    fraction_beyond_alpha_range: float
+    aim: dict
+    scatter: dict
+    distance: dict                # {mean, std, p05, p10, p50, p90, p95} [m]
+    marks_m: ArrayF
+    mark_probability: ArrayF
+    sobol: Optional[dict]
     distance_m: ArrayF            # (N,) [m]
     time_beyond_table_s: ArrayF   # (N,) [s]
     inputs: ArrayF                # (N, 6) V0 [m/s], theta0 [deg], alpha0 [deg], phidot0 [rad/s], y0 [m], wind [m/s]
@@ -272,13 +343,58 @@ class DispersionResult:
     f_B: ArrayF                   # (N,) [m]
     f_AB: ArrayF                  # (N, d) [m]
     n_flights: int
-    def to_dict(self) -> dict: ...
+    def brief_report(self) -> str: ...
+    def samples(self) -> dict:
+        """The CSV columns of `jav_sim dispersion --out` as arrays."""
+    def to_dataframe(self) -> Any: ...
+
+class RobustResult(_DictView):
+    """`jav_sim optimize --robust STAT`: to_dict() is its JSON."""
+    status: str  # 'ok' or 'check_failed'
+    message: str
+    model: str
+    stat: str
+    V0_mps: float
+    y0_m: float
+    theta0_deg: float
+    alpha0_deg: float
+    phidot0_rad_s: float
+    stat_distance_m: float
+    nominal: OptimizeResult
+    nominal_stat_distance_m: float
+    gain_m: float
+    searched: List[float]
+    searched_stat_distance_m: float
+    searched_gain_m: float
+    searched_gain_se_m: float
+    significant: bool
+    move: List[float]
+    why: List[str]
+    n_samples: int
+    n_check: int
+    seed: int
+    check_seed: int
+    check_stat_distance_m: float
+    check_nominal_stat_distance_m: float
+    check_searched_stat_distance_m: float
+    check_holds: bool
+    n_evals: int
+    n_flights: int
     def brief_report(self) -> str: ...
 
-class RobustOptimizeResult:
-    """`jav_sim optimize --robust STAT`: to_dict() is its JSON."""
+RobustOptimizeResult = RobustResult
+
+class CampaignScatter:
+    """An athlete's release scatter; readable as its dict (no ==)."""
+    median: dict
+    sd: dict
+    covariance: ArrayF  # (5, 5)
+    sample_covariance: ArrayF
+    estimation_covariance: ArrayF
+    n_throws: int
+    notes: list
     def to_dict(self) -> dict: ...
-    def brief_report(self) -> str: ...
+    def __getitem__(self, key: str) -> Any: ...
 
 def dispersion(V0: float = 16.0, theta0_deg: float = 42.45, alpha0_deg: float = -0.48,
                phidot0_rad_s: float = -0.458, y0: float = 2.0, *, k: Optional[float] = None,
@@ -293,7 +409,7 @@ def dispersion(V0: float = 16.0, theta0_deg: float = 42.45, alpha0_deg: float = 
                aim_from_campaign: bool = True) -> DispersionResult:
     """Distance distribution, marks and Sobol indices of a scattered release (`jav_sim dispersion`)."""
 
-def campaign_scatter(campaign: PathArg) -> dict:
+def campaign_scatter(campaign: PathArg) -> CampaignScatter:
     """{median, sd, covariance (5, 5), sample_covariance, estimation_covariance, n_throws, notes}."""
 
 def distance_map(V0: float = 16.0, y0: float = 2.0, theta0_deg: Sequence[float] = (30.0, 40.0, 50.0),
@@ -302,8 +418,8 @@ def distance_map(V0: float = 16.0, y0: float = 2.0, theta0_deg: Sequence[float] 
                  pressure_Pa: float = 101325.0, grid: int = 81, alpha0_min_deg: float = -20.0,
                  alpha0_max_deg: float = 20.0, phidot0_min_rad_s: float = -10.0,
                  phidot0_max_rad_s: float = 10.0, threads: int = 2, method: str = "dopri5",
-                 rtol: float = 1e-9) -> dict:
-    """{V0_mps, y0_m, theta0_deg, alpha0_deg, phidot0_rad_s, distance_m (nT, nA, nP), n_threads, model}."""
+                 rtol: float = 1e-9) -> DistanceMap:
+    """DistanceMap: V0_mps, y0_m, theta0_deg, alpha0_deg, phidot0_rad_s, distance_m (nT, nA, nP), n_threads, model."""
 
 def fit(campaign_dir: PathArg, effect: str = "pitch_damping_quadratic", throw_id: Optional[int] = None,
         fig3_k: Optional[float] = None, *, javelin: Optional[PathArg] = None,

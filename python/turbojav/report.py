@@ -487,7 +487,7 @@ def section_optimum(s):
                      f"{o['distance_m']:.3f}", f"{o['loss_per_1deg_alpha0_m']:.3f}",
                      f"{o['loss_per_0.1rad_s_phidot0_m']:.3f}", f"{o['loss_per_1deg_theta0_m']:.3f}",
                      "yes" if o["starts_agree"] else "NO"])
-        (s.out / "optimum.json").write_text(json.dumps(o, indent=2))
+        (s.out / "optimum.json").write_text(json.dumps(o.to_dict(), indent=2))
         lines.append("Optimum by the engine's optimizer (turbojav_core.optimize: DIRECT-L + BOBYQA, "
                      "with 3 extra CRS2 starts checking that the free search finds the same optimum); the loss columns are the "
                      "distance lost for a release error of 1° (α0, θ0) or 0.1 rad/s (φ̇0). Full result "
