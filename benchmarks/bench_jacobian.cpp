@@ -52,6 +52,7 @@
 
 #include "common/stats.hpp"
 #include "integrate/dopri5_step.hpp"
+#include "integrate/serial_vector_ops.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/release.hpp"
 #include "turbojav/residuals.hpp"
@@ -241,178 +242,10 @@ void fill_landing(JacResult& jr, int ns, const double* y, const PMat& S) {
 
 // ---------------------------------------------------------------------------------------------
 // Optional compiled serial N_Vector kernels for the CVODES run (Debian's libsundials_nvecserial
-// is built without optimisation). Installed into the ops table of the vector CVODES clones all
-// its vectors from; plain element-wise loops (rounding may differ from the serial vector's
-// special cases in the last bit). The vector-array operations of the sensitivities fall back to
-// these through SUNDIALS's generic loops.
-namespace fastops {
-using R = realtype;
-inline R* d(N_Vector v) { return NV_DATA_S(v); }
-inline sunindextype n(N_Vector v) { return NV_LENGTH_S(v); }
-void linear_sum(R a, N_Vector x, R b, N_Vector y, N_Vector z) {
-  const R *X = d(x), *Y = d(y);
-  R* Z = d(z);
-  for (sunindextype i = 0, m = n(x); i < m; ++i) Z[i] = a * X[i] + b * Y[i];
-}
-void set_const(R c, N_Vector z) {
-  R* Z = d(z);
-  for (sunindextype i = 0, m = n(z); i < m; ++i) Z[i] = c;
-}
-void prod(N_Vector x, N_Vector y, N_Vector z) {
-  const R *X = d(x), *Y = d(y);
-  R* Z = d(z);
-  for (sunindextype i = 0, m = n(x); i < m; ++i) Z[i] = X[i] * Y[i];
-}
-void divide(N_Vector x, N_Vector y, N_Vector z) {
-  const R *X = d(x), *Y = d(y);
-  R* Z = d(z);
-  for (sunindextype i = 0, m = n(x); i < m; ++i) Z[i] = X[i] / Y[i];
-}
-void scale(R c, N_Vector x, N_Vector z) {
-  const R* X = d(x);
-  R* Z = d(z);
-  for (sunindextype i = 0, m = n(x); i < m; ++i) Z[i] = c * X[i];
-}
-void absv(N_Vector x, N_Vector z) {
-  const R* X = d(x);
-  R* Z = d(z);
-  for (sunindextype i = 0, m = n(x); i < m; ++i) Z[i] = std::fabs(X[i]);
-}
-void inv(N_Vector x, N_Vector z) {
-  const R* X = d(x);
-  R* Z = d(z);
-  for (sunindextype i = 0, m = n(x); i < m; ++i) Z[i] = 1.0 / X[i];
-}
-void add_const(N_Vector x, R b, N_Vector z) {
-  const R* X = d(x);
-  R* Z = d(z);
-  for (sunindextype i = 0, m = n(x); i < m; ++i) Z[i] = X[i] + b;
-}
-R dot(N_Vector x, N_Vector y) {
-  const R *X = d(x), *Y = d(y);
-  R s = 0;
-  for (sunindextype i = 0, m = n(x); i < m; ++i) s += X[i] * Y[i];
-  return s;
-}
-R max_norm(N_Vector x) {
-  const R* X = d(x);
-  R s = 0;
-  for (sunindextype i = 0, m = n(x); i < m; ++i) s = std::max(s, std::fabs(X[i]));
-  return s;
-}
-R wsqr_sum(N_Vector x, N_Vector w) {
-  const R *X = d(x), *W = d(w);
-  R s = 0;
-  for (sunindextype i = 0, m = n(x); i < m; ++i) s += (X[i] * W[i]) * (X[i] * W[i]);
-  return s;
-}
-R wrms_norm(N_Vector x, N_Vector w) { return std::sqrt(wsqr_sum(x, w) / static_cast<R>(n(x))); }
-R wl2_norm(N_Vector x, N_Vector w) { return std::sqrt(wsqr_sum(x, w)); }
-R min_value(N_Vector x) {
-  const R* X = d(x);
-  R s = X[0];
-  for (sunindextype i = 1, m = n(x); i < m; ++i) s = std::min(s, X[i]);
-  return s;
-}
-R l1_norm(N_Vector x) {
-  const R* X = d(x);
-  R s = 0;
-  for (sunindextype i = 0, m = n(x); i < m; ++i) s += std::fabs(X[i]);
-  return s;
-}
-void compare(R c, N_Vector x, N_Vector z) {
-  const R* X = d(x);
-  R* Z = d(z);
-  for (sunindextype i = 0, m = n(x); i < m; ++i) Z[i] = std::fabs(X[i]) >= c ? 1.0 : 0.0;
-}
-booleantype inv_test(N_Vector x, N_Vector z) {
-  const R* X = d(x);
-  R* Z = d(z);
-  booleantype ok = SUNTRUE;
-  for (sunindextype i = 0, m = n(x); i < m; ++i) {
-    if (X[i] == 0.0)
-      ok = SUNFALSE;
-    else
-      Z[i] = 1.0 / X[i];
-  }
-  return ok;
-}
-int linear_combination(int nv, R* c, N_Vector* X, N_Vector z) {
-  R* Z = d(z);
-  for (sunindextype i = 0, m = n(z); i < m; ++i) {
-    R s = c[0] * d(X[0])[i];
-    for (int j = 1; j < nv; ++j) s += c[j] * d(X[j])[i];
-    Z[i] = s;
-  }
-  return 0;
-}
-int scale_add_multi(int nv, R* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
-  const R* X = d(x);
-  for (int j = 0; j < nv; ++j) {
-    const R* Yj = d(Y[j]);
-    R* Zj = d(Z[j]);
-    for (sunindextype i = 0, m = n(x); i < m; ++i) Zj[i] = a[j] * X[i] + Yj[i];
-  }
-  return 0;
-}
-int linear_sum_va(int nv, R a, N_Vector* X, R b, N_Vector* Y, N_Vector* Z) {
-  for (int j = 0; j < nv; ++j) linear_sum(a, X[j], b, Y[j], Z[j]);
-  return 0;
-}
-int scale_va(int nv, R* c, N_Vector* X, N_Vector* Z) {
-  for (int j = 0; j < nv; ++j) scale(c[j], X[j], Z[j]);
-  return 0;
-}
-int const_va(int nv, R c, N_Vector* Z) {
-  for (int j = 0; j < nv; ++j) set_const(c, Z[j]);
-  return 0;
-}
-int wrms_norm_va(int nv, N_Vector* X, N_Vector* W, R* out) {
-  for (int j = 0; j < nv; ++j) out[j] = wrms_norm(X[j], W[j]);
-  return 0;
-}
-void install(N_Vector v) {
-  N_Vector_Ops o = v->ops;
-  // FASTOPS_MASK (debugging): 1 element-wise, 2 norms and reductions, 4 fused, 8 vector arrays.
-  const int mask = std::getenv("FASTOPS_MASK") ? std::atoi(std::getenv("FASTOPS_MASK")) : 15;
-  if (mask & 1) {
-    o->nvlinearsum = linear_sum;
-    o->nvconst = set_const;
-    o->nvprod = prod;
-    o->nvdiv = divide;
-    o->nvscale = scale;
-    o->nvabs = absv;
-    o->nvinv = inv;
-    o->nvaddconst = add_const;
-  }
-  if (mask & 2) {
-    o->nvdotprod = dot;
-    o->nvdotprodlocal = dot;
-    o->nvmaxnorm = max_norm;
-    o->nvmaxnormlocal = max_norm;
-    o->nvwrmsnorm = wrms_norm;
-    o->nvwsqrsumlocal = wsqr_sum;
-    o->nvwl2norm = wl2_norm;
-    o->nvmin = min_value;
-    o->nvminlocal = min_value;
-    o->nvl1norm = l1_norm;
-    o->nvl1normlocal = l1_norm;
-    o->nvcompare = compare;
-    o->nvinvtest = inv_test;
-    o->nvinvtestlocal = inv_test;
-  }
-  if (mask & 4) {
-    o->nvlinearcombination = linear_combination;
-    o->nvscaleaddmulti = scale_add_multi;
-  }
-  if (mask & 8) {
-    o->nvlinearsumvectorarray = linear_sum_va;
-    o->nvscalevectorarray = scale_va;
-    o->nvconstvectorarray = const_va;
-    o->nvwrmsnormvectorarray = wrms_norm_va;
-  }
-}
-}  // namespace fastops
+// is built without optimisation): the Simulator's own (src/integrate/serial_vector_ops.hpp,
+// bit-identical to the serial vector), installed into the ops table of the vector CVODES clones
+// all its vectors from. The vector-array operations of the sensitivities reach them through
+// SUNDIALS's generic loops.
 
 // ---------------------------------------------------------------------------------------------
 // (c) CVODES forward sensitivities.
@@ -423,7 +256,7 @@ struct CvodesConfig {
   bool central_jac = true;  // user fS: J by central differences
   bool errcon = true;       // sensitivities in the local error test
   double rtol = 1e-9;
-  bool fast_ops = false;  // compiled N_Vector kernels (fastops) instead of Debian's
+  bool fast_ops = false;  // compiled N_Vector kernels (use_fast_serial_ops) instead of Debian's
   std::string name() const {
     std::ostringstream os;
     os << "cvodes" << (fast_ops ? "+fast vector ops" : "") << " "
@@ -442,7 +275,8 @@ class CvodesSens {
     rhs_.pb = &pb;
     y_ = N_VNew_Serial(6, ctx_);
     dky_ = N_VNew_Serial(6, ctx_);
-    if (c.fast_ops) fastops::install(y_);  // before any clone: clones copy the ops table
+    if (c.fast_ops)
+      turbojav::detail::use_fast_serial_ops(y_);  // before any clone: clones copy the ops table
     yS_ = N_VCloneVectorArray(NP, y_);
     dkyS_ = N_VCloneVectorArray(NP, y_);
     for (int i = 0; i < 6; ++i) NV_Ith_S(y_, i) = 0.0;
