@@ -640,29 +640,7 @@ void bind_campaign_scatter(py::module_& m) {
                 /*with_eq=*/false);
 }
 
-}  // namespace
-
-void bind_optimize(py::module_& m) {
-  bind_optimize_result(m);
-  bind_distance_map_result(m);
-  bind_dispersion_result(m);
-  bind_robust_result(m);
-  bind_campaign_scatter(m);
-  m.def(
-      "campaign_scatter",
-      [](const std::string& campaign) {
-        CampaignScatter c;
-        {
-          py::gil_scoped_release nogil;
-          c = scatter_from_estimates(load_study(campaign).releases);
-        }
-        return c;
-      },
-      py::arg("campaign"),
-      "Release scatter of a campaign (its estimated releases' covariance less the mean estimation\n"
-      "covariance, as --scatter-from): a CampaignScatter with median {V0_mps, theta0_deg,\n"
-      "alpha0_deg, phidot0_rad_s, y0_m}, sd (same keys), covariance / sample_covariance /\n"
-      "estimation_covariance (5, 5) in those units, n_throws, notes (to_dict(): the same).");
+void def_dispersion(py::module_& m) {
   m.def(
       "dispersion",
       [](double V0, double theta0_deg, double alpha0_deg, double phidot0_rad_s, double y0,
@@ -704,6 +682,9 @@ void bind_optimize(py::module_& m) {
       "intervals; sobol=False: the distribution only; threads (results do not depend on it);\n"
       "model options as optimize(). Returns a DispersionResult (to_dict() = the CLI JSON, numpy\n"
       "samples distance_m, inputs, f_B, f_AB).");
+}
+
+void def_optimize(py::module_& m) {
   m.def(
       "optimize", &run_optimize, py::arg("V0") = 16.0, py::arg("y0") = 2.0,
       py::arg("k") = py::none(), py::arg("aero") = py::none(), py::kw_only(),
@@ -742,6 +723,9 @@ void bind_optimize(py::module_& m) {
       "check_samples independent ones (robust_seed, threads): returns a RobustOptimizeResult "
       "whose\n"
       "to_dict() is `jav_sim optimize --robust STAT --json` (RobustResult).");
+}
+
+void def_distance_map(py::module_& m) {
   m.def("distance_map", &run_map, py::arg("V0") = 16.0, py::arg("y0") = 2.0,
         py::arg("theta0_deg") = std::vector<double>{30.0, 40.0, 50.0}, py::arg("k") = py::none(),
         py::arg("aero") = py::none(), py::kw_only(), py::arg("model") = py::none(),
@@ -757,6 +741,34 @@ void bind_optimize(py::module_& m) {
         "table() = the rows of `jav_sim map` (also readable as the dict it was). grid: points per\n"
         "axis; threads: worker threads; method, rtol: the integrator, defaults as jav_sim map;\n"
         "other arguments as optimize().");
+}
+
+}  // namespace
+
+void bind_optimize(py::module_& m) {
+  bind_optimize_result(m);
+  bind_distance_map_result(m);
+  bind_dispersion_result(m);
+  bind_robust_result(m);
+  bind_campaign_scatter(m);
+  m.def(
+      "campaign_scatter",
+      [](const std::string& campaign) {
+        CampaignScatter c;
+        {
+          py::gil_scoped_release nogil;
+          c = scatter_from_estimates(load_study(campaign).releases);
+        }
+        return c;
+      },
+      py::arg("campaign"),
+      "Release scatter of a campaign (its estimated releases' covariance less the mean estimation\n"
+      "covariance, as --scatter-from): a CampaignScatter with median {V0_mps, theta0_deg,\n"
+      "alpha0_deg, phidot0_rad_s, y0_m}, sd (same keys), covariance / sample_covariance /\n"
+      "estimation_covariance (5, 5) in those units, n_throws, notes (to_dict(): the same).");
+  def_dispersion(m);
+  def_optimize(m);
+  def_distance_map(m);
 }
 
 }  // namespace turbojav::py_bindings

@@ -129,6 +129,47 @@ py::dict campaign_release_table(const CampaignReleases& r) {
   return d;
 }
 
+void bind_campaign_releases(py::module_& m) {
+  using C = CampaignReleases;
+  py::class_<C> cr(m, "CampaignReleases",
+                   "The release estimate of every throw of a campaign (release.hpp): typed\n"
+                   "estimates, table() columns, and to_dict() equal to `jav_sim release DIR "
+                   "--json`\n(also readable as that dict: r['throws']).");
+  cr.def_property_readonly(
+        "status", [](const C& r) { return std::string(to_string(r.status)); },
+        "'ok', or 'partial' when skip_bad skipped throws (see warnings)")
+      .def_readonly("message", &C::message, "'' or 'N throw(s) skipped'")
+      .def("brief_report", &C::brief_report, "One line per throw.")
+      .def_readonly("campaign", &C::campaign, "The campaign folder.")
+      .def_readonly("aero_source", &C::aero_source,
+                    "The aero table used (the JSON's 'aero'): a path, or the reduced tunnel CSV.")
+      .def_readonly("warnings", &C::warnings, "Skipped throws, small track gaps, ...")
+      .def_property_readonly(
+          "throw_id",
+          [](const C& r) {
+            return py::array_t<int>(static_cast<py::ssize_t>(r.throw_id.size()), r.throw_id.data());
+          },
+          "(N,) throw ids, campaign order")
+      .def_readonly("estimates", &C::estimates, "The N ReleaseEstimate objects, campaign order.")
+      .def(
+          "table", [](const C& r) { return campaign_release_table(r); },
+          "Columns {throw_id, V0_mps, V0_mps_std, theta0_deg, ..., y0_m_std, chi2_reduced,\n"
+          "rms_pos_m, rms_phi_deg: arrays; terms: list}, units as the JSON keys.")
+      .def(
+          "to_dataframe",
+          [](const C& r) {
+            return to_dataframe(campaign_release_table(r), "CampaignReleases.to_dataframe()",
+                                "table()");
+          },
+          "table() as a pandas.DataFrame (pandas is optional; ImportError naming it if missing).")
+      .def("__repr__", [](const C& r) {
+        return "<CampaignReleases " + std::to_string(r.estimates.size()) + " throws of " +
+               r.campaign + ">";
+      });
+  def_dict_view(cr, &campaign_releases_dict,
+                "The dict of `jav_sim release DIR --json` (full precision).");
+}
+
 }  // namespace
 
 void bind_release(py::module_& m) {
@@ -201,44 +242,7 @@ void bind_release(py::module_& m) {
       .def("__repr__", [](const E& e) { return "ReleaseEstimate(" + e.brief_report() + ")"; });
   def_dict_view(c, &release_dict, "The dict of `jav_sim release --json` (full precision).");
 
-  using C = CampaignReleases;
-  py::class_<C> cr(m, "CampaignReleases",
-                   "The release estimate of every throw of a campaign (release.hpp): typed\n"
-                   "estimates, table() columns, and to_dict() equal to `jav_sim release DIR "
-                   "--json`\n(also readable as that dict: r['throws']).");
-  cr.def_property_readonly(
-        "status", [](const C& r) { return std::string(to_string(r.status)); },
-        "'ok', or 'partial' when skip_bad skipped throws (see warnings)")
-      .def_readonly("message", &C::message, "'' or 'N throw(s) skipped'")
-      .def("brief_report", &C::brief_report, "One line per throw.")
-      .def_readonly("campaign", &C::campaign, "The campaign folder.")
-      .def_readonly("aero_source", &C::aero_source,
-                    "The aero table used (the JSON's 'aero'): a path, or the reduced tunnel CSV.")
-      .def_readonly("warnings", &C::warnings, "Skipped throws, small track gaps, ...")
-      .def_property_readonly(
-          "throw_id",
-          [](const C& r) {
-            return py::array_t<int>(static_cast<py::ssize_t>(r.throw_id.size()), r.throw_id.data());
-          },
-          "(N,) throw ids, campaign order")
-      .def_readonly("estimates", &C::estimates, "The N ReleaseEstimate objects, campaign order.")
-      .def(
-          "table", [](const C& r) { return campaign_release_table(r); },
-          "Columns {throw_id, V0_mps, V0_mps_std, theta0_deg, ..., y0_m_std, chi2_reduced,\n"
-          "rms_pos_m, rms_phi_deg: arrays; terms: list}, units as the JSON keys.")
-      .def(
-          "to_dataframe",
-          [](const C& r) {
-            return to_dataframe(campaign_release_table(r), "CampaignReleases.to_dataframe()",
-                                "table()");
-          },
-          "table() as a pandas.DataFrame (pandas is optional; ImportError naming it if missing).")
-      .def("__repr__", [](const C& r) {
-        return "<CampaignReleases " + std::to_string(r.estimates.size()) + " throws of " +
-               r.campaign + ">";
-      });
-  def_dict_view(cr, &campaign_releases_dict,
-                "The dict of `jav_sim release DIR --json` (full precision).");
+  bind_campaign_releases(m);
 
   m.def("estimate_release", &run_estimate, py::arg("track"), py::arg("method") = "engine",
         py::arg("sigma_pos_m") = py::none(), py::arg("sigma_phi_deg") = py::none(),
