@@ -169,10 +169,23 @@ std::vector<double> default_re_alphas(const AeroReduction& r);
 /// slope_se,slope_lo,slope_hi,significant,relevant` (one row per alpha and coefficient).
 std::string re_slopes_csv(const AeroReduction& r);
 
-/// Fig. 2 left panel: at each |alpha| of alphas_deg and each speed, the mean and std over runs
-/// (folded samples included):
-/// `alpha_deg,U_mps,Re,n_runs,Cd,Cd_std,Cl,Cl_std,Cm,Cm_std` (Re = mean over runs).
+/// One point of Fig. 2's left panel: the samples at one |alpha| and one speed.
+struct SpeedGroupStats {
+  double alpha_deg = 0.0;               ///< |alpha| [deg]
+  double U_mps = 0.0;                   ///< tunnel speed [m/s]
+  double re = 0.0;                      ///< Reynolds number, mean over the runs [-]
+  int n_runs = 0;                       ///< samples in the group
+  std::array<double, 3> mean{}, std{};  ///< Cd, Cl, Cm [-]; std over runs (NaN with one run)
+};
+
+/// @brief Fig. 2 left panel: at each |alpha| of alphas_deg (in that order) and each speed
+/// (ascending), the mean and std over runs (folded samples included).
 /// @throws InvalidInput naming an alpha with no samples
+std::vector<SpeedGroupStats> coefficients_vs_re(const WindTunnelData& data, const JavelinModel& jav,
+                                                const std::vector<double>& alphas_deg);
+
+/// coefficients_vs_re() as CSV `alpha_deg,U_mps,Re,n_runs,Cd,Cd_std,Cl,Cl_std,Cm,Cm_std` (a std
+/// cell is empty with one run). @throws InvalidInput naming an alpha with no samples
 std::string coefficients_vs_re_csv(const WindTunnelData& data, const JavelinModel& jav,
                                    const std::vector<double>& alphas_deg);
 

@@ -711,11 +711,10 @@ std::string re_slopes_csv(const AeroReduction& r) {
   return os.str();
 }
 
-std::string coefficients_vs_re_csv(const WindTunnelData& data, const JavelinModel& jav,
-                                   const std::vector<double>& alphas_deg) {
+std::vector<SpeedGroupStats> coefficients_vs_re(const WindTunnelData& data, const JavelinModel& jav,
+                                                const std::vector<double>& alphas_deg) {
   validate_wind_tunnel(data);
-  std::ostringstream os;
-  os << "alpha_deg,U_mps,Re,n_runs,Cd,Cd_std,Cl,Cl_std,Cm,Cm_std\n";
+  std::vector<SpeedGroupStats> out;
   for (double a : alphas_deg) {
     // Group the samples at this alpha by speed.
     std::vector<double> speeds;
@@ -752,14 +751,33 @@ std::string coefficients_vs_re_csv(const WindTunnelData& data, const JavelinMode
         re.push_back(d.re);
         for (int k = 0; k < 3; ++k) c[k].push_back(d.c[k]);
       }
-      os << format_double(std::fabs(a)) << "," << format_double(speeds[g]) << ","
-         << format_double(mean_of(re)) << "," << re.size();
+      SpeedGroupStats row;
+      row.alpha_deg = std::fabs(a);
+      row.U_mps = speeds[g];
+      row.re = mean_of(re);
+      row.n_runs = static_cast<int>(re.size());
       for (int k = 0; k < 3; ++k) {
-        os << "," << format_double(mean_of(c[k])) << ",";
-        if (c[k].size() >= 2) os << format_double(std_of(c[k]));  // empty: one run only
+        row.mean[k] = mean_of(c[k]);
+        row.std[k] = c[k].size() >= 2 ? std_of(c[k]) : std::numeric_limits<double>::quiet_NaN();
       }
-      os << "\n";
+      out.push_back(row);
     }
+  }
+  return out;
+}
+
+std::string coefficients_vs_re_csv(const WindTunnelData& data, const JavelinModel& jav,
+                                   const std::vector<double>& alphas_deg) {
+  std::ostringstream os;
+  os << "alpha_deg,U_mps,Re,n_runs,Cd,Cd_std,Cl,Cl_std,Cm,Cm_std\n";
+  for (const SpeedGroupStats& row : coefficients_vs_re(data, jav, alphas_deg)) {
+    os << format_double(row.alpha_deg) << "," << format_double(row.U_mps) << ","
+       << format_double(row.re) << "," << row.n_runs;
+    for (int k = 0; k < 3; ++k) {
+      os << "," << format_double(row.mean[k]) << ",";
+      if (row.n_runs >= 2) os << format_double(row.std[k]);  // empty: one run only
+    }
+    os << "\n";
   }
   return os.str();
 }
