@@ -101,6 +101,43 @@ py::object run_fit(const py::object& campaign_dir, const std::string& effect,
   return d;
 }
 
+// Per-throw columns (campaign order) as numpy arrays: the "throws" rows of the JSON.
+struct FitColumn {
+  const char* name;
+  bool final;  // from final_throws (simulation B), else baseline_throws (simulation A)
+  double ThrowErrors::*field;
+  const char* doc;
+};
+const FitColumn kFitColumns[] = {
+    {"tape_m", false, &ThrowErrors::distance_tape_m, "tape distances [m] per throw"},
+    {"baseline_distance_m", false, &ThrowErrors::distance_sim_m,
+     "simulation A distances [m] per throw"},
+    {"final_distance_m", true, &ThrowErrors::distance_sim_m,
+     "fitted simulation B distances [m] per throw"},
+    {"baseline_error_pct", false, &ThrowErrors::distance_error_pct,
+     "simulation A signed distance errors against the tape [%] per throw"},
+    {"final_error_pct", true, &ThrowErrors::distance_error_pct,
+     "simulation B signed distance errors against the tape [%] per throw"}};
+
+py::array_t<double> fit_column(const FitCampaignResult& r, const FitColumn& col) {
+  std::vector<double> v;
+  for (auto& e : col.final ? r.final_throws : r.baseline_throws) v.push_back(e.*col.field);
+  return to_array(v);
+}
+
+py::array_t<int> fit_throw_ids(const FitCampaignResult& r) {
+  std::vector<int> v;
+  for (auto& e : r.baseline_throws) v.push_back(e.id);
+  return py::array_t<int>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+
+py::dict fit_throw_table(const FitCampaignResult& r) {
+  py::dict d;
+  d["throw_id"] = fit_throw_ids(r);
+  for (const FitColumn& col : kFitColumns) d[col.name] = fit_column(r, col);
+  return d;
+}
+
 void bind_fit_campaign_result(py::module_& m) {
   using R = FitCampaignResult;
   py::class_<R> c(m, "FitCampaignResult",
@@ -116,14 +153,7 @@ void bind_fit_campaign_result(py::module_& m) {
                     "Gauss-Newton sigma of param, scaled by the reduced chi^2")
       .def_readonly("rms_normalised", &R::rms_normalised,
                     "normalised RMS residual of the fit (1 = camera noise)")
-      .def_property_readonly(
-          "throw_id",
-          [](const R& r) {
-            std::vector<int> v;
-            for (auto& e : r.baseline_throws) v.push_back(e.id);
-            return py::array_t<int>(static_cast<py::ssize_t>(v.size()), v.data());
-          },
-          "throw ids, campaign order (int array)")
+      .def_property_readonly("throw_id", &fit_throw_ids, "throw ids, campaign order (int array)")
       .def_property_readonly("fig3_series", &fig3_series,
                              "Fig. 3 as {'measured', 'simulation_A', 'simulation_B'} -> {t_s [s], "
                              "x_m, y_m [m], phi_deg, alpha_deg [deg]} arrays (empty without "
@@ -131,31 +161,18 @@ void bind_fit_campaign_result(py::module_& m) {
       .def("brief_report", &R::brief_report,
            "one line: status, parameter with sigma, median |distance error| A -> B")
       .def("__repr__", [](const R& r) { return "FitCampaignResult(" + r.brief_report() + ")"; });
-  // Per-throw columns (campaign order) as numpy arrays: the "throws" rows of the JSON.
-  struct Column {
-    const char* name;
-    bool final;  // from final_throws (simulation B), else baseline_throws (simulation A)
-    double ThrowErrors::*field;
-    const char* doc;
-  };
-  for (const Column& col :
-       {Column{"tape_m", false, &ThrowErrors::distance_tape_m, "tape distances [m] per throw"},
-        Column{"baseline_distance_m", false, &ThrowErrors::distance_sim_m,
-               "simulation A distances [m] per throw"},
-        Column{"final_distance_m", true, &ThrowErrors::distance_sim_m,
-               "fitted simulation B distances [m] per throw"},
-        Column{"baseline_error_pct", false, &ThrowErrors::distance_error_pct,
-               "simulation A signed distance errors against the tape [%] per throw"},
-        Column{"final_error_pct", true, &ThrowErrors::distance_error_pct,
-               "simulation B signed distance errors against the tape [%] per throw"}})
+  for (const FitColumn& col : kFitColumns)
     c.def_property_readonly(
-        col.name,
-        [col](const R& r) {
-          std::vector<double> v;
-          for (auto& e : col.final ? r.final_throws : r.baseline_throws) v.push_back(e.*col.field);
-          return to_array(v);
-        },
-        col.doc);
+        col.name, [col](const R& r) { return fit_column(r, col); }, col.doc);
+  c.def("table", &fit_throw_table,
+        "Per-throw columns {throw_id, tape_m, baseline_distance_m, final_distance_m,\n"
+        "baseline_error_pct, final_error_pct: arrays}, campaign order (the JSON's throws).")
+      .def(
+          "to_dataframe",
+          [](const R& r) {
+            return to_dataframe(fit_throw_table(r), "FitCampaignResult.to_dataframe()", "table()");
+          },
+          "table() as a pandas.DataFrame (pandas is optional; ImportError naming it if missing).");
   def_dict_view(c, &fit_dict, "The dict of `jav_sim fit --json` (the same JSON text).");
 }
 

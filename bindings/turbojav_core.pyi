@@ -478,6 +478,9 @@ class FitCampaignResult:
     final_error_pct: np.ndarray
     fig3_series: dict  # {'measured', 'simulation_A', 'simulation_B'} -> {column: np.ndarray}
     def brief_report(self) -> str: ...
+    def table(self) -> dict:
+        """{throw_id, tape_m, baseline_distance_m, final_distance_m, baseline_error_pct, final_error_pct}."""
+    def to_dataframe(self) -> Any: ...
     def to_dict(self) -> dict:
         """The dict of `jav_sim fit --json`."""
     def __getitem__(self, key: str) -> object: ...

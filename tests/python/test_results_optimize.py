@@ -2,7 +2,7 @@
 campaign's release estimates bound under their C++ names (OptimizeResult, DistanceMap,
 DispersionResult, RobustResult, CampaignScatter, CampaignReleases), typed fields equal to the
 entries of to_dict(), to_dict() equal to the CLI's JSON, series as numpy arrays, and
-to_dataframe() with pandas optional."""
+to_dataframe() with pandas optional (also FitCampaignResult's per-throw table)."""
 import numpy as np
 import pytest
 
@@ -161,3 +161,15 @@ def test_campaign_scatter_is_typed(tc, data_dir):
         assert getattr(s, k).shape == (5, 5)
         np.testing.assert_array_equal(getattr(s, k), d[k])
     assert s["n_throws"] == 35  # readable as the dict it was
+
+
+def test_fit_campaign_table_is_the_json_throws(tc, jav_sim, data_dir):
+    c = data_dir / "campaign"
+    r = tc.fit_campaign(c)
+    cli = jav_sim("fit", c, "--json")
+    t = r.table()
+    assert list(t) == ["throw_id", "tape_m", "baseline_distance_m", "final_distance_m",
+                       "baseline_error_pct", "final_error_pct"]
+    for k, v in t.items():
+        assert isinstance(v, np.ndarray) and list(v) == [x[k] for x in cli["throws"]], k
+    _dataframe_or_import_error(r, t)
