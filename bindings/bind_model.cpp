@@ -152,9 +152,7 @@ py::tuple evaluate(const AeroTable& t, CArray alpha_deg, CArray re) {
   return py::make_tuple(cd, cl, cm);
 }
 
-}  // namespace
-
-void bind_model(py::module_& m) {
+void bind_aero_table(py::module_& m) {
   py::class_<AeroTable>(
       m, "AeroTable",
       "Measured Cd, Cl, Cm(alpha [, Re]) as a mirrored natural cubic spline.\n\n"
@@ -231,7 +229,9 @@ void bind_model(py::module_& m) {
            << (t.has_reynolds() ? ", with Re slopes" : "") << ")";
         return os.str();
       });
+}
 
+void bind_javelin(py::module_& m) {
   py::class_<JavelinModel>(m, "Javelin", "Mass and geometry of a turbo-jav (Table 1 defaults), SI.")
       .def(py::init([](double length_m, double mass_kg, double diameter_m, double area_m2,
                        double com_from_tip_m, double inertia_kgm2) {
@@ -272,7 +272,13 @@ void bind_model(py::module_& m) {
            << ", com_from_tip_m=" << j.com_from_tip_m << ", inertia_kgm2=" << j.inertia_kgm2 << ")";
         return os.str();
       });
+}
 
+}  // namespace
+
+void bind_model(py::module_& m) {
+  bind_aero_table(m);
+  bind_javelin(m);
   m.def(
       "air",
       [](double temperature_C, double pressure_Pa) {
