@@ -248,6 +248,9 @@ void bind_analysis_types(py::module_& m) {
                     "list of DataCheck on the data as given")
       .def_readonly("data_checks_corrected", &AnalysisResult::data_checks_corrected,
                     "the checks after the selected instrument terms correct the data")
+      .def_readonly("release_camera_suspect", &AnalysisResult::release_camera_suspect,
+                    "the cameras disagree while the field track's free fall and the tape agree "
+                    "with the field camera: the release camera is the likely culprit")
       .def_readonly("selected_terms", &AnalysisResult::selected_terms, "list of SelectedTerm")
       .def_readonly("selected", &AnalysisResult::selected,
                     "selected term names (empty: nothing selected)")

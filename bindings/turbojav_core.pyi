@@ -454,6 +454,7 @@ class AnalysisResult:
     explanation: str
     data_checks: list[DataCheck]
     data_checks_corrected: list[DataCheck]
+    release_camera_suspect: bool
     selected_terms: list[SelectedTerm]
     selected: list[str]
     nominal_rms_normalised: float
