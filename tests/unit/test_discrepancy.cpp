@@ -83,6 +83,14 @@ Study synthetic_study(const EffectList& truth, int n_throws, std::uint64_t seed)
   return s;
 }
 
+// The library model of the band cases: the nominal model with the paper's damping (analyze's
+// finding on such a campaign).
+FlightModel with_paper_damping(const Study& s) {
+  FlightModel lib = s.nominal;
+  lib.effects.push_back(make_effect("pitch_damping_quadratic", {0.9}));
+  return lib;
+}
+
 FitProblem problem_of(const Study& s, std::vector<EffectSpec> effects) {
   FitProblem p;
   p.base_model = s.nominal;
@@ -270,8 +278,7 @@ TEST_CASE(
   constexpr double kAmp = 0.15, kWidth_deg = 30.0;
   const auto band = std::make_shared<CmBand>(kAmp, kWidth_deg);
   const Study s = synthetic_study({make_effect("pitch_damping_quadratic", {0.9}), band}, 20, 7);
-  FlightModel lib = s.nominal;
-  lib.effects.push_back(make_effect("pitch_damping_quadratic", {0.9}));
+  const FlightModel lib = with_paper_damping(s);
   DiscrepancyOptions o;
   o.rtol = 1e-8;
   const DiscrepancyResult r = fit_discrepancy(s, lib, o);
@@ -325,8 +332,7 @@ TEST_CASE(
 TEST_CASE("discrepancy: on a null campaign the correction is consistent with zero",
           "[unit][.slow]") {
   const Study s = synthetic_study({make_effect("pitch_damping_quadratic", {0.9})}, 20, 8);
-  FlightModel lib = s.nominal;
-  lib.effects.push_back(make_effect("pitch_damping_quadratic", {0.9}));
+  const FlightModel lib = with_paper_damping(s);
   const DiscrepancyResult r = fit_discrepancy(s, lib, {});
   INFO(r.brief_report());
   REQUIRE(r.status != Status::kFailed);
@@ -354,8 +360,7 @@ TEST_CASE("discrepancy: the band is honest over seeds, the peak found in every o
   for (std::uint64_t seed = 21; seed < 29; ++seed) {
     const Study s =
         synthetic_study({make_effect("pitch_damping_quadratic", {0.9}), band}, 20, seed);
-    FlightModel lib = s.nominal;
-    lib.effects.push_back(make_effect("pitch_damping_quadratic", {0.9}));
+    const FlightModel lib = with_paper_damping(s);
     const DiscrepancyResult r = fit_discrepancy(s, lib, {});
     INFO("seed " << seed << ": " << r.brief_report());
     REQUIRE(r.wins);
@@ -391,8 +396,7 @@ TEST_CASE(
     s.fit_throws[id - 1] = other.fit_throws[id - 1];
     s.fit_throws[id - 1].id = id;
   }
-  FlightModel lib = s.nominal;
-  lib.effects.push_back(make_effect("pitch_damping_quadratic", {0.9}));
+  const FlightModel lib = with_paper_damping(s);
   DiscrepancyOptions o;
   o.rtol = 1e-8;
   const DiscrepancyResult r = fit_discrepancy(s, lib, o);
