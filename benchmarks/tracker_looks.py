@@ -9,13 +9,14 @@ attitude). Prints one Markdown row per clip and a pooled z line.
 
   python3 benchmarks/tracker_looks.py --bin build/apps --out /tmp/looks \
       --clips release:dusk:9 field:bright+bayer:9 ...
-A clip is camera:look:seed[:frames]; the field camera is the preset (1920 x 1080, whole flight)
+A clip is camera:look:seed[:frames] or sample:release / sample:field (the bundled footage); the field camera is the preset (1920 x 1080, whole flight)
 unless --small-field (480 x 300, 30 frames, the tests' field clip) is given.
 """
 import argparse
 import csv
 import math
 import os
+import resource
 import subprocess
 import sys
 import time
@@ -43,18 +44,26 @@ def rms(v):
 def run_clip(args, cam, look, seed, frames):
     name = f"{cam}_{look.replace('+', '_')}_{seed}"
     video = os.path.join(args.out, name + ".mp4")
+    truth_csv = os.path.join(args.out, name + ".truth.csv")
+    if cam == "sample":  # the bundled footage: sample:release or sample:field
+        name = f"sample_{look}"
+        video = os.path.join(args.data, "footage", name + ".mp4")
+        truth_csv = os.path.join(args.data, "footage", name + ".truth.csv")
     cmd = [os.path.join(args.bin, "jav_render", "jav_render"), video, "--camera", cam, "--look", look,
            "--seed", str(seed)]
     if frames:
         cmd += ["--frames", str(frames)]
-    if not (args.reuse and os.path.exists(video)):
+    if cam != "sample" and not (args.reuse and os.path.exists(video)):
         subprocess.run(cmd, check=True, stderr=subprocess.DEVNULL)
-    track = os.path.join(args.out, name + ".track.csv")
+    track = os.path.join(args.out, name + args.tag + ".track.csv")
     t0 = time.time()
-    rc = subprocess.run([os.path.join(args.bin, "jav_track", "jav_track"), video, "--out", track],
-                        stderr=subprocess.DEVNULL).returncode
+    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    rc = subprocess.run([os.path.join(args.bin, "jav_track", "jav_track"), video, "--out", track]
+                        + args.track_args.split(), stderr=subprocess.DEVNULL).returncode
     wall = time.time() - t0
-    truth = {int(r["frame"]): r for r in read_rows(os.path.join(args.out, name + ".truth.csv"))}
+    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (ru1.ru_utime + ru1.ru_stime) - (ru0.ru_utime + ru0.ru_stime)
+    truth = {int(r["frame"]): r for r in read_rows(truth_csv)}
     got = {int(r["frame"]): r for r in read_rows(track)} if rc in (0, 3) else {}
     in_view = [f for f, r in truth.items() if float(r["in_view"]) >= 1.0]
     com, along, phi, za, zc, zp = [], [], [], [], [], []
@@ -77,7 +86,7 @@ def run_clip(args, cam, look, seed, frames):
             "com_med": quantile(com, 0.5), "com_p95": quantile(com, 0.95),
             "along_mean": sum(along) / len(along) if along else float("nan"),
             "phi_med": quantile(phi, 0.5), "phi_p95": quantile(phi, 0.95),
-            "za": za, "zc": zc, "zp": zp, "fps": n / wall}
+            "za": za, "zc": zc, "zp": zp, "fps": n / wall, "cpu_fps": n / max(cpu, 1e-9)}
 
 
 def main():
@@ -86,15 +95,19 @@ def main():
     ap.add_argument("--out", default="/tmp/turbojav_looks", help="scratch folder for the clips")
     ap.add_argument("--clips", nargs="+", required=True, help="camera:look:seed[:frames]")
     ap.add_argument("--reuse", action="store_true", help="keep clips already rendered in --out")
+    ap.add_argument("--track-args", default="", help="extra jav_track arguments, e.g. --flank-ends")
+    ap.add_argument("--data", default="data", help="the data folder (for sample:release, sample:field)")
+    ap.add_argument("--tag", default="", help="suffix of the track CSV names (keeps runs apart)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     print("| footage | found / in view | CoM median mm | CoM p95 mm | along mean mm | phi median deg "
-          "| phi p95 deg | z rms along / cross / phi | frames/s |")
+          "| phi p95 deg | z rms along / cross / phi | frames/s wall / CPU |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     za, zc, zp = [], [], []
     for spec in args.clips:
         parts = spec.split(":")
-        cam, look, seed = parts[0], parts[1], int(parts[2])
+        cam, look = parts[0], parts[1]
+        seed = int(parts[2]) if len(parts) > 2 else 0
         frames = int(parts[3]) if len(parts) > 3 else 0
         r = run_clip(args, cam, look, seed, frames)
         za += r["za"]
@@ -102,7 +115,7 @@ def main():
         zp += r["zp"]
         print(f"| {r['name']} | {r['found']}/{r['in_view']} | {r['com_med']:.2f} | {r['com_p95']:.2f} | "
               f"{r['along_mean']:+.2f} | {r['phi_med']:.3f} | {r['phi_p95']:.3f} | "
-              f"{rms(r['za']):.2f} / {rms(r['zc']):.2f} / {rms(r['zp']):.2f} | {r['fps']:.1f} |", flush=True)
+              f"{rms(r['za']):.2f} / {rms(r['zc']):.2f} / {rms(r['zp']):.2f} | {r['fps']:.1f} / {r['cpu_fps']:.1f} |", flush=True)
     print(f"pooled over {len(za)} frames: rms z along {rms(za):.2f}, cross {rms(zc):.2f}, phi {rms(zp):.2f}")
     return 0
 

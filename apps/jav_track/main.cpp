@@ -40,7 +40,7 @@ struct Tracked {
 };
 
 Tracked track_one(const std::string& video, const std::string& calib, const std::string& overlay,
-                  bool quiet) {
+                  bool quiet, bool flank_ends) {
   Tracked t;
   {
     struct stat st;
@@ -50,6 +50,7 @@ Tracked track_one(const std::string& video, const std::string& calib, const std:
   TrackOptions o;
   o.javelin = default_javelin();
   o.overlay_path = overlay;
+  o.silhouette_fit = !flank_ends;
   auto shown = std::make_shared<bool>(false);
   if (!quiet) {
     o.progress = [video, shown](long done, long total) {
@@ -124,7 +125,10 @@ int run(int argc, char** argv) {
               "DIR/tracks/flight/throw_NN.csv (t_s,x_m,y_m,phi_deg and the "
               "three sigma columns)")
       .option("throw-id", "N", "throw number NN for --campaign-dir")
-      .flag("json", "print one JSON object on stdout (text goes to stderr)");
+      .flag("json", "print one JSON object on stdout (text goes to stderr)")
+      .flag("flank-ends",
+            "place each end from its own flank instead of the joint silhouette fit (the\n"
+            "method before it; for comparison)");
   p.epilog(
       "Frames where the javelin is not found have quality 0: they are left out of the CSV's data\n"
       "rows and listed in place as '# not found: frame,t_s,...' comment lines, never\n"
@@ -150,7 +154,8 @@ int run(int argc, char** argv) {
       throw DataError(campaign_dir, 0,
                       "--campaign-dir: no such folder (create it, with throws.csv, first)");
   }
-  const Tracked main = track_one(p.arg(0), p.get("calib"), p.get("overlay"), json);
+  const Tracked main = track_one(p.arg(0), p.get("calib"), p.get("overlay"), json,
+                                 p.flag_set("flank-ends"));
   nlohmann::json out;
   out["video"] = p.arg(0);
   out["calibration"] = main.cal.source;
@@ -191,7 +196,7 @@ int run(int argc, char** argv) {
   std::vector<std::pair<std::string, std::string>> files;
   if (p.given("out")) files.push_back({p.get("out"), main.res.csv()});
   if (p.given("field")) {
-    const Tracked field = track_one(p.get("field"), p.get("field-calib"), "", json);
+    const Tracked field = track_one(p.get("field"), p.get("field-calib"), "", json, p.flag_set("flank-ends"));
     out["field"] = {{"video", p.get("field")},
                     {"calibration", field.cal.source},
                     {"status", status_name(field.res.status)},

@@ -113,6 +113,10 @@ struct TrackOptions {
                                       ///< fraction of length_m in the world ...
   double max_length_fraction = 2.5;   ///< ... and at most this (motion blur lengthens it)
   std::string overlay_path;           ///< non-empty: write a checking video here
+  /// Place the ends by the joint fit of the blurred outline to each frame's along-axis profile,
+  /// the known length a prior (false: each end from its own flank, the tracker before #15's
+  /// silhouette fit; kept for comparison)
+  bool silhouette_fit = true;
   /// Progress callback (frames done, frames expected or -1); called every few frames.
   std::function<void(long, long)> progress;
   /// @throws InvalidInput naming the field

@@ -15,6 +15,7 @@
 #include <random>
 #include <sstream>
 
+#include "javelin_outline.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/simulate.hpp"
@@ -56,10 +57,12 @@ cv::Mat smooth_noise(cv::Size size, double cell, std::mt19937_64& rng) {
 struct Outline {
   std::vector<std::array<double, 2>> tip, body;
 };
+// The geometry is the one the tracker's silhouette fit uses (javelin_outline.hpp).
 Outline outline(const JavelinModel& jm, double fin_span_m) {
-  const double L = jm.length_m, R = 0.5 * jm.diameter_m * 0.8;
-  const double c = 0.1 * L;  // tip length
-  const double fin_root = 0.78 * L, fin_half = std::max(R, 0.5 * fin_span_m);
+  const track_detail::JavelinOutline jo = track_detail::JavelinOutline::turbo_jav(jm, fin_span_m);
+  const double L = jo.length_m, R = jo.tube_half_width_m;
+  const double c = jo.tip_length_m;  // tip length
+  const double fin_root = jo.fin_root_m, fin_half = jo.fin_half_span_m;
   Outline o;
   constexpr int kN = 12;
   // Tip (ogive): r = R (1 - (1 - a/c)^2), closed along a = c.

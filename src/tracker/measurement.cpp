@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
+#include "javelin_outline.hpp"
+#include "silhouette_fit.hpp"
 #include "track_passes.hpp"
 
 namespace turbojav::track_detail {
@@ -283,6 +286,10 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
   m.flank_b_px = kStep * eb.flank;
   m.snr = body / std::max(noise, 1e-9);
   m.d_px = d;
+  m.profile = std::move(P);
+  m.prof_valid = std::move(valid);
+  m.prof_s0 = s0;
+  m.prof_origin = org + c;
   m.ok = true;
   return m;
 }
@@ -386,6 +393,75 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
   return raw;
 }
 
+long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinModel& jm) {
+  // The length prior's 1-sigma: kLengthPriorRel of the length plus kLengthPriorAbs_px (the
+  // world length is known; the image scale at the frame comes from the calibration, so what
+  // remains is the outline's own approximation and sub-pixel sampling).
+  constexpr double kLengthPriorRel = 0.01, kLengthPriorAbs_px = 0.2;
+  // Fixed point spread: the pixel footprint (1 px box) and the bilinear sampling of the strip
+  // (a triangle of sd 0.41 px) together have sd ~0.5 px, a box of 1.5-1.7 px; the codec and
+  // the optics add a little, the fitted blur takes what is left.
+  constexpr double kPsf_px = 1.5;
+  // A fit that moves the tip by more than this fraction of the length from where the flanks
+  // put it has locked onto something else (clutter, a bird): the flank ends are kept.
+  constexpr double kMaxShift = 0.25;
+  const JavelinOutline ol = JavelinOutline::turbo_jav(jm);
+  const double L = jm.length_m;
+  long n_fitted = 0;
+  for (auto& r : raw) {
+    if (!r.ok || r.m.profile.empty() || (r.m.cut_a && r.m.cut_b)) continue;
+    Measure& m = r.m;
+    const Vec2 d = m.d_px;
+    auto s_of = [&](Vec2 p) { return dot(p - m.prof_origin, d); };
+    double len_px = kNaN;
+    try {
+      const Vec2 e = (1.0 / std::max(norm(r.wb - r.wa), 1e-12)) * (r.wb - r.wa);
+      const Vec2 w0 = m.cut_a ? r.wb - L * e : m.cut_b ? r.wa : 0.5 * (r.wa + r.wb) - (0.5 * L) * e;
+      len_px = norm(to_pixel(cal, w0 + L * e) - to_pixel(cal, w0));
+    } catch (const std::exception&) {
+      continue;
+    }
+    if (!(len_px > 4)) continue;
+    SilhouetteFitInput in;
+    in.profile = m.profile;
+    in.valid = m.prof_valid;
+    in.s0_px = m.prof_s0;
+    in.step_px = 0.5;
+    const double sa = s_of(m.end_a), sb = s_of(m.end_b);
+    in.tip_at_high_s = sb > sa;
+    const double sg = in.tip_at_high_s ? 1.0 : -1.0;
+    in.s_tip0_px = m.cut_a ? sb : m.cut_b ? sa + sg * len_px : 0.5 * (sa + sb) + 0.5 * sg * len_px;
+    const double flank = m.cut_a   ? m.flank_b_px
+                         : m.cut_b ? m.flank_a_px
+                                   : std::min(m.flank_a_px, m.flank_b_px);
+    in.blur0_px = std::max(0.3, flank - kPsf_px);
+    in.length_prior_px = len_px;
+    in.sigma_length_px = kLengthPriorRel * len_px + kLengthPriorAbs_px;
+    in.psf_px = kPsf_px;
+    in.window_margin_px = in.blur0_px + 0.1 * len_px + 4.0;
+    const SilhouetteFitResult f = fit_silhouette(in, ol, jm.com_from_tip_m);
+    if (!f.ok || std::fabs(f.s_tip_px - in.s_tip0_px) > kMaxShift * len_px) continue;
+    if (!m.cut_b) m.end_b = m.prof_origin + f.s_tip_px * d;
+    if (!m.cut_a) m.end_a = m.prof_origin + (f.s_tip_px - sg * f.length_px) * d;
+    m.fitted = true;
+    m.fit_blur_px = f.blur_px;
+    m.fit_sd_com_px = f.sd_com_px;
+    m.fit_length_px = f.length_px;
+    try {
+      r.wa = to_world(cal, m.end_a);
+      r.wb = to_world(cal, m.end_b);
+    } catch (const std::exception&) {
+      r.ok = false;
+      continue;
+    }
+    if (!(std::isfinite(r.wa.x) && std::isfinite(r.wa.y) && std::isfinite(r.wb.x) &&
+          std::isfinite(r.wb.y)))
+      r.ok = false;
+    ++n_fitted;
+  }
+  return n_fitted;
+}
+
 EndExtensions end_extensions(const std::vector<Raw>& raw, double L) {
   // At least kMinFrames complete silhouettes for the medians; fewer: half the excess (>= 0) each.
   constexpr size_t kMinFrames = 8;
@@ -425,9 +501,10 @@ void debug_measurements(const std::vector<Raw>& raw, double blur_m) {
     if (!r.ok) continue;
     std::fprintf(stderr,
                  "meas %zu snr %.2f len_m %.4f blur_m %.4f cut %d %d lev %.1f %.1f end_a %.2f %.2f "
-                 "end_b %.2f %.2f\n",
+                 "end_b %.2f %.2f fit %d blur %.2f px sd_com %.3f px len %.2f px\n",
                  i, r.m.snr, norm(r.wb - r.wa), blur_m, r.m.cut_a, r.m.cut_b, r.m.level_a,
-                 r.m.level_b, r.m.end_a.x, r.m.end_a.y, r.m.end_b.x, r.m.end_b.y);
+                 r.m.level_b, r.m.end_a.x, r.m.end_a.y, r.m.end_b.x, r.m.end_b.y, r.m.fitted,
+                 r.m.fit_blur_px, r.m.fit_sd_com_px, r.m.fit_length_px);
   }
 }
 

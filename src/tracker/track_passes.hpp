@@ -127,6 +127,16 @@ struct Measure {
   double snr = 0;
   Vec2 d_px;
   double flank_a_px = 0, flank_b_px = 0;  // width of each end's flank (blur, taper) [px]
+  // The along-axis profile the ends were measured on (for the silhouette fit): sample i at
+  // prof_origin + (prof_s0 + 0.5 i) d_px in the frame's pixels.
+  std::vector<double> profile;
+  std::vector<char> prof_valid;
+  double prof_s0 = 0;
+  Vec2 prof_origin;
+  // The silhouette fit (refit_ends): whether it placed the ends, its blur length and the sd of
+  // the centre of mass along the axis from its curvature [px].
+  bool fitted = false;
+  double fit_blur_px = kNaN, fit_sd_com_px = kNaN, fit_length_px = kNaN;
 };
 
 /// The measured silhouette of one frame: pixels and world ends.
@@ -146,6 +156,11 @@ struct Raw {
 /// Measure the picked candidate of every frame.
 std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vector<int>& pick,
                                 const Calibration& cal, double L, int width_px, int height_px);
+/// The joint silhouette fit (silhouette_fit.hpp) of every measured frame, after orient() (b =
+/// tip): the ends, not cut by the border, are replaced by those of the blurred outline fitted
+/// to the frame's profile with the known length as a prior (then mapped to the world again).
+/// A frame whose fit fails keeps its flank ends. Returns the number of frames fitted.
+long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinModel& jm);
 /// How far each end, as measured, lies beyond the true end along the axis [m] (call after
 /// orient(): b = tip). The known length: the complete silhouettes' median excess over L (blur,
 /// and an end found short, e.g. a tapered tip of low contrast, makes it negative) is shared

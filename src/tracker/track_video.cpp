@@ -146,6 +146,8 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   // Blur estimate: median excess length of complete silhouettes (used for cut ones).
   const double blur_m = median_excess_length(raw, L);
   const std::vector<Vec2> dir = orient(raw, L);
+  // Both ends jointly: the blurred outline fitted to each frame's profile, the length a prior.
+  if (o.silhouette_fit) refit_ends(raw, cal, o.javelin);
   if (debug) debug_measurements(raw, blur_m);
   // The known length: how the clip's median excess over it is shared between the two ends.
   const EndExtensions ext = end_extensions(raw, L);

@@ -8,11 +8,13 @@
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "catch.hpp"
 #include "footage_render.hpp"
+#include "silhouette_fit.hpp"
 #include "turbojav/campaign.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
@@ -814,4 +816,125 @@ TEST_CASE("a look combination no other test uses (bright sky + sun glare, seed 3
   CHECK(rms(e.z_along) <= kZRmsMax);
   CHECK(rms(e.z_cross) <= kZRmsMax);
   CHECK(rms(e.z_phi) <= kZRmsMax);
+}
+
+namespace {
+
+// A synthetic along-axis profile of the turbo-jav outline, blurred by a box of blur_px and a
+// box of psf_px, integrated numerically on a fine grid (not through the fit's closed form), with
+// noise drawn per pixel and interpolated linearly to the half-pixel samples (the correlation of
+// the tracker's bilinear strip). Tip at s_tip_px, toward +s when tip_high.
+struct SyntheticProfile {
+  double s_tip_px, len_px, blur_px, psf_px, amp_tip, amp_body, offset, noise_sd;
+  bool tip_high;
+};
+std::vector<double> synthetic_profile(const SyntheticProfile& sp,
+                                      const track_detail::JavelinOutline& ol, long n,
+                                      uint64_t seed) {
+  const double k = sp.len_px / ol.length_m, sg = sp.tip_high ? 1.0 : -1.0;
+  auto width = [&](double a, bool tip) {
+    const double R = ol.tube_half_width_m, c = ol.tip_length_m;
+    if (a < 0 || a > ol.length_m) return 0.0;
+    if (a < c) return tip ? 2 * R * (1 - (1 - a / c) * (1 - a / c)) : 0.0;
+    if (tip) return 0.0;
+    if (a < ol.fin_root_m) return 2 * R;
+    return 2 * (R + (ol.fin_half_span_m - R) * (a - ol.fin_root_m) / (ol.length_m - ol.fin_root_m));
+  };
+  constexpr int kB = 240, kP = 24;  // sub-samples of the blur and of the point spread
+  std::vector<double> p(static_cast<size_t>(n));
+  for (long i = 0; i < n; ++i) {
+    const double s = 0.5 * static_cast<double>(i);
+    double acc = 0;
+    for (int b = 0; b < kB; ++b)
+      for (int q = 0; q < kP; ++q) {
+        const double u = s + sp.blur_px * ((b + 0.5) / kB - 0.5) + sp.psf_px * ((q + 0.5) / kP - 0.5);
+        const double a = (sp.s_tip_px - u) * sg / k;
+        acc += sp.amp_tip * width(a, true) + sp.amp_body * width(a, false);
+      }
+    p[static_cast<size_t>(i)] = sp.offset + acc / (kB * kP);
+  }
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> N(0.0, sp.noise_sd);
+  std::vector<double> px(static_cast<size_t>(n / 2 + 2));
+  for (double& v : px) v = N(rng);
+  for (long i = 0; i < n; ++i) {
+    const long j = i / 2;
+    p[static_cast<size_t>(i)] += (i % 2 == 0) ? px[static_cast<size_t>(j)]
+                                              : 0.5 * (px[static_cast<size_t>(j)] +
+                                                       px[static_cast<size_t>(j + 1)]);
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("silhouette fit: both ends and the blur of a synthetic blurred profile are recovered",
+          "[tracker][unit]") {
+  using track_detail::JavelinOutline;
+  const JavelinOutline ol = JavelinOutline::turbo_jav(default_javelin());
+  const double com = default_javelin().com_from_tip_m;
+  // Two cases: the field camera with heavy blur (31 px javelin smeared over 9 px, the dusk
+  // look's exposure) and the release camera (150 px, 1 px of blur, tip toward -s).
+  struct Case {
+    const char* name;
+    SyntheticProfile sp;
+    long n;
+  };
+  const Case cases[] = {
+      {"field, heavy blur", {60.3, 31.2, 9.0, 1.5, 900.0, 2600.0, 0.4, 5.0, true}, 200},
+      {"release, sharp", {40.7, 150.0, 1.0, 1.5, 4000.0, 9000.0, -0.3, 3.0, false}, 480}};
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    const double sg = c.sp.tip_high ? 1.0 : -1.0;
+    const double tail_true = c.sp.s_tip_px - sg * c.sp.len_px;
+    auto input = [&](const std::vector<double>& prof) {
+      track_detail::SilhouetteFitInput in;
+      in.profile = prof;
+      in.valid.assign(prof.size(), 1);
+      in.s0_px = 0;
+      in.step_px = 0.5;
+      in.tip_at_high_s = c.sp.tip_high;
+      in.s_tip0_px = c.sp.s_tip_px + 1.5 * sg;  // start 1.5 px off, as a blurred flank puts it
+      in.blur0_px = 0.5 * c.sp.blur_px + 0.5;
+      in.length_prior_px = c.sp.len_px;
+      in.sigma_length_px = 0.01 * c.sp.len_px + 0.2;
+      in.psf_px = c.sp.psf_px;
+      in.window_margin_px = in.blur0_px + 0.1 * c.sp.len_px + 4.0;
+      return in;
+    };
+    // Noise-free: the closed form against the numerical integration.
+    {
+      SyntheticProfile sp = c.sp;
+      sp.noise_sd = 0;
+      const auto f = track_detail::fit_silhouette(input(synthetic_profile(sp, ol, c.n, 1)), ol, com);
+      REQUIRE(f.ok);
+      constexpr double kExactTol_px = 0.02;  // numerical integration error of the synthetic side
+      CHECK_THAT(f.s_tip_px, Catch::Matchers::WithinAbs(c.sp.s_tip_px, kExactTol_px));
+      CHECK_THAT(f.s_tip_px - sg * f.length_px,
+                 Catch::Matchers::WithinAbs(tail_true, kExactTol_px));
+      CHECK_THAT(f.blur_px, Catch::Matchers::WithinAbs(c.sp.blur_px, 0.05));
+    }
+    // With noise, 60 draws: unbiased ends within 0.1 px on average, and the curvature's sd of
+    // the centre of mass calibrated: rms of error / sd in [0.7, 1.5] (the issue's band).
+    constexpr int kDraws = 60;
+    constexpr double kBiasTol_px = 0.1;
+    double sum_tip = 0, sum_tail = 0;
+    std::vector<double> z;
+    for (int d = 0; d < kDraws; ++d) {
+      const auto f = track_detail::fit_silhouette(
+          input(synthetic_profile(c.sp, ol, c.n, 100 + static_cast<uint64_t>(d))), ol, com);
+      REQUIRE(f.ok);
+      sum_tip += f.s_tip_px - c.sp.s_tip_px;
+      sum_tail += f.s_tip_px - sg * f.length_px - tail_true;
+      const double com_fit = f.s_tip_px - sg * com / ol.length_m * f.length_px,
+                   com_true = c.sp.s_tip_px - sg * com / ol.length_m * c.sp.len_px;
+      z.push_back((com_fit - com_true) / f.sd_com_px);
+    }
+    std::printf("silhouette fit %-18s mean tip error %+.3f px, tail %+.3f px, z rms %.2f\n",
+                c.name, sum_tip / kDraws, sum_tail / kDraws, rms(z));
+    CHECK(std::fabs(sum_tip / kDraws) <= kBiasTol_px);
+    CHECK(std::fabs(sum_tail / kDraws) <= kBiasTol_px);
+    CHECK(rms(z) >= 0.7);
+    CHECK(rms(z) <= 1.5);
+  }
 }
