@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <utility>
 
 #include "javelin_outline.hpp"
@@ -402,15 +403,29 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
   // (a triangle of sd 0.41 px) together have sd ~0.5 px, a box of 1.5-1.7 px; the codec and
   // the optics add a little, the fitted blur takes what is left.
   constexpr double kPsf_px = 1.5;
+  // The blur prior of the second pass: kBlurPriorRel of the clip's prediction plus
+  // kBlurPriorAbs_px.
+  constexpr double kBlurPriorRel = 0.15, kBlurPriorAbs_px = 0.3;
   // A fit that moves the tip by more than this fraction of the length from where the flanks
   // put it has locked onto something else (clutter, a bird): the flank ends are kept.
   constexpr double kMaxShift = 0.25;
+  // A frame whose residual rms exceeds this fraction of the fitted silhouette's peak is not
+  // described by the outline (clutter or a tree line across the javelin, the background under
+  // it wrong where it has just entered): it keeps its flank ends (see below). Measured misfits:
+  // 0.004-0.03 on clean frames (release clips, the sample footage), 0.03-0.07 on the field dusk
+  // clip (noise), 0.12-0.26 on the first frames of the release tree line and dusk clips of
+  // seeds 9 and 31, whose fitted ends were 5-34 mm off.
+  constexpr double kMaxMisfit = 0.1;
   const JavelinOutline ol = JavelinOutline::turbo_jav(jm);
   const double L = jm.length_m;
-  long n_fitted = 0;
-  for (auto& r : raw) {
+  const long n = static_cast<long>(raw.size());
+  std::vector<SilhouetteFitInput> inputs(static_cast<size_t>(n));
+  std::vector<char> have(static_cast<size_t>(n), 0);
+  std::vector<SilhouetteFitResult> first(static_cast<size_t>(n));
+  for (long i = 0; i < n; ++i) {
+    Raw& r = raw[static_cast<size_t>(i)];
     if (!r.ok || r.m.profile.empty() || (r.m.cut_a && r.m.cut_b)) continue;
-    Measure& m = r.m;
+    const Measure& m = r.m;
     const Vec2 d = m.d_px;
     auto s_of = [&](Vec2 p) { return dot(p - m.prof_origin, d); };
     double len_px = kNaN;
@@ -422,7 +437,7 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
       continue;
     }
     if (!(len_px > 4)) continue;
-    SilhouetteFitInput in;
+    SilhouetteFitInput& in = inputs[static_cast<size_t>(i)];
     in.profile = m.profile;
     in.valid = m.prof_valid;
     in.s0_px = m.prof_s0;
@@ -439,11 +454,145 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
     in.sigma_length_px = kLengthPriorRel * len_px + kLengthPriorAbs_px;
     in.psf_px = kPsf_px;
     in.window_margin_px = in.blur0_px + 0.1 * len_px + 4.0;
-    const SilhouetteFitResult f = fit_silhouette(in, ol, jm.com_from_tip_m);
-    if (!f.ok || std::fabs(f.s_tip_px - in.s_tip0_px) > kMaxShift * len_px) continue;
-    if (!m.cut_b) m.end_b = m.prof_origin + f.s_tip_px * d;
-    if (!m.cut_a) m.end_a = m.prof_origin + (f.s_tip_px - sg * f.length_px) * d;
+    have[static_cast<size_t>(i)] = 1;
+    // Pass 1: the blur free, no reweighting (only the clip's blur is taken from it).
+    in.robust_rounds = 0;
+    first[static_cast<size_t>(i)] = fit_silhouette(in, ol, jm.com_from_tip_m);
+    in.robust_rounds = 2;
+  }
+  // The clip's blur: motion blur is the exposure times the motion along the axis, the same
+  // exposure in every frame. The along-axis motion per frame from the flank ends of the frames
+  // around (an end seen in both frames), then blur = b0 + rho * motion by a robust line fit
+  // (Tukey's biweight) over the frames whose free fit worked; with little spread in the motion
+  // (a release clip) rho = the median ratio and b0 = 0.
+  std::vector<double> motion(static_cast<size_t>(n), kNaN);
+  for (long i = 0; i < n; ++i) {
+    if (!have[static_cast<size_t>(i)]) continue;
+    const Measure& m = raw[static_cast<size_t>(i)].m;
+    auto end_motion = [&](long j, long k) {  // along-axis motion per frame between j < k
+      const Measure& mj = raw[static_cast<size_t>(j)].m;
+      const Measure& mk = raw[static_cast<size_t>(k)].m;
+      Vec2 dj;
+      if (!mj.cut_b && !mk.cut_b)
+        dj = mk.end_b - mj.end_b;
+      else if (!mj.cut_a && !mk.cut_a)
+        dj = mk.end_a - mj.end_a;
+      else
+        return kNaN;
+      return std::fabs(dot(dj, m.d_px)) / static_cast<double>(k - j);
+    };
+    long jp = -1, jn = -1;
+    for (long j = i - 1; j >= std::max(0L, i - 3); --j)
+      if (raw[static_cast<size_t>(j)].ok) {
+        jp = j;
+        break;
+      }
+    for (long j = i + 1; j <= std::min(n - 1, i + 3); ++j)
+      if (raw[static_cast<size_t>(j)].ok) {
+        jn = j;
+        break;
+      }
+    const double v = jp >= 0 && jn >= 0 ? end_motion(jp, jn)
+                     : jp >= 0          ? end_motion(jp, i)
+                     : jn >= 0          ? end_motion(i, jn)
+                                        : kNaN;
+    motion[static_cast<size_t>(i)] = v;
+  }
+  std::vector<double> bx, by;
+  for (long i = 0; i < n; ++i) {
+    const auto& f = first[static_cast<size_t>(i)];
+    if (f.ok && std::isfinite(motion[static_cast<size_t>(i)]) && motion[static_cast<size_t>(i)] > 0.2) {
+      bx.push_back(motion[static_cast<size_t>(i)]);
+      by.push_back(f.blur_px);
+    }
+  }
+  double rho = kNaN, b0 = 0.0, b_med = kNaN;
+  if (bx.size() >= 5) {
+    std::vector<double> ratio(bx.size());
+    for (size_t j = 0; j < bx.size(); ++j) ratio[j] = by[j] / bx[j];
+    rho = upper_median(ratio);
+    b_med = upper_median(by);
+    std::vector<double> sx = bx;
+    std::sort(sx.begin(), sx.end());
+    const double q1 = sx[sx.size() / 4], q3 = sx[3 * sx.size() / 4], med = sx[sx.size() / 2];
+    if (q3 - q1 > 0.2 * med) {
+      // Robust line by iteratively reweighted least squares, from the median ratio.
+      double a0 = 0, a1 = rho;
+      for (int round = 0; round < 5; ++round) {
+        std::vector<double> res(bx.size());
+        for (size_t j = 0; j < bx.size(); ++j) res[j] = std::fabs(by[j] - a0 - a1 * bx[j]);
+        const double sc = 4.685 * std::max(1.4826 * upper_median(res), 0.05);
+        double W = 0, Sx = 0, Sy = 0, Sxx = 0, Sxy = 0;
+        for (size_t j = 0; j < bx.size(); ++j) {
+          const double u = res[j] / sc, w = u < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
+          W += w, Sx += w * bx[j], Sy += w * by[j], Sxx += w * bx[j] * bx[j], Sxy += w * bx[j] * by[j];
+        }
+        const double den = W * Sxx - Sx * Sx;
+        if (!(W > 0) || !(std::fabs(den) > 1e-12)) break;
+        a1 = (W * Sxy - Sx * Sy) / den;
+        a0 = (Sy - a1 * Sx) / W;
+      }
+      if (std::isfinite(a0) && std::isfinite(a1) && a1 >= 0) {
+        b0 = a0;
+        rho = a1;
+      }
+    }
+  }
+  long n_fitted = 0;
+  // Flank ends minus fitted ends, outward along the axis [px], of the frames fitted (per end).
+  std::vector<double> off_tip, off_tail;
+  std::vector<char> fitted(static_cast<size_t>(n), 0);
+  for (long i = 0; i < n; ++i) {
+    if (!have[static_cast<size_t>(i)]) continue;
+    Raw& r = raw[static_cast<size_t>(i)];
+    Measure& m = r.m;
+    SilhouetteFitInput& in = inputs[static_cast<size_t>(i)];
+    const double sg = in.tip_at_high_s ? 1.0 : -1.0;
+    const double s_flank = in.s_tip0_px;
+    SilhouetteFitResult f = first[static_cast<size_t>(i)];
+    // Pass 2: the blur held to the clip's exposure times this frame's motion.
+    double b_pred = std::isfinite(rho) && std::isfinite(motion[static_cast<size_t>(i)])
+                        ? b0 + rho * motion[static_cast<size_t>(i)]
+                        : b_med;
+    if (std::isfinite(b_pred)) {
+      b_pred = std::max(b_pred, 0.05);
+      in.blur_prior_px = b_pred;
+      in.sigma_blur_px = kBlurPriorRel * b_pred + kBlurPriorAbs_px;
+      in.blur0_px = b_pred;
+      if (f.ok && std::fabs(f.s_tip_px - s_flank) <= kMaxShift * in.length_prior_px &&
+          std::fabs(f.blur_px - b_pred) <= 3 * in.sigma_blur_px)
+        in.s_tip0_px = f.s_tip_px;
+      f = fit_silhouette(in, ol, jm.com_from_tip_m);
+    }
+    // Developer aid: TURBOJAV_TRACK_PROFILE=N prints frame N's profile and fitted model.
+    if (const char* pf = std::getenv("TURBOJAV_TRACK_PROFILE"); pf && std::atol(pf) == i) {
+      const std::vector<double> mod = silhouette_model(in, ol, f);
+      std::fprintf(stderr,
+                   "profile: ok %d s_tip %.3f len %.3f (prior %.3f) blur %.3f (prior %.3f) amp "
+                   "%.1f %.1f %.1f %.1f\n",
+                   f.ok, f.s_tip_px, f.length_px, in.length_prior_px, f.blur_px, in.blur_prior_px,
+                   f.offset, f.amp_tip, f.amp_body, f.amp_trend);
+      for (size_t j = 0; j < in.profile.size(); ++j)
+        std::fprintf(stderr, "prof %.2f %.3f %.3f %d\n", in.s0_px + 0.5 * static_cast<double>(j),
+                     in.profile[j], mod[j], in.valid[j]);
+    }
+    m.fit_misfit = f.misfit;
+    if (!f.ok || std::fabs(f.s_tip_px - s_flank) > kMaxShift * in.length_prior_px ||
+        !(f.misfit <= kMaxMisfit))
+      continue;
+    const Vec2 u_tip = sg * m.d_px;  // tail to tip
+    if (!m.cut_b) {
+      const Vec2 fb = m.prof_origin + f.s_tip_px * m.d_px;
+      off_tip.push_back(dot(m.end_b - fb, u_tip));
+      m.end_b = fb;
+    }
+    if (!m.cut_a) {
+      const Vec2 fa = m.prof_origin + (f.s_tip_px - sg * f.length_px) * m.d_px;
+      off_tail.push_back(-dot(m.end_a - fa, u_tip));
+      m.end_a = fa;
+    }
     m.fitted = true;
+    fitted[static_cast<size_t>(i)] = 1;
     m.fit_blur_px = f.blur_px;
     m.fit_sd_com_px = f.sd_com_px;
     m.fit_length_px = f.length_px;
@@ -458,6 +607,33 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
           std::isfinite(r.wb.y)))
       r.ok = false;
     ++n_fitted;
+  }
+  // A frame the outline does not describe (clutter across the javelin, misfit above
+  // kMaxMisfit) keeps its flank ends, moved by the clip's median offset of the flank ends from
+  // the fitted ones (each end, at least kMinOffsetFrames frames), so that its ends have the
+  // same reference as the fitted frames' (a faint tip the flanks find 3-4 px inside).
+  constexpr size_t kMinOffsetFrames = 5;
+  const double d_tip = off_tip.size() >= kMinOffsetFrames ? upper_median(off_tip) : 0.0,
+               d_tail = off_tail.size() >= kMinOffsetFrames ? upper_median(off_tail) : 0.0;
+  for (long i = 0; i < n; ++i) {
+    Raw& r = raw[static_cast<size_t>(i)];
+    if (!r.ok || fitted[static_cast<size_t>(i)] || (d_tip == 0.0 && d_tail == 0.0)) continue;
+    Measure& m = r.m;
+    const Vec2 ab = m.end_b - m.end_a;
+    if (!(norm(ab) > 1e-9)) continue;
+    const Vec2 u_tip = (1.0 / norm(ab)) * ab;  // b is the tip (after orient())
+    if (!m.cut_b) m.end_b = m.end_b - d_tip * u_tip;
+    if (!m.cut_a) m.end_a = m.end_a + d_tail * u_tip;
+    try {
+      r.wa = to_world(cal, m.end_a);
+      r.wb = to_world(cal, m.end_b);
+    } catch (const std::exception&) {
+      r.ok = false;
+      continue;
+    }
+    if (!(std::isfinite(r.wa.x) && std::isfinite(r.wa.y) && std::isfinite(r.wb.x) &&
+          std::isfinite(r.wb.y)))
+      r.ok = false;
   }
   return n_fitted;
 }
@@ -501,10 +677,10 @@ void debug_measurements(const std::vector<Raw>& raw, double blur_m) {
     if (!r.ok) continue;
     std::fprintf(stderr,
                  "meas %zu snr %.2f len_m %.4f blur_m %.4f cut %d %d lev %.1f %.1f end_a %.2f %.2f "
-                 "end_b %.2f %.2f fit %d blur %.2f px sd_com %.3f px len %.2f px\n",
+                 "end_b %.2f %.2f fit %d blur %.2f px sd_com %.3f px len %.2f px misfit %.4f\n",
                  i, r.m.snr, norm(r.wb - r.wa), blur_m, r.m.cut_a, r.m.cut_b, r.m.level_a,
                  r.m.level_b, r.m.end_a.x, r.m.end_a.y, r.m.end_b.x, r.m.end_b.y, r.m.fitted,
-                 r.m.fit_blur_px, r.m.fit_sd_com_px, r.m.fit_length_px);
+                 r.m.fit_blur_px, r.m.fit_sd_com_px, r.m.fit_length_px, r.m.fit_misfit);
   }
 }
 

@@ -1,9 +1,11 @@
 // Placement: the centre of mass and tip by geometry from the measured ends, the two ends'
 // estimates combined by how well each follows the clip's own smooth motion, and the frames whose
 // measurement disagrees with it flagged (never dropped, smoothed or interpolated).
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "track_passes.hpp"
 #include "turbojav/units.hpp"
@@ -407,6 +409,142 @@ double residual_scatter(const std::vector<TrackedFrame>& fr, const std::vector<V
 
 }  // namespace
 
+namespace {
+
+// Robust prediction of frame i from a quadratic in time through the frames within
+// +-half_window (i left out, use[j]), by iteratively reweighted least squares (Tukey's
+// biweight at kTukeyRun robust sds, kRunRounds rounds; the scale floored at floor): a run of
+// several frames that share a fault is a minority of the window and gets no weight, where the
+// plain fit of predict_quadratic follows it. Needs kMinEachSide frames on each side.
+bool robust_predict(const std::vector<TrackedFrame>& frames, const std::vector<Vec2>& val,
+                    const std::vector<char>& use, long i, long half_window, double floor,
+                    Vec2& out) {
+  constexpr double kTukeyRun = 4.685;
+  constexpr int kRunRounds = 4, kMinEachSide = 3;
+  const long n = static_cast<long>(frames.size());
+  std::vector<double> u, w;
+  std::vector<Vec2> v;
+  int before = 0, after = 0;
+  const double ti = frames[static_cast<size_t>(i)].t_s;
+  for (long j = std::max(0L, i - half_window); j <= std::min(n - 1, i + half_window); ++j) {
+    if (j == i || !use[static_cast<size_t>(j)]) continue;
+    u.push_back(frames[static_cast<size_t>(j)].t_s - ti);
+    v.push_back(val[static_cast<size_t>(j)]);
+    w.push_back(1.0);
+    (j < i ? before : after) += 1;
+  }
+  if (before < kMinEachSide || after < kMinEachSide) return false;
+  const double us = std::max(std::fabs(u.front()), std::fabs(u.back()));  // conditioning
+  for (double& x : u) x /= us;
+  for (int round = 0; round <= kRunRounds; ++round) {
+    // The quadratic itself (not only its value at 0) for the residuals: fit, then evaluate.
+    double S[5] = {0, 0, 0, 0, 0}, Rx[3] = {0, 0, 0}, Ry[3] = {0, 0, 0};
+    for (size_t j = 0; j < u.size(); ++j) {
+      double p = w[j];
+      for (double& x : S) {
+        x += p;
+        p *= u[j];
+      }
+      for (int k = 0; k < 3; ++k) {
+        const double b = w[j] * std::pow(u[j], k);
+        Rx[k] += b * v[j].x;
+        Ry[k] += b * v[j].y;
+      }
+    }
+    Eigen::Matrix3d A;
+    A << S[0], S[1], S[2], S[1], S[2], S[3], S[2], S[3], S[4];
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
+    if (ldlt.info() != Eigen::Success) return false;
+    const Eigen::Vector3d cx = ldlt.solve(Eigen::Vector3d(Rx[0], Rx[1], Rx[2])),
+                          cy = ldlt.solve(Eigen::Vector3d(Ry[0], Ry[1], Ry[2]));
+    if (!cx.allFinite() || !cy.allFinite()) return false;
+    out = {cx(0), cy(0)};
+    if (round == kRunRounds) break;
+    std::vector<double> r(u.size()), ar;
+    for (size_t j = 0; j < u.size(); ++j) {
+      const Vec2 p{cx(0) + u[j] * (cx(1) + u[j] * cx(2)), cy(0) + u[j] * (cy(1) + u[j] * cy(2))};
+      r[j] = norm(v[j] - p);
+      ar.push_back(r[j]);
+    }
+    const double sc = kTukeyRun * std::max(1.4826 * upper_median(ar), floor);
+    for (size_t j = 0; j < u.size(); ++j) {
+      const double q = r[j] / sc;
+      w[j] = q < 1 ? (1 - q * q) * (1 - q * q) : 0.0;
+    }
+  }
+  return std::isfinite(out.x) && std::isfinite(out.y);
+}
+
+}  // namespace
+
+RunCheck flag_runs(TrackResult& res, std::vector<std::string>* notes) {
+  // A run of up to kRunHalfWindow / 2 frames sharing a fault (release tree line seed 31,
+  // frames 9-13: the axis ~1 deg and 1.6-1.9 mm off across it, the ends displaced across the
+  // axis by clutter the background does not remove) follows itself in the +-6-frame checks.
+  // Against a robust quadratic through +-kRunHalfWindow frames the run is a minority: a frame
+  // more than kOutlier robust sds (of the clip's residuals about that fit, floors 0.05 deg and
+  // 0.1 mm) off in attitude or across the axis is flagged inconsistent.
+  constexpr long kRunHalfWindow = 12;
+  const double kFloorPhi = deg_to_rad(0.05), kFloorCross_m = 1e-4;
+  auto& fr = res.frames;
+  const long n = static_cast<long>(fr.size());
+  RunCheck rc;
+  rc.phi_resid.assign(static_cast<size_t>(n), 0.0);
+  rc.cross_resid_m.assign(static_cast<size_t>(n), 0.0);
+  std::vector<char> use(static_cast<size_t>(n), 0), ok(static_cast<size_t>(n), 0);
+  std::vector<Vec2> phi(static_cast<size_t>(n)), pos(static_cast<size_t>(n));
+  double prev = 0;
+  bool first = true;
+  for (long i = 0; i < n; ++i) {
+    const TrackedFrame& f = fr[static_cast<size_t>(i)];
+    if (!(f.quality > 0) || f.partial) continue;
+    double a = f.phi_rad;
+    if (!first) a = prev + wrap_pi(a - prev);
+    prev = a;
+    first = false;
+    phi[static_cast<size_t>(i)] = {a, 0.0};
+    pos[static_cast<size_t>(i)] = {f.x_m, f.y_m};
+    use[static_cast<size_t>(i)] = 1;
+  }
+  std::vector<double> ap, ac;
+  for (long i = 0; i < n; ++i) {
+    if (!use[static_cast<size_t>(i)]) continue;
+    Vec2 P, Q;
+    if (!robust_predict(fr, phi, use, i, kRunHalfWindow, kFloorPhi, P) ||
+        !robust_predict(fr, pos, use, i, kRunHalfWindow, kFloorCross_m, Q))
+      continue;
+    const TrackedFrame& f = fr[static_cast<size_t>(i)];
+    const Vec2 nrm{-std::sin(f.phi_rad), std::cos(f.phi_rad)};
+    rc.phi_resid[static_cast<size_t>(i)] = phi[static_cast<size_t>(i)].x - P.x;
+    rc.cross_resid_m[static_cast<size_t>(i)] = dot(pos[static_cast<size_t>(i)] - Q, nrm);
+    ok[static_cast<size_t>(i)] = 1;
+    ap.push_back(std::fabs(rc.phi_resid[static_cast<size_t>(i)]));
+    ac.push_back(std::fabs(rc.cross_resid_m[static_cast<size_t>(i)]));
+  }
+  if (ap.size() < 5) return rc;
+  rc.sd_phi = std::max(1.4826 * upper_median(ap), kFloorPhi);
+  rc.sd_cross_m = std::max(1.4826 * upper_median(ac), kFloorCross_m);
+  rc.flagged.assign(static_cast<size_t>(n), 0);
+  for (long i = 0; i < n; ++i) {
+    if (!ok[static_cast<size_t>(i)]) continue;
+    const double zp = std::fabs(rc.phi_resid[static_cast<size_t>(i)]) / rc.sd_phi,
+                 zc = std::fabs(rc.cross_resid_m[static_cast<size_t>(i)]) / rc.sd_cross_m;
+    if (zp <= kOutlier && zc <= kOutlier) continue;
+    rc.flagged[static_cast<size_t>(i)] = 1;
+    TrackedFrame& f = fr[static_cast<size_t>(i)];
+    if (!f.inconsistent) {
+      f.inconsistent = true;
+      f.quality = std::max(1e-3, 0.3 * f.quality);
+      ++rc.n_flagged;
+    }
+    if (notes)
+      notes->push_back(note("inconsistent %ld: off the robust fit through +-12 frames: attitude "
+                            "%.1f sd, across %.1f sd (%.4f m)",
+                            i, zp, zc, rc.cross_resid_m[static_cast<size_t>(i)]));
+  }
+  return rc;
+}
+
 // 1-sigma per frame. The random part is the scatter of the frame's own output about the smooth
 // motion of its neighbours: the robust sd of the residual about the least-squares quadratic
 // through +-kHalfWindow frames (the frame left out), divided by kLeverage because that
@@ -417,15 +555,17 @@ double residual_scatter(const std::vector<TrackedFrame>& fr, const std::vector<V
 // own deviation added; a partial frame (one end seen) kPartialFactor times the clip's values; an
 // inconsistent one half its length's deviation from the clip's (ext_m: the ends' extensions).
 // Through a lens model, the cross-axis sigma adds the sagitta of the javelin's curved image.
-void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ext_m) {
+void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ext_m,
+                   const RunCheck& runs) {
   // 1 / sqrt(1 + [(X^T X)^-1]_00) for a quadratic through t = +-1 ... +-6 frames.
   constexpr double kLeverage = 1.101;
   // Systematic part in pixels of the javelin's own image scale: along the axis (the two ends'
   // offsets do not cancel), across it and over the length (attitude).
-  // Set on the held-out seed 9 release clips (pooled rms z along 1.01, across 0.76), checked on
-  // seeds 13 and 31 (README); 0.5 / 0.1 before the blur-width and robust-axis changes of the
-  // measurement, which removed most of the along-axis offset they had to cover.
-  constexpr double kSysAlong_px = 0.3, kSysCross_px = 0.05, kSysPhi_px = 0.5;
+  // Set on the seed 9 release clips (pooled rms z along 1.00 with the silhouette fit; 0.55 with
+  // the 0.3 px of before, which the fit's smaller along-axis offsets left too cautious), checked
+  // on the new seeds 47 and 53 (README); 0.5 / 0.1 before the blur-width and robust-axis
+  // changes of the measurement.
+  constexpr double kSysAlong_px = 0.15, kSysCross_px = 0.05, kSysPhi_px = 0.5;
   constexpr double kPartialFactor = 2.0;
   // Too few frames for a scatter: this many pixels instead.
   constexpr double kFallbackAlong_px = 1.0, kFallbackCross_px = 0.5, kFallbackPhi_px = 1.0;
@@ -503,6 +643,12 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
     // (Applied after the scatter's value; before, it was overwritten by it.)
     if (f.inconsistent && std::isfinite(s_p))
       f.sigma_phi_rad = std::hypot(f.sigma_phi_rad, kOutlier * s_p);
+    // A frame of a faulty run: its residuals about the robust fit through the wider window are
+    // what the local scatter did not see.
+    if (k < runs.flagged.size() && runs.flagged[k]) {
+      f.sigma_phi_rad = std::hypot(f.sigma_phi_rad, runs.phi_resid[k]);
+      f.sigma_cross_m = std::hypot(f.sigma_cross_m, runs.cross_resid_m[k]);
+    }
   }
 }
 

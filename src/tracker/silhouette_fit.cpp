@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 namespace turbojav::track_detail {
 namespace {
@@ -14,7 +15,7 @@ namespace {
 // independent pixel, so the sum of squares over-counts the information by this factor.
 constexpr double kKappa = 2.0;
 constexpr double kTukey = 4.685;
-constexpr int kRobustRounds = 2, kMaxIterations = 40;
+constexpr int kMaxIterations = 40;
 constexpr double kMinBlur_px = 0.05;  // the box formula needs a non-zero width
 
 // Second antiderivative of one outline piece's width (zero before the piece, linear after it).
@@ -61,7 +62,9 @@ class Problem {
     out[0] = 1.0;
     out[1] = bt;
     out[2] = bb;
-    out[3] = bb * (std::clamp(a / ol_.length_m, 0.0, 1.0) - 0.5);
+    const double u = std::clamp(a / ol_.length_m, 0.0, 1.0);
+    out[2] = bb * (1.0 - u);  // the body's contrast at the tip end ...
+    out[3] = bb * u;          // ... and at the tail end, linear in between
   }
 
   // Contrasts by weighted linear least squares; the model over the window.
@@ -83,14 +86,42 @@ class Problem {
         for (int c = 0; c < 4; ++c) N(r, c) += wi * b[r] * b[c];
       }
     }
-    // A tiny ridge keeps the trend (and the tip's contrast, when the tip is out of the
-    // window) determined without biasing a well-posed fit.
+    // A tiny ridge keeps the contrasts determined (the tip's, when the tip is out of the
+    // window) without biasing a well-posed fit.
     const double ridge = 1e-10 * std::max(1e-300, N.diagonal().maxCoeff());
     for (int r = 0; r < 4; ++r) N(r, r) += ridge;
-    Eigen::LDLT<Eigen::Matrix4d> ldlt(N);
-    if (ldlt.info() != Eigen::Success) return e;
-    e.amp = ldlt.solve(rhs);
-    if (!e.amp.allFinite()) return e;
+    // The profile is a sum of |differences|: every part's contrast is >= 0 (a negative one is
+    // clutter fitted by the outline). Non-negative least squares on the three contrasts by
+    // enumerating which of them sit at 0 (8 cases; the unconstrained solution first).
+    double best = std::numeric_limits<double>::infinity();
+    for (int mask = 0; mask < 8; ++mask) {
+      int idx[4], nf = 0;
+      idx[nf++] = 0;
+      for (int k = 1; k < 4; ++k)
+        if (!(mask & (1 << (k - 1)))) idx[nf++] = k;
+      Eigen::MatrixXd Ns(nf, nf);
+      Eigen::VectorXd rs(nf);
+      for (int r = 0; r < nf; ++r) {
+        rs(r) = rhs(idx[r]);
+        for (int c = 0; c < nf; ++c) Ns(r, c) = N(idx[r], idx[c]);
+      }
+      const Eigen::LDLT<Eigen::MatrixXd> ldlt(Ns);
+      if (ldlt.info() != Eigen::Success) continue;
+      const Eigen::VectorXd x = ldlt.solve(rs);
+      if (!x.allFinite()) continue;
+      bool feasible = true;
+      for (int r = 1; r < nf; ++r) feasible = feasible && x(r) >= 0;
+      if (!feasible) continue;
+      // Weighted sum of squares minus the part that does not depend on the contrasts.
+      const double c = -x.dot(rs);
+      if (c < best) {
+        best = c;
+        e.amp.setZero();
+        for (int r = 0; r < nf; ++r) e.amp(idx[r]) = x(r);
+      }
+      if (mask == 0) break;  // the unconstrained solution is feasible
+    }
+    if (!std::isfinite(best) || !e.amp.allFinite()) return e;
     e.model.resize(B.size());
     for (size_t j = 0; j < B.size(); ++j) {
       double m = 0;
@@ -107,13 +138,15 @@ class Problem {
     const Eval e = evaluate(q, w);
     if (!e.ok) return false;
     const long n = i1_ - i0_ + 1;
-    r.resize(n + 1);
+    const bool blur_prior = in_.sigma_blur_px > 0;
+    r.resize(n + 1 + (blur_prior ? 1 : 0));
     for (long i = i0_; i <= i1_; ++i) {
       const size_t j = static_cast<size_t>(i - i0_);
       r(static_cast<long>(j)) = std::sqrt(w[j] / kKappa) *
                                 (in_.profile[static_cast<size_t>(i)] - e.model[j]) / sigma_p;
     }
     r(n) = (q.len - in_.length_prior_px) / in_.sigma_length_px;
+    if (blur_prior) r(n + 1) = (q.blur - in_.blur_prior_px) / in_.sigma_blur_px;
     if (ev) *ev = e;
     return r.allFinite();
   }
@@ -201,7 +234,9 @@ std::vector<double> silhouette_model(const SilhouetteFitInput& in, const Javelin
   for (long i = 0; i < n; ++i) {
     double b[4];
     pb.basis(q, i, b);
-    m[static_cast<size_t>(i)] = p.offset + p.amp_tip * b[1] + p.amp_body * b[2] + p.amp_trend * b[3];
+    // amp_body + amp_trend (u - 1/2) = A_front (1 - u) + A_back u
+    const double front = p.amp_body - 0.5 * p.amp_trend, back = p.amp_body + 0.5 * p.amp_trend;
+    m[static_cast<size_t>(i)] = p.offset + p.amp_tip * b[1] + front * b[2] + back * b[3];
   }
   return m;
 }
@@ -251,7 +286,7 @@ SilhouetteFitResult fit_silhouette(const SilhouetteFitInput& in, const JavelinOu
   int iters = 0;
   double sigma_p = sigma_from(q, nullptr);
   if (!(sigma_p > 0)) return res;
-  for (int round = 0; round <= kRobustRounds; ++round) {
+  for (int round = 0; round <= in.robust_rounds; ++round) {
     const int it = levenberg_marquardt(pb, w, sigma_p, q, JtJ);
     if (it < 0) return res;
     iters += it;
@@ -265,7 +300,7 @@ SilhouetteFitResult fit_silhouette(const SilhouetteFitInput& in, const JavelinOu
     std::nth_element(ar.begin(), ar.begin() + static_cast<long>(ar.size() / 2), ar.end());
     const double sd = std::max(1.4826 * ar[ar.size() / 2], 1e-12);
     const double old_sigma = sigma_p;
-    if (round < kRobustRounds) {
+    if (round < in.robust_rounds) {
       for (long i = i0; i <= i1; ++i) {
         const size_t j = static_cast<size_t>(i - i0);
         if (!in.valid[static_cast<size_t>(i)]) continue;
@@ -290,8 +325,8 @@ SilhouetteFitResult fit_silhouette(const SilhouetteFitInput& in, const JavelinOu
   res.blur_px = q.blur;
   res.offset = e.amp(0);
   res.amp_tip = e.amp(1);
-  res.amp_body = e.amp(2);
-  res.amp_trend = e.amp(3);
+  res.amp_body = 0.5 * (e.amp(2) + e.amp(3));
+  res.amp_trend = e.amp(3) - e.amp(2);
   res.sd_tip_px = std::sqrt(std::max(0.0, cov(0, 0)));
   res.sd_length_px = std::sqrt(std::max(0.0, cov(1, 1)));
   res.sd_blur_px = std::sqrt(std::max(0.0, cov(2, 2)));
@@ -299,6 +334,20 @@ SilhouetteFitResult fit_silhouette(const SilhouetteFitInput& in, const JavelinOu
   const Eigen::Vector3d g(1.0, -sg * com_from_tip_m / outline.length_m, 0.0);
   res.sd_com_px = std::sqrt(std::max(0.0, g.dot(cov * g)));
   res.rms = rms;
+  {
+    double peak = 0, ss = 0;
+    long nv = 0;
+    for (long i = i0; i <= i1; ++i) {
+      if (!in.valid[static_cast<size_t>(i)]) continue;
+      const double m = e.model[static_cast<size_t>(i - i0)];
+      peak = std::max(peak, m - e.amp(0));
+      const double d = in.profile[static_cast<size_t>(i)] - m;
+      ss += d * d;
+      ++nv;
+    }
+    res.misfit = peak > 0 && nv > 0 ? std::sqrt(ss / static_cast<double>(nv)) / peak
+                                    : std::numeric_limits<double>::infinity();
+  }
   res.iterations = iters;
   res.n_samples = n_valid;
   res.ok = std::isfinite(q.s_tip) && std::isfinite(q.len) && std::isfinite(q.blur) &&

@@ -14,7 +14,7 @@
 // trend along the body (a background that changes along the javelin) and an offset C. The
 // parameters s_tip, l_px, b_px are fitted by Levenberg-Marquardt (the four contrasts by linear
 // least squares inside every evaluation: variable projection) with the length as a prior,
-// (l_px - l_prior_px) / sigma_l_px, and robust weights (Tukey's biweight on the residuals, two
+// (l_px - l_prior_px) / sigma_l_px, optionally the blur as one, and robust weights (Tukey's biweight on the residuals, two
 // rounds after the plain fit). The uncertainty is the fit's curvature: cov = (J^T J)^-1 of the
 // normalised residuals (sample noise from the residuals themselves, inflated by `kappa` for the
 // correlation of half-pixel samples).
@@ -35,6 +35,10 @@ struct SilhouetteFitInput {
   double sigma_length_px = 1;   ///< the prior's 1-sigma
   double psf_px = 1.5;          ///< fixed point spread (pixel footprint, interpolation, codec)
   double window_margin_px = 0;  ///< samples used: the javelin's extent at the start +- this
+  /// Optional prior on the blur length, (b_px - blur_prior_px) / sigma_blur_px (the clip's
+  /// exposure times this frame's motion along the axis); sigma_blur_px <= 0: the blur is free.
+  double blur_prior_px = 0, sigma_blur_px = 0;
+  int robust_rounds = 2;  ///< reweighting rounds after the plain fit
 };
 
 struct SilhouetteFitResult {
@@ -44,6 +48,7 @@ struct SilhouetteFitResult {
   double sd_tip_px = 0, sd_length_px = 0, sd_blur_px = 0;
   double sd_com_px = 0;  ///< sd of the centre of mass along the axis (from the covariance)
   double rms = 0;        ///< rms residual of the weighted samples
+  double misfit = 0;     ///< rms residual of all valid samples / the model's peak above its offset
   int iterations = 0;
   long n_samples = 0;
 };

@@ -20,6 +20,7 @@
 //     profile (the fin end carries more signal) as a weak second vote.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <numeric>
@@ -156,7 +157,10 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   const EndsSummary ends =
       combine_ends(res, complete_ends(raw, dir), L, ext, o.javelin.com_from_tip_m, cal);
   if (debug) debug_ends(ends);
-  assign_sigmas(res, cal, L, ext.tip_m + ext.tail_m);
+  std::vector<std::string> run_notes;
+  const RunCheck runs = flag_runs(res, debug ? &run_notes : nullptr);
+  for (const auto& line : run_notes) std::fprintf(stderr, "%s\n", line.c_str());
+  assign_sigmas(res, cal, L, ext.tip_m + ext.tail_m, runs);
   const double moved = lengths_moved(res, L);
   if (moved < 2.0) {
     std::ostringstream os;
