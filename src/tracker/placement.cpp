@@ -411,86 +411,59 @@ double residual_scatter(const std::vector<TrackedFrame>& fr, const std::vector<V
 
 namespace {
 
-// Robust prediction of frame i from a quadratic in time through the frames within
-// +-half_window (i left out, use[j]), by iteratively reweighted least squares (Tukey's
-// biweight at kTukeyRun robust sds, kRunRounds rounds; the scale floored at floor): a run of
-// several frames that share a fault is a minority of the window and gets no weight, where the
-// plain fit of predict_quadratic follows it. Needs kMinEachSide frames on each side.
-bool robust_predict(const std::vector<TrackedFrame>& frames, const std::vector<Vec2>& val,
-                    const std::vector<char>& use, long i, long half_window, double floor,
-                    Vec2& out) {
-  constexpr double kTukeyRun = 4.685;
-  constexpr int kRunRounds = 4, kMinEachSide = 3;
+// Prediction of frame i from a least-squares quadratic in time through the frames j with
+// kRunGap <= |j - i| <= half_window and use[j] (the frame's own run of up to 2 kRunGap - 1
+// frames left out, so a run that shares a fault cannot support itself). Needs kMinEachSide
+// frames on each side.
+constexpr long kRunGap = 3;
+bool gap_predict(const std::vector<TrackedFrame>& frames, const std::vector<Vec2>& val,
+                 const std::vector<char>& use, long i, long half_window, Vec2& out) {
+  constexpr int kMinEachSide = 3;
   const long n = static_cast<long>(frames.size());
-  std::vector<double> u, w;
-  std::vector<Vec2> v;
+  double S[5] = {0, 0, 0, 0, 0}, Rx[3] = {0, 0, 0}, Ry[3] = {0, 0, 0};
   int before = 0, after = 0;
   const double ti = frames[static_cast<size_t>(i)].t_s;
+  const double us = std::max(1e-12, std::fabs(frames[static_cast<size_t>(std::min(n - 1, i + half_window))].t_s - ti) +
+                                        std::fabs(frames[static_cast<size_t>(std::max(0L, i - half_window))].t_s - ti));
   for (long j = std::max(0L, i - half_window); j <= std::min(n - 1, i + half_window); ++j) {
-    if (j == i || !use[static_cast<size_t>(j)]) continue;
-    u.push_back(frames[static_cast<size_t>(j)].t_s - ti);
-    v.push_back(val[static_cast<size_t>(j)]);
-    w.push_back(1.0);
+    if (std::labs(j - i) < kRunGap || !use[static_cast<size_t>(j)]) continue;
+    const double u = (frames[static_cast<size_t>(j)].t_s - ti) / us;
+    const Vec2 v = val[static_cast<size_t>(j)];
+    double p = 1;
+    for (double& x : S) {
+      x += p;
+      p *= u;
+    }
+    Rx[0] += v.x, Rx[1] += v.x * u, Rx[2] += v.x * u * u;
+    Ry[0] += v.y, Ry[1] += v.y * u, Ry[2] += v.y * u * u;
     (j < i ? before : after) += 1;
   }
   if (before < kMinEachSide || after < kMinEachSide) return false;
-  const double us = std::max(std::fabs(u.front()), std::fabs(u.back()));  // conditioning
-  for (double& x : u) x /= us;
-  for (int round = 0; round <= kRunRounds; ++round) {
-    // The quadratic itself (not only its value at 0) for the residuals: fit, then evaluate.
-    double S[5] = {0, 0, 0, 0, 0}, Rx[3] = {0, 0, 0}, Ry[3] = {0, 0, 0};
-    for (size_t j = 0; j < u.size(); ++j) {
-      double p = w[j];
-      for (double& x : S) {
-        x += p;
-        p *= u[j];
-      }
-      for (int k = 0; k < 3; ++k) {
-        const double b = w[j] * std::pow(u[j], k);
-        Rx[k] += b * v[j].x;
-        Ry[k] += b * v[j].y;
-      }
-    }
-    Eigen::Matrix3d A;
-    A << S[0], S[1], S[2], S[1], S[2], S[3], S[2], S[3], S[4];
-    const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
-    if (ldlt.info() != Eigen::Success) return false;
-    const Eigen::Vector3d cx = ldlt.solve(Eigen::Vector3d(Rx[0], Rx[1], Rx[2])),
-                          cy = ldlt.solve(Eigen::Vector3d(Ry[0], Ry[1], Ry[2]));
-    if (!cx.allFinite() || !cy.allFinite()) return false;
-    out = {cx(0), cy(0)};
-    if (round == kRunRounds) break;
-    std::vector<double> r(u.size()), ar;
-    for (size_t j = 0; j < u.size(); ++j) {
-      const Vec2 p{cx(0) + u[j] * (cx(1) + u[j] * cx(2)), cy(0) + u[j] * (cy(1) + u[j] * cy(2))};
-      r[j] = norm(v[j] - p);
-      ar.push_back(r[j]);
-    }
-    const double sc = kTukeyRun * std::max(1.4826 * upper_median(ar), floor);
-    for (size_t j = 0; j < u.size(); ++j) {
-      const double q = r[j] / sc;
-      w[j] = q < 1 ? (1 - q * q) * (1 - q * q) : 0.0;
-    }
-  }
+  Eigen::Matrix3d A;
+  A << S[0], S[1], S[2], S[1], S[2], S[3], S[2], S[3], S[4];
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
+  if (ldlt.info() != Eigen::Success) return false;
+  const Eigen::Vector3d cx = ldlt.solve(Eigen::Vector3d(Rx[0], Rx[1], Rx[2])),
+                        cy = ldlt.solve(Eigen::Vector3d(Ry[0], Ry[1], Ry[2]));
+  out = {cx(0), cy(0)};
   return std::isfinite(out.x) && std::isfinite(out.y);
 }
 
 }  // namespace
 
 RunCheck flag_runs(TrackResult& res, std::vector<std::string>* notes) {
-  // A run of up to kRunHalfWindow / 2 frames sharing a fault (release tree line seed 31,
-  // frames 9-13: the axis ~1 deg and 1.6-1.9 mm off across it, the ends displaced across the
-  // axis by clutter the background does not remove) follows itself in the +-6-frame checks.
-  // Against a robust quadratic through +-kRunHalfWindow frames the run is a minority: a frame
-  // more than kOutlier robust sds (of the clip's residuals about that fit, floors 0.05 deg and
-  // 0.1 mm) off in attitude or across the axis is flagged inconsistent.
+  // A run of frames sharing a fault (release tree line seed 31, frames 9-13: the axis ~1 deg
+  // and 1.6-1.9 mm off across it, the ends displaced across the axis by clutter the background
+  // does not remove) follows itself in the +-6-frame checks. Here each frame is predicted from
+  // a quadratic through the frames 3 to kRunHalfWindow away (gap_predict: its own run of up to
+  // 5 left out), in two passes as the other checks (the second from the frames within kOutlier
+  // robust sds in the first); a frame more than kOutlier robust sds (of the clip's second-pass
+  // residuals, floors 0.05 deg and 0.1 mm) off in attitude or across the axis is flagged.
   constexpr long kRunHalfWindow = 12;
   const double kFloorPhi = deg_to_rad(0.05), kFloorCross_m = 1e-4;
   auto& fr = res.frames;
   const long n = static_cast<long>(fr.size());
   RunCheck rc;
-  rc.phi_resid.assign(static_cast<size_t>(n), 0.0);
-  rc.cross_resid_m.assign(static_cast<size_t>(n), 0.0);
   std::vector<char> use(static_cast<size_t>(n), 0), ok(static_cast<size_t>(n), 0);
   std::vector<Vec2> phi(static_cast<size_t>(n)), pos(static_cast<size_t>(n));
   double prev = 0;
@@ -506,24 +479,38 @@ RunCheck flag_runs(TrackResult& res, std::vector<std::string>* notes) {
     pos[static_cast<size_t>(i)] = {f.x_m, f.y_m};
     use[static_cast<size_t>(i)] = 1;
   }
-  std::vector<double> ap, ac;
-  for (long i = 0; i < n; ++i) {
-    if (!use[static_cast<size_t>(i)]) continue;
-    Vec2 P, Q;
-    if (!robust_predict(fr, phi, use, i, kRunHalfWindow, kFloorPhi, P) ||
-        !robust_predict(fr, pos, use, i, kRunHalfWindow, kFloorCross_m, Q))
-      continue;
-    const TrackedFrame& f = fr[static_cast<size_t>(i)];
-    const Vec2 nrm{-std::sin(f.phi_rad), std::cos(f.phi_rad)};
-    rc.phi_resid[static_cast<size_t>(i)] = phi[static_cast<size_t>(i)].x - P.x;
-    rc.cross_resid_m[static_cast<size_t>(i)] = dot(pos[static_cast<size_t>(i)] - Q, nrm);
-    ok[static_cast<size_t>(i)] = 1;
-    ap.push_back(std::fabs(rc.phi_resid[static_cast<size_t>(i)]));
-    ac.push_back(std::fabs(rc.cross_resid_m[static_cast<size_t>(i)]));
+  std::vector<char> in = use;
+  for (int pass = 0; pass < 2; ++pass) {
+    rc.phi_resid.assign(static_cast<size_t>(n), 0.0);
+    rc.cross_resid_m.assign(static_cast<size_t>(n), 0.0);
+    ok.assign(static_cast<size_t>(n), 0);
+    std::vector<double> ap, ac;
+    for (long i = 0; i < n; ++i) {
+      if (!use[static_cast<size_t>(i)]) continue;
+      Vec2 P, Q;
+      if (!gap_predict(fr, phi, in, i, kRunHalfWindow, P) ||
+          !gap_predict(fr, pos, in, i, kRunHalfWindow, Q))
+        continue;
+      const TrackedFrame& f = fr[static_cast<size_t>(i)];
+      const Vec2 nrm{-std::sin(f.phi_rad), std::cos(f.phi_rad)};
+      rc.phi_resid[static_cast<size_t>(i)] = phi[static_cast<size_t>(i)].x - P.x;
+      rc.cross_resid_m[static_cast<size_t>(i)] = dot(pos[static_cast<size_t>(i)] - Q, nrm);
+      ok[static_cast<size_t>(i)] = 1;
+      if (in[static_cast<size_t>(i)]) {
+        ap.push_back(std::fabs(rc.phi_resid[static_cast<size_t>(i)]));
+        ac.push_back(std::fabs(rc.cross_resid_m[static_cast<size_t>(i)]));
+      }
+    }
+    if (ap.size() < 5) return rc;
+    rc.sd_phi = std::max(1.4826 * upper_median(ap), kFloorPhi);
+    rc.sd_cross_m = std::max(1.4826 * upper_median(ac), kFloorCross_m);
+    if (pass == 0)
+      for (long i = 0; i < n; ++i)
+        if (ok[static_cast<size_t>(i)] &&
+            (std::fabs(rc.phi_resid[static_cast<size_t>(i)]) > kOutlier * rc.sd_phi ||
+             std::fabs(rc.cross_resid_m[static_cast<size_t>(i)]) > kOutlier * rc.sd_cross_m))
+          in[static_cast<size_t>(i)] = 0;
   }
-  if (ap.size() < 5) return rc;
-  rc.sd_phi = std::max(1.4826 * upper_median(ap), kFloorPhi);
-  rc.sd_cross_m = std::max(1.4826 * upper_median(ac), kFloorCross_m);
   rc.flagged.assign(static_cast<size_t>(n), 0);
   for (long i = 0; i < n; ++i) {
     if (!ok[static_cast<size_t>(i)]) continue;
@@ -538,8 +525,8 @@ RunCheck flag_runs(TrackResult& res, std::vector<std::string>* notes) {
       ++rc.n_flagged;
     }
     if (notes)
-      notes->push_back(note("inconsistent %ld: off the robust fit through +-12 frames: attitude "
-                            "%.1f sd, across %.1f sd (%.4f m)",
+      notes->push_back(note("inconsistent %ld: off the fit through the frames 3-12 away: "
+                            "attitude %.1f sd, across %.1f sd (%.4f m)",
                             i, zp, zc, rc.cross_resid_m[static_cast<size_t>(i)]));
   }
   return rc;
