@@ -630,9 +630,9 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
     // (Applied after the scatter's value; before, it was overwritten by it.)
     if (f.inconsistent && std::isfinite(s_p))
       f.sigma_phi_rad = std::hypot(f.sigma_phi_rad, kOutlier * s_p);
-    // A frame of a faulty run: its residuals about the robust fit through the wider window are
-    // what the local scatter did not see.
-    if (k < runs.flagged.size() && runs.flagged[k]) {
+    // A frame of a faulty run, or flagged by another check: its residuals about the fit through
+    // the frames 3-12 away are what the local scatter did not see (0 where it could not be made).
+    if (k < runs.flagged.size() && (runs.flagged[k] || f.inconsistent)) {
       f.sigma_phi_rad = std::hypot(f.sigma_phi_rad, runs.phi_resid[k]);
       f.sigma_cross_m = std::hypot(f.sigma_cross_m, runs.cross_resid_m[k]);
     }

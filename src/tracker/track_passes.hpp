@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "run_check.hpp"
 #include "turbojav/tracker.hpp"
 
 namespace turbojav::track_detail {
@@ -219,17 +220,6 @@ long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir,
 /// Combine the ends by their scatter and flag the inconsistent frames (see placement.cpp).
 EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L,
                          const EndExtensions& ext, double com_from_tip_m, const Calibration& cal);
-/// Frames of a faulty run (see flag_runs in placement.cpp): residuals about a robust quadratic
-/// through a wider window, in attitude [rad] and across the axis [m], and the flags.
-struct RunCheck {
-  std::vector<double> phi_resid, cross_resid_m;
-  std::vector<char> flagged;
-  double sd_phi = kNaN, sd_cross_m = kNaN;
-  long n_flagged = 0;  ///< frames newly flagged inconsistent
-};
-/// Flag the frames that a robust fit through +-12 frames sees off in attitude or across the
-/// axis (a run of up to ~6 frames that share a fault); notes get one line per flagged frame.
-RunCheck flag_runs(TrackResult& res, std::vector<std::string>* notes);
 /// The 1-sigma uncertainty of every found frame (see placement.cpp).
 void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ext_m,
                    const RunCheck& runs);

@@ -14,6 +14,7 @@
 
 #include "catch.hpp"
 #include "footage_render.hpp"
+#include "run_check.hpp"
 #include "silhouette_fit.hpp"
 #include "turbojav/campaign.hpp"
 #include "turbojav/errors.hpp"
@@ -937,4 +938,41 @@ TEST_CASE("silhouette fit: both ends and the blur of a synthetic blurred profile
     CHECK(rms(z) >= 0.7);
     CHECK(rms(z) <= 1.5);
   }
+}
+
+TEST_CASE("run check: a run of 5 frames off in attitude and across the axis is flagged",
+          "[tracker][unit]") {
+  // A smooth synthetic release track (500 fps, 60 frames, ballistic CoM, phi rate -5 rad/s) with
+  // position noise 0.1 mm and attitude noise 0.02 deg; frames 20-24 turned by 1 deg and moved
+  // 1.7 mm across the axis (release tree line seed 31, frames 9-13). Flagged: exactly those 5.
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> N(0.0, 1.0);
+  TrackResult res;
+  constexpr long kFrames = 60, kRun0 = 20, kRun1 = 24;
+  for (long i = 0; i < kFrames; ++i) {
+    TrackedFrame f;
+    f.frame = i;
+    f.t_s = 0.001 + i / 500.0;
+    const double t = f.t_s;
+    f.phi_rad = deg_to_rad(51.0) - 5.0 * t + deg_to_rad(0.02) * N(rng);
+    f.x_m = 11.5 * t + 1e-4 * N(rng);
+    f.y_m = 2.2 + 8.7 * t - 4.905 * t * t + 1e-4 * N(rng);
+    if (i >= kRun0 && i <= kRun1) {
+      f.phi_rad += deg_to_rad(1.0);
+      f.x_m += -1.7e-3 * std::sin(f.phi_rad);
+      f.y_m += 1.7e-3 * std::cos(f.phi_rad);
+    }
+    f.quality = 1.0;
+    res.frames.push_back(f);
+  }
+  const auto rc = track_detail::flag_runs(res, nullptr);
+  long n_flagged = 0;
+  for (long i = 0; i < kFrames; ++i) {
+    CAPTURE(i);
+    const bool in_run = i >= kRun0 && i <= kRun1;
+    CHECK(res.frames[static_cast<size_t>(i)].inconsistent == in_run);
+    n_flagged += res.frames[static_cast<size_t>(i)].inconsistent;
+  }
+  CHECK(n_flagged == kRun1 - kRun0 + 1);
+  CHECK(rc.n_flagged == kRun1 - kRun0 + 1);
 }
