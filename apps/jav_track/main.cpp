@@ -154,8 +154,8 @@ int run(int argc, char** argv) {
       throw DataError(campaign_dir, 0,
                       "--campaign-dir: no such folder (create it, with throws.csv, first)");
   }
-  const Tracked main = track_one(p.arg(0), p.get("calib"), p.get("overlay"), json,
-                                 p.flag_set("flank-ends"));
+  const Tracked main =
+      track_one(p.arg(0), p.get("calib"), p.get("overlay"), json, p.flag_set("flank-ends"));
   nlohmann::json out;
   out["video"] = p.arg(0);
   out["calibration"] = main.cal.source;
@@ -196,7 +196,8 @@ int run(int argc, char** argv) {
   std::vector<std::pair<std::string, std::string>> files;
   if (p.given("out")) files.push_back({p.get("out"), main.res.csv()});
   if (p.given("field")) {
-    const Tracked field = track_one(p.get("field"), p.get("field-calib"), "", json, p.flag_set("flank-ends"));
+    const Tracked field =
+        track_one(p.get("field"), p.get("field-calib"), "", json, p.flag_set("flank-ends"));
     out["field"] = {{"video", p.get("field")},
                     {"calibration", field.cal.source},
                     {"status", status_name(field.res.status)},

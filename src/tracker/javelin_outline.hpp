@@ -17,11 +17,11 @@
 namespace turbojav::track_detail {
 
 struct JavelinOutline {
-  double length_m = 0.696;          ///< l
-  double tip_length_m = 0.0696;     ///< c, the ogive's length
-  double tube_half_width_m = 0.0;   ///< R
-  double fin_root_m = 0.0;          ///< a_f, where the fins start to flare
-  double fin_half_span_m = 0.065;   ///< F, half the span at the trailing edge
+  double length_m = 0.696;         ///< l
+  double tip_length_m = 0.0696;    ///< c, the ogive's length
+  double tube_half_width_m = 0.0;  ///< R
+  double fin_root_m = 0.0;         ///< a_f, where the fins start to flare
+  double fin_half_span_m = 0.065;  ///< F, half the span at the trailing edge
 
   static constexpr double kDefaultFinSpan_m = 0.13;
 

@@ -339,7 +339,8 @@ void apply_blur_correction(std::vector<Raw>& raw, const Calibration& cal, double
     if (!r.ok) continue;
     std::vector<double> near;
     for (long j = std::max(0L, i - kBlurHalfWindow); j <= std::min(n - 1, i + kBlurHalfWindow); ++j)
-      if (std::isfinite(narrow[static_cast<size_t>(j)])) near.push_back(narrow[static_cast<size_t>(j)]);
+      if (std::isfinite(narrow[static_cast<size_t>(j)]))
+        near.push_back(narrow[static_cast<size_t>(j)]);
     const double w_near = upper_median(near);
     double w = r.m.cut_a   ? r.m.flank_b_px
                : r.m.cut_b ? r.m.flank_a_px
@@ -501,7 +502,8 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
   std::vector<double> bx, by;
   for (long i = 0; i < n; ++i) {
     const auto& f = first[static_cast<size_t>(i)];
-    if (f.ok && std::isfinite(motion[static_cast<size_t>(i)]) && motion[static_cast<size_t>(i)] > 0.2) {
+    if (f.ok && std::isfinite(motion[static_cast<size_t>(i)]) &&
+        motion[static_cast<size_t>(i)] > 0.2) {
       bx.push_back(motion[static_cast<size_t>(i)]);
       by.push_back(f.blur_px);
     }
@@ -525,7 +527,11 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
         double W = 0, Sx = 0, Sy = 0, Sxx = 0, Sxy = 0;
         for (size_t j = 0; j < bx.size(); ++j) {
           const double u = res[j] / sc, w = u < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
-          W += w, Sx += w * bx[j], Sy += w * by[j], Sxx += w * bx[j] * bx[j], Sxy += w * bx[j] * by[j];
+          W += w;
+          Sx += w * bx[j];
+          Sy += w * by[j];
+          Sxx += w * bx[j] * bx[j];
+          Sxy += w * bx[j] * by[j];
         }
         const double den = W * Sxx - Sx * Sx;
         if (!(W > 0) || !(std::fabs(den) > 1e-12)) break;

@@ -423,8 +423,9 @@ bool gap_predict(const std::vector<TrackedFrame>& frames, const std::vector<Vec2
   double S[5] = {0, 0, 0, 0, 0}, Rx[3] = {0, 0, 0}, Ry[3] = {0, 0, 0};
   int before = 0, after = 0;
   const double ti = frames[static_cast<size_t>(i)].t_s;
-  const double us = std::max(1e-12, std::fabs(frames[static_cast<size_t>(std::min(n - 1, i + half_window))].t_s - ti) +
-                                        std::fabs(frames[static_cast<size_t>(std::max(0L, i - half_window))].t_s - ti));
+  const double us = std::max(
+      1e-12, std::fabs(frames[static_cast<size_t>(std::min(n - 1, i + half_window))].t_s - ti) +
+                 std::fabs(frames[static_cast<size_t>(std::max(0L, i - half_window))].t_s - ti));
   for (long j = std::max(0L, i - half_window); j <= std::min(n - 1, i + half_window); ++j) {
     if (std::labs(j - i) < kRunGap || !use[static_cast<size_t>(j)]) continue;
     const double u = (frames[static_cast<size_t>(j)].t_s - ti) / us;
@@ -525,9 +526,10 @@ RunCheck flag_runs(TrackResult& res, std::vector<std::string>* notes) {
       ++rc.n_flagged;
     }
     if (notes)
-      notes->push_back(note("inconsistent %ld: off the fit through the frames 3-12 away: "
-                            "attitude %.1f sd, across %.1f sd (%.4f m)",
-                            i, zp, zc, rc.cross_resid_m[static_cast<size_t>(i)]));
+      notes->push_back(
+          note("inconsistent %ld: off the fit through the frames 3-12 away: "
+               "attitude %.1f sd, across %.1f sd (%.4f m)",
+               i, zp, zc, rc.cross_resid_m[static_cast<size_t>(i)]));
   }
   return rc;
 }

@@ -133,8 +133,8 @@ class Problem {
   }
 
   // Normalised residual vector: the weighted samples, then the length prior.
-  bool residuals(const Params& q, const std::vector<double>& w, double sigma_p,
-                 Eigen::VectorXd& r, Eval* ev = nullptr) const {
+  bool residuals(const Params& q, const std::vector<double>& w, double sigma_p, Eigen::VectorXd& r,
+                 Eval* ev = nullptr) const {
     const Eval e = evaluate(q, w);
     if (!e.ok) return false;
     const long n = i1_ - i0_ + 1;
@@ -142,8 +142,8 @@ class Problem {
     r.resize(n + 1 + (blur_prior ? 1 : 0));
     for (long i = i0_; i <= i1_; ++i) {
       const size_t j = static_cast<size_t>(i - i0_);
-      r(static_cast<long>(j)) = std::sqrt(w[j] / kKappa) *
-                                (in_.profile[static_cast<size_t>(i)] - e.model[j]) / sigma_p;
+      r(static_cast<long>(j)) =
+          std::sqrt(w[j] / kKappa) * (in_.profile[static_cast<size_t>(i)] - e.model[j]) / sigma_p;
     }
     r(n) = (q.len - in_.length_prior_px) / in_.sigma_length_px;
     if (blur_prior) r(n + 1) = (q.blur - in_.blur_prior_px) / in_.sigma_blur_px;
@@ -163,8 +163,8 @@ Params as_params(const Eigen::Vector3d& v) { return {v(0), v(1), std::max(v(2), 
 
 // Levenberg-Marquardt on (s_tip, len, blur); forward-difference Jacobian of the projected
 // residuals. Returns the iterations used, or -1.
-int levenberg_marquardt(const Problem& pb, const std::vector<double>& w, double sigma_p,
-                        Params& q, Eigen::Matrix3d& JtJ) {
+int levenberg_marquardt(const Problem& pb, const std::vector<double>& w, double sigma_p, Params& q,
+                        Eigen::Matrix3d& JtJ) {
   constexpr double kH = 1e-3;  // px
   double lambda = 1e-3;
   Eigen::VectorXd r, rp;
@@ -296,7 +296,8 @@ SilhouetteFitResult fit_silhouette(const SilhouetteFitInput& in, const JavelinOu
     std::vector<double> ar;
     for (long i = i0; i <= i1; ++i)
       if (in.valid[static_cast<size_t>(i)])
-        ar.push_back(std::fabs(in.profile[static_cast<size_t>(i)] - e.model[static_cast<size_t>(i - i0)]));
+        ar.push_back(
+            std::fabs(in.profile[static_cast<size_t>(i)] - e.model[static_cast<size_t>(i - i0)]));
     std::nth_element(ar.begin(), ar.begin() + static_cast<long>(ar.size() / 2), ar.end());
     const double sd = std::max(1.4826 * ar[ar.size() / 2], 1e-12);
     const double old_sigma = sigma_p;

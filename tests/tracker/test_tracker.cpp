@@ -793,9 +793,10 @@ TEST_CASE("new looks (tree line, Bayer sensor) meet the camera targets; sigmas a
   CHECK(rms(zp) <= kZRmsMax);
 }
 
-TEST_CASE("a look combination no other test uses (bright sky + sun glare, seed 31) meets #15's "
-          "release targets, along-axis mean included, with sigmas that are not overconfident",
-          "[tracker][render]") {
+TEST_CASE(
+    "a look combination no other test uses (bright sky + sun glare, seed 31) meets #15's "
+    "release targets, along-axis mean included, with sigmas that are not overconfident",
+    "[tracker][render]") {
   // The issue's "Done when" for the release camera, not the looser 4 x p95 of the other
   // render tests: CoM median <= 3 mm, p95 <= 8 mm, phi median <= 0.5 deg, |along-axis mean| <=
   // 5 mm, coverage >= 95 % of the frames in view; rms of error / sigma <= 1.5 along, across and
@@ -848,7 +849,8 @@ std::vector<double> synthetic_profile(const SyntheticProfile& sp,
     double acc = 0;
     for (int b = 0; b < kB; ++b)
       for (int q = 0; q < kP; ++q) {
-        const double u = s + sp.blur_px * ((b + 0.5) / kB - 0.5) + sp.psf_px * ((q + 0.5) / kP - 0.5);
+        const double u =
+            s + sp.blur_px * ((b + 0.5) / kB - 0.5) + sp.psf_px * ((q + 0.5) / kP - 0.5);
         const double a = (sp.s_tip_px - u) * sg / k;
         acc += sp.amp_tip * width(a, true) + sp.amp_body * width(a, false);
       }
@@ -860,9 +862,9 @@ std::vector<double> synthetic_profile(const SyntheticProfile& sp,
   for (double& v : px) v = N(rng);
   for (long i = 0; i < n; ++i) {
     const long j = i / 2;
-    p[static_cast<size_t>(i)] += (i % 2 == 0) ? px[static_cast<size_t>(j)]
-                                              : 0.5 * (px[static_cast<size_t>(j)] +
-                                                       px[static_cast<size_t>(j + 1)]);
+    p[static_cast<size_t>(i)] +=
+        (i % 2 == 0) ? px[static_cast<size_t>(j)]
+                     : 0.5 * (px[static_cast<size_t>(j)] + px[static_cast<size_t>(j + 1)]);
   }
   return p;
 }
@@ -907,7 +909,8 @@ TEST_CASE("silhouette fit: both ends and the blur of a synthetic blurred profile
     {
       SyntheticProfile sp = c.sp;
       sp.noise_sd = 0;
-      const auto f = track_detail::fit_silhouette(input(synthetic_profile(sp, ol, c.n, 1)), ol, com);
+      const auto f =
+          track_detail::fit_silhouette(input(synthetic_profile(sp, ol, c.n, 1)), ol, com);
       REQUIRE(f.ok);
       constexpr double kExactTol_px = 0.02;  // numerical integration error of the synthetic side
       CHECK_THAT(f.s_tip_px, Catch::Matchers::WithinAbs(c.sp.s_tip_px, kExactTol_px));
@@ -931,8 +934,8 @@ TEST_CASE("silhouette fit: both ends and the blur of a synthetic blurred profile
                    com_true = c.sp.s_tip_px - sg * com / ol.length_m * c.sp.len_px;
       z.push_back((com_fit - com_true) / f.sd_com_px);
     }
-    std::printf("silhouette fit %-18s mean tip error %+.3f px, tail %+.3f px, z rms %.2f\n",
-                c.name, sum_tip / kDraws, sum_tail / kDraws, rms(z));
+    std::printf("silhouette fit %-18s mean tip error %+.3f px, tail %+.3f px, z rms %.2f\n", c.name,
+                sum_tip / kDraws, sum_tail / kDraws, rms(z));
     CHECK(std::fabs(sum_tip / kDraws) <= kBiasTol_px);
     CHECK(std::fabs(sum_tail / kDraws) <= kBiasTol_px);
     CHECK(rms(z) >= 0.7);
