@@ -72,7 +72,8 @@ class Problem {
     Eval e;
     Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
     Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
-    std::vector<std::array<double, 4>> B(static_cast<size_t>(i1_ - i0_ + 1));
+    std::vector<std::array<double, 4>>& B = basis_buf_;  // reused: no allocation per call
+    B.resize(static_cast<size_t>(i1_ - i0_ + 1));
     for (long i = i0_; i <= i1_; ++i) {
       double b[4];
       basis(q, i, b);
@@ -94,7 +95,19 @@ class Problem {
     // clutter fitted by the outline). Non-negative least squares on the three contrasts by
     // enumerating which of them sit at 0 (8 cases; the unconstrained solution first).
     double best = std::numeric_limits<double>::infinity();
-    for (int mask = 0; mask < 8; ++mask) {
+    {
+      // The unconstrained solution first (fixed size, no allocation): usually feasible.
+      const Eigen::LDLT<Eigen::Matrix4d> ldlt(N);
+      if (ldlt.info() == Eigen::Success) {
+        const Eigen::Vector4d x = ldlt.solve(rhs);
+        if (x.allFinite() && x(1) >= 0 && x(2) >= 0 && x(3) >= 0) {
+          best = -x.dot(rhs);
+          e.amp = x;
+        }
+      }
+    }
+    const bool unconstrained_ok = std::isfinite(best);
+    for (int mask = 1; mask < 8 && !unconstrained_ok; ++mask) {
       int idx[4], nf = 0;
       idx[nf++] = 0;
       for (int k = 1; k < 4; ++k)
@@ -119,7 +132,6 @@ class Problem {
         e.amp.setZero();
         for (int r = 0; r < nf; ++r) e.amp(idx[r]) = x(r);
       }
-      if (mask == 0) break;  // the unconstrained solution is feasible
     }
     if (!std::isfinite(best) || !e.amp.allFinite()) return e;
     e.model.resize(B.size());
@@ -156,6 +168,7 @@ class Problem {
   const JavelinOutline& ol_;
   std::array<JavelinOutline::Piece, 3> pieces_;
   long i0_, i1_;
+  mutable std::vector<std::array<double, 4>> basis_buf_;
 };
 
 Eigen::Vector3d as_vec(const Params& q) { return {q.s_tip, q.len, q.blur}; }
