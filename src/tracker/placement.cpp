@@ -1,9 +1,11 @@
 // Placement: the centre of mass and tip by geometry from the measured ends, the two ends'
 // estimates combined by how well each follows the clip's own smooth motion, and the frames whose
 // measurement disagrees with it flagged (never dropped, smoothed or interpolated).
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "track_passes.hpp"
 #include "turbojav/units.hpp"
@@ -407,6 +409,131 @@ double residual_scatter(const std::vector<TrackedFrame>& fr, const std::vector<V
 
 }  // namespace
 
+namespace {
+
+// Prediction of frame i from a least-squares quadratic in time through the frames j with
+// kRunGap <= |j - i| <= half_window and use[j] (the frame's own run of up to 2 kRunGap - 1
+// frames left out, so a run that shares a fault cannot support itself). Needs kMinEachSide
+// frames on each side.
+constexpr long kRunGap = 3;
+bool gap_predict(const std::vector<TrackedFrame>& frames, const std::vector<Vec2>& val,
+                 const std::vector<char>& use, long i, long half_window, Vec2& out) {
+  constexpr int kMinEachSide = 3;
+  const long n = static_cast<long>(frames.size());
+  double S[5] = {0, 0, 0, 0, 0}, Rx[3] = {0, 0, 0}, Ry[3] = {0, 0, 0};
+  int before = 0, after = 0;
+  const double ti = frames[static_cast<size_t>(i)].t_s;
+  const double us = std::max(
+      1e-12, std::fabs(frames[static_cast<size_t>(std::min(n - 1, i + half_window))].t_s - ti) +
+                 std::fabs(frames[static_cast<size_t>(std::max(0L, i - half_window))].t_s - ti));
+  for (long j = std::max(0L, i - half_window); j <= std::min(n - 1, i + half_window); ++j) {
+    if (std::labs(j - i) < kRunGap || !use[static_cast<size_t>(j)]) continue;
+    const double u = (frames[static_cast<size_t>(j)].t_s - ti) / us;
+    const Vec2 v = val[static_cast<size_t>(j)];
+    double p = 1;
+    for (double& x : S) {
+      x += p;
+      p *= u;
+    }
+    Rx[0] += v.x, Rx[1] += v.x * u, Rx[2] += v.x * u * u;
+    Ry[0] += v.y, Ry[1] += v.y * u, Ry[2] += v.y * u * u;
+    (j < i ? before : after) += 1;
+  }
+  if (before < kMinEachSide || after < kMinEachSide) return false;
+  Eigen::Matrix3d A;
+  A << S[0], S[1], S[2], S[1], S[2], S[3], S[2], S[3], S[4];
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
+  if (ldlt.info() != Eigen::Success) return false;
+  const Eigen::Vector3d cx = ldlt.solve(Eigen::Vector3d(Rx[0], Rx[1], Rx[2])),
+                        cy = ldlt.solve(Eigen::Vector3d(Ry[0], Ry[1], Ry[2]));
+  out = {cx(0), cy(0)};
+  return std::isfinite(out.x) && std::isfinite(out.y);
+}
+
+}  // namespace
+
+RunCheck flag_runs(TrackResult& res, std::vector<std::string>* notes) {
+  // A run of frames sharing a fault (release tree line seed 31, frames 9-13: the axis ~1 deg
+  // and 1.6-1.9 mm off across it, the ends displaced across the axis by clutter the background
+  // does not remove) follows itself in the +-6-frame checks. Here each frame is predicted from
+  // a quadratic through the frames 3 to kRunHalfWindow away (gap_predict: its own run of up to
+  // 5 left out), in two passes as the other checks (the second from the frames within kOutlier
+  // robust sds in the first); a frame more than kOutlier robust sds (of the clip's second-pass
+  // residuals, floors 0.05 deg and 0.1 mm) off in attitude or across the axis is flagged.
+  constexpr long kRunHalfWindow = 12;
+  const double kFloorPhi = deg_to_rad(0.05), kFloorCross_m = 1e-4;
+  auto& fr = res.frames;
+  const long n = static_cast<long>(fr.size());
+  RunCheck rc;
+  std::vector<char> use(static_cast<size_t>(n), 0), ok(static_cast<size_t>(n), 0);
+  std::vector<Vec2> phi(static_cast<size_t>(n)), pos(static_cast<size_t>(n));
+  double prev = 0;
+  bool first = true;
+  for (long i = 0; i < n; ++i) {
+    const TrackedFrame& f = fr[static_cast<size_t>(i)];
+    if (!(f.quality > 0) || f.partial) continue;
+    double a = f.phi_rad;
+    if (!first) a = prev + wrap_pi(a - prev);
+    prev = a;
+    first = false;
+    phi[static_cast<size_t>(i)] = {a, 0.0};
+    pos[static_cast<size_t>(i)] = {f.x_m, f.y_m};
+    use[static_cast<size_t>(i)] = 1;
+  }
+  std::vector<char> in = use;
+  for (int pass = 0; pass < 2; ++pass) {
+    rc.phi_resid.assign(static_cast<size_t>(n), 0.0);
+    rc.cross_resid_m.assign(static_cast<size_t>(n), 0.0);
+    ok.assign(static_cast<size_t>(n), 0);
+    std::vector<double> ap, ac;
+    for (long i = 0; i < n; ++i) {
+      if (!use[static_cast<size_t>(i)]) continue;
+      Vec2 P, Q;
+      if (!gap_predict(fr, phi, in, i, kRunHalfWindow, P) ||
+          !gap_predict(fr, pos, in, i, kRunHalfWindow, Q))
+        continue;
+      const TrackedFrame& f = fr[static_cast<size_t>(i)];
+      const Vec2 nrm{-std::sin(f.phi_rad), std::cos(f.phi_rad)};
+      rc.phi_resid[static_cast<size_t>(i)] = phi[static_cast<size_t>(i)].x - P.x;
+      rc.cross_resid_m[static_cast<size_t>(i)] = dot(pos[static_cast<size_t>(i)] - Q, nrm);
+      ok[static_cast<size_t>(i)] = 1;
+      if (in[static_cast<size_t>(i)]) {
+        ap.push_back(std::fabs(rc.phi_resid[static_cast<size_t>(i)]));
+        ac.push_back(std::fabs(rc.cross_resid_m[static_cast<size_t>(i)]));
+      }
+    }
+    if (ap.size() < 5) return rc;
+    rc.sd_phi = std::max(1.4826 * upper_median(ap), kFloorPhi);
+    rc.sd_cross_m = std::max(1.4826 * upper_median(ac), kFloorCross_m);
+    if (pass == 0)
+      for (long i = 0; i < n; ++i)
+        if (ok[static_cast<size_t>(i)] &&
+            (std::fabs(rc.phi_resid[static_cast<size_t>(i)]) > kOutlier * rc.sd_phi ||
+             std::fabs(rc.cross_resid_m[static_cast<size_t>(i)]) > kOutlier * rc.sd_cross_m))
+          in[static_cast<size_t>(i)] = 0;
+  }
+  rc.flagged.assign(static_cast<size_t>(n), 0);
+  for (long i = 0; i < n; ++i) {
+    if (!ok[static_cast<size_t>(i)]) continue;
+    const double zp = std::fabs(rc.phi_resid[static_cast<size_t>(i)]) / rc.sd_phi,
+                 zc = std::fabs(rc.cross_resid_m[static_cast<size_t>(i)]) / rc.sd_cross_m;
+    if (zp <= kOutlier && zc <= kOutlier) continue;
+    rc.flagged[static_cast<size_t>(i)] = 1;
+    TrackedFrame& f = fr[static_cast<size_t>(i)];
+    if (!f.inconsistent) {
+      f.inconsistent = true;
+      f.quality = std::max(1e-3, 0.3 * f.quality);
+      ++rc.n_flagged;
+    }
+    if (notes)
+      notes->push_back(
+          note("inconsistent %ld: off the fit through the frames 3-12 away: "
+               "attitude %.1f sd, across %.1f sd (%.4f m)",
+               i, zp, zc, rc.cross_resid_m[static_cast<size_t>(i)]));
+  }
+  return rc;
+}
+
 // 1-sigma per frame. The random part is the scatter of the frame's own output about the smooth
 // motion of its neighbours: the robust sd of the residual about the least-squares quadratic
 // through +-kHalfWindow frames (the frame left out), divided by kLeverage because that
@@ -417,15 +544,17 @@ double residual_scatter(const std::vector<TrackedFrame>& fr, const std::vector<V
 // own deviation added; a partial frame (one end seen) kPartialFactor times the clip's values; an
 // inconsistent one half its length's deviation from the clip's (ext_m: the ends' extensions).
 // Through a lens model, the cross-axis sigma adds the sagitta of the javelin's curved image.
-void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ext_m) {
+void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ext_m,
+                   const RunCheck& runs) {
   // 1 / sqrt(1 + [(X^T X)^-1]_00) for a quadratic through t = +-1 ... +-6 frames.
   constexpr double kLeverage = 1.101;
   // Systematic part in pixels of the javelin's own image scale: along the axis (the two ends'
   // offsets do not cancel), across it and over the length (attitude).
-  // Set on the held-out seed 9 release clips (pooled rms z along 1.01, across 0.76), checked on
-  // seeds 13 and 31 (README); 0.5 / 0.1 before the blur-width and robust-axis changes of the
-  // measurement, which removed most of the along-axis offset they had to cover.
-  constexpr double kSysAlong_px = 0.3, kSysCross_px = 0.05, kSysPhi_px = 0.5;
+  // Set on the seed 9 release clips (pooled rms z along 1.00 with the silhouette fit; 0.55 with
+  // the 0.3 px of before, which the fit's smaller along-axis offsets left too cautious), checked
+  // on the new seeds 47 and 53 (README); 0.5 / 0.1 before the blur-width and robust-axis
+  // changes of the measurement.
+  constexpr double kSysAlong_px = 0.15, kSysCross_px = 0.05, kSysPhi_px = 0.5;
   constexpr double kPartialFactor = 2.0;
   // Too few frames for a scatter: this many pixels instead.
   constexpr double kFallbackAlong_px = 1.0, kFallbackCross_px = 0.5, kFallbackPhi_px = 1.0;
@@ -503,6 +632,12 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
     // (Applied after the scatter's value; before, it was overwritten by it.)
     if (f.inconsistent && std::isfinite(s_p))
       f.sigma_phi_rad = std::hypot(f.sigma_phi_rad, kOutlier * s_p);
+    // A frame of a faulty run, or flagged by another check: its residuals about the fit through
+    // the frames 3-12 away are what the local scatter did not see (0 where it could not be made).
+    if (k < runs.flagged.size() && (runs.flagged[k] || f.inconsistent)) {
+      f.sigma_phi_rad = std::hypot(f.sigma_phi_rad, runs.phi_resid[k]);
+      f.sigma_cross_m = std::hypot(f.sigma_cross_m, runs.cross_resid_m[k]);
+    }
   }
 }
 

@@ -20,6 +20,7 @@
 //     profile (the fin end carries more signal) as a weak second vote.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <numeric>
@@ -146,6 +147,8 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   // Blur estimate: median excess length of complete silhouettes (used for cut ones).
   const double blur_m = median_excess_length(raw, L);
   const std::vector<Vec2> dir = orient(raw, L);
+  // Both ends jointly: the blurred outline fitted to each frame's profile, the length a prior.
+  if (o.silhouette_fit) refit_ends(raw, cal, o.javelin);
   if (debug) debug_measurements(raw, blur_m);
   // The known length: how the clip's median excess over it is shared between the two ends.
   const EndExtensions ext = end_extensions(raw, L);
@@ -154,7 +157,10 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   const EndsSummary ends =
       combine_ends(res, complete_ends(raw, dir), L, ext, o.javelin.com_from_tip_m, cal);
   if (debug) debug_ends(ends);
-  assign_sigmas(res, cal, L, ext.tip_m + ext.tail_m);
+  std::vector<std::string> run_notes;
+  const RunCheck runs = flag_runs(res, debug ? &run_notes : nullptr);
+  for (const auto& line : run_notes) std::fprintf(stderr, "%s\n", line.c_str());
+  assign_sigmas(res, cal, L, ext.tip_m + ext.tail_m, runs);
   const double moved = lengths_moved(res, L);
   if (moved < 2.0) {
     std::ostringstream os;
