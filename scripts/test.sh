@@ -44,17 +44,19 @@ if [ "$SAN" != "0" ]; then
   # full: -O1, the sanitizers' recommended level (readable reports, tolerable speed of the
   # numerical tests). inputs: -O0, which compiles in 0.45x the time (measured on the largest
   # unity batch: 98 s vs 218 s) and is fast enough for parsers and error paths.
+  # inputs also builds the tracker library at -O1: at -O0 the video fuzz target alone took 147 s
+  # of the 204 s the input tests took on a clean clone (2 idle cores).
   if [ "$SAN" = "inputs" ]; then
-    ASAN_BUILD=${TURBOJAV_ASAN_BUILD_DIR:-build-asan-inputs} OPT=-O0
+    ASAN_BUILD=${TURBOJAV_ASAN_BUILD_DIR:-build-asan-inputs} OPT=-O0 TRACKER_OPT=-O1
   else
-    ASAN_BUILD=${TURBOJAV_ASAN_BUILD_DIR:-build-asan} OPT=-O1
+    ASAN_BUILD=${TURBOJAV_ASAN_BUILD_DIR:-build-asan} OPT=-O1 TRACKER_OPT=
   fi
   echo "test: sanitizer build ($ASAN_BUILD, address;undefined, $OPT; tests: $SAN)" >&2
   if [ ! -f "$ASAN_BUILD/build.ninja" ]; then
     cmake -S . -B "$ASAN_BUILD" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="$OPT -g1" \
       -DCMAKE_C_FLAGS="$OPT -g1" -DTURBOJAV_SANITIZERS="address;undefined" \
       -DCMAKE_UNITY_BUILD="${TURBOJAV_UNITY:-ON}" -DTURBOJAV_BUILD_PYTHON=OFF \
-      -DTURBOJAV_BUILD_BENCHMARKS=OFF ${TURBOJAV_CMAKE_ARGS:-} >/dev/null
+      -DTURBOJAV_BUILD_BENCHMARKS=OFF -DTURBOJAV_TRACKER_OPT="$TRACKER_OPT" ${TURBOJAV_CMAKE_ARGS:-} >/dev/null
   fi
   cmake --build "$ASAN_BUILD" -j "$JOBS"
   took "sanitizer build"

@@ -10,3 +10,9 @@ target_link_libraries(turbojav_track
   PUBLIC turbojav::sim
   PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_compile_options(turbojav_track PRIVATE -Wall -Wextra)
+# An optimisation flag for the tracker alone, after the build's own: the -O0 sanitizer build of
+# scripts/test.sh uses -O1 here, where the video fuzz target's pixel loops set the run time.
+set(TURBOJAV_TRACKER_OPT "" CACHE STRING "Extra optimisation flag of the tracker library, e.g. -O1")
+if(TURBOJAV_TRACKER_OPT)
+  target_compile_options(turbojav_track PRIVATE ${TURBOJAV_TRACKER_OPT})
+endif()
