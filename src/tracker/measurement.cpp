@@ -395,6 +395,24 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
   return raw;
 }
 
+namespace {
+// The moved image ends of r in the world; r.ok cleared when the calibration throws or gives a
+// non-finite point. False only when it threw (the caller skips the frame).
+bool ends_to_world(const Calibration& cal, Raw& r) {
+  try {
+    r.wa = to_world(cal, r.m.end_a);
+    r.wb = to_world(cal, r.m.end_b);
+  } catch (const std::exception&) {
+    r.ok = false;
+    return false;
+  }
+  if (!(std::isfinite(r.wa.x) && std::isfinite(r.wa.y) && std::isfinite(r.wb.x) &&
+        std::isfinite(r.wb.y)))
+    r.ok = false;
+  return true;
+}
+}  // namespace
+
 long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinModel& jm) {
   // The length prior's 1-sigma: kLengthPriorRel of the length plus kLengthPriorAbs_px (the
   // world length is known; the image scale at the frame comes from the calibration, so what
@@ -602,16 +620,7 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
     m.fit_blur_px = f.blur_px;
     m.fit_sd_com_px = f.sd_com_px;
     m.fit_length_px = f.length_px;
-    try {
-      r.wa = to_world(cal, m.end_a);
-      r.wb = to_world(cal, m.end_b);
-    } catch (const std::exception&) {
-      r.ok = false;
-      continue;
-    }
-    if (!(std::isfinite(r.wa.x) && std::isfinite(r.wa.y) && std::isfinite(r.wb.x) &&
-          std::isfinite(r.wb.y)))
-      r.ok = false;
+    if (!ends_to_world(cal, r)) continue;
     ++n_fitted;
   }
   // A frame the outline does not describe (clutter across the javelin, misfit above
@@ -630,16 +639,7 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
     const Vec2 u_tip = (1.0 / norm(ab)) * ab;  // b is the tip (after orient())
     if (!m.cut_b) m.end_b = m.end_b - d_tip * u_tip;
     if (!m.cut_a) m.end_a = m.end_a + d_tail * u_tip;
-    try {
-      r.wa = to_world(cal, m.end_a);
-      r.wb = to_world(cal, m.end_b);
-    } catch (const std::exception&) {
-      r.ok = false;
-      continue;
-    }
-    if (!(std::isfinite(r.wa.x) && std::isfinite(r.wa.y) && std::isfinite(r.wb.x) &&
-          std::isfinite(r.wb.y)))
-      r.ok = false;
+    (void)ends_to_world(cal, r);
   }
   return n_fitted;
 }

@@ -91,31 +91,44 @@ long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir,
   return n_partial;
 }
 
+// Normal-equation sums of a least-squares quadratic in u = (t_j - t_i) / u_scale through the
+// samples `val` of the frames j with min_gap <= |j - i| <= half_window and use[j]; counts the
+// frames before and after i.
+struct QuadraticSums {
+  double S[5] = {0, 0, 0, 0, 0}, Rx[3] = {0, 0, 0}, Ry[3] = {0, 0, 0};
+  int before = 0, after = 0;
+};
+QuadraticSums quadratic_sums(const std::vector<TrackedFrame>& frames, const std::vector<Vec2>& val,
+                             const std::vector<char>& use, long i, long half_window, long min_gap,
+                             double u_scale) {
+  QuadraticSums q;
+  const long n = static_cast<long>(frames.size());
+  const double ti = frames[static_cast<size_t>(i)].t_s;
+  for (long j = std::max(0L, i - half_window); j <= std::min(n - 1, i + half_window); ++j) {
+    if (std::labs(j - i) < min_gap || !use[static_cast<size_t>(j)]) continue;
+    const double u = (frames[static_cast<size_t>(j)].t_s - ti) / u_scale;
+    const Vec2 v = val[static_cast<size_t>(j)];
+    double p = 1;
+    for (double& x : q.S) {
+      x += p;
+      p *= u;
+    }
+    q.Rx[0] += v.x, q.Rx[1] += v.x * u, q.Rx[2] += v.x * u * u;
+    q.Ry[0] += v.y, q.Ry[1] += v.y * u, q.Ry[2] += v.y * u * u;
+    (j < i ? q.before : q.after) += 1;
+  }
+  return q;
+}
+
 // Least-squares quadratic in time through the samples `val` of the frames j != i within
 // +-half_window of i that have `use[j]`, evaluated at frame i (needs >= 5 samples, some on each
 // side: no extrapolation). Returns false when it cannot.
 bool predict_quadratic(const std::vector<TrackedFrame>& frames, const std::vector<Vec2>& val,
                        const std::vector<char>& use, long i, long half_window, Vec2& out,
                        bool two_sided) {
-  const long n = static_cast<long>(frames.size());
-  double S[5] = {0, 0, 0, 0, 0}, Rx[3] = {0, 0, 0}, Ry[3] = {0, 0, 0};
-  int m = 0, before = 0, after = 0;
-  const double ti = frames[static_cast<size_t>(i)].t_s;
-  for (long j = std::max(0L, i - half_window); j <= std::min(n - 1, i + half_window); ++j) {
-    if (j == i || !use[static_cast<size_t>(j)]) continue;
-    const Vec2 v = val[static_cast<size_t>(j)];
-    const double u = frames[static_cast<size_t>(j)].t_s - ti;
-    double p = 1;
-    for (double& x : S) {
-      x += p;
-      p *= u;
-    }
-    Rx[0] += v.x, Rx[1] += v.x * u, Rx[2] += v.x * u * u;
-    Ry[0] += v.y, Ry[1] += v.y * u, Ry[2] += v.y * u * u;
-    ++m;
-    (j < i ? before : after) += 1;
-  }
-  if (m < 5 || (two_sided && (before < 1 || after < 1))) return false;
+  const QuadraticSums q = quadratic_sums(frames, val, use, i, half_window, 1, 1.0);
+  const double *S = q.S, *Rx = q.Rx, *Ry = q.Ry;
+  if (q.before + q.after < 5 || (two_sided && (q.before < 1 || q.after < 1))) return false;
   const double A[3][3] = {{S[0], S[1], S[2]}, {S[1], S[2], S[3]}, {S[2], S[3], S[4]}};
   auto det3 = [](const double M[3][3]) {
     return M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
@@ -420,26 +433,13 @@ bool gap_predict(const std::vector<TrackedFrame>& frames, const std::vector<Vec2
                  const std::vector<char>& use, long i, long half_window, Vec2& out) {
   constexpr int kMinEachSide = 3;
   const long n = static_cast<long>(frames.size());
-  double S[5] = {0, 0, 0, 0, 0}, Rx[3] = {0, 0, 0}, Ry[3] = {0, 0, 0};
-  int before = 0, after = 0;
   const double ti = frames[static_cast<size_t>(i)].t_s;
   const double us = std::max(
       1e-12, std::fabs(frames[static_cast<size_t>(std::min(n - 1, i + half_window))].t_s - ti) +
                  std::fabs(frames[static_cast<size_t>(std::max(0L, i - half_window))].t_s - ti));
-  for (long j = std::max(0L, i - half_window); j <= std::min(n - 1, i + half_window); ++j) {
-    if (std::labs(j - i) < kRunGap || !use[static_cast<size_t>(j)]) continue;
-    const double u = (frames[static_cast<size_t>(j)].t_s - ti) / us;
-    const Vec2 v = val[static_cast<size_t>(j)];
-    double p = 1;
-    for (double& x : S) {
-      x += p;
-      p *= u;
-    }
-    Rx[0] += v.x, Rx[1] += v.x * u, Rx[2] += v.x * u * u;
-    Ry[0] += v.y, Ry[1] += v.y * u, Ry[2] += v.y * u * u;
-    (j < i ? before : after) += 1;
-  }
-  if (before < kMinEachSide || after < kMinEachSide) return false;
+  const QuadraticSums q = quadratic_sums(frames, val, use, i, half_window, kRunGap, us);
+  const double *S = q.S, *Rx = q.Rx, *Ry = q.Ry;
+  if (q.before < kMinEachSide || q.after < kMinEachSide) return false;
   Eigen::Matrix3d A;
   A << S[0], S[1], S[2], S[1], S[2], S[3], S[2], S[3], S[4];
   const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
