@@ -24,10 +24,17 @@ option(TURBOJAV_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(TURBOJAV_WITH_TRACKER "Build the OpenCV tracker (jav_track)" ON)
 option(TURBOJAV_INIT_NAN "Initialise Eigen matrices with NaN (debugging)" OFF)
 set(TURBOJAV_SANITIZERS "" CACHE STRING "Sanitizers, e.g. address;undefined")
+# Checks left out of TURBOJAV_SANITIZERS, e.g. vptr;alignment;null;pointer-overflow (the ones
+# instrumenting every dereference: together a third of the -O0 sanitizer build's compile time).
+set(TURBOJAV_SANITIZERS_OMIT "" CACHE STRING "Sanitizer checks to leave out, e.g. vptr;null")
 
 if(TURBOJAV_SANITIZERS)
   string(REPLACE ";" "," _san "${TURBOJAV_SANITIZERS}")
   add_compile_options(-fsanitize=${_san} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  if(TURBOJAV_SANITIZERS_OMIT)
+    string(REPLACE ";" "," _san_omit "${TURBOJAV_SANITIZERS_OMIT}")
+    add_compile_options(-fno-sanitize=${_san_omit})
+  endif()
   add_link_options(-fsanitize=${_san})
 endif()
 

@@ -59,17 +59,26 @@ if(SKBUILD)
   install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/turbojav_core.pyi DESTINATION . COMPONENT python)
 endif()
 
-# tests/CMakeLists.txt registers the `python` test when it sees the target; when tests/ was
-# configured before this folder (the top-level order), register it here instead.
+# The Python tests (tests/python), run through pytest: one CTest test per file
+# (python:test_report, ...), so that they run beside the C++ tests instead of as one 70 s job at
+# the end of the queue. COST puts them first on a run without timing history (a fresh clone):
+# each starts an interpreter and imports numpy and matplotlib, and they are the suite's longest
+# jobs (test_report 50 s, test_plotting 40 s, measured on 2 cores under load).
 if(TURBOJAV_BUILD_TESTS AND TARGET turbojav_catch_main AND EXISTS ${PROJECT_SOURCE_DIR}/tests/python)
-  add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q ${PROJECT_SOURCE_DIR}/tests/python)
   set(_turbojav_py_env
     "PYTHONPATH=$<TARGET_FILE_DIR:turbojav_py>:${PROJECT_SOURCE_DIR}/python"
     "TURBOJAV_DATA_DIR=${PROJECT_SOURCE_DIR}/data" "TURBOJAV_JAV_SIM=$<TARGET_FILE:jav_sim>" "MPLBACKEND=Agg")
   if(TARGET jav_track)
     list(APPEND _turbojav_py_env "TURBOJAV_JAV_TRACK=$<TARGET_FILE:jav_track>")
   endif()
-  set_tests_properties(python PROPERTIES ENVIRONMENT "${_turbojav_py_env}")
+  file(GLOB _turbojav_py_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/python/test_*.py)
+  foreach(_test_file IN LISTS _turbojav_py_tests)
+    get_filename_component(_test_stem ${_test_file} NAME_WE)
+    add_test(NAME python:${_test_stem}
+      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${_test_file})
+    set_tests_properties(python:${_test_stem} PROPERTIES LABELS python COST 60
+      ENVIRONMENT "${_turbojav_py_env}")
+  endforeach()
 endif()
 # `pip install .` end to end (builds a second copy of the module: slow, excluded by test.sh).
 if(TURBOJAV_BUILD_TESTS AND EXISTS ${PROJECT_SOURCE_DIR}/tests/python/pip_install_check.py)

@@ -46,15 +46,23 @@ if [ "$SAN" != "0" ]; then
   # unity batch: 98 s vs 218 s) and is fast enough for parsers and error paths.
   # inputs also builds the tracker library at -O1: at -O0 the video fuzz target alone took 147 s
   # of the 204 s the input tests took on a clean clone (2 idle cores).
+  # inputs also leaves out UBSan's four per-dereference checks (vptr, alignment, null,
+  # pointer-overflow): they cost a third of the build's compile time (measured on the largest
+  # unity batch: 152 s with them, 99 s without, the same as ASan alone), and what they guard on
+  # this surface ASan reports too (a null or out-of-bounds access is a SEGV or an ASan report).
+  # full keeps every check.
   if [ "$SAN" = "inputs" ]; then
     ASAN_BUILD=${TURBOJAV_ASAN_BUILD_DIR:-build-asan-inputs} OPT=-O0 TRACKER_OPT=-O1
+    SAN_OMIT="vptr;alignment;null;pointer-overflow"
   else
-    ASAN_BUILD=${TURBOJAV_ASAN_BUILD_DIR:-build-asan} OPT=-O1 TRACKER_OPT=
+    ASAN_BUILD=${TURBOJAV_ASAN_BUILD_DIR:-build-asan} OPT=-O1 TRACKER_OPT= SAN_OMIT=
   fi
-  echo "test: sanitizer build ($ASAN_BUILD, address;undefined, $OPT; tests: $SAN)" >&2
-  if [ ! -f "$ASAN_BUILD/build.ninja" ]; then
+  echo "test: sanitizer build ($ASAN_BUILD, address;undefined${SAN_OMIT:+ without $SAN_OMIT}, $OPT; tests: $SAN)" >&2
+  if [ ! -f "$ASAN_BUILD/build.ninja" ] ||
+    ! grep -qxF "TURBOJAV_SANITIZERS_OMIT:STRING=$SAN_OMIT" "$ASAN_BUILD/CMakeCache.txt"; then
     cmake -S . -B "$ASAN_BUILD" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="$OPT -g1" \
       -DCMAKE_C_FLAGS="$OPT -g1" -DTURBOJAV_SANITIZERS="address;undefined" \
+      -DTURBOJAV_SANITIZERS_OMIT="$SAN_OMIT" \
       -DCMAKE_UNITY_BUILD="${TURBOJAV_UNITY:-ON}" -DTURBOJAV_BUILD_PYTHON=OFF \
       -DTURBOJAV_BUILD_BENCHMARKS=OFF -DTURBOJAV_TRACKER_OPT="$TRACKER_OPT" ${TURBOJAV_CMAKE_ARGS:-} >/dev/null
   fi

@@ -49,12 +49,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
 
-# Python tests run through pytest when the module is built.
-if(TURBOJAV_BUILD_PYTHON AND TARGET turbojav_py AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(python PROPERTIES ENVIRONMENT
-    "PYTHONPATH=$<TARGET_FILE_DIR:turbojav_py>:${PROJECT_SOURCE_DIR}/python;TURBOJAV_DATA_DIR=${PROJECT_SOURCE_DIR}/data;TURBOJAV_JAV_SIM=$<TARGET_FILE:jav_sim>")
-endif()
+# The Python tests (tests/python) are registered in bindings/CMakeLists.txt, with the module.
 
 # The installed C++ package: cmake --install into build/tests/consumer and build + run
 # tests/consumer against it (label "consumer"; scripts/test.sh runs it as its own step).
