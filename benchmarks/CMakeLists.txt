@@ -37,3 +37,16 @@ target_link_libraries(bench_jacobian PRIVATE SUNDIALS::cvodes SUNDIALS::nvecseri
 target_compile_definitions(bench_jacobian PRIVATE TURBOJAV_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_compile_options(bench_jacobian PRIVATE -Wall -Wextra)
 target_include_directories(bench_jacobian PRIVATE ${PROJECT_SOURCE_DIR}/src)  # dopri5_step.hpp, stats.hpp
+
+# A second, independent footage renderer for trials of jav_track (#15; benchmarks/alt_render.cpp
+# says what it draws and why it shares no code with src/tracker or jav_render). Built by
+# benchmarks/tracker_looks.py --alt (target alt_render).
+if(TURBOJAV_WITH_TRACKER)
+  find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs videoio)
+  if(OpenCV_FOUND)
+    add_executable(alt_render alt_render.cpp)
+    target_include_directories(alt_render PRIVATE ${OpenCV_INCLUDE_DIRS})
+    target_link_libraries(alt_render PRIVATE ${OpenCV_LIBS})
+    target_compile_options(alt_render PRIVATE -Wall -Wextra)
+  endif()
+endif()

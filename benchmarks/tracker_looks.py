@@ -11,6 +11,11 @@ attitude). Prints one Markdown row per clip and a pooled z line.
       --clips release:dusk:9 field:bright+bayer:9 ...
 A clip is camera:look:seed[:frames] or sample:release / sample:field (the bundled footage); the field camera is the preset (1920 x 1080, whole flight)
 unless --small-field (480 x 300, 30 frames, the tests' field clip) is given.
+
+alt:camera:scene:seed renders with the second, independent renderer (benchmarks/alt_render.cpp,
+its own javelin, scenes, optics, sensor, codec and trajectory; scenes overcast, bluesky, evening,
+backlit, woods, crowd, modifier lens), built first if --build-alt is given:
+  python3 benchmarks/tracker_looks.py --build-alt --clips alt:release:woods:61 alt:field:evening+lens:61
 """
 import argparse
 import csv
@@ -41,16 +46,19 @@ def rms(v):
     return math.sqrt(sum(x * x for x in v) / len(v)) if v else float("nan")
 
 
-def run_clip(args, cam, look, seed, frames):
-    name = f"{cam}_{look.replace('+', '_')}_{seed}"
+def run_clip(args, cam, look, seed, frames, alt=False):
+    name = f"{'alt_' if alt else ''}{cam}_{look.replace('+', '_')}_{seed}"
     video = os.path.join(args.out, name + ".mp4")
     truth_csv = os.path.join(args.out, name + ".truth.csv")
-    if cam == "sample":  # the bundled footage: sample:release or sample:field
+    if alt:
+        cmd = [args.alt_bin, video, "--camera", cam, "--scene", look, "--seed", str(seed)]
+    elif cam == "sample":  # the bundled footage: sample:release or sample:field
         name = f"sample_{look}"
         video = os.path.join(args.data, "footage", name + ".mp4")
         truth_csv = os.path.join(args.data, "footage", name + ".truth.csv")
-    cmd = [os.path.join(args.bin, "jav_render", "jav_render"), video, "--camera", cam, "--look", look,
-           "--seed", str(seed)]
+    else:
+        cmd = [os.path.join(args.bin, "jav_render", "jav_render"), video, "--camera", cam, "--look", look,
+               "--seed", str(seed)]
     if frames:
         cmd += ["--frames", str(frames)]
     if cam != "sample" and not (args.reuse and os.path.exists(video)):
@@ -82,7 +90,7 @@ def run_clip(args, cam, look, seed, frames):
         zc.append(c / float(g["sigma_cross_m"]))
         zp.append(dphi / math.radians(float(g["sigma_phi_deg"])))
     n = len(truth)
-    return {"name": f"{cam} {look} seed {seed}", "found": len(com), "in_view": len(in_view),
+    return {"name": f"{'alt ' if alt else ''}{cam} {look} seed {seed}", "found": len(com), "in_view": len(in_view),
             "com_med": quantile(com, 0.5), "com_p95": quantile(com, 0.95),
             "along_mean": sum(along) / len(along) if along else float("nan"),
             "phi_med": quantile(phi, 0.5), "phi_p95": quantile(phi, 0.95),
@@ -98,7 +106,12 @@ def main():
     ap.add_argument("--track-args", default="", help="extra jav_track arguments, e.g. --flank-ends")
     ap.add_argument("--data", default="data", help="the data folder (for sample:release, sample:field)")
     ap.add_argument("--tag", default="", help="suffix of the track CSV names (keeps runs apart)")
+    ap.add_argument("--alt-bin", default="build/benchmarks/alt_render", help="the second renderer")
+    ap.add_argument("--build-alt", action="store_true", help="cmake --build build --target alt_render first")
     args = ap.parse_args()
+    if args.build_alt:
+        subprocess.run(["cmake", "--build", os.path.dirname(os.path.dirname(args.alt_bin)) or ".",
+                        "--target", "alt_render"], check=True)
     os.makedirs(args.out, exist_ok=True)
     print("| footage | found / in view | CoM median mm | CoM p95 mm | along mean mm | phi median deg "
           "| phi p95 deg | z rms along / cross / phi | frames/s wall / CPU |")
@@ -106,10 +119,13 @@ def main():
     za, zc, zp = [], [], []
     for spec in args.clips:
         parts = spec.split(":")
+        alt = parts[0] == "alt"
+        if alt:
+            parts = parts[1:]
         cam, look = parts[0], parts[1]
         seed = int(parts[2]) if len(parts) > 2 else 0
         frames = int(parts[3]) if len(parts) > 3 else 0
-        r = run_clip(args, cam, look, seed, frames)
+        r = run_clip(args, cam, look, seed, frames, alt)
         za += r["za"]
         zc += r["zc"]
         zp += r["zp"]
