@@ -10,12 +10,33 @@
 #include <cstdio>
 #include <functional>
 #include <tuple>
+#include <vector>
 
 #include "track_passes.hpp"
 #include "turbojav/errors.hpp"
 
 namespace turbojav::track_detail {
 namespace {
+
+// The noise scale of the difference image from its upper tail: (q - median) / z of the
+// kTailQuantile quantile q, z its normal deviate, over the same ~40000 samples robust_stats()
+// takes. For Gaussian noise it agrees with 1.4826 MAD; in codec-compressed footage whose static
+// blocks are copied from frame to frame (most differences exactly 0, the rest changing at key
+// frames: H.264) the MAD sees only the zeros and the threshold fell into the block noise, which
+// then joined the javelin into regions 1.5-2.5 x its length.
+double tail_scale(const cv::Mat& S, double med) {
+  constexpr double kTailQuantile = 0.975, kZ = 1.95996;
+  std::vector<float> v;
+  const int step = std::max(1, static_cast<int>(std::sqrt(S.total() / 40000.0)));
+  for (int r = 0; r < S.rows; r += step) {
+    const float* p = S.ptr<float>(r);
+    for (int c = (r / step) % step; c < S.cols; c += step) v.push_back(p[c]);
+  }
+  if (v.empty()) return 0.0;
+  auto q = v.begin() + static_cast<long>(kTailQuantile * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), q, v.end());
+  return (static_cast<double>(*q) - med) / kZ;
+}
 
 // Candidates of one frame, or of the region `roi` of it (D is then that region's difference
 // image; `stats` the whole frame's, from an earlier search). Positions are in frame pixels.
@@ -27,6 +48,7 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
   cv::GaussianBlur(D, S, cv::Size(0, 0), 1.0);
   if (roi.size() == frame_size) {
     std::tie(fstats->s_med, fstats->s_sig) = robust_stats(S);
+    fstats->s_sig = std::max(fstats->s_sig, tail_scale(S, fstats->s_med));
     std::tie(fstats->d_med, fstats->d_sig) = robust_stats(D);
   }
   const double med = fstats->s_med, sig = fstats->s_sig;
@@ -157,7 +179,9 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
   }
   std::sort(fd.cands.begin(), fd.cands.end(),
             [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
-  constexpr size_t kMaxCandidates = 30;
+  // More than are linked (kMaxLinked, drop_static_candidates()): static clutter is dropped
+  // first, so that it cannot push the javelin out of the list.
+  constexpr size_t kMaxCandidates = 2 * kMaxLinked;
   if (fd.cands.size() > kMaxCandidates) fd.cands.resize(kMaxCandidates);
   return fd;
 }
@@ -255,6 +279,47 @@ std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
     }
   }
   return best;
+}
+
+long drop_static_candidates(std::vector<FrameData>& fr, const Calibration& cal, double L) {
+  // The javelin flies at >= ~5 m/s (kMinSpeed_mps): over kStaticWindow_s it moves more than
+  // 0.3 L. A candidate with another candidate within kStaticDist L of its world centroid
+  // kStaticWindow_s before and after (the one side that exists at the clip's ends) is something
+  // that stays: a pole, foliage the background does not remove, a codec's block pattern that
+  // changes only at key frames (H.264 footage: dozens of such candidates per frame pushed the
+  // javelin out of the 30 kept).
+  constexpr double kStaticWindow_s = 0.045, kStaticDist = 0.15;
+  const long n = static_cast<long>(fr.size());
+  const long m = std::max(2L, static_cast<long>(std::ceil(kStaticWindow_s * cal.fps)));
+  long dropped = 0;
+  std::vector<std::vector<char>> stat(static_cast<size_t>(n));
+  for (long k = 0; k < n; ++k) {
+    const auto& cs = fr[static_cast<size_t>(k)].cands;
+    stat[static_cast<size_t>(k)].assign(cs.size(), 0);
+    for (size_t i = 0; i < cs.size(); ++i) {
+      int sides = 0, matched = 0;
+      for (long j : {k - m, k + m}) {
+        if (j < 0 || j >= n) continue;
+        ++sides;
+        for (const auto& q : fr[static_cast<size_t>(j)].cands)
+          if (norm(q.c_w - cs[i].c_w) < kStaticDist * L) {
+            ++matched;
+            break;
+          }
+      }
+      stat[static_cast<size_t>(k)][i] = sides > 0 && matched == sides;
+    }
+  }
+  for (long k = 0; k < n; ++k) {
+    auto& cs = fr[static_cast<size_t>(k)].cands;
+    std::vector<Candidate> keep;
+    for (size_t i = 0; i < cs.size(); ++i)
+      if (!stat[static_cast<size_t>(k)][i]) keep.push_back(std::move(cs[i]));
+    dropped += static_cast<long>(cs.size() - keep.size());
+    if (keep.size() > kMaxLinked) keep.resize(kMaxLinked);
+    cs = std::move(keep);
+  }
+  return dropped;
 }
 
 std::vector<FrameData> detect_all(const std::string& video_path, long nframes, const cv::Mat& bg,

@@ -165,6 +165,10 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
   const double hw = 0.15 * L_px + 3.0;  // half-width of the strip [px]
   const double ext = 0.3 * L_px + 6.0;  // extra length beyond the region's extent [px]
   constexpr double kStep = 0.5;         // sampling step [px]
+  // Cap of a cross-section sample's weight in the centroid, as a fraction of the section's peak
+  // (1 = the plain D-weighted centroid of before; 0.5: the half-maximum level of the edges).
+  constexpr double kCentroidClip = 0.5;
+  std::vector<double> cross;  // one cross-section's D above the noise (-1: outside)
   std::vector<double> P;
   std::vector<char> valid;
   double s0 = 0;
@@ -177,6 +181,7 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
     P.assign(static_cast<size_t>(ns), 0.0);
     valid.assign(static_cast<size_t>(ns), 1);
     std::vector<double> tc(static_cast<size_t>(ns), 0.0), wsum(static_cast<size_t>(ns), 0.0);
+    cross.resize(static_cast<size_t>(nt));
     for (long i = 0; i < ns; ++i) {
       const double s = s0 + kStep * i;
       double sum = 0, sw = 0, st = 0;
@@ -185,16 +190,27 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
       const Vec2 pa = c + s * d + org;
       if (pa.x < 1 || pa.y < 1 || pa.x > frame_w - 2 || pa.y > frame_h - 2)
         valid[static_cast<size_t>(i)] = 0;
+      // The cross-section's centre: the centroid of D above the noise, each sample's weight
+      // capped at kCentroidClip of the section's peak, so the centre is set by where the two
+      // edges rise rather than by the contrast inside the silhouette (a tube lit from one side,
+      // a dark half against a bright pole: the plain centroid leaned toward the darker half).
+      double peak = 0;
       for (long j = 0; j < nt; ++j) {
         const double t = -hw + kStep * j;
         const Vec2 p = c + s * d + t * nrm;
         bool inside = true;
         const double v = bilinear(D, p.x, p.y, inside);
+        cross[static_cast<size_t>(j)] = inside ? std::max(0.0, v - b0 - 2.0 * sig) : -1.0;
         if (!inside) continue;
         sum += v - b0;
-        const double w = std::max(0.0, v - b0 - 2.0 * sig);
+        peak = std::max(peak, cross[static_cast<size_t>(j)]);
+      }
+      const double cap = kCentroidClip * peak;
+      for (long j = 0; j < nt; ++j) {
+        const double w = std::min(cross[static_cast<size_t>(j)], cap);
+        if (!(w > 0)) continue;
         sw += w;
-        st += w * t;
+        st += w * (-hw + kStep * j);
       }
       P[static_cast<size_t>(i)] = sum * kStep;
       wsum[static_cast<size_t>(i)] = sw;

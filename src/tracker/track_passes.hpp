@@ -102,6 +102,12 @@ std::vector<FrameData> detect_all(const std::string& video_path, long nframes, c
                                   const std::vector<cv::Rect>& roi, std::vector<DiffStats>& dstats,
                                   const Calibration& cal, const TrackOptions& o,
                                   double* noise_sigma);
+/// Candidates linked per frame at most (detect() keeps twice as many for the next step).
+constexpr size_t kMaxLinked = 30;
+/// Drop the candidates that stay in place (another candidate within 0.15 L in the world
+/// 0.045 s before and after), then keep the kMaxLinked best of each frame. Returns the number
+/// dropped.
+long drop_static_candidates(std::vector<FrameData>& fr, const Calibration& cal, double L);
 /// One candidate (or none, -1) per frame: the best-scoring chain linked across frames.
 std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
                       const TrackOptions& o);

@@ -130,6 +130,7 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
     const std::vector<cv::Rect> roi =
         round > 0 ? search_regions(fr, pick, fsize, L) : std::vector<cv::Rect>{};
     fr = detect_all(video_path, nframes, bg, roi, dstats, cal, o, &res.noise_sigma);
+    drop_static_candidates(fr, cal, L);
     pick = link(fr, cal, o);
     if (debug) debug_candidates(round, fr, pick);
     if (round + 1 == o.background_rounds || bs.samples.size() < 3) break;
