@@ -553,8 +553,11 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
   // Set on the seed 9 release clips (pooled rms z along 1.00 with the silhouette fit; 0.55 with
   // the 0.3 px of before, which the fit's smaller along-axis offsets left too cautious), checked
   // on the new seeds 47 and 53 (README); 0.5 / 0.1 before the blur-width and robust-axis
-  // changes of the measurement.
-  constexpr double kSysAlong_px = 0.15, kSysCross_px = 0.05, kSysPhi_px = 0.5;
+  // changes of the measurement. The attitude's part re-set from the measured errors: 0.5 px gave
+  // pooled z 0.45 (release) / 0.52 (field) on 10 jav_render clips of seeds 47 and 53 (755
+  // frames); recomputing their sigmas with S in place of 0.5 px (the terms add in quadrature)
+  // gives z 0.93 / 0.86 at 0.2 px, and 1.04 on four alt_render clips of seed 61 (README).
+  constexpr double kSysAlong_px = 0.15, kSysCross_px = 0.05, kSysPhi_px = 0.2;
   constexpr double kPartialFactor = 2.0;
   // Too few frames for a scatter: this many pixels instead.
   constexpr double kFallbackAlong_px = 1.0, kFallbackCross_px = 0.5, kFallbackPhi_px = 1.0;
