@@ -16,6 +16,7 @@
 #include "footage_render.hpp"
 #include "run_check.hpp"
 #include "silhouette_fit.hpp"
+#include "track_passes.hpp"
 #include "turbojav/campaign.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
@@ -978,4 +979,51 @@ TEST_CASE("run check: a run of 5 frames off in attitude and across the axis is f
   }
   CHECK(n_flagged == kRun1 - kRun0 + 1);
   CHECK(rc.n_flagged == kRun1 - kRun0 + 1);
+}
+
+TEST_CASE("static candidates are dropped before linking, a moving javelin is kept",
+          "[tracker][unit]") {
+  // Synthetic candidates in the world at the field (60 frames/s) and release (500 frames/s)
+  // rates: a pole-like one at the same place in every frame, one that is there only in frames
+  // 10-20 (a key-frame block pattern), and the javelin flying at 12 m/s (the slowest release
+  // speed of the campaign's throws is above that; the filter assumes >= 5 m/s). The candidate
+  // that stays in every frame goes wherever it has a match 0.045 s before and after (or on the
+  // one side that exists), the brief one only inside its run, the javelin never.
+  for (const double fps : {60.0, 500.0}) {
+    CAPTURE(fps);
+    Calibration cal;
+    cal.fps = fps;
+    constexpr long kFrames = 60;
+    std::vector<track_detail::FrameData> fr(kFrames);
+    for (long k = 0; k < kFrames; ++k) {
+      auto add = [&](double x, double y, double score) {
+        track_detail::Candidate c;
+        c.c_w = {x, y};
+        c.score = score;
+        fr[static_cast<size_t>(k)].cands.push_back(c);
+      };
+      add(5.0, 2.0, 20.0);                                   // static, every frame
+      if (k >= 10 && k <= 20) add(8.0, 1.0, 15.0);           // static within frames 10-20
+      add(0.5 + 12.0 * static_cast<double>(k) / fps, 2.5, 10.0);  // the javelin
+    }
+    const long m = std::max(2L, static_cast<long>(std::ceil(0.045 * fps)));
+    const long dropped = track_detail::drop_static_candidates(fr, cal, 0.696);
+    long expect = kFrames;  // the pole: every frame has a match on its existing sides
+    for (long k = 10; k <= 20; ++k) {
+      const bool before = k - m >= 10, after = k + m <= 20;
+      const bool sides_ok = (k - m < 0 || before) && (k + m >= kFrames || after);
+      expect += sides_ok ? 1 : 0;
+    }
+    CHECK(dropped == expect);
+    for (long k = 0; k < kFrames; ++k) {
+      CAPTURE(k);
+      bool javelin = false, pole = false;
+      for (const auto& c : fr[static_cast<size_t>(k)].cands) {
+        javelin = javelin || std::fabs(c.c_w.y - 2.5) < 1e-12;
+        pole = pole || std::fabs(c.c_w.x - 5.0) < 1e-12;
+      }
+      CHECK(javelin);
+      CHECK_FALSE(pole);
+    }
+  }
 }
