@@ -147,9 +147,15 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
                            box.x + roi.x + box.width >= frame_size.width - 1 ||
                            box.y + roi.y + box.height >= frame_size.height - 1;
     const double min_len = (at_border ? 0.2 : o.min_length_fraction) * L;
-    if (cd.length_m < min_len || cd.length_m > o.max_length_fraction * L || cd.elongation < 3.5) {
-      // birds and leaves: axis ratio <= 3. A javelin joined to a nearby blob by the low
-      // threshold: split the region at the high threshold and try its parts.
+    // Birds and leaves: axis ratio <= 3. The javelin's own ratio depends on its fins and the
+    // scale: 5.6-6.8 for jav_render's outline at 31 px, but 3.5-4.1 for alt_render's broad
+    // trapezoidal fins (13 cm span over 12.5 cm of chord) at 33 px, where a limit of 3.5 lost
+    // it in 48 of 123 field frames (bluesky seed 61): kMinElongation sits between the two.
+    constexpr double kMinElongation = 3.2;
+    if (cd.length_m < min_len || cd.length_m > o.max_length_fraction * L ||
+        cd.elongation < kMinElongation) {
+      // A javelin joined to a nearby blob by the low threshold: split the region at the high
+      // threshold and try its parts.
       if (can_split) split(i, box, lab, off);
       return;
     }
