@@ -67,7 +67,9 @@ struct ValueNoise {
   explicit ValueNoise(Rng& r) : lat(kN * kN) {
     for (auto& v : lat) v = static_cast<float>(r.u(-1, 1));
   }
-  double at(int i, int j) const { return lat[static_cast<size_t>((j & (kN - 1)) * kN + (i & (kN - 1)))]; }
+  double at(int i, int j) const {
+    return lat[static_cast<size_t>((j & (kN - 1)) * kN + (i & (kN - 1)))];
+  }
   double smooth(double x, double y) const {
     const double fx = std::floor(x), fy = std::floor(y);
     const int i = static_cast<int>(fx), j = static_cast<int>(fy);
@@ -80,7 +82,8 @@ struct ValueNoise {
   }
   double fbm(double x, double y, int oct) const {
     double s = 0, amp = 0.5, f = 1;
-    for (int o = 0; o < oct; ++o, amp *= 0.5, f *= 2.03) s += amp * smooth(x * f + 17 * o, y * f - 11 * o);
+    for (int o = 0; o < oct; ++o, amp *= 0.5, f *= 2.03)
+      s += amp * smooth(x * f + 17 * o, y * f - 11 * o);
     return s;
   }
 };
@@ -99,9 +102,9 @@ Rgb scale(const Rgb& a, double s) { return {a.r * s, a.g * s, a.b * s}; }
 // ---- the javelin from its physical description ----
 struct Javelin {
   double L = 0.696, R = 0.0372 / 2, com = 0.376;
-  double nose_len = 0.118;   // tangent ogive
-  double nose_blunt = 0.004; // spherical nose radius
-  double tipcol_len = 0.085; // the coloured (rubber) tip
+  double nose_len = 0.118;    // tangent ogive
+  double nose_blunt = 0.004;  // spherical nose radius
+  double tipcol_len = 0.085;  // the coloured (rubber) tip
   double fin_root_le = 0.696 - 0.125, fin_tip_le = 0.696 - 0.06, fin_tip_te = 0.696 - 0.005;
   double fin_h = 0.045, fin_thick = 0.002;
   Rgb body, tip, fin;
@@ -114,7 +117,8 @@ struct Javelin {
     const double x = nose_len - a;
     const double og = std::sqrt(std::max(0.0, rho * rho - x * x)) + R - rho;
     const double cap = a < 2 * nose_blunt
-                           ? std::sqrt(std::max(0.0, nose_blunt * nose_blunt - (nose_blunt - a) * (nose_blunt - a)))
+                           ? std::sqrt(std::max(0.0, nose_blunt * nose_blunt -
+                                                         (nose_blunt - a) * (nose_blunt - a)))
                            : 0.0;
     return std::max(og, std::min(cap, R));
   }
@@ -134,7 +138,7 @@ struct Javelin {
     if (a < 0 || a > L) return false;
     const double rad = radius(a);
     if (std::fabs(r) <= rad) {
-      const double nl = r / std::max(rad, 1e-9);              // lateral component of the normal
+      const double nl = r / std::max(rad, 1e-9);                // lateral component of the normal
       const double nz = std::sqrt(std::max(0.0, 1 - nl * nl));  // toward the camera
       const double lx = 0.6 * light_lat, lz = 0.8;
       const double diff = std::max(0.0, nl * lx + nz * lz);
@@ -261,7 +265,8 @@ Flight fly(double V0, double theta0, double alpha0, double phidot0, double y0, d
   const double m = 0.307, A = 0.00109, rho = 1.2, Iy = 0.0134, Lref = 0.696, g = 9.81;
   const double cd0 = 0.55, cd2 = 3.0, cla = 2.2, cma = 0.55, cmq = 1.6;
   // state: x y vx vy phi q
-  std::array<double, 6> s = {0, y0, V0 * std::cos(theta0), V0 * std::sin(theta0), theta0 + alpha0, phidot0};
+  std::array<double, 6> s = {
+      0, y0, V0 * std::cos(theta0), V0 * std::sin(theta0), theta0 + alpha0, phidot0};
   auto rhs = [&](const std::array<double, 6>& z) {
     const double V = std::hypot(z[2], z[3]), th = std::atan2(z[3], z[2]);
     const double al = std::remainder(z[4] - th, 2 * kPi);
@@ -318,7 +323,8 @@ Scene make_scene(const std::string& spec, Rng& r, bool field) {
   size_t start = 0;
   while (true) {
     const size_t plus = spec.find('+', start);
-    const std::string part = spec.substr(start, plus == std::string::npos ? std::string::npos : plus - start);
+    const std::string part =
+        spec.substr(start, plus == std::string::npos ? std::string::npos : plus - start);
     if (part == "overcast") {
       s.zenith = srgb(178, 182, 190);
       s.horizon = srgb(215, 217, 220);
@@ -379,8 +385,9 @@ Scene make_scene(const std::string& spec, Rng& r, bool field) {
     } else if (part == "lens") {
       s.lens_k1 = -r.u(0.025, 0.045);  // barrel: radial shrink at the half-width
     } else {
-      throw std::invalid_argument("--scene '" + spec + "': '" + part +
-                                  "' is not one of overcast, bluesky, evening, backlit, woods, crowd, lens");
+      throw std::invalid_argument(
+          "--scene '" + spec + "': '" + part +
+          "' is not one of overcast, bluesky, evening, backlit, woods, crowd, lens");
     }
     if (plus == std::string::npos) break;
     start = plus + 1;
@@ -419,7 +426,8 @@ Rgb sky_or_ground(const Scene& s, const Camera& cam, const ValueNoise& vn, const
     }
   }
   if (s.fence_dist > 0) {
-    const double el_top = std::atan2(1.2 - hc, s.fence_dist), el_foot = std::atan2(-hc, s.fence_dist);
+    const double el_top = std::atan2(1.2 - hc, s.fence_dist),
+                 el_foot = std::atan2(-hc, s.fence_dist);
     if (el < el_top && el > el_foot) {
       const double xf = cam.C[0] + std::tan(az) * s.fence_dist;
       const double hy = hc + std::tan(el) * s.fence_dist;
@@ -482,13 +490,16 @@ void write_text(const std::string& path, const std::string& text) {
 std::string stem_of(const std::string& path) {
   const auto slash = path.find_last_of('/');
   const auto dot = path.find_last_of('.');
-  return dot != std::string::npos && (slash == std::string::npos || dot > slash) ? path.substr(0, dot) : path;
+  return dot != std::string::npos && (slash == std::string::npos || dot > slash)
+             ? path.substr(0, dot)
+             : path;
 }
 
 int usage() {
-  std::cerr << "usage: alt_render OUT.mp4 [--camera release|field] [--scene NAME[+NAME]] [--seed N]\n"
-               "                  [--frames N]\n"
-               "scenes: overcast bluesky evening backlit woods crowd, modifier: lens\n";
+  std::cerr
+      << "usage: alt_render OUT.mp4 [--camera release|field] [--scene NAME[+NAME]] [--seed N]\n"
+         "                  [--frames N]\n"
+         "scenes: overcast bluesky evening backlit woods crowd, modifier: lens\n";
   return 2;
 }
 
@@ -501,11 +512,16 @@ int run(int argc, char** argv) {
     const std::string a = argv[i];
     if (i + 1 >= argc) return usage();
     const std::string v = argv[++i];
-    if (a == "--camera") camera = v;
-    else if (a == "--scene") scene_name = v;
-    else if (a == "--seed") seed = std::stoull(v);
-    else if (a == "--frames") frames = std::stol(v);
-    else return usage();
+    if (a == "--camera")
+      camera = v;
+    else if (a == "--scene")
+      scene_name = v;
+    else if (a == "--seed")
+      seed = std::stoull(v);
+    else if (a == "--frames")
+      frames = std::stol(v);
+    else
+      return usage();
   }
   if (camera != "release" && camera != "field") return usage();
   const bool field = camera == "field";
@@ -612,8 +628,8 @@ int run(int argc, char** argv) {
           }
         }
       }
-      bg.at<cv::Vec3f>(r, c) = cv::Vec3f(static_cast<float>(px.b), static_cast<float>(px.g),
-                                         static_cast<float>(px.r));
+      bg.at<cv::Vec3f>(r, c) =
+          cv::Vec3f(static_cast<float>(px.b), static_cast<float>(px.g), static_cast<float>(px.r));
     }
 
   // People (standing/walking behind the plane) and birds.
@@ -625,8 +641,8 @@ int run(int argc, char** argv) {
     p.h = rng.u(1.55, 1.9);
     p.speed = rng.u() < 0.5 ? 0 : rng.u(-1.5, 1.5);
     p.phase = rng.u(0, 6.28);
-    const Rgb shirts[] = {srgb(200, 40, 40), srgb(30, 60, 150), srgb(240, 240, 240), srgb(30, 30, 30),
-                          srgb(230, 200, 40)};
+    const Rgb shirts[] = {srgb(200, 40, 40), srgb(30, 60, 150), srgb(240, 240, 240),
+                          srgb(30, 30, 30), srgb(230, 200, 40)};
     p.shirt = shirts[rng.g() % 5];
     p.legs = srgb(40, 45, 60);
     people.push_back(p);
@@ -651,8 +667,8 @@ int run(int argc, char** argv) {
   const double cfps = cam.fps;
   cv::VideoWriter wr;
   for (const char* cc : {"avc1", "H264", "MJPG"}) {
-    wr.open(out + ".tmp.mp4", cv::CAP_FFMPEG, cv::VideoWriter::fourcc(cc[0], cc[1], cc[2], cc[3]), cfps,
-            cv::Size(W, H));
+    wr.open(out + ".tmp.mp4", cv::CAP_FFMPEG, cv::VideoWriter::fourcc(cc[0], cc[1], cc[2], cc[3]),
+            cfps, cv::Size(W, H));
     if (wr.isOpened()) {
       std::cerr << "alt_render: codec " << cc << "\n";
       break;
@@ -660,7 +676,7 @@ int run(int argc, char** argv) {
   }
   if (!wr.isOpened()) throw std::runtime_error("cannot open a video writer for " + out);
 
-  const int S = field ? 4 : 3;  // samples per pixel axis
+  const int S = field ? 4 : 3;                          // samples per pixel axis
   const char* png_env = std::getenv("ALT_RENDER_PNG");  // frame to also write as PNG
   const long png_frame = png_env ? std::atol(png_env) : -1;
   std::ostringstream truth;
@@ -669,7 +685,8 @@ int run(int argc, char** argv) {
   std::vector<float> tone(kTone);
   for (int k = 0; k < kTone; ++k) {
     const double y = std::pow(k / (kTone - 1.0), 1 / 2.2);
-    tone[static_cast<size_t>(k)] = static_cast<float>(255 * (y < 0.85 ? y : 0.85 + 0.15 * std::tanh((y - 0.85) / 0.15)));
+    tone[static_cast<size_t>(k)] =
+        static_cast<float>(255 * (y < 0.85 ? y : 0.85 + 0.15 * std::tanh((y - 0.85) / 0.15)));
   }
   // Standard normal draws: a table of 2^20 read from a random start and stride per frame.
   std::mt19937_64 noise_rng(seed * 7777 + 1);
@@ -688,8 +705,9 @@ int run(int argc, char** argv) {
       if (!cam.project(px, 0, p.z, u0, v0) || !cam.project(px, p.h, p.z, u1, v1)) continue;
       const double hp = v0 - v1, wd = 0.28 * hp;
       auto col = [](const Rgb& c) { return cv::Scalar(c.b, c.g, c.r); };
-      cv::rectangle(img, cv::Point2d(u0 - 0.5 * wd, v0 - 0.47 * hp), cv::Point2d(u0 + 0.5 * wd, v0 - 0.82 * hp),
-                    col(p.shirt), cv::FILLED, cv::LINE_AA);
+      cv::rectangle(img, cv::Point2d(u0 - 0.5 * wd, v0 - 0.47 * hp),
+                    cv::Point2d(u0 + 0.5 * wd, v0 - 0.82 * hp), col(p.shirt), cv::FILLED,
+                    cv::LINE_AA);
       const double swing = p.speed != 0 ? 0.12 * hp * std::sin(p.phase + 6 * t) : 0.05 * hp;
       cv::line(img, cv::Point2d(u0, v0 - 0.47 * hp), cv::Point2d(u0 - swing, v0), col(p.legs),
                std::max(1, static_cast<int>(0.09 * hp)), cv::LINE_AA);
@@ -732,10 +750,12 @@ int run(int argc, char** argv) {
     fl.pose(t + 0.5 * exposure, Xb, Yb, Pb);
     cam.project(Xa + jv.com * std::cos(Pa), Ya + jv.com * std::sin(Pa), 0, ut0, vt0);
     cam.project(Xb + jv.com * std::cos(Pb), Yb + jv.com * std::sin(Pb), 0, ut1, vt1);
-    const int n_sub = std::clamp(static_cast<int>(std::ceil(std::hypot(ut1 - ut0, vt1 - vt0) / 0.35)), 4, 96);
-    const cv::Rect roi = cv::Rect(static_cast<int>(std::floor(umin)) - 2, static_cast<int>(std::floor(vmin)) - 2,
-                                  static_cast<int>(umax - umin) + 6, static_cast<int>(vmax - vmin) + 6) &
-                         cv::Rect(0, 0, W, H);
+    const int n_sub =
+        std::clamp(static_cast<int>(std::ceil(std::hypot(ut1 - ut0, vt1 - vt0) / 0.35)), 4, 96);
+    const cv::Rect roi =
+        cv::Rect(static_cast<int>(std::floor(umin)) - 2, static_cast<int>(std::floor(vmin)) - 2,
+                 static_cast<int>(umax - umin) + 6, static_cast<int>(vmax - vmin) + 6) &
+        cv::Rect(0, 0, W, H);
     if (roi.area() > 0) {
       // World points of every sample, once per frame.
       const int sw = roi.width * S, sh = roi.height * S;
@@ -749,7 +769,8 @@ int run(int argc, char** argv) {
           const size_t k = static_cast<size_t>(r * sw + c);
           ok[k] = cam.on_plane(d, wx[k], wy[k]);
         }
-      std::vector<float> cov(wx.size(), 0.f), cr(wx.size(), 0.f), cg(wx.size(), 0.f), cb(wx.size(), 0.f);
+      std::vector<float> cov(wx.size(), 0.f), cr(wx.size(), 0.f), cg(wx.size(), 0.f),
+          cb(wx.size(), 0.f);
       for (int j = 0; j < n_sub; ++j) {
         double X, Y, P;
         const double tj = t + exposure * ((j + 0.5) / n_sub - 0.5);
@@ -785,7 +806,8 @@ int run(int argc, char** argv) {
             }
           cv::Vec3f& px = img.at<cv::Vec3f>(roi.y + r, roi.x + c);
           const float a = sc_ * norm;
-          px = cv::Vec3f(px[0] * (1 - a) + sb * norm, px[1] * (1 - a) + sg * norm, px[2] * (1 - a) + sr * norm);
+          px = cv::Vec3f(px[0] * (1 - a) + sb * norm, px[1] * (1 - a) + sg * norm,
+                         px[2] * (1 - a) + sr * norm);
         }
     }
     // Truth at mid-exposure.
@@ -796,7 +818,8 @@ int run(int argc, char** argv) {
       for (int i = 0; i <= 100; ++i) {
         const double a = jv.L * i / 100.0;
         double ua, va;
-        if (cam.project(X0 + (jv.com - a) * std::cos(P0), Y0 + (jv.com - a) * std::sin(P0), 0, ua, va) &&
+        if (cam.project(X0 + (jv.com - a) * std::cos(P0), Y0 + (jv.com - a) * std::sin(P0), 0, ua,
+                        va) &&
             ua >= -0.5 && ua <= W - 0.5 && va >= -0.5 && va <= H - 0.5)
           ++inside;
       }
@@ -827,7 +850,9 @@ int run(int argc, char** argv) {
     for (size_t i = 0; i < img.total() * 3; ++i) {
       const float x = p[i] * static_cast<float>(kTone - 1);
       const int k = std::min(static_cast<int>(x), kTone - 2);
-      p[i] = tone[static_cast<size_t>(k)] + (x - static_cast<float>(k)) * (tone[static_cast<size_t>(k) + 1] - tone[static_cast<size_t>(k)]);
+      p[i] = tone[static_cast<size_t>(k)] +
+             (x - static_cast<float>(k)) *
+                 (tone[static_cast<size_t>(k) + 1] - tone[static_cast<size_t>(k)]);
     }
     if (sc.sharpen > 0) {
       cv::Mat blurred;
@@ -846,20 +871,21 @@ int run(int argc, char** argv) {
 
   // Calibration JSON and truth CSV.
   std::ostringstream js;
-  js << "{\n \"camera\": \"" << camera << "\",\n \"fps\": " << json_num(cam.fps) << ",\n \"t0_s\": "
-     << json_num(cam.t0) << ",\n \"image_size\": [" << W << ", " << H
+  js << "{\n \"camera\": \"" << camera << "\",\n \"fps\": " << json_num(cam.fps)
+     << ",\n \"t0_s\": " << json_num(cam.t0) << ",\n \"image_size\": [" << W << ", " << H
      << "],\n \"pixel_origin\": \"center_of_top_left_pixel\",\n \"points\": [";
   for (size_t i = 0; i < markers.size(); ++i)
-    js << (i ? ",\n  " : "\n  ") << "{\"pixel\": [" << json_num(markers[i].u) << ", " << json_num(markers[i].v)
-       << "], \"world\": [" << json_num(markers[i].x) << ", " << json_num(markers[i].y) << "]}";
+    js << (i ? ",\n  " : "\n  ") << "{\"pixel\": [" << json_num(markers[i].u) << ", "
+       << json_num(markers[i].v) << "], \"world\": [" << json_num(markers[i].x) << ", "
+       << json_num(markers[i].y) << "]}";
   js << "\n ]";
   if (cam.k1 != 0) {
     js << ",\n \"camera_matrix\": [[" << json_num(cam.f) << ", 0, " << json_num(cam.cx) << "], [0, "
        << json_num(cam.f) << ", " << json_num(cam.cy) << "], [0, 0, 1]],\n \"dist_coeffs\": ["
        << cam.k1 << ", " << cam.k2 << ", " << cam.p1 << ", " << cam.p2 << ", " << cam.k3 << "]";
   }
-  js << ",\n \"rendered_by\": \"alt_render\", \"scene\": \"" << scene_name << "\", \"seed\": " << seed
-     << ", \"exposure_s\": " << json_num(exposure) << "\n}\n";
+  js << ",\n \"rendered_by\": \"alt_render\", \"scene\": \"" << scene_name
+     << "\", \"seed\": " << seed << ", \"exposure_s\": " << json_num(exposure) << "\n}\n";
   const std::string st = stem_of(out);
   write_text(st + ".calib.json", js.str());
   write_text(st + ".truth.csv", truth.str());

@@ -1002,8 +1002,8 @@ TEST_CASE("static candidates are dropped before linking, a moving javelin is kep
         c.score = score;
         fr[static_cast<size_t>(k)].cands.push_back(c);
       };
-      add(5.0, 2.0, 20.0);                                   // static, every frame
-      if (k >= 10 && k <= 20) add(8.0, 1.0, 15.0);           // static within frames 10-20
+      add(5.0, 2.0, 20.0);                                        // static, every frame
+      if (k >= 10 && k <= 20) add(8.0, 1.0, 15.0);                // static within frames 10-20
       add(0.5 + 12.0 * static_cast<double>(k) / fps, 2.5, 10.0);  // the javelin
     }
     const long m = std::max(2L, static_cast<long>(std::ceil(0.045 * fps)));
