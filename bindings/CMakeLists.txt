@@ -30,7 +30,8 @@ set(TURBOJAV_PY_SOURCES
   bind_aero_reduction.cpp
   bind_release.cpp
   bind_optimize.cpp
-  bind_fit.cpp)
+  bind_fit.cpp
+  bind_analyze.cpp)
 # No link-time optimisation of the module (pybind11's default in Release): the bindings are glue,
 # the numerics live in turbojav::sim, and LTO put a 47 s single-threaded link at the build's end.
 set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)

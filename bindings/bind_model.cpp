@@ -279,10 +279,19 @@ void bind_javelin(py::module_& m) {
 void bind_model(py::module_& m) {
   bind_aero_table(m);
   bind_javelin(m);
-  m.def(
-      "air",
-      [](double temperature_C, double pressure_Pa) {
-        const Air a = make_air(temperature_C, pressure_Pa);
+  py::class_<Air> air(m, "Air", "Air state (atmosphere.hpp); readable as the dict air() returned.");
+  air.def_readonly("temperature_C", &Air::temperature_C, "air temperature [C]")
+      .def_readonly("pressure_Pa", &Air::pressure_Pa, "static pressure [Pa]")
+      .def_readonly("rho_kgm3", &Air::rho_kgm3, "density [kg/m^3] (ideal gas)")
+      .def_readonly("mu_Pas", &Air::mu_Pas, "dynamic viscosity [Pa s] (Sutherland)")
+      .def("__repr__", [](const Air& a) {
+        return "Air(temperature_C=" + py::repr(py::float_(a.temperature_C)).cast<std::string>() +
+               ", pressure_Pa=" + py::repr(py::float_(a.pressure_Pa)).cast<std::string>() +
+               ", rho_kgm3=" + py::repr(py::float_(a.rho_kgm3)).cast<std::string>() + ")";
+      });
+  def_dict_view(
+      air,
+      [](const Air& a) {
         py::dict d;
         d["temperature_C"] = a.temperature_C;
         d["pressure_Pa"] = a.pressure_Pa;
@@ -290,9 +299,10 @@ void bind_model(py::module_& m) {
         d["mu_Pas"] = a.mu_Pas;
         return d;
       },
-      py::arg("temperature_C") = 20.0, py::arg("pressure_Pa") = 101325.0,
-      "Air state from temperature_C [C] and pressure_Pa [Pa]: dict with rho_kgm3 [kg/m^3]\n"
-      "(ideal gas) and mu_Pas [Pa s] (Sutherland).");
+      "{temperature_C, pressure_Pa, rho_kgm3, mu_Pas}: the fields as a dict.");
+  m.def("air", &make_air, py::arg("temperature_C") = 20.0, py::arg("pressure_Pa") = 101325.0,
+        "Air state from temperature_C [C] and pressure_Pa [Pa]: an Air with rho_kgm3 [kg/m^3]\n"
+        "(ideal gas) and mu_Pas [Pa s] (Sutherland); a['rho_kgm3'] and to_dict() also work.");
   m.def(
       "reynolds",
       [](double speed_mps, double temperature_C, double pressure_Pa, double length_m) {

@@ -200,8 +200,6 @@ py::dict optimize_starts(const OptimizeResult& r) {
   return d;
 }
 
-/// d[key] as an owned object (an accessor of a temporary dict would outlive it).
-py::object dict_item(const py::dict& d, const char* key) { return d[key]; }
 
 /// One read-only property per field of the wrapped result W::r (w.r.*member).
 template <class W, class R, class T>

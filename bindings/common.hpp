@@ -11,6 +11,7 @@
 
 #include "turbojav/dynamics.hpp"
 #include "turbojav/io.hpp"
+#include "turbojav/residuals.hpp"
 #include "turbojav/simulate.hpp"
 
 namespace turbojav::py_bindings {
@@ -24,6 +25,7 @@ void bind_aero_reduction(py::module_& m);
 void bind_release(py::module_& m);
 void bind_optimize(py::module_& m);
 void bind_fit(py::module_& m);
+void bind_analyze(py::module_& m);
 void bind_track(py::module_& m);
 
 /// str or os.PathLike -> std::string; anything else -> empty optional (caller decides).
@@ -46,6 +48,23 @@ GroundContact parse_ground(const std::string& s);
 py::dict csv_columns(const std::string& text);
 /// json.loads(text).
 py::object json_loads(const std::string& text);
+/// d[key] as an owned object (an accessor of a temporary dict would outlive it).
+py::object dict_item(const py::dict& d, const char* key);
+/// A path argument (str or os.PathLike) as a string. @throws InvalidInput naming `what`
+std::string path_arg(const py::object& o, const char* what);
+
+/// The JSON's metrics object ("baseline" / "final" of fit and analyze) from a Metrics.
+py::dict metrics_dict(const Metrics& m);
+/// The throw ids of per-throw errors, in their order (int array).
+py::array_t<int> throw_ids(const std::vector<ThrowErrors>& throws);
+/// The columns common to the "throws" rows of `fit` and `analyze` (throw_id, tape_m,
+/// baseline/final distance_m, error_pct, rmse_m, phi_rmse_deg) as arrays, campaign order.
+py::dict throws_table(const std::vector<ThrowErrors>& baseline,
+                      const std::vector<ThrowErrors>& final_throws);
+/// A measured track as {t_s, x_m, y_m, phi_deg, alpha_deg} arrays (alpha_rad per sample).
+py::dict track_series(const Track& t, const std::vector<double>& alpha_rad);
+/// A simulation's samples as {t_s, x_m, y_m, phi_deg, alpha_deg} arrays.
+py::dict sim_series(const SimResult& r);
 
 /// 1-D float64 numpy array copied from a vector.
 py::array_t<double> to_array(const std::vector<double>& v);

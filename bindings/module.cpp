@@ -73,6 +73,7 @@ PYBIND11_MODULE(turbojav_core, m) {
   tb::bind_release(m);
   tb::bind_optimize(m);
   tb::bind_fit(m);
+  tb::bind_analyze(m);
 #ifdef TURBOJAV_PY_WITH_TRACKER
   tb::bind_track(m);
 #endif

@@ -81,8 +81,17 @@ AeroArg = Union[None, AeroTable, str, PathLike]
 JavelinArg = Union[None, Javelin, str, PathLike]
 Effects = Optional[dict]
 
-def air(temperature_C: float = 20.0, pressure_Pa: float = 101325.0) -> dict:
-    """{temperature_C, pressure_Pa, rho_kgm3 [kg/m^3], mu_Pas [Pa s]}."""
+class Air:
+    """Air state; also readable as the dict air() returned before (a["rho_kgm3"], to_dict())."""
+    temperature_C: float  # [C]
+    pressure_Pa: float  # [Pa]
+    rho_kgm3: float  # [kg/m^3]
+    mu_Pas: float  # [Pa s]
+    def to_dict(self) -> dict: ...
+    def __getitem__(self, key: str) -> float: ...
+
+def air(temperature_C: float = 20.0, pressure_Pa: float = 101325.0) -> Air:
+    """Air with rho_kgm3 [kg/m^3] (ideal gas) and mu_Pas [Pa s] (Sutherland)."""
 def reynolds(speed_mps: float, temperature_C: float = 20.0, pressure_Pa: float = 101325.0,
              length_m: float = 0.696) -> float: ...
 def effect_names() -> list: ...
@@ -421,16 +430,70 @@ def distance_map(V0: float = 16.0, y0: float = 2.0, theta0_deg: Sequence[float] 
                  rtol: float = 1e-9) -> DistanceMap:
     """DistanceMap: V0_mps, y0_m, theta0_deg, alpha0_deg, phidot0_rad_s, distance_m (nT, nA, nP), n_threads, model."""
 
+class TrackNoise:
+    pos_m: float  # [m]
+    phi_rad: float  # [rad]
+    phi_deg: float  # [deg]
+
+class Metrics:
+    """Pooled errors over the throws; to_dict() is the JSON's 'baseline' / 'final' object."""
+    median_abs_distance_error_pct: float
+    max_abs_distance_error_pct: float
+    within_5pct_fraction: float
+    median_distance_bias_pct: float
+    trajectory_rmse_m: float
+    phi_rmse_deg: float
+    apex_error_m: float
+    def to_dict(self) -> dict: ...
+
+class ThrowErrors:
+    id: int
+    distance_sim_m: float
+    distance_tape_m: float
+    distance_track_m: float
+    distance_error_pct: float
+    apex_sim_m: float
+    apex_meas_m: float
+    rmse_pos_m: float
+    rmse_phi_rad: float
+    rmse_alpha_rad: float
+    alpha_amp_ratio: float
+
+class FitCampaignResult(_DictView):
+    """The finding of fit(); to_dict() == `jav_sim fit --json`."""
+    status: str  # 'converged' or 'not_converged'
+    message: str
+    effect: str
+    param_name: str  # e.g. 'k'
+    full_param_name: str  # e.g. 'pitch_damping_quadratic.k'
+    param: float
+    param_std: float
+    noise: TrackNoise
+    rms_normalised: float
+    baseline: Metrics
+    final_metrics: Metrics
+    baseline_throws: list[ThrowErrors]
+    final_throws: list[ThrowErrors]
+    throw_id: np.ndarray  # int, campaign order
+    tape_m: np.ndarray
+    baseline_distance_m: np.ndarray
+    final_distance_m: np.ndarray
+    baseline_error_pct: np.ndarray
+    final_error_pct: np.ndarray
+    fig3_throw_id: int  # 0: no Fig. 3 asked for
+    fig3_k_simulation_B: float
+    fig3_series: dict  # {'measured', 'simulation_A', 'simulation_B'} -> {column: np.ndarray}
+    def brief_report(self) -> str: ...
+    def table(self) -> dict:
+        """The JSON's throws rows as {column: np.ndarray} (18 columns, throw_id first)."""
+    def to_dataframe(self) -> Any: ...
+
 def fit(campaign_dir: PathArg, effect: str = "pitch_damping_quadratic", throw_id: Optional[int] = None,
         fig3_k: Optional[float] = None, *, javelin: Optional[PathArg] = None,
-        tape_sigma_m: float = 0.05, threads: int = 0, verbose: bool = False) -> dict:
-    """The dict of `jav_sim fit --json` (+ 'fig3_series' when throw_id is given)."""
+        tape_sigma_m: float = 0.05, threads: int = 0, verbose: bool = False) -> FitCampaignResult:
+    """Least-squares fit over a campaign: a FitCampaignResult (to_dict() == `jav_sim fit --json`)."""
 
-def analyze(campaign_dir: PathArg, *, candidates: Optional[Sequence[str]] = None, max_effects: int = 2,
-            bic_threshold: float = 10.0, min_rms_reduction: float = 0.03,
-            min_distance_shift_m: float = 0.05, cv_folds: int = 5, javelin: Optional[PathArg] = None,
-            threads: int = 0, verbose: bool = False, report_dir: Optional[PathArg] = None) -> dict:
-    """The dict of `jav_sim analyze --json`: explanation, selected terms, baseline/final errors."""
+fit_campaign = fit  # the older name of the same function
 
 class DataCheck:
     name: str
@@ -444,64 +507,151 @@ class DataCheck:
 class SelectedTerm:
     name: str
     kind: str  # 'physics' or 'instrument'
+    candidate: int  # index in AnalysisResult.candidates
     param_names: list[str]
     params: list[float]
     params_std: list[float]
 
-class AnalysisResult:
+class CandidateResult:
+    effects: list[str]
+    effect: str  # joined by '+'
+    kind: str
+    param_names: list[str]
+    params: list[float]
+    params_std: list[float]
+    bic: float
+    rms_normalised: float
+    delta_bic: float
+    rms_reduction: float  # fraction (the JSON: rms_reduction_pct)
+    distance_shift_m: float
+    cv_rmse_m: Optional[float]  # None: not computed
+    cv_tape_rmse_m: Optional[float]
+    jackknife_std: list[float]
+    plausible: bool
+    accepted: bool
+    reason: str
+
+class ModelFitSummary:
+    rms_normalised: float
+    bic: float
+    cv_rmse_m: float
+    cv_tape_rmse_m: float
+    chi2: float
+    n_residuals: int
+
+class EvidenceScore:
+    effect: str
+    r_moment: float
+    r_force: float
+    r_total: float
+    implied: float
+
+class PitchSignature:
+    amp_ratio: float
+    decay_meas_1_s: float
+    decay_sim_1_s: float
+    phase_drift_s: float
+    along_track_residual_accel_mps2: float
+
+class FieldInstrument:
+    time_scale: float
+    pos_scale: float
+    time_offset_s: float
+    def neutral(self) -> bool: ...
+
+class AnalysisContext:
+    campaign_dir: str
+    n_throws: int
+    javelin_source: str
+    warnings: list[str]
+    reynolds_dependence: bool
+    noise: TrackNoise
+    javelin_length_m: float
+    field_rate_hz: float
+    release_rate_hz: float
+    static_margin_over_length: float
+
+class AnalysisResult(_DictView):
+    """The finding of analyze(); to_dict() == `jav_sim analyze --json`."""
     status: str  # 'nothing_missing', 'explained', 'unexplained'
     message: str
     explanation: str
     data_checks: list[DataCheck]
     data_checks_corrected: list[DataCheck]
+    instrument_correction: FieldInstrument
     release_camera_suspect: bool
+    candidates: list[CandidateResult]  # order tried (the JSON sorts by BIC)
     selected_terms: list[SelectedTerm]
     selected: list[str]
+    selected_params: list[float]
+    baseline: Metrics
+    final_metrics: Metrics
+    baseline_uncorrected: Metrics
+    baseline_throws: list[ThrowErrors]
+    final_throws: list[ThrowErrors]
+    throw_id: np.ndarray
+    nominal_fit: ModelFitSummary
+    final_fit: ModelFitSummary
     nominal_rms_normalised: float
     final_rms_normalised: float
+    context: AnalysisContext
+    evidence: list[EvidenceScore]
+    signatures: PitchSignature
+    tape_conflict_candidate: int
+    discrepancy_wins: bool
+    overlay_throw_id: int
+    overlay_series: dict  # {'measured', 'nominal', 'final'} -> {column: np.ndarray}
     def brief_report(self) -> str: ...
-    def to_dict(self) -> dict:
-        """The dict of `jav_sim analyze --json`."""
+    def table(self, name: str = "throws") -> dict:
+        """'throws' (the JSON's rows), 'candidates' (order tried) or 'residuals' (residuals_nominal.csv)."""
+    def to_dataframe(self, name: str = "throws") -> Any: ...
 
-class FitCampaignResult:
-    status: str  # 'converged' or 'not_converged'
+def analyze(campaign_dir: PathArg, *, candidates: Optional[Sequence[str]] = None, max_effects: int = 3,
+            bic_threshold: float = 10.0, min_rms_reduction: float = 0.02,
+            min_distance_shift_m: float = 0.05, cv_folds: int = 5, javelin: Optional[PathArg] = None,
+            threads: int = 0, verbose: bool = False, report_dir: Optional[PathArg] = None) -> AnalysisResult:
+    """Blind closed loop: an AnalysisResult (to_dict() == `jav_sim analyze --json`; the CLI's defaults)."""
+
+analyze_campaign = analyze  # the older name of the same function
+
+class TrackResult(_DictView):
+    """track_video()'s result; to_dict() is the dict it returned before (no ==: numpy values)."""
+    status: str  # 'ok', 'partial', 'not_found'
     message: str
-    effect: str
-    param_name: str  # e.g. 'k'
-    param: float
-    param_std: float
-    rms_normalised: float
-    throw_id: np.ndarray  # int, campaign order
-    tape_m: np.ndarray
-    baseline_distance_m: np.ndarray
-    final_distance_m: np.ndarray
-    baseline_error_pct: np.ndarray
-    final_error_pct: np.ndarray
-    fig3_series: dict  # {'measured', 'simulation_A', 'simulation_B'} -> {column: np.ndarray}
+    warnings: list[str]
+    n_frames: int
+    n_found: int
+    container_fps: float
+    width_px: int
+    height_px: int
+    noise_sigma: float
+    calibration: dict
+    frame: np.ndarray  # int64
+    found: np.ndarray  # bool
+    partial: np.ndarray
+    inconsistent: np.ndarray
+    t_s: np.ndarray
+    x_m: np.ndarray
+    y_m: np.ndarray
+    phi_deg: np.ndarray
+    u_px: np.ndarray
+    v_px: np.ndarray
+    tip_u_px: np.ndarray
+    tip_v_px: np.ndarray
+    length_m: np.ndarray
+    quality: np.ndarray
+    sigma_along_m: np.ndarray
+    sigma_cross_m: np.ndarray
+    sigma_phi_deg: np.ndarray
+    def csv(self) -> str: ...
     def brief_report(self) -> str: ...
-    def table(self) -> dict:
-        """{throw_id, tape_m, baseline_distance_m, final_distance_m, baseline_error_pct, final_error_pct}."""
+    def table(self) -> dict: ...
     def to_dataframe(self) -> Any: ...
-    def to_dict(self) -> dict:
-        """The dict of `jav_sim fit --json`."""
-    def __getitem__(self, key: str) -> object: ...
-
-def fit_campaign(campaign_dir: PathArg, effect: str = "pitch_damping_quadratic", throw_id: Optional[int] = None,
-                 fig3_k: Optional[float] = None, *, javelin: Optional[PathArg] = None,
-                 tape_sigma_m: float = 0.05, threads: int = 0, verbose: bool = False) -> FitCampaignResult:
-    """fit() returning the typed FitCampaignResult (to_dict() == `jav_sim fit --json`)."""
-
-def analyze_campaign(campaign_dir: PathArg, *, candidates: Optional[Sequence[str]] = None, max_effects: int = 3,
-                     bic_threshold: float = 10.0, min_rms_reduction: float = 0.02,
-                     min_distance_shift_m: float = 0.05, cv_folds: int = 5, javelin: Optional[PathArg] = None,
-                     threads: int = 0, verbose: bool = False,
-                     report_dir: Optional[PathArg] = None) -> AnalysisResult:
-    """analyze() returning the typed AnalysisResult (to_dict() == `jav_sim analyze --json`)."""
 
 def track_video(video: PathArg, calib: Optional[PathArg] = None, *, javelin: JavelinArg = None,
                 threshold_sigma: float = 5.0, end_fraction: float = 0.3, background_samples: int = 41,
                 max_speed_mps: float = 60.0, min_length_fraction: float = 0.45,
-                max_length_fraction: float = 2.5, overlay_path: Optional[PathArg] = None) -> dict:
+                max_length_fraction: float = 2.5, overlay_path: Optional[PathArg] = None) -> TrackResult:
     """Per-frame CoM x_m, y_m [m], phi_deg [deg], pixels and quality of the javelin in a video
     (only when built with the OpenCV tracker)."""
 

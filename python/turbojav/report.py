@@ -94,11 +94,8 @@ class Study:
         """(label, simulate kwargs) of simulation B: the analysis' selected terms when it found
         some, else the paper's k = 0.9."""
         a = self.analysis()
-        if a and a.get("selected"):
-            eff = {}
-            for e in a["selected"]:
-                p = e["params"]
-                eff[e["effect"]] = list(p.values()) if isinstance(p, dict) else list(p)
+        if a is not None and a.selected_terms:
+            eff = {t.name: list(t.params) for t in a.selected_terms}
             desc = ", ".join(f"{n}({', '.join(f'{v:.4g}' for v in ps)})" for n, ps in eff.items())
             return f"simulation B (fitted: {desc})", {"k": 0.0, "effects": eff}
         return f"simulation B (k = {K_SIMULATION_B:g})", {"k": K_SIMULATION_B}
@@ -277,7 +274,7 @@ def _moment_residual(s):
     """Pitching moment the track needs (I phi'') minus the table's aerodynamic moment at the
     measured state (simulation A model): samples of (phidot [rad/s], alpha [deg], dM [N m])."""
     j = s.javelin
-    rho = s.tc.air(s.air["temperature_C"], s.air["pressure_Pa"])["rho_kgm3"]
+    rho = s.tc.air(s.air["temperature_C"], s.air["pressure_Pa"]).rho_kgm3
     W, A, M = [], [], []
     for th in s.campaign["throws"]:
         fl = th["flight"]
@@ -302,7 +299,7 @@ def _moment_residual(s):
 
 def _damping_curve(s, k, w_rad_s):
     """Eq. (6) moment -1/2 k rho l^3 S' w|w| [N m], S' = d l, in the field air."""
-    rho = s.tc.air(s.air["temperature_C"], s.air["pressure_Pa"])["rho_kgm3"]
+    rho = s.tc.air(s.air["temperature_C"], s.air["pressure_Pa"]).rho_kgm3
     j = s.javelin
     return -0.5 * k * rho * j["length_m"] ** 3 * j["diameter_m"] * j["length_m"] * w_rad_s * np.abs(w_rad_s)
 
@@ -330,47 +327,39 @@ def section_closed_loop(s):
     if s.analysis_error is not None:
         raise s.analysis_error
     if a is not None:
-        lines += [f"**Finding** (turbojav_core.analyze, the same as `jav_sim analyze`): {a['explanation']}", ""]
-        checks = a.get("data_checks", [])
+        lines += [f"**Finding** (turbojav_core.analyze, the same as `jav_sim analyze`): {a.explanation}", ""]
+        checks = a.data_checks
         if checks:
-            crows = [[c["name"], _fmt(c["value"], 6), _fmt(c["expected"], 6), _fmt(c["tolerance"], 3), c["verdict"]]
+            crows = [[c.name, _fmt(c.value, 6), _fmt(c.expected, 6), _fmt(c.tolerance, 3), c.verdict]
                      for c in checks]
             lines += ["Data checks before any modelling (tolerances from the data's own scatter):", "",
                       _table(["check", "value", "expected", "tolerance", "verdict"], crows), ""]
-        if a["selected"]:
-            rows = []
-            for e in a["selected"]:
-                p, sd = e["params"], e.get("params_std", {})
-                items = p.items() if isinstance(p, dict) else enumerate(p)
-                for name, v in items:
-                    sdv = sd.get(name) if isinstance(sd, dict) else (sd[name] if sd else None)
-                    rows.append([e["effect"], e.get("kind", "physics"), name, f"{v:.6g}", _fmt(sdv, 4)])
+        if a.selected_terms:
+            rows = [[t.name, t.kind, name, f"{v:.6g}", _fmt(sd, 4)]
+                    for t in a.selected_terms for name, v, sd in zip(t.param_names, t.params, t.params_std)]
             lines += ["Selected term(s):", "", _table(["term", "kind", "parameter", "value", "std"], rows), ""]
         else:
             lines += ["Selected terms: none (the nominal model is not improved significantly).", ""]
         lines += ["Before (simulation A: reduced tunnel table, field air, no extra term) and after "
                   "(with the selected terms), over all throws:", "",
-                  _metrics_rows(a["baseline"], a["final"], "before (simulation A)", "after (selected model)"), ""]
-        cands = sorted(a["candidates"], key=lambda c: c.get("delta_bic") or 0)[:8]
-        crow = []
-        for c in cands:
-            eff = c["effect"] if isinstance(c["effect"], str) else " + ".join(c["effect"])
-            crow.append([eff, _fmt(c.get("delta_bic"), 1), _fmt(c.get("rms_reduction_pct"), 2),
-                         _fmt(c.get("distance_shift_m"), 3),
-                         _fmt(c.get("cv_rmse_m"), 3) if (c.get("cv_rmse_m") or -1) >= 0 else "-",
-                         "yes" if c.get("accepted") else "no", c.get("reason", "")])
+                  _metrics_rows(a.baseline.to_dict(), a.final_metrics.to_dict(), "before (simulation A)",
+                                "after (selected model)"), ""]
+        # Largest BIC decrease first; ties keep the JSON's order (by BIC).
+        cands = sorted(sorted(a.candidates, key=lambda c: c.bic), key=lambda c: c.delta_bic)[:8]
+        crow = [[c.effect, _fmt(c.delta_bic, 1), _fmt(100 * c.rms_reduction, 2), _fmt(c.distance_shift_m, 3),
+                 _fmt(c.cv_rmse_m, 3) if c.cv_rmse_m is not None else "-", "yes" if c.accepted else "no",
+                 c.reason] for c in cands]
         lines += ["Candidates tried (largest BIC decrease first; ΔBIC < 0 is an improvement):", "",
                   _table(["terms", "ΔBIC", "RMS fall [%]", "distance shift [m]", "CV RMSE [m]", "accepted", "reason"], crow),
                   "", "Full finding: [analyze/analysis.json](analyze/analysis.json), the engine's own page "
                   "[analyze/report.md](analyze/report.md).", ""]
-        ids = [t["throw_id"] for t in a["throws"]]
-        p = plotting.distance_errors(ids, {"before (simulation A)": [t["baseline_error_pct"] for t in a["throws"]],
-                                           "after (selected model)": [t["final_error_pct"] for t in a["throws"]]},
+        per = a.table("throws")
+        p = plotting.distance_errors(per["throw_id"], {"before (simulation A)": per["baseline_error_pct"],
+                                                       "after (selected model)": per["final_error_pct"]},
                                      s.fig("distance_errors"), s.formats)
         lines += [s.img(p, "distance errors"), ""]
-        res_csv = s.out / "analyze" / "residuals_nominal.csv"
-        if res_csv.is_file():
-            r = camp.read_csv_columns(res_csv)
+        r = a.table("residuals")  # the columns of analyze/residuals_nominal.csv
+        if len(r["t_s"]):
             series = []
             for tid in np.unique(r["throw_id"]):
                 m = r["throw_id"] == tid
@@ -379,10 +368,9 @@ def section_closed_loop(s):
             pr = plotting.residuals_vs_time(series, s.fig("residuals_vs_time_nominal"), s.formats,
                                             title="Flight-track residuals of the nominal model (measured - simulated)")
             model = None
-            k_sel = [e for e in a["selected"] if e["effect"] == "pitch_damping_quadratic"]
+            k_sel = [t for t in a.selected_terms if t.name == "pitch_damping_quadratic"]
             if k_sel:
-                pk = k_sel[0]["params"]
-                k = list(pk.values())[0] if isinstance(pk, dict) else pk[0]
+                k = k_sel[0].params[0]
                 wg = np.linspace(np.nanmin(r["phidot_rad_s"]), np.nanmax(r["phidot_rad_s"]), 100)
                 model = {"phidot_rad_s": wg, "moment": _damping_curve(s, k, wg), "label": f"eq. (6), fitted k = {k:.3g}"}
             pm = plotting.residual_moment(r["phidot_rad_s"], r["alpha_deg"], r["residual_moment_Nm"],
@@ -391,9 +379,9 @@ def section_closed_loop(s):
                       "against time, and the residual pitching moment against pitch rate and angle of "
                       "attack. A trend opposite in sign to φ̇ is the signature of missing pitch damping.", "",
                       s.img(pr, "residuals vs time"), "", s.img(pm, "residual moment"), ""]
-        rows = [[t["throw_id"], f"{t['tape_m']:.2f}", f"{t['baseline_distance_m']:.2f}",
-                 f"{t['baseline_error_pct']:+.2f}", f"{t['final_distance_m']:.2f}", f"{t['final_error_pct']:+.2f}"]
-                for t in a["throws"]]
+        rows = [[b.id, f"{b.distance_tape_m:.2f}", f"{b.distance_sim_m:.2f}", f"{b.distance_error_pct:+.2f}",
+                 f"{f.distance_sim_m:.2f}", f"{f.distance_error_pct:+.2f}"]
+                for b, f in zip(a.baseline_throws, a.final_throws)]
         lines += ["<details><summary>per-throw distances</summary>", "",
                   _table(["throw", "tape [m]", "before [m]", "before error [%]", "after [m]", "after error [%]"], rows),
                   "", "</details>", ""]
@@ -458,7 +446,7 @@ def section_optimum(s):
         where = "the paper's Fig. 3 release speed and height"
     k = K_SIMULATION_B
     an = s.analysis() if hasattr(tc, "analyze") else None
-    if an is not None and an.get("selected"):
+    if an is not None and an.selected_terms:
         mkw = {"model": str(s.analysis_json)}
         model_label = "the closed loop's selected model (" + s.model_b()[0].split("(", 1)[1]
     else:
@@ -533,7 +521,7 @@ def section_dispersion(s):
     keys = ("V0_mps", "theta0_deg", "alpha0_deg", "phidot0_rad_s", "y0_m")
     med = {k: float(np.median([r[k] for r in s.releases.values()])) for k in keys}
     an = s.analysis() if hasattr(tc, "analyze") else None
-    mkw = {"model": str(s.analysis_json)} if an is not None and an.get("selected") else {"k": K_SIMULATION_B}
+    mkw = {"model": str(s.analysis_json)} if an is not None and an.selected_terms else {"k": K_SIMULATION_B}
     r = tc.dispersion(med["V0_mps"], med["theta0_deg"], med["alpha0_deg"], med["phidot0_rad_s"],
                       med["y0_m"], aero=s.aero, samples=DISPERSION_SAMPLES, **DEFAULT_SCATTER, **mkw,
                       **s.sim_kwargs())

@@ -68,8 +68,14 @@ def test_javelin(tc, data_dir):
 
 def test_air(tc):
     a = tc.air()
-    assert a["rho_kgm3"] == pytest.approx(101325 / (287.05 * 293.15), rel=1e-12)
-    assert tc.reynolds(14.4) == pytest.approx(a["rho_kgm3"] * 14.4 * 0.696 / a["mu_Pas"], rel=1e-12)
+    assert isinstance(a, tc.Air)
+    assert a.rho_kgm3 == pytest.approx(101325 / (287.05 * 293.15), rel=1e-12)
+    assert tc.reynolds(14.4) == pytest.approx(a.rho_kgm3 * 14.4 * 0.696 / a.mu_Pas, rel=1e-12)
+    assert a.to_dict() == {"temperature_C": 20.0, "pressure_Pa": 101325.0, "rho_kgm3": a.rho_kgm3,
+                           "mu_Pas": a.mu_Pas}
+    assert a["rho_kgm3"] == a.rho_kgm3  # readable as the dict air() returned before
+    with pytest.raises(ValueError, match="temperature"):
+        tc.air(-300.0)
 
 
 def test_reduction_equals_cli(tc, jav_sim, data_dir, tmp_path):
@@ -136,17 +142,21 @@ def test_optimize_and_map_equal_cli(tc, jav_sim):
 def test_fit_and_analyze_equal_cli(tc, jav_sim, data_dir):
     c = data_dir / "campaign"
     f = tc.fit(c, throw_id=17)
-    fig3 = f.pop("fig3_series")
-    assert f == jav_sim("fit", c, "--json", "--throw", "17", "--fig3-out", "/dev/null")
+    assert isinstance(f, tc.FitCampaignResult)
+    fig3 = f.fig3_series  # a typed field, not a key of the JSON's dict
+    assert f.to_dict() == jav_sim("fit", c, "--json", "--throw", "17", "--fig3-out", "/dev/null")
+    assert "fig3_series" not in f
     assert set(fig3) == {"measured", "simulation_A", "simulation_B"}
     for s in fig3.values():
         assert {"t_s", "x_m", "y_m", "phi_deg", "alpha_deg"} <= set(s)
         assert len(s["t_s"]) > 50
     # A reduced candidate list keeps the test short; the default run is the report's.
     a = tc.analyze(c, candidates=["pitch_damping_quadratic", "wind"], max_effects=1, cv_folds=3)
-    assert a == jav_sim("analyze", c, "--json", "--quiet", "--candidates", "pitch_damping_quadratic,wind",
-                        "--max-effects", "1", "--cv-folds", "3")
+    assert isinstance(a, tc.AnalysisResult)
+    assert a.to_dict() == jav_sim("analyze", c, "--json", "--quiet", "--candidates",
+                                  "pitch_damping_quadratic,wind", "--max-effects", "1", "--cv-folds", "3")
     assert [e["effect"] for e in a["selected"]] == ["pitch_damping_quadratic"]
+    assert [t.name for t in a.selected_terms] == ["pitch_damping_quadratic"]
     with pytest.raises(tc.DataError):
         tc.analyze(data_dir / "no_such_campaign")
 

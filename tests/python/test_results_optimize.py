@@ -165,11 +165,15 @@ def test_campaign_scatter_is_typed(tc, data_dir):
 
 def test_fit_campaign_table_is_the_json_throws(tc, jav_sim, data_dir):
     c = data_dir / "campaign"
-    r = tc.fit_campaign(c)
+    r = tc.fit(c)
     cli = jav_sim("fit", c, "--json")
     t = r.table()
     assert list(t) == ["throw_id", "tape_m", "baseline_distance_m", "final_distance_m",
-                       "baseline_error_pct", "final_error_pct"]
+                       "baseline_error_pct", "final_error_pct", "baseline_rmse_m", "final_rmse_m",
+                       "baseline_phi_rmse_deg", "final_phi_rmse_deg", "baseline_alpha_amp_ratio",
+                       "final_alpha_amp_ratio", "distance_track_m", "apex_meas_m", "baseline_apex_m",
+                       "final_apex_m", "baseline_alpha_rmse_deg", "final_alpha_rmse_deg"]
+    assert set(t) == set(cli["throws"][0])  # every key of the JSON's rows, nothing else
     for k, v in t.items():
         assert isinstance(v, np.ndarray) and list(v) == [x[k] for x in cli["throws"]], k
     _dataframe_or_import_error(r, t)

@@ -1,4 +1,4 @@
-"""track_video(): per-frame arrays on the sample footage, equal to jav_track's CSV; calibration
+"""track_video(): a TrackResult with per-frame arrays on the sample footage, equal to jav_track's CSV; calibration
 errors as DataError."""
 import os
 import subprocess
@@ -19,28 +19,57 @@ def tracked(tc, data_dir):
     return tc.track_video(data_dir / "footage" / "sample_release.mp4")
 
 
-def test_track_arrays(tracked, data_dir):
+def test_track_arrays(tc, tracked, data_dir):
     r = tracked
-    n = r["n_frames"]
-    assert r["status"] == "ok" and n > 10
-    assert r["frame"].dtype == np.int64 and r["found"].dtype == np.bool_
+    assert isinstance(r, tc.TrackResult)
+    n = r.n_frames
+    assert r.status == "ok" and n > 10
+    assert r.frame.dtype == np.int64 and r.found.dtype == np.bool_
     for k in ("t_s", "x_m", "y_m", "phi_deg", "u_px", "v_px", "quality"):
-        assert r[k].shape == (n,) and r[k].dtype == np.float64, k
-    assert np.all(np.isnan(r["x_m"][~r["found"]]))
+        assert getattr(r, k).shape == (n,) and getattr(r, k).dtype == np.float64, k
+    assert np.all(np.isnan(r.x_m[~r.found]))
     # Per-frame 1-sigma (m, m, deg): positive where found, NaN where not.
     for k in ("sigma_along_m", "sigma_cross_m", "sigma_phi_deg"):
-        assert r[k].shape == (n,) and r[k].dtype == np.float64, k
-        assert np.all(r[k][r["found"]] > 0) and np.all(np.isnan(r[k][~r["found"]])), k
+        v = getattr(r, k)
+        assert v.shape == (n,) and v.dtype == np.float64, k
+        assert np.all(v[r.found] > 0) and np.all(np.isnan(v[~r.found])), k
     # Flags are per frame; a flagged (inconsistent) frame is still a found frame with its values.
     for k in ("partial", "inconsistent"):
-        assert r[k].shape == (n,) and r[k].dtype == np.bool_, k
-    assert not np.any(r["inconsistent"] & ~r["found"])
+        assert getattr(r, k).shape == (n,) and getattr(r, k).dtype == np.bool_, k
+    assert not np.any(r.inconsistent & ~r.found)
     truth = np.genfromtxt(data_dir / "footage" / "sample_release.truth.csv", delimiter=",", names=True)
-    m = r["found"] & (np.arange(n) < len(truth))
-    idx = r["frame"][m]
-    np.testing.assert_allclose(r["t_s"][m], truth["t_s"][idx], atol=1e-9)
-    err = np.hypot(r["x_m"][m] - truth["x_m"][idx], r["y_m"][m] - truth["y_m"][idx])
+    m = r.found & (np.arange(n) < len(truth))
+    idx = r.frame[m]
+    np.testing.assert_allclose(r.t_s[m], truth["t_s"][idx], atol=1e-9)
+    err = np.hypot(r.x_m[m] - truth["x_m"][idx], r.y_m[m] - truth["y_m"][idx])
     assert np.sqrt(np.mean(err ** 2)) < POS_RMS_TOL_M
+
+
+def test_track_result_is_typed_and_its_dict_is_the_old_one(tracked):
+    r = tracked
+    t = r.table()
+    assert list(t) == ["frame", "found", "partial", "inconsistent", "t_s", "x_m", "y_m", "phi_deg", "u_px",
+                       "v_px", "tip_u_px", "tip_v_px", "length_m", "quality", "sigma_along_m",
+                       "sigma_cross_m", "sigma_phi_deg"]
+    for k, v in t.items():
+        np.testing.assert_array_equal(v, getattr(r, k), err_msg=k)
+    d = r.to_dict()  # the dict track_video() returned before, key for key
+    assert list(d) == ["status", "message", "warnings", "n_frames", "n_found", "container_fps", "width_px",
+                       "height_px", "noise_sigma", *t, "csv", "calibration", "brief_report"]
+    assert (d["status"], d["n_frames"], d["n_found"], d["csv"], d["brief_report"]) == \
+        (r.status, r.n_frames, r.n_found, r.csv(), r.brief_report())
+    np.testing.assert_array_equal(r["x_m"], r.x_m)
+    cal = r.calibration
+    assert set(cal) == set(d["calibration"]) and cal["fps"] == d["calibration"]["fps"] > 0
+    np.testing.assert_array_equal(cal["homography"], d["calibration"]["homography"])
+    try:
+        import pandas  # noqa: F401
+    except ImportError:
+        with pytest.raises(ImportError, match="pandas"):
+            r.to_dataframe()
+        return
+    df = r.to_dataframe()
+    assert list(df.columns) == list(t) and len(df) == r.n_frames
 
 
 def test_track_equals_cli(tracked, data_dir, tmp_path):
@@ -50,7 +79,7 @@ def test_track_equals_cli(tracked, data_dir, tmp_path):
     out = tmp_path / "t.csv"
     subprocess.run([exe, str(data_dir / "footage" / "sample_release.mp4"), "--out", str(out)],
                    check=True, capture_output=True)
-    assert out.read_text() == tracked["csv"]
+    assert out.read_text() == tracked.csv()
 
 
 def test_calibration_errors(tc, tmp_path):
