@@ -123,9 +123,26 @@ py::dict alpha_columns(const AeroReduction& r) {
 
 py::dict reduction_dict(const AeroReduction& r) { return json_loads(reduction_json(r)); }
 
-}  // namespace
+/// fig2_data(): the four CSV tables of `jav_sim aero --reduced DIR`, each {column: array}.
+py::dict run_fig2_data(const py::object& path, const py::object& javelin,
+                       const py::object& re_alphas_deg, double spline_step_deg, double confidence,
+                       bool run_offsets, bool keep) {
+  const Reduced red = reduce(path, javelin, confidence, run_offsets, keep);
+  detail::require(std::isfinite(spline_step_deg) && spline_step_deg > 0.0, "spline_step_deg",
+                  spline_step_deg, "> 0");
+  const std::vector<double> alphas = re_alphas_deg.is_none()
+                                         ? default_re_alphas(red.r)
+                                         : re_alphas_deg.cast<std::vector<double>>();
+  py::dict d;
+  d["coefficients_vs_re"] = csv_columns(coefficients_vs_re_csv(red.data, red.jav, alphas));
+  d["coefficients_vs_alpha_points"] = csv_columns(coefficients_vs_alpha_points_csv(red.r));
+  d["coefficients_vs_alpha_spline"] =
+      csv_columns(coefficients_vs_alpha_spline_csv(red.r, spline_step_deg));
+  d["re_slopes"] = csv_columns(re_slopes_csv(red.r));
+  return d;
+}
 
-void bind_aero_reduction(py::module_& m) {
+void bind_reduction_result(py::module_& m) {
   using R = AeroReduction;
   py::class_<R> c(m, "AeroReduction",
                   "Result of the wind-tunnel reduction (wind_tunnel.hpp): typed fields, per-alpha\n"
@@ -174,7 +191,12 @@ void bind_aero_reduction(py::module_& m) {
                format_double(r.re_max) + ")";
       });
   def_dict_view(c, &reduction_dict, "The dict of `jav_sim aero --json`.");
+}
 
+}  // namespace
+
+void bind_aero_reduction(py::module_& m) {
+  bind_reduction_result(m);
   const char* common_args =
       "wind_tunnel_csv: path to run,temperature_C,pressure_Pa,U_mps,alpha_deg,drag_N,lift_N,\n"
       "moment_Nm; javelin: None (default), Javelin or JSON path (S [m^2], l [m]); confidence:\n"
@@ -207,23 +229,7 @@ void bind_aero_reduction(py::module_& m) {
        common_args)
           .c_str());
   m.def(
-      "fig2_data",
-      [](const py::object& path, const py::object& javelin, const py::object& re_alphas_deg,
-         double spline_step_deg, double confidence, bool run_offsets, bool keep) {
-        const Reduced red = reduce(path, javelin, confidence, run_offsets, keep);
-        detail::require(std::isfinite(spline_step_deg) && spline_step_deg > 0.0, "spline_step_deg",
-                        spline_step_deg, "> 0");
-        const std::vector<double> alphas = re_alphas_deg.is_none()
-                                               ? default_re_alphas(red.r)
-                                               : re_alphas_deg.cast<std::vector<double>>();
-        py::dict d;
-        d["coefficients_vs_re"] = csv_columns(coefficients_vs_re_csv(red.data, red.jav, alphas));
-        d["coefficients_vs_alpha_points"] = csv_columns(coefficients_vs_alpha_points_csv(red.r));
-        d["coefficients_vs_alpha_spline"] =
-            csv_columns(coefficients_vs_alpha_spline_csv(red.r, spline_step_deg));
-        d["re_slopes"] = csv_columns(re_slopes_csv(red.r));
-        return d;
-      },
+      "fig2_data", &run_fig2_data,
       py::arg("wind_tunnel_csv"), py::arg("javelin") = py::none(),
       py::arg("re_alphas_deg") = py::none(), py::arg("spline_step_deg") = 0.5,
       py::arg("confidence") = 0.95, py::arg("run_offsets") = true,

@@ -126,9 +126,18 @@ py::array_t<double> run_batch(
   return to_array(dist);
 }
 
-}  // namespace
+/// All samples as an (N, 8) array, angles in degrees (the columns of sample_column_names()).
+py::array_t<double> samples_deg(const SimResult& r) {
+  const auto n = static_cast<py::ssize_t>(r.samples.rows());
+  py::array_t<double> a({n, static_cast<py::ssize_t>(kNumCols)});
+  auto w = a.mutable_unchecked<2>();
+  for (py::ssize_t i = 0; i < n; ++i)
+    for (int c = 0; c < kNumCols; ++c)
+      w(i, c) = (c == kColPhi || c == kColAlpha) ? rad_to_deg(r.samples(i, c)) : r.samples(i, c);
+  return a;
+}
 
-void bind_simulate(py::module_& m) {
+void bind_sim_result(py::module_& m) {
   py::class_<SimResult>(
       m, "SimResult",
       "One simulated flight: summary fields and trajectory arrays (float64, 1-D, one\n"
@@ -177,17 +186,7 @@ void bind_simulate(py::module_& m) {
           "alpha_deg", [](const SimResult& r) { return column(r, kColAlpha); },
           "Angle of attack phi - theta, wrapped to (-180, 180] [deg].")
       .def_property_readonly(
-          "samples",
-          [](const SimResult& r) {
-            const auto n = static_cast<py::ssize_t>(r.samples.rows());
-            py::array_t<double> a({n, static_cast<py::ssize_t>(kNumCols)});
-            auto w = a.mutable_unchecked<2>();
-            for (py::ssize_t i = 0; i < n; ++i)
-              for (int c = 0; c < kNumCols; ++c)
-                w(i, c) = (c == kColPhi || c == kColAlpha) ? rad_to_deg(r.samples(i, c))
-                                                           : r.samples(i, c);
-            return a;
-          },
+          "samples", &samples_deg,
           "All samples as an (N, 8) float64 array, columns as in `columns` (angles in degrees).")
       .def_property_readonly_static(
           "columns", [](const py::object&) { return sample_column_names(); },
@@ -199,7 +198,12 @@ void bind_simulate(py::module_& m) {
       .def("summary", &summary, "The same as to_dict() (the older name).")
       .def("brief_report", &SimResult::brief_report, "One-paragraph readable summary.")
       .def("__repr__", [](const SimResult& r) { return "SimResult(" + r.brief_report() + ")"; });
+}
 
+}  // namespace
+
+void bind_simulate(py::module_& m) {
+  bind_sim_result(m);
   m.def(
       "simulate", &run_simulate, py::arg("V0"), py::arg("theta0_deg"), py::arg("alpha0_deg"),
       py::arg("phidot0"), py::arg("y0"), py::arg("k") = 0.9, py::arg("aero") = py::none(),

@@ -14,18 +14,7 @@ namespace {
 
 using json = nlohmann::json;
 
-int run_discrepancy(int argc, char** argv) {
-  ArgParser p(
-      "jav_sim discrepancy",
-      "Fit a smooth correction dC(alpha) of the aerodynamic coefficients to a campaign's tracks, "
-      "on top of a\n"
-      "library model (the nominal model plus the terms analyze selected), by the same trajectory "
-      "matching,\n"
-      "with its roughness chosen by leave-throws-out cross-validation and a +-1 sigma band. Says "
-      "where in\n"
-      "alpha the in-flight coefficient differs from the tunnel's and whether the correction "
-      "predicts\n"
-      "held-out throws better than the library model. Writes the corrected table for --aero.");
+void add_discrepancy_options(ArgParser& p) {
   p.positional("CAMPAIGN_DIR",
                "campaign folder (wind_tunnel.csv, throws.csv, tracks/, field_conditions.json)")
       .option("model", "FILE",
@@ -47,10 +36,10 @@ int run_discrepancy(int argc, char** argv) {
       "  jav_sim analyze CAMPAIGN --report out && jav_sim discrepancy CAMPAIGN --model "
       "out/analysis.json \\\n"
       "      --out corrected.csv && jav_sim simulate --aero corrected.csv ...");
-  if (!p.parse(argc, argv)) return 0;
-  const bool verbose = !p.flag_set("quiet");
-  const Study s =
-      load_study(p.arg(0), p.get("javelin"), verbose, static_cast<int>(p.integer("threads")));
+}
+
+// The library model: the study's nominal model with the terms of --model, then --effects.
+FlightModel library_model(const ArgParser& p, const Study& s) {
   FlightModel model = s.nominal;
   if (p.given("model")) model.effects = read_model_effects_json(p.get("model"));
   if (p.given("effects")) {
@@ -65,19 +54,62 @@ int run_discrepancy(int argc, char** argv) {
       }
     }
   }
+  return model;
+}
+
+// --coefficient: the names in order, each checked. @throws UsageError naming the flag
+std::vector<std::string> coefficient_list(const std::string& arg) {
   std::vector<std::string> coefs;
-  {
-    std::stringstream ss(p.get("coefficient"));
-    std::string c;
-    while (std::getline(ss, c, ',')) {
-      try {
-        (void)coefficient_index(c);
-      } catch (const InvalidInput& err) {
-        throw UsageError(std::string("--coefficient: ") + err.what());
-      }
-      coefs.push_back(c);
+  std::stringstream ss(arg);
+  std::string c;
+  while (std::getline(ss, c, ',')) {
+    try {
+      (void)coefficient_index(c);
+    } catch (const InvalidInput& err) {
+      throw UsageError(std::string("--coefficient: ") + err.what());
     }
+    coefs.push_back(c);
   }
+  return coefs;
+}
+
+// --out: the table with every kept correction (the CSV's extra columns are omitted), or a note
+// that none won.
+void write_corrected_table(const std::string& path, const FlightModel& model, int won) {
+  if (won == 0) {
+    std::cerr << "no correction wins in cross-validation: " << path << " not written\n";
+    return;
+  }
+  DiscrepancyResult last;  // no correction columns
+  write_file_atomic(path, corrected_aero_csv(model.aero, last));
+  std::cerr << "corrected table written to " << path
+            << " (use with --aero; library terms refitted:";
+  for (const auto& e : model.effects) {
+    std::cerr << " " << e->name();
+    for (double v : e->params()) std::cerr << " " << format_double(v);
+  }
+  std::cerr << ")\n";
+}
+
+int run_discrepancy(int argc, char** argv) {
+  ArgParser p(
+      "jav_sim discrepancy",
+      "Fit a smooth correction dC(alpha) of the aerodynamic coefficients to a campaign's tracks, "
+      "on top of a\n"
+      "library model (the nominal model plus the terms analyze selected), by the same trajectory "
+      "matching,\n"
+      "with its roughness chosen by leave-throws-out cross-validation and a +-1 sigma band. Says "
+      "where in\n"
+      "alpha the in-flight coefficient differs from the tunnel's and whether the correction "
+      "predicts\n"
+      "held-out throws better than the library model. Writes the corrected table for --aero.");
+  add_discrepancy_options(p);
+  if (!p.parse(argc, argv)) return 0;
+  const bool verbose = !p.flag_set("quiet");
+  const Study s =
+      load_study(p.arg(0), p.get("javelin"), verbose, static_cast<int>(p.integer("threads")));
+  FlightModel model = library_model(p, s);
+  const std::vector<std::string> coefs = coefficient_list(p.get("coefficient"));
   DiscrepancyOptions o;
   o.cv_folds = static_cast<int>(p.integer("cv-folds"));
   o.threads = static_cast<int>(p.integer("threads"));
@@ -100,22 +132,7 @@ int run_discrepancy(int argc, char** argv) {
       ++won;
     }
   }
-  if (p.given("out")) {
-    if (won == 0) {
-      std::cerr << "no correction wins in cross-validation: " << p.get("out") << " not written\n";
-    } else {
-      DiscrepancyResult
-          last;  // the table with every kept correction; the CSV's extra columns are omitted
-      write_file_atomic(p.get("out"), corrected_aero_csv(model.aero, last));
-      std::cerr << "corrected table written to " << p.get("out")
-                << " (use with --aero; library terms refitted:";
-      for (const auto& e : model.effects) {
-        std::cerr << " " << e->name();
-        for (double v : e->params()) std::cerr << " " << format_double(v);
-      }
-      std::cerr << ")\n";
-    }
-  }
+  if (p.given("out")) write_corrected_table(p.get("out"), model, won);
   if (p.flag_set("json")) std::cout << out.dump(2) << "\n";
   return 0;
 }

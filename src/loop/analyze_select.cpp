@@ -349,7 +349,6 @@ void evaluate_candidate(const Runner& run, const Study& s, const AnalyzeOptions&
                         const FitResult& cur_fit, const FlightModel& cur_model,
                         const std::vector<std::string>& blocking, CandidateResult& r) {
   const auto& join = join_names;
-  const auto& failing = failing_checks;
   const auto t_start = std::chrono::steady_clock::now();
   try {
     r.fit = run.run(r.effects, &cur_fit);
@@ -402,6 +401,142 @@ void evaluate_candidate(const Runner& run, const Study& s, const AnalyzeOptions&
         << " s\n";
 }
 
+// One model on the forward-selection path (path[0]: the nominal model).
+struct PathStep {
+  std::vector<std::string> effects;
+  FitResult fit;
+  double cv = 0, cv_tape = 0;
+  std::vector<double> jack;
+  size_t cand = 0;  // index in the list of every candidate tried
+};
+
+// The winner of one round: the accepted candidate with the lowest BIC (-1 if none); the other
+// accepted ones are rejected in its favour. `keep`: the terms strongly supported this round,
+// the ones worth trying at the next.
+int pick_round_winner(std::vector<CandidateResult>& tried, const AnalyzeOptions& o,
+                      std::vector<std::string>& keep) {
+  const auto& join = join_names;
+  int best = -1;
+  for (size_t i = 0; i < tried.size(); ++i)
+    if (tried[i].accepted && (best < 0 || tried[i].fit.bic < tried[best].fit.bic))
+      best = static_cast<int>(i);
+  for (size_t i = 0; i < tried.size(); ++i) {
+    if (tried[i].accepted && static_cast<int>(i) != best) {
+      tried[i].accepted = false;
+      tried[i].reason = "supported, but " + join(tried[best].effects, " + ") +
+                        " explains the data better (BIC " +
+                        detail::fmt_g(tried[best].fit.bic, 7) + " vs " +
+                        detail::fmt_g(tried[i].fit.bic, 7) + ")";
+    }
+    // Only terms strongly supported at this step are worth trying at the next.
+    if (static_cast<int>(i) != best && tried[i].delta_bic < -o.bic_threshold)
+      keep.push_back(tried[i].effects.back());
+  }
+  return best;
+}
+
+// 4. Forward selection by BIC: each step adds the strongly supported, practically significant,
+// plausible term with the lowest BIC. Cross-validation then chooses along that nested path
+// (not per step: interacting effects, e.g. a head wind together with missing damping, can make
+// the first correct term alone predict worse until its partner is added).
+void forward_selection(Runner& run, const Study& s, const AnalyzeOptions& o,
+                       const std::vector<std::string>& cands, std::vector<std::string> blocking,
+                       bool release_loosened, std::vector<CandidateResult>& all,
+                       std::vector<PathStep>& path) {
+  const auto& join = join_names;
+  std::vector<std::string> pool = cands;
+  for (int round = 0; round < o.max_effects && !pool.empty(); ++round) {
+    const PathStep& cur = path.back();
+    const FlightModel cur_model = model_of(s, cur.effects, cur.fit);
+    run.warm = cur.fit.releases;
+    std::vector<CandidateResult> tried;
+    for (size_t c = 0; c < pool.size(); ++c) {
+      CandidateResult r;
+      r.effects = cur.effects;
+      r.effects.push_back(pool[c]);
+      analyze_say(o, "fitting " + join(r.effects, " + ") + " (" + std::to_string(c + 1) + "/" +
+                         std::to_string(pool.size()) + ")");
+      evaluate_candidate(run, s, o, cur.fit, cur_model, blocking, r);
+      tried.push_back(r);
+    }
+    std::vector<std::string> keep;
+    const int best = pick_round_winner(tried, o, keep);
+    for (auto& t : tried) all.push_back(t);
+    if (best < 0) break;
+    path.push_back(
+        {tried[best].effects, tried[best].fit, 0, 0, {}, all.size() - tried.size() + best});
+    if (!blocking.empty())  // re-check the data as the step's instrument terms correct it
+      blocking = blocking_checks(
+          run_data_checks(corrected_study(s, instrument_of(tried[best].effects, tried[best].fit)), o),
+          release_loosened);
+    pool = keep;
+  }
+}
+
+constexpr double kCvTie = 0.002;
+constexpr double kTapeWorse = 0.10;  // held-out tape RMS error more than 10 % above the nominal's
+
+// Cross-validate the nested path (path[0] carries the nominal CV); per step whether its held-out
+// landing distances conflict with the tape.
+std::vector<char> cross_validate_path(Runner& run, const AnalyzeOptions& o, double cv_tape_nom,
+                                      std::vector<PathStep>& path,
+                                      std::vector<CandidateResult>& all) {
+  std::vector<char> tape_conflict(path.size(), 0);
+  for (size_t k = 1; k < path.size(); ++k) {
+    analyze_say(o, "cross-validating " + join_names(path[k].effects, " + ") + " (" +
+                       std::to_string(o.cv_folds) + " folds)");
+    run.warm = path[k].fit.releases;
+    path[k].cv = run.cv(path[k].effects, &path[k].fit, &path[k].jack, &path[k].cv_tape);
+    all[path[k].cand].cv_rmse_m = path[k].cv;
+    all[path[k].cand].cv_tape_rmse_m = path[k].cv_tape;
+    all[path[k].cand].jackknife_std = path[k].jack;
+    tape_conflict[k] = path[k].cv_tape > cv_tape_nom * (1 + kTapeWorse);
+  }
+  return tape_conflict;
+}
+
+// The simplest model within 0.2 % of the best CV RMSE, among the models whose held-out landing
+// distances agree with the tape no worse than the nominal model's (the tape is a separate
+// instrument: a model the tracks like and the tape does not is not accepted silently).
+size_t choose_on_path(const std::vector<PathStep>& path, const std::vector<char>& tape_conflict) {
+  double cv_min = path[0].cv;
+  for (size_t k = 0; k < path.size(); ++k)
+    if (!tape_conflict[k]) cv_min = std::min(cv_min, path[k].cv);
+  size_t chosen = 0;
+  while (chosen < path.size() && (tape_conflict[chosen] || path[chosen].cv > cv_min * (1 + kCvTie)))
+    ++chosen;
+  return chosen;
+}
+
+// The verdict on each step of the path against the chosen one; returns the index in `all` of
+// the first step rejected for the tape (-1 if none: the words quote it).
+int label_path(const std::vector<PathStep>& path, size_t chosen,
+               const std::vector<char>& tape_conflict, double cv_tape_nom,
+               std::vector<CandidateResult>& all) {
+  int tape_conflict_first = -1;
+  for (size_t k = 1; k < path.size(); ++k) {
+    CandidateResult& c = all[path[k].cand];
+    if (k <= chosen) {
+      c.accepted = true;
+      c.reason = "selected";
+    } else {
+      c.accepted = false;
+      if (tape_conflict[k]) {
+        c.reason =
+            "the tracks and the tape disagree: held-out landing distances miss the tape by " +
+            detail::fmt_g(path[k].cv_tape, 4) + " m RMS against the nominal model's " +
+            detail::fmt_g(cv_tape_nom, 4) + " m";
+        if (tape_conflict_first < 0) tape_conflict_first = static_cast<int>(path[k].cand);
+      } else {
+        c.reason = "on the selection path, but held-out throws are not predicted better: CV RMSE " +
+                   detail::fmt_g(path[k].cv, 4) + " m vs " + detail::fmt_g(path[chosen].cv, 4) +
+                   " m";
+      }
+    }
+  }
+  return tape_conflict_first;
+}
+
 }  // namespace
 
 NominalFitPass nominal_fit_pass(const Study& s, const AnalyzeOptions& o, bool releases_from_field) {
@@ -423,111 +558,14 @@ SelectionPass selection_pass(const Study& s, const AnalyzeOptions& o,
                              bool release_loosened) {
   Runner run{s, o, candidate_fit_options(o), nominal.fit.releases};
   run.releases_from_field = release_loosened;
-  auto say = [&](const std::string& m) { analyze_say(o, m); };
-  const auto& join = join_names;
-  const auto& failing = failing_checks;
-  std::vector<std::string> blocking = blocking_checks(checks, release_loosened);
-  const FitResult& nom = nominal.fit;
-  const double cv_nom = nominal.cv_rmse_m, cv_tape_nom = nominal.cv_tape_rmse_m;
-  // 4. Forward selection by BIC: each step adds the strongly supported, practically
-  // significant, plausible term with the lowest BIC. Cross-validation then chooses along that
-  // nested path (not per step: interacting effects, e.g. a head wind together with missing
-  // damping, can make the first correct term alone predict worse until its partner is added).
-  struct Step {
-    std::vector<std::string> effects;
-    FitResult fit;
-    double cv = 0, cv_tape = 0;
-    std::vector<double> jack;
-    size_t cand = 0;  // index in `all`
-  };
+  const double cv_tape_nom = nominal.cv_tape_rmse_m;
   std::vector<CandidateResult> all;
-  std::vector<Step> path{{{}, nom, cv_nom, cv_tape_nom, {}, 0}};
-  std::vector<std::string> pool = cands;
-  for (int round = 0; round < o.max_effects && !pool.empty(); ++round) {
-    const Step& cur = path.back();
-    const FlightModel cur_model = model_of(s, cur.effects, cur.fit);
-    run.warm = cur.fit.releases;
-    std::vector<CandidateResult> tried;
-    for (size_t c = 0; c < pool.size(); ++c) {
-      CandidateResult r;
-      r.effects = cur.effects;
-      r.effects.push_back(pool[c]);
-      say("fitting " + join(r.effects, " + ") + " (" + std::to_string(c + 1) + "/" +
-          std::to_string(pool.size()) + ")");
-      evaluate_candidate(run, s, o, cur.fit, cur_model, blocking, r);
-      tried.push_back(r);
-    }
-    int best = -1;
-    for (size_t i = 0; i < tried.size(); ++i)
-      if (tried[i].accepted && (best < 0 || tried[i].fit.bic < tried[best].fit.bic))
-        best = static_cast<int>(i);
-    std::vector<std::string> keep;
-    for (size_t i = 0; i < tried.size(); ++i) {
-      if (tried[i].accepted && static_cast<int>(i) != best) {
-        tried[i].accepted = false;
-        tried[i].reason = "supported, but " + join(tried[best].effects, " + ") +
-                          " explains the data better (BIC " +
-                          detail::fmt_g(tried[best].fit.bic, 7) + " vs " +
-                          detail::fmt_g(tried[i].fit.bic, 7) + ")";
-      }
-      // Only terms strongly supported at this step are worth trying at the next.
-      if (static_cast<int>(i) != best && tried[i].delta_bic < -o.bic_threshold)
-        keep.push_back(tried[i].effects.back());
-    }
-    for (auto& t : tried) all.push_back(t);
-    if (best < 0) break;
-    path.push_back(
-        {tried[best].effects, tried[best].fit, 0, 0, {}, all.size() - tried.size() + best});
-    if (!blocking.empty())  // re-check the data as the step's instrument terms correct it
-      blocking = blocking_checks(
-          run_data_checks(corrected_study(s, instrument_of(tried[best].effects, tried[best].fit)), o),
-          release_loosened);
-    pool = keep;
-  }
-  // Cross-validate the nested path; the simplest model within 0.2 % of the best CV RMSE wins,
-  // among the models whose held-out landing distances agree with the tape no worse than the
-  // nominal model's (the tape is a separate instrument: a model the tracks like and the tape
-  // does not is not accepted silently).
-  constexpr double kCvTie = 0.002;
-  constexpr double kTapeWorse = 0.10;  // held-out tape RMS error more than 10 % above the nominal's
-  std::vector<char> tape_conflict(path.size(), 0);
-  for (size_t k = 1; k < path.size(); ++k) {
-    say("cross-validating " + join(path[k].effects, " + ") + " (" + std::to_string(o.cv_folds) +
-        " folds)");
-    run.warm = path[k].fit.releases;
-    path[k].cv = run.cv(path[k].effects, &path[k].fit, &path[k].jack, &path[k].cv_tape);
-    all[path[k].cand].cv_rmse_m = path[k].cv;
-    all[path[k].cand].cv_tape_rmse_m = path[k].cv_tape;
-    all[path[k].cand].jackknife_std = path[k].jack;
-    tape_conflict[k] = path[k].cv_tape > cv_tape_nom * (1 + kTapeWorse);
-  }
-  double cv_min = path[0].cv;
-  for (size_t k = 0; k < path.size(); ++k)
-    if (!tape_conflict[k]) cv_min = std::min(cv_min, path[k].cv);
-  size_t chosen = 0;
-  while (chosen < path.size() && (tape_conflict[chosen] || path[chosen].cv > cv_min * (1 + kCvTie)))
-    ++chosen;
-  int tape_conflict_first = -1;  // the words quote the first
-  for (size_t k = 1; k < path.size(); ++k) {
-    CandidateResult& c = all[path[k].cand];
-    if (k <= chosen) {
-      c.accepted = true;
-      c.reason = "selected";
-    } else {
-      c.accepted = false;
-      if (tape_conflict[k]) {
-        c.reason =
-            "the tracks and the tape disagree: held-out landing distances miss the tape by " +
-            detail::fmt_g(path[k].cv_tape, 4) + " m RMS against the nominal model's " +
-            detail::fmt_g(cv_tape_nom, 4) + " m";
-        if (tape_conflict_first < 0) tape_conflict_first = static_cast<int>(path[k].cand);
-      } else {
-        c.reason = "on the selection path, but held-out throws are not predicted better: CV RMSE " +
-                   detail::fmt_g(path[k].cv, 4) + " m vs " + detail::fmt_g(path[chosen].cv, 4) +
-                   " m";
-      }
-    }
-  }
+  std::vector<PathStep> path{{{}, nominal.fit, nominal.cv_rmse_m, cv_tape_nom, {}, 0}};
+  forward_selection(run, s, o, cands, blocking_checks(checks, release_loosened), release_loosened,
+                    all, path);
+  const std::vector<char> tape_conflict = cross_validate_path(run, o, cv_tape_nom, path, all);
+  const size_t chosen = choose_on_path(path, tape_conflict);
+  const int tape_conflict_first = label_path(path, chosen, tape_conflict, cv_tape_nom, all);
   SelectionPass out;
   out.candidates = all;
   out.selected = path[chosen].effects;

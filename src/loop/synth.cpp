@@ -482,25 +482,25 @@ std::string synth_readme(const SynthOptions& o, int n) {
          "no analysis reads it.\n";
 }
 
-// truth.json: the generating options, model, tunnel runs and per-throw truth (no analysis
-// reads it).
-nlohmann::json synth_truth_json(const SynthOptions& o, const FlightModel& model,
-                                const SynthCampaign& out, int n) {
-  const EffectList truth_effects = make_effects(o.effects);
-  nlohmann::json t;
-  t["generator"] = "jav_sim synth (turbojav)";
-  t["seed"] = o.seed;
-  t["n_throws"] = n;
-  t["effects"] = nlohmann::json::array();
-  for (const auto& e : truth_effects) {
+// truth.json "effects": the generating terms with their parameters.
+nlohmann::json truth_effects_json(const SynthOptions& o) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& e : make_effects(o.effects)) {
     nlohmann::json je, jp;
     const auto names = e->param_names();
     const auto vals = e->params();
     for (size_t i = 0; i < names.size(); ++i) jp[names[i]] = vals[i];
     je["effect"] = e->name();
     je["params"] = jp;
-    t["effects"].push_back(je);
+    out.push_back(je);
   }
+  return out;
+}
+
+// truth.json: the options' sections -- air, g, noise, cameras and, only when used (so a
+// campaign without them has the same truth file as before), instrument, truth_aero,
+// truth_integrator; release_ranges when the releases were drawn.
+void truth_options_json(const SynthOptions& o, nlohmann::json& t) {
   t["field_air"] = {{"temperature_C", o.temperature_C}, {"pressure_Pa", o.pressure_Pa}};
   t["g_mps2"] = o.g_mps2;
   t["noise"] = {{"release_pos_m", o.release_pos_noise_m},
@@ -518,7 +518,6 @@ nlohmann::json synth_truth_json(const SynthOptions& o, const FlightModel& model,
                   {"release_duration_s", o.release_duration_s},
                   {"field_rate_hz", o.field_rate_hz},
                   {"field_t0_s", o.field_t0_s}};
-  // Written only when used, so a campaign without them has the same truth file as before.
   if (o.field_time_scale != 1.0 || o.field_pos_scale != 1.0 || o.field_time_offset_s != 0.0)
     t["instrument"] = {{"field_time_scale", o.field_time_scale},
                        {"field_pos_scale", o.field_pos_scale},
@@ -549,6 +548,10 @@ nlohmann::json synth_truth_json(const SynthOptions& o, const FlightModel& model,
         {"alpha0_deg", {o.ranges.alpha0_deg_min, o.ranges.alpha0_deg_max}},
         {"phidot0_rad_s", {o.ranges.phidot0_rad_s_min, o.ranges.phidot0_rad_s_max}},
         {"y0_m", {o.ranges.y0_m_min, o.ranges.y0_m_max}}};
+}
+
+// truth.json "aero_table": the model's table (with its Re slopes when it has them).
+nlohmann::json truth_aero_table_json(const SynthOptions& o, const FlightModel& model) {
   const AeroTableData& ad = model.aero.data();
   nlohmann::json ja;
   ja["source"] =
@@ -563,14 +566,11 @@ nlohmann::json synth_truth_json(const SynthOptions& o, const FlightModel& model,
     ja["dCm_dlnRe"] = ad.dcm_dlnre;
     ja["Re_ref"] = ad.re_ref;
   }
-  t["aero_table"] = ja;
-  const JavelinModel& jv = model.javelin;
-  t["javelin"] = {{"length_m", jv.length_m},
-                  {"mass_kg", jv.mass_kg},
-                  {"diameter_m", jv.diameter_m},
-                  {"area_m2", jv.area_m2},
-                  {"com_from_tip_m", jv.com_from_tip_m},
-                  {"inertia_kgm2", jv.inertia_kgm2}};
+  return ja;
+}
+
+// truth.json "tunnel_runs" and "throws": what was generated, run by run and throw by throw.
+void truth_generated_json(const SynthCampaign& out, nlohmann::json& t) {
   t["tunnel_runs"] = nlohmann::json::array();
   for (const auto& r : out.tunnel_runs)
     t["tunnel_runs"].push_back({{"run", r.run},
@@ -592,6 +592,27 @@ nlohmann::json synth_truth_json(const SynthOptions& o, const FlightModel& model,
     j["redraws"] = tt.redraws;
     t["throws"].push_back(j);
   }
+}
+
+// truth.json: the generating options, model, tunnel runs and per-throw truth (no analysis
+// reads it).
+nlohmann::json synth_truth_json(const SynthOptions& o, const FlightModel& model,
+                                const SynthCampaign& out, int n) {
+  nlohmann::json t;
+  t["generator"] = "jav_sim synth (turbojav)";
+  t["seed"] = o.seed;
+  t["n_throws"] = n;
+  t["effects"] = truth_effects_json(o);
+  truth_options_json(o, t);
+  t["aero_table"] = truth_aero_table_json(o, model);
+  const JavelinModel& jv = model.javelin;
+  t["javelin"] = {{"length_m", jv.length_m},
+                  {"mass_kg", jv.mass_kg},
+                  {"diameter_m", jv.diameter_m},
+                  {"area_m2", jv.area_m2},
+                  {"com_from_tip_m", jv.com_from_tip_m},
+                  {"inertia_kgm2", jv.inertia_kgm2}};
+  truth_generated_json(out, t);
   return t;
 }
 

@@ -291,21 +291,14 @@ SobolPair sobol_estimates(const std::vector<double>& fA, const std::vector<doubl
   return {s1 / static_cast<double>(n) / var, 0.5 * st / static_cast<double>(n) / var};
 }
 
-}  // namespace
-
-DispersionResult dispersion(const FlightModel& model, const Environment& env, const ReleaseAim& aim,
-                            const ReleaseScatter& scatter, const DispersionOptions& o) {
-  aim.validate();
-  scatter.validate(aim);
-  o.validate();
-  detail::ScatterFlights flights(model, env, scatter, o.sim, o.n_threads);
-  std::vector<int> act;  // active inputs, in scatter_input_names() order
-  for (int k = 0; k < kNumScatterInputs; ++k)
-    if (flights.active(k)) act.push_back(k);
+// The draws of one dispersion run in one batch: A (N rows), then -- for the Sobol indices -- B
+// and AB_c (A with column c from B) for each active input c. Sobol dimensions: columns of A
+// (0..d-1) and B (d..2d-1); at least one for a zero scatter.
+std::vector<detail::ScatterDraw> saltelli_draws(const detail::ScatterFlights& flights,
+                                                const ReleaseAim& aim, const std::vector<int>& act,
+                                                bool sobol, const DispersionOptions& o) {
   const int d = static_cast<int>(act.size());
-  const bool sobol = o.sobol && d > 0;
   const size_t N = static_cast<size_t>(o.n_samples);
-  // Sobol dimensions: columns of A (0..d-1) and B (d..2d-1); at least one for a zero scatter.
   const SobolSequence seq(std::max(1, sobol ? 2 * d : d), o.seed);
   const std::array<double, 5> a5 = aim.as_array();
   auto z_of = [&](std::uint32_t i, int offset) {
@@ -313,7 +306,6 @@ DispersionResult dispersion(const FlightModel& model, const Environment& env, co
     for (int c = 0; c < d; ++c) z[act[c]] = normal_quantile(seq.uniform(i, offset + c));
     return z;
   };
-  // All draws in one batch (A, then B, then AB_c for each active column c).
   std::vector<detail::ScatterDraw> draws;
   draws.reserve(N * (sobol ? d + 2 : 1));
   std::vector<std::array<double, kNumScatterInputs>> zA(N), zB;
@@ -330,17 +322,13 @@ DispersionResult dispersion(const FlightModel& model, const Environment& env, co
         draws.push_back(flights.draw(a5, z));
       }
   }
-  std::vector<double> f, beyond;
-  flights.fly(draws, f, &beyond);
+  return draws;
+}
 
-  DispersionResult r;
-  r.aim = aim;
-  r.scatter = scatter;
-  r.n_samples = o.n_samples;
-  r.seed = o.seed;
-  r.inputs.assign(draws.begin(), draws.begin() + static_cast<long>(N));
-  r.distance_m.assign(f.begin(), f.begin() + static_cast<long>(N));
-  r.time_beyond_table_s.assign(beyond.begin(), beyond.begin() + static_cast<long>(N));
+// The distance statistics of the first N flights: percentiles, the marks' probabilities, the
+// share of flights beyond the alpha table.
+void distance_summary(const DispersionOptions& o, DispersionResult& r) {
+  const size_t N = r.distance_m.size();
   r.distance = DistanceStats::of(r.distance_m);
   for (double m : o.marks_m) {
     const auto beat =
@@ -352,64 +340,100 @@ DispersionResult dispersion(const FlightModel& model, const Environment& env, co
       static_cast<double>(std::count_if(r.time_beyond_table_s.begin(), r.time_beyond_table_s.end(),
                                         [](double t) { return t > 0.0; })) /
       static_cast<double>(N);
-  if (sobol) {
-    SobolIndices s;
-    r.f_B.assign(f.begin() + static_cast<long>(N), f.begin() + static_cast<long>(2 * N));
-    for (int c = 0; c < d; ++c)
-      r.f_AB.emplace_back(f.begin() + static_cast<long>((2 + c) * N),
-                          f.begin() + static_cast<long>((3 + c) * N));
-    const double zq = normal_quantile(0.5 * (1.0 + o.conf_level));
-    // The estimators on outputs centred by their mean over all N (d + 2) flights, as SALib
-    // (which standardises Y): the indices are ratios, so only the centring matters, and it
-    // removes the mean distance's contribution to the first-order estimator's variance.
-    const double centre = std::accumulate(f.begin(), f.end(), 0.0) / static_cast<double>(f.size());
-    auto centred = [&](const std::vector<double>& v) {
-      std::vector<double> c(v);
-      for (double& x : c) x -= centre;
-      return c;
-    };
-    const std::vector<double> cA = centred(r.distance_m), cB = centred(r.f_B);
-    std::vector<std::vector<double>> cAB;
-    for (const auto& v : r.f_AB) cAB.push_back(centred(v));
-    // Bootstrap: resample b draws its N rows from its own stream (serially, so deterministic;
-    // the same rows for every input, O(N) memory).
-    std::vector<double> m1(d, 0.0), mt(d, 0.0), q1(d, 0.0), qt(d, 0.0);
-    std::vector<size_t> rows(N);
-    for (int b = 0; b < o.n_bootstrap; ++b) {
-      SynthRng rng(derive_seed(o.seed, kStreamBootstrap + static_cast<std::uint64_t>(b)));
-      for (auto& i : rows) i = static_cast<size_t>(rng.next() % N);
-      for (int c = 0; c < d; ++c) {
-        const SobolPair eb = sobol_estimates(cA, cB, cAB[c], &rows);
-        m1[c] += eb.first;
-        mt[c] += eb.total;
-        q1[c] += eb.first * eb.first;
-        qt[c] += eb.total * eb.total;
-      }
-    }
-    const double nb = static_cast<double>(o.n_bootstrap);
-    auto sd_of = [&](double sum, double sq) {
-      return std::sqrt(std::max(0.0, (sq - sum * sum / nb) / (nb - 1.0)));
-    };
+}
+
+// Saltelli/Jansen first-order and total indices of the active inputs from the N (d + 2)
+// distances f (A, B, AB_c), with bootstrap intervals; fills r.f_B and r.f_AB.
+SobolIndices sobol_indices(const std::vector<double>& f, const std::vector<int>& act,
+                           const DispersionOptions& o, DispersionResult& r) {
+  const int d = static_cast<int>(act.size());
+  const size_t N = static_cast<size_t>(o.n_samples);
+  SobolIndices s;
+  r.f_B.assign(f.begin() + static_cast<long>(N), f.begin() + static_cast<long>(2 * N));
+  for (int c = 0; c < d; ++c)
+    r.f_AB.emplace_back(f.begin() + static_cast<long>((2 + c) * N),
+                        f.begin() + static_cast<long>((3 + c) * N));
+  const double zq = normal_quantile(0.5 * (1.0 + o.conf_level));
+  // The estimators on outputs centred by their mean over all N (d + 2) flights, as SALib
+  // (which standardises Y): the indices are ratios, so only the centring matters, and it
+  // removes the mean distance's contribution to the first-order estimator's variance.
+  const double centre = std::accumulate(f.begin(), f.end(), 0.0) / static_cast<double>(f.size());
+  auto centred = [&](const std::vector<double>& v) {
+    std::vector<double> c(v);
+    for (double& x : c) x -= centre;
+    return c;
+  };
+  const std::vector<double> cA = centred(r.distance_m), cB = centred(r.f_B);
+  std::vector<std::vector<double>> cAB;
+  for (const auto& v : r.f_AB) cAB.push_back(centred(v));
+  // Bootstrap: resample b draws its N rows from its own stream (serially, so deterministic;
+  // the same rows for every input, O(N) memory).
+  std::vector<double> m1(d, 0.0), mt(d, 0.0), q1(d, 0.0), qt(d, 0.0);
+  std::vector<size_t> rows(N);
+  for (int b = 0; b < o.n_bootstrap; ++b) {
+    SynthRng rng(derive_seed(o.seed, kStreamBootstrap + static_cast<std::uint64_t>(b)));
+    for (auto& i : rows) i = static_cast<size_t>(rng.next() % N);
     for (int c = 0; c < d; ++c) {
-      const int k = act[c];
-      const SobolPair e = sobol_estimates(cA, cB, cAB[c], nullptr);
-      s.active[k] = true;
-      s.first[k] = e.first;
-      s.total[k] = e.total;
-      s.first_conf[k] = zq * sd_of(m1[c], q1[c]);
-      s.total_conf[k] = zq * sd_of(mt[c], qt[c]);
+      const SobolPair eb = sobol_estimates(cA, cB, cAB[c], &rows);
+      m1[c] += eb.first;
+      mt[c] += eb.total;
+      q1[c] += eb.first * eb.first;
+      qt[c] += eb.total * eb.total;
     }
-    s.conf_level = o.conf_level;
-    s.n_bootstrap = o.n_bootstrap;
-    std::vector<double> all(r.distance_m);
-    all.insert(all.end(), r.f_B.begin(), r.f_B.end());
-    const double mean =
-        std::accumulate(all.begin(), all.end(), 0.0) / static_cast<double>(all.size());
-    double var = 0.0;
-    for (double x : all) var += (x - mean) * (x - mean);
-    s.variance_m2 = var / static_cast<double>(all.size());
-    r.sobol = s;
   }
+  const double nb = static_cast<double>(o.n_bootstrap);
+  auto sd_of = [&](double sum, double sq) {
+    return std::sqrt(std::max(0.0, (sq - sum * sum / nb) / (nb - 1.0)));
+  };
+  for (int c = 0; c < d; ++c) {
+    const int k = act[c];
+    const SobolPair e = sobol_estimates(cA, cB, cAB[c], nullptr);
+    s.active[k] = true;
+    s.first[k] = e.first;
+    s.total[k] = e.total;
+    s.first_conf[k] = zq * sd_of(m1[c], q1[c]);
+    s.total_conf[k] = zq * sd_of(mt[c], qt[c]);
+  }
+  s.conf_level = o.conf_level;
+  s.n_bootstrap = o.n_bootstrap;
+  std::vector<double> all(r.distance_m);
+  all.insert(all.end(), r.f_B.begin(), r.f_B.end());
+  const double mean =
+      std::accumulate(all.begin(), all.end(), 0.0) / static_cast<double>(all.size());
+  double var = 0.0;
+  for (double x : all) var += (x - mean) * (x - mean);
+  s.variance_m2 = var / static_cast<double>(all.size());
+  return s;
+}
+
+}  // namespace
+
+DispersionResult dispersion(const FlightModel& model, const Environment& env, const ReleaseAim& aim,
+                            const ReleaseScatter& scatter, const DispersionOptions& o) {
+  aim.validate();
+  scatter.validate(aim);
+  o.validate();
+  detail::ScatterFlights flights(model, env, scatter, o.sim, o.n_threads);
+  std::vector<int> act;  // active inputs, in scatter_input_names() order
+  for (int k = 0; k < kNumScatterInputs; ++k)
+    if (flights.active(k)) act.push_back(k);
+  const int d = static_cast<int>(act.size());
+  const bool sobol = o.sobol && d > 0;
+  const size_t N = static_cast<size_t>(o.n_samples);
+  const std::vector<detail::ScatterDraw> draws = saltelli_draws(flights, aim, act, sobol, o);
+  std::vector<double> f, beyond;
+  flights.fly(draws, f, &beyond);
+
+  DispersionResult r;
+  r.aim = aim;
+  r.scatter = scatter;
+  r.n_samples = o.n_samples;
+  r.seed = o.seed;
+  r.inputs.assign(draws.begin(), draws.begin() + static_cast<long>(N));
+  r.distance_m.assign(f.begin(), f.begin() + static_cast<long>(N));
+  r.time_beyond_table_s.assign(beyond.begin(), beyond.begin() + static_cast<long>(N));
+  distance_summary(o, r);
+  if (sobol) r.sobol = sobol_indices(f, act, o, r);
   r.n_flights = flights.n_flights();
   std::ostringstream msg;
   msg << r.n_flights << " flights (" << N << " draws"

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "io/csv_cells.hpp"
+#include "optimize/aim_json.hpp"
 #include "turbojav/dispersion.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
@@ -96,13 +97,7 @@ std::string dispersion_samples_csv(const DispersionResult& r) {
 
 std::string robust_result_json(const RobustResult& r, const std::string& model_description) {
   nlohmann::json j;
-  j["status"] = to_string(r.status);
-  j["message"] = r.message;
-  j["V0_mps"] = r.V0_mps;
-  j["y0_m"] = r.y0_m;
-  j["theta0_deg"] = r.theta0_deg;
-  j["alpha0_deg"] = r.alpha0_deg;
-  j["phidot0_rad_s"] = r.phidot0_rad_s;
+  detail::aim_json(j, r);
   j["stat"] = robust_stat_name(r.stat);
   j["stat_distance_m"] = r.stat_distance_m;
   j["gain_m"] = r.gain_m;

@@ -275,6 +275,99 @@ PolishResult polish_release(const ReleaseObjective& objective, const std::array<
 
 }  // namespace detail
 
+namespace {
+
+// The global + local searches (the configured global algorithm, then n_starts seeded CRS2
+// starts), each polished by the local algorithm; every start goes to r.starts. Returns the best
+// start's distance and sets best_x (p.base with all variables fixed).
+double run_starts(Problem& p, const OptimizeOptions& opt, OptimizeResult& r,
+                  std::array<double, 3>& best_x) {
+  const size_t n = p.free.size();
+  best_x = p.base;
+  double best_d = -std::numeric_limits<double>::infinity();
+  if (n == 0) {
+    best_d = p.distance(p.base);
+    r.starts.push_back({"all variables fixed", p.base, best_d, p.evals});
+    return best_d;
+  }
+  const nlopt_algorithm local =
+      opt.local == LocalAlgorithm::kSbplx || n == 1 ? NLOPT_LN_SBPLX : NLOPT_LN_BOBYQA;
+  const std::string local_name = local == NLOPT_LN_SBPLX ? "SBPLX" : "BOBYQA";
+  auto search = [&](GlobalAlgorithm g, unsigned seed, bool seeded) {
+    const int before = p.evals;
+    if (seeded) nlopt_srand(seed);
+    std::vector<double> u(n, 0.5);
+    const int budget = std::max(10, static_cast<int>(opt.global_max_evals * n / 3.0));
+    run_nlopt(p, global_alg(g), u, budget, 0.0, global_name(g));
+    const double f =
+        run_nlopt(p, local, u, opt.local_max_evals, opt.xtol_scaled, local_name.c_str());
+    OptimizeStart s;
+    s.method = std::string(global_name(g)) +
+               (seeded ? "(seed " + std::to_string(seed) + ")" : std::string()) + "+" + local_name;
+    s.x = p.physical(u.data());
+    s.distance_m = f;
+    s.n_evals = p.evals - before;
+    r.starts.push_back(s);
+    if (f > best_d) {
+      best_d = f;
+      best_x = s.x;
+    }
+  };
+  search(opt.global, opt.seed, opt.global != GlobalAlgorithm::kDirectL);
+  for (int i = 0; i < opt.n_starts; ++i)
+    search(GlobalAlgorithm::kCrs2, opt.seed + 1 + static_cast<unsigned>(i), true);
+  return best_d;
+}
+
+// Agreement of the starts: spreads of distance and variables, status and message.
+void starts_agreement(const std::array<double, 3>& best_x, double best_d,
+                      const OptimizeOptions& opt, OptimizeResult& r) {
+  double dmin = best_d, dmax = best_d;
+  std::array<double, 3> xmin = best_x, xmax = best_x;
+  for (const auto& s : r.starts) {
+    dmin = std::min(dmin, s.distance_m);
+    dmax = std::max(dmax, s.distance_m);
+    for (int k = 0; k < 3; ++k) {
+      xmin[k] = std::min(xmin[k], s.x[k]);
+      xmax[k] = std::max(xmax[k], s.x[k]);
+    }
+  }
+  r.spread_distance_m = dmax - dmin;
+  for (int k = 0; k < 3; ++k) r.spread_x[k] = xmax[k] - xmin[k];
+  r.starts_agree = r.spread_distance_m <= opt.agree_tol_m;
+  if (!r.starts_agree) {
+    r.status = Status::kStartsDisagree;
+    r.message = "the starts' distances differ by " + format_double(r.spread_distance_m) +
+                " m > agree_tol_m = " + format_double(opt.agree_tol_m) +
+                " m: several local optima; the best is reported";
+  } else {
+    r.message = std::to_string(r.starts.size()) + " searches agree within " +
+                format_double(opt.agree_tol_m) + " m";
+  }
+}
+
+// Curvature: the coach's table (evaluated even beyond the bounds, inside the release domain).
+void release_curvature(Problem& p, const std::array<double, 3>& best_x, double best_d,
+                       ReleaseCurvature& c) {
+  for (int k = 0; k < 3; ++k) {
+    std::array<double, 3> xm = best_x, xp = best_x;
+    xm[k] -= c.step[k];
+    xp[k] += c.step[k];
+    if (std::fabs(xm[k]) >= kDomain[k] || std::fabs(xp[k]) >= kDomain[k]) {
+      c.loss_m[k] = c.loss_minus_m[k] = c.loss_plus_m[k] = c.d2_distance[k] =
+          std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    const double dm = p.distance(xm), dp = p.distance(xp);
+    c.loss_minus_m[k] = best_d - dm;
+    c.loss_plus_m[k] = best_d - dp;
+    c.loss_m[k] = best_d - 0.5 * (dm + dp);
+    c.d2_distance[k] = (dp - 2.0 * best_d + dm) / (c.step[k] * c.step[k]);
+  }
+}
+
+}  // namespace
+
 OptimizeResult optimize_release(const FlightModel& model, const Environment& env, double V0_mps,
                                 double y0_m, const ReleaseBounds& bounds, const FixedRelease& fixed,
                                 const OptimizeOptions& opt) {
@@ -298,42 +391,9 @@ OptimizeResult optimize_release(const FlightModel& model, const Environment& env
   r.V0_mps = V0_mps;
   r.y0_m = y0_m;
   for (int k = 0; k < 3; ++k) r.fixed[k] = fixed.get(k).has_value();
-  const size_t n = p.free.size();
-  const nlopt_algorithm local =
-      opt.local == LocalAlgorithm::kSbplx || n == 1 ? NLOPT_LN_SBPLX : NLOPT_LN_BOBYQA;
-  const std::string local_name = local == NLOPT_LN_SBPLX ? "SBPLX" : "BOBYQA";
 
-  std::array<double, 3> best_x = p.base;
-  double best_d = -std::numeric_limits<double>::infinity();
-  if (n == 0) {
-    best_d = p.distance(p.base);
-    r.starts.push_back({"all variables fixed", p.base, best_d, p.evals});
-  } else {
-    auto search = [&](GlobalAlgorithm g, unsigned seed, bool seeded) {
-      const int before = p.evals;
-      if (seeded) nlopt_srand(seed);
-      std::vector<double> u(n, 0.5);
-      const int budget = std::max(10, static_cast<int>(opt.global_max_evals * n / 3.0));
-      run_nlopt(p, global_alg(g), u, budget, 0.0, global_name(g));
-      const double f =
-          run_nlopt(p, local, u, opt.local_max_evals, opt.xtol_scaled, local_name.c_str());
-      OptimizeStart s;
-      s.method = std::string(global_name(g)) +
-                 (seeded ? "(seed " + std::to_string(seed) + ")" : std::string()) + "+" +
-                 local_name;
-      s.x = p.physical(u.data());
-      s.distance_m = f;
-      s.n_evals = p.evals - before;
-      r.starts.push_back(s);
-      if (f > best_d) {
-        best_d = f;
-        best_x = s.x;
-      }
-    };
-    search(opt.global, opt.seed, opt.global != GlobalAlgorithm::kDirectL);
-    for (int i = 0; i < opt.n_starts; ++i)
-      search(GlobalAlgorithm::kCrs2, opt.seed + 1 + static_cast<unsigned>(i), true);
-  }
+  std::array<double, 3> best_x;
+  const double best_d = run_starts(p, opt, r, best_x);
   r.theta0_deg = best_x[0];
   r.alpha0_deg = best_x[1];
   r.phidot0_rad_s = best_x[2];
@@ -343,46 +403,8 @@ OptimizeResult optimize_release(const FlightModel& model, const Environment& env
     r.at_lower[k] = best_x[k] <= p.lo[k] + tol;
     r.at_upper[k] = best_x[k] >= p.hi[k] - tol;
   }
-  // Agreement of the starts.
-  double dmin = best_d, dmax = best_d;
-  std::array<double, 3> xmin = best_x, xmax = best_x;
-  for (const auto& s : r.starts) {
-    dmin = std::min(dmin, s.distance_m);
-    dmax = std::max(dmax, s.distance_m);
-    for (int k = 0; k < 3; ++k) {
-      xmin[k] = std::min(xmin[k], s.x[k]);
-      xmax[k] = std::max(xmax[k], s.x[k]);
-    }
-  }
-  r.spread_distance_m = dmax - dmin;
-  for (int k = 0; k < 3; ++k) r.spread_x[k] = xmax[k] - xmin[k];
-  r.starts_agree = r.spread_distance_m <= opt.agree_tol_m;
-  if (!r.starts_agree) {
-    r.status = Status::kStartsDisagree;
-    r.message = "the starts' distances differ by " + format_double(r.spread_distance_m) +
-                " m > agree_tol_m = " + format_double(opt.agree_tol_m) +
-                " m: several local optima; the best is reported";
-  } else {
-    r.message = std::to_string(r.starts.size()) + " searches agree within " +
-                format_double(opt.agree_tol_m) + " m";
-  }
-  // Curvature: the coach's table (evaluated even beyond the bounds, inside the release domain).
-  ReleaseCurvature& c = r.curvature;
-  for (int k = 0; k < 3; ++k) {
-    std::array<double, 3> xm = best_x, xp = best_x;
-    xm[k] -= c.step[k];
-    xp[k] += c.step[k];
-    if (std::fabs(xm[k]) >= kDomain[k] || std::fabs(xp[k]) >= kDomain[k]) {
-      c.loss_m[k] = c.loss_minus_m[k] = c.loss_plus_m[k] = c.d2_distance[k] =
-          std::numeric_limits<double>::quiet_NaN();
-      continue;
-    }
-    const double dm = p.distance(xm), dp = p.distance(xp);
-    c.loss_minus_m[k] = best_d - dm;
-    c.loss_plus_m[k] = best_d - dp;
-    c.loss_m[k] = best_d - 0.5 * (dm + dp);
-    c.d2_distance[k] = (dp - 2.0 * best_d + dm) / (c.step[k] * c.step[k]);
-  }
+  starts_agreement(best_x, best_d, opt, r);
+  release_curvature(p, best_x, best_d, r.curvature);
   SimOptions so = p.sim_options;
   r.flight = p.sim.run(model, env,
                        Release::from_degrees(V0_mps, best_x[0], best_x[1], best_x[2], y0_m), so);

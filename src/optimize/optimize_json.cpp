@@ -2,6 +2,7 @@
 // algorithm names both accept.
 #include <nlohmann/json.hpp>
 
+#include "optimize/aim_json.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/optimize.hpp"
 
@@ -22,13 +23,7 @@ LocalAlgorithm local_algorithm_from_name(const std::string& name) {
 
 std::string optimize_result_json(const OptimizeResult& r, const std::string& model_description) {
   nlohmann::json j;
-  j["status"] = to_string(r.status);
-  j["message"] = r.message;
-  j["V0_mps"] = r.V0_mps;
-  j["y0_m"] = r.y0_m;
-  j["theta0_deg"] = r.theta0_deg;
-  j["alpha0_deg"] = r.alpha0_deg;
-  j["phidot0_rad_s"] = r.phidot0_rad_s;
+  detail::aim_json(j, r);
   j["distance_m"] = r.distance_m;
   j["flight_time_s"] = r.flight.flight_time_s;
   j["apex_m"] = r.flight.apex_m;
