@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "flag_value.hpp"
 #include "optimize_options.hpp"
 #include "scatter_options.hpp"
 #include "turbojav/dispersion.hpp"
@@ -31,16 +32,8 @@ FixedRelease fixed_from_options(const ArgParser& p) {
 
 OptimizeOptions optimize_options_from(const ArgParser& p) {
   OptimizeOptions o;
-  try {
-    o.global = global_algorithm_from_name(p.get("global"));
-  } catch (const InvalidInput& e) {
-    throw UsageError(std::string("--global: ") + e.what());
-  }
-  try {
-    o.local = local_algorithm_from_name(p.get("local"));
-  } catch (const InvalidInput& e) {
-    throw UsageError(std::string("--local: ") + e.what());
-  }
+  o.global = flag_value(p, "global", global_algorithm_from_name);
+  o.local = flag_value(p, "local", local_algorithm_from_name);
   o.global_max_evals = static_cast<int>(p.integer("global-evals"));
   o.local_max_evals = static_cast<int>(p.integer("local-evals"));
   o.n_starts = static_cast<int>(p.integer("starts"));
@@ -58,11 +51,7 @@ int run_robust(const ArgParser& p, const FlightModel& model, const Environment& 
                const ReleaseBounds& b, const FixedRelease& f, const OptimizeOptions& o,
                std::string desc) {
   RobustOptions ro;
-  try {
-    ro.stat = robust_stat_from_name(p.get("robust"));
-  } catch (const InvalidInput& e) {
-    throw UsageError(std::string("--robust: ") + e.what());
-  }
+  ro.stat = flag_value(p, "robust", robust_stat_from_name);
   ro.n_samples = static_cast<int>(p.integer("robust-samples"));
   ro.n_check = static_cast<int>(p.integer("check-samples"));
   const long rseed = p.integer("robust-seed");

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "flag_value.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/synth.hpp"
 
@@ -239,16 +240,8 @@ SynthOptions synth_options(const ArgParser& p, const std::vector<std::string>& e
       o.aero_source = ta;
     }
   }
-  try {
-    o.truth_aero.reynolds = parse_truth_reynolds(p.get("truth-re"));
-  } catch (const InvalidInput& e) {
-    throw UsageError(std::string("--truth-re: ") + e.what());
-  }
-  try {
-    o.truth_method = method_from_name(p.get("truth-method"));
-  } catch (const InvalidInput& e) {
-    throw UsageError(std::string("--truth-method: ") + e.what());
-  }
+  o.truth_aero.reynolds = flag_value(p, "truth-re", parse_truth_reynolds);
+  o.truth_method = flag_value(p, "truth-method", method_from_name);
   o.truth_rtol = p.number("truth-rtol");
   o.field_time_scale = p.number("field-time-scale");
   o.field_pos_scale = p.number("field-pos-scale");

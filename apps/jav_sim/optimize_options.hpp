@@ -5,6 +5,7 @@
 #include <string>
 
 #include "cli.hpp"
+#include "flag_value.hpp"
 #include "model_options.hpp"
 #include "turbojav/optimize.hpp"
 
@@ -43,11 +44,7 @@ inline FlightModel release_model_from_options(const ArgParser& p, std::string* d
 inline SimOptions sim_options_from(const ArgParser& p) {
   SimOptions o = sweep_sim_defaults();
   o.rtol = o.atol = p.number("rtol");
-  try {
-    o.method = method_from_name(p.get("method"));
-  } catch (const InvalidInput& e) {
-    throw UsageError(std::string("--method: ") + e.what());
-  }
+  o.method = flag_value(p, "method", method_from_name);
   return o;
 }
 
