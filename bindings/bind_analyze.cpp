@@ -128,7 +128,7 @@ AnalysisResult run_analyze(const py::object& campaign_dir, const py::object& can
   return r;
 }
 
-void bind_parts(py::module_& m) {
+void bind_check_and_term_parts(py::module_& m) {
   py::class_<DataCheck>(m, "DataCheck", "One data check of analyze (before any modelling).")
       .def_readonly("name", &DataCheck::name,
                     "check name, e.g. free_fall_g_mps2 (unit in the name)")
@@ -194,6 +194,9 @@ void bind_parts(py::module_& m) {
         return "CandidateResult(" + joined(c.effects) +
                (c.accepted ? ", accepted)" : ", rejected)");
       });
+}
+
+void bind_summary_parts(py::module_& m) {
   using F = ModelFitSummary;
   py::class_<F>(m, "ModelFitSummary", "Fit statistics of a model (nominal or selected).")
       .def_readonly("rms_normalised", &F::rms_normalised,
@@ -330,7 +333,8 @@ void bind_analysis_result(py::module_& m) {
 }  // namespace
 
 void bind_analyze(py::module_& m) {
-  bind_parts(m);
+  bind_check_and_term_parts(m);
+  bind_summary_parts(m);
   bind_analysis_result(m);
   const AnalyzeOptions d;
   m.def(

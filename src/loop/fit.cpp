@@ -181,39 +181,79 @@ ThrowJacobian throw_jacobian(const FlightModel& model, const Environment& env,
   return tj;
 }
 
-FitResult fit(const FitProblem& pb, const FitOptions& opt) {
-  pb.validate();
-  opt.validate();
-  const int nt = static_cast<int>(pb.throws.size());
-  const int threads = std::min(resolve_threads(opt.threads), nt);
-  std::vector<Workspace> ws(threads);
+namespace {
 
-  FitResult res;
-  Vec g;  // shared parameters
-  for (auto& e : pb.effects) {
-    const EffectPtr proto = make_effect(e);
-    for (auto& n : proto->param_names()) res.param_names.push_back(proto->name() + "." + n);
-    const auto p = proto->params();
-    const Eigen::Index old = g.size();
-    g.conservativeResize(old + static_cast<Eigen::Index>(p.size()));
-    for (size_t i = 0; i < p.size(); ++i) g[old + static_cast<Eigen::Index>(i)] = p[i];
-  }
-  const int Pe = static_cast<int>(g.size());  // effect parameters, then the instruments'
+// The trajectory-matching problem as fit() iterates it: the parameter layout (effect
+// parameters, then one per instrument term), the release priors, the per-sample weights, the
+// penalty form, one workspace per thread and the simulation counters; residuals and Jacobians
+// of one throw at given parameters.
+struct Matcher {
+  const FitProblem& pb;
+  const FitOptions& opt;
+  int nt = 0, threads = 0;
+  std::vector<Workspace> ws;
+  int Pe = 0, P = 0, Pi = 0;  // effect parameters, all, instruments'
   std::vector<std::string> ins_names;
-  for (auto& e : pb.instruments) {
-    ins_names.push_back(e.name);
-    res.param_names.push_back(e.name + "." + instrument_param_name(e.name));
-    g.conservativeResize(g.size() + 1);
-    g[g.size() - 1] = e.initial.empty() ? instrument_neutral(e.name) : e.initial[0];
+  std::vector<Nuis> mu, sig;  // release priors and their sigmas
+  Mat Q;                      // penalties as one P x P form Q = sum lambda R^T R
+  bool penalised = false;
+  std::vector<detail::SampleWeights> sw;
+  std::vector<int> fitted;  // indices of the fitted effects in the model's effect list
+  std::atomic<long> nsim{0}, nvar{0}, nfallback{0};
+
+  // Sets up the layout; g: the start of the shared parameters, param_names their names, n the
+  // start of the releases.
+  Matcher(const FitProblem& problem, const FitOptions& options, Vec& g,
+          std::vector<std::string>& param_names, std::vector<Nuis>& n)
+      : pb(problem), opt(options) {
+    nt = static_cast<int>(pb.throws.size());
+    threads = std::min(resolve_threads(opt.threads), nt);
+    ws = std::vector<Workspace>(threads);
+    for (auto& e : pb.effects) {
+      const EffectPtr proto = make_effect(e);
+      for (auto& nm : proto->param_names()) param_names.push_back(proto->name() + "." + nm);
+      const auto p = proto->params();
+      const Eigen::Index old = g.size();
+      g.conservativeResize(old + static_cast<Eigen::Index>(p.size()));
+      for (size_t i = 0; i < p.size(); ++i) g[old + static_cast<Eigen::Index>(i)] = p[i];
+    }
+    Pe = static_cast<int>(g.size());
+    for (auto& e : pb.instruments) {
+      ins_names.push_back(e.name);
+      param_names.push_back(e.name + "." + instrument_param_name(e.name));
+      g.conservativeResize(g.size() + 1);
+      g[g.size() - 1] = e.initial.empty() ? instrument_neutral(e.name) : e.initial[0];
+    }
+    P = static_cast<int>(g.size());
+    Pi = P - Pe;
+    n.resize(nt);
+    mu.resize(nt);
+    sig.resize(nt);
+    for (int i = 0; i < nt; ++i) {
+      mu[i] = release_vector(pb.throws[i].prior);
+      n[i] = pb.start.size() == pb.throws.size() ? release_vector(pb.start[i]) : mu[i];
+      for (int j = 0; j < 5; ++j) sig[i][j] = pb.throws[i].prior_std[j];
+    }
+    Q = Mat::Zero(P, P);
+    for (const FitPenalty& q : pb.penalties) {
+      const Eigen::Index c = q.rows.cols();
+      Q.block(q.first, q.first, c, c) += q.lambda * q.rows.transpose() * q.rows;
+    }
+    penalised = !pb.penalties.empty();
+    // Per-sample weights (sample_weights.hpp): the tracker's sigmas when the track has them,
+    // else the pooled noise.
+    for (const FitThrow& t : pb.throws) sw.emplace_back(t.flight, pb.noise);
+    fitted.resize(pb.effects.size());
+    std::iota(fitted.begin(), fitted.end(), static_cast<int>(pb.base_model.effects.size()));
   }
-  const int P = static_cast<int>(g.size());
-  const int Pi = P - Pe;
-  auto instrument_of = [&](const Vec& gp) {
+
+  FieldInstrument instrument_of(const Vec& gp) const {
     return field_instrument(ins_names, std::vector<double>(gp.data() + Pe, gp.data() + P));
-  };
+  }
+
   // Samples the simulation is compared with: t_true of every frame; frames before the release
   // instant (t_true < 0, only with a time offset) are left out (zero residual rows).
-  auto sample_times = [&](const FitThrow& t, const FieldInstrument& ins, int& k0) {
+  static std::vector<double> sample_times(const FitThrow& t, const FieldInstrument& ins, int& k0) {
     std::vector<double> tt;
     k0 = 0;
     for (size_t k = 0; k < t.flight.size(); ++k) {
@@ -225,30 +265,16 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
       tt.push_back(tk);
     }
     return tt;
-  };
-  std::vector<Nuis> n(nt), mu(nt), sig(nt);
-  for (int i = 0; i < nt; ++i) {
-    mu[i] = release_vector(pb.throws[i].prior);
-    n[i] = pb.start.size() == pb.throws.size() ? release_vector(pb.start[i]) : mu[i];
-    for (int j = 0; j < 5; ++j) sig[i][j] = pb.throws[i].prior_std[j];
   }
-  std::atomic<long> nsim{0}, nvar{0}, nfallback{0};
-  // Penalties as one P x P form Q = sum lambda R^T R: chi2 += g^T Q g.
-  Mat Q = Mat::Zero(P, P);
-  for (const FitPenalty& q : pb.penalties) {
-    const Eigen::Index c = q.rows.cols();
-    Q.block(q.first, q.first, c, c) += q.lambda * q.rows.transpose() * q.rows;
-  }
-  const bool penalised = !pb.penalties.empty();
-  auto penalty = [&](const Vec& gp) { return penalised ? gp.dot(Q * gp) : 0.0; };
 
-  // Per-sample weights (sample_weights.hpp): the tracker's sigmas when the track has them, else
-  // the pooled noise.
-  std::vector<detail::SampleWeights> sw;
-  for (const FitThrow& t : pb.throws) sw.emplace_back(t.flight, pb.noise);
+  double penalty(const Vec& gp) const { return penalised ? gp.dot(Q * gp) : 0.0; }
+
+  double prior_chi2(int i, const Nuis& ni) const {
+    return pb.refine_release ? ((ni - mu[i]).cwiseQuotient(sig[i])).squaredNorm() : 0.0;
+  }
 
   // Residual of throw i (flight samples then tape), whitened by the sample weights.
-  auto residual = [&](int w, int i, const Vec& gp, const Nuis& ni, Vec& r) -> bool {
+  bool residual(int w, int i, const Vec& gp, const Nuis& ni, Vec& r) {
     const FitThrow& t = pb.throws[i];
     const FlightModel m = model_with_effects(pb.base_model, pb.effects,
                                              std::vector<double>(gp.data(), gp.data() + gp.size()));
@@ -293,18 +319,14 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
                   s(k - k0, kColPhi) - t.flight.phi_rad[k], r[3 * k], r[3 * k + 1], r[3 * k + 2]);
     r[3 * ns] = (p.distance_m - t.tape_m) / pb.tape_sigma_m;
     return true;
-  };
-  auto prior_chi2 = [&](int i, const Nuis& ni) {
-    return pb.refine_release ? ((ni - mu[i]).cwiseQuotient(sig[i])).squaredNorm() : 0.0;
-  };
+  }
 
-  // Jacobian of throw i at (g, n[i]) in residual units from one variational Dopri5 run (fitted
+  // Jacobian of throw i at (g, ni) in residual units from one variational Dopri5 run (fitted
   // effects are appended to the base model's, so their indices follow its effects). Every
   // column is exact this way: the release enters through the initial state, every effect
   // parameter through the RHS. false (forward differences then) if the run fails.
-  std::vector<int> fitted(pb.effects.size());
-  std::iota(fitted.begin(), fitted.end(), static_cast<int>(pb.base_model.effects.size()));
-  auto variational = [&](int w, int i, const FlightModel& m, Mat& Ai, Mat& Bi) -> bool {
+  bool variational(int w, int i, const FlightModel& m, const Vec& g, const Nuis& ni, Mat& Ai,
+                   Mat& Bi) {
     const FitThrow& t = pb.throws[i];
     SimOptions so;  // predict_throw()'s options: centre-of-mass landing, default limits
     so.rtol = so.atol = opt.rtol;
@@ -317,45 +339,11 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     try {
       ++nvar;
       if (Pi == 0) {
-        if (!outputs_of(ws[w].var.run(m, pb.env, release_from_vector(n[i]), t.flight.t_s, vp, so),
+        if (!outputs_of(ws[w].var.run(m, pb.env, release_from_vector(ni), t.flight.t_s, vp, so),
                         ns, nullptr, J))
           return false;
-      } else {
-        // Chain rule through the measurement model: d(ps z(t_true))/dp = ps dz/dp for the
-        // flight's parameters; d/d time_scale = ps z'(t_true) (-t_true / ts), d/d offset =
-        // ps z'(t_true) (-1 / ts), with z' the state derivative at the frame; d/d pos_scale = z.
-        const FieldInstrument ins = instrument_of(g);
-        int k0 = 0;
-        const std::vector<double> tt = sample_times(t, ins, k0);
-        if (tt.empty()) return false;
-        const detail::VariationalResult& v =
-            ws[w].var.run(m, pb.env, release_from_vector(n[i]), tt, vp, so);
-        Mat Js;
-        if (!outputs_of(v, ns - k0, nullptr, Js)) return false;
-        J = Mat::Zero(3 * ns + 1, Js.cols());
-        Jins = Mat::Zero(3 * ns + 1, Pi);
-        for (int k = k0; k < ns; ++k) {
-          const int q = k - k0;
-          J.row(3 * k) = ins.pos_scale * Js.row(3 * q);
-          J.row(3 * k + 1) = ins.pos_scale * Js.row(3 * q + 1);
-          J.row(3 * k + 2) = Js.row(3 * q + 2);
-          const double dz[3] = {ins.pos_scale * v.states(q, kVx), ins.pos_scale * v.states(q, kVy),
-                                v.states(q, kPhidot)};
-          for (int c = 0; c < Pi; ++c) {
-            const std::string& nm = ins_names[c];
-            for (int a = 0; a < 3; ++a) {
-              double d = 0.0;
-              if (nm == "field_time_scale")
-                d = dz[a] * (-tt[q] / ins.time_scale);
-              else if (nm == "field_time_offset")
-                d = dz[a] * (-1.0 / ins.time_scale);
-              else if (a < 2)
-                d = v.states(q, a == 0 ? kX : kY);
-              Jins(3 * k + a, c) = d;
-            }
-          }
-        }
-        J.row(3 * ns) = Js.row(3 * (ns - k0));
+      } else if (!instrument_jacobian(w, t, m, g, ni, vp, so, J, Jins)) {
+        return false;
       }
     } catch (const SolverError&) {
       return false;
@@ -373,12 +361,54 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     if (pb.refine_release) Ai = J.leftCols(5);
     Bi = J.rightCols(J.cols() - nc);
     return true;
-  };
+  }
 
-  std::vector<Vec> r(nt);
-  std::vector<double> c2(nt);
-  auto evaluate_all = [&](const Vec& gp, const std::vector<Nuis>& nn, std::vector<Vec>& rr,
-                          std::vector<double>& cc) -> double {
+  // The variational Jacobian through the measurement model (instrument terms fitted): the
+  // chain rule d(ps z(t_true))/dp = ps dz/dp for the flight's parameters; d/d time_scale =
+  // ps z'(t_true) (-t_true / ts), d/d offset = ps z'(t_true) (-1 / ts), with z' the state
+  // derivative at the frame; d/d pos_scale = z. J: flight columns, Jins: instrument columns.
+  bool instrument_jacobian(int w, const FitThrow& t, const FlightModel& m, const Vec& g,
+                           const Nuis& ni, const detail::VariationalParams& vp,
+                           const SimOptions& so, Mat& J, Mat& Jins) {
+    const int ns = static_cast<int>(t.flight.size());
+    const FieldInstrument ins = instrument_of(g);
+    int k0 = 0;
+    const std::vector<double> tt = sample_times(t, ins, k0);
+    if (tt.empty()) return false;
+    const detail::VariationalResult& v = ws[w].var.run(m, pb.env, release_from_vector(ni), tt, vp, so);
+    Mat Js;
+    if (!outputs_of(v, ns - k0, nullptr, Js)) return false;
+    J = Mat::Zero(3 * ns + 1, Js.cols());
+    Jins = Mat::Zero(3 * ns + 1, Pi);
+    for (int k = k0; k < ns; ++k) {
+      const int q = k - k0;
+      J.row(3 * k) = ins.pos_scale * Js.row(3 * q);
+      J.row(3 * k + 1) = ins.pos_scale * Js.row(3 * q + 1);
+      J.row(3 * k + 2) = Js.row(3 * q + 2);
+      const double dz[3] = {ins.pos_scale * v.states(q, kVx), ins.pos_scale * v.states(q, kVy),
+                            v.states(q, kPhidot)};
+      for (int c = 0; c < Pi; ++c) {
+        const std::string& nm = ins_names[c];
+        for (int a = 0; a < 3; ++a) {
+          double d = 0.0;
+          if (nm == "field_time_scale")
+            d = dz[a] * (-tt[q] / ins.time_scale);
+          else if (nm == "field_time_offset")
+            d = dz[a] * (-1.0 / ins.time_scale);
+          else if (a < 2)
+            d = v.states(q, a == 0 ? kX : kY);
+          Jins(3 * k + a, c) = d;
+        }
+      }
+    }
+    J.row(3 * ns) = Js.row(3 * (ns - k0));
+    return true;
+  }
+
+  // Total chi^2 (residuals, priors, penalty) at (gp, nn), every throw in parallel; rr and cc
+  // get each throw's residuals and their chi^2. Infinite if a simulation failed.
+  double evaluate_all(const Vec& gp, const std::vector<Nuis>& nn, std::vector<Vec>& rr,
+                      std::vector<double>& cc) {
     std::vector<char> ok(nt, 1);
     parallel_for(nt, threads, [&](int w, int i) { ok[i] = residual(w, i, gp, nn[i], rr[i]); });
     double total = 0;
@@ -388,18 +418,41 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
       total += cc[i] + prior_chi2(i, nn[i]);
     }
     return total + penalty(gp);
-  };
-  double chi2 = evaluate_all(g, n, r, c2);
-  if (!std::isfinite(chi2))
-    throw SolverError("fit: a simulation failed at the starting point (release priors)", 0, 0);
+  }
 
-  std::vector<Mat> A(nt), B(nt);
-  double lambda = 1e-3;
-  bool converged = false;
-  int it = 0;
-  for (; it < opt.max_iterations; ++it) {
-    // Jacobians, throws in parallel: variational, or forward differences (the option, or a
-    // throw whose variational run failed).
+  // Forward-difference Jacobian of throw i at (g, n[i]) with residuals r[i].
+  void forward_differences(int w, int i, const Vec& g, const std::vector<Nuis>& n,
+                           const std::vector<Vec>& r, Mat& Ai, Mat& Bi) {
+    const int m = static_cast<int>(r[i].size());
+    Vec rp;
+    if (pb.refine_release) {
+      Ai.resize(m, 5);
+      for (int j = 0; j < 5; ++j) {
+        Nuis np = n[i];
+        np[j] += kNuisStep[j];
+        if (!residual(w, i, g, np, rp)) {
+          np[j] = n[i][j] - kNuisStep[j];
+          residual(w, i, g, np, rp);
+          Ai.col(j) = (r[i] - rp) / kNuisStep[j];
+        } else {
+          Ai.col(j) = (rp - r[i]) / kNuisStep[j];
+        }
+      }
+    }
+    Bi.resize(m, P);
+    for (int j = 0; j < P; ++j) {
+      Vec gp = g;
+      const double h = 1e-5 * std::max(1.0, std::fabs(g[j]));
+      gp[j] += h;
+      residual(w, i, gp, n[i], rp);
+      Bi.col(j) = (rp - r[i]) / h;
+    }
+  }
+
+  // Jacobians, throws in parallel: variational, or forward differences (the option, or a throw
+  // whose variational run failed).
+  void jacobians(const Vec& g, const std::vector<Nuis>& n, const std::vector<Vec>& r,
+                 std::vector<Mat>& A, std::vector<Mat>& B) {
     const bool use_variational =
         opt.jacobian == FitJacobian::kVariational && (pb.refine_release || P > 0);
     const FlightModel jac_model =  // the model at the current parameters, built once per iteration
@@ -408,84 +461,181 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
                         : FlightModel{};
     parallel_for(nt, threads, [&](int w, int i) {
       if (use_variational) {
-        if (variational(w, i, jac_model, A[i], B[i])) return;
+        if (variational(w, i, jac_model, g, n[i], A[i], B[i])) return;
         ++nfallback;
       }
-      const int m = static_cast<int>(r[i].size());
-      Vec rp;
-      if (pb.refine_release) {
-        A[i].resize(m, 5);
-        for (int j = 0; j < 5; ++j) {
-          Nuis np = n[i];
-          np[j] += kNuisStep[j];
-          if (!residual(w, i, g, np, rp)) {
-            np[j] = n[i][j] - kNuisStep[j];
-            residual(w, i, g, np, rp);
-            A[i].col(j) = (r[i] - rp) / kNuisStep[j];
-          } else {
-            A[i].col(j) = (rp - r[i]) / kNuisStep[j];
-          }
-        }
-      }
-      B[i].resize(m, P);
-      for (int j = 0; j < P; ++j) {
-        Vec gp = g;
-        const double h = 1e-5 * std::max(1.0, std::fabs(g[j]));
-        gp[j] += h;
-        residual(w, i, gp, n[i], rp);
-        B[i].col(j) = (rp - r[i]) / h;
-      }
+      forward_differences(w, i, g, n, r, A[i], B[i]);
     });
-    // Normal equations.
-    std::vector<Eigen::Matrix<double, 5, 5>> U(nt);
-    std::vector<Mat> W(nt);
-    std::vector<Nuis> e(nt);
-    Mat V = Mat::Zero(P, P);
-    Vec eg = Vec::Zero(P);
+  }
+};
+
+// The block-arrow normal equations: per throw U_i = A_i^T A_i + prior, W_i = A_i^T B_i, e_i;
+// shared V = sum B_i^T B_i (+ Q), eg.
+struct NormalEquations {
+  std::vector<Eigen::Matrix<double, 5, 5>> U;
+  std::vector<Mat> W;
+  std::vector<Nuis> e;
+  Mat V;
+  Vec eg;
+};
+
+NormalEquations normal_equations(const Matcher& mt, const Vec& g, const std::vector<Nuis>& n,
+                                 const std::vector<Vec>& r, const std::vector<Mat>& A,
+                                 const std::vector<Mat>& B) {
+  const int nt = mt.nt;
+  NormalEquations ne;
+  ne.U.resize(nt);
+  ne.W.resize(nt);
+  ne.e.resize(nt);
+  ne.V = Mat::Zero(mt.P, mt.P);
+  ne.eg = Vec::Zero(mt.P);
+  for (int i = 0; i < nt; ++i) {
+    if (mt.pb.refine_release) {
+      const Nuis d = mt.sig[i].cwiseInverse();
+      ne.U[i] = A[i].transpose() * A[i];
+      ne.U[i].diagonal() += d.cwiseProduct(d);
+      ne.W[i] = A[i].transpose() * B[i];
+      ne.e[i] = A[i].transpose() * r[i] + (n[i] - mt.mu[i]).cwiseProduct(d).cwiseProduct(d);
+    }
+    ne.V += B[i].transpose() * B[i];
+    ne.eg += B[i].transpose() * r[i];
+  }
+  if (mt.penalised) {
+    ne.V += mt.Q;
+    ne.eg += mt.Q * g;
+  }
+  return ne;
+}
+
+// The damped step (Schur complement on the shared parameters): dg and the releases n2.
+void damped_step(const Matcher& mt, const NormalEquations& ne, double lambda,
+                 const std::vector<Nuis>& n, Vec& dg, std::vector<Nuis>& n2) {
+  const int nt = mt.nt, P = mt.P;
+  Mat S = ne.V;
+  S.diagonal() *= (1.0 + lambda);
+  Vec rhs = -ne.eg;
+  std::vector<Eigen::Matrix<double, 5, 5>> Ui(nt);
+  if (mt.pb.refine_release)
     for (int i = 0; i < nt; ++i) {
-      if (pb.refine_release) {
-        const Nuis d = sig[i].cwiseInverse();
-        U[i] = A[i].transpose() * A[i];
-        U[i].diagonal() += d.cwiseProduct(d);
-        W[i] = A[i].transpose() * B[i];
-        e[i] = A[i].transpose() * r[i] + (n[i] - mu[i]).cwiseProduct(d).cwiseProduct(d);
+      Eigen::Matrix<double, 5, 5> Ud = ne.U[i];
+      Ud.diagonal() *= (1.0 + lambda);
+      Ui[i] = Ud.inverse();
+      if (P > 0) {
+        S -= ne.W[i].transpose() * Ui[i] * ne.W[i];
+        rhs += ne.W[i].transpose() * Ui[i] * ne.e[i];
       }
-      V += B[i].transpose() * B[i];
-      eg += B[i].transpose() * r[i];
     }
-    if (penalised) {
-      V += Q;
-      eg += Q * g;
+  dg = P > 0 ? Vec(S.ldlt().solve(rhs)) : Vec();
+  n2 = n;
+  if (mt.pb.refine_release)
+    for (int i = 0; i < nt; ++i) {
+      Nuis rhs_i = -ne.e[i];
+      if (P > 0) rhs_i -= ne.W[i] * dg;
+      n2[i] = n[i] + Ui[i] * rhs_i;
     }
+}
+
+// chi^2 the linearised model predicts after the step (dg, n2) from (g + dg ..., n).
+double predicted_chi2(const Matcher& mt, double chi2, const std::vector<Vec>& r,
+                      const std::vector<Mat>& A, const std::vector<Mat>& B, const Vec& dg,
+                      const std::vector<Nuis>& n, const std::vector<Nuis>& n2, const Vec& g2) {
+  double predicted = chi2;
+  for (int i = 0; i < mt.nt; ++i) {
+    Vec lin = r[i];
+    if (mt.P > 0) lin += B[i] * dg;
+    if (mt.pb.refine_release) lin += A[i] * (n2[i] - n[i]);
+    predicted -= lin.squaredNorm() + mt.prior_chi2(i, n2[i]);
+  }
+  return predicted - mt.penalty(g2);
+}
+
+// Statistics, Gauss-Newton covariance of the shared parameters (Schur complement, lambda 0)
+// and the message, at the solution (g, n) with residuals r and Jacobians A, B.
+void fill_result(const Matcher& mt, const Vec& g, const std::vector<Nuis>& n,
+                 const std::vector<Vec>& r, const std::vector<Mat>& A, const std::vector<Mat>& B,
+                 FitResult& res) {
+  const int nt = mt.nt, P = mt.P;
+  const FitProblem& pb = mt.pb;
+  res.params.assign(g.data(), g.data() + P);
+  res.chi2_penalty = mt.penalty(g);
+  long ntr = 0;
+  double ctr = 0;
+  for (int i = 0; i < nt; ++i) {
+    const long ns = static_cast<long>(pb.throws[i].flight.size());
+    ntr += 3 * ns;
+    ctr += r[i].head(3 * ns).squaredNorm();
+    res.releases.push_back(release_from_vector(n[i]));
+  }
+  res.chi2_tracks = ctr;
+  res.n_track_residuals = ntr;
+  res.n_residuals = ntr + nt + (pb.refine_release ? 5L * nt : 0L);
+  const long dof = std::max(1L, res.n_residuals - P - (pb.refine_release ? 5L * nt : 0L));
+  res.reduced_chi2 = res.chi2 / static_cast<double>(dof);
+  res.bic = res.chi2 + P * std::log(static_cast<double>(res.n_residuals));
+  res.rms_normalised = std::sqrt(ctr / static_cast<double>(ntr));
+  if (P > 0) {
+    Mat S = mt.Q;  // penalised Gauss-Newton: the penalty's curvature is part of the information
+    for (int i = 0; i < nt; ++i) {
+      S += B[i].transpose() * B[i];
+      if (pb.refine_release) {
+        const Nuis d = mt.sig[i].cwiseInverse();
+        Eigen::Matrix<double, 5, 5> Ui = A[i].transpose() * A[i];
+        Ui.diagonal() += d.cwiseProduct(d);
+        const Mat Wi = A[i].transpose() * B[i];
+        S -= Wi.transpose() * Ui.inverse() * Wi;
+      }
+    }
+    res.covariance = S.inverse() * std::max(1.0, res.reduced_chi2);
+    for (int j = 0; j < P; ++j)
+      res.params_std.push_back(std::sqrt(std::max(0.0, res.covariance(j, j))));
+  }
+  res.n_simulations = mt.nsim;
+  res.n_variational_runs = mt.nvar;
+  res.n_jacobian_fallbacks = mt.nfallback;
+  std::ostringstream os;
+  os << (res.converged ? "converged" : "stopped at max_iterations") << " after " << res.iterations
+     << " iterations, " << res.n_simulations << " simulations";
+  if (res.n_variational_runs > 0) {
+    os << ", " << res.n_variational_runs << " variational Jacobian runs";
+    if (res.n_jacobian_fallbacks > 0)
+      os << " (" << res.n_jacobian_fallbacks << " fell back to forward differences)";
+  }
+  res.message = os.str();
+}
+
+}  // namespace
+
+FitResult fit(const FitProblem& pb, const FitOptions& opt) {
+  pb.validate();
+  opt.validate();
+  FitResult res;
+  Vec g;  // shared parameters
+  std::vector<Nuis> n;
+  Matcher mt(pb, opt, g, res.param_names, n);
+  const int nt = mt.nt;
+  std::vector<Vec> r(nt);
+  std::vector<double> c2(nt);
+  double chi2 = mt.evaluate_all(g, n, r, c2);
+  if (!std::isfinite(chi2))
+    throw SolverError("fit: a simulation failed at the starting point (release priors)", 0, 0);
+
+  // Levenberg-Marquardt on (g, n).
+  std::vector<Mat> A(nt), B(nt);
+  double lambda = 1e-3;
+  bool converged = false;
+  int it = 0;
+  for (; it < opt.max_iterations; ++it) {
+    mt.jacobians(g, n, r, A, B);
+    const NormalEquations ne = normal_equations(mt, g, n, r, A, B);
     bool improved = false;
     for (int tries = 0; tries < 12 && !improved; ++tries) {
-      // Damped solve.
-      Mat S = V;
-      S.diagonal() *= (1.0 + lambda);
-      Vec rhs = -eg;
-      std::vector<Eigen::Matrix<double, 5, 5>> Ui(nt);
-      if (pb.refine_release)
-        for (int i = 0; i < nt; ++i) {
-          Eigen::Matrix<double, 5, 5> Ud = U[i];
-          Ud.diagonal() *= (1.0 + lambda);
-          Ui[i] = Ud.inverse();
-          if (P > 0) {
-            S -= W[i].transpose() * Ui[i] * W[i];
-            rhs += W[i].transpose() * Ui[i] * e[i];
-          }
-        }
-      Vec dg = P > 0 ? Vec(S.ldlt().solve(rhs)) : Vec();
-      std::vector<Nuis> n2 = n;
-      if (pb.refine_release)
-        for (int i = 0; i < nt; ++i) {
-          Nuis rhs_i = -e[i];
-          if (P > 0) rhs_i -= W[i] * dg;
-          n2[i] = n[i] + Ui[i] * rhs_i;
-        }
-      Vec g2 = P > 0 ? Vec(g + dg) : g;
+      Vec dg;
+      std::vector<Nuis> n2;
+      damped_step(mt, ne, lambda, n, dg, n2);
+      Vec g2 = mt.P > 0 ? Vec(g + dg) : g;
       std::vector<Vec> r2(nt);
       std::vector<double> c22(nt);
-      const double chi2_new = evaluate_all(g2, n2, r2, c22);
+      const double chi2_new = mt.evaluate_all(g2, n2, r2, c22);
       if (chi2_new < chi2) {
         const double drop = (chi2 - chi2_new) / chi2;
         g = g2;
@@ -504,15 +654,7 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
         // convergence test even if it succeeded: the minimum is reached to ftol, and what is
         // left is the residuals' integration noise (an exact Jacobian gets there; forward
         // differences rarely do). Stop instead of shrinking the step further.
-        double predicted = chi2;
-        for (int i = 0; i < nt; ++i) {
-          Vec lin = r[i];
-          if (P > 0) lin += B[i] * dg;
-          if (pb.refine_release) lin += A[i] * (n2[i] - n[i]);
-          predicted -= lin.squaredNorm() + prior_chi2(i, n2[i]);
-        }
-        predicted -= penalty(g2);
-        if (predicted < opt.ftol * chi2) break;
+        if (predicted_chi2(mt, chi2, r, A, B, dg, n, n2, g2) < opt.ftol * chi2) break;
         lambda *= 4.0;
       }
     }
@@ -522,57 +664,11 @@ FitResult fit(const FitProblem& pb, const FitOptions& opt) {
     }
     if (converged) break;
   }
-
-  // Results and Gauss-Newton covariance of the shared parameters (Schur complement, lambda 0).
   res.converged = converged;
   res.iterations = it + (converged ? 1 : 0);
-  res.params.assign(g.data(), g.data() + P);
   res.chi2 = chi2;
-  res.chi2_penalty = penalty(g);
   res.chi2_per_throw = c2;
-  long ntr = 0;
-  double ctr = 0;
-  for (int i = 0; i < nt; ++i) {
-    const long ns = static_cast<long>(pb.throws[i].flight.size());
-    ntr += 3 * ns;
-    ctr += r[i].head(3 * ns).squaredNorm();
-    res.releases.push_back(release_from_vector(n[i]));
-  }
-  res.chi2_tracks = ctr;
-  res.n_track_residuals = ntr;
-  res.n_residuals = ntr + nt + (pb.refine_release ? 5L * nt : 0L);
-  const long dof = std::max(1L, res.n_residuals - P - (pb.refine_release ? 5L * nt : 0L));
-  res.reduced_chi2 = chi2 / static_cast<double>(dof);
-  res.bic = chi2 + P * std::log(static_cast<double>(res.n_residuals));
-  res.rms_normalised = std::sqrt(ctr / static_cast<double>(ntr));
-  if (P > 0) {
-    Mat S = Q;  // penalised Gauss-Newton: the penalty's curvature is part of the information
-    for (int i = 0; i < nt; ++i) {
-      S += B[i].transpose() * B[i];
-      if (pb.refine_release) {
-        const Nuis d = sig[i].cwiseInverse();
-        Eigen::Matrix<double, 5, 5> Ui = A[i].transpose() * A[i];
-        Ui.diagonal() += d.cwiseProduct(d);
-        const Mat Wi = A[i].transpose() * B[i];
-        S -= Wi.transpose() * Ui.inverse() * Wi;
-      }
-    }
-    res.covariance = S.inverse() * std::max(1.0, res.reduced_chi2);
-    for (int j = 0; j < P; ++j)
-      res.params_std.push_back(std::sqrt(std::max(0.0, res.covariance(j, j))));
-  }
-  res.n_simulations = nsim;
-  res.n_variational_runs = nvar;
-  res.n_jacobian_fallbacks = nfallback;
-  std::ostringstream os;
-  os << (converged ? "converged" : "stopped at max_iterations") << " after " << res.iterations
-     << " iterations, " << res.n_simulations << " simulations";
-  if (res.n_variational_runs > 0) {
-    os << ", " << res.n_variational_runs << " variational Jacobian runs";
-    if (res.n_jacobian_fallbacks > 0)
-      os << " (" << res.n_jacobian_fallbacks << " fell back to forward differences)";
-  }
-  res.message = os.str();
+  fill_result(mt, g, n, r, A, B, res);
   return res;
 }
 
