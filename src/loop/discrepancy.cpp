@@ -380,12 +380,172 @@ DiscrepancyResult fit_discrepancy(const Study& s, const FlightModel& library_mod
 
 namespace {
 
+void discrepancy_say(const DiscrepancyOptions& o, const std::string& m) {
+  if (o.verbose) std::cerr << "discrepancy: " << m << "\n";
+}
+
+// 1. The library model: its fit (warm) and linearised CV, the reference of the comparison
+// (res.library_cv_rmse_m).
+FitResult library_reference(const FitProblem& pl, const FitOptions& fo,
+                            const DiscrepancyOptions& o, DiscrepancyResult& res) {
+  FitResult lib_fit = fit(pl, fo);
+  const Linearisation Ll = linearise(pl, lib_fit.params, lib_fit.releases, o.rtol, o.threads);
+  if (!Ll.ok)
+    throw SolverError("fit_discrepancy: a variational run failed at the library fit", -1, 0);
+  const int Pl = static_cast<int>(lib_fit.params.size());
+  res.library_cv_rmse_m =
+      linear_cv(pl, Ll, lib_fit.params, Mat::Zero(Pl, Pl), {}, o.cv_folds, o.rtol, o.threads)[0]
+          .cv_rmse_m;
+  discrepancy_say(o, "library model (" + std::to_string(pl.effects.size()) +
+                         " refitted terms): normalised RMS " + fmt(lib_fit.rms_normalised, 4) +
+                         ", linearised CV RMSE " + fmt(res.library_cv_rmse_m, 4) + " m");
+  return lib_fit;
+}
+
+// Which knots the flights inform, at the library fit: beyond them the tunnel is kept (the
+// correction's tail is held at 0), so a sparse edge cannot carry the finding. Sets
+// res.alpha_supported_deg; returns the correction with its fixed tail.
+CoefficientCorrection supported_correction(const FitProblem& pl, const FitResult& lib_fit,
+                                           int which, const std::vector<double>& knots,
+                                           const DiscrepancyOptions& o, DiscrepancyResult& res) {
+  const int nt = static_cast<int>(pl.throws.size());
+  const int min_throws =
+      std::max(o.support_min_throws, static_cast<int>(std::ceil(o.support_fraction * nt - 1e-9)));
+  const size_t first_free = which != 0 && knots.front() == 0.0 ? 1 : 0;
+  const size_t J = last_supported_knot(
+      knots, throw_alphas_deg(pl, lib_fit.params, lib_fit.releases, o.rtol, o.threads),
+      min_throws, o.alpha_max_deg, first_free);
+  res.alpha_supported_deg = knots[J];
+  CoefficientCorrection proto(which, knots, {}, knots.size() - 1 - J);
+  discrepancy_say(o, "correction free at the knots up to " + fmt(res.alpha_supported_deg) +
+                         " deg (" + std::to_string(proto.n_params()) +
+                         " parameters; each knot flown through by >= " +
+                         std::to_string(min_throws) + " throws)");
+  return proto;
+}
+
+// 3. Rounds: linearised CV at the current point (g, rel, L), full fit at the chosen weight,
+// until the chosen weight is the one fitted. Updates g, rel, L, res (cv_curve, rho, lambda);
+// returns the last full fit.
+FitResult cv_rounds(FitProblem& pb, const FitOptions& fo, const Mat& Q,
+                    const std::vector<double>& lambdas, const DiscrepancyOptions& o,
+                    std::vector<double>& g, std::vector<Release>& rel, Linearisation& L,
+                    DiscrepancyResult& res) {
+  double fitted_lambda = -1.0;
+  FitResult cur;
+  for (int round = 0;; ++round) {
+    res.cv_curve = linear_cv(pb, L, g, Q, lambdas, o.cv_folds, o.rtol, o.threads);
+    for (size_t q = 0; q < res.cv_curve.size(); ++q) res.cv_curve[q].rho = o.rho[q];
+    const size_t k = choose(res.cv_curve, o.cv_tie);
+    discrepancy_say(o, "round " + std::to_string(round + 1) + ": CV RMSE min " +
+                           fmt(res.cv_curve[k].cv_rmse_m, 4) + " m at rho " + fmt(o.rho[k]) +
+                           " (edf " + fmt(res.cv_curve[k].edf) + ")");
+    if (lambdas[k] == fitted_lambda || round >= o.max_rounds) break;
+    pb.penalties[0].lambda = lambdas[k];
+    pb.start = rel;
+    for (size_t e = 0, at = 0; e < pb.effects.size(); ++e) {
+      const size_t np = make_effect(pb.effects[e])->params().size();
+      pb.effects[e].initial.assign(g.begin() + at, g.begin() + at + np);
+      at += np;
+    }
+    cur = fit(pb, fo);
+    fitted_lambda = lambdas[k];
+    res.rho = o.rho[k];
+    res.lambda = lambdas[k];
+    g = cur.params;
+    rel = cur.releases;
+    discrepancy_say(o, "  full fit at rho " + fmt(o.rho[k]) + ": normalised RMS " +
+                           fmt(cur.rms_normalised, 4) + ", " + std::to_string(cur.iterations) +
+                           " iterations");
+    L = linearise(pb, g, rel, o.rtol, o.threads);
+    if (!L.ok)
+      throw SolverError("fit_discrepancy: a variational run failed at the penalised fit", -1, 0);
+  }
+  return cur;
+}
+
+// 4a. The correction at the knots with its band: Gauss-Newton variance plus the square of the
+// penalty's plug-in smoothing bias, bias = -(S + lambda Q)^-1 lambda Q g (the estimate's own
+// curvature pulled toward the penalty's null space), so that the band is an RMS error where
+// the penalty flattens a peak. Returns the bias of every parameter.
+Vec correction_band(const CoefficientCorrection& proto, const std::vector<double>& knots,
+                    const Mat& C, const Linearisation& L, const Mat& Q,
+                    const std::vector<double>& g, const DiscrepancyOptions& o,
+                    DiscrepancyResult& res) {
+  const int Pc = static_cast<int>(proto.n_params());
+  const int P = static_cast<int>(g.size());
+  res.alpha_deg = knots;
+  res.delta.assign(knots.size(), 0.0);
+  res.delta_std.assign(knots.size(), 0.0);
+  Mat S_fin = Mat::Zero(P, P);
+  for (auto& Si : L.S) S_fin += Si;
+  const Vec gv = Eigen::Map<const Vec>(g.data(), P);
+  // Pilot: the fit at lambda / kPilot (the Gauss-Newton step from this fit, where the data's
+  // gradient balances the penalty's, b = -lambda Q g), less flattened than the estimate.
+  Vec bias = Vec::Zero(P);
+  if (o.bias_pilot > 0) {
+    const double lp = res.lambda / o.bias_pilot;
+    const Vec pilot = gv + Mat(S_fin + lp * Q).ldlt().solve((res.lambda - lp) * (Q * gv));
+    bias = -Mat(S_fin + res.lambda * Q).ldlt().solve(res.lambda * (Q * pilot));
+  }
+  res.delta_bias.assign(knots.size(), 0.0);
+  for (int j = 0; j < Pc; ++j) {
+    res.delta[j + proto.skip()] = g[j];
+    res.delta_bias[j + proto.skip()] = bias[j];
+    res.delta_std[j + proto.skip()] = std::sqrt(std::max(0.0, C(j, j)) + bias[j] * bias[j]);
+  }
+  return bias;
+}
+
+// 4b. The largest |correction| over the alpha range flown (and supported), with its sigma.
+void correction_peak(const CoefficientCorrection& fitted, int Pc, const AeroTable& table,
+                     int which, const Mat& C, const Vec& bias, DiscrepancyResult& res) {
+  const std::vector<double>& knots = res.alpha_deg;
+  const double a_hi =
+      std::min(res.alpha_supported_deg, std::max(knots.front(), res.alpha_visited_deg));
+  double best = -1.0;
+  for (double a = knots.front(); a <= a_hi + 1e-9; a += 0.1) {
+    const double d = column(fitted.eval(deg_to_rad(a)), which);
+    if (std::fabs(d) > best) {
+      best = std::fabs(d);
+      res.peak_alpha_deg = a;
+      res.peak_delta = d;
+    }
+  }
+  const Vec w = basis_at(fitted, res.peak_alpha_deg);
+  const double wb = w.dot(bias.head(Pc));
+  res.peak_delta_std =
+      std::sqrt(std::max(0.0, double(w.dot(C.topLeftCorner(Pc, Pc) * w))) + wb * wb);
+  res.peak_tunnel = column(table.eval(deg_to_rad(res.peak_alpha_deg)), which);
+}
+
+// 4c. The refitted library terms, the corrected model and the verdict against the library.
+void corrected_verdict(const FlightModel& library_model, const FitProblem& pb, int Pc,
+                       size_t n_lib, const std::vector<double>& g, const FitResult& cur,
+                       const DiscrepancyOptions& o, DiscrepancyResult& res) {
+  for (size_t e = 1, at = static_cast<size_t>(Pc); e < pb.effects.size(); ++e) {
+    const size_t np = make_effect(pb.effects[e])->params().size();
+    res.library.push_back(
+        {pb.effects[e].name, std::vector<double>(g.begin() + at, g.begin() + at + np), nullptr});
+    at += np;
+  }
+  res.corrected_model = library_model;
+  res.corrected_model.aero = corrected_table(library_model.aero, res);
+  res.corrected_model.effects.clear();
+  for (size_t e = 0; e < n_lib; ++e)
+    res.corrected_model.effects.push_back(make_effect(res.library[e]));
+  const bool wins = res.cv_rmse_m < res.library_cv_rmse_m * (1.0 - o.cv_margin);
+  res.wins = wins;
+  res.status = cur.converged ? Status::kConverged : Status::kNotConverged;
+  res.message =
+      std::string(wins ? "the correction predicts held-out throws better"
+                       : "held-out throws are not predicted better than by the library model") +
+      ": CV RMSE " + fmt(res.cv_rmse_m, 4) + " m vs " + fmt(res.library_cv_rmse_m, 4) + " m";
+}
+
 DiscrepancyResult fit_discrepancy_once(const Study& s, const FlightModel& library_model,
                                        const DiscrepancyOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto say = [&](const std::string& m) {
-    if (o.verbose) std::cerr << "discrepancy: " << m << "\n";
-  };
   DiscrepancyResult res;
   res.coefficient = o.coefficient;
   const int which = coefficient_index(o.coefficient);
@@ -423,37 +583,13 @@ DiscrepancyResult fit_discrepancy_once(const Study& s, const FlightModel& librar
   fo.threads = o.threads;
 
   try {
-    // 1. The library model: its fit (warm) and linearised CV, the reference of the comparison.
     FitProblem pl = pb;
     pl.effects = lib;
-    const FitResult lib_fit = fit(pl, fo);
-    const Linearisation Ll = linearise(pl, lib_fit.params, lib_fit.releases, o.rtol, o.threads);
-    if (!Ll.ok)
-      throw SolverError("fit_discrepancy: a variational run failed at the library fit", -1, 0);
+    const FitResult lib_fit = library_reference(pl, fo, o, res);
     const int Pl = static_cast<int>(lib_fit.params.size());
-    res.library_cv_rmse_m =
-        linear_cv(pl, Ll, lib_fit.params, Mat::Zero(Pl, Pl), {}, o.cv_folds, o.rtol, o.threads)[0]
-            .cv_rmse_m;
-    say("library model (" + std::to_string(lib.size()) + " refitted terms): normalised RMS " +
-        fmt(lib_fit.rms_normalised, 4) + ", linearised CV RMSE " + fmt(res.library_cv_rmse_m, 4) +
-        " m");
-
-    // Which knots the flights inform, at the library fit: beyond them the tunnel is kept (the
-    // correction's tail is held at 0), so a sparse edge cannot carry the finding.
-    const int nt = static_cast<int>(pb.throws.size());
-    const int min_throws =
-        std::max(o.support_min_throws, static_cast<int>(std::ceil(o.support_fraction * nt - 1e-9)));
-    const size_t first_free = which != 0 && knots.front() == 0.0 ? 1 : 0;
-    const size_t J = last_supported_knot(
-        knots, throw_alphas_deg(pl, lib_fit.params, lib_fit.releases, o.rtol, o.threads),
-        min_throws, o.alpha_max_deg, first_free);
-    res.alpha_supported_deg = knots[J];
-    CoefficientCorrection proto(which, knots, {}, knots.size() - 1 - J);
+    const CoefficientCorrection proto = supported_correction(pl, lib_fit, which, knots, o, res);
     std::vector<double> c0(proto.n_params(), 0.0);
     for (size_t j = 0; j < c0.size(); ++j) c0[j] = (own_scale_value - 1.0) * col[j + proto.skip()];
-    say("correction free at the knots up to " + fmt(res.alpha_supported_deg) + " deg (" +
-        std::to_string(proto.n_params()) +
-        " parameters; each knot flown through by >= " + std::to_string(min_throws) + " throws)");
 
     // 2. The correction problem, correction first so that it acts on the table's coefficients.
     pb.effects.push_back({proto.name(), c0, std::make_shared<CoefficientCorrection>(proto)});
@@ -482,36 +618,7 @@ DiscrepancyResult fit_discrepancy_once(const Study& s, const FlightModel& librar
     std::vector<double> lambdas;
     for (double r : o.rho) lambdas.push_back(r * scale);
 
-    // 3. Rounds: linearised CV at the current point, full fit at the chosen weight.
-    double fitted_lambda = -1.0;
-    FitResult cur;
-    for (int round = 0;; ++round) {
-      res.cv_curve = linear_cv(pb, L, g, Q, lambdas, o.cv_folds, o.rtol, o.threads);
-      for (size_t q = 0; q < res.cv_curve.size(); ++q) res.cv_curve[q].rho = o.rho[q];
-      const size_t k = choose(res.cv_curve, o.cv_tie);
-      say("round " + std::to_string(round + 1) + ": CV RMSE min " +
-          fmt(res.cv_curve[k].cv_rmse_m, 4) + " m at rho " + fmt(o.rho[k]) + " (edf " +
-          fmt(res.cv_curve[k].edf) + ")");
-      if (lambdas[k] == fitted_lambda || round >= o.max_rounds) break;
-      pb.penalties[0].lambda = lambdas[k];
-      pb.start = rel;
-      for (size_t e = 0, at = 0; e < pb.effects.size(); ++e) {
-        const size_t np = make_effect(pb.effects[e])->params().size();
-        pb.effects[e].initial.assign(g.begin() + at, g.begin() + at + np);
-        at += np;
-      }
-      cur = fit(pb, fo);
-      fitted_lambda = lambdas[k];
-      res.rho = o.rho[k];
-      res.lambda = lambdas[k];
-      g = cur.params;
-      rel = cur.releases;
-      say("  full fit at rho " + fmt(o.rho[k]) + ": normalised RMS " + fmt(cur.rms_normalised, 4) +
-          ", " + std::to_string(cur.iterations) + " iterations");
-      L = linearise(pb, g, rel, o.rtol, o.threads);
-      if (!L.ok)
-        throw SolverError("fit_discrepancy: a variational run failed at the penalised fit", -1, 0);
-    }
+    const FitResult cur = cv_rounds(pb, fo, Q, lambdas, o, g, rel, L, res);
     res.fit = cur;
     for (auto& p : res.cv_curve)
       if (p.lambda == res.lambda) {
@@ -520,75 +627,21 @@ DiscrepancyResult fit_discrepancy_once(const Study& s, const FlightModel& librar
       }
 
     // 4. Knots, band, peak, the corrected model.
-    res.alpha_deg = knots;
-    res.delta.assign(knots.size(), 0.0);
-    res.delta_std.assign(knots.size(), 0.0);
-    // Band: Gauss-Newton variance plus the square of the penalty's plug-in smoothing bias,
-    // bias = -(S + lambda Q)^-1 lambda Q g (the estimate's own curvature pulled toward the
-    // penalty's null space), so that the band is an RMS error where the penalty flattens a peak.
     const Mat& C = cur.covariance;
-    Mat S_fin = Mat::Zero(P, P);
-    for (auto& Si : L.S) S_fin += Si;
-    const Vec gv = Eigen::Map<const Vec>(g.data(), P);
-    // Pilot: the fit at lambda / kPilot (the Gauss-Newton step from this fit, where the data's
-    // gradient balances the penalty's, b = -lambda Q g), less flattened than the estimate.
-    Vec bias = Vec::Zero(P);
-    if (o.bias_pilot > 0) {
-      const double lp = res.lambda / o.bias_pilot;
-      const Vec pilot = gv + Mat(S_fin + lp * Q).ldlt().solve((res.lambda - lp) * (Q * gv));
-      bias = -Mat(S_fin + res.lambda * Q).ldlt().solve(res.lambda * (Q * pilot));
-    }
-    res.delta_bias.assign(knots.size(), 0.0);
-    for (int j = 0; j < Pc; ++j) {
-      res.delta[j + proto.skip()] = g[j];
-      res.delta_bias[j + proto.skip()] = bias[j];
-      res.delta_std[j + proto.skip()] = std::sqrt(std::max(0.0, C(j, j)) + bias[j] * bias[j]);
-    }
+    const Vec bias = correction_band(proto, knots, C, L, Q, g, o, res);
     for (size_t i = 0; i < knots.size(); ++i)
       res.tunnel.push_back(column(table.eval(deg_to_rad(knots[i])), which));
     const CoefficientCorrection fitted(which, knots, std::vector<double>(g.begin(), g.begin() + Pc),
                                        proto.fixed_tail());
     res.alpha_visited_deg = visited_alpha_deg(throw_alphas_deg(pb, g, rel, o.rtol, o.threads));
-    const double a_hi =
-        std::min(res.alpha_supported_deg, std::max(knots.front(), res.alpha_visited_deg));
-    double best = -1.0;
-    for (double a = knots.front(); a <= a_hi + 1e-9; a += 0.1) {
-      const double d = column(fitted.eval(deg_to_rad(a)), which);
-      if (std::fabs(d) > best) {
-        best = std::fabs(d);
-        res.peak_alpha_deg = a;
-        res.peak_delta = d;
-      }
-    }
-    const Vec w = basis_at(fitted, res.peak_alpha_deg);
-    const double wb = w.dot(bias.head(Pc));
-    res.peak_delta_std =
-        std::sqrt(std::max(0.0, double(w.dot(C.topLeftCorner(Pc, Pc) * w))) + wb * wb);
-    res.peak_tunnel = column(table.eval(deg_to_rad(res.peak_alpha_deg)), which);
-    for (size_t e = 1, at = Pc; e < pb.effects.size(); ++e) {
-      const size_t np = make_effect(pb.effects[e])->params().size();
-      res.library.push_back(
-          {pb.effects[e].name, std::vector<double>(g.begin() + at, g.begin() + at + np), nullptr});
-      at += np;
-    }
-    res.corrected_model = library_model;
-    res.corrected_model.aero = corrected_table(table, res);
-    res.corrected_model.effects.clear();
-    for (size_t e = 0; e < lib.size(); ++e)
-      res.corrected_model.effects.push_back(make_effect(res.library[e]));
-    const bool wins = res.cv_rmse_m < res.library_cv_rmse_m * (1.0 - o.cv_margin);
-    res.wins = wins;
-    res.status = cur.converged ? Status::kConverged : Status::kNotConverged;
-    res.message =
-        std::string(wins ? "the correction predicts held-out throws better"
-                         : "held-out throws are not predicted better than by the library model") +
-        ": CV RMSE " + fmt(res.cv_rmse_m, 4) + " m vs " + fmt(res.library_cv_rmse_m, 4) + " m";
+    correction_peak(fitted, Pc, table, which, C, bias, res);
+    corrected_verdict(library_model, pb, Pc, lib.size(), g, cur, o, res);
   } catch (const SolverError& e) {
     res.status = Status::kFailed;
     res.message = e.what();
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  say(res.brief_report());
+  discrepancy_say(o, res.brief_report());
   return res;
 }
 
