@@ -98,6 +98,12 @@ struct Samples {
   std::vector<double> t, x, y, phi;
   double T = 0.0;  // last time, the time scale of the polynomials
   size_t n() const { return t.size(); }
+  void push_back(double t_s, double x_m, double y_m, double phi_rad) {
+    t.push_back(t_s);
+    x.push_back(x_m);
+    y.push_back(y_m);
+    phi.push_back(phi_rad);
+  }
 };
 
 /// Weighted-free least squares of v(t) = sum_{j=first}^{order} c_j t^j.
@@ -394,10 +400,7 @@ Samples prepare(const Track& track, std::string& note) {
       ++dropped;
       continue;
     }
-    s.t.push_back(track.t_s[i]);
-    s.x.push_back(track.x_m[i]);
-    s.y.push_back(track.y_m[i]);
-    s.phi.push_back(track.phi_rad[i]);
+    s.push_back(track.t_s[i], track.x_m[i], track.y_m[i], track.phi_rad[i]);
   }
   if (dropped) note += std::to_string(dropped) + " sample(s) before t = 0 ignored; ";
   const std::string src = track.source.empty() ? std::string("<release track>") : track.source;
@@ -478,10 +481,7 @@ Samples drop_glitches(Samples s, double threshold, std::string& note, int& n_out
         ++j;
         continue;
       }
-      k.t.push_back(s.t[i]);
-      k.x.push_back(s.x[i]);
-      k.y.push_back(s.y[i]);
-      k.phi.push_back(s.phi[i]);
+      k.push_back(s.t[i], s.x[i], s.y[i], s.phi[i]);
     }
     k.T = k.t.back();
     n_outliers = static_cast<int>(bad.size());
