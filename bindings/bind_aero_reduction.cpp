@@ -229,8 +229,7 @@ void bind_aero_reduction(py::module_& m) {
        common_args)
           .c_str());
   m.def(
-      "fig2_data", &run_fig2_data,
-      py::arg("wind_tunnel_csv"), py::arg("javelin") = py::none(),
+      "fig2_data", &run_fig2_data, py::arg("wind_tunnel_csv"), py::arg("javelin") = py::none(),
       py::arg("re_alphas_deg") = py::none(), py::arg("spline_step_deg") = 0.5,
       py::arg("confidence") = 0.95, py::arg("run_offsets") = true,
       py::arg("keep_insignificant_slopes") = false,

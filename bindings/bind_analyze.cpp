@@ -186,8 +186,7 @@ void bind_check_and_term_parts(py::module_& m) {
           "cv_tape_rmse_m", [](const C& c) { return optional_length(c.cv_tape_rmse_m); },
           "held-out RMS landing-distance error against the tape [m]; None if not computed")
       .def_readonly("jackknife_std", &C::jackknife_std, "parameter sigmas from the CV folds")
-      .def_readonly("plausible", &C::plausible,
-                    "every parameter within its term's plausible range")
+      .def_readonly("plausible", &C::plausible, "every parameter within its term's plausible range")
       .def_readonly("accepted", &C::accepted, "passed every test of the selection rule")
       .def_readonly("reason", &C::reason, "why accepted or rejected, in words")
       .def("__repr__", [](const C& c) {
@@ -199,8 +198,7 @@ void bind_check_and_term_parts(py::module_& m) {
 void bind_summary_parts(py::module_& m) {
   using F = ModelFitSummary;
   py::class_<F>(m, "ModelFitSummary", "Fit statistics of a model (nominal or selected).")
-      .def_readonly("rms_normalised", &F::rms_normalised,
-                    "sqrt(chi2_tracks / n): 1 = camera noise")
+      .def_readonly("rms_normalised", &F::rms_normalised, "sqrt(chi2_tracks / n): 1 = camera noise")
       .def_readonly("bic", &F::bic, "BIC of the fit")
       .def_readonly("cv_rmse_m", &F::cv_rmse_m, "leave-throws-out RMS position error [m]")
       .def_readonly("cv_tape_rmse_m", &F::cv_tape_rmse_m,
@@ -246,8 +244,7 @@ void bind_summary_parts(py::module_& m) {
       .def_readonly("noise", &X::noise, "pooled flight-track TrackNoise")
       .def_readonly("javelin_length_m", &X::javelin_length_m, "javelin length [m]")
       .def_readonly("field_rate_hz", &X::field_rate_hz, "median field-track frame rate [Hz]")
-      .def_readonly("release_rate_hz", &X::release_rate_hz,
-                    "median release-track frame rate [Hz]")
+      .def_readonly("release_rate_hz", &X::release_rate_hz, "median release-track frame rate [Hz]")
       .def_readonly("static_margin_over_length", &X::static_margin_over_length,
                     "x_sm / l from the tunnel table (0 if none) [-]");
 }
@@ -337,25 +334,24 @@ void bind_analyze(py::module_& m) {
   bind_summary_parts(m);
   bind_analysis_result(m);
   const AnalyzeOptions d;
-  m.def(
-      "analyze", &run_analyze, py::arg("campaign_dir"), py::kw_only(),
-      py::arg("candidates") = py::none(), py::arg("max_effects") = d.max_effects,
-      py::arg("bic_threshold") = d.bic_threshold,
-      py::arg("min_rms_reduction") = d.min_rms_reduction,
-      py::arg("min_distance_shift_m") = d.min_distance_shift_m, py::arg("cv_folds") = d.cv_folds,
-      py::arg("javelin") = py::none(), py::arg("threads") = d.threads, py::arg("verbose") = false,
-      py::arg("report_dir") = py::none(),
-      "Blind closed loop on a campaign folder: fit candidate extra terms, select by BIC,\n"
-      "practical significance (relative RMS fall, or median distance shift [m]) and\n"
-      "leave-throws-out cross-validation; explain what the nominal model lacks. Returns an\n"
-      "AnalysisResult: status, explanation, data_checks, candidates, selected_terms (kind,\n"
-      "params, params_std), baseline / final_metrics, per-throw ThrowErrors, table(name),\n"
-      "brief_report(); to_dict() is the dict of `jav_sim analyze --json`. Defaults are the\n"
-      "CLI's. candidates: effect names (None = turbojav_core.effect_names()); max_effects:\n"
-      "terms added at most; bic_threshold: required BIC fall; min_rms_reduction [-];\n"
-      "min_distance_shift_m [m]; cv_folds; javelin: JSON path; threads (0 = all cores);\n"
-      "verbose: progress on stderr; report_dir: also write report.md and CSVs there.\n"
-      "Releases the GIL.");
+  m.def("analyze", &run_analyze, py::arg("campaign_dir"), py::kw_only(),
+        py::arg("candidates") = py::none(), py::arg("max_effects") = d.max_effects,
+        py::arg("bic_threshold") = d.bic_threshold,
+        py::arg("min_rms_reduction") = d.min_rms_reduction,
+        py::arg("min_distance_shift_m") = d.min_distance_shift_m, py::arg("cv_folds") = d.cv_folds,
+        py::arg("javelin") = py::none(), py::arg("threads") = d.threads, py::arg("verbose") = false,
+        py::arg("report_dir") = py::none(),
+        "Blind closed loop on a campaign folder: fit candidate extra terms, select by BIC,\n"
+        "practical significance (relative RMS fall, or median distance shift [m]) and\n"
+        "leave-throws-out cross-validation; explain what the nominal model lacks. Returns an\n"
+        "AnalysisResult: status, explanation, data_checks, candidates, selected_terms (kind,\n"
+        "params, params_std), baseline / final_metrics, per-throw ThrowErrors, table(name),\n"
+        "brief_report(); to_dict() is the dict of `jav_sim analyze --json`. Defaults are the\n"
+        "CLI's. candidates: effect names (None = turbojav_core.effect_names()); max_effects:\n"
+        "terms added at most; bic_threshold: required BIC fall; min_rms_reduction [-];\n"
+        "min_distance_shift_m [m]; cv_folds; javelin: JSON path; threads (0 = all cores);\n"
+        "verbose: progress on stderr; report_dir: also write report.md and CSVs there.\n"
+        "Releases the GIL.");
   // The name of the typed function before analyze() returned the same type (kept: one line).
   m.attr("analyze_campaign") = m.attr("analyze");
 }

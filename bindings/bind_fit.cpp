@@ -141,7 +141,8 @@ void bind_shared_types(py::module_& m) {
         return "Metrics(median_abs_distance_error_pct=" +
                py::repr(py::float_(x.median_abs_distance_error_pct)).cast<std::string>() + ")";
       });
-  py::class_<ThrowErrors>(m, "ThrowErrors", "Errors of one simulated throw against its measurements.")
+  py::class_<ThrowErrors>(m, "ThrowErrors",
+                          "Errors of one simulated throw against its measurements.")
       .def_readonly("id", &ThrowErrors::id, "throw id (throws.csv)")
       .def_readonly("distance_sim_m", &ThrowErrors::distance_sim_m, "simulated distance [m]")
       .def_readonly("distance_tape_m", &ThrowErrors::distance_tape_m, "tape distance [m]")

@@ -199,8 +199,8 @@ void bind_track_result(py::module_& m) {
           "table() as a pandas.DataFrame (pandas is optional; ImportError naming it if missing).")
       .def("__repr__", [](const W& w) { return "TrackResult(" + w.r.message + ")"; });
   for (const char* name : {"frame", "found", "partial", "inconsistent", "t_s", "x_m", "y_m",
-                           "phi_deg", "u_px", "v_px", "tip_u_px", "tip_v_px", "length_m",
-                           "quality", "sigma_along_m", "sigma_cross_m", "sigma_phi_deg"})
+                           "phi_deg", "u_px", "v_px", "tip_u_px", "tip_v_px", "length_m", "quality",
+                           "sigma_along_m", "sigma_cross_m", "sigma_phi_deg"})
     c.def_property_readonly(
         name, [name](const W& w) { return dict_item(frame_table(w.r), name); },
         (std::string("the per-frame column ") + name + " of table()").c_str());
@@ -212,25 +212,24 @@ void bind_track_result(py::module_& m) {
 
 void bind_track(py::module_& m) {
   bind_track_result(m);
-  m.def(
-      "track_video", &run_track, py::arg("video"), py::arg("calib") = py::none(), py::kw_only(),
-      py::arg("javelin") = py::none(), py::arg("threshold_sigma") = 5.0,
-      py::arg("end_fraction") = 0.3, py::arg("background_samples") = 41,
-      py::arg("max_speed_mps") = 60.0, py::arg("min_length_fraction") = 0.45,
-      py::arg("max_length_fraction") = 2.5, py::arg("overlay_path") = py::none(),
-      "Track the javelin in every frame of a video (the engine of jav_track).\n\n"
-      "video: path; calib: calibration JSON (None = <stem>.calib.json beside the video);\n"
-      "javelin: None, Javelin or JSON path (length_m, com_from_tip_m used); threshold_sigma:\n"
-      "detection threshold in robust noise sigmas; end_fraction, background_samples,\n"
-      "max_speed_mps [m/s], min/max_length_fraction: tracker options (tracker.hpp);\n"
-      "overlay_path: also write a checking video.\n"
-      "Returns a TrackResult: status ('ok'|'partial'|'not_found'), per-frame numpy columns\n"
-      "(table(); also attributes) frame (int64), found, partial, inconsistent (bool;\n"
-      "inconsistent: off the track's own smooth motion, kept as measured and flagged), t_s [s],\n"
-      "x_m, y_m [m] (CoM, world), phi_deg [deg], u_px, v_px, tip_u_px, tip_v_px [px], length_m\n"
-      "[m], quality (0 = not found; then NaN values), sigma_along_m, sigma_cross_m [m],\n"
-      "sigma_phi_deg [deg] (1-sigma per frame), plus n_found, csv() (what jav_track --out\n"
-      "writes), calibration, warnings. Releases the GIL.");
+  m.def("track_video", &run_track, py::arg("video"), py::arg("calib") = py::none(), py::kw_only(),
+        py::arg("javelin") = py::none(), py::arg("threshold_sigma") = 5.0,
+        py::arg("end_fraction") = 0.3, py::arg("background_samples") = 41,
+        py::arg("max_speed_mps") = 60.0, py::arg("min_length_fraction") = 0.45,
+        py::arg("max_length_fraction") = 2.5, py::arg("overlay_path") = py::none(),
+        "Track the javelin in every frame of a video (the engine of jav_track).\n\n"
+        "video: path; calib: calibration JSON (None = <stem>.calib.json beside the video);\n"
+        "javelin: None, Javelin or JSON path (length_m, com_from_tip_m used); threshold_sigma:\n"
+        "detection threshold in robust noise sigmas; end_fraction, background_samples,\n"
+        "max_speed_mps [m/s], min/max_length_fraction: tracker options (tracker.hpp);\n"
+        "overlay_path: also write a checking video.\n"
+        "Returns a TrackResult: status ('ok'|'partial'|'not_found'), per-frame numpy columns\n"
+        "(table(); also attributes) frame (int64), found, partial, inconsistent (bool;\n"
+        "inconsistent: off the track's own smooth motion, kept as measured and flagged), t_s [s],\n"
+        "x_m, y_m [m] (CoM, world), phi_deg [deg], u_px, v_px, tip_u_px, tip_v_px [px], length_m\n"
+        "[m], quality (0 = not found; then NaN values), sigma_along_m, sigma_cross_m [m],\n"
+        "sigma_phi_deg [deg] (1-sigma per frame), plus n_found, csv() (what jav_track --out\n"
+        "writes), calibration, warnings. Releases the GIL.");
   m.def(
       "read_calibration",
       [](const py::object& path) {

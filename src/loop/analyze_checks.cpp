@@ -84,9 +84,9 @@ DataCheck free_fall_check(const Study& s, const std::vector<ThrowPrediction>& no
     ratio.push_back(cm[2] / cs[2]);
     share.push_back(std::fabs(2 * cs[2] + g) / g);
   }
-  const double sd =
-      ratio.size() > 1 ? 1.2533 * robust_std(ratio) / std::sqrt(static_cast<double>(ratio.size()))
-                       : 1.0;
+  const double sd = ratio.size() > 1
+                        ? 1.2533 * robust_std(ratio) / std::sqrt(static_cast<double>(ratio.size()))
+                        : 1.0;
   const double slack = kAeroShareSlack * median(share);
   std::ostringstream b;
   b << "g x median over " << ratio.size()
@@ -135,8 +135,8 @@ void add_camera_frames(const Track& r, const Track& f, const std::vector<size_t>
 }
 
 // One throw's velocity ratio: line fits of both tracks over the common window.
-void add_camera_velocity(const Track& r, const Track& f, const std::vector<size_t>& ks,
-                         double sf, CameraSums& c) {
+void add_camera_velocity(const Track& r, const Track& f, const std::vector<size_t>& ks, double sf,
+                         CameraSums& c) {
   if (ks.size() < 3) return;
   const size_t a = ks.front(), e = ks.back() + 1;
   const double tm = 0.5 * (f.t_s[a] + f.t_s[e - 1]);
@@ -243,9 +243,9 @@ DataCheck tape_check(const Study& s) {
     if (!(tau >= -0.05 && tau <= kMaxExtrapolation_s)) continue;
     ratio.push_back((cx[0] + cx[1] * tau + cx[2] * tau * tau) / s.fit_throws[i].tape_m);
   }
-  const double sd =
-      ratio.size() > 1 ? 1.2533 * robust_std(ratio) / std::sqrt(static_cast<double>(ratio.size()))
-                       : 1.0;
+  const double sd = ratio.size() > 1
+                        ? 1.2533 * robust_std(ratio) / std::sqrt(static_cast<double>(ratio.size()))
+                        : 1.0;
   std::ostringstream b;
   b << "median over " << ratio.size()
     << " throws of the landing point extrapolated from the field track's last " << kLandingFrames

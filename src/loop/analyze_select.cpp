@@ -424,9 +424,8 @@ int pick_round_winner(std::vector<CandidateResult>& tried, const AnalyzeOptions&
     if (tried[i].accepted && static_cast<int>(i) != best) {
       tried[i].accepted = false;
       tried[i].reason = "supported, but " + join(tried[best].effects, " + ") +
-                        " explains the data better (BIC " +
-                        detail::fmt_g(tried[best].fit.bic, 7) + " vs " +
-                        detail::fmt_g(tried[i].fit.bic, 7) + ")";
+                        " explains the data better (BIC " + detail::fmt_g(tried[best].fit.bic, 7) +
+                        " vs " + detail::fmt_g(tried[i].fit.bic, 7) + ")";
     }
     // Only terms strongly supported at this step are worth trying at the next.
     if (static_cast<int>(i) != best && tried[i].delta_bic < -o.bic_threshold)
@@ -467,7 +466,8 @@ void forward_selection(Runner& run, const Study& s, const AnalyzeOptions& o,
         {tried[best].effects, tried[best].fit, 0, 0, {}, all.size() - tried.size() + best});
     if (!blocking.empty())  // re-check the data as the step's instrument terms correct it
       blocking = blocking_checks(
-          run_data_checks(corrected_study(s, instrument_of(tried[best].effects, tried[best].fit)), o),
+          run_data_checks(corrected_study(s, instrument_of(tried[best].effects, tried[best].fit)),
+                          o),
           release_loosened);
     pool = keep;
   }

@@ -61,8 +61,8 @@ std::string residual_concentration_words(const std::vector<ThrowErrors>& t,
   os << " The residual is concentrated: throw" << (ids.size() > 1 ? "s " : " ");
   for (size_t k = 0; k < ids.size(); ++k)
     os << (k ? (k + 1 == ids.size() ? " and " : ", ") : "") << t[ids[k]].id;
-  os << " carry " << detail::fmt_g(100.0 * c.share, 2) << " % of it (more than "
-     << kOutlierFactor << " x the median throw's; attitude RMSE ";
+  os << " carry " << detail::fmt_g(100.0 * c.share, 2) << " % of it (more than " << kOutlierFactor
+     << " x the median throw's; attitude RMSE ";
   for (size_t k = 0; k < ids.size(); ++k)
     os << (k ? ", " : "") << detail::fmt_g(rad_to_deg(t[ids[k]].rmse_phi_rad), 2);
   os << " deg against a median of " << detail::fmt_g(detail::median(phi), 2)
@@ -125,8 +125,8 @@ void release_camera_words(std::ostream& ex, const AnalysisResult& r) {
     if (c.name == "cameras_velocity_ratio") vel = c.value;
   }
   const double rate_hz = r.context.release_rate_hz;
-  ex << "The two cameras disagree (field over release camera: positions x "
-     << detail::fmt_g(pos, 4) << ", velocities x " << detail::fmt_g(vel, 4)
+  ex << "The two cameras disagree (field over release camera: positions x " << detail::fmt_g(pos, 4)
+     << ", velocities x " << detail::fmt_g(vel, 4)
      << ") while the field track's free fall and the tape agree with the field camera: the "
         "release camera is the likely culprit";
   if (std::fabs(vel - 1.0) > 2.0 * std::fabs(pos - 1.0) && rate_hz > 0)
@@ -224,8 +224,7 @@ void physics_term_words(std::ostream& ex, const AnalysisResult& r, const Selecte
   constexpr double kEvidenceR = 0.1;  // below this the pooled correlation is too weak to quote
   const bool moment = evi && std::fabs(evi->r_moment) >= std::fabs(evi->r_force);
   const double r_best = evi ? (moment ? evi->r_moment : evi->r_force) : 0.0;
-  const bool decisive =
-      cr.rms_reduction > r.options.min_rms_reduction;  // the trajectories show it
+  const bool decisive = cr.rms_reduction > r.options.min_rms_reduction;  // the trajectories show it
   if (evi && std::fabs(r_best) >= kEvidenceR)
     ex << (moment ? "moment" : "force") << " is " << signature_words(e) << " (r = " << r_best
        << ")";
@@ -238,8 +237,7 @@ void physics_term_words(std::ostream& ex, const AnalysisResult& r, const Selecte
     ex << "trajectories support " << e << " (" << signature_words(e) << "; r = " << r_best
        << " in the differentiated residual force; delta BIC " << detail::fmt_g(cr.delta_bic, 4)
        << ", RMS residual -" << detail::fmt_g(100 * cr.rms_reduction, 3)
-       << " %, landing distances move " << detail::fmt_g(100 * cr.distance_shift_m, 3)
-       << " cm)";
+       << " %, landing distances move " << detail::fmt_g(100 * cr.distance_shift_m, 3) << " cm)";
   ex << "; adding " << e << " with ";
   bool first = true;
   for (auto it = pj.begin(); it != pj.end(); ++it) {
@@ -252,10 +250,9 @@ void physics_term_words(std::ostream& ex, const AnalysisResult& r, const Selecte
     const double m = ctx.static_margin_over_length;
     if (m > 0.05) {
       const double dx_m = (1.0 - pj.at("scale").first) * m * ctx.javelin_length_m;
-      ex << " (the table's Cm is " << -m << " Cn, a static margin of "
-         << m * ctx.javelin_length_m << " m: for the moment, as if the centre of mass sat "
-         << std::fabs(dx_m) * 100.0 << " cm " << (dx_m < 0 ? "further forward" : "further aft")
-         << " than declared)";
+      ex << " (the table's Cm is " << -m << " Cn, a static margin of " << m * ctx.javelin_length_m
+         << " m: for the moment, as if the centre of mass sat " << std::fabs(dx_m) * 100.0 << " cm "
+         << (dx_m < 0 ? "further forward" : "further aft") << " than declared)";
     }
   }
   if (e == AeroScale::kName && pj.count("scale"))  // the same loads as a different air
@@ -314,7 +311,8 @@ void caveat_words(std::ostream& ex, const AnalysisResult& r) {
               detail::fmt_g(r.nominal_fit.cv_tape_rmse_m, 4) + " m for the nominal model)"
        << "; the tape is a separate instrument, so that model is not accepted.";
   }
-  const std::vector<std::string> blocking = detail::blocking_checks(r.data_checks_corrected, r.release_camera_suspect);
+  const std::vector<std::string> blocking =
+      detail::blocking_checks(r.data_checks_corrected, r.release_camera_suspect);
   if (!blocking.empty())
     ex << " The data check" << (blocking.size() > 1 ? "s " : " ") << join(blocking, ", ")
        << (blocking.size() > 1 ? " still fail" : " still fails")

@@ -386,8 +386,8 @@ void discrepancy_say(const DiscrepancyOptions& o, const std::string& m) {
 
 // 1. The library model: its fit (warm) and linearised CV, the reference of the comparison
 // (res.library_cv_rmse_m).
-FitResult library_reference(const FitProblem& pl, const FitOptions& fo,
-                            const DiscrepancyOptions& o, DiscrepancyResult& res) {
+FitResult library_reference(const FitProblem& pl, const FitOptions& fo, const DiscrepancyOptions& o,
+                            DiscrepancyResult& res) {
   FitResult lib_fit = fit(pl, fo);
   const Linearisation Ll = linearise(pl, lib_fit.params, lib_fit.releases, o.rtol, o.threads);
   if (!Ll.ok)
@@ -413,8 +413,8 @@ CoefficientCorrection supported_correction(const FitProblem& pl, const FitResult
       std::max(o.support_min_throws, static_cast<int>(std::ceil(o.support_fraction * nt - 1e-9)));
   const size_t first_free = which != 0 && knots.front() == 0.0 ? 1 : 0;
   const size_t J = last_supported_knot(
-      knots, throw_alphas_deg(pl, lib_fit.params, lib_fit.releases, o.rtol, o.threads),
-      min_throws, o.alpha_max_deg, first_free);
+      knots, throw_alphas_deg(pl, lib_fit.params, lib_fit.releases, o.rtol, o.threads), min_throws,
+      o.alpha_max_deg, first_free);
   res.alpha_supported_deg = knots[J];
   CoefficientCorrection proto(which, knots, {}, knots.size() - 1 - J);
   discrepancy_say(o, "correction free at the knots up to " + fmt(res.alpha_supported_deg) +
@@ -498,8 +498,8 @@ Vec correction_band(const CoefficientCorrection& proto, const std::vector<double
 }
 
 // 4b. The largest |correction| over the alpha range flown (and supported), with its sigma.
-void correction_peak(const CoefficientCorrection& fitted, int Pc, const AeroTable& table,
-                     int which, const Mat& C, const Vec& bias, DiscrepancyResult& res) {
+void correction_peak(const CoefficientCorrection& fitted, int Pc, const AeroTable& table, int which,
+                     const Mat& C, const Vec& bias, DiscrepancyResult& res) {
   const std::vector<double>& knots = res.alpha_deg;
   const double a_hi =
       std::min(res.alpha_supported_deg, std::max(knots.front(), res.alpha_visited_deg));
@@ -520,8 +520,8 @@ void correction_peak(const CoefficientCorrection& fitted, int Pc, const AeroTabl
 }
 
 // 4c. The refitted library terms, the corrected model and the verdict against the library.
-void corrected_verdict(const FlightModel& library_model, const FitProblem& pb, int Pc,
-                       size_t n_lib, const std::vector<double>& g, const FitResult& cur,
+void corrected_verdict(const FlightModel& library_model, const FitProblem& pb, int Pc, size_t n_lib,
+                       const std::vector<double>& g, const FitResult& cur,
                        const DiscrepancyOptions& o, DiscrepancyResult& res) {
   for (size_t e = 1, at = static_cast<size_t>(Pc); e < pb.effects.size(); ++e) {
     const size_t np = make_effect(pb.effects[e])->params().size();

@@ -339,8 +339,8 @@ struct Matcher {
     try {
       ++nvar;
       if (Pi == 0) {
-        if (!outputs_of(ws[w].var.run(m, pb.env, release_from_vector(ni), t.flight.t_s, vp, so),
-                        ns, nullptr, J))
+        if (!outputs_of(ws[w].var.run(m, pb.env, release_from_vector(ni), t.flight.t_s, vp, so), ns,
+                        nullptr, J))
           return false;
       } else if (!instrument_jacobian(w, t, m, g, ni, vp, so, J, Jins)) {
         return false;
@@ -375,7 +375,8 @@ struct Matcher {
     int k0 = 0;
     const std::vector<double> tt = sample_times(t, ins, k0);
     if (tt.empty()) return false;
-    const detail::VariationalResult& v = ws[w].var.run(m, pb.env, release_from_vector(ni), tt, vp, so);
+    const detail::VariationalResult& v =
+        ws[w].var.run(m, pb.env, release_from_vector(ni), tt, vp, so);
     Mat Js;
     if (!outputs_of(v, ns - k0, nullptr, Js)) return false;
     J = Mat::Zero(3 * ns + 1, Js.cols());
