@@ -371,7 +371,10 @@ void evaluate_candidate(const Runner& run, const Study& s, const AnalyzeOptions&
     r.reason = "not supported: delta BIC " + detail::fmt_g(r.delta_bic, 4) + " (need < -" +
                detail::fmt_g(o.bic_threshold) + ")";
   else if (!practical)
-    r.reason = "too small to matter: RMS residual -" + detail::fmt_g(100 * r.rms_reduction, 2) +
+    // A negative reduction is a rise: "+0.06 %", not "--0.06 %".
+    r.reason = "too small to matter: RMS residual " +
+               std::string(r.rms_reduction < 0 ? "+" : "-") +
+               detail::fmt_g(100 * std::abs(r.rms_reduction), 2) +
                " % (need > " + detail::fmt_g(100 * o.min_rms_reduction, 2) +
                " %), distances move " + detail::fmt_g(100 * r.distance_shift_m, 2) +
                " cm (need > " + detail::fmt_g(100 * o.min_distance_shift_m, 2) + " cm)";
