@@ -38,12 +38,157 @@ double tail_scale(const cv::Mat& S, double med) {
   return (static_cast<double>(*q) - med) / kZ;
 }
 
+// The regions of one frame's (or roi's) smoothed difference image S and the candidates made of
+// them; consider() and split() call each other (a rejected region is split at the high
+// threshold and its parts considered once more).
+struct RegionScan {
+  const cv::Mat& S;      // smoothed difference image of the roi
+  const cv::Mat& D;      // difference image of the roi
+  const cv::Mat& hi;     // S above the high threshold
+  const cv::Mat& frame;  // the whole frame and its background (for the luma crops)
+  const cv::Mat& bg;
+  const Calibration& cal;
+  const TrackOptions& o;
+  cv::Rect roi;
+  cv::Size frame_size;
+  double thr_lo, thr_hi;
+  std::vector<Candidate>& cands;
+
+  void consider(const cv::Mat& lab, cv::Point off, int i, cv::Rect box, bool can_split);
+  void split(int i, cv::Rect box, const cv::Mat& lab, cv::Point off);
+  bool shape(const cv::Mat& lab, cv::Point off, int i, cv::Rect box, Candidate& cd,
+             double& m0) const;
+};
+
+// Pass: a region's weighted centroid, axis, elongation and extent along the axis (roi pixels).
+// False when the region has no weight or no extent.
+bool RegionScan::shape(const cv::Mat& lab, cv::Point off, int i, cv::Rect box, Candidate& cd,
+                       double& m0) const {
+  m0 = 0;
+  double mx = 0, my = 0, mxx = 0, myy = 0, mxy = 0;
+  for (int r = box.y; r < box.y + box.height; ++r) {
+    const int* l = lab.ptr<int>(r - off.y) - off.x;
+    const float* s = S.ptr<float>(r);
+    for (int c = box.x; c < box.x + box.width; ++c) {
+      if (l[c] != i) continue;
+      // Weight above the low threshold: the faint halo of compression noise around a small
+      // javelin, joined by the hysteresis, then hardly counts.
+      const double w = std::max(0.0, s[c] - thr_lo);
+      m0 += w;
+      mx += w * c;
+      my += w * r;
+      mxx += w * c * c;
+      myy += w * r * r;
+      mxy += w * c * r;
+    }
+  }
+  if (!(m0 > 0)) return false;
+  cd.c_px = {mx / m0, my / m0};
+  const double cxx = mxx / m0 - cd.c_px.x * cd.c_px.x, cyy = myy / m0 - cd.c_px.y * cd.c_px.y,
+               cxy = mxy / m0 - cd.c_px.x * cd.c_px.y;
+  const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
+  const double l1 = 0.5 * tr + std::sqrt(std::max(0.0, 0.25 * tr * tr - det)),
+               l2 = std::max(0.0, tr - l1);
+  const double a = 0.5 * std::atan2(2 * cxy, cxx - cyy);
+  cd.d_px = {std::cos(a), std::sin(a)};
+  cd.elongation = std::sqrt(l1 / std::max(l2, 0.05));
+  cd.s_min = 1e300;
+  cd.s_max = -1e300;
+  // Extent along the axis from the pixels above the middle of the two thresholds.
+  const double thr_mid = 0.5 * (thr_lo + thr_hi);
+  for (int r = box.y; r < box.y + box.height; ++r) {
+    const int* l = lab.ptr<int>(r - off.y) - off.x;
+    const float* sr = S.ptr<float>(r);
+    for (int c = box.x; c < box.x + box.width; ++c) {
+      if (l[c] != i || sr[c] < thr_mid) continue;
+      const double s = dot(Vec2{c - cd.c_px.x, r - cd.c_px.y}, cd.d_px);
+      cd.s_min = std::min(cd.s_min, s);
+      cd.s_max = std::max(cd.s_max, s);
+    }
+  }
+  return cd.s_max > cd.s_min;
+}
+
+// Pass: region i of labels `lab` (offset off) as a candidate: its shape, world length, the
+// length and elongation gates (a rejected region is split once), score and crops.
+void RegionScan::consider(const cv::Mat& lab, cv::Point off, int i, cv::Rect box,
+                          bool can_split) {
+  const double L = o.javelin.length_m;
+  const Vec2 roi_off{static_cast<double>(roi.x), static_cast<double>(roi.y)};
+  Candidate cd;
+  double m0 = 0;
+  if (!shape(lab, off, i, box, cd, m0)) return;
+  Vec2 e1 = cd.c_px + cd.s_min * cd.d_px + roi_off, e2 = cd.c_px + cd.s_max * cd.d_px + roi_off;
+  try {
+    const Vec2 w1 = to_world(cal, e1), w2 = to_world(cal, e2);
+    cd.length_m = norm(w2 - w1);
+    cd.c_w = to_world(cal, cd.c_px + roi_off);
+  } catch (const std::exception&) {
+    return;
+  }
+  if (!std::isfinite(cd.length_m)) return;
+  // A silhouette cut by the image border may be short: allow it if it touches the border.
+  const bool at_border = box.x + roi.x <= 1 || box.y + roi.y <= 1 ||
+                         box.x + roi.x + box.width >= frame_size.width - 1 ||
+                         box.y + roi.y + box.height >= frame_size.height - 1;
+  const double min_len = (at_border ? 0.2 : o.min_length_fraction) * L;
+  // Birds and leaves: axis ratio <= 3. The javelin's own ratio depends on its fins and the
+  // scale: 5.6-6.8 for jav_render's outline at 31 px, but 3.5-4.1 for alt_render's broad
+  // trapezoidal fins (13 cm span over 12.5 cm of chord) at 33 px, where a limit of 3.5 lost
+  // it in 48 of 123 field frames (bluesky seed 61): kMinElongation sits between the two.
+  constexpr double kMinElongation = 3.2;
+  if (cd.length_m < min_len || cd.length_m > o.max_length_fraction * L ||
+      cd.elongation < kMinElongation) {
+    // A javelin joined to a nearby blob by the low threshold: split the region at the high
+    // threshold and try its parts.
+    if (can_split) split(i, box, lab, off);
+    return;
+  }
+  cd.mass = m0;
+  const double lr = std::log(cd.length_m / (1.1 * L));
+  // Elongation counts squared: birds and leaves are blobs of axis ratio 1-3, a javelin >= 5.
+  cd.score = std::sqrt(m0) * std::exp(-lr * lr / (2 * 0.3 * 0.3)) *
+             std::pow(std::min(1.0, cd.elongation / 6.0), 2);
+  const double L_px = (cd.s_max - cd.s_min) * L / cd.length_m;
+  const int margin = static_cast<int>(std::ceil(0.35 * L_px + 8));
+  cv::Rect crop(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin);
+  crop &= cv::Rect(0, 0, D.cols, D.rows);
+  cd.crop = D(crop).clone();
+  cd.origin = crop.tl() + roi.tl();
+  cd.crop_y = luma_distance(frame, bg, cv::Rect(cd.origin, crop.size()));
+  cd.c_px = cd.c_px + roi_off;
+  cands.push_back(std::move(cd));
+}
+
+// Pass: region i split at the high threshold; each part of >= 4 pixels is considered (once).
+void RegionScan::split(int i, cv::Rect box, const cv::Mat& lab, cv::Point off) {
+  if (box.area() < 12) return;
+  cv::Mat sub = cv::Mat::zeros(box.size(), CV_8U);
+  for (int r = 0; r < box.height; ++r) {
+    const int* l = lab.ptr<int>(box.y + r - off.y) - off.x;
+    const uchar* h = hi.ptr<uchar>(box.y + r);
+    for (int c = 0; c < box.width; ++c)
+      if (l[box.x + c] == i && h[box.x + c]) sub.at<uchar>(r, c) = 255;
+  }
+  cv::Mat sl, ss, sc;
+  const int m = cv::connectedComponentsWithStats(sub, sl, ss, sc, 8, CV_32S);
+  if (m <= 2) return;  // nothing to split
+  for (int j = 1; j < m; ++j) {
+    if (ss.at<int>(j, cv::CC_STAT_AREA) < 4) continue;
+    const cv::Rect b(box.x + ss.at<int>(j, cv::CC_STAT_LEFT),
+                     box.y + ss.at<int>(j, cv::CC_STAT_TOP), ss.at<int>(j, cv::CC_STAT_WIDTH),
+                     ss.at<int>(j, cv::CC_STAT_HEIGHT));
+    consider(sl, box.tl(), j, b, false);
+  }
+}
+
 // Candidates of one frame, or of the region `roi` of it (D is then that region's difference
 // image; `stats` the whole frame's, from an earlier search). Positions are in frame pixels.
 FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv::Mat& bg,
                  const Calibration& cal, const TrackOptions& o, DiffStats* fstats) {
   const cv::Size frame_size = frame.size();
   FrameData fd;
+  // Pass: smoothing and the noise statistics (of the whole frame only; a roi reuses them).
   cv::Mat S;
   cv::GaussianBlur(D, S, cv::Size(0, 0), 1.0);
   if (roi.size() == frame_size) {
@@ -52,9 +197,9 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
     std::tie(fstats->d_med, fstats->d_sig) = robust_stats(D);
   }
   const double med = fstats->s_med, sig = fstats->s_sig;
-  const Vec2 roi_off{static_cast<double>(roi.x), static_cast<double>(roi.y)};
   fd.level = fstats->d_med;
   fd.sigma = fstats->d_sig;
+  // Pass: hysteresis regions, the low threshold's components seeded by the high threshold.
   const double thr_lo = med + 2.5 * sig, thr_hi = med + o.threshold_sigma * sig;
   cv::Mat lo = S > thr_lo, hi = S > thr_hi;
   cv::dilate(lo, lo, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
@@ -67,113 +212,8 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
     for (int c = 0; c < hi.cols; ++c)
       if (h[c]) seeded[static_cast<size_t>(l[c])] = 1;
   }
-  const double L = o.javelin.length_m;
-  std::function<void(const cv::Mat&, cv::Point, int, cv::Rect, bool)> consider;
-  auto split = [&](int i, cv::Rect box, const cv::Mat& lab, cv::Point off) {
-    if (box.area() < 12) return;
-    cv::Mat sub = cv::Mat::zeros(box.size(), CV_8U);
-    for (int r = 0; r < box.height; ++r) {
-      const int* l = lab.ptr<int>(box.y + r - off.y) - off.x;
-      const uchar* h = hi.ptr<uchar>(box.y + r);
-      for (int c = 0; c < box.width; ++c)
-        if (l[box.x + c] == i && h[box.x + c]) sub.at<uchar>(r, c) = 255;
-    }
-    cv::Mat sl, ss, sc;
-    const int m = cv::connectedComponentsWithStats(sub, sl, ss, sc, 8, CV_32S);
-    if (m <= 2) return;  // nothing to split
-    for (int j = 1; j < m; ++j) {
-      if (ss.at<int>(j, cv::CC_STAT_AREA) < 4) continue;
-      const cv::Rect b(box.x + ss.at<int>(j, cv::CC_STAT_LEFT),
-                       box.y + ss.at<int>(j, cv::CC_STAT_TOP), ss.at<int>(j, cv::CC_STAT_WIDTH),
-                       ss.at<int>(j, cv::CC_STAT_HEIGHT));
-      consider(sl, box.tl(), j, b, false);
-    }
-  };
-  consider = [&](const cv::Mat& lab, cv::Point off, int i, cv::Rect box, bool can_split) {
-    double m0 = 0, mx = 0, my = 0, mxx = 0, myy = 0, mxy = 0;
-    for (int r = box.y; r < box.y + box.height; ++r) {
-      const int* l = lab.ptr<int>(r - off.y) - off.x;
-      const float* s = S.ptr<float>(r);
-      for (int c = box.x; c < box.x + box.width; ++c) {
-        if (l[c] != i) continue;
-        // Weight above the low threshold: the faint halo of compression noise around a small
-        // javelin, joined by the hysteresis, then hardly counts.
-        const double w = std::max(0.0, s[c] - thr_lo);
-        m0 += w;
-        mx += w * c;
-        my += w * r;
-        mxx += w * c * c;
-        myy += w * r * r;
-        mxy += w * c * r;
-      }
-    }
-    if (!(m0 > 0)) return;
-    Candidate cd;
-    cd.c_px = {mx / m0, my / m0};
-    const double cxx = mxx / m0 - cd.c_px.x * cd.c_px.x, cyy = myy / m0 - cd.c_px.y * cd.c_px.y,
-                 cxy = mxy / m0 - cd.c_px.x * cd.c_px.y;
-    const double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
-    const double l1 = 0.5 * tr + std::sqrt(std::max(0.0, 0.25 * tr * tr - det)),
-                 l2 = std::max(0.0, tr - l1);
-    const double a = 0.5 * std::atan2(2 * cxy, cxx - cyy);
-    cd.d_px = {std::cos(a), std::sin(a)};
-    cd.elongation = std::sqrt(l1 / std::max(l2, 0.05));
-    cd.s_min = 1e300;
-    cd.s_max = -1e300;
-    // Extent along the axis from the pixels above the middle of the two thresholds.
-    const double thr_mid = 0.5 * (thr_lo + thr_hi);
-    for (int r = box.y; r < box.y + box.height; ++r) {
-      const int* l = lab.ptr<int>(r - off.y) - off.x;
-      const float* sr = S.ptr<float>(r);
-      for (int c = box.x; c < box.x + box.width; ++c) {
-        if (l[c] != i || sr[c] < thr_mid) continue;
-        const double s = dot(Vec2{c - cd.c_px.x, r - cd.c_px.y}, cd.d_px);
-        cd.s_min = std::min(cd.s_min, s);
-        cd.s_max = std::max(cd.s_max, s);
-      }
-    }
-    if (!(cd.s_max > cd.s_min)) return;
-    Vec2 e1 = cd.c_px + cd.s_min * cd.d_px + roi_off, e2 = cd.c_px + cd.s_max * cd.d_px + roi_off;
-    try {
-      const Vec2 w1 = to_world(cal, e1), w2 = to_world(cal, e2);
-      cd.length_m = norm(w2 - w1);
-      cd.c_w = to_world(cal, cd.c_px + roi_off);
-    } catch (const std::exception&) {
-      return;
-    }
-    if (!std::isfinite(cd.length_m)) return;
-    // A silhouette cut by the image border may be short: allow it if it touches the border.
-    const bool at_border = box.x + roi.x <= 1 || box.y + roi.y <= 1 ||
-                           box.x + roi.x + box.width >= frame_size.width - 1 ||
-                           box.y + roi.y + box.height >= frame_size.height - 1;
-    const double min_len = (at_border ? 0.2 : o.min_length_fraction) * L;
-    // Birds and leaves: axis ratio <= 3. The javelin's own ratio depends on its fins and the
-    // scale: 5.6-6.8 for jav_render's outline at 31 px, but 3.5-4.1 for alt_render's broad
-    // trapezoidal fins (13 cm span over 12.5 cm of chord) at 33 px, where a limit of 3.5 lost
-    // it in 48 of 123 field frames (bluesky seed 61): kMinElongation sits between the two.
-    constexpr double kMinElongation = 3.2;
-    if (cd.length_m < min_len || cd.length_m > o.max_length_fraction * L ||
-        cd.elongation < kMinElongation) {
-      // A javelin joined to a nearby blob by the low threshold: split the region at the high
-      // threshold and try its parts.
-      if (can_split) split(i, box, lab, off);
-      return;
-    }
-    cd.mass = m0;
-    const double lr = std::log(cd.length_m / (1.1 * L));
-    // Elongation counts squared: birds and leaves are blobs of axis ratio 1-3, a javelin >= 5.
-    cd.score = std::sqrt(m0) * std::exp(-lr * lr / (2 * 0.3 * 0.3)) *
-               std::pow(std::min(1.0, cd.elongation / 6.0), 2);
-    const double L_px = (cd.s_max - cd.s_min) * L / cd.length_m;
-    const int margin = static_cast<int>(std::ceil(0.35 * L_px + 8));
-    cv::Rect crop(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin);
-    crop &= cv::Rect(0, 0, D.cols, D.rows);
-    cd.crop = D(crop).clone();
-    cd.origin = crop.tl() + roi.tl();
-    cd.crop_y = luma_distance(frame, bg, cv::Rect(cd.origin, crop.size()));
-    cd.c_px = cd.c_px + roi_off;
-    fd.cands.push_back(std::move(cd));
-  };
+  // Pass: each seeded region of a plausible size as a candidate.
+  RegionScan scan{S, D, hi, frame, bg, cal, o, roi, frame_size, thr_lo, thr_hi, fd.cands};
   for (int i = 1; i < n; ++i) {
     if (!seeded[static_cast<size_t>(i)] || stats.at<int>(i, cv::CC_STAT_AREA) < 4) continue;
     const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
@@ -181,8 +221,9 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
     // A region larger than the image's half diagonal is background change, not a javelin.
     if (std::hypot(box.width, box.height) > 0.5 * std::hypot(frame_size.width, frame_size.height))
       continue;
-    consider(labels, cv::Point(0, 0), i, box, true);
+    scan.consider(labels, cv::Point(0, 0), i, box, true);
   }
+  // Pass: the best candidates by score.
   std::sort(fd.cands.begin(), fd.cands.end(),
             [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
   // More than are linked (kMaxLinked, drop_static_candidates()): static clutter is dropped
