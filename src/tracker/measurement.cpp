@@ -155,117 +155,140 @@ End find_end(const std::vector<double>& P, const std::vector<char>& valid, long 
   return e;
 }
 
-Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w, int frame_h) {
-  Measure m;
-  // Local background level and noise of D in the crop.
-  const auto [b0, sig] = robust_stats(D);
-  Vec2 c = cd.c_px - Vec2{static_cast<double>(cd.origin.x), static_cast<double>(cd.origin.y)};
-  Vec2 d = cd.d_px;
-  double s_a = cd.s_min, s_b = cd.s_max;
-  const double hw = 0.15 * L_px + 3.0;  // half-width of the strip [px]
-  const double ext = 0.3 * L_px + 6.0;  // extra length beyond the region's extent [px]
-  constexpr double kStep = 0.5;         // sampling step [px]
-  // Cap of a cross-section sample's weight in the centroid, as a fraction of the section's peak
-  // (1 = the plain D-weighted centroid of before; 0.5: the half-maximum level of the edges).
-  constexpr double kCentroidClip = 0.5;
-  std::vector<double> cross;  // one cross-section's D above the noise (-1: outside)
-  std::vector<double> P;
+constexpr double kStep = 0.5;  // sampling step of the strip along and across the axis [px]
+// Cap of a cross-section sample's weight in the centroid, as a fraction of the section's peak
+// (1 = the plain D-weighted centroid of before; 0.5: the half-maximum level of the edges).
+constexpr double kCentroidClip = 0.5;
+
+// One sampling of the strip along the current axis: the along-axis profile P (D above the
+// background, summed across), its validity, and each cross-section's centre tc and weight.
+struct Strip {
+  std::vector<double> P, tc, wsum;
   std::vector<char> valid;
-  double s0 = 0;
-  const Vec2 org{static_cast<double>(cd.origin.x), static_cast<double>(cd.origin.y)};
-  for (int iter = 0; iter < 3; ++iter) {
-    const Vec2 nrm{-d.y, d.x};
-    s0 = s_a - ext;
-    const long ns = static_cast<long>((s_b - s_a + 2 * ext) / kStep) + 1;
-    const long nt = static_cast<long>(2 * hw / kStep) + 1;
-    P.assign(static_cast<size_t>(ns), 0.0);
-    valid.assign(static_cast<size_t>(ns), 1);
-    std::vector<double> tc(static_cast<size_t>(ns), 0.0), wsum(static_cast<size_t>(ns), 0.0);
-    cross.resize(static_cast<size_t>(nt));
+  double s0 = 0;  // axis coordinate of sample 0 [px]
+  long ns = 0;
+};
+
+// Pass: sample the strip of half-width hw around the axis c + s d (crop coordinates, org the
+// crop's origin in the frame), from ext before s_a to ext beyond s_b.
+Strip sample_strip(const cv::Mat& D, Vec2 c, Vec2 d, Vec2 org, double s_a, double s_b, double hw,
+                   double ext, double b0, double sig, int frame_w, int frame_h) {
+  Strip st_;
+  const Vec2 nrm{-d.y, d.x};
+  st_.s0 = s_a - ext;
+  const double s0 = st_.s0;
+  const long ns = static_cast<long>((s_b - s_a + 2 * ext) / kStep) + 1;
+  const long nt = static_cast<long>(2 * hw / kStep) + 1;
+  st_.ns = ns;
+  auto& P = st_.P;
+  auto& valid = st_.valid;
+  P.assign(static_cast<size_t>(ns), 0.0);
+  valid.assign(static_cast<size_t>(ns), 1);
+  st_.tc.assign(static_cast<size_t>(ns), 0.0);
+  st_.wsum.assign(static_cast<size_t>(ns), 0.0);
+  auto& tc = st_.tc;
+  auto& wsum = st_.wsum;
+  std::vector<double> cross(static_cast<size_t>(nt));  // one cross-section's D above the noise
+                                                       // (-1: outside)
+  for (long i = 0; i < ns; ++i) {
+    const double s = s0 + kStep * i;
+    double sum = 0, sw = 0, st = 0;
+    // A sample is valid when its axis point is inside the image (1 px margin); points of the
+    // strip outside the image or the crop contribute nothing.
+    const Vec2 pa = c + s * d + org;
+    if (pa.x < 1 || pa.y < 1 || pa.x > frame_w - 2 || pa.y > frame_h - 2)
+      valid[static_cast<size_t>(i)] = 0;
+    // The cross-section's centre: the centroid of D above the noise, each sample's weight
+    // capped at kCentroidClip of the section's peak, so the centre is set by where the two
+    // edges rise rather than by the contrast inside the silhouette (a tube lit from one side,
+    // a dark half against a bright pole: the plain centroid leaned toward the darker half).
+    double peak = 0;
+    for (long j = 0; j < nt; ++j) {
+      const double t = -hw + kStep * j;
+      const Vec2 p = c + s * d + t * nrm;
+      bool inside = true;
+      const double v = bilinear(D, p.x, p.y, inside);
+      cross[static_cast<size_t>(j)] = inside ? std::max(0.0, v - b0 - 2.0 * sig) : -1.0;
+      if (!inside) continue;
+      sum += v - b0;
+      peak = std::max(peak, cross[static_cast<size_t>(j)]);
+    }
+    const double cap = kCentroidClip * peak;
+    for (long j = 0; j < nt; ++j) {
+      const double w = std::min(cross[static_cast<size_t>(j)], cap);
+      if (!(w > 0)) continue;
+      sw += w;
+      st += w * (-hw + kStep * j);
+    }
+    P[static_cast<size_t>(i)] = sum * kStep;
+    wsum[static_cast<size_t>(i)] = sw;
+    tc[static_cast<size_t>(i)] = sw > 0 ? st / sw : 0.0;
+  }
+  return st_;
+}
+
+// Pass: the axis correction t = a + b s from the cross-section centres over the interior of the
+// silhouette. Weighted line fit made robust by iteratively reweighted least squares (Tukey's
+// biweight, c = 4.685 robust sds of the centroids about the line, that sd at least
+// kMinCentroidSd_px): a cross-section pulled aside by clutter (foliage behind the fins that the
+// background does not fully remove) would otherwise tilt the axis. kIrls rounds after the plain
+// fit. Returns false when no line could be fitted.
+bool fit_axis_correction(const Strip& sp, double s_a, double s_b, double& a, double& b) {
+  constexpr int kIrls = 3;
+  constexpr double kTukey = 4.685, kMinCentroidSd_px = 0.25;
+  const long ns = sp.ns;
+  const double s0 = sp.s0;
+  const auto& valid = sp.valid;
+  const auto& wsum = sp.wsum;
+  const auto& tc = sp.tc;
+  const double len = s_b - s_a;
+  std::vector<double> rw(static_cast<size_t>(ns), 1.0);
+  a = 0;
+  b = 0;
+  bool fitted = false;
+  for (int round = 0; round <= kIrls; ++round) {
+    double W = 0, Ss = 0, St = 0, Sss = 0, Sst = 0;
     for (long i = 0; i < ns; ++i) {
       const double s = s0 + kStep * i;
-      double sum = 0, sw = 0, st = 0;
-      // A sample is valid when its axis point is inside the image (1 px margin); points of the
-      // strip outside the image or the crop contribute nothing.
-      const Vec2 pa = c + s * d + org;
-      if (pa.x < 1 || pa.y < 1 || pa.x > frame_w - 2 || pa.y > frame_h - 2)
-        valid[static_cast<size_t>(i)] = 0;
-      // The cross-section's centre: the centroid of D above the noise, each sample's weight
-      // capped at kCentroidClip of the section's peak, so the centre is set by where the two
-      // edges rise rather than by the contrast inside the silhouette (a tube lit from one side,
-      // a dark half against a bright pole: the plain centroid leaned toward the darker half).
-      double peak = 0;
-      for (long j = 0; j < nt; ++j) {
-        const double t = -hw + kStep * j;
-        const Vec2 p = c + s * d + t * nrm;
-        bool inside = true;
-        const double v = bilinear(D, p.x, p.y, inside);
-        cross[static_cast<size_t>(j)] = inside ? std::max(0.0, v - b0 - 2.0 * sig) : -1.0;
-        if (!inside) continue;
-        sum += v - b0;
-        peak = std::max(peak, cross[static_cast<size_t>(j)]);
-      }
-      const double cap = kCentroidClip * peak;
-      for (long j = 0; j < nt; ++j) {
-        const double w = std::min(cross[static_cast<size_t>(j)], cap);
-        if (!(w > 0)) continue;
-        sw += w;
-        st += w * (-hw + kStep * j);
-      }
-      P[static_cast<size_t>(i)] = sum * kStep;
-      wsum[static_cast<size_t>(i)] = sw;
-      tc[static_cast<size_t>(i)] = sw > 0 ? st / sw : 0.0;
+      if (s < s_a + 0.1 * len || s > s_b - 0.1 * len || !valid[static_cast<size_t>(i)]) continue;
+      const double w = wsum[static_cast<size_t>(i)] * rw[static_cast<size_t>(i)];
+      W += w;
+      Ss += w * s;
+      St += w * tc[static_cast<size_t>(i)];
+      Sss += w * s * s;
+      Sst += w * s * tc[static_cast<size_t>(i)];
     }
-    if (iter == 2) break;
-    // Weighted line fit t = a + b s over the interior of the silhouette, made robust by
-    // iteratively reweighted least squares (Tukey's biweight, c = 4.685 robust sds of the
-    // centroids about the line, that sd at least kMinCentroidSd_px): a cross-section pulled
-    // aside by clutter (foliage behind the fins that the background does not fully remove)
-    // would otherwise tilt the axis. kIrls rounds after the plain fit.
-    constexpr int kIrls = 3;
-    constexpr double kTukey = 4.685, kMinCentroidSd_px = 0.25;
-    const double len = s_b - s_a;
-    std::vector<double> rw(static_cast<size_t>(ns), 1.0);
-    double a = 0, b = 0;
-    bool fitted = false;
-    for (int round = 0; round <= kIrls; ++round) {
-      double W = 0, Ss = 0, St = 0, Sss = 0, Sst = 0;
-      for (long i = 0; i < ns; ++i) {
-        const double s = s0 + kStep * i;
-        if (s < s_a + 0.1 * len || s > s_b - 0.1 * len || !valid[static_cast<size_t>(i)]) continue;
-        const double w = wsum[static_cast<size_t>(i)] * rw[static_cast<size_t>(i)];
-        W += w;
-        Ss += w * s;
-        St += w * tc[static_cast<size_t>(i)];
-        Sss += w * s * s;
-        Sst += w * s * tc[static_cast<size_t>(i)];
-      }
-      const double den = W * Sss - Ss * Ss;
-      if (!(W > 0) || std::fabs(den) < 1e-12) break;
-      b = (W * Sst - Ss * St) / den;
-      a = (St - b * Ss) / W;
-      fitted = true;
-      if (round == kIrls) break;
-      std::vector<double> ar;
-      for (long i = 0; i < ns; ++i) {
-        const double s = s0 + kStep * i;
-        if (s < s_a + 0.1 * len || s > s_b - 0.1 * len || !valid[static_cast<size_t>(i)] ||
-            !(wsum[static_cast<size_t>(i)] > 0))
-          continue;
-        ar.push_back(std::fabs(tc[static_cast<size_t>(i)] - a - b * s));
-      }
-      if (ar.size() < 5) break;
-      const double cut = kTukey * std::max(1.4826 * upper_median(ar), kMinCentroidSd_px);
-      for (long i = 0; i < ns; ++i) {
-        const double u = (tc[static_cast<size_t>(i)] - a - b * (s0 + kStep * i)) / cut;
-        rw[static_cast<size_t>(i)] = std::fabs(u) < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
-      }
+    const double den = W * Sss - Ss * Ss;
+    if (!(W > 0) || std::fabs(den) < 1e-12) break;
+    b = (W * Sst - Ss * St) / den;
+    a = (St - b * Ss) / W;
+    fitted = true;
+    if (round == kIrls) break;
+    std::vector<double> ar;
+    for (long i = 0; i < ns; ++i) {
+      const double s = s0 + kStep * i;
+      if (s < s_a + 0.1 * len || s > s_b - 0.1 * len || !valid[static_cast<size_t>(i)] ||
+          !(wsum[static_cast<size_t>(i)] > 0))
+        continue;
+      ar.push_back(std::fabs(tc[static_cast<size_t>(i)] - a - b * s));
     }
-    if (!fitted) break;
-    c = c + a * nrm;
-    const double ang = std::atan(b);
-    d = Vec2{d.x * std::cos(ang) - d.y * std::sin(ang), d.x * std::sin(ang) + d.y * std::cos(ang)};
+    if (ar.size() < 5) break;
+    const double cut = kTukey * std::max(1.4826 * upper_median(ar), kMinCentroidSd_px);
+    for (long i = 0; i < ns; ++i) {
+      const double u = (tc[static_cast<size_t>(i)] - a - b * (s0 + kStep * i)) / cut;
+      rw[static_cast<size_t>(i)] = std::fabs(u) < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
+    }
   }
+  return fitted;
+}
+
+// Pass: the two ends from the final profile (body level, find_end each way) into m; m.ok only
+// when the body stands clear of the noise and at least one end is not cut.
+void measure_ends(Strip&& sp, Vec2 c, Vec2 d, Vec2 org, double s_a, double s_b, double L_px,
+                  double hw, double sig, Measure& m) {
+  auto& P = sp.P;
+  auto& valid = sp.valid;
+  const double s0 = sp.s0;
   // Noise of one profile sample: sigma of D times sqrt(samples across), with the correlation of
   // bilinear half-pixel sampling (about 2 samples per independent pixel).
   const double noise = sig * std::sqrt(2.0 * hw / 1.0) * 1.0;
@@ -275,17 +298,17 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
   const long ia = static_cast<long>((s_a - s0) / kStep), ib = static_cast<long>((s_b - s0) / kStep);
   for (long i = ia + (ib - ia) / 4; i <= ib - (ib - ia) / 4; ++i)
     if (i >= 0 && i < ns && valid[static_cast<size_t>(i)]) mid.push_back(P[static_cast<size_t>(i)]);
-  if (mid.size() < 3) return m;
+  if (mid.size() < 3) return;
   std::nth_element(mid.begin(), mid.begin() + static_cast<long>(mid.size() / 2), mid.end());
   const double body = mid[mid.size() / 2];
-  if (!(body > 3.0 * noise)) return m;
+  if (!(body > 3.0 * noise)) return;
   const long centre = (ia + ib) / 2;
   const long window = static_cast<long>(0.15 * L_px / kStep) + 2;
   const End eb = find_end(P, valid, centre, +1, window, body, noise);
   const End ea = find_end(P, valid, centre, -1, window, body, noise);
   m.cut_a = ea.cut || !ea.ok;
   m.cut_b = eb.cut || !eb.ok;
-  if (m.cut_a && m.cut_b) return m;
+  if (m.cut_a && m.cut_b) return;
   // A cut end is put at the last valid sample, so that a -> b still runs along the axis.
   auto last_valid = [&](int dir) {
     long j = centre;
@@ -308,6 +331,31 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
   m.prof_s0 = s0;
   m.prof_origin = org + c;
   m.ok = true;
+}
+
+Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w, int frame_h) {
+  Measure m;
+  // Local background level and noise of D in the crop.
+  const auto [b0, sig] = robust_stats(D);
+  Vec2 c = cd.c_px - Vec2{static_cast<double>(cd.origin.x), static_cast<double>(cd.origin.y)};
+  Vec2 d = cd.d_px;
+  double s_a = cd.s_min, s_b = cd.s_max;
+  const double hw = 0.15 * L_px + 3.0;  // half-width of the strip [px]
+  const double ext = 0.3 * L_px + 6.0;  // extra length beyond the region's extent [px]
+  const Vec2 org{static_cast<double>(cd.origin.x), static_cast<double>(cd.origin.y)};
+  // Three samplings, the axis corrected after the first two (the ends use the last).
+  Strip sp;
+  for (int iter = 0; iter < 3; ++iter) {
+    sp = sample_strip(D, c, d, org, s_a, s_b, hw, ext, b0, sig, frame_w, frame_h);
+    if (iter == 2) break;
+    double a = 0, b = 0;
+    if (!fit_axis_correction(sp, s_a, s_b, a, b)) break;
+    const Vec2 nrm{-d.y, d.x};
+    c = c + a * nrm;
+    const double ang = std::atan(b);
+    d = Vec2{d.x * std::cos(ang) - d.y * std::sin(ang), d.x * std::sin(ang) + d.y * std::cos(ang)};
+  }
+  measure_ends(std::move(sp), c, d, org, s_a, s_b, L_px, hw, sig, m);
   return m;
 }
 
