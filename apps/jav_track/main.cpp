@@ -100,12 +100,8 @@ nlohmann::json release_json(const ReleaseEstimate& e) {
           {"n_samples", e.n_samples}};
 }
 
-int run(int argc, char** argv) {
-  ArgParser p(
-      "jav_track",
-      "Track the turbo-jav in a video: per frame the centre of mass (placed by geometry at\n"
-      "com_from_tip_m from the tip along the axis) and the attitude, in the world frame of\n"
-      "the calibration's plane homography.");
+// The command line: flags, options and help text (no parsing here).
+void define_cli(ArgParser& p) {
   p.positional("VIDEO", "release- or field-camera video");
   p.option("calib", "FILE", "calibration JSON (default: <video stem>.calib.json beside the video)")
       .option("out", "FILE",
@@ -134,8 +130,10 @@ int run(int argc, char** argv) {
       "Exit codes: 0 ok, 1 runtime error (unreadable video, bad calibration, javelin never\n"
       "found), 2 usage, 3 partial result (some frames not found or cut by the image border).\n"
       "Example:\n  jav_track data/footage/sample_release.mp4 --release --out release.csv");
-  if (!p.parse(argc, argv)) return 0;
-  const bool json = p.flag_set("json");
+}
+
+// Usage checks of the combined form before any tracking; returns the throw number (0: none).
+long check_usage(const ArgParser& p) {
   if (p.given("campaign-dir") && (!p.given("field") || !p.given("throw-id")))
     throw UsageError("--campaign-dir needs --field and --throw-id");
   long throw_id = 0;
@@ -151,31 +149,75 @@ int run(int argc, char** argv) {
       throw DataError(campaign_dir, 0,
                       "--campaign-dir: no such folder (create it, with throws.csv, first)");
   }
-  const Tracked main =
-      track_one(p.arg(0), p.get("calib"), p.get("overlay"), json, p.flag_set("flank-ends"));
-  nlohmann::json out;
-  out["video"] = p.arg(0);
-  out["calibration"] = main.cal.source;
-  out["status"] = to_string(main.res.status);
-  out["message"] = main.res.message;
-  out["warnings"] = main.res.warnings;
-  out["n_frames"] = main.res.frames.size();
-  out["n_found"] = main.res.n_found;
-  out["capture_fps"] = main.cal.fps;
-  out["container_fps"] = main.res.container_fps;
-  out["reprojection_rms_px"] = main.cal.reprojection_rms_px;
-  out.update(frames_json(main.res));
-  if (main.res.status == TrackStatus::kNotFound) {
-    if (json) std::cout << out.dump(2) << "\n";
-    throw DataError(p.arg(0), 0, main.res.message);
-  }
-  const Track track = main.res.to_track(p.arg(0));
-  // Estimates (timebase, release) use the frames with the whole javelin in view when there are
-  // enough of them: a silhouette cut by the border is placed from one end only.
+  return throw_id;
+}
+
+// The track the estimates and campaign files use: the frames with the whole javelin in view
+// when there are enough of them (a silhouette cut by the border is placed from one end only).
+Track complete_track(const TrackResult& res, const std::string& video) {
   long n_complete = 0;
-  for (const auto& f : main.res.frames) n_complete += f.quality > 0 && !f.partial;
-  const Track fit_track = n_complete >= 10 ? main.res.to_track(p.arg(0), true) : track;
-  bool partial = main.res.status == TrackStatus::kPartial;
+  for (const auto& f : res.frames) n_complete += f.quality > 0 && !f.partial;
+  return n_complete >= 10 ? res.to_track(video, true) : res.to_track(video);
+}
+
+// A track that read_campaign would reject (too few samples, a gap of >= 4 lost frames) is an
+// error here, not a file there.
+void check_campaign_track(const Track& t, const std::string& video, size_t min_samples,
+                          const CampaignReadOptions& cro) {
+  if (t.size() < min_samples)
+    throw DataError(video, 0,
+                    std::to_string(t.size()) + " frames tracked, a campaign track needs " +
+                        std::to_string(min_samples) + "; nothing written");
+  for (const auto& g : find_track_gaps(t, cro.max_gap_factor)) {
+    std::ostringstream os;
+    os << "no javelin from t = " << g.t_before_s << " to " << g.t_after_s << " s (" << g.ratio
+       << " x the frame step): read_campaign would reject the throw; nothing written";
+    throw DataError(video, 0, os.str());
+  }
+}
+
+// The campaign's track folders, created if missing (the campaign folder itself must exist).
+void make_campaign_folders(const std::string& campaign_dir) {
+  for (const char* sub : {"/tracks", "/tracks/release", "/tracks/flight"}) {
+    const std::string d = campaign_dir + sub;
+    struct stat st;
+    if (stat(d.c_str(), &st) != 0 && ::mkdir(d.c_str(), 0755) != 0)
+      throw DataError(d, 0, "cannot create the folder");
+  }
+}
+
+// The JSON summary of the main video's tracking (formatting only).
+nlohmann::json main_json(const std::string& video, const Tracked& t) {
+  nlohmann::json out;
+  out["video"] = video;
+  out["calibration"] = t.cal.source;
+  out["status"] = to_string(t.res.status);
+  out["message"] = t.res.message;
+  out["warnings"] = t.res.warnings;
+  out["n_frames"] = t.res.frames.size();
+  out["n_found"] = t.res.n_found;
+  out["capture_fps"] = t.cal.fps;
+  out["container_fps"] = t.res.container_fps;
+  out["reprojection_rms_px"] = t.cal.reprojection_rms_px;
+  out.update(frames_json(t.res));
+  return out;
+}
+
+// The JSON summary of the field video's tracking (formatting only).
+nlohmann::json field_json(const std::string& video, const Tracked& t) {
+  nlohmann::json f = {{"video", video},
+                      {"calibration", t.cal.source},
+                      {"status", to_string(t.res.status)},
+                      {"message", t.res.message},
+                      {"warnings", t.res.warnings},
+                      {"n_frames", t.res.frames.size()},
+                      {"n_found", t.res.n_found}};
+  f.update(frames_json(t.res));
+  return f;
+}
+
+// Pass: the estimates from the release-camera track (timebase check, release conditions).
+void estimate_pass(const ArgParser& p, const Track& fit_track, nlohmann::json& out) {
   // Timebase check: vertical acceleration of the first 0.1 s (free flight, small aerodynamics).
   if (fit_track.size() >= 5 && fit_track.t_s[4] - fit_track.t_s[0] < 0.1) {
     const auto g = fit_gravity(fit_track, 0.1);
@@ -189,64 +231,41 @@ int run(int argc, char** argv) {
     out["release"] = release_json(est);
     std::cerr << est.brief_report() << "\n";
   }
-  // Files are written only once everything is tracked: a failure leaves none behind.
-  std::vector<std::pair<std::string, std::string>> files;
-  if (p.given("out")) files.push_back({p.get("out"), main.res.csv()});
-  if (p.given("field")) {
-    const Tracked field =
-        track_one(p.get("field"), p.get("field-calib"), "", json, p.flag_set("flank-ends"));
-    out["field"] = {{"video", p.get("field")},
-                    {"calibration", field.cal.source},
-                    {"status", to_string(field.res.status)},
-                    {"message", field.res.message},
-                    {"warnings", field.res.warnings},
-                    {"n_frames", field.res.frames.size()},
-                    {"n_found", field.res.n_found}};
-    out["field"].update(frames_json(field.res));
-    if (field.res.status == TrackStatus::kNotFound)
-      throw DataError(p.get("field"), 0, field.res.message);
-    if (field.res.status == TrackStatus::kPartial) partial = true;
-    if (p.given("field-out")) files.push_back({p.get("field-out"), field.res.csv()});
-    if (!campaign_dir.empty()) {
-      // The campaign tracks hold the frames with the whole javelin in view (what the release
-      // estimate above used) when there are enough of them; a track that read_campaign would
-      // reject (too few samples, a gap of >= 4 lost frames) is an error here, not a file there.
-      long n_field_complete = 0;
-      for (const auto& f : field.res.frames) n_field_complete += f.quality > 0 && !f.partial;
-      const Track flight = n_field_complete >= 10 ? field.res.to_track(p.get("field"), true)
-                                                  : field.res.to_track(p.get("field"));
-      const CampaignReadOptions cro;
-      auto check = [&](const Track& t, const std::string& video, size_t min_samples) {
-        if (t.size() < min_samples)
-          throw DataError(video, 0,
-                          std::to_string(t.size()) + " frames tracked, a campaign track needs " +
-                              std::to_string(min_samples) + "; nothing written");
-        for (const auto& g : find_track_gaps(t, cro.max_gap_factor)) {
-          std::ostringstream os;
-          os << "no javelin from t = " << g.t_before_s << " to " << g.t_after_s << " s (" << g.ratio
-             << " x the frame step): read_campaign would reject the throw; nothing written";
-          throw DataError(video, 0, os.str());
-        }
-      };
-      check(fit_track, p.arg(0), cro.min_release_samples);
-      check(flight, p.get("field"), cro.min_flight_samples);
-      const int id = static_cast<int>(throw_id);
-      const std::string rp = campaign_track_path(campaign_dir, "release", id),
-                        fp = campaign_track_path(campaign_dir, "flight", id);
-      for (const char* sub : {"/tracks", "/tracks/release", "/tracks/flight"}) {
-        const std::string d = campaign_dir + sub;
-        struct stat st;
-        if (stat(d.c_str(), &st) != 0 && ::mkdir(d.c_str(), 0755) != 0)
-          throw DataError(d, 0, "cannot create the folder");
-      }
-      files.push_back({rp, track_csv(fit_track)});
-      files.push_back({fp, track_csv(flight)});
-      out["campaign_files"] = {rp, fp};
-      out["campaign_note"] = "add throw " + std::to_string(id) + " with its tape distance to " +
-                             campaign_dir + "/throws.csv";
-    }
-  }
-  for (const auto& [path, text] : files) write_file_atomic(path, text);
+}
+
+// Pass: track the field video and queue its files (the field CSV, the campaign tracks).
+// Returns whether the field track is partial.
+bool field_pass(const ArgParser& p, long throw_id, bool json, const Track& fit_track,
+                nlohmann::json& out, std::vector<std::pair<std::string, std::string>>& files) {
+  const Tracked field =
+      track_one(p.get("field"), p.get("field-calib"), "", json, p.flag_set("flank-ends"));
+  out["field"] = field_json(p.get("field"), field);
+  if (field.res.status == TrackStatus::kNotFound)
+    throw DataError(p.get("field"), 0, field.res.message);
+  const bool partial = field.res.status == TrackStatus::kPartial;
+  if (p.given("field-out")) files.push_back({p.get("field-out"), field.res.csv()});
+  const std::string campaign_dir = p.get("campaign-dir");
+  if (campaign_dir.empty()) return partial;
+  // The campaign tracks hold the frames with the whole javelin in view (what the release
+  // estimate used) when there are enough of them.
+  const Track flight = complete_track(field.res, p.get("field"));
+  const CampaignReadOptions cro;
+  check_campaign_track(fit_track, p.arg(0), cro.min_release_samples, cro);
+  check_campaign_track(flight, p.get("field"), cro.min_flight_samples, cro);
+  const int id = static_cast<int>(throw_id);
+  const std::string rp = campaign_track_path(campaign_dir, "release", id),
+                    fp = campaign_track_path(campaign_dir, "flight", id);
+  make_campaign_folders(campaign_dir);
+  files.push_back({rp, track_csv(fit_track)});
+  files.push_back({fp, track_csv(flight)});
+  out["campaign_files"] = {rp, fp};
+  out["campaign_note"] = "add throw " + std::to_string(id) + " with its tape distance to " +
+                         campaign_dir + "/throws.csv";
+  return partial;
+}
+
+// Pass: the closing messages on stderr, or the JSON on stdout.
+void report_pass(const ArgParser& p, bool json, const nlohmann::json& out) {
   if (out.contains("campaign_files"))
     std::cerr << "wrote " << out["campaign_files"][0].get<std::string>() << " and "
               << out["campaign_files"][1].get<std::string>() << " ("
@@ -255,6 +274,36 @@ int run(int argc, char** argv) {
     std::cout << out.dump(2) << "\n";
   else if (p.given("out"))
     std::cerr << "track written to " << p.get("out") << "\n";
+}
+
+int run(int argc, char** argv) {
+  ArgParser p(
+      "jav_track",
+      "Track the turbo-jav in a video: per frame the centre of mass (placed by geometry at\n"
+      "com_from_tip_m from the tip along the axis) and the attitude, in the world frame of\n"
+      "the calibration's plane homography.");
+  define_cli(p);
+  if (!p.parse(argc, argv)) return 0;
+  const bool json = p.flag_set("json");
+  const long throw_id = check_usage(p);
+  const Tracked main =
+      track_one(p.arg(0), p.get("calib"), p.get("overlay"), json, p.flag_set("flank-ends"));
+  nlohmann::json out = main_json(p.arg(0), main);
+  if (main.res.status == TrackStatus::kNotFound) {
+    if (json) std::cout << out.dump(2) << "\n";
+    throw DataError(p.arg(0), 0, main.res.message);
+  }
+  // Estimates (timebase, release) use the frames with the whole javelin in view when there are
+  // enough of them.
+  const Track fit_track = complete_track(main.res, p.arg(0));
+  bool partial = main.res.status == TrackStatus::kPartial;
+  estimate_pass(p, fit_track, out);
+  // Files are written only once everything is tracked: a failure leaves none behind.
+  std::vector<std::pair<std::string, std::string>> files;
+  if (p.given("out")) files.push_back({p.get("out"), main.res.csv()});
+  if (p.given("field") && field_pass(p, throw_id, json, fit_track, out, files)) partial = true;
+  for (const auto& [path, text] : files) write_file_atomic(path, text);
+  report_pass(p, json, out);
   return partial ? 3 : 0;
 }
 
