@@ -40,75 +40,81 @@ struct End {
   double flank = 0;  // flank width lev / |slope| [samples]
   bool cut = false, ok = false;
 };
-End find_end(const std::vector<double>& P, const std::vector<char>& valid, long from, int dir,
-             long window, double body_level, double noise) {
-  End e;
+// Pass 1 of find_end(): the rough end, the last sample >= a quarter of the body level before the
+// profile stays below it for more than 3 samples. False when the walk meets an invalid sample or
+// runs off the profile (the end is cut).
+bool rough_end(const std::vector<double>& P, const std::vector<char>& valid, long from, int dir,
+               double body_level, long& last_high) {
   const long n = static_cast<long>(P.size());
-  auto at = [&](long j) { return P[static_cast<size_t>(j)]; };
-  // Rough end: the last sample >= a quarter of the body level before the profile stays below
-  // it for more than 3 samples.
-  long k = from, last_high = from;
+  long k = from;
+  last_high = from;
   for (; k >= 0 && k < n; k += dir) {
-    if (!valid[static_cast<size_t>(k)]) {
-      e.cut = true;
-      return e;
-    }
-    if (at(k) >= 0.25 * body_level)
+    if (!valid[static_cast<size_t>(k)]) return false;
+    if (P[static_cast<size_t>(k)] >= 0.25 * body_level)
       last_high = k;
     else if (std::labs(k - last_high) > 3)
       break;
   }
-  if (k < 0 || k >= n) {
-    e.cut = true;
-    return e;
-  }
-  // The end's own level. A tip of another colour, or a taper, has a level of its own below
-  // the body's: the flank of the end is the outermost rise, from the profile's foot to where
-  // that rise flattens (the smoothed slope falls below a quarter of its peak for two samples),
-  // whatever the body does further in. Without a clear plateau: the largest value within
-  // `window` samples inside the rough end.
+  return !(k < 0 || k >= n);
+}
+
+// Pass 2 of find_end(): the end's own level. A tip of another colour, or a taper, has a level of
+// its own below the body's: the flank of the end is the outermost rise, from the profile's foot
+// to where that rise flattens (the smoothed slope falls below a quarter of its peak for two
+// samples), whatever the body does further in. Without a clear plateau: the largest value within
+// `window` samples inside the rough end.
+double end_level(const std::vector<double>& P, const std::vector<char>& valid, long from, int dir,
+                 long window, long last_high, double noise) {
+  const long n = static_cast<long>(P.size());
+  auto at = [&](long j) { return P[static_cast<size_t>(j)]; };
   double lev_window = 0;
   for (long j = last_high; std::labs(j - last_high) <= window && j >= 0 && j < n; j -= dir) {
     lev_window = std::max(lev_window, at(j));
     if (j == from) break;
   }
   double lev = lev_window;
-  {
-    const double foot = std::max(2.0 * noise, 0.05 * lev_window);
-    long kf = last_high;
-    while (at(kf) >= foot && kf + dir >= 0 && kf + dir < n && valid[static_cast<size_t>(kf + dir)])
-      kf += dir;
-    auto smooth = [&](long j) {  // [1 2 1] / 4 with the profile's ends repeated
-      const long a = std::clamp(j - 1, 0L, n - 1), b = std::clamp(j + 1, 0L, n - 1);
-      return 0.25 * at(a) + 0.5 * at(std::clamp(j, 0L, n - 1)) + 0.25 * at(b);
-    };
-    double gmax = 0, peak_lev = 0;
-    int low = 0;
-    bool plateau = false;
-    for (long j = kf; std::labs(j - kf) <= std::labs(kf - last_high) + window; j -= dir) {
-      if (j - dir < 1 || j - dir >= n - 1 || j == from) break;
-      const double g = 0.5 * (smooth(j - dir) - smooth(j + dir));  // slope inward
-      peak_lev = std::max(peak_lev, at(j));
-      if (g > gmax) {
-        gmax = g;
-        low = 0;
-      } else if (gmax > 0 && g < 0.25 * gmax) {
-        if (++low >= 2) {
-          plateau = true;
-          break;
-        }
-      } else {
-        low = 0;
+  const double foot = std::max(2.0 * noise, 0.05 * lev_window);
+  long kf = last_high;
+  while (at(kf) >= foot && kf + dir >= 0 && kf + dir < n && valid[static_cast<size_t>(kf + dir)])
+    kf += dir;
+  auto smooth = [&](long j) {  // [1 2 1] / 4 with the profile's ends repeated
+    const long a = std::clamp(j - 1, 0L, n - 1), b = std::clamp(j + 1, 0L, n - 1);
+    return 0.25 * at(a) + 0.5 * at(std::clamp(j, 0L, n - 1)) + 0.25 * at(b);
+  };
+  double gmax = 0, peak_lev = 0;
+  int low = 0;
+  bool plateau = false;
+  for (long j = kf; std::labs(j - kf) <= std::labs(kf - last_high) + window; j -= dir) {
+    if (j - dir < 1 || j - dir >= n - 1 || j == from) break;
+    const double g = 0.5 * (smooth(j - dir) - smooth(j + dir));  // slope inward
+    peak_lev = std::max(peak_lev, at(j));
+    if (g > gmax) {
+      gmax = g;
+      low = 0;
+    } else if (gmax > 0 && g < 0.25 * gmax) {
+      if (++low >= 2) {
+        plateau = true;
+        break;
       }
+    } else {
+      low = 0;
     }
-    // Only a clear plateau: well above the noise, a sizeable part of the level further in, and
-    // an end region resolved by enough samples for a slope (not on a javelin of a few pixels).
-    if (plateau && window >= 12 && peak_lev > 10.0 * noise && peak_lev >= 0.35 * lev_window)
-      lev = peak_lev;
   }
-  // Outer flank: from the outermost sample >= 0.6 lev to the first one below lo.
+  // Only a clear plateau: well above the noise, a sizeable part of the level further in, and
+  // an end region resolved by enough samples for a slope (not on a javelin of a few pixels).
+  if (plateau && window >= 12 && peak_lev > 10.0 * noise && peak_lev >= 0.35 * lev_window)
+    lev = peak_lev;
+  return lev;
+}
+
+// Pass 3 of find_end(): the outer flank, from the outermost sample >= 0.6 lev (khi) to the first
+// one below lo (klo). False when the flank runs into an invalid sample or off the profile.
+bool outer_flank(const std::vector<double>& P, const std::vector<char>& valid, long from, int dir,
+                 long window, long last_high, double lev, double noise, long& khi, long& klo) {
+  const long n = static_cast<long>(P.size());
+  auto at = [&](long j) { return P[static_cast<size_t>(j)]; };
   const double hi = 0.6 * lev, lo = std::max(0.15 * lev, 2.0 * noise);
-  long khi = last_high;
+  khi = last_high;
   for (long j = last_high; std::labs(j - last_high) <= window && j >= 0 && j < n; j -= dir) {
     if (at(j) >= hi) {
       khi = j;
@@ -116,19 +122,22 @@ End find_end(const std::vector<double>& P, const std::vector<char>& valid, long 
     }
     if (j == from) break;
   }
-  long klo = khi;
+  klo = khi;
   while (at(klo) >= lo) {
-    if (klo + dir < 0 || klo + dir >= n || !valid[static_cast<size_t>(klo + dir)]) {
-      e.cut = true;
-      return e;
-    }
+    if (klo + dir < 0 || klo + dir >= n || !valid[static_cast<size_t>(klo + dir)]) return false;
     klo += dir;
   }
-  // Least-squares line through the flank samples khi..klo; the end is its zero crossing,
-  // kept within the sampled flank (a flat flank would run away).
+  return true;
+}
+
+// Pass 4 of find_end(): least-squares line through the flank samples khi..klo; the end is its
+// zero crossing, kept within the sampled flank (a flat flank would run away). Sets e.pos and
+// e.flank.
+void flank_zero_crossing(const std::vector<double>& P, int dir, long khi, long klo, double lev,
+                         End& e) {
   double sw = 0, ss = 0, sp = 0, sss = 0, ssp = 0;
   for (long j = khi;; j += dir) {
-    const double s = static_cast<double>(j), p = at(j);
+    const double s = static_cast<double>(j), p = P[static_cast<size_t>(j)];
     sw += 1;
     ss += s;
     sp += p;
@@ -150,6 +159,23 @@ End find_end(const std::vector<double>& P, const std::vector<char>& valid, long 
   }
   if (!(e.flank > 0)) e.flank = static_cast<double>(std::labs(klo - khi)) / 0.45;
   e.pos = pos;
+}
+
+End find_end(const std::vector<double>& P, const std::vector<char>& valid, long from, int dir,
+             long window, double body_level, double noise) {
+  End e;
+  long last_high = from;
+  if (!rough_end(P, valid, from, dir, body_level, last_high)) {
+    e.cut = true;
+    return e;
+  }
+  const double lev = end_level(P, valid, from, dir, window, last_high, noise);
+  long khi = last_high, klo = last_high;
+  if (!outer_flank(P, valid, from, dir, window, last_high, lev, noise, khi, klo)) {
+    e.cut = true;
+    return e;
+  }
+  flank_zero_crossing(P, dir, khi, klo, lev, e);
   e.level = lev;
   e.ok = true;
   return e;
