@@ -111,8 +111,7 @@ bool RegionScan::shape(const cv::Mat& lab, cv::Point off, int i, cv::Rect box, C
 
 // Pass: region i of labels `lab` (offset off) as a candidate: its shape, world length, the
 // length and elongation gates (a rejected region is split once), score and crops.
-void RegionScan::consider(const cv::Mat& lab, cv::Point off, int i, cv::Rect box,
-                          bool can_split) {
+void RegionScan::consider(const cv::Mat& lab, cv::Point off, int i, cv::Rect box, bool can_split) {
   const double L = o.javelin.length_m;
   const Vec2 roi_off{static_cast<double>(roi.x), static_cast<double>(roi.y)};
   Candidate cd;
