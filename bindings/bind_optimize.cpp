@@ -200,7 +200,6 @@ py::dict optimize_starts(const OptimizeResult& r) {
   return d;
 }
 
-
 /// One read-only property per field of the wrapped result W::r (w.r.*member).
 template <class W, class R, class T>
 void def_field(py::class_<W>& c, const char* name, T R::*member, const char* doc) {

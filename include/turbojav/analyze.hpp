@@ -197,7 +197,7 @@ struct AnalysisResult {
   std::vector<DataCheck> data_checks;  ///< before any modelling
   std::vector<DataCheck>
       data_checks_corrected;  ///< on the data as the selected instrument terms correct them
-  FieldInstrument instrument_correction;    ///< neutral unless an instrument term is selected
+  FieldInstrument instrument_correction;  ///< neutral unless an instrument term is selected
   /// A camera comparison failed while the field track's free fall and the tape agree with the
   /// field camera: the release camera is the likely culprit, and its V0, phidot0 and y0 were
   /// given 100 x their stated uncertainty in every fit (the field track decides them)

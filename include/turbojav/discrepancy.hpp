@@ -133,7 +133,7 @@ struct DiscrepancyResult {
   /// Ids of throws left out of the fit and its cross-validation (analyze leaves out throws the
   /// correction cannot explain either: residual_concentration.hpp); empty = every throw
   std::vector<int> excluded_throws;
-  double seconds = 0.0;             ///< wall time
+  double seconds = 0.0;  ///< wall time
   std::string brief_report() const;
 };
 

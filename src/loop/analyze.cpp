@@ -250,7 +250,8 @@ ModellingPasses modelling_passes(const Study& s, const AnalyzeOptions& o,
 void conclude(AnalysisResult& out) {
   constexpr double kUnexplained = detail::kUnexplainedRms;
   const bool failed = !detail::failing_checks(out.data_checks).empty();
-  const bool blocking = !detail::blocking_checks(out.data_checks_corrected, out.release_camera_suspect).empty();
+  const bool blocking =
+      !detail::blocking_checks(out.data_checks_corrected, out.release_camera_suspect).empty();
   const bool none = out.selected.empty();
   out.status = none && out.nominal_fit.rms_normalised <= kUnexplained && !failed
                    ? AnalysisStatus::kNothingMissing

@@ -372,12 +372,11 @@ void evaluate_candidate(const Runner& run, const Study& s, const AnalyzeOptions&
                detail::fmt_g(o.bic_threshold) + ")";
   else if (!practical)
     // A negative reduction is a rise: "+0.06 %", not "--0.06 %".
-    r.reason = "too small to matter: RMS residual " +
-               std::string(r.rms_reduction < 0 ? "+" : "-") +
-               detail::fmt_g(100 * std::abs(r.rms_reduction), 2) +
-               " % (need > " + detail::fmt_g(100 * o.min_rms_reduction, 2) +
-               " %), distances move " + detail::fmt_g(100 * r.distance_shift_m, 2) +
-               " cm (need > " + detail::fmt_g(100 * o.min_distance_shift_m, 2) + " cm)";
+    r.reason = "too small to matter: RMS residual " + std::string(r.rms_reduction < 0 ? "+" : "-") +
+               detail::fmt_g(100 * std::abs(r.rms_reduction), 2) + " % (need > " +
+               detail::fmt_g(100 * o.min_rms_reduction, 2) + " %), distances move " +
+               detail::fmt_g(100 * r.distance_shift_m, 2) + " cm (need > " +
+               detail::fmt_g(100 * o.min_distance_shift_m, 2) + " cm)";
   else if (!r.plausible)
     r.reason = implausible;
   else if (!blocking.empty() && r.kind() == "physics") {

@@ -164,8 +164,8 @@ TEST_CASE("re-running synth, aero, map, fit --json and analyze --json gives byte
   REQUIRE(stray_temporaries(camp).empty());
 
   // aero: table and reduced folder.
-  const std::string aero = kJavSimOut + " aero " + camp + "/wind_tunnel.csv -o " + (d / "aero.csv") +
-                           " --reduced " + (d / "reduced") + " > /dev/null 2>&1";
+  const std::string aero = kJavSimOut + " aero " + camp + "/wind_tunnel.csv -o " +
+                           (d / "aero.csv") + " --reduced " + (d / "reduced") + " > /dev/null 2>&1";
   REQUIRE(run(aero) == 0);
   const std::string a1 = slurp(d / "aero.csv");
   const auto r1 = snapshot(d / "reduced");
