@@ -60,11 +60,11 @@ if(SKBUILD)
   install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/turbojav_core.pyi DESTINATION . COMPONENT python)
 endif()
 
-# The Python tests (tests/python), run through pytest: one CTest test per file
-# (python:test_report, ...), so that they run beside the C++ tests instead of as one 70 s job at
-# the end of the queue. COST puts them first on a run without timing history (a fresh clone):
-# each starts an interpreter and imports numpy and matplotlib, and they are the suite's longest
-# jobs (test_report 50 s, test_plotting 40 s, measured on 2 cores under load).
+# The Python tests (tests/python), one pytest run: CTest test `python` (label `python`). COST puts
+# it first on a run without timing history (a fresh clone): it is the suite's longest job (70 s),
+# and last in the queue it ran alone on one core. One run, not one per file: per file, each
+# starts an interpreter, imports numpy and matplotlib and rebuilds its fixtures (measured on a
+# clean clone, 2 idle cores: 174 s of CPU per file against 131 s as one run).
 if(TURBOJAV_BUILD_TESTS AND TARGET turbojav_catch_main AND EXISTS ${PROJECT_SOURCE_DIR}/tests/python)
   set(_turbojav_py_env
     "PYTHONPATH=$<TARGET_FILE_DIR:turbojav_py>:${PROJECT_SOURCE_DIR}/python"
@@ -72,14 +72,9 @@ if(TURBOJAV_BUILD_TESTS AND TARGET turbojav_catch_main AND EXISTS ${PROJECT_SOUR
   if(TARGET jav_track)
     list(APPEND _turbojav_py_env "TURBOJAV_JAV_TRACK=$<TARGET_FILE:jav_track>")
   endif()
-  file(GLOB _turbojav_py_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/python/test_*.py)
-  foreach(_test_file IN LISTS _turbojav_py_tests)
-    get_filename_component(_test_stem ${_test_file} NAME_WE)
-    add_test(NAME python:${_test_stem}
-      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${_test_file})
-    set_tests_properties(python:${_test_stem} PROPERTIES LABELS python COST 60
-      ENVIRONMENT "${_turbojav_py_env}")
-  endforeach()
+  add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+    ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(python PROPERTIES LABELS python COST 1000 ENVIRONMENT "${_turbojav_py_env}")
 endif()
 # `pip install .` end to end (builds a second copy of the module: slow, excluded by test.sh).
 if(TURBOJAV_BUILD_TESTS AND EXISTS ${PROJECT_SOURCE_DIR}/tests/python/pip_install_check.py)
