@@ -1,6 +1,6 @@
 // Pass 2 of track_video(): candidates in every frame (colour distance to the background,
-// hysteresis threshold, elongated regions of about the javelin's world length) and one chain of
-// them linked across frames with a constant-velocity gate in the world.
+// hysteresis threshold, elongated regions of about the javelin's world length); static ones
+// dropped. linking.cpp chains them across frames.
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -11,6 +11,8 @@
 #include <functional>
 #include <tuple>
 #include <vector>
+
+#include <Eigen/Dense>
 
 #include "track_passes.hpp"
 #include "turbojav/errors.hpp"
@@ -53,6 +55,7 @@ struct RegionScan {
   cv::Size frame_size;
   double thr_lo, thr_hi;
   std::vector<Candidate>& cands;
+  double min_elongation = kMinElongation;
 
   void consider(const cv::Mat& lab, cv::Point off, int i, cv::Rect box, bool can_split);
   void split(int i, cv::Rect box, const cv::Mat& lab, cv::Point off);
@@ -135,9 +138,9 @@ void RegionScan::consider(const cv::Mat& lab, cv::Point off, int i, cv::Rect box
   // scale: 5.6-6.8 for jav_render's outline at 31 px, but 3.5-4.1 for alt_render's broad
   // trapezoidal fins (13 cm span over 12.5 cm of chord) at 33 px, where a limit of 3.5 lost
   // it in 48 of 123 field frames (bluesky seed 61): kMinElongation sits between the two.
-  constexpr double kMinElongation = 3.2;
+  // Where the chain predicts the javelin (fill_gaps()), min_elongation is kGuidedMinElongation.
   if (cd.length_m < min_len || cd.length_m > o.max_length_fraction * L ||
-      cd.elongation < kMinElongation) {
+      cd.elongation < min_elongation) {
     // A javelin joined to a nearby blob by the low threshold: split the region at the high
     // threshold and try its parts.
     if (can_split) split(i, box, lab, off);
@@ -184,7 +187,8 @@ void RegionScan::split(int i, cv::Rect box, const cv::Mat& lab, cv::Point off) {
 // Candidates of one frame, or of the region `roi` of it (D is then that region's difference
 // image; `stats` the whole frame's, from an earlier search). Positions are in frame pixels.
 FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv::Mat& bg,
-                 const Calibration& cal, const TrackOptions& o, DiffStats* fstats) {
+                 const Calibration& cal, const TrackOptions& o, DiffStats* fstats,
+                 double min_elongation = kMinElongation) {
   const cv::Size frame_size = frame.size();
   FrameData fd;
   // Pass: smoothing and the noise statistics (of the whole frame only; a roi reuses them).
@@ -212,7 +216,8 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
       if (h[c]) seeded[static_cast<size_t>(l[c])] = 1;
   }
   // Pass: each seeded region of a plausible size as a candidate.
-  RegionScan scan{S, D, hi, frame, bg, cal, o, roi, frame_size, thr_lo, thr_hi, fd.cands};
+  RegionScan scan{S,   D,          hi,     frame,  bg,       cal,           o,
+                  roi, frame_size, thr_lo, thr_hi, fd.cands, min_elongation};
   for (int i = 1; i < n; ++i) {
     if (!seeded[static_cast<size_t>(i)] || stats.at<int>(i, cv::CC_STAT_AREA) < 4) continue;
     const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
@@ -232,100 +237,7 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
   return fd;
 }
 
-// Extend a chain from one seed candidate forwards and backwards: constant-velocity prediction
-// in the world and a gate. Returns the pick per frame (-1 none) and the chain's total score.
-std::pair<std::vector<int>, double> chain_from(const std::vector<FrameData>& fr,
-                                               const Calibration& cal, const TrackOptions& o,
-                                               long seed, int seed_idx) {
-  const long n = static_cast<long>(fr.size());
-  std::vector<int> pick(static_cast<size_t>(n), -1);
-  const double dt = 1.0 / cal.fps, L = o.javelin.length_m;
-  const double vgate = o.max_speed_mps * dt;
-  pick[static_cast<size_t>(seed)] = seed_idx;
-  double total = fr[static_cast<size_t>(seed)].cands[static_cast<size_t>(seed_idx)].score;
-  constexpr long kMaxGap = 15;  // frames without a detection before a direction gives up
-  for (int dir : {+1, -1}) {
-    std::vector<std::pair<long, Vec2>> hist{
-        {seed, fr[static_cast<size_t>(seed)].cands[static_cast<size_t>(seed_idx)].c_w}};
-    for (long k = seed + dir; k >= 0 && k < n; k += dir) {
-      const long gap = std::labs(k - hist.back().first);
-      if (gap > kMaxGap) break;
-      Vec2 pred = hist.back().second;
-      double gate = vgate * static_cast<double>(gap) + 0.3 * L;
-      if (hist.size() >= 2) {
-        const auto& a = hist[hist.size() - 2];
-        const auto& b = hist.back();
-        const Vec2 v = (1.0 / static_cast<double>(b.first - a.first)) * (b.second - a.second);
-        pred = b.second + static_cast<double>(k - b.first) * v;
-        gate = 0.25 * L + 0.5 * norm(v) * static_cast<double>(gap) +
-               0.5 * 9.81 * std::pow(gap * dt, 2) + 0.05 * L * static_cast<double>(gap);
-      }
-      int bi = -1;
-      double bc = 1e300;
-      const auto& cs = fr[static_cast<size_t>(k)].cands;
-      for (size_t i = 0; i < cs.size(); ++i) {
-        const double dist = norm(cs[i].c_w - pred);
-        if (dist > gate) continue;
-        const double cost = dist / gate - 0.2 * cs[i].score / cs[0].score;
-        if (cost < bc) {
-          bc = cost;
-          bi = static_cast<int>(i);
-        }
-      }
-      if (bi < 0) continue;
-      pick[static_cast<size_t>(k)] = bi;
-      total += cs[static_cast<size_t>(bi)].score;
-      hist.push_back({k, cs[static_cast<size_t>(bi)].c_w});
-    }
-  }
-  return {pick, total};
-}
-
 }  // namespace
-
-// Pick one candidate (or none, -1) per frame: chains grown from the best-supported seeds (a
-// candidate plus the best candidates near it in the neighbouring frames); the chain with the
-// largest total score wins, so a consistent javelin beats a bird that is sometimes better.
-std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
-                      const TrackOptions& o) {
-  const long n = static_cast<long>(fr.size());
-  const double vgate = o.max_speed_mps / cal.fps, L = o.javelin.length_m;
-  struct Seed {
-    double support;
-    long frame;
-    int idx;
-  };
-  std::vector<Seed> seeds;
-  for (long k = 0; k < n; ++k) {
-    const auto& cs = fr[static_cast<size_t>(k)].cands;
-    for (size_t i = 0; i < std::min<size_t>(cs.size(), 4); ++i) {
-      double sc = cs[i].score;
-      for (long j : {k - 1, k + 1}) {
-        if (j < 0 || j >= n) continue;
-        double b = 0;
-        for (const auto& q : fr[static_cast<size_t>(j)].cands)
-          if (norm(q.c_w - cs[i].c_w) < vgate + 0.3 * L) b = std::max(b, q.score);
-        sc += b;
-      }
-      seeds.push_back({sc, k, static_cast<int>(i)});
-    }
-  }
-  std::sort(seeds.begin(), seeds.end(),
-            [](const Seed& a, const Seed& b) { return a.support > b.support; });
-  std::vector<int> best(static_cast<size_t>(n), -1);
-  double best_total = -1;
-  constexpr size_t kSeeds = 12;
-  for (size_t s = 0; s < std::min(kSeeds, seeds.size()); ++s) {
-    if (best[static_cast<size_t>(seeds[s].frame)] == seeds[s].idx)
-      continue;  // already in the best chain
-    auto [pick, total] = chain_from(fr, cal, o, seeds[s].frame, seeds[s].idx);
-    if (total > best_total) {
-      best_total = total;
-      best = std::move(pick);
-    }
-  }
-  return best;
-}
 
 long drop_static_candidates(std::vector<FrameData>& fr, const Calibration& cal, double L) {
   // The javelin flies at >= ~5 m/s (kMinSpeed_mps): over kStaticWindow_s it moves more than
@@ -409,6 +321,106 @@ std::vector<cv::Rect> search_regions(const std::vector<FrameData>& fr, const std
     roi[i] = r & whole;
   }
   return roi;
+}
+
+namespace {
+
+// Where the chain expects the javelin in frame k: its world centroid from a least-squares
+// polynomial in time (quadratic with >= 4 picks, else linear) through the picked frames within
+// kGapWindow of k, with picks on both sides, or on one side within kMaxExtrapolation frames;
+// the image axis of the nearest pick. False where it cannot.
+bool predict_pick(const std::vector<FrameData>& fr, const std::vector<int>& pick, long k,
+                  Vec2& c_w, Vec2& d_px, double& length_px, double L) {
+  constexpr long kGapWindow = 8, kMaxExtrapolation = 3;
+  const long n = static_cast<long>(fr.size());
+  std::vector<long> ks;
+  long before = 0, after = 0, nearest = -1;
+  for (long j = std::max(0L, k - kGapWindow); j <= std::min(n - 1, k + kGapWindow); ++j) {
+    if (j == k || pick[static_cast<size_t>(j)] < 0) continue;
+    ks.push_back(j);
+    (j < k ? before : after) += 1;
+    if (nearest < 0 || std::labs(j - k) < std::labs(nearest - k)) nearest = j;
+  }
+  if (ks.size() < 3) return false;
+  if ((before == 0 || after == 0) && std::labs(nearest - k) > kMaxExtrapolation) return false;
+  const int deg = ks.size() >= 4 ? 2 : 1;
+  Eigen::MatrixXd A(static_cast<long>(ks.size()), deg + 1);
+  Eigen::MatrixXd b(static_cast<long>(ks.size()), 2);
+  for (size_t i = 0; i < ks.size(); ++i) {
+    const double u = static_cast<double>(ks[i] - k);
+    for (int p = 0; p <= deg; ++p) A(static_cast<long>(i), p) = std::pow(u, p);
+    const Candidate& c = fr[static_cast<size_t>(ks[i])].cands[static_cast<size_t>(pick[static_cast<size_t>(ks[i])])];
+    b(static_cast<long>(i), 0) = c.c_w.x;
+    b(static_cast<long>(i), 1) = c.c_w.y;
+  }
+  const Eigen::MatrixXd coef = A.colPivHouseholderQr().solve(b);
+  c_w = {coef(0, 0), coef(0, 1)};
+  const Candidate& cn = fr[static_cast<size_t>(nearest)].cands[static_cast<size_t>(pick[static_cast<size_t>(nearest)])];
+  d_px = cn.d_px;
+  length_px = cn.length_px(L);
+  return std::isfinite(c_w.x) && std::isfinite(c_w.y);
+}
+
+}  // namespace
+
+long fill_gaps(const std::string& video_path, const cv::Mat& bg,
+               std::vector<DiffStats>& dstats, const Calibration& cal, const TrackOptions& o,
+               std::vector<FrameData>& fr, std::vector<int>& pick) {
+  const long n = static_cast<long>(fr.size());
+  const double L = o.javelin.length_m;
+  const cv::Rect whole(0, 0, bg.cols, bg.rows);
+  // The gate: the prediction's error over a gap of a few frames (a quarter length) plus the
+  // centroid's own shift along the body when the silhouette changes.
+  constexpr double kGate = 0.25;
+  // Each pass decodes the video once, in order: a frame filled extends the prediction to the
+  // next ones at once (forwards), backwards by kMaxExtrapolation frames per pass.
+  constexpr int kMaxPasses = 4;
+  long filled = 0;
+  std::vector<char> tried(static_cast<size_t>(n), 0);
+  for (int pass = 0; pass < kMaxPasses; ++pass) {
+    cv::VideoCapture cap(video_path, cv::CAP_FFMPEG);
+    if (!cap.isOpened()) throw DataError(video_path, 0, "cannot re-open the video");
+    long filled_now = 0;
+    cv::Mat frame, D;
+    for (long k = 0; k < n && cap.grab(); ++k) {
+      if (pick[static_cast<size_t>(k)] >= 0 || tried[static_cast<size_t>(k)]) continue;
+      Vec2 c_w, d_px, c_px;
+      double l_px = 0;
+      if (!predict_pick(fr, pick, k, c_w, d_px, l_px, L)) continue;
+      try {
+        c_px = to_pixel(cal, c_w);
+      } catch (const std::exception&) {
+        continue;
+      }
+      const int half = static_cast<int>(std::ceil(0.9 * l_px + 16));
+      const cv::Rect r = cv::Rect(static_cast<int>(c_px.x) - half,
+                                  static_cast<int>(c_px.y) - half, 2 * half, 2 * half) &
+                         whole;
+      if (r.area() <= 0 || !cap.retrieve(frame)) continue;
+      tried[static_cast<size_t>(k)] = 1;  // a prediction searched once is not searched again
+      frame = to_bgr(frame);
+      colour_distance(frame, bg, r, D);
+      FrameData got = detect(D, r, frame, bg, cal, o, &dstats[static_cast<size_t>(k)],
+                             kGuidedMinElongation);
+      int best = -1;
+      double bd = kGate * L;
+      for (size_t i = 0; i < got.cands.size(); ++i) {
+        const double dist = norm(got.cands[i].c_w - c_w);
+        if (dist < bd) {
+          bd = dist;
+          best = static_cast<int>(i);
+        }
+      }
+      if (best < 0) continue;
+      auto& cs = fr[static_cast<size_t>(k)].cands;
+      cs.push_back(std::move(got.cands[static_cast<size_t>(best)]));
+      pick[static_cast<size_t>(k)] = static_cast<int>(cs.size()) - 1;
+      ++filled_now;
+    }
+    filled += filled_now;
+    if (filled_now == 0) break;
+  }
+  return filled;
 }
 
 void debug_candidates(int round, const std::vector<FrameData>& fr, const std::vector<int>& pick) {

@@ -4,8 +4,10 @@
 //   background.cpp   pass 1: decode, keep evenly spread samples, per-pixel median background;
 //                    later rounds leave out the javelin found in each sample (inpainting where
 //                    it covers a pixel in every sample)
-//   detection.cpp    pass 2: colour distance, hysteresis threshold, candidates; one chain of
-//                    candidates linked across frames in the world
+//   detection.cpp    pass 2: colour distance, hysteresis threshold, candidates; static ones
+//                    dropped; frames the chain skipped searched again where it predicts them
+//   linking.cpp      one chain of candidates across frames, whose motion a thrown body can
+//                    have (it falls with gravity), joined by the segments on its trajectory
 //   measurement.cpp  the picked candidate's axis and two ends on a strip along it (sub-pixel)
 //   orientation.cpp  tip vs tail: a continuous direction, one sign per run of frames
 //   placement.cpp    the centre of mass by geometry from the ends, the two ends' estimates
@@ -102,15 +104,28 @@ std::vector<FrameData> detect_all(const std::string& video_path, long nframes, c
                                   const std::vector<cv::Rect>& roi, std::vector<DiffStats>& dstats,
                                   const Calibration& cal, const TrackOptions& o,
                                   double* noise_sigma);
+/// Birds and leaves have axis ratios <= 3; the javelin's region >= 3.5 at >= 30 px, except
+/// where block noise or broad fins widen it (RegionScan::consider).
+constexpr double kMinElongation = 3.2;
+/// Where the chain predicts the javelin (within a quarter length), a region of its length needs
+/// only this axis ratio: alt_render's javelin at 33 px with its fins seen broadside, joined to
+/// the H.264 block noise around it, measures 2.0-3.1 (bluesky seed 61: 24 of 123 frames).
+constexpr double kGuidedMinElongation = 2.0;
+/// Frames without a pick where the chain predicts the javelin (a polynomial in time through
+/// the picks within 8 frames, on both sides or <= 3 frames past them): searched again around
+/// the prediction with the frame's thresholds and kGuidedMinElongation; the candidate nearest
+/// the prediction, within 0.25 L, becomes the pick. Up to 4 passes over the video (a filled
+/// frame predicts the next). Returns the number of frames filled.
+long fill_gaps(const std::string& video_path, const cv::Mat& bg, std::vector<DiffStats>& dstats,
+               const Calibration& cal, const TrackOptions& o, std::vector<FrameData>& fr,
+               std::vector<int>& pick);
 /// Candidates linked per frame at most (detect() keeps twice as many for the next step).
 constexpr size_t kMaxLinked = 30;
 /// Drop the candidates that stay in place (another candidate within 0.15 L in the world
 /// 0.045 s before and after), then keep the kMaxLinked best of each frame. Returns the number
 /// dropped.
 long drop_static_candidates(std::vector<FrameData>& fr, const Calibration& cal, double L);
-/// One candidate (or none, -1) per frame: the best-scoring chain linked across frames.
-std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
-                      const TrackOptions& o);
+
 /// The search regions of the next round: each picked candidate's crop widened (whole frame
 /// where nothing was picked).
 std::vector<cv::Rect> search_regions(const std::vector<FrameData>& fr, const std::vector<int>& pick,
@@ -122,6 +137,37 @@ void debug_candidates(int round, const std::vector<FrameData>& fr, const std::ve
 /// when no sample had a pick (bg unchanged).
 int refine_background(const BackgroundSamples& bs, const std::vector<FrameData>& fr,
                       const std::vector<int>& pick, double L, const cv::Mat& bg0, cv::Mat& bg);
+
+// ---- linking.cpp -----------------------------------------------------------------------------
+
+/// The vertical acceleration of a chain's world centroids (robust quadratic in time); known
+/// only with >= kMinMotionFrames picks over >= kMinMotionSpan_s and an sd <= g / 3.
+struct ChainMotion {
+  bool known = false;
+  long n = 0;                 ///< frames picked
+  double accel_y_mps2 = kNaN;  ///< fitted vertical acceleration (world y up)
+  double sd_mps2 = kNaN;       ///< its sd from the fit's robust residual scale
+  double speed_mps = kNaN;     ///< speed at the chain's mid time
+};
+constexpr long kMinMotionFrames = 8;
+constexpr double kMinMotionSpan_s = 0.1;
+/// A thrown javelin's aerodynamic force over its weight at the speeds of a throw (<= 30 m/s:
+/// 0.5 rho V^2 S (|Cl| + Cd) / m ~ 2 m/s^2 for the turbo-jav, 1.09e-3 m^2, 0.307 kg, Cl + Cd
+/// ~ 1.5): the vertical acceleration of its centroid is -g within this (plus 3 sd of the fit).
+constexpr double kMaxAeroAccel_mps2 = 3.0;
+/// A javelin in flight moves at >= ~5 m/s (drop_static_candidates() assumes it too); a chain
+/// slower than this is a person walking, a bird sitting, foliage.
+constexpr double kMinFlightSpeed_mps = 4.0;
+ChainMotion chain_motion(const std::vector<FrameData>& fr, const std::vector<int>& pick,
+                         double fps, double L);
+/// True when the chain's centroids fall with gravity at a flight's speed (or its motion is too
+/// short to judge).
+bool motion_plausible(const ChainMotion& m);
+/// One candidate (or none, -1) per frame: the best-scoring chain linked across frames among
+/// those whose motion is plausible (the best of all if none is), joined by the chains of the
+/// frames it leaves free that lie on its trajectory (a javelin lost for a while mid-flight).
+std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
+                      const TrackOptions& o);
 
 // ---- measurement.cpp -------------------------------------------------------------------------
 

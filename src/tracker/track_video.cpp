@@ -142,6 +142,9 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
           " pixels in every background sample: background filled in from around them");
   }
   bs.samples.clear();
+  // Frames the chain skipped where it predicts the javelin: searched again there.
+  const long n_filled = fill_gaps(video_path, bg, dstats, cal, o, fr, pick);
+  if (debug) std::fprintf(stderr, "fill_gaps: %ld frames\n", n_filled);
 
   // Measurement of the picked candidates, tip vs tail, placement by geometry.
   std::vector<Raw> raw = measure_picked(fr, pick, cal, L, res.width_px, res.height_px);
