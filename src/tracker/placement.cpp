@@ -79,6 +79,11 @@ long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir,
       q *= 0.3;
     }
     const Vec2 com = tip - o.javelin.com_from_tip_m * e;
+    // The frame's measured systematic parts [px] are handed to assign_sigmas() in the sigma
+    // fields, which it replaces by the sigmas in metres and radians (NaN: not measured).
+    f.sigma_along_m = r.m.sys_along_px;
+    f.sigma_cross_m = r.m.sys_cross_px;
+    f.sigma_phi_rad = r.m.sys_phi_px;
     f.x_m = com.x;
     f.y_m = com.y;
     f.phi_rad = std::atan2(e.y, e.x);
@@ -557,6 +562,15 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
   // pooled z 0.45 (release) / 0.52 (field) on 10 jav_render clips of seeds 47 and 53 (755
   // frames); recomputing their sigmas with S in place of 0.5 px (the terms add in quadrature)
   // gives z 0.93 / 0.86 at 0.2 px, and 1.04 on four alt_render clips of seed 61 (README).
+  // These are floors now (issue #15, measured per frame): each frame's own systematic part is
+  // the larger of the floor and what its measurement says (Measure::sys_*_px, left in the sigma
+  // fields by place_frames(); NaN or <= 0: the floor): along, the silhouette fit's misfit times
+  // the edge width (refit_ends); across, the cross-section centre's sensitivity to its weighting
+  // cap; attitude, the centres' scatter about the axis line (cross_systematics(),
+  // measurement.cpp). On jav_render, whose outline the fit models, the measured parts are mostly
+  // below the floors; on alt_render (unsharp-mask halo, other ogive, a tube shaded from above)
+  // they are not: pooled z on its release clips of seeds 61 and 67 along / across / attitude
+  // 1.85 / 2.71 / 1.54 with the floors alone (README).
   constexpr double kSysAlong_px = 0.15, kSysCross_px = 0.05, kSysPhi_px = 0.2;
   constexpr double kPartialFactor = 2.0;
   // Too few frames for a scatter: this many pixels instead.
@@ -601,6 +615,12 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
       f.sigma_along_m = f.sigma_cross_m = f.sigma_phi_rad = kNaN;
       continue;
     }
+    auto measured = [](double floor_px, double v_px) {
+      return std::isfinite(v_px) && v_px > floor_px ? v_px : floor_px;
+    };
+    const double sys_a_px = measured(kSysAlong_px, f.sigma_along_m),
+                 sys_c_px = measured(kSysCross_px, f.sigma_cross_m),
+                 sys_p_px = measured(kSysPhi_px, f.sigma_phi_rad);
     const double lpx = std::isfinite(L_px[k]) && L_px[k] > 1.0 ? L_px[k] : 1.0;
     const double m_px = L / lpx;  // metres per pixel along the javelin
     auto one = [&](double s, double sys_px, double fallback_px, double scale, double r, bool ok) {
@@ -610,12 +630,12 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
       if (f.partial) sg *= kPartialFactor;
       return std::max(sg, 1e-6 * scale);
     };
-    f.sigma_along_m = one(s_a, kSysAlong_px, kFallbackAlong_px, m_px, r_a[k], ok_a[k]);
+    f.sigma_along_m = one(s_a, sys_a_px, kFallbackAlong_px, m_px, r_a[k], ok_a[k]);
     // An inconsistent frame: one end may be off by as much as the length is, and the frame is
     // placed from one end or the midpoint; half the length's deviation is its scale.
     if (f.inconsistent && std::isfinite(f.length_m))
       f.sigma_along_m = std::hypot(f.sigma_along_m, 0.5 * (f.length_m - L - ext_m));
-    f.sigma_cross_m = one(s_c, kSysCross_px, kFallbackCross_px, m_px, r_c[k], ok_c[k]);
+    f.sigma_cross_m = one(s_c, sys_c_px, kFallbackCross_px, m_px, r_c[k], ok_c[k]);
     // Through a distorting lens the javelin's image is curved while the strip it is measured on
     // is straight: the image's sagitta (its middle's distance from the chord of its ends,
     // recorded pixels, from the lens model) is a cross-axis offset the scatter does not see.
@@ -630,7 +650,7 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
       } catch (const std::exception&) {
       }
     }
-    f.sigma_phi_rad = one(s_p, kSysPhi_px, kFallbackPhi_px, 1.0 / lpx, r_p[k], ok_p[k]);
+    f.sigma_phi_rad = one(s_p, sys_p_px, kFallbackPhi_px, 1.0 / lpx, r_p[k], ok_p[k]);
     // An inconsistent frame's attitude: at least the flagging threshold (kOutlier sds) off.
     // (Applied after the scatter's value; before, it was overwritten by it.)
     if (f.inconsistent && std::isfinite(s_p))

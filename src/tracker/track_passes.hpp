@@ -144,6 +144,10 @@ struct Measure {
   // the centre of mass along the axis from its curvature [px].
   bool fitted = false;
   double fit_blur_px = kNaN, fit_sd_com_px = kNaN, fit_length_px = kNaN, fit_misfit = kNaN;
+  // The frame's measured systematic parts of its sigmas [px] (measure(), refit_ends(); NaN when
+  // not measured): along the axis, across it, and over the length (attitude). See
+  // assign_sigmas() in placement.cpp.
+  double sys_along_px = kNaN, sys_cross_px = kNaN, sys_phi_px = kNaN;
 };
 
 /// The measured silhouette of one frame: pixels and world ends.
