@@ -328,14 +328,18 @@ bool fit_axis_correction(const Strip& sp, double s_a, double s_b, double& a, dou
 //   moves its centre when the cap on the weights changes; the median over the sections of
 //   (centre at half the cap) - (centre at the cap), times kCapGain, is taken as the offset
 //   the edges cannot resolve. On the alt_render release clips of seeds 61 and 67 the needed
-//   systematic part (pooled z = 1 per clip) was 2-4.5 x this median where it is large (evening,
-//   woods: median 0.06-0.15 px, cross-axis mean +0.21..+0.38 px); kCapGain = 2.5 keeps the
-//   pooled z of both renderers' development clips in [0.7, 1.5] (README).
+//   systematic part (for z = 1 per clip) was 2-4.5 x this median where it is large (evening,
+//   woods: median 0.06-0.15 px, cross-axis mean +0.21..+0.38 px); kCapGain = 2 (3: jav_render's
+//   pooled z across 0.67, 2.5: 0.68; 2: 0.70 and alt_render's 1.43) is the largest that keeps
+//   the pooled z of both renderers' development clips in [0.7, 1.5] (README). jav_render's
+//   javelin, evenly shaded, measures 0.00-0.02 px (most frames at the 0.05 px floor).
 // - attitude: the robust sd of the centres about the line, kSlopeGain x (the slope's sd over the
 //   length for residuals correlated over ~2.4 px: sqrt(12 / N_eff) / 0.8 with N_eff = 0.8 L /
 //   2.4 px sections; the point spread of ~1.5 px and the half-pixel samples that share pixels).
 //   Random noise in the centres is also in the frame-to-frame scatter; only a residual that
-//   exceeds the 0.2 px floor of assign_sigmas() counts.
+//   exceeds the 0.2 px floor of assign_sigmas() counts. The gain, as the correlation length,
+//   is set from the development clips: 1.0 (residuals correlated over a tube's diameter) gave
+//   pooled z 1.16 on alt_render but 0.62 on jav_render, 0.6 gives 1.41 and 0.71.
 void cross_systematics(const Strip& sp, double s_a, double s_b, Measure& m) {
   constexpr double kCapGain = 2.0, kSlopeGain = 0.6;
   double a = 0, b = 0;
@@ -745,9 +749,15 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
     // the 0.15 px floor of assign_sigmas()), 0.034-0.09 x 4.5-13 px = 0.17-1.1 px on
     // alt_render, whose unsharp-mask halo and longer ogive the outline does not model (README).
     // Also for a frame whose fit is rejected (misfit above kMaxMisfit): its flank ends are no
-    // better than the outline describes its profile.
-    if (std::isfinite(f.misfit) && std::isfinite(f.blur_px) && f.blur_px >= 0)
-      m.sys_along_px = f.misfit * (f.blur_px + kPsf_px);
+    // better than the outline describes its profile. The profile's own noise (1 / snr of the
+    // silhouette's peak: the body level over one sample's noise, measure_ends()) is random and
+    // already in the frame-to-frame scatter; only the misfit beyond it, in quadrature, counts
+    // (without this, field dusk seed 47, snr ~10-20, had pooled z along 0.52).
+    if (std::isfinite(f.misfit) && std::isfinite(f.blur_px) && f.blur_px >= 0) {
+      const double noise_rel = m.snr > 0 ? 1.0 / m.snr : 0.0;
+      m.sys_along_px = std::sqrt(std::max(0.0, f.misfit * f.misfit - noise_rel * noise_rel)) *
+                       (f.blur_px + kPsf_px);
+    }
     if (!f.ok || std::fabs(f.s_tip_px - s_flank) > kMaxShift * in.length_prior_px ||
         !(f.misfit <= kMaxMisfit))
       continue;

@@ -1027,3 +1027,72 @@ TEST_CASE("static candidates are dropped before linking, a moving javelin is kep
     }
   }
 }
+
+TEST_CASE("sigmas: a frame's measured systematic parts replace the floors only where larger",
+          "[tracker][unit]") {
+  // assign_sigmas() adds the systematic part in quadrature to the random part (the scatter
+  // about the neighbours' quadratic, the same for both runs below, as are the outlier terms),
+  // at the frame's own image scale m = L / (its length in pixels): for a frame whose measured
+  // part S exceeds the floor F, sigma^2 - sigma_floor^2 = (S^2 - F^2) m^2 exactly; a measured
+  // part below the floor, NaN or absent (0: a track not made by place_frames) leaves the floor.
+  // Floors 0.15 / 0.05 / 0.2 px (along / across / attitude over the length).
+  constexpr double kFloorAlong_px = 0.15, kFloorCross_px = 0.05, kFloorPhi_px = 0.2;
+  constexpr double kRelTol = 1e-9;  // the same arithmetic twice, up to rounding
+  const Calibration cal = read_calibration_json(sample("sample_release.calib.json"));
+  const auto c0 = cal.to_world(320.0, 256.0);  // the image centre (640 x 512)
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> N(0.0, 1.0);
+  constexpr double L = 0.696;
+  TrackResult floors;
+  for (long i = 0; i < 60; ++i) {
+    TrackedFrame f;
+    f.frame = i;
+    f.t_s = i / 500.0;
+    const double t = f.t_s;
+    f.phi_rad = deg_to_rad(35.0) - 3.0 * t + deg_to_rad(0.01) * N(rng);
+    f.x_m = c0[0] - 0.2 + 12.0 * t + 5e-5 * N(rng);
+    f.y_m = c0[1] + 7.0 * t - 4.905 * t * t + 5e-5 * N(rng);
+    f.length_m = L;
+    f.quality = 1.0;
+    floors.frames.push_back(f);
+  }
+  TrackResult measured = floors;
+  constexpr long kBig = 30, kSmall = 31, kNan = 32;
+  auto set = [&](long i, double a_px, double c_px, double p_px) {
+    TrackedFrame& f = measured.frames[static_cast<size_t>(i)];
+    f.sigma_along_m = a_px;
+    f.sigma_cross_m = c_px;
+    f.sigma_phi_rad = p_px;
+  };
+  set(kBig, 1.0, 0.4, 0.8);
+  set(kSmall, 0.1, 0.01, 0.1);
+  set(kNan, std::nan(""), std::nan(""), std::nan(""));
+  const track_detail::RunCheck none;
+  track_detail::assign_sigmas(floors, cal, L, 0.0, none);
+  track_detail::assign_sigmas(measured, cal, L, 0.0, none);
+  for (long i = 0; i < 60; ++i) {
+    CAPTURE(i);
+    const TrackedFrame &a = floors.frames[static_cast<size_t>(i)],
+                       &b = measured.frames[static_cast<size_t>(i)];
+    REQUIRE(std::isfinite(b.sigma_along_m));
+    REQUIRE(std::isfinite(b.sigma_cross_m));
+    REQUIRE(std::isfinite(b.sigma_phi_rad));
+    if (i != kBig) {
+      CHECK_THAT(b.sigma_along_m, WithinRel(a.sigma_along_m, kRelTol));
+      CHECK_THAT(b.sigma_cross_m, WithinRel(a.sigma_cross_m, kRelTol));
+      CHECK_THAT(b.sigma_phi_rad, WithinRel(a.sigma_phi_rad, kRelTol));
+      continue;
+    }
+    const track_detail::Vec2 p{b.x_m, b.y_m}, e{std::cos(b.phi_rad), std::sin(b.phi_rad)};
+    const double l_px = track_detail::norm(track_detail::to_pixel(cal, p + (0.5 * L) * e) -
+                                           track_detail::to_pixel(cal, p - (0.5 * L) * e));
+    const double m = L / l_px;
+    auto diff = [](double s1, double s0) { return s1 * s1 - s0 * s0; };
+    CHECK_THAT(diff(b.sigma_along_m, a.sigma_along_m),
+               WithinRel((1.0 - kFloorAlong_px * kFloorAlong_px) * m * m, kRelTol));
+    CHECK_THAT(diff(b.sigma_cross_m, a.sigma_cross_m),
+               WithinRel((0.16 - kFloorCross_px * kFloorCross_px) * m * m, kRelTol));
+    CHECK_THAT(diff(b.sigma_phi_rad, a.sigma_phi_rad),
+               WithinRel((0.64 - kFloorPhi_px * kFloorPhi_px) / (l_px * l_px), kRelTol));
+  }
+}
