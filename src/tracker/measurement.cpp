@@ -747,7 +747,8 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
     // of width w = blur + point spread moves that edge by about misfit x w (the profile's slope
     // there is peak / w). Measured: 0.005-0.02 x 3-7 px = 0.02-0.13 px on jav_render (below
     // the 0.15 px floor of assign_sigmas()), 0.034-0.09 x 4.5-13 px = 0.17-1.1 px on
-    // alt_render, whose unsharp-mask halo and longer ogive the outline does not model (README).
+    // alt_render, whose fins (trapezoidal, spinning), rubber tip and unsharp mask the outline
+    // does not model (README).
     // Also for a frame whose fit is rejected (misfit above kMaxMisfit): its flank ends are no
     // better than the outline describes its profile. The profile's own noise (1 / snr of the
     // silhouette's peak: the body level over one sample's noise, measure_ends()) is random and

@@ -568,8 +568,8 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
   // the edge width (refit_ends); across, the cross-section centre's sensitivity to its weighting
   // cap; attitude, the centres' scatter about the axis line (cross_systematics(),
   // measurement.cpp). On jav_render, whose outline the fit models, the measured parts are mostly
-  // below the floors; on alt_render (unsharp-mask halo, other ogive, a tube shaded from above)
-  // they are not: pooled z on its release clips of seeds 61 and 67 along / across / attitude
+  // below the floors; on alt_render (other fins and tip, an unsharp mask, a tube shaded from
+  // above) they are not: pooled z on its release clips of seeds 61 and 67 along / across / attitude
   // 1.85 / 2.71 / 1.54 with the floors alone (README).
   constexpr double kSysAlong_px = 0.15, kSysCross_px = 0.05, kSysPhi_px = 0.2;
   constexpr double kPartialFactor = 2.0;
