@@ -64,18 +64,12 @@ std::pair<std::vector<int>, double> chain_from(const std::vector<FrameData>& fr,
   return {pick, total};
 }
 
-
-}  // namespace
-
-namespace {
-
 // Robust least-squares quadratic v = c0 + c1 tau + c2 tau^2 (tau = t - tm): Tukey's biweight at
 // 4.685 robust sds, 4 rounds, the sd at least `min_scale` (a region's centroid moves along the
 // body as its silhouette changes), so that a few frames picked on something else do not set the
 // answer. sd_c2 from the robust scale and the weighted normal matrix; false if singular.
 bool robust_quadratic(const std::vector<double>& t, const std::vector<double>& v, double tm,
-                      double min_scale, Eigen::Vector3d& coef, double& sd_c2,
-                      Eigen::Matrix3d* cov = nullptr) {
+                      double min_scale, Eigen::Vector3d& coef, double& sd_c2) {
   const long n = static_cast<long>(t.size());
   Eigen::MatrixXd A(n, 3);
   Eigen::VectorXd b(n), w = Eigen::VectorXd::Ones(n);
@@ -101,59 +95,20 @@ bool robust_quadratic(const std::vector<double>& t, const std::vector<double>& v
       w(i) = std::fabs(z) < 1 ? (1 - z * z) * (1 - z * z) : 0.0;
     }
   }
-  const Eigen::Matrix3d Ni = N.inverse();
-  sd_c2 = scale * std::sqrt(std::max(0.0, Ni(2, 2)));
-  if (cov) *cov = scale * scale * Ni;
+  sd_c2 = scale * std::sqrt(std::max(0.0, N.inverse()(2, 2)));
   return true;
 }
 
-}  // namespace
-
-ChainMotion chain_motion(const std::vector<FrameData>& fr, const std::vector<int>& pick,
-                         double fps, double L) {
-  ChainMotion m;
-  std::vector<double> t, x, y;
-  for (size_t k = 0; k < pick.size(); ++k)
-    if (pick[k] >= 0) {
-      const Vec2 c = fr[k].cands[static_cast<size_t>(pick[k])].c_w;
-      t.push_back(static_cast<double>(k) / fps);
-      x.push_back(c.x);
-      y.push_back(c.y);
-    }
-  m.n = static_cast<long>(t.size());
-  if (m.n < kMinMotionFrames || t.back() - t.front() < kMinMotionSpan_s) return m;
-  const double tm = 0.5 * (t.front() + t.back());
-  Eigen::Vector3d cx, cy;
-  double sdx = 0, sdy = 0;
-  if (!robust_quadratic(t, x, tm, 0.02 * L, cx, sdx) ||
-      !robust_quadratic(t, y, tm, 0.02 * L, cy, sdy))
-    return m;
-  m.accel_y_mps2 = 2 * cy(2);
-  m.sd_mps2 = 2 * sdy;
-  m.speed_mps = std::hypot(cx(1), cy(1));
-  // Judged only where the fit tells a fall with gravity from level flight at 3 sd.
-  m.known = m.sd_mps2 <= kStandardGravity_mps2 / 3;
-  return m;
-}
-
-bool motion_plausible(const ChainMotion& m) {
-  if (!m.known) return true;
-  return m.speed_mps >= kMinFlightSpeed_mps &&
-         std::fabs(m.accel_y_mps2 + kStandardGravity_mps2) <= kMaxAeroAccel_mps2 + 3 * m.sd_mps2;
-}
-
-namespace {
-
-// The chain's centroids as a robust quadratic in time (x and y), for predicting other frames.
+// The chain's centroids as a robust quadratic in time, x and y (robust_quadratic(), the scale at
+// least 0.02 L: a region's centroid moves along the body as its silhouette changes); ok with
+// >= kMinMotionFrames picks.
 struct ChainFit {
   bool ok = false;
-  double tm = 0;
+  long n = 0;
+  double tm = 0, span_s = 0, sd_cy2 = 0;
   Eigen::Vector3d cx, cy;
-  Eigen::Matrix3d covx, covy;
-  // Predicted centroid at time t and the sd of that prediction (the larger of x and y).
-  Vec2 at(double t, double* sd) const {
+  Vec2 at(double t) const {
     const Eigen::Vector3d ph(1.0, t - tm, (t - tm) * (t - tm));
-    if (sd) *sd = std::sqrt(std::max(ph.dot(covx * ph), ph.dot(covy * ph)));
     return {ph.dot(cx), ph.dot(cy)};
   }
 };
@@ -169,13 +124,38 @@ ChainFit fit_chain(const std::vector<FrameData>& fr, const std::vector<int>& pic
       x.push_back(c.x);
       y.push_back(c.y);
     }
-  if (t.size() < static_cast<size_t>(kMinMotionFrames)) return f;
+  f.n = static_cast<long>(t.size());
+  if (f.n < kMinMotionFrames) return f;
   f.tm = 0.5 * (t.front() + t.back());
-  double sdx = 0, sdy = 0;
-  f.ok = robust_quadratic(t, x, f.tm, 0.02 * L, f.cx, sdx, &f.covx) &&
-         robust_quadratic(t, y, f.tm, 0.02 * L, f.cy, sdy, &f.covy);
+  f.span_s = t.back() - t.front();
+  double sdx = 0;
+  f.ok = robust_quadratic(t, x, f.tm, 0.02 * L, f.cx, sdx) &&
+         robust_quadratic(t, y, f.tm, 0.02 * L, f.cy, f.sd_cy2);
   return f;
 }
+
+}  // namespace
+
+ChainMotion chain_motion(const std::vector<FrameData>& fr, const std::vector<int>& pick,
+                         double fps, double L) {
+  ChainMotion m;
+  const ChainFit f = fit_chain(fr, pick, fps, L);
+  m.n = f.n;
+  if (!f.ok || f.span_s < kMinMotionSpan_s) return m;
+  m.accel_y_mps2 = 2 * f.cy(2);
+  m.sd_mps2 = 2 * f.sd_cy2;
+  m.speed_mps = std::hypot(f.cx(1), f.cy(1));
+  // Judged only where the fit tells a fall with gravity from level flight at 3 sd.
+  m.known = m.sd_mps2 <= kStandardGravity_mps2 / 3;
+  return m;
+}
+bool motion_plausible(const ChainMotion& m) {
+  if (!m.known) return true;
+  return m.speed_mps >= kMinFlightSpeed_mps &&
+         std::fabs(m.accel_y_mps2 + kStandardGravity_mps2) <= kMaxAeroAccel_mps2 + 3 * m.sd_mps2;
+}
+
+namespace {
 
 // The part of chain `seg` in frames `merged` leaves free, if the two lie on one trajectory: a
 // robust quadratic in time fitted to their union leaves the median distance of each part's
@@ -203,7 +183,7 @@ bool on_trajectory(const std::vector<FrameData>& fr, const std::vector<int>& mer
   for (size_t k = 0; k < joined.size(); ++k) {
     if (joined[k] < 0) continue;
     const double d = norm(fr[k].cands[static_cast<size_t>(joined[k])].c_w -
-                          f.at(static_cast<double>(k) / fps, nullptr));
+                          f.at(static_cast<double>(k) / fps));
     (seg[k] >= 0 ? d_seg : d_merged).push_back(d);
   }
   return upper_median(d_seg) <= kSegmentGate * L && upper_median(d_merged) <= kSegmentGate * L;
