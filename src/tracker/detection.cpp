@@ -378,6 +378,15 @@ long fill_gaps(const std::string& video_path, const cv::Mat& bg,
   long filled = 0;
   std::vector<char> tried(static_cast<size_t>(n), 0);
   for (int pass = 0; pass < kMaxPasses; ++pass) {
+    // No decoding unless some frame is to be searched (a clip found in every frame costs nothing).
+    bool any = false;
+    for (long k = 0; k < n && !any; ++k) {
+      Vec2 c_w, d_px;
+      double l_px = 0;
+      any = pick[static_cast<size_t>(k)] < 0 && !tried[static_cast<size_t>(k)] &&
+            predict_pick(fr, pick, k, c_w, d_px, l_px, L);
+    }
+    if (!any) break;
     cv::VideoCapture cap(video_path, cv::CAP_FFMPEG);
     if (!cap.isOpened()) throw DataError(video_path, 0, "cannot re-open the video");
     long filled_now = 0;
