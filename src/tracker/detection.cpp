@@ -328,9 +328,9 @@ namespace {
 // Where the chain expects the javelin in frame k: its world centroid from a least-squares
 // polynomial in time (quadratic with >= 4 picks, else linear) through the picked frames within
 // kGapWindow of k, with picks on both sides, or on one side within kMaxExtrapolation frames;
-// the image axis of the nearest pick. False where it cannot.
+// the javelin's length in pixels at the nearest pick. False where it cannot.
 bool predict_pick(const std::vector<FrameData>& fr, const std::vector<int>& pick, long k,
-                  Vec2& c_w, Vec2& d_px, double& length_px, double L) {
+                  Vec2& c_w, double& length_px, double L) {
   constexpr long kGapWindow = 8, kMaxExtrapolation = 3;
   const long n = static_cast<long>(fr.size());
   std::vector<long> ks;
@@ -343,21 +343,22 @@ bool predict_pick(const std::vector<FrameData>& fr, const std::vector<int>& pick
   }
   if (ks.size() < 3) return false;
   if ((before == 0 || after == 0) && std::labs(nearest - k) > kMaxExtrapolation) return false;
+  auto picked = [&](long j) -> const Candidate& {
+    return fr[static_cast<size_t>(j)].cands[static_cast<size_t>(pick[static_cast<size_t>(j)])];
+  };
   const int deg = ks.size() >= 4 ? 2 : 1;
   Eigen::MatrixXd A(static_cast<long>(ks.size()), deg + 1);
   Eigen::MatrixXd b(static_cast<long>(ks.size()), 2);
   for (size_t i = 0; i < ks.size(); ++i) {
     const double u = static_cast<double>(ks[i] - k);
     for (int p = 0; p <= deg; ++p) A(static_cast<long>(i), p) = std::pow(u, p);
-    const Candidate& c = fr[static_cast<size_t>(ks[i])].cands[static_cast<size_t>(pick[static_cast<size_t>(ks[i])])];
+    const Candidate& c = picked(ks[i]);
     b(static_cast<long>(i), 0) = c.c_w.x;
     b(static_cast<long>(i), 1) = c.c_w.y;
   }
   const Eigen::MatrixXd coef = A.colPivHouseholderQr().solve(b);
   c_w = {coef(0, 0), coef(0, 1)};
-  const Candidate& cn = fr[static_cast<size_t>(nearest)].cands[static_cast<size_t>(pick[static_cast<size_t>(nearest)])];
-  d_px = cn.d_px;
-  length_px = cn.length_px(L);
+  length_px = picked(nearest).length_px(L);
   return std::isfinite(c_w.x) && std::isfinite(c_w.y);
 }
 
@@ -378,13 +379,13 @@ long fill_gaps(const std::string& video_path, const cv::Mat& bg,
   long filled = 0;
   std::vector<char> tried(static_cast<size_t>(n), 0);
   for (int pass = 0; pass < kMaxPasses; ++pass) {
-    // No decoding unless some frame is to be searched (a clip found in every frame costs nothing).
+    // No decoding unless some frame is to be searched (a clip found in every frame pays nothing).
     bool any = false;
     for (long k = 0; k < n && !any; ++k) {
-      Vec2 c_w, d_px;
+      Vec2 c_w;
       double l_px = 0;
       any = pick[static_cast<size_t>(k)] < 0 && !tried[static_cast<size_t>(k)] &&
-            predict_pick(fr, pick, k, c_w, d_px, l_px, L);
+            predict_pick(fr, pick, k, c_w, l_px, L);
     }
     if (!any) break;
     cv::VideoCapture cap(video_path, cv::CAP_FFMPEG);
@@ -393,9 +394,9 @@ long fill_gaps(const std::string& video_path, const cv::Mat& bg,
     cv::Mat frame, D;
     for (long k = 0; k < n && cap.grab(); ++k) {
       if (pick[static_cast<size_t>(k)] >= 0 || tried[static_cast<size_t>(k)]) continue;
-      Vec2 c_w, d_px, c_px;
+      Vec2 c_w, c_px;
       double l_px = 0;
-      if (!predict_pick(fr, pick, k, c_w, d_px, l_px, L)) continue;
+      if (!predict_pick(fr, pick, k, c_w, l_px, L)) continue;
       try {
         c_px = to_pixel(cal, c_w);
       } catch (const std::exception&) {

@@ -136,10 +136,10 @@ ChainFit fit_chain(const std::vector<FrameData>& fr, const std::vector<int>& pic
 
 }  // namespace
 
-ChainMotion chain_motion(const std::vector<FrameData>& fr, const std::vector<int>& pick,
-                         double fps, double L) {
+namespace {
+
+ChainMotion motion_of(const ChainFit& f) {
   ChainMotion m;
-  const ChainFit f = fit_chain(fr, pick, fps, L);
   m.n = f.n;
   if (!f.ok || f.span_s < kMinMotionSpan_s) return m;
   m.accel_y_mps2 = 2 * f.cy(2);
@@ -149,6 +149,14 @@ ChainMotion chain_motion(const std::vector<FrameData>& fr, const std::vector<int
   m.known = m.sd_mps2 <= kStandardGravity_mps2 / 3;
   return m;
 }
+
+}  // namespace
+
+ChainMotion chain_motion(const std::vector<FrameData>& fr, const std::vector<int>& pick,
+                         double fps, double L) {
+  return motion_of(fit_chain(fr, pick, fps, L));
+}
+
 bool motion_plausible(const ChainMotion& m) {
   if (!m.known) return true;
   return m.speed_mps >= kMinFlightSpeed_mps &&
@@ -157,36 +165,40 @@ bool motion_plausible(const ChainMotion& m) {
 
 namespace {
 
-// The part of chain `seg` in frames `merged` leaves free, if the two lie on one trajectory: a
-// robust quadratic in time fitted to their union leaves the median distance of each part's
-// picks within kSegmentGate L. A whole flight's centroid path is a quadratic in time to 1-4 cm
-// (alt_render's and jav_render's flights, 2 s), a region's centroid scatters by 1-2 cm about
-// it; a bird or a person on another path leaves the union's fit metres off.
+// Chain `seg` joined to `merged` in the frames merged leaves free, if the two lie on one
+// trajectory: a robust quadratic in time fitted to their union leaves the median distance of
+// each part's picks within kSegmentGate L, and the union's motion is plausible. A whole
+// flight's centroid path is a quadratic in time to 1-4 cm (alt_render's and jav_render's
+// flights, 2 s), a region's centroid scatters by 1-2 cm about it; a bird or a person on another
+// path leaves the union's fit metres off. False (joined untouched) otherwise.
 constexpr double kSegmentGate = 0.15;
-bool on_trajectory(const std::vector<FrameData>& fr, const std::vector<int>& merged,
-                   std::vector<int>& seg, double fps, double L) {
-  std::vector<int> joined = merged;
+bool join_on_trajectory(const std::vector<FrameData>& fr, const std::vector<int>& merged,
+                        const std::vector<int>& seg, double fps, double L,
+                        std::vector<int>& joined) {
+  std::vector<int> u = merged;
+  std::vector<char> from_seg(merged.size(), 0);
   long n_seg = 0;
-  for (size_t k = 0; k < seg.size(); ++k) {
-    if (seg[k] < 0) continue;
-    if (merged[k] >= 0) {
-      seg[k] = -1;
-      continue;
+  for (size_t k = 0; k < seg.size(); ++k)
+    if (seg[k] >= 0 && merged[k] < 0) {
+      u[k] = seg[k];
+      from_seg[k] = 1;
+      ++n_seg;
     }
-    joined[k] = seg[k];
-    ++n_seg;
-  }
   if (n_seg < 3) return false;
-  const ChainFit f = fit_chain(fr, joined, fps, L);
+  const ChainFit f = fit_chain(fr, u, fps, L);
   if (!f.ok) return false;
   std::vector<double> d_seg, d_merged;
-  for (size_t k = 0; k < joined.size(); ++k) {
-    if (joined[k] < 0) continue;
-    const double d = norm(fr[k].cands[static_cast<size_t>(joined[k])].c_w -
-                          f.at(static_cast<double>(k) / fps));
-    (seg[k] >= 0 ? d_seg : d_merged).push_back(d);
+  for (size_t k = 0; k < u.size(); ++k) {
+    if (u[k] < 0) continue;
+    const double d =
+        norm(fr[k].cands[static_cast<size_t>(u[k])].c_w - f.at(static_cast<double>(k) / fps));
+    (from_seg[k] ? d_seg : d_merged).push_back(d);
   }
-  return upper_median(d_seg) <= kSegmentGate * L && upper_median(d_merged) <= kSegmentGate * L;
+  if (!(upper_median(d_seg) <= kSegmentGate * L && upper_median(d_merged) <= kSegmentGate * L) ||
+      !motion_plausible(motion_of(f)))
+    return false;
+  joined = std::move(u);
+  return true;
 }
 
 }  // namespace
@@ -196,8 +208,10 @@ bool on_trajectory(const std::vector<FrameData>& fr, const std::vector<int>& mer
 // largest total score wins, so a consistent javelin beats a bird that is sometimes better, and
 // among the chains whose motion is plausible (a gliding bird with a javelin's axis ratio and a
 // stronger signal flies level: seed 67 of the second renderer's crowd scene followed one for 60
-// frames). Seeds are tried until kSeeds chains plausible or too short to judge have been grown
-// (at most kMaxSeedsTried); with no plausible chain, the best of all.
+// frames). The first kSeeds seeds are grown as before the motion test; more (all, if need be: a
+// chain costs ~n x 30 distances) only while no chain long enough to judge is plausible. The
+// winner: the best total of the judged plausible chains, else of those too short to judge, else
+// of all; then the segments of the same flight join it.
 std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
                       const TrackOptions& o) {
   const long n = static_cast<long>(fr.size());
@@ -224,69 +238,69 @@ std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
   }
   std::sort(seeds.begin(), seeds.end(),
             [](const Seed& a, const Seed& b) { return a.support > b.support; });
-  std::vector<int> best(static_cast<size_t>(n), -1), best_any = best;
-  double best_total = -1, best_any_total = -1;
   // Candidates already in a grown chain: a seed among them would grow the same chain again.
   std::vector<std::vector<char>> used(static_cast<size_t>(n));
-  for (long k = 0; k < n; ++k) used[static_cast<size_t>(k)].assign(fr[static_cast<size_t>(k)].cands.size(), 0);
-  // The first kSeeds seeds as before this test; more (all, if need be: a chain costs ~n x 30
-  // distances) only while no chain long enough to judge has been found plausible. The winner:
-  // the best total of those, else of the chains too short to judge, else of all.
+  for (long k = 0; k < n; ++k)
+    used[static_cast<size_t>(k)].assign(fr[static_cast<size_t>(k)].cands.size(), 0);
+  auto grow = [&](const Seed& sd) {
+    auto chain = chain_from(fr, cal, o, sd.frame, sd.idx);
+    for (long k = 0; k < n; ++k)
+      if (chain.first[static_cast<size_t>(k)] >= 0)
+        used[static_cast<size_t>(k)][static_cast<size_t>(chain.first[static_cast<size_t>(k)])] = 1;
+    return chain;
+  };
+  struct Grown {
+    double total;
+    std::vector<int> pick;
+    ChainMotion motion;
+  };
+  std::vector<Grown> grown;
+  // The first chain of the largest total among those `keep` accepts (-1: none).
+  auto best_of = [&](auto keep) {
+    long b = -1;
+    for (size_t i = 0; i < grown.size(); ++i)
+      if (keep(grown[i]) && (b < 0 || grown[i].total > grown[static_cast<size_t>(b)].total))
+        b = static_cast<long>(i);
+    return b;
+  };
+  auto judged = [](const Grown& g) { return g.motion.known && motion_plausible(g.motion); };
   constexpr size_t kSeeds = 12;
-  std::vector<int> best_short = best;
-  double best_short_total = -1;
-  std::vector<std::pair<double, std::vector<int>>> grown;  // every chain grown, with its total
   for (size_t s = 0; s < seeds.size(); ++s) {
-    if (s >= kSeeds && best_total >= 0) break;
+    if (s >= kSeeds && best_of(judged) >= 0) break;
     const auto& sd = seeds[s];
     const auto f = static_cast<size_t>(sd.frame);
-    if (best_any[f] == sd.idx || (s >= kSeeds && used[f][static_cast<size_t>(sd.idx)]))
+    const long any = best_of([](const Grown&) { return true; });
+    if ((any >= 0 && grown[static_cast<size_t>(any)].pick[f] == sd.idx) ||
+        (s >= kSeeds && used[f][static_cast<size_t>(sd.idx)]))
       continue;  // already in a chain
-    auto [pick, total] = chain_from(fr, cal, o, sd.frame, sd.idx);
-    for (long k = 0; k < n; ++k)
-      if (pick[static_cast<size_t>(k)] >= 0)
-        used[static_cast<size_t>(k)][static_cast<size_t>(pick[static_cast<size_t>(k)])] = 1;
-    grown.push_back({total, pick});
-    const ChainMotion mm = chain_motion(fr, pick, cal.fps, L);
-    if (total > best_any_total) {
-      best_any_total = total;
-      best_any = pick;
-    }
-    if (!motion_plausible(mm)) continue;
-    double& bt = mm.known ? best_total : best_short_total;
-    if (total > bt) {
-      bt = total;
-      (mm.known ? best : best_short) = std::move(pick);
-    }
+    auto [pick, total] = grow(sd);
+    const ChainMotion m = chain_motion(fr, pick, cal.fps, L);
+    grown.push_back({total, std::move(pick), m});
   }
-  std::vector<int> chosen = best_total >= 0 ? best : best_short_total >= 0 ? best_short : best_any;
-  if (best_total < 0) return chosen;
+  const long i_judged = best_of(judged);
+  if (i_judged < 0) {
+    const long i_short = best_of(
+        [](const Grown& g) { return !g.motion.known && motion_plausible(g.motion); });
+    const long i = i_short >= 0 ? i_short : best_of([](const Grown&) { return true; });
+    if (i < 0) return std::vector<int>(static_cast<size_t>(n), -1);
+    return grown[static_cast<size_t>(i)].pick;
+  }
+  std::vector<int> chosen = grown[static_cast<size_t>(i_judged)].pick;
   // A javelin lost for more than the chain's gap (against a sky of its own brightness, say)
   // leaves the rest of its flight to another chain: the chains grown above, best first, then
   // chains grown from the unused seeds in the frames the chosen one leaves free (at most
   // kMaxSegmentChains), join it where they lie on its trajectory.
   constexpr int kMaxSegmentChains = 24;
-  std::sort(grown.begin(), grown.end(),
-            [](const auto& a, const auto& b) { return a.first > b.first; });
-  auto try_join = [&](std::vector<int> seg) {
-    if (!on_trajectory(fr, chosen, seg, cal.fps, L)) return;
-    std::vector<int> joined = chosen;
-    for (size_t k = 0; k < seg.size(); ++k)
-      if (seg[k] >= 0) joined[k] = seg[k];
-    if (motion_plausible(chain_motion(fr, joined, cal.fps, L))) chosen = std::move(joined);
-  };
-  for (const auto& g : grown) try_join(g.second);
+  std::stable_sort(grown.begin(), grown.end(),
+                   [](const Grown& a, const Grown& b) { return a.total > b.total; });
+  for (const auto& g : grown) join_on_trajectory(fr, chosen, g.pick, cal.fps, L, chosen);
   int tries = 0;
   for (size_t s = 0; s < seeds.size() && tries < kMaxSegmentChains; ++s) {
     const auto& sd = seeds[s];
     const auto f = static_cast<size_t>(sd.frame);
     if (chosen[f] >= 0 || used[f][static_cast<size_t>(sd.idx)]) continue;
     ++tries;
-    auto seg = chain_from(fr, cal, o, sd.frame, sd.idx).first;
-    for (long k = 0; k < n; ++k)
-      if (seg[static_cast<size_t>(k)] >= 0)
-        used[static_cast<size_t>(k)][static_cast<size_t>(seg[static_cast<size_t>(k)])] = 1;
-    try_join(std::move(seg));
+    join_on_trajectory(fr, chosen, grow(sd).first, cal.fps, L, chosen);
   }
   return chosen;
 }

@@ -243,18 +243,15 @@ Strip sample_strip(const cv::Mat& D, Vec2 c, Vec2 d, Vec2 org, double s_a, doubl
       peak = std::max(peak, cross[static_cast<size_t>(j)]);
     }
     const double cap = kCentroidClip * peak;
+    double lw = 0, lt = 0;  // the same at half the cap (tc_low)
     for (long j = 0; j < nt; ++j) {
-      const double w = std::min(cross[static_cast<size_t>(j)], cap);
-      if (!(w > 0)) continue;
+      const double v = cross[static_cast<size_t>(j)];
+      if (!(v > 0) || !(cap > 0)) continue;
+      const double t = -hw + kStep * j, w = std::min(v, cap), wl = std::min(v, 0.5 * cap);
       sw += w;
-      st += w * (-hw + kStep * j);
-    }
-    double lw = 0, lt = 0;
-    for (long j = 0; j < nt; ++j) {
-      const double w = std::min(cross[static_cast<size_t>(j)], 0.5 * cap);
-      if (!(w > 0)) continue;
-      lw += w;
-      lt += w * (-hw + kStep * j);
+      st += w * t;
+      lw += wl;
+      lt += wl * t;
     }
     st_.tc_low[static_cast<size_t>(i)] = lw > 0 ? lt / lw : 0.0;
     P[static_cast<size_t>(i)] = sum * kStep;
@@ -355,8 +352,8 @@ void cross_systematics(const Strip& sp, double s_a, double s_b, Measure& m) {
     shift.push_back(sp.tc_low[static_cast<size_t>(i)] - sp.tc[static_cast<size_t>(i)]);
   }
   if (res.size() < 5) return;
-  m.sys_cross_px = kCapGain * std::fabs(upper_median(shift));
-  m.sys_phi_px = kSlopeGain * 1.4826 * upper_median(res);
+  m.sys.cross_px = kCapGain * std::fabs(upper_median(shift));
+  m.sys.phi_px = kSlopeGain * 1.4826 * upper_median(res);
 }
 
 // Pass: the two ends from the final profile (body level, find_end each way) into m; m.ok only
@@ -756,7 +753,7 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
     // (without this, field dusk seed 47, snr ~10-20, had pooled z along 0.52).
     if (std::isfinite(f.misfit) && std::isfinite(f.blur_px) && f.blur_px >= 0) {
       const double noise_rel = m.snr > 0 ? 1.0 / m.snr : 0.0;
-      m.sys_along_px = std::sqrt(std::max(0.0, f.misfit * f.misfit - noise_rel * noise_rel)) *
+      m.sys.along_px = std::sqrt(std::max(0.0, f.misfit * f.misfit - noise_rel * noise_rel)) *
                        (f.blur_px + kPsf_px);
     }
     if (!f.ok || std::fabs(f.s_tip_px - s_flank) > kMaxShift * in.length_prior_px ||
@@ -846,7 +843,7 @@ void debug_measurements(const std::vector<Raw>& raw, double blur_m) {
                  i, r.m.snr, norm(r.wb - r.wa), blur_m, r.m.cut_a, r.m.cut_b, r.m.level_a,
                  r.m.level_b, r.m.end_a.x, r.m.end_a.y, r.m.end_b.x, r.m.end_b.y, r.m.fitted,
                  r.m.fit_blur_px, r.m.fit_sd_com_px, r.m.fit_length_px, r.m.fit_misfit,
-                 r.m.sys_along_px, r.m.sys_cross_px, r.m.sys_phi_px);
+                 r.m.sys.along_px, r.m.sys.cross_px, r.m.sys.phi_px);
   }
 }
 

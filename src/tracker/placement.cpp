@@ -79,11 +79,6 @@ long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir,
       q *= 0.3;
     }
     const Vec2 com = tip - o.javelin.com_from_tip_m * e;
-    // The frame's measured systematic parts [px] are handed to assign_sigmas() in the sigma
-    // fields, which it replaces by the sigmas in metres and radians (NaN: not measured).
-    f.sigma_along_m = r.m.sys_along_px;
-    f.sigma_cross_m = r.m.sys_cross_px;
-    f.sigma_phi_rad = r.m.sys_phi_px;
     f.x_m = com.x;
     f.y_m = com.y;
     f.phi_rad = std::atan2(e.y, e.x);
@@ -550,7 +545,7 @@ RunCheck flag_runs(TrackResult& res, std::vector<std::string>* notes) {
 // inconsistent one half its length's deviation from the clip's (ext_m: the ends' extensions).
 // Through a lens model, the cross-axis sigma adds the sagitta of the javelin's curved image.
 void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ext_m,
-                   const RunCheck& runs) {
+                   const RunCheck& runs, const std::vector<SystematicPx>& sys) {
   // 1 / sqrt(1 + [(X^T X)^-1]_00) for a quadratic through t = +-1 ... +-6 frames.
   constexpr double kLeverage = 1.101;
   // Systematic part in pixels of the javelin's own image scale: along the axis (the two ends'
@@ -563,8 +558,8 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
   // frames); recomputing their sigmas with S in place of 0.5 px (the terms add in quadrature)
   // gives z 0.93 / 0.86 at 0.2 px, and 1.04 on four alt_render clips of seed 61 (README).
   // These are floors now (issue #15, measured per frame): each frame's own systematic part is
-  // the larger of the floor and what its measurement says (Measure::sys_*_px, left in the sigma
-  // fields by place_frames(); NaN or <= 0: the floor): along, the silhouette fit's misfit times
+  // the larger of the floor and what its measurement says (sys[k], from Measure::sys; NaN,
+  // <= the floor or no entry: the floor): along, the silhouette fit's misfit times
   // the edge width (refit_ends); across, the cross-section centre's sensitivity to its weighting
   // cap; attitude, the centres' scatter about the axis line (cross_systematics(),
   // measurement.cpp). On jav_render, whose outline the fit models, the measured parts are mostly
@@ -618,9 +613,10 @@ void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ex
     auto measured = [](double floor_px, double v_px) {
       return std::isfinite(v_px) && v_px > floor_px ? v_px : floor_px;
     };
-    const double sys_a_px = measured(kSysAlong_px, f.sigma_along_m),
-                 sys_c_px = measured(kSysCross_px, f.sigma_cross_m),
-                 sys_p_px = measured(kSysPhi_px, f.sigma_phi_rad);
+    const SystematicPx got = k < sys.size() ? sys[k] : SystematicPx{};
+    const double sys_a_px = measured(kSysAlong_px, got.along_px),
+                 sys_c_px = measured(kSysCross_px, got.cross_px),
+                 sys_p_px = measured(kSysPhi_px, got.phi_px);
     const double lpx = std::isfinite(L_px[k]) && L_px[k] > 1.0 ? L_px[k] : 1.0;
     const double m_px = L / lpx;  // metres per pixel along the javelin
     auto one = [&](double s, double sys_px, double fallback_px, double scale, double r, bool ok) {

@@ -125,7 +125,6 @@ constexpr size_t kMaxLinked = 30;
 /// 0.045 s before and after), then keep the kMaxLinked best of each frame. Returns the number
 /// dropped.
 long drop_static_candidates(std::vector<FrameData>& fr, const Calibration& cal, double L);
-
 /// The search regions of the next round: each picked candidate's crop widened (whole frame
 /// where nothing was picked).
 std::vector<cv::Rect> search_regions(const std::vector<FrameData>& fr, const std::vector<int>& pick,
@@ -171,6 +170,12 @@ std::vector<int> link(const std::vector<FrameData>& fr, const Calibration& cal,
 
 // ---- measurement.cpp -------------------------------------------------------------------------
 
+/// A frame's measured systematic parts of its sigmas [px] (NaN: not measured): along the axis,
+/// across it, and over the length (attitude). See assign_sigmas() in placement.cpp.
+struct SystematicPx {
+  double along_px = kNaN, cross_px = kNaN, phi_px = kNaN;
+};
+
 /// Result of the sub-pixel measurement of one candidate.
 struct Measure {
   bool ok = false;
@@ -190,10 +195,7 @@ struct Measure {
   // the centre of mass along the axis from its curvature [px].
   bool fitted = false;
   double fit_blur_px = kNaN, fit_sd_com_px = kNaN, fit_length_px = kNaN, fit_misfit = kNaN;
-  // The frame's measured systematic parts of its sigmas [px] (measure(), refit_ends(); NaN when
-  // not measured): along the axis, across it, and over the length (attitude). See
-  // assign_sigmas() in placement.cpp.
-  double sys_along_px = kNaN, sys_cross_px = kNaN, sys_phi_px = kNaN;
+  SystematicPx sys;  // across and attitude from measure(), along from refit_ends()
 };
 
 /// The measured silhouette of one frame: pixels and world ends.
@@ -276,9 +278,10 @@ long place_frames(const std::vector<Raw>& raw, const std::vector<Vec2>& dir,
 /// Combine the ends by their scatter and flag the inconsistent frames (see placement.cpp).
 EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double L,
                          const EndExtensions& ext, double com_from_tip_m, const Calibration& cal);
-/// The 1-sigma uncertainty of every found frame (see placement.cpp).
+/// The 1-sigma uncertainty of every found frame (see placement.cpp); sys[k] the frame's
+/// measured systematic parts (empty, or NaN: the floors).
 void assign_sigmas(TrackResult& res, const Calibration& cal, double L, double ext_m,
-                   const RunCheck& runs);
+                   const RunCheck& runs, const std::vector<SystematicPx>& sys = {});
 /// The complete silhouettes' ends (b = tip end) for combine_ends.
 std::vector<Ends> complete_ends(const std::vector<Raw>& raw, const std::vector<Vec2>& dir);
 /// Developer aid (TURBOJAV_TRACK_DEBUG): the ends' scatter and the flagged frames on stderr.

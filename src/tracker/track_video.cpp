@@ -164,7 +164,9 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   std::vector<std::string> run_notes;
   const RunCheck runs = flag_runs(res, debug ? &run_notes : nullptr);
   for (const auto& line : run_notes) std::fprintf(stderr, "%s\n", line.c_str());
-  assign_sigmas(res, cal, L, ext.tip_m + ext.tail_m, runs);
+  std::vector<SystematicPx> sys(raw.size());
+  for (size_t i = 0; i < raw.size(); ++i) sys[i] = raw[i].m.sys;
+  assign_sigmas(res, cal, L, ext.tip_m + ext.tail_m, runs, sys);
   const double moved = lengths_moved(res, L);
   if (moved < 2.0) {
     std::ostringstream os;

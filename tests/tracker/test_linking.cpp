@@ -20,7 +20,8 @@ constexpr double kFps = 50.0, kL = 0.696;
 // 0.8 m/s^2 along x (the path is then not exactly a quadratic in time).
 track_detail::Vec2 javelin_at(double t) {
   const double vx = 13 * std::cos(0.698), vy = 13 * std::sin(0.698);
-  return {vx * t - 0.4 * t * t - 0.02 * t * t * t, 2.0 + vy * t - 0.5 * kStandardGravity_mps2 * t * t};
+  return {vx * t - 0.4 * t * t - 0.02 * t * t * t,
+          2.0 + vy * t - 0.5 * kStandardGravity_mps2 * t * t};
 }
 
 void add(FrameData& f, track_detail::Vec2 c_w, double score) {
@@ -88,8 +89,8 @@ TEST_CASE("linking: a stronger object that flies level or walks loses to the fal
   CHECK(mw.speed_mps < track_detail::kMinFlightSpeed_mps);
   CHECK_FALSE(track_detail::motion_plausible(mw));
   // Too short to judge: 5 frames.
-  CHECK_FALSE(track_detail::chain_motion(std::vector<FrameData>(jav_only.begin(), jav_only.begin() + 5),
-                                         all(5), kFps, kL).known);
+  const std::vector<FrameData> five(jav_only.begin(), jav_only.begin() + 5);
+  CHECK_FALSE(track_detail::chain_motion(five, all(5), kFps, kL).known);
   // link() follows the javelin in every frame.
   const auto pick = track_detail::link(fr, cal, o);
   long javelin = 0;

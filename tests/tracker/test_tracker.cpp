@@ -1034,7 +1034,7 @@ TEST_CASE("sigmas: a frame's measured systematic parts replace the floors only w
   // about the neighbours' quadratic, the same for both runs below, as are the outlier terms),
   // at the frame's own image scale m = L / (its length in pixels): for a frame whose measured
   // part S exceeds the floor F, sigma^2 - sigma_floor^2 = (S^2 - F^2) m^2 exactly; a measured
-  // part below the floor, NaN or absent (0: a track not made by place_frames) leaves the floor.
+  // part below the floor, NaN or absent (no entry) leaves the floor.
   // Floors 0.15 / 0.05 / 0.2 px (along / across / attitude over the length).
   constexpr double kFloorAlong_px = 0.15, kFloorCross_px = 0.05, kFloorPhi_px = 0.2;
   constexpr double kRelTol = 1e-9;  // the same arithmetic twice, up to rounding
@@ -1058,18 +1058,13 @@ TEST_CASE("sigmas: a frame's measured systematic parts replace the floors only w
   }
   TrackResult measured = floors;
   constexpr long kBig = 30, kSmall = 31, kNan = 32;
-  auto set = [&](long i, double a_px, double c_px, double p_px) {
-    TrackedFrame& f = measured.frames[static_cast<size_t>(i)];
-    f.sigma_along_m = a_px;
-    f.sigma_cross_m = c_px;
-    f.sigma_phi_rad = p_px;
-  };
-  set(kBig, 1.0, 0.4, 0.8);
-  set(kSmall, 0.1, 0.01, 0.1);
-  set(kNan, std::nan(""), std::nan(""), std::nan(""));
+  std::vector<track_detail::SystematicPx> sys(40);  // frames 40-59: no entry
+  sys[kBig] = {1.0, 0.4, 0.8};
+  sys[kSmall] = {0.1, 0.01, 0.1};
+  sys[kNan] = {std::nan(""), std::nan(""), std::nan("")};
   const track_detail::RunCheck none;
   track_detail::assign_sigmas(floors, cal, L, 0.0, none);
-  track_detail::assign_sigmas(measured, cal, L, 0.0, none);
+  track_detail::assign_sigmas(measured, cal, L, 0.0, none, sys);
   for (long i = 0; i < 60; ++i) {
     CAPTURE(i);
     const TrackedFrame &a = floors.frames[static_cast<size_t>(i)],
