@@ -732,9 +732,9 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
       const std::vector<double> mod = silhouette_model(in, ol, f);
       std::fprintf(stderr,
                    "profile: ok %d s_tip %.3f len %.3f (prior %.3f) blur %.3f (prior %.3f) amp "
-                   "%.1f %.1f %.1f %.1f\n",
+                   "%.1f %.1f %.1f %.1f fin %.1f\n",
                    f.ok, f.s_tip_px, f.length_px, in.length_prior_px, f.blur_px, in.blur_prior_px,
-                   f.offset, f.amp_tip, f.amp_body, f.amp_trend);
+                   f.offset, f.amp_tip, f.amp_body, f.amp_trend, f.amp_fin);
       for (size_t j = 0; j < in.profile.size(); ++j)
         std::fprintf(stderr, "prof %.2f %.3f %.3f %d\n", in.s0_px + 0.5 * static_cast<double>(j),
                      in.profile[j], mod[j], in.valid[j]);

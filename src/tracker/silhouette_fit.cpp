@@ -39,78 +39,93 @@ struct Params {
   double s_tip, len, blur;
 };
 
+// The profile's linear parameters: the offset C and the contrasts of the tip, of the tube at its
+// front and back ends (linear in between) and of the fins' flare. Each part has its own
+// contrast: another javelin's tip, fins and tube have their own colours (alt_render's fins the
+// body's, dark or white), and with one contrast for tube and fins the fit explained fins
+// fainter than the outline's by a blur of 15-22 px (field tree line seed 71, true blur < 0.3 px).
+constexpr int kNb = 5;
+using VecB = Eigen::Matrix<double, kNb, 1>;
+using MatB = Eigen::Matrix<double, kNb, kNb>;
+
 struct Eval {
   bool ok = false;
-  Eigen::Vector4d amp = Eigen::Vector4d::Zero();  // C, A_tip, A_body, A_trend
-  std::vector<double> model;                      // over the window samples
+  VecB amp = VecB::Zero();    // C, A_tip, A_front, A_back, A_fin
+  std::vector<double> model;  // over the window samples
 };
 
 class Problem {
  public:
   Problem(const SilhouetteFitInput& in, const JavelinOutline& ol, long i0, long i1)
-      : in_(in), ol_(ol), pieces_(ol.pieces()), i0_(i0), i1_(i1) {}
+      : in_(in), ol_(ol), i0_(i0), i1_(i1) {
+    // The outline's pieces as tip, tube (to the trailing edge, under the fins) and flare.
+    const auto p = ol.pieces();
+    pieces_[0] = p[0];
+    pieces_[1] = JavelinOutline::Piece{p[1].a0, p[1].h + p[2].h, {p[1].c[0], 0.0, 0.0}};
+    pieces_[2] = JavelinOutline::Piece{p[2].a0, p[2].h, {p[2].c[0] - p[1].c[0], p[2].c[1], p[2].c[2]}};
+  }
 
-  // The four basis functions at sample i.
-  void basis(const Params& q, long i, double out[4]) const {
+  // The kNb basis functions at sample i.
+  void basis(const Params& q, long i, double out[kNb]) const {
     const double s = in_.s0_px + in_.step_px * static_cast<double>(i);
     const double k = q.len / ol_.length_m;  // px per metre along the axis
     const double sg = in_.tip_at_high_s ? 1.0 : -1.0;
     const double a = (q.s_tip - s) * sg / k;
     const double beta = std::max(q.blur, kMinBlur_px) / k, gamma = in_.psf_px / k;
     const double bt = blurred(pieces_[0], a, beta, gamma);
-    const double bb = blurred(pieces_[1], a, beta, gamma) + blurred(pieces_[2], a, beta, gamma);
+    const double bb = blurred(pieces_[1], a, beta, gamma);
     out[0] = 1.0;
     out[1] = bt;
-    out[2] = bb;
     const double u = std::clamp(a / ol_.length_m, 0.0, 1.0);
-    out[2] = bb * (1.0 - u);  // the body's contrast at the tip end ...
+    out[2] = bb * (1.0 - u);  // the tube's contrast at the tip end ...
     out[3] = bb * u;          // ... and at the tail end, linear in between
+    out[4] = blurred(pieces_[2], a, beta, gamma);
   }
 
   // Contrasts by weighted linear least squares; the model over the window.
   Eval evaluate(const Params& q, const std::vector<double>& w) const {
     Eval e;
-    Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
-    Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
-    std::vector<std::array<double, 4>>& B = basis_buf_;  // reused: no allocation per call
+    MatB N = MatB::Zero();
+    VecB rhs = VecB::Zero();
+    std::vector<std::array<double, kNb>>& B = basis_buf_;  // reused: no allocation per call
     B.resize(static_cast<size_t>(i1_ - i0_ + 1));
     for (long i = i0_; i <= i1_; ++i) {
-      double b[4];
+      double b[kNb];
       basis(q, i, b);
       auto& row = B[static_cast<size_t>(i - i0_)];
-      for (int r = 0; r < 4; ++r) row[static_cast<size_t>(r)] = b[r];
+      for (int r = 0; r < kNb; ++r) row[static_cast<size_t>(r)] = b[r];
       const double wi = w[static_cast<size_t>(i - i0_)];
       if (!(wi > 0)) continue;
       const double p = in_.profile[static_cast<size_t>(i)];
-      for (int r = 0; r < 4; ++r) {
+      for (int r = 0; r < kNb; ++r) {
         rhs(r) += wi * b[r] * p;
-        for (int c = 0; c < 4; ++c) N(r, c) += wi * b[r] * b[c];
+        for (int c = 0; c < kNb; ++c) N(r, c) += wi * b[r] * b[c];
       }
     }
     // A tiny ridge keeps the contrasts determined (the tip's, when the tip is out of the
     // window) without biasing a well-posed fit.
     const double ridge = 1e-10 * std::max(1e-300, N.diagonal().maxCoeff());
-    for (int r = 0; r < 4; ++r) N(r, r) += ridge;
+    for (int r = 0; r < kNb; ++r) N(r, r) += ridge;
     // The profile is a sum of |differences|: every part's contrast is >= 0 (a negative one is
-    // clutter fitted by the outline). Non-negative least squares on the three contrasts by
-    // enumerating which of them sit at 0 (8 cases; the unconstrained solution first).
+    // clutter fitted by the outline). Non-negative least squares on the four contrasts by
+    // enumerating which of them sit at 0 (16 cases; the unconstrained solution first).
     double best = std::numeric_limits<double>::infinity();
     {
       // The unconstrained solution first (fixed size, no allocation): usually feasible.
-      const Eigen::LDLT<Eigen::Matrix4d> ldlt(N);
+      const Eigen::LDLT<MatB> ldlt(N);
       if (ldlt.info() == Eigen::Success) {
-        const Eigen::Vector4d x = ldlt.solve(rhs);
-        if (x.allFinite() && x(1) >= 0 && x(2) >= 0 && x(3) >= 0) {
+        const VecB x = ldlt.solve(rhs);
+        if (x.allFinite() && (x.tail<kNb - 1>().array() >= 0).all()) {
           best = -x.dot(rhs);
           e.amp = x;
         }
       }
     }
     const bool unconstrained_ok = std::isfinite(best);
-    for (int mask = 1; mask < 8 && !unconstrained_ok; ++mask) {
-      int idx[4], nf = 0;
+    for (int mask = 1; mask < (1 << (kNb - 1)) && !unconstrained_ok; ++mask) {
+      int idx[kNb], nf = 0;
       idx[nf++] = 0;
-      for (int k = 1; k < 4; ++k)
+      for (int k = 1; k < kNb; ++k)
         if (!(mask & (1 << (k - 1)))) idx[nf++] = k;
       Eigen::MatrixXd Ns(nf, nf);
       Eigen::VectorXd rs(nf);
@@ -137,7 +152,7 @@ class Problem {
     e.model.resize(B.size());
     for (size_t j = 0; j < B.size(); ++j) {
       double m = 0;
-      for (int r = 0; r < 4; ++r) m += e.amp(r) * B[j][static_cast<size_t>(r)];
+      for (int r = 0; r < kNb; ++r) m += e.amp(r) * B[j][static_cast<size_t>(r)];
       e.model[j] = m;
     }
     e.ok = true;
@@ -168,7 +183,7 @@ class Problem {
   const JavelinOutline& ol_;
   std::array<JavelinOutline::Piece, 3> pieces_;
   long i0_, i1_;
-  mutable std::vector<std::array<double, 4>> basis_buf_;
+  mutable std::vector<std::array<double, kNb>> basis_buf_;
 };
 
 Eigen::Vector3d as_vec(const Params& q) { return {q.s_tip, q.len, q.blur}; }
@@ -245,11 +260,12 @@ std::vector<double> silhouette_model(const SilhouetteFitInput& in, const Javelin
   std::vector<double> m(static_cast<size_t>(n));
   const Params q{p.s_tip_px, p.length_px, p.blur_px};
   for (long i = 0; i < n; ++i) {
-    double b[4];
+    double b[kNb];
     pb.basis(q, i, b);
     // amp_body + amp_trend (u - 1/2) = A_front (1 - u) + A_back u
     const double front = p.amp_body - 0.5 * p.amp_trend, back = p.amp_body + 0.5 * p.amp_trend;
-    m[static_cast<size_t>(i)] = p.offset + p.amp_tip * b[1] + front * b[2] + back * b[3];
+    m[static_cast<size_t>(i)] =
+        p.offset + p.amp_tip * b[1] + front * b[2] + back * b[3] + p.amp_fin * b[4];
   }
   return m;
 }
@@ -341,6 +357,7 @@ SilhouetteFitResult fit_silhouette(const SilhouetteFitInput& in, const JavelinOu
   res.amp_tip = e.amp(1);
   res.amp_body = 0.5 * (e.amp(2) + e.amp(3));
   res.amp_trend = e.amp(3) - e.amp(2);
+  res.amp_fin = e.amp(4);
   res.sd_tip_px = std::sqrt(std::max(0.0, cov(0, 0)));
   res.sd_length_px = std::sqrt(std::max(0.0, cov(1, 1)));
   res.sd_blur_px = std::sqrt(std::max(0.0, cov(2, 2)));

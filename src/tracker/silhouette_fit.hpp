@@ -44,7 +44,7 @@ struct SilhouetteFitInput {
 struct SilhouetteFitResult {
   bool ok = false;
   double s_tip_px = 0, length_px = 0, blur_px = 0;
-  double amp_tip = 0, amp_body = 0, amp_trend = 0, offset = 0;
+  double amp_tip = 0, amp_body = 0, amp_trend = 0, amp_fin = 0, offset = 0;
   double sd_tip_px = 0, sd_length_px = 0, sd_blur_px = 0;
   double sd_com_px = 0;  ///< sd of the centre of mass along the axis (from the covariance)
   double rms = 0;        ///< rms residual of the weighted samples

@@ -826,10 +826,13 @@ namespace {
 // A synthetic along-axis profile of the turbo-jav outline, blurred by a box of blur_px and a
 // box of psf_px, integrated numerically on a fine grid (not through the fit's closed form), with
 // noise drawn per pixel and interpolated linearly to the half-pixel samples (the correlation of
-// the tracker's bilinear strip). Tip at s_tip_px, toward +s when tip_high.
+// the tracker's bilinear strip). Tip at s_tip_px, toward +s when tip_high. The fins' flare (their
+// width beyond the tube's) has fin_rel times the body's contrast (another javelin's fins have
+// their own colour).
 struct SyntheticProfile {
   double s_tip_px, len_px, blur_px, psf_px, amp_tip, amp_body, offset, noise_sd;
   bool tip_high;
+  double fin_rel = 1.0;
 };
 std::vector<double> synthetic_profile(const SyntheticProfile& sp,
                                       const track_detail::JavelinOutline& ol, long n,
@@ -841,7 +844,8 @@ std::vector<double> synthetic_profile(const SyntheticProfile& sp,
     if (a < c) return tip ? 2 * R * (1 - (1 - a / c) * (1 - a / c)) : 0.0;
     if (tip) return 0.0;
     if (a < ol.fin_root_m) return 2 * R;
-    return 2 * (R + (ol.fin_half_span_m - R) * (a - ol.fin_root_m) / (ol.length_m - ol.fin_root_m));
+    return 2 * (R + sp.fin_rel * (ol.fin_half_span_m - R) * (a - ol.fin_root_m) /
+                        (ol.length_m - ol.fin_root_m));
   };
   constexpr int kB = 240, kP = 24;  // sub-samples of the blur and of the point spread
   std::vector<double> p(static_cast<size_t>(n));
@@ -877,8 +881,11 @@ TEST_CASE("silhouette fit: both ends and the blur of a synthetic blurred profile
   using track_detail::JavelinOutline;
   const JavelinOutline ol = JavelinOutline::turbo_jav(default_javelin());
   const double com = default_javelin().com_from_tip_m;
-  // Two cases: the field camera with heavy blur (31 px javelin smeared over 9 px, the dusk
-  // look's exposure) and the release camera (150 px, 1 px of blur, tip toward -s).
+  // Three cases: the field camera with heavy blur (31 px javelin smeared over 9 px, the dusk
+  // look's exposure), the release camera (150 px, 1 px of blur, tip toward -s), and a field
+  // javelin whose fins have a fifth of the body's contrast and whose tip is the body's colour
+  // (sharp, 0.5 px of blur): with one contrast for the tube and the fins the fit took the
+  // missing flare for blur (alt_render field tree line seed 71: 15-22 px fitted, < 0.3 px true).
   struct Case {
     const char* name;
     SyntheticProfile sp;
@@ -886,7 +893,8 @@ TEST_CASE("silhouette fit: both ends and the blur of a synthetic blurred profile
   };
   const Case cases[] = {
       {"field, heavy blur", {60.3, 31.2, 9.0, 1.5, 900.0, 2600.0, 0.4, 5.0, true}, 200},
-      {"release, sharp", {40.7, 150.0, 1.0, 1.5, 4000.0, 9000.0, -0.3, 3.0, false}, 480}};
+      {"release, sharp", {40.7, 150.0, 1.0, 1.5, 4000.0, 9000.0, -0.3, 3.0, false}, 480},
+      {"field, faint fins", {58.9, 33.0, 0.5, 1.5, 2600.0, 2600.0, 0.2, 5.0, false, 0.2}, 200}};
   for (const Case& c : cases) {
     CAPTURE(c.name);
     const double sg = c.sp.tip_high ? 1.0 : -1.0;
