@@ -535,6 +535,21 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
 }
 
 namespace {
+// Margin around a fitted edge that must be on valid profile samples [px].
+constexpr double kEdgeMargin_px = 1.0;
+
+// Whether the profile samples over s in [s_lo, s_hi] (px along d_px from prof_origin) all exist
+// and are valid (inside the image).
+bool edge_in_view(const Measure& m, double s_lo, double s_hi) {
+  const long n = static_cast<long>(m.profile.size());
+  const long i0 = static_cast<long>(std::floor((s_lo - m.prof_s0) / 0.5)),
+             i1 = static_cast<long>(std::ceil((s_hi - m.prof_s0) / 0.5));
+  if (i0 < 0 || i1 >= n) return false;
+  for (long i = i0; i <= i1; ++i)
+    if (!m.prof_valid[static_cast<size_t>(i)]) return false;
+  return true;
+}
+
 // The moved image ends of r in the world; r.ok cleared when the calibration throws or gives a
 // non-finite point. False only when it threw (the caller skips the frame).
 bool ends_to_world(const Calibration& cal, Raw& r) {
@@ -612,6 +627,10 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
     in.sigma_length_px = kLengthPriorRel * len_px + kLengthPriorAbs_px;
     in.psf_px = kPsf_px;
     in.window_margin_px = in.blur0_px + 0.1 * len_px + 4.0;
+    // An end cut by the border: the fins are not all in view, their contrast is the tube's (with
+    // a free one the first frames of release clips entering at the border were fitted 21-30 mm
+    // off, sigma 2-4 mm: alt release woods and evening seed 83).
+    in.free_fin_contrast = !m.cut_a && !m.cut_b;
     have[static_cast<size_t>(i)] = 1;
     // Pass 1: the blur free, no reweighting (only the clip's blur is taken from it).
     in.robust_rounds = 0;
@@ -766,6 +785,19 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
                                                      : 0.5 * shift_px;
     if (!f.ok || shift_px > kMaxShift * in.length_prior_px || !(f.misfit <= kMaxMisfit))
       continue;
+    // An end whose fitted edge (blur and point spread, +- kEdgeMargin_px) is not all on valid
+    // samples lies on the border: not measured, cut (alt release woods and evening seed 83: the
+    // tail at the left border in frames 0-2, not cut by the flanks, fitted 5-7 px outside the
+    // image with a length 4 % long, the centre 21-30 mm off).
+    const double half_edge = 0.5 * (f.blur_px + kPsf_px) + kEdgeMargin_px;
+    const double s_tail = f.s_tip_px - sg * f.length_px;
+    if (!m.cut_b && !edge_in_view(m, f.s_tip_px - half_edge, f.s_tip_px + half_edge))
+      m.cut_b = true;
+    if (!m.cut_a && !edge_in_view(m, s_tail - half_edge, s_tail + half_edge)) m.cut_a = true;
+    if (m.cut_a && m.cut_b) {
+      r.ok = false;
+      continue;
+    }
     const Vec2 u_tip = sg * m.d_px;  // tail to tip
     if (!m.cut_b) {
       const Vec2 fb = m.prof_origin + f.s_tip_px * m.d_px;

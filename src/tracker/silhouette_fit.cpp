@@ -73,13 +73,14 @@ class Problem {
     const double a = (q.s_tip - s) * sg / k;
     const double beta = std::max(q.blur, kMinBlur_px) / k, gamma = in_.psf_px / k;
     const double bt = blurred(pieces_[0], a, beta, gamma);
-    const double bb = blurred(pieces_[1], a, beta, gamma);
+    const double flare = blurred(pieces_[2], a, beta, gamma);
+    const double bb = blurred(pieces_[1], a, beta, gamma) + (in_.free_fin_contrast ? 0.0 : flare);
     out[0] = 1.0;
     out[1] = bt;
     const double u = std::clamp(a / ol_.length_m, 0.0, 1.0);
     out[2] = bb * (1.0 - u);  // the tube's contrast at the tip end ...
     out[3] = bb * u;          // ... and at the tail end, linear in between
-    out[4] = blurred(pieces_[2], a, beta, gamma);
+    out[4] = in_.free_fin_contrast ? flare : 0.0;  // (a zero column: the ridge keeps it at 0)
   }
 
   // Contrasts by weighted linear least squares; the model over the window.

@@ -39,6 +39,9 @@ struct SilhouetteFitInput {
   /// exposure times this frame's motion along the axis); sigma_blur_px <= 0: the blur is free.
   double blur_prior_px = 0, sigma_blur_px = 0;
   int robust_rounds = 2;  ///< reweighting rounds after the plain fit
+  /// The fins' flare has a contrast of its own (true) or the tube's (false: where an end is cut
+  /// by the border the flare is not all in view and its contrast not determined).
+  bool free_fin_contrast = true;
 };
 
 struct SilhouetteFitResult {
