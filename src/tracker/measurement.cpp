@@ -775,12 +775,13 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
       m.sys.along_px = std::sqrt(std::max(0.0, f.misfit * f.misfit - noise_rel * noise_rel)) *
                        (f.blur_px + kPsf_px);
     }
-    // A fit rejected for its shift is a second estimate of the centre that the kept flank ends
-    // disagree with; either may be the one on clutter, so their disagreement bounds the along
-    // part: half the shift (alt field overcast seed 79 frame 117: the flank ends 190 mm off, the
-    // fit's tip 9+ px from theirs with misfit 0.03; the sigma had been 4.6 mm).
+    // A fit rejected for its shift or its misfit is a second estimate of the centre that the
+    // kept flank ends may disagree with; either may be the one on clutter, so their disagreement
+    // bounds the along part: half the shift (alt field overcast seed 79 frame 117: the flank
+    // ends 190 mm off, the fit's tip 9+ px from theirs with misfit 0.03; the sigma had been
+    // 4.6 mm).
     const double shift_px = std::fabs(f.s_tip_px - s_flank);
-    if (f.ok && shift_px > kMaxShift * in.length_prior_px)
+    if (f.ok && (shift_px > kMaxShift * in.length_prior_px || !(f.misfit <= kMaxMisfit)))
       m.sys.along_px = std::isfinite(m.sys.along_px) ? std::max(m.sys.along_px, 0.5 * shift_px)
                                                      : 0.5 * shift_px;
     if (!f.ok || shift_px > kMaxShift * in.length_prior_px || !(f.misfit <= kMaxMisfit))
