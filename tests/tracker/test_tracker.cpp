@@ -1099,3 +1099,57 @@ TEST_CASE("sigmas: a frame's measured systematic parts replace the floors only w
                WithinRel((0.64 - kFloorPhi_px * kFloorPhi_px) / (l_px * l_px), kRelTol));
   }
 }
+
+TEST_CASE("refit ends: an end whose edge runs off the image is cut, the other end fitted",
+          "[tracker][unit]") {
+  // One release-scale frame (the sample release calibration, ~150 px javelin along +x, tip at
+  // +s, 1 px of blur) through refit_ends(): with every sample in view both fitted ends are within
+  // kTol_px of the truth and neither is cut; with the samples up to 1 px inside the tail's edge
+  // outside the image (the javelin entering at the border) the tail is cut, i.e. not measured,
+  // and the tip is still fitted within kTol_px (session 8: such a tail was fitted 5-7 px outside
+  // the image, the centre 21-30 mm off).
+  using track_detail::Vec2;
+  constexpr double kTol_px = 0.15, kTail_s = 20.0;
+  const Calibration cal = read_calibration_json(sample("sample_release.calib.json"));
+  const JavelinModel jm = default_javelin();
+  const track_detail::JavelinOutline ol = track_detail::JavelinOutline::turbo_jav(jm);
+  const Vec2 origin{100.0, 256.0}, d{1.0, 0.0};
+  const Vec2 tail_px = origin + kTail_s * d;
+  const Vec2 tail_w = track_detail::to_world(cal, tail_px);
+  const Vec2 e_w = track_detail::to_world(cal, tail_px + 10.0 * d) - tail_w;
+  const double len_px =
+      norm(track_detail::to_pixel(cal, tail_w + (jm.length_m / norm(e_w)) * e_w) - tail_px);
+  const double s_tip = kTail_s + len_px;
+  SyntheticProfile sp{s_tip, len_px, 1.0, 1.5, 4000.0, 9000.0, 0.0, 3.0, true};
+  const long n = static_cast<long>(2 * (s_tip + 20));
+  const std::vector<double> prof = synthetic_profile(sp, ol, n, 5);
+  for (const bool border : {false, true}) {
+    CAPTURE(border);
+    track_detail::Raw r;
+    r.ok = true;
+    auto& m = r.m;
+    m.profile = prof;
+    m.prof_valid.assign(prof.size(), 1);
+    if (border)
+      for (long i = 0; i < n; ++i)
+        if (0.5 * static_cast<double>(i) < kTail_s + 1.0) m.prof_valid[static_cast<size_t>(i)] = 0;
+    m.prof_s0 = 0;
+    m.prof_origin = origin;
+    m.d_px = d;
+    m.end_a = origin + (kTail_s + 1.0) * d;  // flank ends, 1 px inside each
+    m.end_b = origin + (s_tip - 1.0) * d;
+    m.flank_a_px = m.flank_b_px = 2.5;
+    m.snr = 50;
+    r.wa = track_detail::to_world(cal, m.end_a);
+    r.wb = track_detail::to_world(cal, m.end_b);
+    std::vector<track_detail::Raw> raw{r};
+    track_detail::refit_ends(raw, cal, jm);
+    REQUIRE(raw[0].ok);
+    CHECK(raw[0].m.cut_a == border);
+    CHECK_FALSE(raw[0].m.cut_b);
+    CHECK(raw[0].m.fitted);
+    CHECK_THAT(raw[0].m.end_b.x, Catch::Matchers::WithinAbs(origin.x + s_tip, kTol_px));
+    if (!border)
+      CHECK_THAT(raw[0].m.end_a.x, Catch::Matchers::WithinAbs(origin.x + kTail_s, kTol_px));
+  }
+}
