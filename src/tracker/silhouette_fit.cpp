@@ -47,6 +47,8 @@ struct Params {
 constexpr int kNb = 5;
 using VecB = Eigen::Matrix<double, kNb, 1>;
 using MatB = Eigen::Matrix<double, kNb, kNb>;
+using MatSub = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kNb, kNb>;
+using VecSub = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kNb, 1>;
 
 struct Eval {
   bool ok = false;
@@ -99,10 +101,13 @@ class Problem {
       if (!(wi > 0)) continue;
       const double p = in_.profile[static_cast<size_t>(i)];
       for (int r = 0; r < kNb; ++r) {
-        rhs(r) += wi * b[r] * p;
-        for (int c = 0; c < kNb; ++c) N(r, c) += wi * b[r] * b[c];
+        const double wb = wi * b[r];
+        rhs(r) += wb * p;
+        for (int c = r; c < kNb; ++c) N(r, c) += wb * b[c];  // upper triangle, mirrored below
       }
     }
+    for (int r = 1; r < kNb; ++r)
+      for (int c = 0; c < r; ++c) N(r, c) = N(c, r);
     // A tiny ridge keeps the contrasts determined (the tip's, when the tip is out of the
     // window) without biasing a well-posed fit.
     const double ridge = 1e-10 * std::max(1e-300, N.diagonal().maxCoeff());
@@ -128,15 +133,16 @@ class Problem {
       idx[nf++] = 0;
       for (int k = 1; k < kNb; ++k)
         if (!(mask & (1 << (k - 1)))) idx[nf++] = k;
-      Eigen::MatrixXd Ns(nf, nf);
-      Eigen::VectorXd rs(nf);
+      // At most kNb x kNb: fixed storage, no allocation per subset.
+      MatSub Ns(nf, nf);
+      VecSub rs(nf);
       for (int r = 0; r < nf; ++r) {
         rs(r) = rhs(idx[r]);
         for (int c = 0; c < nf; ++c) Ns(r, c) = N(idx[r], idx[c]);
       }
-      const Eigen::LDLT<Eigen::MatrixXd> ldlt(Ns);
+      const Eigen::LDLT<MatSub> ldlt(Ns);
       if (ldlt.info() != Eigen::Success) continue;
-      const Eigen::VectorXd x = ldlt.solve(rs);
+      const VecSub x = ldlt.solve(rs);
       if (!x.allFinite()) continue;
       bool feasible = true;
       for (int r = 1; r < nf; ++r) feasible = feasible && x(r) >= 0;
