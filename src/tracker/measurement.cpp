@@ -565,6 +565,127 @@ bool ends_to_world(const Calibration& cal, Raw& r) {
     r.ok = false;
   return true;
 }
+// The along-axis motion per frame [px] of each frame with have[i]: from the flank ends of the
+// nearest found frames within 3 on either side (an end seen in both frames); NaN where none.
+std::vector<double> along_motion(const std::vector<Raw>& raw, const std::vector<char>& have) {
+  const long n = static_cast<long>(raw.size());
+  std::vector<double> motion(static_cast<size_t>(n), kNaN);
+  for (long i = 0; i < n; ++i) {
+    if (!have[static_cast<size_t>(i)]) continue;
+    const Measure& m = raw[static_cast<size_t>(i)].m;
+    auto end_motion = [&](long j, long k) {  // along-axis motion per frame between j < k
+      const Measure& mj = raw[static_cast<size_t>(j)].m;
+      const Measure& mk = raw[static_cast<size_t>(k)].m;
+      Vec2 dj;
+      if (!mj.cut_b && !mk.cut_b)
+        dj = mk.end_b - mj.end_b;
+      else if (!mj.cut_a && !mk.cut_a)
+        dj = mk.end_a - mj.end_a;
+      else
+        return kNaN;
+      return std::fabs(dot(dj, m.d_px)) / static_cast<double>(k - j);
+    };
+    long jp = -1, jn = -1;
+    for (long j = i - 1; j >= std::max(0L, i - 3); --j)
+      if (raw[static_cast<size_t>(j)].ok) {
+        jp = j;
+        break;
+      }
+    for (long j = i + 1; j <= std::min(n - 1, i + 3); ++j)
+      if (raw[static_cast<size_t>(j)].ok) {
+        jn = j;
+        break;
+      }
+    const double v = jp >= 0 && jn >= 0 ? end_motion(jp, jn)
+                     : jp >= 0          ? end_motion(jp, i)
+                     : jn >= 0          ? end_motion(i, jn)
+                                        : kNaN;
+    motion[static_cast<size_t>(i)] = v;
+  }
+  return motion;
+}
+
+// The clip's exposure as blur = b0 + rho x motion (refit_ends); rho NaN when fewer than 5 frames
+// have a free fit and a motion above 0.2 px; b_med the median fitted blur.
+struct ClipBlur {
+  double rho = kNaN, b0 = 0.0, b_med = kNaN;
+};
+ClipBlur clip_blur(const std::vector<double>& motion, const std::vector<SilhouetteFitResult>& first) {
+  const long n = static_cast<long>(motion.size());
+  std::vector<double> bx, by;
+  for (long i = 0; i < n; ++i) {
+    const auto& f = first[static_cast<size_t>(i)];
+    if (f.ok && std::isfinite(motion[static_cast<size_t>(i)]) &&
+        motion[static_cast<size_t>(i)] > 0.2) {
+      bx.push_back(motion[static_cast<size_t>(i)]);
+      by.push_back(f.blur_px);
+    }
+  }
+  ClipBlur cb;
+  double& rho = cb.rho;
+  double& b0 = cb.b0;
+  double& b_med = cb.b_med;
+  if (bx.size() >= 5) {
+    std::vector<double> ratio(bx.size());
+    for (size_t j = 0; j < bx.size(); ++j) ratio[j] = by[j] / bx[j];
+    rho = upper_median(ratio);
+    b_med = upper_median(by);
+    std::vector<double> sx = bx;
+    std::sort(sx.begin(), sx.end());
+    const double q1 = sx[sx.size() / 4], q3 = sx[3 * sx.size() / 4], med = sx[sx.size() / 2];
+    if (q3 - q1 > 0.2 * med) {
+      // Robust line by iteratively reweighted least squares, from the median ratio.
+      double a0 = 0, a1 = rho;
+      for (int round = 0; round < 5; ++round) {
+        std::vector<double> res(bx.size());
+        for (size_t j = 0; j < bx.size(); ++j) res[j] = std::fabs(by[j] - a0 - a1 * bx[j]);
+        const double sc = 4.685 * std::max(1.4826 * upper_median(res), 0.05);
+        double W = 0, Sx = 0, Sy = 0, Sxx = 0, Sxy = 0;
+        for (size_t j = 0; j < bx.size(); ++j) {
+          const double u = res[j] / sc, w = u < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
+          W += w;
+          Sx += w * bx[j];
+          Sy += w * by[j];
+          Sxx += w * bx[j] * bx[j];
+          Sxy += w * bx[j] * by[j];
+        }
+        const double den = W * Sxx - Sx * Sx;
+        if (!(W > 0) || !(std::fabs(den) > 1e-12)) break;
+        a1 = (W * Sxy - Sx * Sy) / den;
+        a0 = (Sy - a1 * Sx) / W;
+      }
+      if (std::isfinite(a0) && std::isfinite(a1) && a1 >= 0) {
+        b0 = a0;
+        rho = a1;
+      }
+    }
+  }
+  return cb;
+}
+
+// A frame the outline does not describe (clutter across the javelin, misfit above kMaxMisfit
+// of refit_ends) keeps its flank ends, moved by the clip's median offset of the flank ends from
+// the fitted ones (each end, at least kMinOffsetFrames frames), so that its ends have the same
+// reference as the fitted frames' (a faint tip the flanks find 3-4 px inside).
+void shift_unfitted(std::vector<Raw>& raw, const Calibration& cal, const std::vector<char>& fitted,
+                    const std::vector<double>& off_tip, const std::vector<double>& off_tail) {
+  const long n = static_cast<long>(raw.size());
+  constexpr size_t kMinOffsetFrames = 5;
+  const double d_tip = off_tip.size() >= kMinOffsetFrames ? upper_median(off_tip) : 0.0,
+               d_tail = off_tail.size() >= kMinOffsetFrames ? upper_median(off_tail) : 0.0;
+  for (long i = 0; i < n; ++i) {
+    Raw& r = raw[static_cast<size_t>(i)];
+    if (!r.ok || fitted[static_cast<size_t>(i)] || (d_tip == 0.0 && d_tail == 0.0)) continue;
+    Measure& m = r.m;
+    const Vec2 ab = m.end_b - m.end_a;
+    if (!(norm(ab) > 1e-9)) continue;
+    const Vec2 u_tip = (1.0 / norm(ab)) * ab;  // b is the tip (after orient())
+    if (!m.cut_b) m.end_b = m.end_b - d_tip * u_tip;
+    if (!m.cut_a) m.end_a = m.end_a + d_tail * u_tip;
+    (void)ends_to_world(cal, r);
+  }
+}
+
 }  // namespace
 
 long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinModel& jm) {
@@ -642,84 +763,9 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
   // around (an end seen in both frames), then blur = b0 + rho * motion by a robust line fit
   // (Tukey's biweight) over the frames whose free fit worked; with little spread in the motion
   // (a release clip) rho = the median ratio and b0 = 0.
-  std::vector<double> motion(static_cast<size_t>(n), kNaN);
-  for (long i = 0; i < n; ++i) {
-    if (!have[static_cast<size_t>(i)]) continue;
-    const Measure& m = raw[static_cast<size_t>(i)].m;
-    auto end_motion = [&](long j, long k) {  // along-axis motion per frame between j < k
-      const Measure& mj = raw[static_cast<size_t>(j)].m;
-      const Measure& mk = raw[static_cast<size_t>(k)].m;
-      Vec2 dj;
-      if (!mj.cut_b && !mk.cut_b)
-        dj = mk.end_b - mj.end_b;
-      else if (!mj.cut_a && !mk.cut_a)
-        dj = mk.end_a - mj.end_a;
-      else
-        return kNaN;
-      return std::fabs(dot(dj, m.d_px)) / static_cast<double>(k - j);
-    };
-    long jp = -1, jn = -1;
-    for (long j = i - 1; j >= std::max(0L, i - 3); --j)
-      if (raw[static_cast<size_t>(j)].ok) {
-        jp = j;
-        break;
-      }
-    for (long j = i + 1; j <= std::min(n - 1, i + 3); ++j)
-      if (raw[static_cast<size_t>(j)].ok) {
-        jn = j;
-        break;
-      }
-    const double v = jp >= 0 && jn >= 0 ? end_motion(jp, jn)
-                     : jp >= 0          ? end_motion(jp, i)
-                     : jn >= 0          ? end_motion(i, jn)
-                                        : kNaN;
-    motion[static_cast<size_t>(i)] = v;
-  }
-  std::vector<double> bx, by;
-  for (long i = 0; i < n; ++i) {
-    const auto& f = first[static_cast<size_t>(i)];
-    if (f.ok && std::isfinite(motion[static_cast<size_t>(i)]) &&
-        motion[static_cast<size_t>(i)] > 0.2) {
-      bx.push_back(motion[static_cast<size_t>(i)]);
-      by.push_back(f.blur_px);
-    }
-  }
-  double rho = kNaN, b0 = 0.0, b_med = kNaN;
-  if (bx.size() >= 5) {
-    std::vector<double> ratio(bx.size());
-    for (size_t j = 0; j < bx.size(); ++j) ratio[j] = by[j] / bx[j];
-    rho = upper_median(ratio);
-    b_med = upper_median(by);
-    std::vector<double> sx = bx;
-    std::sort(sx.begin(), sx.end());
-    const double q1 = sx[sx.size() / 4], q3 = sx[3 * sx.size() / 4], med = sx[sx.size() / 2];
-    if (q3 - q1 > 0.2 * med) {
-      // Robust line by iteratively reweighted least squares, from the median ratio.
-      double a0 = 0, a1 = rho;
-      for (int round = 0; round < 5; ++round) {
-        std::vector<double> res(bx.size());
-        for (size_t j = 0; j < bx.size(); ++j) res[j] = std::fabs(by[j] - a0 - a1 * bx[j]);
-        const double sc = 4.685 * std::max(1.4826 * upper_median(res), 0.05);
-        double W = 0, Sx = 0, Sy = 0, Sxx = 0, Sxy = 0;
-        for (size_t j = 0; j < bx.size(); ++j) {
-          const double u = res[j] / sc, w = u < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
-          W += w;
-          Sx += w * bx[j];
-          Sy += w * by[j];
-          Sxx += w * bx[j] * bx[j];
-          Sxy += w * bx[j] * by[j];
-        }
-        const double den = W * Sxx - Sx * Sx;
-        if (!(W > 0) || !(std::fabs(den) > 1e-12)) break;
-        a1 = (W * Sxy - Sx * Sy) / den;
-        a0 = (Sy - a1 * Sx) / W;
-      }
-      if (std::isfinite(a0) && std::isfinite(a1) && a1 >= 0) {
-        b0 = a0;
-        rho = a1;
-      }
-    }
-  }
+  const std::vector<double> motion = along_motion(raw, have);
+  const ClipBlur cb = clip_blur(motion, first);
+  const double rho = cb.rho, b0 = cb.b0, b_med = cb.b_med;
   long n_fitted = 0;
   // Flank ends minus fitted ends, outward along the axis [px], of the frames fitted (per end).
   std::vector<double> off_tip, off_tail;
@@ -818,24 +864,7 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
     if (!ends_to_world(cal, r)) continue;
     ++n_fitted;
   }
-  // A frame the outline does not describe (clutter across the javelin, misfit above
-  // kMaxMisfit) keeps its flank ends, moved by the clip's median offset of the flank ends from
-  // the fitted ones (each end, at least kMinOffsetFrames frames), so that its ends have the
-  // same reference as the fitted frames' (a faint tip the flanks find 3-4 px inside).
-  constexpr size_t kMinOffsetFrames = 5;
-  const double d_tip = off_tip.size() >= kMinOffsetFrames ? upper_median(off_tip) : 0.0,
-               d_tail = off_tail.size() >= kMinOffsetFrames ? upper_median(off_tail) : 0.0;
-  for (long i = 0; i < n; ++i) {
-    Raw& r = raw[static_cast<size_t>(i)];
-    if (!r.ok || fitted[static_cast<size_t>(i)] || (d_tip == 0.0 && d_tail == 0.0)) continue;
-    Measure& m = r.m;
-    const Vec2 ab = m.end_b - m.end_a;
-    if (!(norm(ab) > 1e-9)) continue;
-    const Vec2 u_tip = (1.0 / norm(ab)) * ab;  // b is the tip (after orient())
-    if (!m.cut_b) m.end_b = m.end_b - d_tip * u_tip;
-    if (!m.cut_a) m.end_a = m.end_a + d_tail * u_tip;
-    (void)ends_to_world(cal, r);
-  }
+  shift_unfitted(raw, cal, fitted, off_tip, off_tail);
   return n_fitted;
 }
 
