@@ -542,8 +542,8 @@ constexpr double kEdgeMargin_px = 1.0;
 // and are valid (inside the image).
 bool edge_in_view(const Measure& m, double s_lo, double s_hi) {
   const long n = static_cast<long>(m.profile.size());
-  const long i0 = static_cast<long>(std::floor((s_lo - m.prof_s0) / 0.5)),
-             i1 = static_cast<long>(std::ceil((s_hi - m.prof_s0) / 0.5));
+  const long i0 = static_cast<long>(std::floor((s_lo - m.prof_s0) / kStep)),
+             i1 = static_cast<long>(std::ceil((s_hi - m.prof_s0) / kStep));
   if (i0 < 0 || i1 >= n) return false;
   for (long i = i0; i <= i1; ++i)
     if (!m.prof_valid[static_cast<size_t>(i)]) return false;
@@ -827,11 +827,12 @@ long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinMode
     // ends 190 mm off, the fit's tip 9+ px from theirs with misfit 0.03; the sigma had been
     // 4.6 mm).
     const double shift_px = std::fabs(f.s_tip_px - s_flank);
-    if (f.ok && (shift_px > kMaxShift * in.length_prior_px || !(f.misfit <= kMaxMisfit)))
-      m.sys.along_px = std::isfinite(m.sys.along_px) ? std::max(m.sys.along_px, 0.5 * shift_px)
-                                                     : 0.5 * shift_px;
-    if (!f.ok || shift_px > kMaxShift * in.length_prior_px || !(f.misfit <= kMaxMisfit))
+    if (!f.ok || shift_px > kMaxShift * in.length_prior_px || !(f.misfit <= kMaxMisfit)) {
+      if (f.ok)
+        m.sys.along_px = std::isfinite(m.sys.along_px) ? std::max(m.sys.along_px, 0.5 * shift_px)
+                                                       : 0.5 * shift_px;
       continue;
+    }
     // An end whose fitted edge (blur and point spread, +- kEdgeMargin_px) is not all on valid
     // samples lies on the border: not measured, cut (alt release woods and evening seed 83: the
     // tail at the left border in frames 0-2, not cut by the flanks, fitted 5-7 px outside the
