@@ -1,12 +1,27 @@
 // Tip vs tail: the axis direction is made continuous from frame to frame, then one sign per
 // run of frames is chosen from the motion (the tip leads: e . v > 0) with the fins' heavier
-// profile (the fin end carries more signal) as a weak second vote.
+// profile (the fin end carries more signal) as a weak second vote. A javelin that tumbles (a
+// release with a large pitch rate: another renderer's seed 89 turned through 305 degrees in the
+// field camera's 2 s and flew tail first for most of them) breaks "the tip leads": its frames'
+// motion votes then disagree among themselves, and the run is decided by the fins alone.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <utility>
 
 #include "track_passes.hpp"
 
 namespace turbojav::track_detail {
+
+namespace {
+// A frame's motion says clearly which end leads when |cos alpha| exceeds this (alpha within 60
+// degrees of the path either way).
+constexpr double kDecisiveCos = 0.5;
+// A javelin flying point first has every decisive frame agree but for noise (the displacement
+// must exceed 2 % of the length to vote at all); 10 % dissent means it turned across its path.
+constexpr double kMaxDissent = 0.1;
+}  // namespace
 
 std::vector<Vec2> orient(std::vector<Raw>& raw, double L) {
   const long nframes = static_cast<long>(raw.size());
@@ -49,6 +64,7 @@ std::vector<Vec2> orient(std::vector<Raw>& raw, double L) {
   if (start >= 0) runs.push_back({start, last});
   for (const auto& [r0, r1] : runs) {
     double vote_motion = 0, vote_fins = 0;
+    long n_lead_b = 0, n_lead_a = 0;  // frames whose motion clearly says b (a) leads
     long lastok = -1;
     for (long i = r0; i <= r1; ++i) {
       const auto& r = raw[static_cast<size_t>(i)];
@@ -57,15 +73,30 @@ std::vector<Vec2> orient(std::vector<Raw>& raw, double L) {
         const Vec2 v = mid[static_cast<size_t>(i)] - mid[static_cast<size_t>(lastok)];
         const double sp = norm(v);
         // A displacement well above the measurement noise (a few mm) votes by its direction.
-        if (sp > 0.02 * L) vote_motion += dot(v, dir[static_cast<size_t>(i)]) / sp;
+        if (sp > 0.02 * L) {
+          const double c = dot(v, dir[static_cast<size_t>(i)]) / sp;
+          vote_motion += c;
+          if (c > kDecisiveCos) ++n_lead_b;
+          if (c < -kDecisiveCos) ++n_lead_a;
+        }
       }
       // Fins at b: the b end carries more signal than the a end.
       const double la = r.m.level_a, lb = r.m.level_b;
       if (la + lb > 0 && !r.m.cut_a && !r.m.cut_b) vote_fins += (lb - la) / (la + lb);
       lastok = i;
     }
+    // The motion is a vote only while the javelin flies point first through the run: when more
+    // than kMaxDissent of its decisive frames (|cos alpha| > kDecisiveCos, alpha beyond 60 deg
+    // either way) say the other end leads, the javelin has turned across its path.
+    const long n_decisive = n_lead_a + n_lead_b;
+    const bool tumbling =
+        n_decisive > 0 &&
+        static_cast<double>(std::min(n_lead_a, n_lead_b)) > kMaxDissent * static_cast<double>(n_decisive);
     // b is the tip if the motion says so; fins at b say the tip is a.
-    const double vote = vote_motion - 0.5 * vote_fins;
+    const double vote = (tumbling ? 0.0 : vote_motion) - 0.5 * vote_fins;
+    if (std::getenv("TURBOJAV_TRACK_DEBUG"))
+      std::fprintf(stderr, "orient run %ld-%ld motion %+.2f (b leads %ld, a leads %ld%s) fins %+.2f\n",
+                   r0, r1, vote_motion, n_lead_b, n_lead_a, tumbling ? ", tumbling" : "", vote_fins);
     if (vote < 0) {
       for (long i = r0; i <= r1; ++i) {
         auto& r = raw[static_cast<size_t>(i)];
