@@ -318,6 +318,14 @@ EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double
                                      std::fabs(r_tip[static_cast<size_t>(i)]) > kOutlier * s_tip) &&
                                    !(ok_tail[static_cast<size_t>(i)] &&
                                      std::fabs(r_tail[static_cast<size_t>(i)]) > kOutlier * s_tail);
+  // A frame with too few good neighbours within +-kHalfWindow (a stretch of flagged frames) is
+  // checked against the frames within 3 kHalfWindow, both sides, whose ends were themselves
+  // checked and found consistent (good alone also admits the frames that could not be checked).
+  std::vector<char> checked(static_cast<size_t>(n), 0);
+  for (long i = 0; i < n; ++i)
+    checked[static_cast<size_t>(i)] = good[static_cast<size_t>(i)] &&
+                                      ok_tip[static_cast<size_t>(i)] &&
+                                      ok_tail[static_cast<size_t>(i)];
   const double s_c =
       std::sqrt(w_tip * w_tip * s_tip * s_tip + (1 - w_tip) * (1 - w_tip) * s_tail * s_tail);
   sum.combined = true;
@@ -349,7 +357,8 @@ EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double
             note("inconsistent %ld: length %+.4f m off; tip %.1f sd, tail %.1f sd", i,
                  fr[static_cast<size_t>(i)].length_m - L - ext.tip_m - ext.tail_m, dt, da));
       }
-    } else if (predict_quadratic(fr, c, good, i, kHalfWindow, P)) {
+    } else if (predict_quadratic(fr, c, good, i, kHalfWindow, P) ||
+               predict_quadratic(fr, c, checked, i, 3 * kHalfWindow, P)) {
       const double d = std::fabs(dot(best - P, e));
       if (d > kOutlier * s_c) {
         f.inconsistent = true;
@@ -392,6 +401,12 @@ namespace {
 
 // Residuals of val (projected on dir[i]) about the neighbours' quadratic and their robust sd,
 // in two passes as end_scatter (no floor). ok[i]: the residual could be computed.
+// A frame with too few consistent neighbours within +-kHalfWindow (a stretch where most frames
+// are flagged) is checked against the consistent frames within 3 kHalfWindow, both sides
+// (interpolated, never extrapolated): its residual then counts for its own sigma but not for
+// the scatter. Found on alt release evening seed 97: frame 6, 214 mm off along the axis between
+// flagged frames, had no residual and kept a 6.4 mm sigma. (Requiring those frames to have been
+// checked themselves lost it again: at the clip's start its earlier neighbours never are.)
 double residual_scatter(const std::vector<TrackedFrame>& fr, const std::vector<Vec2>& val,
                         const std::vector<Vec2>& dir, const std::vector<char>& use,
                         std::vector<double>& r, std::vector<char>& ok) {
@@ -416,6 +431,14 @@ double residual_scatter(const std::vector<TrackedFrame>& fr, const std::vector<V
       for (long i = 0; i < n; ++i)
         if (ok[static_cast<size_t>(i)] && std::fabs(r[static_cast<size_t>(i)]) > kOutlier * sd)
           in[static_cast<size_t>(i)] = 0;
+  }
+  for (long i = 0; i < n; ++i) {
+    Vec2 P;
+    if (ok[static_cast<size_t>(i)] || !(fr[static_cast<size_t>(i)].quality > 0) ||
+        !predict_quadratic(fr, val, in, i, 3 * kHalfWindow, P))
+      continue;
+    r[static_cast<size_t>(i)] = dot(val[static_cast<size_t>(i)] - P, dir[static_cast<size_t>(i)]);
+    ok[static_cast<size_t>(i)] = 1;
   }
   return sd;
 }

@@ -1,5 +1,5 @@
 # Tracker tests (OpenCV): rendered footage of several looks, the bundled sample footage, bad input.
-add_executable(turbojav_tracker_tests test_tracker.cpp test_linking.cpp test_orientation.cpp $<TARGET_OBJECTS:turbojav_catch_main>
+add_executable(turbojav_tracker_tests test_tracker.cpp test_linking.cpp test_orientation.cpp test_sigmas.cpp $<TARGET_OBJECTS:turbojav_catch_main>
   $<TARGET_OBJECTS:turbojav_test_paths>)
 target_include_directories(turbojav_tracker_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support
   ${PROJECT_SOURCE_DIR}/src/tracker)
