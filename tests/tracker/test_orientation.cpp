@@ -45,6 +45,16 @@ long tips_right(const std::vector<Raw>& raw, const std::vector<double>& phi) {
   return n;
 }
 
+// The measured frames of a flight at the attitudes phi (one per frame, kRate_fps), the ends'
+// order swapped in every frame k with k % swap_period == 0, the fins' level fin_level_gain.
+std::vector<Raw> flight(const std::vector<double>& phi, int swap_period, double fin_level_gain) {
+  std::vector<Raw> raw;
+  for (size_t k = 0; k < phi.size(); ++k)
+    raw.push_back(frame(com_at(static_cast<double>(k) / kRate_fps), phi[k],
+                        static_cast<int>(k) % swap_period == 0, fin_level_gain));
+  return raw;
+}
+
 }  // namespace orientation_cases
 
 using namespace orientation_cases;
@@ -54,13 +64,12 @@ TEST_CASE("orientation: a javelin that tumbles tail first is oriented by its fin
   // Pitch rate -5.2 rad/s from 37 deg: after ~0.3 s the javelin flies tail first, for most of
   // the 2 s flight (another renderer's seed 89). The fins' end carries 30 % more signal. The
   // measured ends come in an arbitrary order in every frame (orient() makes them continuous).
-  std::vector<Raw> raw;
   std::vector<double> phi;
   for (int k = 0; k < 100; ++k) {
     const double t = k / kRate_fps;
     phi.push_back(0.646 - 5.2 * t + 1.2 * t * t);
-    raw.push_back(frame(com_at(t), phi.back(), k % 3 == 0, 1.3));
   }
+  std::vector<Raw> raw = flight(phi, 3, 1.3);
   track_detail::orient(raw, kLength_m);
   CHECK(tips_right(raw, phi) == 100);
 }
@@ -70,14 +79,13 @@ TEST_CASE("orientation: a javelin flying point first is oriented by its motion a
   // The attitude follows the path within a few degrees; the fins' vote points the wrong way
   // (the tip here carries more signal: a bright tip against a dark background). The motion
   // must win, as before the tumbling rule.
-  std::vector<Raw> raw;
   std::vector<double> phi;
   for (int k = 0; k < 100; ++k) {
     const double t = k / kRate_fps;
     const Vec2 v{15 * std::cos(0.698), 15 * std::sin(0.698) - kStandardGravity_mps2 * t};
     phi.push_back(std::atan2(v.y, v.x) + 0.03);
-    raw.push_back(frame(com_at(t), phi.back(), k % 2 == 0, 0.7));
   }
+  std::vector<Raw> raw = flight(phi, 2, 0.7);
   track_detail::orient(raw, kLength_m);
   CHECK(tips_right(raw, phi) == 100);
 }

@@ -1,13 +1,13 @@
-// Unit case of assign_sigmas() (placement.cpp): a frame whose neighbours are all flagged still
-// has its measurement checked, against the consistent frames further away. Synthetic frames in
-// the world (no video), the sample release calibration for the image scale.
+// Unit cases of assign_sigmas() and combine_ends() (placement.cpp): a frame whose neighbours are
+// all flagged still has its measurement checked, against the consistent frames further away.
+// Synthetic frames in the world (no video), the sample release calibration for the image scale.
 #include <cmath>
 #include <random>
 #include <vector>
-#include <string>
 
 #include "catch.hpp"
 #include "run_check.hpp"
+#include "synthetic_release.hpp"
 #include "track_passes.hpp"
 #include "turbojav/tracker.hpp"
 #include "turbojav/units.hpp"
@@ -24,25 +24,9 @@ TEST_CASE("sigmas: a frame among flagged neighbours is checked against the frame
   // The same frame unmoved keeps the sigma of the frames with consistent neighbours (within a
   // factor 1.5 of frame 45's): the wider check interpolates, it does not inflate.
   constexpr double L = 0.696, kShift_m = 0.2;
-  const Calibration cal =
-      read_calibration_json(test::data_dir() + "/footage/sample_release.calib.json");
-  const auto c0 = cal.to_world(320.0, 256.0);
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> N(0.0, 1.0);
-  TrackResult clean;
-  for (long i = 0; i < 60; ++i) {
-    TrackedFrame f;
-    f.frame = i;
-    f.t_s = i / 500.0;
-    const double t = f.t_s;
-    f.phi_rad = deg_to_rad(35.0) - 3.0 * t + deg_to_rad(0.01) * N(rng);
-    f.x_m = c0[0] - 0.2 + 12.0 * t + 5e-5 * N(rng);
-    f.y_m = c0[1] + 7.0 * t - 4.905 * t * t + 5e-5 * N(rng);
-    f.length_m = L;
-    f.quality = 1.0;
-    f.inconsistent = (i >= 20 && i <= 30 && i != 25);
-    clean.frames.push_back(f);
-  }
+  const Calibration cal = test::sample_release_calibration();
+  TrackResult clean = test::synthetic_release_track(cal, 5);
+  for (long i = 20; i <= 30; ++i) clean.frames[static_cast<size_t>(i)].inconsistent = (i != 25);
   TrackResult shifted = clean;
   TrackedFrame& g = shifted.frames[25];
   g.x_m += kShift_m * std::cos(g.phi_rad);
@@ -69,8 +53,7 @@ TEST_CASE("ends: a frame among flagged neighbours is checked against the frames 
   // frames with frame 25 among them, whose ends could not be checked. Known and left: using only
   // checked frames there too moved 22 frames in 6 of 47 clips, for better and worse, README.)
   constexpr double L = 0.696, kComFromTip_m = 0.376, kShift_m = 0.2, kShort_m = 0.1;
-  const Calibration cal =
-      read_calibration_json(test::data_dir() + "/footage/sample_release.calib.json");
+  const Calibration cal = test::sample_release_calibration();
   const auto c0 = cal.to_world(320.0, 256.0);
   std::mt19937_64 rng(9);
   std::normal_distribution<double> N(0.0, 1.0);

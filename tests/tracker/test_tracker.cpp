@@ -16,6 +16,7 @@
 #include "footage_render.hpp"
 #include "run_check.hpp"
 #include "silhouette_fit.hpp"
+#include "synthetic_release.hpp"
 #include "track_passes.hpp"
 #include "turbojav/campaign.hpp"
 #include "turbojav/errors.hpp"
@@ -1046,24 +1047,9 @@ TEST_CASE("sigmas: a frame's measured systematic parts replace the floors only w
   // Floors 0.15 / 0.05 / 0.2 px (along / across / attitude over the length).
   constexpr double kFloorAlong_px = 0.15, kFloorCross_px = 0.05, kFloorPhi_px = 0.2;
   constexpr double kRelTol = 1e-9;  // the same arithmetic twice, up to rounding
-  const Calibration cal = read_calibration_json(sample("sample_release.calib.json"));
-  const auto c0 = cal.to_world(320.0, 256.0);  // the image centre (640 x 512)
-  std::mt19937_64 rng(11);
-  std::normal_distribution<double> N(0.0, 1.0);
+  const Calibration cal = test::sample_release_calibration();
   constexpr double L = 0.696;
-  TrackResult floors;
-  for (long i = 0; i < 60; ++i) {
-    TrackedFrame f;
-    f.frame = i;
-    f.t_s = i / 500.0;
-    const double t = f.t_s;
-    f.phi_rad = deg_to_rad(35.0) - 3.0 * t + deg_to_rad(0.01) * N(rng);
-    f.x_m = c0[0] - 0.2 + 12.0 * t + 5e-5 * N(rng);
-    f.y_m = c0[1] + 7.0 * t - 4.905 * t * t + 5e-5 * N(rng);
-    f.length_m = L;
-    f.quality = 1.0;
-    floors.frames.push_back(f);
-  }
+  TrackResult floors = test::synthetic_release_track(cal, 11);
   TrackResult measured = floors;
   constexpr long kBig = 30, kSmall = 31, kNan = 32;
   std::vector<track_detail::SystematicPx> sys(40);  // frames 40-59: no entry
