@@ -18,9 +18,21 @@ namespace {
 // A frame's motion says clearly which end leads when |cos alpha| exceeds this (alpha within 60
 // degrees of the path either way).
 constexpr double kDecisiveCos = 0.5;
-// A javelin flying point first has every decisive frame agree but for noise (the displacement
-// must exceed 2 % of the length to vote at all); 10 % dissent means it turned across its path.
-constexpr double kMaxDissent = 0.1;
+// A javelin flying point first has every decisive frame agree (over a baseline of a length,
+// below, the ends' errors cannot reverse its motion); more than 5 % dissent means it turned
+// across its path (set between the two populations measured, so not yet tested on unseen ones). Measured dissent: 0.0 % on 42 clips of both renderers that do not tumble, 10.4-12.1 % on
+// alt_render seed 89's five field clips that do (10 % before the baseline, with one-frame
+// displacements: 0-3.6 % and one false 12.0 % against 12.2-17.5 %).
+constexpr double kMaxDissent = 0.05;
+// A frame's motion is its midpoint's displacement since the latest earlier frame of the run at
+// least kBaseline_L lengths away (up to kMaxBaseline frames back): a lost or extended end moves
+// the midpoint by up to half the length, which can reverse the one-frame displacement of a
+// release camera (0.07 L at 400 frames/s); only two such errors in opposite directions could
+// cancel one of a whole length. Found on alt release
+// evening seed 97: its tail lost in frames 3-13 and 48-53 gave 12 % dissent with one-frame
+// displacements to a javelin flying point first.
+constexpr double kBaseline_L = 1.0;
+constexpr long kMaxBaseline = 30;
 }  // namespace
 
 std::vector<Vec2> orient(std::vector<Raw>& raw, double L) {
@@ -65,25 +77,24 @@ std::vector<Vec2> orient(std::vector<Raw>& raw, double L) {
   for (const auto& [r0, r1] : runs) {
     double vote_motion = 0, vote_fins = 0;
     long n_lead_b = 0, n_lead_a = 0;  // frames whose motion clearly says b (a) leads
-    long lastok = -1;
     for (long i = r0; i <= r1; ++i) {
       const auto& r = raw[static_cast<size_t>(i)];
       if (!r.ok) continue;
-      if (lastok >= 0) {
-        const Vec2 v = mid[static_cast<size_t>(i)] - mid[static_cast<size_t>(lastok)];
-        const double sp = norm(v);
-        // A displacement well above the measurement noise (a few mm) votes by its direction.
-        if (sp > 0.02 * L) {
-          const double c = dot(v, dir[static_cast<size_t>(i)]) / sp;
-          vote_motion += c;
-          if (c > kDecisiveCos) ++n_lead_b;
-          if (c < -kDecisiveCos) ++n_lead_a;
-        }
+      long j = i - 1;
+      for (; j >= std::max(r0, i - kMaxBaseline); --j)
+        if (raw[static_cast<size_t>(j)].ok &&
+            norm(mid[static_cast<size_t>(i)] - mid[static_cast<size_t>(j)]) >= kBaseline_L * L)
+          break;
+      if (j >= std::max(r0, i - kMaxBaseline)) {
+        const Vec2 v = mid[static_cast<size_t>(i)] - mid[static_cast<size_t>(j)];
+        const double c = dot(v, dir[static_cast<size_t>(i)]) / norm(v);
+        vote_motion += c;
+        if (c > kDecisiveCos) ++n_lead_b;
+        if (c < -kDecisiveCos) ++n_lead_a;
       }
       // Fins at b: the b end carries more signal than the a end.
       const double la = r.m.level_a, lb = r.m.level_b;
       if (la + lb > 0 && !r.m.cut_a && !r.m.cut_b) vote_fins += (lb - la) / (la + lb);
-      lastok = i;
     }
     // The motion is a vote only while the javelin flies point first through the run: when more
     // than kMaxDissent of its decisive frames (|cos alpha| > kDecisiveCos, alpha beyond 60 deg

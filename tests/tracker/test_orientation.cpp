@@ -89,3 +89,31 @@ TEST_CASE("orientation: a javelin flying point first is oriented by its motion a
   track_detail::orient(raw, kLength_m);
   CHECK(tips_right(raw, phi) == 100);
 }
+
+TEST_CASE("orientation: lost ends that jerk the midpoint back do not make a tumbling javelin",
+          "[tracker][unit]") {
+  // A release camera at 400 frames/s (a displacement of 0.05 L per frame) flying point first,
+  // its tail lost against the background in every other frame of 3-13 and 40-50 (the tail end
+  // 0.4 m forward: the midpoint 0.2 m ahead, then back), the fins' vote misleading as above.
+  // Over one frame the midpoint then moves backwards in 11 of 59 frames (19 % dissent: called
+  // tumbling and decided by the fins, all tips wrong, without the length baseline); over a
+  // length it never does.
+  constexpr double kRelease_fps = 400.0;
+  std::vector<Raw> raw;
+  std::vector<double> phi;
+  for (int k = 0; k < 60; ++k) {
+    const double t = k / kRelease_fps;
+    const Vec2 v{15 * std::cos(0.698), 15 * std::sin(0.698) - kStandardGravity_mps2 * t};
+    phi.push_back(std::atan2(v.y, v.x) + 0.03);
+    const bool b_is_tip = k % 2 == 0;
+    Raw r = frame(com_at(t), phi.back(), b_is_tip, 0.7);
+    const bool lost = ((k >= 3 && k <= 13) || (k >= 40 && k <= 50)) && k % 2 == 1;
+    if (lost) {
+      const Vec2 e{std::cos(phi.back()), std::sin(phi.back())};
+      (b_is_tip ? r.wa : r.wb) = (b_is_tip ? r.wa : r.wb) + 0.4 * e;
+    }
+    raw.push_back(r);
+  }
+  track_detail::orient(raw, kLength_m);
+  CHECK(tips_right(raw, phi) == 60);
+}
