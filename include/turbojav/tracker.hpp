@@ -175,7 +175,8 @@ TrackResult track_video(const std::string& video_path, const Calibration& calib,
                         const TrackOptions& options = {});
 
 /// @brief Timebase check: fit y(t) = a + b t - (g/2) t^2 to the first samples of a free flight
-/// (ordinary least squares) and return the fitted g [m/s^2] with its standard error.
+/// (least squares, weighted by 1 / sigma_y^2 from the track's sigma_along_m and sigma_cross_m
+/// when it has both, else ordinary) and return the fitted g [m/s^2] with its standard error.
 /// @param max_time_s use samples with t_s <= t_s[0] + max_time_s
 /// @throws DataError with fewer than 5 samples
 std::array<double, 2> fit_gravity(const Track& track, double max_time_s = 0.1);

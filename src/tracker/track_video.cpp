@@ -233,29 +233,37 @@ std::string TrackResult::brief_report() const {
 }
 
 std::array<double, 2> fit_gravity(const Track& tr, double max_time_s) {
-  std::vector<double> t, y;
+  // Weights: the inverse variance of y from the track's sigmas where it has them (a frame the
+  // tracker knows to be off by its whole tail, sigma ~0.2 m, no longer pulls the parabola: alt
+  // release evening seed 97 read +23 m/s^2 unweighted), else equal.
+  const bool weighted = !tr.sigma_along_m.empty() && !tr.sigma_cross_m.empty();
+  std::vector<double> t, y, w;
   for (size_t i = 0; i < tr.size(); ++i)
     if (tr.t_s[i] <= tr.t_s[0] + max_time_s) {
       t.push_back(tr.t_s[i]);
       y.push_back(tr.y_m[i]);
+      const double sa = weighted ? tr.sigma_along_m[i] * std::sin(tr.phi_rad[i]) : 1.0,
+                   sc = weighted ? tr.sigma_cross_m[i] * std::cos(tr.phi_rad[i]) : 0.0;
+      w.push_back(1.0 / (sa * sa + sc * sc));
     }
   if (t.size() < 5)
     throw DataError(
         tr.source, 0,
         "fit_gravity: " + std::to_string(t.size()) + " samples within max_time_s, need at least 5");
-  // Least squares y = a + b tau + c tau^2 with tau = t - mean(t) (conditioning); g = -2c.
+  // Weighted least squares y = a + b tau + c tau^2 with tau = t - mean(t) (conditioning);
+  // g = -2c; its standard error from the weighted residuals (the sigmas' scale not trusted).
   const double tm = std::accumulate(t.begin(), t.end(), 0.0) / static_cast<double>(t.size());
   double S[5] = {0, 0, 0, 0, 0}, R[3] = {0, 0, 0};
   for (size_t i = 0; i < t.size(); ++i) {
     const double u = t[i] - tm;
-    double p = 1;
+    double p = w[i];
     for (double& s : S) {
       s += p;
       p *= u;
     }
-    R[0] += y[i];
-    R[1] += y[i] * u;
-    R[2] += y[i] * u * u;
+    R[0] += w[i] * y[i];
+    R[1] += w[i] * y[i] * u;
+    R[2] += w[i] * y[i] * u * u;
   }
   // Normal equations (3x3) by Cramer's rule.
   const double A[3][3] = {{S[0], S[1], S[2]}, {S[1], S[2], S[3]}, {S[2], S[3], S[4]}};
@@ -277,7 +285,7 @@ std::array<double, 2> fit_gravity(const Track& tr, double max_time_s) {
   for (size_t i = 0; i < t.size(); ++i) {
     const double u = t[i] - tm;
     const double e = y[i] - (coef[0] + coef[1] * u + coef[2] * u * u);
-    ss += e * e;
+    ss += w[i] * e * e;
   }
   const double s2 = ss / static_cast<double>(t.size() - 3);
   // Variance of c: s2 * (A^-1)_22 = s2 * cofactor_22 / det.

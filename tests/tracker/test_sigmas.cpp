@@ -1,6 +1,7 @@
-// Unit cases of assign_sigmas() and combine_ends() (placement.cpp): a frame whose neighbours are
-// all flagged still has its measurement checked, against the consistent frames further away.
-// Synthetic frames in the world (no video), the sample release calibration for the image scale.
+// Unit cases of the per-frame sigmas: assign_sigmas() and combine_ends() (placement.cpp) check a
+// frame whose neighbours are all flagged against the consistent frames further away, and the
+// timebase check fit_gravity() (track_video.cpp) weights by them. Synthetic frames in the world
+// (no video), the sample release calibration for the image scale.
 #include <cmath>
 #include <random>
 #include <vector>
@@ -90,4 +91,39 @@ TEST_CASE("ends: a frame among flagged neighbours is checked against the frames 
       ++flagged_outside;
     }
   CHECK(flagged_outside == 0);
+}
+
+TEST_CASE("timebase check: the track's sigmas weight the fit", "[tracker][unit]") {
+  // 40 release samples over 0.1 s (400 frames/s) of a free flight (g = 9.80665), 0.2 mm of
+  // noise in y, sigmas 0.5 mm along and 0.3 mm across at phi = 35 deg; frames 3-8 have their
+  // tail lost, the centre 0.15 m ahead along the axis, and say so (sigma_along 0.2 m: alt
+  // release evening seed 97, whose unweighted timebase check read +23 m/s^2). Weighted, g is
+  // within 0.3 m/s^2 (three times its 0.1 m/s^2 standard error here); the same track without
+  // its sigmas (ordinary least squares) is off by more than 2 m/s^2: the fault the weights fix.
+  constexpr double kPhi = 0.6109, kShift_m = 0.15, kFps = 400.0;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> N(0.0, 1.0);
+  Track tr;
+  tr.source = "synthetic";
+  for (int k = 0; k < 40; ++k) {
+    const double t = k / kFps;
+    const bool lost = k >= 3 && k <= 8;
+    tr.t_s.push_back(t);
+    tr.x_m.push_back(12.0 * t + (lost ? kShift_m * std::cos(kPhi) : 0.0));
+    tr.y_m.push_back(2.0 + 7.0 * t - 0.5 * kStandardGravity_mps2 * t * t + 2e-4 * N(rng) +
+                     (lost ? kShift_m * std::sin(kPhi) : 0.0));
+    tr.phi_rad.push_back(kPhi);
+    tr.sigma_along_m.push_back(lost ? 0.2 : 5e-4);
+    tr.sigma_cross_m.push_back(3e-4);
+    tr.sigma_phi_rad.push_back(1e-3);
+  }
+  const auto g = fit_gravity(tr, 0.1);
+  Track plain = tr;
+  plain.sigma_along_m.clear();
+  plain.sigma_cross_m.clear();
+  plain.sigma_phi_rad.clear();
+  const auto g0 = fit_gravity(plain, 0.1);
+  CAPTURE(g[0], g[1], g0[0], g0[1]);
+  CHECK(std::fabs(g[0] - kStandardGravity_mps2) <= 0.3);
+  CHECK(std::fabs(g0[0] - kStandardGravity_mps2) > 2.0);
 }
