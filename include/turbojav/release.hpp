@@ -111,7 +111,7 @@ struct ReleaseEstimate {
   std::string terms;   ///< model terms chosen, e.g. "dx + c2"
   /// Covariance of (V0 [m/s], theta0 [rad], phi0 [rad], phidot0 [rad/s], y0 [m]).
   Eigen::Matrix<double, 5, 5> covariance = Eigen::Matrix<double, 5, 5>::Zero();
-  double sigma_pos_m = 0, sigma_phi_rad = 0;  ///< noise used for the weights
+  double sigma_pos_m = 0, sigma_phi_rad = 0;  ///< noise of the weights (a median sample)
   bool noise_estimated = false;               ///< true if those came from the residuals
   double chi2_reduced = 0;                    ///< chi^2 / dof of the chosen fit with those weights
   double x_offset_m = 0, x_offset_m_std = 0;  ///< nuisance x origin offset (0 if not fitted)
@@ -125,6 +125,9 @@ struct ReleaseEstimate {
 
 /// @brief Estimate with the default nominal model: default_javelin(), default_aero_table(),
 /// no effects, air 20 C / 101325 Pa (use the four-argument form for a campaign's air).
+/// A track with per-sample sigmas (sigma_along_m and sigma_cross_m; sigma_phi_rad) is fitted
+/// with them as relative weights (each over the track's median), the overall noise level still
+/// sigma_pos_m / sigma_phi_rad (given or estimated); without them every sample weighs alike.
 /// @throws DataError / InvalidInput when the track cannot support an estimate
 ReleaseEstimate estimate_release(const Track& release_track, const ReleaseOptions& options = {});
 

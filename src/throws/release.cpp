@@ -96,17 +96,24 @@ constexpr double kSigmaFloor = 1e-8;  // m or rad: keeps weights finite on noise
 
 struct Samples {
   std::vector<double> t, x, y, phi;
+  // Relative weights (1 / sigma over the track's median sigma; 1 where the track has no sigmas):
+  // a sample's residual is multiplied by its weight, the overall noise level still estimated.
+  std::vector<double> wx, wy, wphi;
   double T = 0.0;  // last time, the time scale of the polynomials
   size_t n() const { return t.size(); }
-  void push_back(double t_s, double x_m, double y_m, double phi_rad) {
+  void push_back(double t_s, double x_m, double y_m, double phi_rad, double w_x = 1.0,
+                 double w_y = 1.0, double w_phi = 1.0) {
     t.push_back(t_s);
     x.push_back(x_m);
     y.push_back(y_m);
     phi.push_back(phi_rad);
+    wx.push_back(w_x);
+    wy.push_back(w_y);
+    wphi.push_back(w_phi);
   }
 };
 
-/// Weighted-free least squares of v(t) = sum_{j=first}^{order} c_j t^j.
+/// Least squares of v(t) = sum_{j=first}^{order} c_j t^j, each row weighted by w[i].
 struct PolyFit {
   Eigen::VectorXd c;         // coefficients of t^first .. t^order (physical units)
   Eigen::MatrixXd cov_unit;  // (A^T A)^-1 in physical units: multiply by sigma^2
@@ -114,14 +121,15 @@ struct PolyFit {
   int k = 0;  // number of coefficients
 };
 
-PolyFit polyfit(const Samples& s, const std::vector<double>& v, int first, int order) {
+PolyFit polyfit(const Samples& s, const std::vector<double>& v, const std::vector<double>& w,
+                int first, int order) {
   const int n = static_cast<int>(s.n()), k = order - first + 1;
   Eigen::MatrixXd A(n, k);
   Eigen::VectorXd b(n);
   for (int i = 0; i < n; ++i) {
     const double tau = s.t[i] / s.T;
-    for (int j = 0; j < k; ++j) A(i, j) = std::pow(tau, first + j);
-    b[i] = v[i];
+    for (int j = 0; j < k; ++j) A(i, j) = w[i] * std::pow(tau, first + j);
+    b[i] = w[i] * v[i];
   }
   Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
   const Eigen::VectorXd cs = qr.solve(b);
@@ -172,7 +180,7 @@ PolyEstimate polynomial_estimate(const Samples& s, const ReleaseOptions& o) {
   PolyFit fx, fy, fphi;
   for (int m = 2; m <= 3; ++m) {
     if (n < m + 3) break;
-    PolyFit ax = polyfit(s, s.x, xfirst, m), ay = polyfit(s, s.y, 0, m);
+    PolyFit ax = polyfit(s, s.x, s.wx, xfirst, m), ay = polyfit(s, s.y, s.wy, 0, m);
     const double rss = std::max(ax.rss + ay.rss, 1e-300), np = 2.0 * n, k = ax.k + ay.k;
     const double bic = np * std::log(rss / np) + k * std::log(np);
     if (bic < best) {
@@ -185,7 +193,7 @@ PolyEstimate polynomial_estimate(const Samples& s, const ReleaseOptions& o) {
   best = std::numeric_limits<double>::infinity();
   for (int m = 2 + o.min_pitch_terms; m <= 4; ++m) {
     if (n < m + 3) break;
-    PolyFit ap = polyfit(s, s.phi, 0, m);
+    PolyFit ap = polyfit(s, s.phi, s.wphi, 0, m);
     const double rss = std::max(ap.rss, 1e-300);
     const double bic = n * std::log(rss / n) + ap.k * std::log(static_cast<double>(n));
     if (bic < best) {
@@ -272,9 +280,9 @@ class EngineFit {
     const double c2 = L.n_phi >= 1 ? p[k++] : 0.0, c3 = L.n_phi >= 2 ? p[k++] : 0.0;
     for (int i = 0; i < n; ++i) {
       const double t = s_.t[i], t2 = t * t;
-      r[i] = (sim(i, 0) + dx + 0.5 * ax * t2 - s_.x[i]) / sp;
-      r[n + i] = (sim(i, 1) + 0.5 * ay * t2 - s_.y[i]) / sp;
-      r[2 * n + i] = (sim(i, 2) + c2 * t2 + c3 * t2 * t - s_.phi[i]) / sphi;
+      r[i] = (sim(i, 0) + dx + 0.5 * ax * t2 - s_.x[i]) * s_.wx[i] / sp;
+      r[n + i] = (sim(i, 1) + 0.5 * ay * t2 - s_.y[i]) * s_.wy[i] / sp;
+      r[2 * n + i] = (sim(i, 2) + c2 * t2 + c3 * t2 * t - s_.phi[i]) * s_.wphi[i] / sphi;
     }
     return true;
   }
@@ -291,22 +299,22 @@ class EngineFit {
       b[j] -= h[j];
       if (!simulate_window(a, sp_) || !simulate_window(b, sm_)) return false;
       for (int i = 0; i < n; ++i) {
-        J(i, j) = (sp_(i, 0) - sm_(i, 0)) / (2 * h[j]) / sp;
-        J(n + i, j) = (sp_(i, 1) - sm_(i, 1)) / (2 * h[j]) / sp;
-        J(2 * n + i, j) = (sp_(i, 2) - sm_(i, 2)) / (2 * h[j]) / sphi;
+        J(i, j) = (sp_(i, 0) - sm_(i, 0)) / (2 * h[j]) * s_.wx[i] / sp;
+        J(n + i, j) = (sp_(i, 1) - sm_(i, 1)) / (2 * h[j]) * s_.wy[i] / sp;
+        J(2 * n + i, j) = (sp_(i, 2) - sm_(i, 2)) / (2 * h[j]) * s_.wphi[i] / sphi;
       }
     }
     int k = 5;
     for (int i = 0; i < n; ++i) {
       const double t = s_.t[i], t2 = t * t;
       int c = k;
-      if (L.dx) J(i, c++) = 1.0 / sp;
+      if (L.dx) J(i, c++) = s_.wx[i] / sp;
       if (L.axy) {
-        J(i, c++) = 0.5 * t2 / sp;
-        J(n + i, c++) = 0.5 * t2 / sp;
+        J(i, c++) = 0.5 * t2 * s_.wx[i] / sp;
+        J(n + i, c++) = 0.5 * t2 * s_.wy[i] / sp;
       }
-      if (L.n_phi >= 1) J(2 * n + i, c++) = t2 / sphi;
-      if (L.n_phi >= 2) J(2 * n + i, c++) = t2 * t / sphi;
+      if (L.n_phi >= 1) J(2 * n + i, c++) = t2 * s_.wphi[i] / sphi;
+      if (L.n_phi >= 2) J(2 * n + i, c++) = t2 * t * s_.wphi[i] / sphi;
     }
     return true;
   }
@@ -391,6 +399,43 @@ class EngineFit {
   SimOptions so_;
 };
 
+// The track's per-sample sigmas (jav_track writes them; optional in a campaign's CSV) as relative
+// weights: sigma_x, sigma_y from sigma_along_m and sigma_cross_m at the sample's attitude, over
+// their median; sigma_phi_rad over its median. Found on alt_render release evening seed 97: its
+// unflagged frames 6, 11 and 13, 70-214 mm off with sigmas of 41-195 mm, weighed like the rest
+// and gave V0 12.38 +- 0.50 m/s for the 15.44 of the seed's other scenes.
+double median_of(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+void set_relative_weights(const Track& track, Samples& s) {
+  if (s.n() == 0) return;
+  const size_t first = track.size() - s.n();  // the samples kept are the track's last ones
+  if (!track.sigma_along_m.empty() && !track.sigma_cross_m.empty()) {
+    std::vector<double> sx(s.n()), sy(s.n()), both;
+    for (size_t i = 0; i < s.n(); ++i) {
+      const double a = track.sigma_along_m[first + i], c = track.sigma_cross_m[first + i],
+                   ph = track.phi_rad[first + i];
+      sx[i] = std::hypot(a * std::cos(ph), c * std::sin(ph));
+      sy[i] = std::hypot(a * std::sin(ph), c * std::cos(ph));
+      both.push_back(sx[i]);
+      both.push_back(sy[i]);
+    }
+    const double med = median_of(both);
+    for (size_t i = 0; i < s.n(); ++i) {
+      s.wx[i] = med / sx[i];
+      s.wy[i] = med / sy[i];
+    }
+  }
+  if (!track.sigma_phi_rad.empty()) {
+    std::vector<double> sp(track.sigma_phi_rad.begin() + static_cast<long>(first),
+                           track.sigma_phi_rad.end());
+    const double med = median_of(sp);
+    for (size_t i = 0; i < s.n(); ++i) s.wphi[i] = med / sp[i];
+  }
+}
+
 Samples prepare(const Track& track, std::string& note) {
   validate_track(track, 2);
   Samples s;
@@ -402,6 +447,7 @@ Samples prepare(const Track& track, std::string& note) {
     }
     s.push_back(track.t_s[i], track.x_m[i], track.y_m[i], track.phi_rad[i]);
   }
+  set_relative_weights(track, s);
   if (dropped) note += std::to_string(dropped) + " sample(s) before t = 0 ignored; ";
   const std::string src = track.source.empty() ? std::string("<release track>") : track.source;
   if (s.n() < 8)
@@ -428,15 +474,16 @@ std::vector<size_t> glitches(const Samples& s, double threshold) {
   if (threshold <= 0.0 || n < 12) return out;
   std::vector<bool> bad(n, false);
   const std::vector<double>* chans[3] = {&s.x, &s.y, &s.phi};
+  const std::vector<double>* weights[3] = {&s.wx, &s.wy, &s.wphi};
   for (int c = 0; c < 3; ++c) {
     const int order = c == 2 ? 4 : 3;
-    const PolyFit f = polyfit(s, *chans[c], 0, order);
+    const PolyFit f = polyfit(s, *chans[c], *weights[c], 0, order);
     std::vector<double> r(n), a(n);
     for (int i = 0; i < n; ++i) {
       double v = 0.0;
       for (int j = order; j >= 0; --j) v = v * s.t[i] + f.c[j];
       r[i] = (*chans[c])[i] - v;
-      a[i] = std::fabs(r[i]);
+      a[i] = std::fabs(r[i]) * (*weights[c])[i];  // in units of the sample's own sigma
     }
     std::vector<double> m = a;
     std::nth_element(m.begin(), m.begin() + n / 2, m.end());
@@ -481,7 +528,7 @@ Samples drop_glitches(Samples s, double threshold, std::string& note, int& n_out
         ++j;
         continue;
       }
-      k.push_back(s.t[i], s.x[i], s.y[i], s.phi[i]);
+      k.push_back(s.t[i], s.x[i], s.y[i], s.phi[i], s.wx[i], s.wy[i], s.wphi[i]);
     }
     k.T = k.t.back();
     n_outliers = static_cast<int>(bad.size());

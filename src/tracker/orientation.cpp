@@ -20,8 +20,9 @@ namespace {
 constexpr double kDecisiveCos = 0.5;
 // A javelin flying point first has every decisive frame agree (over a baseline of a length,
 // below, the ends' errors cannot reverse its motion); more than 5 % dissent means it turned
-// across its path (set between the two populations measured, so not yet tested on unseen ones). Measured dissent: 0.0 % on 42 clips of both renderers that do not tumble, 10.4-12.1 % on
-// alt_render seed 89's five field clips that do (10 % before the baseline, with one-frame
+// across its path (set between the two populations measured, so not yet tested on unseen
+// ones). Measured dissent: 0.0 % on 42 clips of both renderers that do not tumble, 10.4-12.1 %
+// on alt_render seed 89's five field clips that do (10 % before the baseline, with one-frame
 // displacements: 0-3.6 % and one false 12.0 % against 12.2-17.5 %).
 constexpr double kMaxDissent = 0.05;
 // A frame's motion is its midpoint's displacement since the latest earlier frame of the run at
@@ -100,14 +101,14 @@ std::vector<Vec2> orient(std::vector<Raw>& raw, double L) {
     // than kMaxDissent of its decisive frames (|cos alpha| > kDecisiveCos, alpha beyond 60 deg
     // either way) say the other end leads, the javelin has turned across its path.
     const long n_decisive = n_lead_a + n_lead_b;
-    const bool tumbling =
-        n_decisive > 0 &&
-        static_cast<double>(std::min(n_lead_a, n_lead_b)) > kMaxDissent * static_cast<double>(n_decisive);
+    const bool tumbling = n_decisive > 0 && static_cast<double>(std::min(n_lead_a, n_lead_b)) >
+                                                kMaxDissent * static_cast<double>(n_decisive);
     // b is the tip if the motion says so; fins at b say the tip is a.
     const double vote = (tumbling ? 0.0 : vote_motion) - 0.5 * vote_fins;
     if (std::getenv("TURBOJAV_TRACK_DEBUG"))
-      std::fprintf(stderr, "orient run %ld-%ld motion %+.2f (b leads %ld, a leads %ld%s) fins %+.2f\n",
-                   r0, r1, vote_motion, n_lead_b, n_lead_a, tumbling ? ", tumbling" : "", vote_fins);
+      std::fprintf(stderr,
+                   "orient run %ld-%ld motion %+.2f (b leads %ld, a leads %ld%s) fins %+.2f\n", r0,
+                   r1, vote_motion, n_lead_b, n_lead_a, tumbling ? ", tumbling" : "", vote_fins);
     if (vote < 0) {
       for (long i = r0; i <= r1; ++i) {
         auto& r = raw[static_cast<size_t>(i)];

@@ -382,3 +382,43 @@ TEST_CASE("release: JSON carries every required key with its _std twin", "[unit]
   CHECK(j["alpha0_deg"].get<double>() == rad_to_deg(e.release.alpha0_rad()));
   CHECK(j["phidot0_rad_s_std"].get<double>() == e.phidot0_rad_s_std);
 }
+
+TEST_CASE("release: the track's per-sample sigmas weight the fit", "[unit]") {
+  // 100 samples over 0.1 s at the campaign's noise (2 mm, 0.3 deg), given as sigmas (2 mm along
+  // and across, 0.3 deg); samples 20-34 (15 %, too many to be dropped as glitches) moved 0.15 m
+  // forward along the axis, and saying so (sigma_along 0.15 m): a javelin
+  // whose tail the tracker lost (alt release evening seed 97: V0 12.38 +- 0.50 m/s for 15.44,
+  // unweighted). Weighted, the release is within 4 of its standard errors and the V0 target
+  // (0.5 %); the same track without its sigmas misses the target (measured 15.56 +- 0.48 m/s
+  // for 15, 3.7 % off) with a standard error 5 x larger at least (weighted: 15.001 +- 0.026).
+  const FlightModel m = release_nominal();
+  const Environment env = field_air();
+  const Release truth = Release::from_degrees(15, 35, 8, -3, 2.0);
+  SynthRng rng(7);
+  Track tr =
+      synthetic_track(m, env, truth, 1000, 0.0, 0.1, kPosNoise, deg_to_rad(kPhiNoiseDeg), rng);
+  const size_t n = tr.size();
+  tr.sigma_along_m.assign(n, kPosNoise);
+  tr.sigma_cross_m.assign(n, kPosNoise);
+  tr.sigma_phi_rad.assign(n, deg_to_rad(kPhiNoiseDeg));
+  for (size_t i = 20; i < 35; ++i) {
+    const double d = 0.15;
+    tr.x_m[i] += d * std::cos(tr.phi_rad[i]);
+    tr.y_m[i] += d * std::sin(tr.phi_rad[i]);
+    tr.sigma_along_m[i] = 0.15;
+  }
+  const ReleaseEstimate w = estimate_release(tr, m, env);
+  Track plain = tr;
+  plain.sigma_along_m.clear();
+  plain.sigma_cross_m.clear();
+  plain.sigma_phi_rad.clear();
+  const ReleaseEstimate u = estimate_release(plain, m, env);
+  CAPTURE(w.release.V0_mps, w.V0_mps_std, u.release.V0_mps, u.V0_mps_std, w.n_outliers,
+          u.n_outliers);
+  CHECK(std::fabs(w.release.V0_mps - truth.V0_mps) < 4 * w.V0_mps_std);
+  CHECK(std::fabs(w.release.V0_mps - truth.V0_mps) < kTargetV0Rel * truth.V0_mps);
+  CHECK(std::fabs(w.release.theta0_rad - truth.theta0_rad) < 4 * w.theta0_rad_std);
+  CHECK(std::fabs(w.release.phi0_rad - truth.phi0_rad) < 4 * w.phi0_rad_std);
+  CHECK(std::fabs(u.release.V0_mps - truth.V0_mps) > kTargetV0Rel * truth.V0_mps);
+  CHECK(u.V0_mps_std > 5 * w.V0_mps_std);
+}
