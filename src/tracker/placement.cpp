@@ -249,6 +249,22 @@ std::vector<char> attitude_outliers(const std::vector<TrackedFrame>& fr,
   return phi_bad;
 }
 
+// A silhouette much longer or shorter than the clip's usual L + b has a bad end even when its
+// neighbours share the fault (a ghost in the background joined to the tail for several frames):
+// beyond kLenOutlier robust spreads of the lengths (floor 0.5 % of L).
+std::vector<char> length_outliers(const std::vector<TrackedFrame>& fr,
+                                  const std::vector<char>& use, double L,
+                                  const EndExtensions& ext) {
+  std::vector<double> dev;
+  for (size_t k = 0; k < fr.size(); ++k)
+    if (use[k]) dev.push_back(std::fabs(fr[k].length_m - L - ext.tip_m - ext.tail_m));
+  const double s_len = std::max(1.4826 * upper_median(dev), 0.005 * L);
+  std::vector<char> bad(fr.size(), 0);
+  for (size_t k = 0; k < fr.size(); ++k)
+    bad[k] = use[k] && std::fabs(fr[k].length_m - L - ext.tip_m - ext.tail_m) > kLenOutlier * s_len;
+  return bad;
+}
+
 }  // namespace
 
 // The centre of mass from the two ends, weighted by how well each end follows the track's own
@@ -296,36 +312,17 @@ EndsSummary combine_ends(TrackResult& res, const std::vector<Ends>& ends, double
       c[static_cast<size_t>(i)] =
           w_tip * c_tip[static_cast<size_t>(i)] + (1 - w_tip) * c_tail[static_cast<size_t>(i)];
   // Outliers: against the prediction of the combined estimates of the frames that are
-  // themselves consistent with their ends' scatter (a first pass on each end's residual).
-  // A silhouette much longer or shorter than the clip's usual L + b has a bad end even when
-  // its neighbours share the fault (a ghost in the background joined to the tail for several
-  // frames): robust spread of the lengths, floor 0.5 % of L.
-  std::vector<double> dev;
-  for (long i = 0; i < n; ++i)
-    if (use[static_cast<size_t>(i)])
-      dev.push_back(std::fabs(fr[static_cast<size_t>(i)].length_m - L - ext.tip_m - ext.tail_m));
-  const double s_len = std::max(1.4826 * upper_median(dev), 0.005 * L);
-  std::vector<char> len_bad(static_cast<size_t>(n), 0);
-  for (long i = 0; i < n; ++i)
-    len_bad[static_cast<size_t>(i)] =
-        use[static_cast<size_t>(i)] && std::fabs(fr[static_cast<size_t>(i)].length_m - L -
-                                                 ext.tip_m - ext.tail_m) > kLenOutlier * s_len;
-  std::vector<char> good(static_cast<size_t>(n), 0);
-  for (long i = 0; i < n; ++i)
-    good[static_cast<size_t>(i)] = use[static_cast<size_t>(i)] &&
-                                   !len_bad[static_cast<size_t>(i)] &&
-                                   !(ok_tip[static_cast<size_t>(i)] &&
-                                     std::fabs(r_tip[static_cast<size_t>(i)]) > kOutlier * s_tip) &&
-                                   !(ok_tail[static_cast<size_t>(i)] &&
-                                     std::fabs(r_tail[static_cast<size_t>(i)]) > kOutlier * s_tail);
-  // A frame with too few good neighbours within +-kHalfWindow (a stretch of flagged frames) is
-  // checked against the frames within 3 kHalfWindow, both sides, whose ends were themselves
-  // checked and found consistent (good alone also admits the frames that could not be checked).
-  std::vector<char> checked(static_cast<size_t>(n), 0);
-  for (long i = 0; i < n; ++i)
-    checked[static_cast<size_t>(i)] = good[static_cast<size_t>(i)] &&
-                                      ok_tip[static_cast<size_t>(i)] &&
-                                      ok_tail[static_cast<size_t>(i)];
+  // themselves consistent with their ends' scatter (a first pass on each end's residual) and
+  // length. A frame with too few good neighbours within +-kHalfWindow (a stretch of flagged
+  // frames) is checked against the frames within 3 kHalfWindow, both sides, whose ends were
+  // themselves checked and found consistent (good alone also admits frames not checkable).
+  const std::vector<char> len_bad = length_outliers(fr, use, L, ext);
+  std::vector<char> good(static_cast<size_t>(n), 0), checked(static_cast<size_t>(n), 0);
+  for (size_t k = 0; k < static_cast<size_t>(n); ++k) {
+    good[k] = use[k] && !len_bad[k] && !(ok_tip[k] && std::fabs(r_tip[k]) > kOutlier * s_tip) &&
+              !(ok_tail[k] && std::fabs(r_tail[k]) > kOutlier * s_tail);
+    checked[k] = good[k] && ok_tip[k] && ok_tail[k];
+  }
   const double s_c =
       std::sqrt(w_tip * w_tip * s_tip * s_tip + (1 - w_tip) * (1 - w_tip) * s_tail * s_tail);
   sum.combined = true;

@@ -142,6 +142,14 @@ void require_calibrated(const Errors& e) {
 
 constexpr int kSeeds = 40;
 
+// 100 samples over 0.1 s (1000 Hz) of the nominal model's flight from truth, at the campaign's
+// noise, drawn from seed.
+Track campaign_noise_track(const Release& truth, unsigned seed) {
+  SynthRng rng(seed);
+  return synthetic_track(release_nominal(), field_air(), truth, 1000, 0.0, 0.1, kPosNoise,
+                         deg_to_rad(kPhiNoiseDeg), rng);
+}
+
 }  // namespace
 
 TEST_CASE("release: engine fit meets the targets at the campaign's noise, nominal truth",
@@ -265,9 +273,7 @@ TEST_CASE("release: given noise levels are used, estimated ones match the truth"
   const FlightModel m = release_nominal();
   const Environment env = field_air();
   const Release truth = Release::from_degrees(16, 35, 5, -2, 2.0);
-  SynthRng rng(3);
-  const Track tr =
-      synthetic_track(m, env, truth, 1000, 0.0, 0.1, kPosNoise, deg_to_rad(kPhiNoiseDeg), rng);
+  const Track tr = campaign_noise_track(truth, 3);
   const ReleaseEstimate est = estimate_release(tr, m, env);
   CHECK(est.noise_estimated);
   // 202 position and 101 attitude residuals: the sample sd has a relative sd of ~5 % / 7 %.
@@ -288,9 +294,7 @@ TEST_CASE("release: an x-origin offset is absorbed by the nuisance term", "[unit
   const FlightModel m = release_nominal();
   const Environment env = field_air();
   const Release truth = Release::from_degrees(15, 40, 0, 1, 2.1);
-  SynthRng rng(4);
-  Track tr =
-      synthetic_track(m, env, truth, 1000, 0.0, 0.1, kPosNoise, deg_to_rad(kPhiNoiseDeg), rng);
+  Track tr = campaign_noise_track(truth, 4);
   constexpr double kShift = 0.01;  // 1 cm, five times the position noise
   for (auto& x : tr.x_m) x += kShift;
   const ReleaseEstimate r = estimate_release(tr, m, env);
@@ -337,9 +341,7 @@ TEST_CASE("release: isolated tracking glitches are ignored and reported", "[unit
   const FlightModel m = release_nominal();
   const Environment env = field_air();
   const Release truth = Release::from_degrees(15, 35, 8, -3, 2.0);
-  SynthRng rng(5);
-  Track tr =
-      synthetic_track(m, env, truth, 1000, 0.0, 0.1, kPosNoise, deg_to_rad(kPhiNoiseDeg), rng);
+  Track tr = campaign_noise_track(truth, 5);
   const ReleaseEstimate clean = estimate_release(tr, m, env);
   CHECK(clean.n_outliers == 0);
   // Two glitches of 5 cm (25 sigma) and one of 10 deg.
@@ -394,9 +396,7 @@ TEST_CASE("release: the track's per-sample sigmas weight the fit", "[unit]") {
   const FlightModel m = release_nominal();
   const Environment env = field_air();
   const Release truth = Release::from_degrees(15, 35, 8, -3, 2.0);
-  SynthRng rng(7);
-  Track tr =
-      synthetic_track(m, env, truth, 1000, 0.0, 0.1, kPosNoise, deg_to_rad(kPhiNoiseDeg), rng);
+  Track tr = campaign_noise_track(truth, 7);
   const size_t n = tr.size();
   tr.sigma_along_m.assign(n, kPosNoise);
   tr.sigma_cross_m.assign(n, kPosNoise);
