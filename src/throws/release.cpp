@@ -8,6 +8,7 @@
 #include <limits>
 #include <sstream>
 
+#include "common/stats.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/release.hpp"
@@ -403,42 +404,36 @@ class EngineFit {
 // weights: sigma_x, sigma_y from sigma_along_m and sigma_cross_m at the sample's attitude, over
 // their median; sigma_phi_rad over its median. Found on alt_render release evening seed 97: its
 // unflagged frames 6, 11 and 13, 70-214 mm off with sigmas of 41-195 mm, weighed like the rest
-// and gave V0 12.38 +- 0.50 m/s for the 15.44 of the seed's other scenes.
-double median_of(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
-void set_relative_weights(const Track& track, Samples& s) {
-  if (s.n() == 0) return;
-  const size_t first = track.size() - s.n();  // the samples kept are the track's last ones
+// and gave V0 12.38 +- 0.50 m/s for the 15.44 of the seed's other scenes. kept[i]: the track's
+// index of sample i.
+void set_relative_weights(const Track& track, const std::vector<size_t>& kept, Samples& s) {
   if (!track.sigma_along_m.empty() && !track.sigma_cross_m.empty()) {
-    std::vector<double> sx(s.n()), sy(s.n()), both;
-    for (size_t i = 0; i < s.n(); ++i) {
-      const double a = track.sigma_along_m[first + i], c = track.sigma_cross_m[first + i],
-                   ph = track.phi_rad[first + i];
-      sx[i] = std::hypot(a * std::cos(ph), c * std::sin(ph));
-      sy[i] = std::hypot(a * std::sin(ph), c * std::cos(ph));
-      both.push_back(sx[i]);
-      both.push_back(sy[i]);
+    std::vector<double> sx, sy;
+    for (size_t k : kept) {
+      const double a = track.sigma_along_m[k], c = track.sigma_cross_m[k], ph = track.phi_rad[k];
+      sx.push_back(std::hypot(a * std::cos(ph), c * std::sin(ph)));
+      sy.push_back(std::hypot(a * std::sin(ph), c * std::cos(ph)));
     }
-    const double med = median_of(both);
-    for (size_t i = 0; i < s.n(); ++i) {
+    std::vector<double> both = sx;
+    both.insert(both.end(), sy.begin(), sy.end());
+    const double med = detail::median(both);
+    for (size_t i = 0; i < kept.size(); ++i) {
       s.wx[i] = med / sx[i];
       s.wy[i] = med / sy[i];
     }
   }
   if (!track.sigma_phi_rad.empty()) {
-    std::vector<double> sp(track.sigma_phi_rad.begin() + static_cast<long>(first),
-                           track.sigma_phi_rad.end());
-    const double med = median_of(sp);
-    for (size_t i = 0; i < s.n(); ++i) s.wphi[i] = med / sp[i];
+    std::vector<double> sp;
+    for (size_t k : kept) sp.push_back(track.sigma_phi_rad[k]);
+    const double med = detail::median(sp);
+    for (size_t i = 0; i < kept.size(); ++i) s.wphi[i] = med / sp[i];
   }
 }
 
 Samples prepare(const Track& track, std::string& note) {
   validate_track(track, 2);
   Samples s;
+  std::vector<size_t> kept;
   size_t dropped = 0;
   for (size_t i = 0; i < track.size(); ++i) {
     if (track.t_s[i] < 0.0) {
@@ -446,8 +441,9 @@ Samples prepare(const Track& track, std::string& note) {
       continue;
     }
     s.push_back(track.t_s[i], track.x_m[i], track.y_m[i], track.phi_rad[i]);
+    kept.push_back(i);
   }
-  set_relative_weights(track, s);
+  set_relative_weights(track, kept, s);
   if (dropped) note += std::to_string(dropped) + " sample(s) before t = 0 ignored; ";
   const std::string src = track.source.empty() ? std::string("<release track>") : track.source;
   if (s.n() < 8)

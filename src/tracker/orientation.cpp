@@ -29,9 +29,8 @@ constexpr double kMaxDissent = 0.05;
 // least kBaseline_L lengths away (up to kMaxBaseline frames back): a lost or extended end moves
 // the midpoint by up to half the length, which can reverse the one-frame displacement of a
 // release camera (0.07 L at 400 frames/s); only two such errors in opposite directions could
-// cancel one of a whole length. Found on alt release
-// evening seed 97: its tail lost in frames 3-13 and 48-53 gave 12 % dissent with one-frame
-// displacements to a javelin flying point first.
+// cancel one of a whole length. Found on alt release evening seed 97: its tail lost in frames
+// 3-13 and 48-53 gave 12 % dissent with one-frame displacements to a javelin flying point first.
 constexpr double kBaseline_L = 1.0;
 constexpr long kMaxBaseline = 30;
 }  // namespace
