@@ -16,6 +16,7 @@
 
 #include "track_passes.hpp"
 #include "turbojav/errors.hpp"
+#include "turbojav/units.hpp"
 
 namespace turbojav::track_detail {
 namespace {
@@ -56,6 +57,10 @@ struct RegionScan {
   double thr_lo, thr_hi;
   std::vector<Candidate>& cands;
   double min_elongation = kMinElongation;
+  // Set for an assembled candidate (union_candidate()): the predicted axis instead of the
+  // region's principal axis, and no elongation gate (the moments of a dark tip and faint fins
+  // are the tip's).
+  const Vec2* fixed_axis = nullptr;
 
   void consider(const cv::Mat& lab, cv::Point off, int i, cv::Rect box, bool can_split);
   void split(int i, cv::Rect box, const cv::Mat& lab, cv::Point off);
@@ -93,8 +98,8 @@ bool RegionScan::shape(const cv::Mat& lab, cv::Point off, int i, cv::Rect box, C
   const double l1 = 0.5 * tr + std::sqrt(std::max(0.0, 0.25 * tr * tr - det)),
                l2 = std::max(0.0, tr - l1);
   const double a = 0.5 * std::atan2(2 * cxy, cxx - cyy);
-  cd.d_px = {std::cos(a), std::sin(a)};
-  cd.elongation = std::sqrt(l1 / std::max(l2, 0.05));
+  cd.d_px = fixed_axis ? *fixed_axis : Vec2{std::cos(a), std::sin(a)};
+  cd.elongation = fixed_axis ? 1e9 : std::sqrt(l1 / std::max(l2, 0.05));
   cd.s_min = 1e300;
   cd.s_max = -1e300;
   // Extent along the axis from the pixels above the middle of the two thresholds.
@@ -184,6 +189,50 @@ void RegionScan::split(int i, cv::Rect box, const cv::Mat& lab, cv::Point off) {
   }
 }
 
+// The regions of a (roi's) difference image D at the frame's thresholds: the smoothed image,
+// the low threshold's components (dilated by one pixel) and which of them the high threshold
+// seeds. The noise statistics are the whole frame's (a roi reuses those of an earlier search).
+struct Regions {
+  // lo lives as long as the rest: freeing it alone, before the others, made glibc return the
+  // heap's top to the system every frame (6.6 x the page faults, sample field +35 % CPU).
+  cv::Mat S, lo, hi, labels, stats;
+  std::vector<char> seeded;
+  double thr_lo = 0, thr_hi = 0;
+  int n = 0;
+};
+
+Regions threshold_regions(const cv::Mat& D, cv::Rect roi, cv::Size frame_size,
+                          const TrackOptions& o, DiffStats* fstats) {
+  Regions g;
+  cv::GaussianBlur(D, g.S, cv::Size(0, 0), 1.0);
+  if (roi.size() == frame_size) {
+    std::tie(fstats->s_med, fstats->s_sig) = robust_stats(g.S);
+    fstats->s_sig = std::max(fstats->s_sig, tail_scale(g.S, fstats->s_med));
+    std::tie(fstats->d_med, fstats->d_sig) = robust_stats(D);
+  }
+  const double med = fstats->s_med, sig = fstats->s_sig;
+  g.thr_lo = med + 2.5 * sig;
+  g.thr_hi = med + o.threshold_sigma * sig;
+  g.lo = g.S > g.thr_lo;
+  g.hi = g.S > g.thr_hi;
+  cv::dilate(g.lo, g.lo, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+  cv::Mat cents;
+  g.n = cv::connectedComponentsWithStats(g.lo, g.labels, g.stats, cents, 8, CV_32S);
+  g.seeded.assign(static_cast<size_t>(g.n), 0);
+  for (int r = 0; r < g.hi.rows; ++r) {
+    const uchar* h = g.hi.ptr<uchar>(r);
+    const int* l = g.labels.ptr<int>(r);
+    for (int c = 0; c < g.hi.cols; ++c)
+      if (h[c]) g.seeded[static_cast<size_t>(l[c])] = 1;
+  }
+  return g;
+}
+
+cv::Rect region_box(const Regions& g, int i) {
+  return {g.stats.at<int>(i, cv::CC_STAT_LEFT), g.stats.at<int>(i, cv::CC_STAT_TOP),
+          g.stats.at<int>(i, cv::CC_STAT_WIDTH), g.stats.at<int>(i, cv::CC_STAT_HEIGHT)};
+}
+
 // Candidates of one frame, or of the region `roi` of it (D is then that region's difference
 // image; `stats` the whole frame's, from an earlier search). Positions are in frame pixels.
 FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv::Mat& bg,
@@ -191,41 +240,19 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
                  double min_elongation = kMinElongation) {
   const cv::Size frame_size = frame.size();
   FrameData fd;
-  // Pass: smoothing and the noise statistics (of the whole frame only; a roi reuses them).
-  cv::Mat S;
-  cv::GaussianBlur(D, S, cv::Size(0, 0), 1.0);
-  if (roi.size() == frame_size) {
-    std::tie(fstats->s_med, fstats->s_sig) = robust_stats(S);
-    fstats->s_sig = std::max(fstats->s_sig, tail_scale(S, fstats->s_med));
-    std::tie(fstats->d_med, fstats->d_sig) = robust_stats(D);
-  }
-  const double med = fstats->s_med, sig = fstats->s_sig;
+  const Regions g = threshold_regions(D, roi, frame_size, o, fstats);
   fd.level = fstats->d_med;
   fd.sigma = fstats->d_sig;
-  // Pass: hysteresis regions, the low threshold's components seeded by the high threshold.
-  const double thr_lo = med + 2.5 * sig, thr_hi = med + o.threshold_sigma * sig;
-  cv::Mat lo = S > thr_lo, hi = S > thr_hi;
-  cv::dilate(lo, lo, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
-  cv::Mat labels, stats, cents;
-  const int n = cv::connectedComponentsWithStats(lo, labels, stats, cents, 8, CV_32S);
-  std::vector<char> seeded(static_cast<size_t>(n), 0);
-  for (int r = 0; r < hi.rows; ++r) {
-    const uchar* h = hi.ptr<uchar>(r);
-    const int* l = labels.ptr<int>(r);
-    for (int c = 0; c < hi.cols; ++c)
-      if (h[c]) seeded[static_cast<size_t>(l[c])] = 1;
-  }
   // Pass: each seeded region of a plausible size as a candidate.
-  RegionScan scan{S,   D,          hi,     frame,  bg,       cal,           o,
-                  roi, frame_size, thr_lo, thr_hi, fd.cands, min_elongation};
-  for (int i = 1; i < n; ++i) {
-    if (!seeded[static_cast<size_t>(i)] || stats.at<int>(i, cv::CC_STAT_AREA) < 4) continue;
-    const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+  RegionScan scan{g.S,        D,        g.hi,     frame,    bg,  cal, o, roi, frame_size,
+                  g.thr_lo, g.thr_hi, fd.cands, min_elongation};
+  for (int i = 1; i < g.n; ++i) {
+    if (!g.seeded[static_cast<size_t>(i)] || g.stats.at<int>(i, cv::CC_STAT_AREA) < 4) continue;
+    const cv::Rect box = region_box(g, i);
     // A region larger than the image's half diagonal is background change, not a javelin.
     if (std::hypot(box.width, box.height) > 0.5 * std::hypot(frame_size.width, frame_size.height))
       continue;
-    scan.consider(labels, cv::Point(0, 0), i, box, true);
+    scan.consider(g.labels, cv::Point(0, 0), i, box, true);
   }
   // Pass: the best candidates by score.
   std::sort(fd.cands.begin(), fd.cands.end(),
@@ -235,6 +262,93 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
   constexpr size_t kMaxCandidates = 2 * kMaxLinked;
   if (fd.cands.size() > kMaxCandidates) fd.cands.resize(kMaxCandidates);
   return fd;
+}
+
+// Where the chain expects the javelin in a frame (predict_pick()): its world centroid, image
+// axis, length in pixels and extent along the axis about the centroid [px].
+struct Prediction {
+  Vec2 c_w, d_px;
+  double length_px = 0, s_lo = 0, s_hi = 0;
+};
+
+// Where the chain predicts the javelin with no region of its own (fill_gaps()): the regions
+// inside the predicted band taken together as one candidate. A javelin whose tube has the
+// sky's colour shows its dark tip and fins as two blobs one length apart. Only regions that lie
+// wholly within the nearest pick's extent about the predicted centre, widened by
+// kUnionMargin l_px + 2 px, count (a marker pole or a bird just beyond an end does not stretch
+// the union), at least one of them seeded by the high threshold; the union must then span
+// kUnionMinExtent of that pick's extent (tip to fins), which a single blob does not.
+// c_px: the predicted centre in roi pixels.
+std::vector<Candidate> union_candidate(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame,
+                                       const cv::Mat& bg, const Calibration& cal,
+                                       const TrackOptions& o, DiffStats* fstats, Vec2 c_px,
+                                       const Prediction& pr) {
+  constexpr double kUnionMinExtent = 0.75, kUnionMargin = 0.25;
+  const Vec2 d_px = pr.d_px;
+  const Regions g = threshold_regions(D, roi, frame.size(), o, fstats);
+  // Each region's extent along the predicted axis.
+  std::vector<double> lo(static_cast<size_t>(g.n), 1e300), hi(static_cast<size_t>(g.n), -1e300);
+  for (int r = 0; r < g.labels.rows; ++r) {
+    const int* l = g.labels.ptr<int>(r);
+    for (int c = 0; c < g.labels.cols; ++c) {
+      if (l[c] <= 0) continue;
+      const double s = dot(Vec2{c - c_px.x, r - c_px.y}, d_px);
+      lo[static_cast<size_t>(l[c])] = std::min(lo[static_cast<size_t>(l[c])], s);
+      hi[static_cast<size_t>(l[c])] = std::max(hi[static_cast<size_t>(l[c])], s);
+    }
+  }
+  const double margin = kUnionMargin * pr.length_px + 2.0;
+  cv::Mat lab = cv::Mat::zeros(D.size(), CV_32S);
+  cv::Rect box;
+  int parts = 0, seeded = 0;
+  for (int i = 1; i < g.n; ++i) {
+    const size_t u = static_cast<size_t>(i);
+    if (lo[u] < pr.s_lo - margin || hi[u] > pr.s_hi + margin) continue;
+    seeded += g.seeded[u];
+    ++parts;
+    box = parts == 1 ? region_box(g, i) : (box | region_box(g, i));
+    lab.setTo(1, g.labels == i);
+  }
+  std::vector<Candidate> out;
+  if (parts < 2 || seeded < 1) return out;
+  RegionScan scan{g.S,      D,        g.hi, frame, bg, cal, o, roi, frame.size(),
+                  g.thr_lo, g.thr_hi, out,  kGuidedMinElongation, &d_px};
+  scan.consider(lab, cv::Point(0, 0), 1, box, false);  // one region, not split: <= 1 candidate
+  if (out.empty() || out[0].s_max - out[0].s_min < kUnionMinExtent * (pr.s_hi - pr.s_lo))
+    return {};
+  Candidate& cd = out[0];
+  cd.assembled = true;
+  // Placed where the whole silhouette's centroid would be: the nearest pick's centroid offset
+  // from the middle of its extent, applied to the union's extent (the weighted centroid of a
+  // dark tip and faint fins lies near the tip, a third of a length from the javelin's).
+  const double shift = 0.5 * (cd.s_min + cd.s_max) - 0.5 * (pr.s_lo + pr.s_hi);
+  cd.c_px = cd.c_px + shift * cd.d_px;
+  cd.s_min -= shift;
+  cd.s_max -= shift;
+  try {
+    cd.c_w = to_world(cal, cd.c_px);
+  } catch (const std::exception&) {
+    return {};
+  }
+  return out;
+}
+
+// Zero outside the band a javelin at centre c_px (roi pixels) with axis d_px and length
+// l_px can cover: +-(kBandHalfLength l_px) along, +-(kBandHalfWidth l_px + 4 px) across (the
+// fins' half span is 0.09 l, the strip measure() samples 0.15 l + 3 px). Clutter beside the
+// javelin (a spectator, a fence post) then cannot join its region.
+cv::Mat band_only(const cv::Mat& D, Vec2 c_px, Vec2 d_px, double l_px) {
+  constexpr double kBandHalfLength = 0.9, kBandHalfWidth = 0.2;
+  cv::Mat out = D.clone();
+  const double ha = kBandHalfLength * l_px, hc = kBandHalfWidth * l_px + 4.0;
+  for (int r = 0; r < out.rows; ++r) {
+    float* p = out.ptr<float>(r);
+    for (int c = 0; c < out.cols; ++c) {
+      const Vec2 q{c - c_px.x, r - c_px.y};
+      if (std::fabs(dot(q, d_px)) > ha || std::fabs(-q.x * d_px.y + q.y * d_px.x) > hc) p[c] = 0;
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -328,9 +442,11 @@ namespace {
 // Where the chain expects the javelin in frame k: its world centroid from a least-squares
 // polynomial in time (quadratic with >= 4 picks, else linear) through the picked frames within
 // kGapWindow of k, with picks on both sides, or on one side within kMaxExtrapolation frames;
-// the javelin's length in pixels at the nearest pick. False where it cannot.
+// the javelin's length in pixels and its extent along the axis about the centroid at the
+// nearest pick, and its image axis from a line in time through the picks' axis angles (taken
+// modulo pi about the nearest one's). False where it cannot.
 bool predict_pick(const std::vector<FrameData>& fr, const std::vector<int>& pick, long k,
-                  Vec2& c_w, double& length_px, double L) {
+                  Prediction& pr, double L) {
   constexpr long kGapWindow = 8, kMaxExtrapolation = 3;
   const long n = static_cast<long>(fr.size());
   std::vector<long> ks;
@@ -357,9 +473,25 @@ bool predict_pick(const std::vector<FrameData>& fr, const std::vector<int>& pick
     b(static_cast<long>(i), 1) = c.c_w.y;
   }
   const Eigen::MatrixXd coef = A.colPivHouseholderQr().solve(b);
-  c_w = {coef(0, 0), coef(0, 1)};
-  length_px = picked(nearest).length_px(L);
-  return std::isfinite(c_w.x) && std::isfinite(c_w.y);
+  pr.c_w = {coef(0, 0), coef(0, 1)};
+  pr.length_px = picked(nearest).length_px(L);
+  const Vec2 dn = picked(nearest).d_px;
+  const double a0 = std::atan2(dn.y, dn.x);
+  Eigen::MatrixXd Aa(static_cast<long>(ks.size()), 2);
+  Eigen::VectorXd ba(static_cast<long>(ks.size()));
+  for (size_t i = 0; i < ks.size(); ++i) {
+    const Vec2 d = picked(ks[i]).d_px;
+    Aa(static_cast<long>(i), 0) = 1.0;
+    Aa(static_cast<long>(i), 1) = static_cast<double>(ks[i] - k);
+    // The axis has no sign: its angle modulo pi, nearest the nearest pick's.
+    ba(static_cast<long>(i)) = a0 + std::remainder(std::atan2(d.y, d.x) - a0, kPi);
+  }
+  const double a = Aa.colPivHouseholderQr().solve(ba)(0);
+  pr.d_px = {std::cos(a), std::sin(a)};
+  const bool same = dot(pr.d_px, dn) >= 0;  // the nearest pick's extent along the new axis
+  pr.s_lo = same ? picked(nearest).s_min : -picked(nearest).s_max;
+  pr.s_hi = same ? picked(nearest).s_max : -picked(nearest).s_min;
+  return std::isfinite(pr.c_w.x) && std::isfinite(pr.c_w.y) && std::isfinite(a);
 }
 
 }  // namespace
@@ -382,10 +514,9 @@ long fill_gaps(const std::string& video_path, const cv::Mat& bg,
     // No decoding unless some frame is to be searched (a clip found in every frame pays nothing).
     bool any = false;
     for (long k = 0; k < n && !any; ++k) {
-      Vec2 c_w;
-      double l_px = 0;
+      Prediction pr;
       any = pick[static_cast<size_t>(k)] < 0 && !tried[static_cast<size_t>(k)] &&
-            predict_pick(fr, pick, k, c_w, l_px, L);
+            predict_pick(fr, pick, k, pr, L);
     }
     if (!any) break;
     cv::VideoCapture cap(video_path, cv::CAP_FFMPEG);
@@ -394,9 +525,11 @@ long fill_gaps(const std::string& video_path, const cv::Mat& bg,
     cv::Mat frame, D;
     for (long k = 0; k < n && cap.grab(); ++k) {
       if (pick[static_cast<size_t>(k)] >= 0 || tried[static_cast<size_t>(k)]) continue;
-      Vec2 c_w, c_px;
-      double l_px = 0;
-      if (!predict_pick(fr, pick, k, c_w, l_px, L)) continue;
+      Prediction pr;
+      Vec2 c_px;
+      if (!predict_pick(fr, pick, k, pr, L)) continue;
+      const Vec2 c_w = pr.c_w, d_px = pr.d_px;
+      const double l_px = pr.length_px;
       try {
         c_px = to_pixel(cal, c_w);
       } catch (const std::exception&) {
@@ -410,8 +543,16 @@ long fill_gaps(const std::string& video_path, const cv::Mat& bg,
       tried[static_cast<size_t>(k)] = 1;  // a prediction searched once is not searched again
       frame = to_bgr(frame);
       colour_distance(frame, bg, r, D);
-      FrameData got = detect(D, r, frame, bg, cal, o, &dstats[static_cast<size_t>(k)],
-                             kGuidedMinElongation);
+      // Only the band the predicted javelin can cover is searched; its regions alone, else
+      // taken together (union_candidate()). The candidate keeps the whole difference image.
+      const Vec2 c_roi{c_px.x - r.x, c_px.y - r.y};
+      const cv::Mat Db = band_only(D, c_roi, d_px, l_px);
+      DiffStats* st = &dstats[static_cast<size_t>(k)];
+      FrameData got = detect(Db, r, frame, bg, cal, o, st, kGuidedMinElongation);
+      if (got.cands.empty())
+        got.cands = union_candidate(Db, r, frame, bg, cal, o, st, c_roi, pr);
+      for (Candidate& cd : got.cands)
+        cd.crop = D(cv::Rect(cd.origin - r.tl(), cd.crop.size())).clone();
       int best = -1;
       double bd = kGate * L;
       for (size_t i = 0; i < got.cands.size(); ++i) {
@@ -423,6 +564,10 @@ long fill_gaps(const std::string& video_path, const cv::Mat& bg,
       }
       if (best < 0) continue;
       auto& cs = fr[static_cast<size_t>(k)].cands;
+      // What the full-frame search would not have taken (several regions, or an axis ratio
+      // below kMinElongation) needs the silhouette fit's confirmation (drop_unconfirmed()).
+      Candidate& g = got.cands[static_cast<size_t>(best)];
+      g.needs_confirmation = g.assembled || g.elongation < kMinElongation;
       cs.push_back(std::move(got.cands[static_cast<size_t>(best)]));
       pick[static_cast<size_t>(k)] = static_cast<int>(cs.size()) - 1;
       ++filled_now;

@@ -407,6 +407,42 @@ void measure_ends(Strip&& sp, Vec2 c, Vec2 d, Vec2 org, double s_a, double s_b, 
   m.ok = true;
 }
 
+// Pass: the ends of an assembled candidate (a tip and fins whose tube has the background's
+// colour, fill_gaps()) from the region's extent; the profile is kept for the silhouette fit,
+// which alone confirms the frame (drop_unconfirmed()). m.ok unless both ends are off the image
+// or neither shows above the noise.
+void measure_assembled_ends(Strip&& sp, Vec2 c, Vec2 d, Vec2 org, double s_a, double s_b,
+                            double L_px, double hw, double sig, Measure& m) {
+  const double noise = sig * std::sqrt(2.0 * hw);  // as measure_ends()
+  const long ns = static_cast<long>(sp.P.size());
+  auto index = [&](double s) {
+    return std::clamp(static_cast<long>(std::lround((s - sp.s0) / kStep)), 0L, ns - 1);
+  };
+  // Each end's level: the profile's peak within 0.15 L of it, inward.
+  auto level = [&](double s_end, double dir) {
+    double peak = 0;
+    const long i0 = index(s_end), i1 = index(s_end + dir * 0.15 * L_px);
+    for (long i = std::min(i0, i1); i <= std::max(i0, i1); ++i)
+      if (sp.valid[static_cast<size_t>(i)]) peak = std::max(peak, sp.P[static_cast<size_t>(i)]);
+    return peak;
+  };
+  m.cut_a = !sp.valid[static_cast<size_t>(index(s_a))];
+  m.cut_b = !sp.valid[static_cast<size_t>(index(s_b))];
+  m.level_a = level(s_a, +1);
+  m.level_b = level(s_b, -1);
+  if ((m.cut_a && m.cut_b) || !(std::max(m.level_a, m.level_b) > 3.0 * noise)) return;
+  m.end_a = org + c + s_a * d;
+  m.end_b = org + c + s_b * d;
+  m.flank_a_px = m.flank_b_px = 1.0;  // no flank measured; the fit sets the blur
+  m.snr = std::min(m.level_a, m.level_b) / std::max(noise, 1e-9);
+  m.d_px = d;
+  m.profile = std::move(sp.P);
+  m.prof_valid = std::move(sp.valid);
+  m.prof_s0 = sp.s0;
+  m.prof_origin = org + c;
+  m.ok = true;
+}
+
 Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w, int frame_h) {
   Measure m;
   // Local background level and noise of D in the crop.
@@ -419,7 +455,8 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
   const Vec2 org{static_cast<double>(cd.origin.x), static_cast<double>(cd.origin.y)};
   // Three samplings, the axis corrected after the first two (the ends use the last).
   Strip sp;
-  for (int iter = 0; iter < 3; ++iter) {
+  // An assembled candidate has no tube to correct its axis by: the axis through its blobs.
+  for (int iter = cd.assembled ? 2 : 0; iter < 3; ++iter) {
     sp = sample_strip(D, c, d, org, s_a, s_b, hw, ext, b0, sig, frame_w, frame_h);
     if (iter == 2) break;
     double a = 0, b = 0;
@@ -428,6 +465,10 @@ Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w,
     c = c + a * nrm;
     const double ang = std::atan(b);
     d = Vec2{d.x * std::cos(ang) - d.y * std::sin(ang), d.x * std::sin(ang) + d.y * std::cos(ang)};
+  }
+  if (cd.assembled) {
+    measure_assembled_ends(std::move(sp), c, d, org, s_a, s_b, L_px, hw, sig, m);
+    return m;
   }
   cross_systematics(sp, s_a, s_b, m);
   measure_ends(std::move(sp), c, d, org, s_a, s_b, L_px, hw, sig, m);
@@ -513,6 +554,8 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
     r.m = my.ok && my.snr >= kLumaSnrFraction * mc.snr ? my : mc;
     r.m.snr = mc.snr;  // quality from the detection signal
     r.ok = true;
+    r.assembled = cd.assembled;
+    r.needs_confirmation = cd.needs_confirmation;
     raw[static_cast<size_t>(i)] = r;
   }
   apply_blur_correction(raw, cal, L);
@@ -902,6 +945,16 @@ double median_excess_length(const std::vector<Raw>& raw, double L) {
   return excess.empty() ? 0.0 : std::max(0.0, upper_median(excess));
 }
 
+long drop_unconfirmed(std::vector<Raw>& raw) {
+  long dropped = 0;
+  for (Raw& r : raw)
+    if (r.ok && r.needs_confirmation && !r.m.fitted) {
+      r.ok = false;
+      ++dropped;
+    }
+  return dropped;
+}
+
 void debug_measurements(const std::vector<Raw>& raw, double blur_m) {
   for (size_t i = 0; i < raw.size(); ++i) {
     const Raw& r = raw[i];
@@ -909,11 +962,12 @@ void debug_measurements(const std::vector<Raw>& raw, double blur_m) {
     std::fprintf(stderr,
                  "meas %zu snr %.2f len_m %.4f blur_m %.4f cut %d %d lev %.1f %.1f end_a %.2f %.2f "
                  "end_b %.2f %.2f fit %d blur %.2f px sd_com %.3f px len %.2f px misfit %.4f "
-                 "sys %.3f %.3f %.3f px\n",
+                 "sys %.3f %.3f %.3f px%s\n",
                  i, r.m.snr, norm(r.wb - r.wa), blur_m, r.m.cut_a, r.m.cut_b, r.m.level_a,
                  r.m.level_b, r.m.end_a.x, r.m.end_a.y, r.m.end_b.x, r.m.end_b.y, r.m.fitted,
                  r.m.fit_blur_px, r.m.fit_sd_com_px, r.m.fit_length_px, r.m.fit_misfit,
-                 r.m.sys.along_px, r.m.sys.cross_px, r.m.sys.phi_px);
+                 r.m.sys.along_px, r.m.sys.cross_px, r.m.sys.phi_px,
+                 r.assembled ? " assembled" : r.needs_confirmation ? " guided" : "");
   }
 }
 

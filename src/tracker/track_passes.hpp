@@ -83,6 +83,10 @@ struct Candidate {
   cv::Mat crop;      // D (float) around the candidate
   cv::Mat crop_y;    // |luma difference| (float) over the same pixels (see luma_distance)
   cv::Point origin;  // crop offset in the frame
+  bool assembled = false;  // several regions taken together (fill_gaps()' union candidate)
+  // Found by fill_gaps() as only the guided search takes it (assembled, or an axis ratio below
+  // kMinElongation): kept where the silhouette fit confirms it (drop_unconfirmed()).
+  bool needs_confirmation = false;
   /// The javelin's length in pixels at this candidate (its extent scaled by the world length).
   double length_px(double L) const { return (s_max - s_min) * L / std::max(length_m, 1e-9); }
 };
@@ -112,10 +116,13 @@ constexpr double kMinElongation = 3.2;
 /// the H.264 block noise around it, measures 2.0-3.1 (bluesky seed 61: 24 of 123 frames).
 constexpr double kGuidedMinElongation = 2.0;
 /// Frames without a pick where the chain predicts the javelin (a polynomial in time through
-/// the picks within 8 frames, on both sides or <= 3 frames past them): searched again around
-/// the prediction with the frame's thresholds and kGuidedMinElongation; the candidate nearest
-/// the prediction, within 0.25 L, becomes the pick. Up to 4 passes over the video (a filled
-/// frame predicts the next). Returns the number of frames filled.
+/// the picks within 8 frames, on both sides or <= 3 frames past them; the axis from a line in
+/// time through theirs): searched again in the band the predicted javelin can cover (+-0.9 of
+/// its length along, +-(0.2 l + 4 px) across, nothing beside it can join its region), with the
+/// frame's thresholds and kGuidedMinElongation; where no region qualifies, the regions within
+/// the nearest pick's extent taken together (a tip and fins whose tube has the sky's colour).
+/// The candidate nearest the prediction, within 0.25 L, becomes the pick. Up to 4 passes over
+/// the video (a filled frame predicts the next). Returns the number of frames filled.
 long fill_gaps(const std::string& video_path, const cv::Mat& bg, std::vector<DiffStats>& dstats,
                const Calibration& cal, const TrackOptions& o, std::vector<FrameData>& fr,
                std::vector<int>& pick);
@@ -201,6 +208,8 @@ struct Measure {
 /// The measured silhouette of one frame: pixels and world ends.
 struct Raw {
   bool ok = false;
+  bool assembled = false;  // measured on an assembled candidate (Candidate::assembled)
+  bool needs_confirmation = false;  // Candidate::needs_confirmation
   Measure m;
   Vec2 wa, wb;  // ends in the world
   void swap_ends() {
@@ -220,6 +229,11 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
 /// to the frame's profile with the known length as a prior (then mapped to the world again).
 /// A frame whose fit fails keeps its flank ends. Returns the number of frames fitted.
 long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinModel& jm);
+/// A candidate only the guided search takes (fill_gaps(): an axis ratio below kMinElongation,
+/// or several regions on the predicted axis taken together) is a hypothesis: its frame is kept
+/// where the silhouette fit confirmed it (the outline describes its profile, refit_ends()), else
+/// dropped as not found. Returns the number dropped.
+long drop_unconfirmed(std::vector<Raw>& raw);
 /// How far each end, as measured, lies beyond the true end along the axis [m] (call after
 /// orient(): b = tip). The known length: the complete silhouettes' median excess over L (blur,
 /// and an end found short, e.g. a tapered tip of low contrast, makes it negative) is shared

@@ -154,6 +154,8 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   // Both ends jointly: the blurred outline fitted to each frame's profile, the length a prior.
   if (o.silhouette_fit) refit_ends(raw, cal, o.javelin);
   if (debug) debug_measurements(raw, blur_m);
+  const long n_unconfirmed = drop_unconfirmed(raw);
+  if (debug) std::fprintf(stderr, "assembled candidates not confirmed: %ld\n", n_unconfirmed);
   // The known length: how the clip's median excess over it is shared between the two ends.
   const EndExtensions ext = end_extensions(raw, L);
   if (debug) debug_extensions(ext);

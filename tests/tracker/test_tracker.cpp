@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
 #include <random>
 #include <string>
 #include <vector>
@@ -285,6 +287,74 @@ TEST_CASE("rendered field-camera footage (javelin ~31 px) meets the field target
     CHECK(e.com_p95_mm <= kP95Factor * kFieldComMedian_mm);
     CHECK(e.phi_p95_deg <= kP95Factor * kFieldPhiMedian_deg);
   }
+}
+
+namespace {
+
+// The clip `r` rewritten with the javelin's tube (0.12 l to 0.74 l from the tip, within 3 px of
+// the axis) replaced by the background `bg` in frames first..last: only the tip and the fins
+// show there, as alt_render's white javelin against a pale sky. Returns the new clip.
+Rendered hide_tube(const Rendered& r, const Rendered& bg, long first, long last,
+                   const std::string& name) {
+  const Calibration cal = read_calibration_json(r.calib);
+  const CsvTable t = read_csv(r.truth, {"frame", "x_m", "y_m", "phi_deg"});
+  const JavelinModel jm = default_javelin();
+  cv::VideoCapture in(r.video, cv::CAP_FFMPEG), in_bg(bg.video, cv::CAP_FFMPEG);
+  REQUIRE(in.isOpened());
+  REQUIRE(in_bg.isOpened());
+  Rendered out{tmp_dir() + "/" + name + ".mp4", r.calib, r.truth};
+  cv::VideoWriter wr(out.video, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
+                     cal.fps, cv::Size(static_cast<int>(in.get(cv::CAP_PROP_FRAME_WIDTH)),
+                                       static_cast<int>(in.get(cv::CAP_PROP_FRAME_HEIGHT))));
+  REQUIRE(wr.isOpened());
+  cv::Mat f, b;
+  for (long k = 0; in.read(f) && in_bg.read(b); ++k) {
+    if (k >= first && k <= last) {
+      const auto& row = t.rows[static_cast<size_t>(k)];
+      const double x = row[static_cast<size_t>(t.column("x_m"))],
+                   y = row[static_cast<size_t>(t.column("y_m"))],
+                   phi = deg_to_rad(row[static_cast<size_t>(t.column("phi_deg"))]);
+      const double a = jm.com_from_tip_m;
+      const auto tip = cal.to_pixel(x + a * std::cos(phi), y + a * std::sin(phi));
+      const auto tail = cal.to_pixel(x - (jm.length_m - a) * std::cos(phi),
+                                     y - (jm.length_m - a) * std::sin(phi));
+      const double dx = tail[0] - tip[0], dy = tail[1] - tip[1], len = std::hypot(dx, dy);
+      for (int v = 0; v < f.rows; ++v)
+        for (int u = 0; u < f.cols; ++u) {
+          const double s = ((u - tip[0]) * dx + (v - tip[1]) * dy) / (len * len),
+                       c = std::fabs((u - tip[0]) * dy - (v - tip[1]) * dx) / len;
+          if (s > 0.12 && s < 0.74 && c < 3.0) f.at<cv::Vec3b>(v, u) = b.at<cv::Vec3b>(v, u);
+        }
+    }
+    wr.write(f);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("field clip: frames where only the tip and the fins show are found and placed",
+          "[tracker][render]") {
+  // Frames 12-14 of a 30-frame field clip (javelin ~31 px) show no tube. Each end alone is too
+  // short for a candidate; the guided search takes the regions on the predicted axis together,
+  // measures them on their extent, and keeps a frame only where the silhouette fit confirms
+  // it. Without that (before), the three frames were not found. Targets: the field camera's.
+  const auto look = render::Look::named("clean");
+  const Rendered full = render_clip("fld_tube", small_field(), look, 30, 23, paper_throw());
+  const Rendered bg = render_clip("fld_tube_bg", small_field(), look, 30, 23, paper_throw(), false);
+  const Rendered r = hide_tube(full, bg, 12, 14, "fld_tube_hidden");
+  const TrackResult res = track_video(r.video, read_calibration_json(r.calib), opts());
+  const Errors e = compare(res, r.truth, true);
+  report("render field, tube hidden in 3 frames", e);
+  for (long k = 12; k <= 14; ++k) {
+    INFO("frame " << k);
+    CHECK(res.frames[static_cast<size_t>(k)].quality > 0);
+  }
+  CHECK(e.found == e.frames);
+  CHECK(e.com_med_mm <= kFieldComMedian_mm);
+  CHECK(e.com_p95_mm <= kP95Factor * kFieldComMedian_mm);
+  CHECK(e.phi_med_deg <= kFieldPhiMedian_deg);
+  CHECK(std::fabs(e.along_mean_mm) <= 15.0);
 }
 
 TEST_CASE("a javelin flying right to left keeps its tip in front (tip/tail resolved)",
@@ -1138,4 +1208,20 @@ TEST_CASE("refit ends: an end whose edge runs off the image is cut, the other en
     if (!border)
       CHECK_THAT(raw[0].m.end_a.x, Catch::Matchers::WithinAbs(origin.x + kTail_s, kTol_px));
   }
+}
+
+TEST_CASE("guided search: a frame only it found is kept where the silhouette fit confirms it",
+          "[tracker][unit]") {
+  // Four measured frames: found by the full search (fitted or not), found only by the guided
+  // search and fitted, found only by it and not fitted. Only the last is dropped.
+  std::vector<track_detail::Raw> raw(4);
+  for (auto& r : raw) r.ok = true;
+  raw[0].m.fitted = true;
+  raw[2].needs_confirmation = raw[2].m.fitted = true;
+  raw[3].needs_confirmation = true;
+  CHECK(track_detail::drop_unconfirmed(raw) == 1);
+  CHECK(raw[0].ok);
+  CHECK(raw[1].ok);
+  CHECK(raw[2].ok);
+  CHECK_FALSE(raw[3].ok);
 }
