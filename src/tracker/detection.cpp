@@ -564,10 +564,10 @@ long fill_gaps(const std::string& video_path, const cv::Mat& bg,
       }
       if (best < 0) continue;
       auto& cs = fr[static_cast<size_t>(k)].cands;
-      // What the full-frame search would not have taken (several regions, or an axis ratio
-      // below kMinElongation) needs the silhouette fit's confirmation (drop_unconfirmed()).
-      Candidate& g = got.cands[static_cast<size_t>(best)];
-      g.needs_confirmation = g.assembled || g.elongation < kMinElongation;
+      // Found only here, it needs the silhouette fit's confirmation (drop_unconfirmed()): in
+      // the band, clutter on the axis looks as elongated as a javelin (alt crowd seed 101 frame
+      // 115: javelin and spectator, axis ratio >= 3.2, 23 deg off with sigma 6 deg).
+      got.cands[static_cast<size_t>(best)].guided = true;
       cs.push_back(std::move(got.cands[static_cast<size_t>(best)]));
       pick[static_cast<size_t>(k)] = static_cast<int>(cs.size()) - 1;
       ++filled_now;

@@ -555,7 +555,7 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
     r.m.snr = mc.snr;  // quality from the detection signal
     r.ok = true;
     r.assembled = cd.assembled;
-    r.needs_confirmation = cd.needs_confirmation;
+    r.guided = cd.guided;
     raw[static_cast<size_t>(i)] = r;
   }
   apply_blur_correction(raw, cal, L);
@@ -948,7 +948,7 @@ double median_excess_length(const std::vector<Raw>& raw, double L) {
 long drop_unconfirmed(std::vector<Raw>& raw) {
   long dropped = 0;
   for (Raw& r : raw)
-    if (r.ok && r.needs_confirmation && !r.m.fitted) {
+    if (r.ok && r.guided && !r.m.fitted) {
       r.ok = false;
       ++dropped;
     }
@@ -967,7 +967,7 @@ void debug_measurements(const std::vector<Raw>& raw, double blur_m) {
                  r.m.level_b, r.m.end_a.x, r.m.end_a.y, r.m.end_b.x, r.m.end_b.y, r.m.fitted,
                  r.m.fit_blur_px, r.m.fit_sd_com_px, r.m.fit_length_px, r.m.fit_misfit,
                  r.m.sys.along_px, r.m.sys.cross_px, r.m.sys.phi_px,
-                 r.assembled ? " assembled" : r.needs_confirmation ? " guided" : "");
+                 r.assembled ? " assembled" : r.guided ? " guided" : "");
   }
 }
 

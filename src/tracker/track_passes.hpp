@@ -84,9 +84,8 @@ struct Candidate {
   cv::Mat crop_y;    // |luma difference| (float) over the same pixels (see luma_distance)
   cv::Point origin;  // crop offset in the frame
   bool assembled = false;  // several regions taken together (fill_gaps()' union candidate)
-  // Found by fill_gaps() as only the guided search takes it (assembled, or an axis ratio below
-  // kMinElongation): kept where the silhouette fit confirms it (drop_unconfirmed()).
-  bool needs_confirmation = false;
+  // Found by fill_gaps() only: kept where the silhouette fit confirms it (drop_unconfirmed()).
+  bool guided = false;
   /// The javelin's length in pixels at this candidate (its extent scaled by the world length).
   double length_px(double L) const { return (s_max - s_min) * L / std::max(length_m, 1e-9); }
 };
@@ -209,7 +208,7 @@ struct Measure {
 struct Raw {
   bool ok = false;
   bool assembled = false;  // measured on an assembled candidate (Candidate::assembled)
-  bool needs_confirmation = false;  // Candidate::needs_confirmation
+  bool guided = false;     // Candidate::guided
   Measure m;
   Vec2 wa, wb;  // ends in the world
   void swap_ends() {
@@ -229,10 +228,10 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
 /// to the frame's profile with the known length as a prior (then mapped to the world again).
 /// A frame whose fit fails keeps its flank ends. Returns the number of frames fitted.
 long refit_ends(std::vector<Raw>& raw, const Calibration& cal, const JavelinModel& jm);
-/// A candidate only the guided search takes (fill_gaps(): an axis ratio below kMinElongation,
-/// or several regions on the predicted axis taken together) is a hypothesis: its frame is kept
-/// where the silhouette fit confirmed it (the outline describes its profile, refit_ends()), else
-/// dropped as not found. Returns the number dropped.
+/// A candidate only the guided search found (fill_gaps(): in the predicted band, an axis ratio
+/// down to 2, or several regions taken together) is a hypothesis: its frame is kept where the
+/// silhouette fit confirmed it (the outline describes its profile, refit_ends()), else dropped
+/// as not found. Returns the number dropped.
 long drop_unconfirmed(std::vector<Raw>& raw);
 /// How far each end, as measured, lies beyond the true end along the axis [m] (call after
 /// orient(): b = tip). The known length: the complete silhouettes' median excess over L (blur,

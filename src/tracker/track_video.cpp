@@ -155,7 +155,7 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
   if (o.silhouette_fit) refit_ends(raw, cal, o.javelin);
   if (debug) debug_measurements(raw, blur_m);
   const long n_unconfirmed = drop_unconfirmed(raw);
-  if (debug) std::fprintf(stderr, "assembled candidates not confirmed: %ld\n", n_unconfirmed);
+  if (debug) std::fprintf(stderr, "guided picks not confirmed by the fit: %ld\n", n_unconfirmed);
   // The known length: how the clip's median excess over it is shared between the two ends.
   const EndExtensions ext = end_extensions(raw, L);
   if (debug) debug_extensions(ext);

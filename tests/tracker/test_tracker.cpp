@@ -1217,8 +1217,8 @@ TEST_CASE("guided search: a frame only it found is kept where the silhouette fit
   std::vector<track_detail::Raw> raw(4);
   for (auto& r : raw) r.ok = true;
   raw[0].m.fitted = true;
-  raw[2].needs_confirmation = raw[2].m.fitted = true;
-  raw[3].needs_confirmation = true;
+  raw[2].guided = raw[2].m.fitted = true;
+  raw[3].guided = true;
   CHECK(track_detail::drop_unconfirmed(raw) == 1);
   CHECK(raw[0].ok);
   CHECK(raw[1].ok);
