@@ -80,7 +80,9 @@ double lengths_moved(const TrackResult& res, double L) {
   return std::hypot(b.x_m - a.x_m, b.y_m - a.y_m) / L;
 }
 
-void set_status(TrackResult& res, long n_partial) {
+// n_unconfirmed: frames only the guided search found, left out for want of the fit's
+// confirmation (drop_unconfirmed()): said, so that a user reads the gap as a decision.
+void set_status(TrackResult& res, long n_partial, long n_unconfirmed) {
   const long nframes = static_cast<long>(res.frames.size());
   if (res.n_found == 0) {
     res.status = TrackStatus::kNotFound;
@@ -89,7 +91,15 @@ void set_status(TrackResult& res, long n_partial) {
     res.status = TrackStatus::kPartial;
     std::ostringstream os;
     os << "javelin found in " << res.n_found << " of " << nframes << " frames";
-    if (n_partial) os << " (" << n_partial << " with one end outside the image)";
+    if (n_partial || n_unconfirmed) {
+      os << " (";
+      if (n_partial) os << n_partial << " with one end outside the image";
+      if (n_partial && n_unconfirmed) os << "; ";
+      if (n_unconfirmed)
+        os << n_unconfirmed << " seen only by the second search and left out, not confirmed by "
+           << "the silhouette fit";
+      os << ")";
+    }
     res.message = os.str();
   } else {
     res.status = TrackStatus::kOk;
@@ -177,7 +187,7 @@ TrackResult track_video(const std::string& video_path, const Calibration& cal,
        << " clean background from the clip itself): expect worse accuracy";
     res.warnings.push_back(os.str());
   }
-  set_status(res, n_partial);
+  set_status(res, n_partial, n_unconfirmed);
 
   // Pass 3 (optional): the checking video.
   write_overlay(video_path, res, raw, o);
