@@ -298,19 +298,26 @@ std::vector<Candidate> union_candidate(const cv::Mat& D, cv::Rect roi, const cv:
     }
   }
   const double margin = kUnionMargin * pr.length_px + 2.0;
-  cv::Mat lab = cv::Mat::zeros(D.size(), CV_32S);
+  std::vector<char> keep(static_cast<size_t>(g.n), 0);
   cv::Rect box;
   int parts = 0, seeded = 0;
   for (int i = 1; i < g.n; ++i) {
     const size_t u = static_cast<size_t>(i);
     if (lo[u] < pr.s_lo - margin || hi[u] > pr.s_hi + margin) continue;
+    keep[u] = 1;
     seeded += g.seeded[u];
     ++parts;
     box = parts == 1 ? region_box(g, i) : (box | region_box(g, i));
-    lab.setTo(1, g.labels == i);
   }
   std::vector<Candidate> out;
   if (parts < 2 || seeded < 1) return out;
+  // One label for the regions kept (one pass: a cluttered roi has hundreds of regions).
+  cv::Mat lab = cv::Mat::zeros(D.size(), CV_32S);
+  for (int r = 0; r < lab.rows; ++r) {
+    const int* l = g.labels.ptr<int>(r);
+    int* o = lab.ptr<int>(r);
+    for (int c = 0; c < lab.cols; ++c) o[c] = keep[static_cast<size_t>(l[c])];
+  }
   RegionScan scan{g.S,      D,        g.hi, frame, bg, cal, o, roi, frame.size(),
                   g.thr_lo, g.thr_hi, out,  kGuidedMinElongation, &d_px};
   scan.consider(lab, cv::Point(0, 0), 1, box, false);  // one region, not split: <= 1 candidate
