@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common/stats.hpp"
+#include "common/track_sigmas.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
 #include "turbojav/release.hpp"
@@ -410,9 +411,8 @@ void set_relative_weights(const Track& track, const std::vector<size_t>& kept, S
   if (!track.sigma_along_m.empty() && !track.sigma_cross_m.empty()) {
     std::vector<double> sx, sy;
     for (size_t k : kept) {
-      const double a = track.sigma_along_m[k], c = track.sigma_cross_m[k], ph = track.phi_rad[k];
-      sx.push_back(std::hypot(a * std::cos(ph), c * std::sin(ph)));
-      sy.push_back(std::hypot(a * std::sin(ph), c * std::cos(ph)));
+      sx.push_back(detail::sigma_x_m(track, k));
+      sy.push_back(detail::sigma_y_m(track, k));
     }
     std::vector<double> both = sx;
     both.insert(both.end(), sy.begin(), sy.end());

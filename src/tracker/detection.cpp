@@ -234,13 +234,12 @@ cv::Rect region_box(const Regions& g, int i) {
 }
 
 // Candidates of one frame, or of the region `roi` of it (D is then that region's difference
-// image; `stats` the whole frame's, from an earlier search). Positions are in frame pixels.
-FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv::Mat& bg,
-                 const Calibration& cal, const TrackOptions& o, DiffStats* fstats,
-                 double min_elongation = kMinElongation) {
+// image, g its regions at the frame's thresholds). Positions are in frame pixels.
+FrameData detect_regions(const Regions& g, const cv::Mat& D, cv::Rect roi, const cv::Mat& frame,
+                         const cv::Mat& bg, const Calibration& cal, const TrackOptions& o,
+                         const DiffStats* fstats, double min_elongation) {
   const cv::Size frame_size = frame.size();
   FrameData fd;
-  const Regions g = threshold_regions(D, roi, frame_size, o, fstats);
   fd.level = fstats->d_med;
   fd.sigma = fstats->d_sig;
   // Pass: each seeded region of a plausible size as a candidate.
@@ -264,6 +263,15 @@ FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv:
   return fd;
 }
 
+// The same from the difference image alone (`stats` the whole frame's, from an earlier search,
+// when D is a roi's).
+FrameData detect(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame, const cv::Mat& bg,
+                 const Calibration& cal, const TrackOptions& o, DiffStats* fstats,
+                 double min_elongation = kMinElongation) {
+  const Regions g = threshold_regions(D, roi, frame.size(), o, fstats);
+  return detect_regions(g, D, roi, frame, bg, cal, o, fstats, min_elongation);
+}
+
 // Where the chain expects the javelin in a frame (predict_pick()): its world centroid, image
 // axis, length in pixels and extent along the axis about the centroid [px].
 struct Prediction {
@@ -279,13 +287,12 @@ struct Prediction {
 // the union), at least one of them seeded by the high threshold; the union must then span
 // kUnionMinExtent of that pick's extent (tip to fins), which a single blob does not.
 // c_px: the predicted centre in roi pixels.
-std::vector<Candidate> union_candidate(const cv::Mat& D, cv::Rect roi, const cv::Mat& frame,
-                                       const cv::Mat& bg, const Calibration& cal,
-                                       const TrackOptions& o, DiffStats* fstats, Vec2 c_px,
+std::vector<Candidate> union_candidate(const Regions& g, const cv::Mat& D, cv::Rect roi,
+                                       const cv::Mat& frame, const cv::Mat& bg,
+                                       const Calibration& cal, const TrackOptions& o, Vec2 c_px,
                                        const Prediction& pr) {
   constexpr double kUnionMinExtent = 0.75, kUnionMargin = 0.25;
   const Vec2 d_px = pr.d_px;
-  const Regions g = threshold_regions(D, roi, frame.size(), o, fstats);
   // Each region's extent along the predicted axis.
   std::vector<double> lo(static_cast<size_t>(g.n), 1e300), hi(static_cast<size_t>(g.n), -1e300);
   for (int r = 0; r < g.labels.rows; ++r) {
@@ -555,9 +562,9 @@ long fill_gaps(const std::string& video_path, const cv::Mat& bg,
       const Vec2 c_roi{c_px.x - r.x, c_px.y - r.y};
       const cv::Mat Db = band_only(D, c_roi, d_px, l_px);
       DiffStats* st = &dstats[static_cast<size_t>(k)];
-      FrameData got = detect(Db, r, frame, bg, cal, o, st, kGuidedMinElongation);
-      if (got.cands.empty())
-        got.cands = union_candidate(Db, r, frame, bg, cal, o, st, c_roi, pr);
+      const Regions g = threshold_regions(Db, r, frame.size(), o, st);
+      FrameData got = detect_regions(g, Db, r, frame, bg, cal, o, st, kGuidedMinElongation);
+      if (got.cands.empty()) got.cands = union_candidate(g, Db, r, frame, bg, cal, o, c_roi, pr);
       for (Candidate& cd : got.cands)
         cd.crop = D(cv::Rect(cd.origin - r.tl(), cd.crop.size())).clone();
       int best = -1;

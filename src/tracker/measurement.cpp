@@ -356,6 +356,16 @@ void cross_systematics(const Strip& sp, double s_a, double s_b, Measure& m) {
   m.sys.phi_px = kSlopeGain * 1.4826 * upper_median(res);
 }
 
+// The measured frame's axis and profile, kept for the silhouette fit (refit_ends()); m.ok.
+void keep_profile(Strip&& sp, Vec2 c, Vec2 d, Vec2 org, Measure& m) {
+  m.d_px = d;
+  m.profile = std::move(sp.P);
+  m.prof_valid = std::move(sp.valid);
+  m.prof_s0 = sp.s0;
+  m.prof_origin = org + c;
+  m.ok = true;
+}
+
 // Pass: the two ends from the final profile (body level, find_end each way) into m; m.ok only
 // when the body stands clear of the noise and at least one end is not cut.
 void measure_ends(Strip&& sp, Vec2 c, Vec2 d, Vec2 org, double s_a, double s_b, double L_px,
@@ -399,12 +409,7 @@ void measure_ends(Strip&& sp, Vec2 c, Vec2 d, Vec2 org, double s_a, double s_b, 
   m.flank_a_px = kStep * ea.flank;
   m.flank_b_px = kStep * eb.flank;
   m.snr = body / std::max(noise, 1e-9);
-  m.d_px = d;
-  m.profile = std::move(P);
-  m.prof_valid = std::move(valid);
-  m.prof_s0 = s0;
-  m.prof_origin = org + c;
-  m.ok = true;
+  keep_profile(std::move(sp), c, d, org, m);
 }
 
 // Pass: the ends of an assembled candidate (a tip and fins whose tube has the background's
@@ -435,12 +440,7 @@ void measure_assembled_ends(Strip&& sp, Vec2 c, Vec2 d, Vec2 org, double s_a, do
   m.end_b = org + c + s_b * d;
   m.flank_a_px = m.flank_b_px = 1.0;  // no flank measured; the fit sets the blur
   m.snr = std::min(m.level_a, m.level_b) / std::max(noise, 1e-9);
-  m.d_px = d;
-  m.profile = std::move(sp.P);
-  m.prof_valid = std::move(sp.valid);
-  m.prof_s0 = sp.s0;
-  m.prof_origin = org + c;
-  m.ok = true;
+  keep_profile(std::move(sp), c, d, org, m);
 }
 
 Measure measure(const Candidate& cd, const cv::Mat& D, double L_px, int frame_w, int frame_h) {
@@ -554,7 +554,6 @@ std::vector<Raw> measure_picked(const std::vector<FrameData>& fr, const std::vec
     r.m = my.ok && my.snr >= kLumaSnrFraction * mc.snr ? my : mc;
     r.m.snr = mc.snr;  // quality from the detection signal
     r.ok = true;
-    r.assembled = cd.assembled;
     r.guided = cd.guided;
     raw[static_cast<size_t>(i)] = r;
   }
@@ -967,7 +966,7 @@ void debug_measurements(const std::vector<Raw>& raw, double blur_m) {
                  r.m.level_b, r.m.end_a.x, r.m.end_a.y, r.m.end_b.x, r.m.end_b.y, r.m.fitted,
                  r.m.fit_blur_px, r.m.fit_sd_com_px, r.m.fit_length_px, r.m.fit_misfit,
                  r.m.sys.along_px, r.m.sys.cross_px, r.m.sys.phi_px,
-                 r.assembled ? " assembled" : r.guided ? " guided" : "");
+                 r.guided ? " guided" : "");
   }
 }
 

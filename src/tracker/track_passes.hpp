@@ -207,8 +207,7 @@ struct Measure {
 /// The measured silhouette of one frame: pixels and world ends.
 struct Raw {
   bool ok = false;
-  bool assembled = false;  // measured on an assembled candidate (Candidate::assembled)
-  bool guided = false;     // Candidate::guided
+  bool guided = false;  // Candidate::guided
   Measure m;
   Vec2 wa, wb;  // ends in the world
   void swap_ends() {

@@ -26,6 +26,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "common/track_sigmas.hpp"
 #include "track_passes.hpp"
 #include "turbojav/errors.hpp"
 #include "turbojav/io.hpp"
@@ -254,9 +255,8 @@ std::array<double, 2> fit_gravity(const Track& tr, double max_time_s) {
     if (tr.t_s[i] <= tr.t_s[0] + max_time_s) {
       t.push_back(tr.t_s[i]);
       y.push_back(tr.y_m[i]);
-      const double sa = weighted ? tr.sigma_along_m[i] * std::sin(tr.phi_rad[i]) : 1.0,
-                   sc = weighted ? tr.sigma_cross_m[i] * std::cos(tr.phi_rad[i]) : 0.0;
-      w.push_back(1.0 / (sa * sa + sc * sc));
+      const double sy = weighted ? detail::sigma_y_m(tr, i) : 1.0;
+      w.push_back(1.0 / (sy * sy));
     }
   if (t.size() < 5)
     throw DataError(
